@@ -1,0 +1,9 @@
+//! Bodies: the parametric mannequin, sizes from ANSUR II, girths of a body mesh.
+//! Knows nothing of garments.
+
+pub mod girth;
+pub mod parametric;
+pub mod sizes;
+
+pub use parametric::{generate_body, BodyParams, BodyShape, GeneratedBody};
+pub use sizes::{Sex, Size};

@@ -1,0 +1,145 @@
+//! Clipping a mesh by an implicit function: keep where `g < 0`, splitting every triangle that
+//! straddles `g = 0` so the new boundary lies on it (found by bisection on `g` along the edge,
+//! so curved cut surfaces are followed, not only planes). Crossing vertices are shared by the
+//! two triangles of an edge, so the result stays connected along the cut.
+
+use super::mesh::{edge_key, FaceGroup, TriMesh};
+use glam::{Vec2, Vec3};
+use std::collections::HashMap;
+
+pub fn clip(mesh: &TriMesh, g: impl Fn(Vec3) -> f32) -> TriMesh {
+    let gv: Vec<f32> = mesh.positions.iter().map(|&p| g(p)).collect();
+    let keep_v = |v: u32| gv[v as usize] < 0.0;
+    let mut out = TriMesh { positions: Vec::new(), triangles: Vec::new(), uvs: mesh.uvs.as_ref().map(|_| Vec::new()), normals: None, groups: Vec::new() };
+    let mut remap = vec![u32::MAX; mesh.positions.len()];
+    let mut cut: HashMap<(u32, u32), u32> = HashMap::new();
+    let group_of = mesh.face_group_index();
+    let mut group_faces: Vec<Vec<u32>> = vec![Vec::new(); mesh.groups.len()];
+    let keep = |v: u32, out: &mut TriMesh, remap: &mut Vec<u32>| -> u32 {
+        if remap[v as usize] == u32::MAX {
+            remap[v as usize] = out.positions.len() as u32;
+            out.positions.push(mesh.positions[v as usize]);
+            if let (Some(o), Some(u)) = (out.uvs.as_mut(), mesh.uvs.as_ref()) {
+                o.push(u[v as usize]);
+            }
+        }
+        remap[v as usize]
+    };
+    let crossing = |a: u32, b: u32, out: &mut TriMesh, cut: &mut HashMap<(u32, u32), u32>| -> u32 {
+        let key = edge_key(a, b);
+        if let Some(&v) = cut.get(&key) {
+            return v;
+        }
+        // Bisection from the inside end (g < 0) to the outside end, 24 halvings.
+        let (lo_v, hi_v) = if gv[a as usize] < 0.0 { (a, b) } else { (b, a) };
+        let (pa, pb) = (mesh.positions[lo_v as usize], mesh.positions[hi_v as usize]);
+        let (mut lo, mut hi) = (0.0f32, 1.0f32);
+        for _ in 0..24 {
+            let mid = 0.5 * (lo + hi);
+            if g(pa.lerp(pb, mid)) < 0.0 { lo = mid } else { hi = mid }
+        }
+        let t = (0.5 * (lo + hi)).clamp(0.02, 0.98);
+        let id = out.positions.len() as u32;
+        out.positions.push(pa.lerp(pb, t));
+        if let (Some(o), Some(u)) = (out.uvs.as_mut(), mesh.uvs.as_ref()) {
+            o.push(u[lo_v as usize].lerp(u[hi_v as usize], t));
+        }
+        cut.insert(key, id);
+        id
+    };
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        let k = t.map(keep_v);
+        let n_in = k.iter().filter(|&&x| x).count();
+        let mut emit = |tri: [u32; 3], out: &mut TriMesh| {
+            let id = out.triangles.len() as u32;
+            out.triangles.push(tri);
+            if let Some(gi) = group_of[f] {
+                group_faces[gi].push(id);
+            }
+        };
+        match n_in {
+            0 => {}
+            3 => {
+                let tri = t.map(|v| keep(v, &mut out, &mut remap));
+                emit(tri, &mut out);
+            }
+            _ => {
+                // Rotate so the odd vertex (alone on its side) comes first, keeping the winding.
+                let odd = (0..3).find(|&i| k[i] != k[(i + 1) % 3] && k[i] != k[(i + 2) % 3]).unwrap_or(0);
+                let (a, b, c) = (t[odd], t[(odd + 1) % 3], t[(odd + 2) % 3]);
+                let ab = crossing(a, b, &mut out, &mut cut);
+                let ac = crossing(a, c, &mut out, &mut cut);
+                if k[odd] {
+                    let a2 = keep(a, &mut out, &mut remap);
+                    emit([a2, ab, ac], &mut out);
+                } else {
+                    let (b2, c2) = (keep(b, &mut out, &mut remap), keep(c, &mut out, &mut remap));
+                    emit([ab, b2, c2], &mut out);
+                    emit([ab, c2, ac], &mut out);
+                }
+            }
+        }
+    }
+    out.groups = mesh
+        .groups
+        .iter()
+        .zip(group_faces)
+        .filter(|(_, f)| !f.is_empty())
+        .map(|(g, faces)| FaceGroup { name: g.name.clone(), faces })
+        .collect();
+    if out.uvs.as_ref().is_some_and(|u: &Vec<Vec2>| u.len() != out.positions.len()) {
+        out.uvs = None;
+    }
+    out
+}
+
+/// Keeps only the connected component with the largest area (groups and UVs kept).
+pub fn largest_component(mesh: &TriMesh) -> TriMesh {
+    let comps = mesh.connected_components();
+    let Some(best) = comps.iter().max_by(|a, b| {
+        let area = |c: &Vec<u32>| c.iter().map(|&f| mesh.face_area(f as usize) as f64).sum::<f64>();
+        area(a).total_cmp(&area(b))
+    }) else {
+        return mesh.clone();
+    };
+    keep_faces(mesh, best)
+}
+
+/// A submesh of `faces` with its groups carried over.
+pub fn keep_faces(mesh: &TriMesh, faces: &[u32]) -> TriMesh {
+    let mut sorted = faces.to_vec();
+    sorted.sort_unstable();
+    let mut out = mesh.submesh(&sorted);
+    let mut new_index = vec![u32::MAX; mesh.triangles.len()];
+    for (i, &f) in sorted.iter().enumerate() {
+        new_index[f as usize] = i as u32;
+    }
+    out.groups = mesh
+        .groups
+        .iter()
+        .map(|g| FaceGroup { name: g.name.clone(), faces: g.faces.iter().map(|&f| new_index[f as usize]).filter(|&f| f != u32::MAX).collect() })
+        .filter(|g| !g.faces.is_empty())
+        .collect();
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::primitives::cylinder;
+    use crate::geom::slice::{slice, Plane};
+
+    #[test]
+    fn clipping_a_cylinder_by_a_plane_leaves_an_exact_rim() {
+        let c = cylinder(0.1, 1.0, 48, 7);
+        let half = clip(&c, |p| p.y - 0.37);
+        let loops = half.boundary_loops();
+        assert_eq!(loops.len(), 1);
+        for &v in &loops[0] {
+            assert!((half.positions[v as usize].y - 0.37).abs() < 1e-5);
+        }
+        assert!(half.bounding_box().max.y <= 0.37 + 1e-5);
+        let rim = slice(&c.positions, &c.triangles, &Plane::horizontal(0.37));
+        assert!((rim[0].perimeter() - 2.0 * 48.0 * 0.1 * (std::f64::consts::PI / 48.0).sin()).abs() < 1e-5);
+    }
+}

@@ -1,0 +1,335 @@
+//! glTF 2.0 / GLB. Reading: every mesh primitive of the default scene (or of every root node),
+//! node transforms applied, triangle strips and fans converted, one face group per primitive
+//! named after its material (else its mesh). Primitives of one node that share a POSITION
+//! accessor share vertices, so a mesh written by `write_glb` reads back with its topology.
+//!
+//! Writing: one node and mesh per part, one primitive per face group, all primitives of a part
+//! sharing one set of vertex accessors; a material per primitive named after the group, with the
+//! part's base colour. The output passes the Khronos glTF-Validator with no errors.
+
+use super::{ImportOptions, IoError};
+use crate::geom::mesh::{FaceGroup, TriMesh};
+use glam::{Mat3, Mat4, Vec2, Vec3};
+use serde_json::json;
+use std::collections::HashMap;
+
+fn err(msg: impl Into<String>) -> IoError {
+    IoError::Gltf(msg.into())
+}
+
+pub(super) fn read_gltf(
+    bytes: &[u8],
+    options: &ImportOptions,
+    resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
+    notes: &mut Vec<String>,
+) -> Result<TriMesh, IoError> {
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| err(e.to_string()))?;
+    let mut buffers: Vec<Vec<u8>> = Vec::new();
+    for b in gltf.document.buffers() {
+        let data = match b.source() {
+            gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| err("the GLB has no binary chunk but its buffer needs one"))?,
+            gltf::buffer::Source::Uri(uri) => {
+                if let Some(rest) = uri.strip_prefix("data:") {
+                    let b64 = rest.split_once(";base64,").map(|(_, d)| d).ok_or_else(|| err("a data URI buffer is not base64"))?;
+                    decode_base64(b64).ok_or_else(|| err("a data URI buffer is not valid base64"))?
+                } else {
+                    resolve(uri).ok_or_else(|| err(format!("the external buffer '{uri}' was not found next to the file")))?
+                }
+            }
+        };
+        if data.len() < b.length() {
+            return Err(err(format!("buffer {} holds {} bytes but declares {}; the file is truncated", b.index(), data.len(), b.length())));
+        }
+        buffers.push(data);
+    }
+    // Every accessor must lie inside its view and every view inside its buffer, else the reader
+    // would read past the end.
+    for v in gltf.document.views() {
+        let end = v.offset().checked_add(v.length()).ok_or_else(|| err("a buffer view overflows"))?;
+        if end > buffers.get(v.buffer().index()).map_or(0, |b| b.len()) {
+            return Err(err(format!("buffer view {} reaches past the end of its buffer", v.index())));
+        }
+    }
+    for a in gltf.document.accessors() {
+        let Some(view) = a.view() else {
+            return Err(err(format!("accessor {} has no data (sparse-only accessors are not supported)", a.index())));
+        };
+        let elem = a.size();
+        let stride = view.stride().unwrap_or(elem).max(elem);
+        let need = if a.count() == 0 { 0 } else { a.offset() + stride * (a.count() - 1) + elem };
+        if need > view.length() {
+            return Err(err(format!("accessor {} reaches past the end of its buffer view", a.index())));
+        }
+    }
+    let total_tris: usize = gltf
+        .document
+        .meshes()
+        .flat_map(|m| m.primitives())
+        .map(|p| p.indices().map_or_else(|| p.get(&gltf::Semantic::Positions).map_or(0, |a| a.count()), |a| a.count()) / 3)
+        .sum();
+    if total_tris > options.max_triangles {
+        return Err(IoError::TooManyTriangles { triangles: total_tris, limit: options.max_triangles });
+    }
+    let scene = gltf.document.default_scene().or_else(|| gltf.document.scenes().next());
+    let roots: Vec<gltf::Node> = match &scene {
+        Some(s) => s.nodes().collect(),
+        None => {
+            let mut is_child = vec![false; gltf.document.nodes().count()];
+            for n in gltf.document.nodes() {
+                for c in n.children() {
+                    is_child[c.index()] = true;
+                }
+            }
+            gltf.document.nodes().filter(|n| !is_child[n.index()]).collect()
+        }
+    };
+    let mut out = TriMesh { uvs: Some(Vec::new()), normals: Some(Vec::new()), ..Default::default() };
+    let mut all_uv = true;
+    let mut all_n = true;
+    let mut stack: Vec<(gltf::Node, Mat4, usize)> = roots.into_iter().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+    while let Some((node, parent, depth)) = stack.pop() {
+        if depth > 64 {
+            return Err(err("the node hierarchy is more than 64 levels deep (a cycle?)"));
+        }
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        for c in node.children() {
+            stack.push((c, world, depth + 1));
+        }
+        let Some(mesh) = node.mesh() else { continue };
+        let normal_m = Mat3::from_mat4(world).inverse().transpose();
+        let flip = Mat3::from_mat4(world).determinant() < 0.0;
+        let mut base_of_accessor: HashMap<usize, u32> = HashMap::new();
+        for prim in mesh.primitives() {
+            let mode = prim.mode();
+            if !matches!(mode, gltf::mesh::Mode::Triangles | gltf::mesh::Mode::TriangleStrip | gltf::mesh::Mode::TriangleFan) {
+                notes.push(format!("a {mode:?} primitive of mesh '{}' has no faces and was skipped", mesh.name().unwrap_or("?")));
+                continue;
+            }
+            let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else { continue };
+            let reader = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
+            let base = match base_of_accessor.get(&pos_acc.index()) {
+                Some(&b) => b,
+                None => {
+                    let b = out.positions.len() as u32;
+                    let positions: Vec<[f32; 3]> = reader.read_positions().ok_or_else(|| err("unreadable positions"))?.collect();
+                    let n = positions.len();
+                    out.positions.extend(positions.into_iter().map(|p| world.transform_point3(Vec3::from(p))));
+                    match reader.read_normals() {
+                        Some(it) if all_n => {
+                            let before = out.normals.as_ref().map_or(0, |v| v.len());
+                            let nv = out.normals.as_mut().expect("normals present");
+                            nv.extend(it.map(|v| (normal_m * Vec3::from(v)).normalize_or(Vec3::Y)));
+                            if nv.len() - before != n {
+                                all_n = false;
+                            }
+                        }
+                        _ => all_n = false,
+                    }
+                    match reader.read_tex_coords(0) {
+                        Some(it) if all_uv => {
+                            let before = out.uvs.as_ref().map_or(0, |v| v.len());
+                            let uv = out.uvs.as_mut().expect("uvs present");
+                            uv.extend(it.into_f32().map(Vec2::from));
+                            if uv.len() - before != n {
+                                all_uv = false;
+                            }
+                        }
+                        _ => all_uv = false,
+                    }
+                    base_of_accessor.insert(pos_acc.index(), b);
+                    b
+                }
+            };
+            let count = pos_acc.count() as u32;
+            let idx: Vec<u32> = match reader.read_indices() {
+                Some(i) => i.into_u32().collect(),
+                None => (0..count).collect(),
+            };
+            if let Some(&bad) = idx.iter().find(|&&i| i >= count) {
+                return Err(err(format!("mesh '{}' has index {bad} but only {count} vertices", mesh.name().unwrap_or("?"))));
+            }
+            let mut tris: Vec<[u32; 3]> = match mode {
+                gltf::mesh::Mode::Triangles => idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+                gltf::mesh::Mode::TriangleStrip => (2..idx.len())
+                    .map(|i| if i % 2 == 0 { [idx[i - 2], idx[i - 1], idx[i]] } else { [idx[i - 1], idx[i - 2], idx[i]] })
+                    .collect(),
+                _ => (2..idx.len()).map(|i| [idx[0], idx[i - 1], idx[i]]).collect(),
+            };
+            if flip {
+                tris.iter_mut().for_each(|t| t.swap(1, 2));
+            }
+            let first = out.triangles.len() as u32;
+            out.triangles.extend(tris.into_iter().map(|t| t.map(|v| v + base)));
+            let name = prim
+                .material()
+                .name()
+                .map(str::to_string)
+                .or_else(|| mesh.name().map(str::to_string))
+                .unwrap_or_else(|| format!("mesh{}_{}", mesh.index(), prim.index()));
+            let faces = first..out.triangles.len() as u32;
+            match out.groups.iter_mut().find(|g| g.name == name) {
+                Some(g) => g.faces.extend(faces),
+                None => out.groups.push(FaceGroup { name, faces: faces.collect() }),
+            }
+        }
+    }
+    if !all_uv || out.uvs.as_ref().is_some_and(|u| u.len() != out.positions.len()) {
+        out.uvs = None;
+    }
+    if !all_n || out.normals.as_ref().is_some_and(|u| u.len() != out.positions.len()) {
+        out.normals = None;
+    }
+    if out.positions.is_empty() {
+        return Err(IoError::NoGeometry("the glTF scene has no triangle meshes".into()));
+    }
+    Ok(out)
+}
+
+fn decode_base64(s: &str) -> Option<Vec<u8>> {
+    let mut out = Vec::with_capacity(s.len() * 3 / 4);
+    let mut acc = 0u32;
+    let mut bits = 0;
+    for c in s.bytes() {
+        let v = match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' | b'-' => 62,
+            b'/' | b'_' => 63,
+            b'=' | b'\n' | b'\r' => continue,
+            _ => return None,
+        } as u32;
+        acc = (acc << 6) | v;
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+        }
+    }
+    Some(out)
+}
+
+/// One mesh of a GLB file, with its material.
+pub struct GlbPart<'a> {
+    pub name: &'a str,
+    pub mesh: &'a TriMesh,
+    /// Linear RGBA base colour.
+    pub base_colour: [f32; 4],
+    /// Single-layer garments are seen from both sides.
+    pub double_sided: bool,
+}
+
+/// A self-contained GLB (JSON + one binary chunk) of the parts.
+pub fn write_glb(parts: &[GlbPart]) -> Vec<u8> {
+    let mut bin: Vec<u8> = Vec::new();
+    let mut views = Vec::new();
+    let mut accessors = Vec::new();
+    let mut meshes = Vec::new();
+    let mut materials = Vec::new();
+    let mut nodes = Vec::new();
+    let mut push_view = |bin: &mut Vec<u8>, data: &[u8], target: u32| -> usize {
+        while bin.len() % 4 != 0 {
+            bin.push(0);
+        }
+        let offset = bin.len();
+        bin.extend_from_slice(data);
+        views.push(json!({"buffer": 0, "byteOffset": offset, "byteLength": data.len(), "target": target}));
+        views.len() - 1
+    };
+    for part in parts {
+        let m = part.mesh;
+        if m.positions.is_empty() || m.triangles.is_empty() {
+            continue;
+        }
+        let normals = m.normals.clone().unwrap_or_else(|| m.compute_vertex_normals());
+        let f32s = |v: &mut Vec<u8>, xs: &[f32]| xs.iter().for_each(|x| v.extend_from_slice(&x.to_le_bytes()));
+        let mut pos_bytes = Vec::with_capacity(m.positions.len() * 12);
+        let mut nrm_bytes = Vec::with_capacity(m.positions.len() * 12);
+        for (p, n) in m.positions.iter().zip(&normals) {
+            f32s(&mut pos_bytes, &p.to_array());
+            f32s(&mut nrm_bytes, &n.normalize_or(Vec3::Y).to_array());
+        }
+        let bb = m.bounding_box();
+        let pv = push_view(&mut bin, &pos_bytes, 34962);
+        accessors.push(json!({"bufferView": pv, "componentType": 5126, "count": m.positions.len(), "type": "VEC3",
+            "min": bb.min.to_array(), "max": bb.max.to_array()}));
+        let pos_acc = accessors.len() - 1;
+        let nv = push_view(&mut bin, &nrm_bytes, 34962);
+        accessors.push(json!({"bufferView": nv, "componentType": 5126, "count": m.positions.len(), "type": "VEC3"}));
+        let nrm_acc = accessors.len() - 1;
+        let uv_acc = m.uvs.as_ref().filter(|u| u.len() == m.positions.len()).map(|uvs| {
+            let mut b = Vec::with_capacity(uvs.len() * 8);
+            uvs.iter().for_each(|t| f32s(&mut b, &t.to_array()));
+            let v = push_view(&mut bin, &b, 34962);
+            accessors.push(json!({"bufferView": v, "componentType": 5126, "count": uvs.len(), "type": "VEC2"}));
+            accessors.len() - 1
+        });
+        let group_of = m.face_group_index();
+        let mut runs: Vec<(String, Vec<u32>)> = Vec::new();
+        let ungrouped: Vec<u32> = (0..m.triangles.len() as u32).filter(|&f| group_of[f as usize].is_none()).collect();
+        if !ungrouped.is_empty() {
+            runs.push((part.name.to_string(), ungrouped));
+        }
+        for (gi, g) in m.groups.iter().enumerate() {
+            let faces: Vec<u32> = g.faces.iter().copied().filter(|&f| group_of.get(f as usize) == Some(&Some(gi))).collect();
+            if !faces.is_empty() {
+                runs.push((g.name.clone(), faces));
+            }
+        }
+        let mut prims = Vec::new();
+        for (name, faces) in runs {
+            let mut ib = Vec::with_capacity(faces.len() * 12);
+            for &f in &faces {
+                for v in m.triangles[f as usize] {
+                    ib.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+            let iv = push_view(&mut bin, &ib, 34963);
+            accessors.push(json!({"bufferView": iv, "componentType": 5125, "count": faces.len() * 3, "type": "SCALAR"}));
+            let [r, g, b, a] = part.base_colour;
+            materials.push(json!({"name": name, "doubleSided": part.double_sided,
+                "pbrMetallicRoughness": {"baseColorFactor": [r, g, b, a], "metallicFactor": 0.0, "roughnessFactor": 0.85}}));
+            let mut attrs = json!({"POSITION": pos_acc, "NORMAL": nrm_acc});
+            if let Some(u) = uv_acc {
+                attrs["TEXCOORD_0"] = json!(u);
+            }
+            prims.push(json!({"attributes": attrs, "indices": accessors.len() - 1, "material": materials.len() - 1, "mode": 4}));
+        }
+        meshes.push(json!({"name": part.name, "primitives": prims}));
+        nodes.push(json!({"name": part.name, "mesh": meshes.len() - 1}));
+    }
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    let mut doc = json!({
+        "asset": {"version": "2.0", "generator": "hakka-museum"},
+        "scene": 0,
+        "scenes": [{"nodes": (0..nodes.len()).collect::<Vec<_>>()}],
+        "nodes": nodes,
+        "meshes": meshes,
+        "materials": materials,
+        "accessors": accessors,
+        "bufferViews": views,
+    });
+    if !bin.is_empty() {
+        doc["buffers"] = json!([{"byteLength": bin.len()}]);
+    }
+    let mut text = serde_json::to_vec(&doc).expect("JSON of plain values");
+    while text.len() % 4 != 0 {
+        text.push(b' ');
+    }
+    let total = 12 + 8 + text.len() + if bin.is_empty() { 0 } else { 8 + bin.len() };
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(text.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&text);
+    if !bin.is_empty() {
+        out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+        out.extend_from_slice(b"BIN\0");
+        out.extend_from_slice(&bin);
+    }
+    out
+}

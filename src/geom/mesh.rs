@@ -1,0 +1,365 @@
+//! `TriMesh`: the one mesh type of the core, with its topology queries (edges, boundary loops,
+//! components) and measures (area, normals, bounding box, volume).
+//!
+//! Conventions (ARCHITECTURE.md): metres, Y up, counter-clockwise triangles seen from outside.
+
+use glam::{Vec2, Vec3};
+use std::collections::HashMap;
+
+/// A named run of faces: `faces` indexes `TriMesh::triangles`.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct FaceGroup {
+    pub name: String,
+    pub faces: Vec<u32>,
+}
+
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct TriMesh {
+    /// Vertex positions in metres.
+    pub positions: Vec<Vec3>,
+    /// Counter-clockwise (seen from outside) vertex index triples.
+    pub triangles: Vec<[u32; 3]>,
+    /// Optional per-vertex texture coordinates (same length as `positions`).
+    pub uvs: Option<Vec<Vec2>>,
+    /// Optional per-vertex unit normals (same length as `positions`).
+    pub normals: Option<Vec<Vec3>>,
+    /// Named face groups; a face may be in none.
+    pub groups: Vec<FaceGroup>,
+}
+
+/// Axis-aligned bounding box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Aabb {
+    pub const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
+    pub fn from_points<'a>(points: impl IntoIterator<Item = &'a Vec3>) -> Aabb {
+        points.into_iter().fold(Aabb::EMPTY, |b, p| b.grow(*p))
+    }
+    pub fn grow(self, p: Vec3) -> Aabb {
+        Aabb { min: self.min.min(p), max: self.max.max(p) }
+    }
+    pub fn size(&self) -> Vec3 {
+        (self.max - self.min).max(Vec3::ZERO)
+    }
+    pub fn center(&self) -> Vec3 {
+        (self.min + self.max) * 0.5
+    }
+    pub fn is_empty(&self) -> bool {
+        self.min.x > self.max.x
+    }
+}
+
+/// An undirected edge as (smaller index, larger index).
+pub type EdgeKey = (u32, u32);
+
+pub fn edge_key(a: u32, b: u32) -> EdgeKey {
+    if a < b { (a, b) } else { (b, a) }
+}
+
+/// For every undirected edge, the faces that use it (in face order).
+pub struct EdgeAdjacency {
+    pub faces_of_edge: HashMap<EdgeKey, Vec<u32>>,
+}
+
+impl EdgeAdjacency {
+    pub fn boundary_edges(&self) -> impl Iterator<Item = EdgeKey> + '_ {
+        self.faces_of_edge.iter().filter(|(_, f)| f.len() == 1).map(|(e, _)| *e)
+    }
+    pub fn non_manifold_edges(&self) -> impl Iterator<Item = EdgeKey> + '_ {
+        self.faces_of_edge.iter().filter(|(_, f)| f.len() > 2).map(|(e, _)| *e)
+    }
+}
+
+impl TriMesh {
+    pub fn new(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> TriMesh {
+        TriMesh { positions, triangles, ..Default::default() }
+    }
+
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+    pub fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    pub fn corners(&self, f: usize) -> [Vec3; 3] {
+        let t = self.triangles[f];
+        [self.positions[t[0] as usize], self.positions[t[1] as usize], self.positions[t[2] as usize]]
+    }
+
+    /// Area of face `f` in m².
+    pub fn face_area(&self, f: usize) -> f32 {
+        let [a, b, c] = self.corners(f);
+        0.5 * (b - a).cross(c - a).length()
+    }
+
+    /// Total surface area in m² (summed in f64).
+    pub fn area(&self) -> f64 {
+        (0..self.triangles.len()).map(|f| self.face_area(f) as f64).sum()
+    }
+
+    /// Signed enclosed volume in m³ (positive for a closed, outward-wound mesh).
+    pub fn signed_volume(&self) -> f64 {
+        (0..self.triangles.len())
+            .map(|f| {
+                let [a, b, c] = self.corners(f);
+                a.as_dvec3().dot(b.as_dvec3().cross(c.as_dvec3())) / 6.0
+            })
+            .sum()
+    }
+
+    /// Unit normal of face `f` (zero for a degenerate face).
+    pub fn face_normal(&self, f: usize) -> Vec3 {
+        let [a, b, c] = self.corners(f);
+        (b - a).cross(c - a).normalize_or_zero()
+    }
+
+    /// Area-weighted vertex normals.
+    pub fn compute_vertex_normals(&self) -> Vec<Vec3> {
+        let mut n = vec![Vec3::ZERO; self.positions.len()];
+        for (f, t) in self.triangles.iter().enumerate() {
+            let [a, b, c] = self.corners(f);
+            let w = (b - a).cross(c - a);
+            for &i in t {
+                n[i as usize] += w;
+            }
+        }
+        n.iter().map(|v| v.normalize_or(Vec3::Y)).collect()
+    }
+
+    /// Fills `normals` with area-weighted vertex normals.
+    pub fn with_vertex_normals(mut self) -> TriMesh {
+        self.normals = Some(self.compute_vertex_normals());
+        self
+    }
+
+    pub fn bounding_box(&self) -> Aabb {
+        Aabb::from_points(&self.positions)
+    }
+
+    pub fn edge_adjacency(&self) -> EdgeAdjacency {
+        let mut faces_of_edge: HashMap<EdgeKey, Vec<u32>> = HashMap::with_capacity(self.triangles.len() * 3 / 2);
+        for (f, t) in self.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                if a != b {
+                    faces_of_edge.entry(edge_key(a, b)).or_default().push(f as u32);
+                }
+            }
+        }
+        EdgeAdjacency { faces_of_edge }
+    }
+
+    /// Closed loops of boundary edges, each as vertex indices in order (following the faces'
+    /// winding). Boundary edges that do not close into a loop (at non-manifold vertices) are
+    /// returned as the open chains they form.
+    pub fn boundary_loops(&self) -> Vec<Vec<u32>> {
+        // Directed boundary half-edges: an edge used by exactly one face, in that face's direction.
+        let adj = self.edge_adjacency();
+        let mut next: HashMap<u32, Vec<u32>> = HashMap::new();
+        for (f, t) in self.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                if a != b && adj.faces_of_edge[&edge_key(a, b)].len() == 1 {
+                    let _ = f;
+                    next.entry(a).or_default().push(b);
+                }
+            }
+        }
+        let mut starts: Vec<u32> = next.keys().copied().collect();
+        starts.sort_unstable();
+        let mut loops = Vec::new();
+        for s in starts {
+            while let Some(first) = next.get_mut(&s).and_then(|v| v.pop()) {
+                let mut chain = vec![s];
+                let mut cur = first;
+                while cur != s {
+                    chain.push(cur);
+                    match next.get_mut(&cur).and_then(|v| v.pop()) {
+                        Some(n) => cur = n,
+                        None => break,
+                    }
+                }
+                loops.push(chain);
+            }
+        }
+        loops
+    }
+
+    /// Connected components of faces (sharing a vertex), each as a list of face indices.
+    pub fn connected_components(&self) -> Vec<Vec<u32>> {
+        let n = self.positions.len();
+        let mut uf = UnionFind::new(n);
+        for t in &self.triangles {
+            let (a, b, c) = (t[0] as usize, t[1] as usize, t[2] as usize);
+            if a < n && b < n && c < n {
+                uf.union(a, b);
+                uf.union(b, c);
+            }
+        }
+        let mut by_root: HashMap<usize, Vec<u32>> = HashMap::new();
+        for (f, t) in self.triangles.iter().enumerate() {
+            if (t[0] as usize) < n {
+                by_root.entry(uf.find(t[0] as usize)).or_default().push(f as u32);
+            }
+        }
+        let mut comps: Vec<Vec<u32>> = by_root.into_values().collect();
+        comps.sort_by_key(|c| std::cmp::Reverse(c.len()));
+        comps
+    }
+
+    /// The faces of the named group, if it exists.
+    pub fn group(&self, name: &str) -> Option<&FaceGroup> {
+        self.groups.iter().find(|g| g.name == name)
+    }
+
+    /// A new mesh of the given faces only, with unused vertices dropped (UVs and normals kept).
+    pub fn submesh(&self, faces: &[u32]) -> TriMesh {
+        let mut remap = vec![u32::MAX; self.positions.len()];
+        let mut out = TriMesh::default();
+        let mut uvs = self.uvs.as_ref().map(|_| Vec::new());
+        let mut normals = self.normals.as_ref().map(|_| Vec::new());
+        for &f in faces {
+            let t = self.triangles[f as usize];
+            let mut nt = [0u32; 3];
+            for k in 0..3 {
+                let v = t[k] as usize;
+                if remap[v] == u32::MAX {
+                    remap[v] = out.positions.len() as u32;
+                    out.positions.push(self.positions[v]);
+                    if let (Some(dst), Some(src)) = (uvs.as_mut(), self.uvs.as_ref()) {
+                        dst.push(src[v]);
+                    }
+                    if let (Some(dst), Some(src)) = (normals.as_mut(), self.normals.as_ref()) {
+                        dst.push(src[v]);
+                    }
+                }
+                nt[k] = remap[v];
+            }
+            out.triangles.push(nt);
+        }
+        out.uvs = uvs;
+        out.normals = normals;
+        out
+    }
+
+    /// Appends `other`, offsetting its indices; its groups are appended too.
+    pub fn append(&mut self, other: &TriMesh) {
+        let base = self.positions.len() as u32;
+        let fbase = self.triangles.len() as u32;
+        let had_uvs = self.uvs.is_some() || self.positions.is_empty();
+        self.positions.extend_from_slice(&other.positions);
+        self.triangles.extend(other.triangles.iter().map(|t| [t[0] + base, t[1] + base, t[2] + base]));
+        match (&mut self.uvs, &other.uvs) {
+            (Some(a), Some(b)) => a.extend_from_slice(b),
+            (Some(a), None) => a.extend(std::iter::repeat_n(Vec2::ZERO, other.positions.len())),
+            (None, Some(b)) if had_uvs => self.uvs = Some(b.clone()),
+            _ => {}
+        }
+        match (&mut self.normals, &other.normals) {
+            (Some(a), Some(b)) => a.extend_from_slice(b),
+            _ => self.normals = None,
+        }
+        for g in &other.groups {
+            let faces = g.faces.iter().map(|f| f + fbase);
+            match self.groups.iter_mut().find(|h| h.name == g.name) {
+                Some(h) => h.faces.extend(faces),
+                None => self.groups.push(FaceGroup { name: g.name.clone(), faces: faces.collect() }),
+            }
+        }
+    }
+
+    /// Multiplies every position by `s` (unit conversion).
+    pub fn scale(&mut self, s: f32) {
+        for p in &mut self.positions {
+            *p *= s;
+        }
+    }
+
+    /// Reverses every triangle's winding (and normals).
+    pub fn flip(&mut self) {
+        for t in &mut self.triangles {
+            t.swap(1, 2);
+        }
+        if let Some(n) = &mut self.normals {
+            for v in n {
+                *v = -*v;
+            }
+        }
+    }
+
+    /// For each face, the index of its group in `groups` (None where it has no group).
+    pub fn face_group_index(&self) -> Vec<Option<usize>> {
+        let mut out = vec![None; self.triangles.len()];
+        for (gi, g) in self.groups.iter().enumerate() {
+            for &f in &g.faces {
+                if let Some(slot) = out.get_mut(f as usize) {
+                    *slot = Some(gi);
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Disjoint sets over `0..n` with path halving.
+pub struct UnionFind {
+    parent: Vec<usize>,
+}
+
+impl UnionFind {
+    pub fn new(n: usize) -> Self {
+        UnionFind { parent: (0..n).collect() }
+    }
+    pub fn find(&mut self, mut x: usize) -> usize {
+        while self.parent[x] != x {
+            self.parent[x] = self.parent[self.parent[x]];
+            x = self.parent[x];
+        }
+        x
+    }
+    pub fn union(&mut self, a: usize, b: usize) {
+        let (ra, rb) = (self.find(a), self.find(b));
+        if ra != rb {
+            self.parent[ra.max(rb)] = ra.min(rb);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A unit cube, closed and outward-wound.
+    pub fn cube() -> TriMesh {
+        let p = (0..8).map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32)).collect();
+        let t = vec![
+            [0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
+            [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5],
+        ];
+        TriMesh::new(p, t)
+    }
+
+    #[test]
+    fn cube_measures() {
+        let c = cube();
+        assert!((c.area() - 6.0).abs() < 1e-9);
+        assert!((c.signed_volume() - 1.0).abs() < 1e-9);
+        assert!(c.boundary_loops().is_empty());
+        assert_eq!(c.connected_components().len(), 1);
+        assert_eq!(c.edge_adjacency().faces_of_edge.len(), 18);
+    }
+
+    #[test]
+    fn open_cube_has_one_square_boundary() {
+        let mut c = cube();
+        c.triangles.truncate(10); // drop the x = 1 side
+        let loops = c.boundary_loops();
+        assert_eq!(loops.len(), 1);
+        assert_eq!(loops[0].len(), 4);
+    }
+}

@@ -1,0 +1,15 @@
+//! The geometry core: meshes, validation, import/export, implicit surfaces, slicing, clipping
+//! and inside tests. Knows nothing of bodies or garments, and nothing of Bevy.
+
+pub mod clip;
+pub mod inside;
+pub mod io;
+pub mod marching;
+pub mod mesh;
+pub mod primitives;
+pub mod sdf;
+pub mod slice;
+pub mod validate;
+
+pub use mesh::{Aabb, FaceGroup, TriMesh};
+pub use validate::{validate, ValidMesh, ValidationError, ValidationReport};

@@ -1,0 +1,254 @@
+//! Plane slicing: cut a mesh with a plane into ordered loops of points, each point carrying the
+//! mesh edge it lies on; loop perimeter, area, centroid and convex hull (the tape-measure girth).
+//!
+//! A vertex exactly on the plane counts as above it, so every crossing lies strictly inside an
+//! edge and loops never pass through a vertex twice. Chains that cannot close (open or
+//! non-manifold meshes) are returned as open loops, not dropped.
+
+use glam::{DVec2, Vec3};
+use std::collections::HashMap;
+
+/// A cutting plane: points `p` with `(p - origin) · normal = 0`.
+#[derive(Clone, Copy, Debug)]
+pub struct Plane {
+    pub origin: Vec3,
+    pub normal: Vec3,
+}
+
+impl Plane {
+    /// The horizontal plane y = `height`.
+    pub fn horizontal(height: f32) -> Plane {
+        Plane { origin: Vec3::new(0.0, height, 0.0), normal: Vec3::Y }
+    }
+    pub fn distance(&self, p: Vec3) -> f32 {
+        (p - self.origin).dot(self.normal)
+    }
+    /// An orthonormal basis (u, v) of the plane, for 2D work.
+    pub fn basis(&self) -> (Vec3, Vec3) {
+        let n = self.normal.normalize();
+        if n.y.abs() > 0.99 {
+            // Horizontal planes map to (x, z) so that 2D results read in body coordinates.
+            let u = Vec3::X;
+            (u, n.cross(u).normalize() * -1.0)
+        } else {
+            let u = Vec3::Y.cross(n).normalize();
+            (u, n.cross(u))
+        }
+    }
+}
+
+/// A point of a slice loop: where the plane crosses edge (a, b), at `a + t (b - a)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoopPoint {
+    pub position: Vec3,
+    pub edge: (u32, u32),
+    pub t: f32,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct SliceLoop {
+    pub points: Vec<LoopPoint>,
+    pub closed: bool,
+}
+
+impl SliceLoop {
+    pub fn positions(&self) -> impl Iterator<Item = Vec3> + '_ {
+        self.points.iter().map(|p| p.position)
+    }
+    /// Length of the polyline, closing segment included when closed (m).
+    pub fn perimeter(&self) -> f64 {
+        let n = self.points.len();
+        if n < 2 {
+            return 0.0;
+        }
+        let segs = if self.closed { n } else { n - 1 };
+        (0..segs).map(|i| (self.points[(i + 1) % n].position - self.points[i].position).as_dvec3().length()).sum()
+    }
+    pub fn centroid(&self) -> Vec3 {
+        let s: glam::DVec3 = self.points.iter().map(|p| p.position.as_dvec3()).sum();
+        (s / self.points.len().max(1) as f64).as_vec3()
+    }
+    /// The loop in the plane's 2D basis.
+    pub fn project(&self, plane: &Plane) -> Vec<DVec2> {
+        let (u, v) = plane.basis();
+        self.points
+            .iter()
+            .map(|p| {
+                let d = (p.position - plane.origin).as_dvec3();
+                DVec2::new(d.dot(u.as_dvec3()), d.dot(v.as_dvec3()))
+            })
+            .collect()
+    }
+    /// Enclosed area (absolute, m²) of the closed loop in its plane.
+    pub fn area(&self, plane: &Plane) -> f64 {
+        polygon_area(&self.project(plane)).abs()
+    }
+    /// Perimeter of the convex hull: the girth a tape measure reads around this loop (m).
+    pub fn hull_perimeter(&self, plane: &Plane) -> f64 {
+        let hull = convex_hull(&self.project(plane));
+        closed_length(&hull)
+    }
+    /// Whether the 2D point `q` (in the plane basis) lies inside this closed loop.
+    pub fn contains_2d(&self, plane: &Plane, q: DVec2) -> bool {
+        point_in_polygon(&self.project(plane), q)
+    }
+    /// Whether `other` lies inside this loop (tested at its first point).
+    pub fn contains_loop(&self, plane: &Plane, other: &SliceLoop) -> bool {
+        other.project(plane).first().is_some_and(|&q| self.contains_2d(plane, q))
+    }
+}
+
+/// Cuts `mesh` (positions + triangles) with `plane`.
+pub fn slice(positions: &[Vec3], triangles: &[[u32; 3]], plane: &Plane) -> Vec<SliceLoop> {
+    let d: Vec<f32> = positions.iter().map(|&p| plane.distance(p)).collect();
+    slice_with_distances(positions, triangles, &d, 0.0)
+}
+
+/// The core of `slice`: `d` is a per-vertex signed height, the cut is at `d = level`.
+pub fn slice_with_distances(positions: &[Vec3], triangles: &[[u32; 3]], d: &[f32], level: f32) -> Vec<SliceLoop> {
+    // One directed segment per crossed triangle, from the edge where the surface goes up through
+    // the plane to the edge where it comes down (so loops wind consistently with the faces).
+    let mut next: HashMap<(u32, u32), (u32, u32)> = HashMap::new();
+    let mut starts: Vec<(u32, u32)> = Vec::new();
+    let n = positions.len();
+    for t in triangles {
+        if t.iter().any(|&v| v as usize >= n) {
+            continue;
+        }
+        let above = t.map(|v| d[v as usize] >= level);
+        if above[0] == above[1] && above[1] == above[2] {
+            continue;
+        }
+        let mut exit = None;
+        let mut entry = None;
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let (ua, ub) = (above[k], above[(k + 1) % 3]);
+            if ua && !ub {
+                exit = Some(crate::geom::mesh::edge_key(a, b));
+            } else if !ua && ub {
+                entry = Some(crate::geom::mesh::edge_key(a, b));
+            }
+        }
+        if let (Some(e0), Some(e1)) = (entry, exit) {
+            if next.insert(e0, e1).is_none() {
+                starts.push(e0);
+            }
+        }
+    }
+    let point = |e: (u32, u32)| {
+        let (da, db) = (d[e.0 as usize] - level, d[e.1 as usize] - level);
+        let t = (da / (da - db)).clamp(0.0, 1.0);
+        let (pa, pb) = (positions[e.0 as usize], positions[e.1 as usize]);
+        LoopPoint { position: pa + (pb - pa) * t, edge: e, t }
+    };
+    // Chains that do not close: find their true starts (edges no segment leads to).
+    let mut has_pred: std::collections::HashSet<(u32, u32)> = std::collections::HashSet::with_capacity(next.len());
+    for v in next.values() {
+        has_pred.insert(*v);
+    }
+    let mut order: Vec<(u32, u32)> = starts.iter().copied().filter(|s| !has_pred.contains(s)).collect();
+    order.extend(starts.iter().copied().filter(|s| has_pred.contains(s)));
+    let mut loops = Vec::new();
+    for s in order {
+        if !next.contains_key(&s) {
+            continue;
+        }
+        let mut pts = vec![point(s)];
+        let mut cur = s;
+        let mut closed = false;
+        while let Some(nx) = next.remove(&cur) {
+            if nx == s {
+                closed = true;
+                break;
+            }
+            pts.push(point(nx));
+            cur = nx;
+        }
+        loops.push(SliceLoop { points: pts, closed });
+    }
+    loops
+}
+
+pub fn polygon_area(p: &[DVec2]) -> f64 {
+    let n = p.len();
+    (0..n).map(|i| p[i].perp_dot(p[(i + 1) % n])).sum::<f64>() * 0.5
+}
+
+fn closed_length(p: &[DVec2]) -> f64 {
+    let n = p.len();
+    if n < 2 {
+        return 0.0;
+    }
+    (0..n).map(|i| (p[(i + 1) % n] - p[i]).length()).sum()
+}
+
+/// Convex hull (Andrew's monotone chain), counter-clockwise, no collinear points.
+pub fn convex_hull(points: &[DVec2]) -> Vec<DVec2> {
+    let mut p: Vec<DVec2> = points.to_vec();
+    p.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    p.dedup();
+    if p.len() < 3 {
+        return p;
+    }
+    let mut h: Vec<DVec2> = Vec::with_capacity(p.len() * 2);
+    for pass in 0..2 {
+        let start = h.len();
+        let iter: Box<dyn Iterator<Item = &DVec2>> = if pass == 0 { Box::new(p.iter()) } else { Box::new(p.iter().rev()) };
+        for &q in iter {
+            while h.len() >= start + 2 && (h[h.len() - 1] - h[h.len() - 2]).perp_dot(q - h[h.len() - 2]) <= 0.0 {
+                h.pop();
+            }
+            h.push(q);
+        }
+        h.pop();
+    }
+    h
+}
+
+pub fn point_in_polygon(poly: &[DVec2], q: DVec2) -> bool {
+    let n = poly.len();
+    let mut inside = false;
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        if (a.y > q.y) != (b.y > q.y) && q.x < a.x + (q.y - a.y) * (b.x - a.x) / (b.y - a.y) {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::primitives::cylinder;
+
+    #[test]
+    fn cylinder_slices_into_one_closed_loop_of_its_polygon_perimeter() {
+        let (r, n) = (0.15f32, 64usize);
+        let c = cylinder(r, 1.0, n, 8);
+        let plane = Plane::horizontal(0.43);
+        let loops = slice(&c.positions, &c.triangles, &plane);
+        assert_eq!(loops.len(), 1);
+        assert!(loops[0].closed);
+        let exact = 2.0 * n as f64 * r as f64 * (std::f64::consts::PI / n as f64).sin();
+        assert!((loops[0].perimeter() - exact).abs() / exact < 1e-6, "{} vs {exact}", loops[0].perimeter());
+        assert!((loops[0].hull_perimeter(&plane) - exact).abs() / exact < 1e-6);
+    }
+
+    #[test]
+    fn plane_through_vertices_still_closes() {
+        let c = cylinder(0.1, 1.0, 32, 4);
+        let loops = slice(&c.positions, &c.triangles, &Plane::horizontal(0.5)); // a ring of vertices
+        assert_eq!(loops.len(), 1);
+        assert!(loops[0].closed);
+    }
+
+    #[test]
+    fn hull_of_square_with_inner_points() {
+        let pts = [DVec2::ZERO, DVec2::X, DVec2::ONE, DVec2::Y, DVec2::splat(0.5), DVec2::new(0.5, 0.0)];
+        let h = convex_hull(&pts);
+        assert_eq!(h.len(), 4);
+        assert!((polygon_area(&h) - 1.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,9 @@
+//! hakka-museum: a navigable 3D virtual museum of Hakka cardigans (客家大襟衫).
+//!
+//! The core (`geom`, `body`, `garment`, `collection`) has no Bevy in it; the museum app is in
+//! `app`, behind the default feature `app`. See ARCHITECTURE.md.
+
+pub mod body;
+pub mod geom;
+
+pub use glam;

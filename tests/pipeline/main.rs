@@ -1,0 +1,4 @@
+//! Core integration tests (no Bevy): one binary, a module per area.
+
+mod body;
+mod data;
