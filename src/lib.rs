@@ -3,7 +3,12 @@
 //! The core (`geom`, `body`, `garment`, `collection`) has no Bevy in it; the museum app is in
 //! `app`, behind the default feature `app`. See ARCHITECTURE.md.
 
+#[cfg(feature = "app")]
+pub mod app;
 pub mod body;
+pub mod collection;
+pub mod garment;
 pub mod geom;
+pub mod picture;
 
 pub use glam;

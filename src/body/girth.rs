@@ -19,8 +19,8 @@ pub struct Girth {
 pub fn torso_girth_at(mesh: &TriMesh, y: f32, axis: Vec2) -> Option<Girth> {
     let plane = Plane::horizontal(y);
     let loops = slice(&mesh.positions, &mesh.triangles, &plane);
-    // Plane basis of a horizontal plane is (x, -z): see `Plane::basis`.
-    let q = DVec2::new(axis.x as f64, -(axis.y as f64));
+    // The 2D basis of a horizontal plane is (x, z): see `Plane::basis`.
+    let q = DVec2::new(axis.x as f64, axis.y as f64);
     loops
         .iter()
         .filter(|l| l.closed && l.contains_2d(&plane, q))

@@ -1,4 +1,5 @@
 //! Core integration tests (no Bevy): one binary, a module per area.
 
 mod body;
+mod cardigan;
 mod data;

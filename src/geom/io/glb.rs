@@ -217,6 +217,8 @@ pub struct GlbPart<'a> {
     pub base_colour: [f32; 4],
     /// Single-layer garments are seen from both sides.
     pub double_sided: bool,
+    /// Face groups drawn in another colour (contrast edging).
+    pub group_colours: &'a [(&'a str, [f32; 4])],
 }
 
 /// A self-contained GLB (JSON + one binary chunk) of the parts.
@@ -286,7 +288,7 @@ pub fn write_glb(parts: &[GlbPart]) -> Vec<u8> {
             }
             let iv = push_view(&mut bin, &ib, 34963);
             accessors.push(json!({"bufferView": iv, "componentType": 5125, "count": faces.len() * 3, "type": "SCALAR"}));
-            let [r, g, b, a] = part.base_colour;
+            let [r, g, b, a] = part.group_colours.iter().find(|(n, _)| *n == name).map_or(part.base_colour, |c| c.1);
             materials.push(json!({"name": name, "doubleSided": part.double_sided,
                 "pbrMetallicRoughness": {"baseColorFactor": [r, g, b, a], "metallicFactor": 0.0, "roughnessFactor": 0.85}}));
             let mut attrs = json!({"POSITION": pos_acc, "NORMAL": nrm_acc});

@@ -212,7 +212,7 @@ pub fn export(mesh: &TriMesh, format: Format, base_colour: [f32; 4]) -> Vec<u8> 
     match format {
         Format::Obj => write_obj(mesh).into_bytes(),
         Format::Ply => write_ply(mesh),
-        Format::Gltf | Format::Glb => write_glb(&[GlbPart { name: "mesh", mesh, base_colour, double_sided: true }]),
+        Format::Gltf | Format::Glb => write_glb(&[GlbPart { name: "mesh", mesh, base_colour, double_sided: true, group_colours: &[] }]),
     }
 }
 

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Installs the system packages the museum needs on Debian/Ubuntu (skips what is there):
+# build tools for Bevy's -sys crates, lld, and Mesa's software Vulkan + Xvfb for rendering
+# without a GPU or display.
+set -euo pipefail
+PACKAGES=(pkg-config libudev-dev libwayland-dev libxkbcommon-dev libx11-dev libxi-dev libxcursor-dev libxrandr-dev
+          mesa-vulkan-drivers libvulkan1 xvfb xauth lld)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  echo "installing: ${missing[*]}"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

@@ -1,0 +1,76 @@
+//! The museum app (Bevy): a round hall recalling a Hakka tulou with the collection on plinths, a
+//! walking camera, labels in Chinese and English, and a one-frame `shot` for machines with no
+//! GPU. Thin over the core: every geometry question is answered by `crate::geom`/`collection`.
+
+mod camera;
+pub mod convert;
+mod exhibits;
+mod hall;
+mod labels;
+mod shot;
+
+use bevy::prelude::*;
+use bevy::window::WindowResolution;
+use std::path::PathBuf;
+
+/// How the museum is started.
+#[derive(Clone, Debug, Resource)]
+pub struct MuseumOptions {
+    /// The collection folder shown in the hall.
+    pub collection: PathBuf,
+    /// Render one frame to a PNG and quit, instead of running interactively.
+    pub shot: Option<ShotRequest>,
+}
+
+impl Default for MuseumOptions {
+    fn default() -> Self {
+        MuseumOptions { collection: PathBuf::from("assets/collection"), shot: None }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct ShotRequest {
+    pub path: PathBuf,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// The order of the museum's per-frame work, set once.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum MuseumSystems {
+    /// Keyboard and mouse into camera intent.
+    Input,
+    /// Camera and exhibit motion.
+    Move,
+}
+
+/// The museum's plugins, without the window and renderer (headless tests add `MinimalPlugins`).
+pub fn museum_plugins(app: &mut App) {
+    app.configure_sets(Update, (MuseumSystems::Input, MuseumSystems::Move).chain());
+    exhibits::plugin(app);
+}
+
+/// Runs the museum until its window closes (or, with a shot request, until the picture is saved).
+pub fn run(options: MuseumOptions) {
+    let (w, h) = options.shot.as_ref().map_or((1280, 720), |s| (s.width, s.height));
+    let mut app = App::new();
+    app.add_plugins(DefaultPlugins.set(WindowPlugin {
+        primary_window: Some(Window {
+            title: "Hakka Cardigan Museum · 客家大襟衫博物馆".into(),
+            resolution: WindowResolution::new(w, h),
+            ..default()
+        }),
+        ..default()
+    }))
+    .add_plugins(bevy_egui::EguiPlugin::default())
+    .insert_resource(ClearColor(Color::srgb(0.62, 0.74, 0.86)))
+    .insert_resource(options.clone());
+    museum_plugins(&mut app);
+    hall::plugin(&mut app);
+    camera::plugin(&mut app);
+    labels::plugin(&mut app);
+    if options.shot.is_some() {
+        shot::plugin(&mut app);
+    }
+    app.run();
+}

@@ -1,0 +1,30 @@
+//! `shot`: wait until the hall has been drawn for a while (pipelines compiled, meshes uploaded),
+//! capture the primary window, write the PNG and quit. Gives up with an error after a time limit.
+
+use super::MuseumOptions;
+use bevy::prelude::*;
+use bevy::render::view::screenshot::{save_to_disk, Screenshot, ScreenshotCaptured};
+
+pub(super) fn plugin(app: &mut App) {
+    app.add_systems(Update, take_shot);
+}
+
+/// Frames drawn before the capture: enough for shaders to compile on a software rasteriser.
+const SETTLE_FRAMES: u32 = 30;
+/// Seconds after which the shot gives up.
+const TIME_LIMIT_S: f32 = 300.0;
+
+fn take_shot(mut commands: Commands, options: Res<MuseumOptions>, mut frames: Local<u32>, time: Res<Time<Real>>, mut exit: MessageWriter<AppExit>) {
+    let Some(shot) = &options.shot else { return };
+    *frames += 1;
+    if *frames == SETTLE_FRAMES {
+        let path = shot.path.clone();
+        commands.spawn(Screenshot::primary_window()).observe(save_to_disk(path)).observe(|_: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| {
+            exit.write(AppExit::Success);
+        });
+    }
+    if time.elapsed_secs() > TIME_LIMIT_S {
+        error!("the frame could not be captured within {TIME_LIMIT_S} s");
+        exit.write(AppExit::error());
+    }
+}

@@ -1,0 +1,48 @@
+//! Reading and writing files for the commands (the core itself never touches the file system).
+
+use super::CliError;
+use hakka_museum::geom::io::{self, Format, ImportOptions, ImportReport};
+use hakka_museum::geom::TriMesh;
+use std::path::{Path, PathBuf};
+
+/// The collection folder: the one given, else `assets/collection` of the working folder, else
+/// the one beside the sources this binary was built from.
+pub fn collection_dir(given: Option<&Path>) -> PathBuf {
+    if let Some(p) = given {
+        return p.to_path_buf();
+    }
+    let local = PathBuf::from("assets/collection");
+    if local.is_dir() {
+        return local;
+    }
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection")
+}
+
+pub fn load_mesh(path: &Path, opts: &ImportOptions) -> Result<(TriMesh, ImportReport), CliError> {
+    let io_err = |source| CliError::Io { path: path.to_path_buf(), source };
+    let fmt = Format::from_path(&path.to_string_lossy()).map_err(|e| CliError::Message(e.to_string()))?;
+    let len = std::fs::metadata(path).map_err(io_err)?.len() as usize;
+    if len > opts.max_bytes {
+        return Err(CliError::Import { path: path.to_path_buf(), source: io::IoError::TooLarge { bytes: len, limit: opts.max_bytes } });
+    }
+    let bytes = std::fs::read(path).map_err(io_err)?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let resolve = move |uri: &str| -> Option<Vec<u8>> {
+        if uri.contains("..") || uri.starts_with('/') {
+            return None;
+        }
+        std::fs::read(dir.join(uri)).ok()
+    };
+    io::import(&bytes, fmt, opts, &resolve).map_err(|source| CliError::Import { path: path.to_path_buf(), source })
+}
+
+/// Writes `data` to a temporary file beside `path`, then renames it over `path`.
+pub fn write_atomic(path: &Path, data: &[u8]) -> Result<(), CliError> {
+    let io_err = |source| CliError::Io { path: path.to_path_buf(), source };
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(io_err)?;
+    }
+    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
+    std::fs::write(&tmp, data).map_err(io_err)?;
+    std::fs::rename(&tmp, path).map_err(io_err)
+}

@@ -1,0 +1,183 @@
+//! Command-line interface: argument parsing and the file-system side of every command.
+
+mod files;
+mod generate;
+
+use clap::{Parser, Subcommand};
+use hakka_museum::geom::io::{self, Format, ImportOptions, Units};
+use hakka_museum::geom::validate;
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(name = "hakka-museum", version, about = "A 3D virtual museum of Hakka cardigans (客家大襟衫). With no command, opens the museum.")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    /// The collection folder the museum shows (default: the built-in assets/collection).
+    #[arg(long, global = true)]
+    pub collection: Option<PathBuf>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Generate a body, a cardigan or a whole collection.
+    #[command(subcommand)]
+    Generate(generate::GenerateCommand),
+    /// Print a mesh file's validation report.
+    Info {
+        file: PathBuf,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+        /// The file's length unit (m, dm, cm, mm); detected from the size when left out.
+        #[arg(long)]
+        units: Option<String>,
+    },
+    /// Convert a mesh between OBJ, PLY and GLB (by the file extensions).
+    Convert {
+        input: PathBuf,
+        output: PathBuf,
+        #[arg(long)]
+        units: Option<String>,
+    },
+    /// Check that a rendered PNG is not blank and shows a cloth colour (used by CI).
+    CheckPicture {
+        file: PathBuf,
+        /// blue, black or grey: the share of such pixels must be at least 0.2 %.
+        #[arg(long)]
+        expect_colour: Option<String>,
+    },
+    /// Render one frame of the museum to a PNG, with no GPU or display needed (lavapipe + Xvfb).
+    Shot {
+        #[arg(long)]
+        out: PathBuf,
+        /// What to show: hall.
+        #[arg(long, default_value = "hall")]
+        view: String,
+        #[arg(long, default_value_t = 1280)]
+        width: u32,
+        #[arg(long, default_value_t = 720)]
+        height: u32,
+    },
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    #[error("{0}")]
+    Message(String),
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}: {source}")]
+    Import { path: PathBuf, source: io::IoError },
+    #[error(transparent)]
+    Store(#[from] hakka_museum::collection::StoreError),
+    #[error(transparent)]
+    Build(#[from] hakka_museum::collection::builtin::BuildError),
+    #[error(transparent)]
+    Body(#[from] hakka_museum::body::parametric::BodyError),
+    #[error(transparent)]
+    Cardigan(#[from] hakka_museum::garment::cardigan::CardiganError),
+}
+
+pub fn parse_units(s: &Option<String>) -> Result<Option<Units>, CliError> {
+    match s {
+        None => Ok(None),
+        Some(u) => Units::parse(u).map(Some).ok_or_else(|| CliError::Message(format!("unknown unit '{u}'; use m, dm, cm or mm"))),
+    }
+}
+
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    let collection = files::collection_dir(cli.collection.as_deref());
+    match cli.command {
+        None => run_museum(collection),
+        Some(Command::Generate(g)) => generate::run(g),
+        Some(Command::Info { file, json, units }) => {
+            let opts = ImportOptions::default().with_units(parse_units(&units)?);
+            let (mesh, report) = files::load_mesh(&file, &opts)?;
+            let v = validate(&mesh);
+            if json {
+                let out = serde_json::json!({"file": file, "import": report, "validation": v, "problems": v.problems()});
+                println!("{}", serde_json::to_string_pretty(&out).expect("plain JSON"));
+            } else {
+                println!("{}: {:?}, {} vertices, {} triangles", file.display(), report.format, v.vertices, v.triangles);
+                for n in &report.notes {
+                    println!("  note: {n}");
+                }
+                println!("  size: {:.3} × {:.3} × {:.3} m", v.bbox_max[0] - v.bbox_min[0], v.bbox_max[1] - v.bbox_min[1], v.bbox_max[2] - v.bbox_min[2]);
+                println!("  area {:.4} m², {} components, {} boundary loops, {}", v.area_m2, v.components, v.boundary_loops, if v.watertight { format!("watertight, volume {:.5} m³", v.volume_m3) } else { "not watertight".into() });
+                if !report.groups.is_empty() {
+                    println!("  groups: {}", report.groups.join(", "));
+                }
+                let problems = v.problems();
+                if problems.is_empty() {
+                    println!("  no problems found");
+                }
+                for p in problems {
+                    println!("  problem: {p}");
+                }
+            }
+            Ok(())
+        }
+        Some(Command::Convert { input, output, units }) => {
+            let opts = ImportOptions::default().with_units(parse_units(&units)?);
+            let (mesh, report) = files::load_mesh(&input, &opts)?;
+            let fmt = Format::from_path(&output.to_string_lossy()).map_err(|e| CliError::Message(e.to_string()))?;
+            files::write_atomic(&output, &io::export(&mesh, fmt, [0.6, 0.6, 0.6, 1.0]))?;
+            for n in &report.notes {
+                eprintln!("note: {n}");
+            }
+            eprintln!("wrote {} ({} triangles)", output.display(), mesh.triangles.len());
+            Ok(())
+        }
+        Some(Command::CheckPicture { file, expect_colour }) => {
+            let bytes = std::fs::read(&file).map_err(|source| CliError::Io { path: file.clone(), source })?;
+            let s = hakka_museum::picture::picture_stats(&bytes).map_err(|e| CliError::Message(format!("{}: {e}", file.display())))?;
+            println!("{}", serde_json::to_string(&s).expect("plain JSON"));
+            if s.luminance_std < 8.0 {
+                return Err(CliError::Message(format!("{} is blank (luminance deviation {:.1})", file.display(), s.luminance_std)));
+            }
+            let share = match expect_colour.as_deref() {
+                None => None,
+                Some("blue") => Some(s.blue_cloth),
+                Some("black") => Some(s.black_cloth),
+                Some("grey") => Some(s.grey_cloth),
+                Some(c) => return Err(CliError::Message(format!("unknown colour '{c}'; use blue, black or grey"))),
+            };
+            if let Some(share) = share.filter(|&x| x < 0.002) {
+                return Err(CliError::Message(format!("{} shows too little of the expected cloth colour ({:.3} %)", file.display(), share * 100.0)));
+            }
+            Ok(())
+        }
+        Some(Command::Shot { out, view, width, height }) => run_shot(collection, out, view, width, height),
+    }
+}
+
+#[cfg(feature = "app")]
+fn run_museum(collection: PathBuf) -> Result<(), CliError> {
+    hakka_museum::app::run(hakka_museum::app::MuseumOptions { collection, ..Default::default() });
+    Ok(())
+}
+
+#[cfg(not(feature = "app"))]
+fn run_museum(_collection: PathBuf) -> Result<(), CliError> {
+    Err(CliError::Message("this build has no museum app (built without the 'app' feature); see --help for the commands".into()))
+}
+
+#[cfg(feature = "app")]
+fn run_shot(collection: PathBuf, out: PathBuf, view: String, width: u32, height: u32) -> Result<(), CliError> {
+    if view != "hall" {
+        return Err(CliError::Message(format!("unknown view '{view}'; this version shows: hall")));
+    }
+    let opts = hakka_museum::app::MuseumOptions { collection, shot: Some(hakka_museum::app::ShotRequest { path: out.clone(), width, height }), ..Default::default() };
+    hakka_museum::app::run(opts);
+    if !out.exists() {
+        return Err(CliError::Message(format!("no picture was written to {}; is a Vulkan driver (mesa-vulkan-drivers) installed and a display (xvfb-run) available?", out.display())));
+    }
+    eprintln!("wrote {}", out.display());
+    Ok(())
+}
+
+#[cfg(not(feature = "app"))]
+fn run_shot(_: PathBuf, _: PathBuf, _: String, _: u32, _: u32) -> Result<(), CliError> {
+    Err(CliError::Message("this build cannot render (built without the 'app' feature)".into()))
+}

@@ -1,0 +1,127 @@
+//! Reading and writing the collection folder, atomically per exhibit.
+
+use super::manifest::{valid_id, Exhibit};
+use std::fs;
+use std::path::{Path, PathBuf};
+
+pub const MANIFEST: &str = "exhibit.ron";
+pub const GARMENT: &str = "garment.glb";
+
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    #[error("'{0}' is not a valid exhibit id; use lowercase letters, digits and '-' (at most 64)")]
+    BadId(String),
+    #[error("could not write the exhibit to {path}: {source}; the collection is unchanged")]
+    Write { path: PathBuf, source: std::io::Error },
+    #[error("could not read the collection folder {path}: {source}")]
+    ReadDir { path: PathBuf, source: std::io::Error },
+}
+
+/// One exhibit read from disk.
+#[derive(Clone, Debug)]
+pub struct LoadedExhibit {
+    pub exhibit: Exhibit,
+    pub dir: PathBuf,
+    pub garment_glb: Vec<u8>,
+}
+
+/// Something in the collection folder that could not be read, and why.
+#[derive(Clone, Debug)]
+pub struct SkippedExhibit {
+    pub path: PathBuf,
+    pub reason: String,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct LoadedCollection {
+    pub exhibits: Vec<LoadedExhibit>,
+    pub skipped: Vec<SkippedExhibit>,
+}
+
+/// Writes `exhibit` with its garment into `dir/<id>/`, replacing any earlier version whole.
+pub fn write_exhibit(dir: &Path, exhibit: &Exhibit, garment_glb: &[u8]) -> Result<PathBuf, StoreError> {
+    if !valid_id(&exhibit.id) {
+        return Err(StoreError::BadId(exhibit.id.clone()));
+    }
+    let wrap = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| StoreError::Write { path: path.clone(), source }
+    };
+    fs::create_dir_all(dir).map_err(wrap(dir))?;
+    let tmp = dir.join(format!(".tmp-{}-{}", exhibit.id, std::process::id()));
+    let _ = fs::remove_dir_all(&tmp);
+    fs::create_dir(&tmp).map_err(wrap(&tmp))?;
+    let manifest = ron::ser::to_string_pretty(exhibit, ron::ser::PrettyConfig::default()).expect("an exhibit serialises");
+    let write = |name: &str, data: &[u8]| -> Result<(), StoreError> {
+        let p = tmp.join(name);
+        let mut f = fs::File::create(&p).map_err(wrap(&p))?;
+        std::io::Write::write_all(&mut f, data).map_err(wrap(&p))?;
+        f.sync_all().map_err(wrap(&p))
+    };
+    write(GARMENT, garment_glb)?;
+    write(MANIFEST, manifest.as_bytes())?;
+    let target = dir.join(&exhibit.id);
+    if target.exists() {
+        // Move the old version aside first: a rename onto a non-empty folder fails.
+        let old = dir.join(format!(".old-{}-{}", exhibit.id, std::process::id()));
+        fs::rename(&target, &old).map_err(wrap(&target))?;
+        fs::rename(&tmp, &target).map_err(wrap(&target))?;
+        let _ = fs::remove_dir_all(&old);
+    } else {
+        fs::rename(&tmp, &target).map_err(wrap(&target))?;
+    }
+    if let Ok(d) = fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+    Ok(target)
+}
+
+/// Removes the exhibit `id` (moved aside, then deleted, so the listing never shows half of it).
+pub fn remove_exhibit(dir: &Path, id: &str) -> Result<bool, StoreError> {
+    if !valid_id(id) {
+        return Err(StoreError::BadId(id.to_string()));
+    }
+    let target = dir.join(id);
+    if !target.exists() {
+        return Ok(false);
+    }
+    let gone = dir.join(format!(".old-{}-{}", id, std::process::id()));
+    fs::rename(&target, &gone).map_err(|source| StoreError::Write { path: target.clone(), source })?;
+    let _ = fs::remove_dir_all(&gone);
+    Ok(true)
+}
+
+/// Reads every exhibit folder of `dir` (sorted by id); temporary folders of unfinished writes
+/// are ignored, unreadable exhibits reported in `skipped`.
+pub fn load_collection(dir: &Path) -> Result<LoadedCollection, StoreError> {
+    let entries = fs::read_dir(dir).map_err(|source| StoreError::ReadDir { path: dir.to_path_buf(), source })?;
+    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_dir()).collect();
+    paths.sort();
+    let mut out = LoadedCollection::default();
+    for path in paths {
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("").to_string();
+        if name.starts_with('.') {
+            continue;
+        }
+        match read_one(&path) {
+            Ok(mut ex) => {
+                if ex.exhibit.id != name {
+                    ex.exhibit.id = name;
+                }
+                out.exhibits.push(ex);
+            }
+            Err(reason) => out.skipped.push(SkippedExhibit { path, reason }),
+        }
+    }
+    Ok(out)
+}
+
+fn read_one(path: &Path) -> Result<LoadedExhibit, String> {
+    let manifest = fs::read_to_string(path.join(MANIFEST)).map_err(|e| format!("{MANIFEST} could not be read ({e})"))?;
+    let exhibit: Exhibit = ron::from_str(&manifest).map_err(|e| format!("{MANIFEST} is not a valid exhibit description: {e}"))?;
+    let garment_glb = fs::read(path.join(GARMENT)).map_err(|e| format!("{GARMENT} could not be read ({e})"))?;
+    if garment_glb.len() < 12 || &garment_glb[..4] != b"glTF" {
+        return Err(format!("{GARMENT} is not a GLB file"));
+    }
+    Ok(LoadedExhibit { exhibit, dir: path.to_path_buf(), garment_glb })
+}

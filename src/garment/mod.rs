@@ -1,0 +1,7 @@
+//! Garments: the procedural Hakka cardigan. Knows nothing of bodies beyond the shape it is
+//! given to dress.
+
+pub mod cardigan;
+pub mod fit_to_mesh;
+
+pub use cardigan::{generate_cardigan, CardiganStyle, Collar, Colour, GeneratedCardigan, Length};
