@@ -3,6 +3,7 @@
 # build tools for Bevy's -sys crates, lld, and Mesa's software Vulkan + Xvfb for rendering
 # without a GPU or display.
 set -euo pipefail
+cd "$(dirname "$0")/.."
 PACKAGES=(pkg-config libudev-dev libwayland-dev libxkbcommon-dev libx11-dev libxi-dev libxcursor-dev libxrandr-dev
           mesa-vulkan-drivers libvulkan1 xvfb xauth lld)
 missing=()
@@ -14,4 +15,12 @@ if [ ${#missing[@]} -gt 0 ]; then
   echo "installing: ${missing[*]}"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+# The Khronos glTF-Validator (npm) for the export tests.
+if ! command -v node >/dev/null; then
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends nodejs npm
+fi
+if [ ! -d tools/gltf-validate/node_modules/gltf-validator ]; then
+  (cd tools/gltf-validate && npm ci --no-audit --no-fund --silent)
 fi

@@ -2,9 +2,9 @@
 //! walking camera, labels in Chinese and English, and a one-frame `shot` for machines with no
 //! GPU. Thin over the core: every geometry question is answered by `crate::geom`/`collection`.
 
-mod camera;
+pub mod camera;
 pub mod convert;
-mod exhibits;
+pub mod exhibits;
 mod hall;
 mod labels;
 mod shot;

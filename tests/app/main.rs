@@ -1,1 +1,5 @@
+//! App integration tests: headless `App`s with `MinimalPlugins` and the plugins under test, and
+//! a real rendered frame through lavapipe under Xvfb.
 
+mod exhibits;
+mod shot;

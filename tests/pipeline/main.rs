@@ -2,4 +2,6 @@
 
 mod body;
 mod cardigan;
+mod collection;
 mod data;
+mod io;
