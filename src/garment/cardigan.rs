@@ -17,6 +17,7 @@
 
 use crate::body::parametric::{relax_on_surface, BodyShape};
 use crate::geom::clip::{clip, largest_component};
+use crate::geom::cut::split_along;
 use crate::geom::marching::{marching_cubes, Grid};
 use crate::geom::mesh::{FaceGroup, TriMesh};
 use crate::geom::sdf::{gradient, project_to_surface, smin, Loft, Pchip, RoundCone};
@@ -257,17 +258,6 @@ impl<'a> Shell<'a> {
         (-p.x).atan2(p.z - zc)
     }
 
-    fn placket_distance(&self, q: Vec2) -> f32 {
-        self.placket
-            .windows(2)
-            .map(|w| {
-                let (a, b) = (w[0], w[1]);
-                let t = ((q - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
-                (q - (a + (b - a) * t)).length()
-            })
-            .fold(f32::INFINITY, f32::min)
-    }
-
     fn is_sleeve(&self, i: usize, p: Vec3) -> bool {
         self.sleeve_value(i, p) < self.torso_value(p).min(self.sleeve_value(1 - i, p))
     }
@@ -283,12 +273,16 @@ impl<'a> Shell<'a> {
                 g = g.max((p - *w).dot(*dir));
             }
         }
-        let th = self.theta(p);
-        if (-0.3..2.0).contains(&th) && !self.is_sleeve(0, p) && !self.is_sleeve(1, p) {
-            let q = Vec2::new(th * self.placket_r, p.y);
-            g = g.max(PLACKET_GAP * 0.5 - self.placket_distance(q));
-        }
         g
+    }
+
+    /// Signed distance (in the (s, y) chart) to the placket line, and where the cut may run.
+    fn placket_side(&self, p: Vec3) -> f32 {
+        crate::geom::cut::signed_distance_to_polyline(&self.placket, Vec2::new(self.theta(p) * self.placket_r, p.y))
+    }
+    fn placket_region(&self, p: Vec3) -> bool {
+        let th = self.theta(p);
+        (-0.3..2.0).contains(&th) && self.placket_side(p).abs() < 0.05 && !self.is_sleeve(0, p) && !self.is_sleeve(1, p)
     }
 
     /// Where the ray from the torso axis at height `y`, angle `th`, leaves the shell.
@@ -330,7 +324,8 @@ pub fn generate_cardigan(body: &BodyShape, style: &CardiganStyle, extra_ease: f3
     let grid = Grid::sample(min, max, GRID_STEP, f);
     let mut raw = marching_cubes(&grid, |p| project_to_surface(&f, p, 4));
     relax_on_surface(&mut raw, &f, 2);
-    let cloth = largest_component(&clip(&raw, |p| shell.cut(p)));
+    let opened = split_along(&raw, |p| shell.placket_side(p), |p| shell.placket_region(p), PLACKET_GAP);
+    let cloth = largest_component(&clip(&opened, |p| shell.cut(p)));
     let mut out = assign_groups(&shell, &cloth);
     out.uvs = Some(cloth_uvs(&shell, &out));
     if style.collar != Collar::None {

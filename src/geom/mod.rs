@@ -2,6 +2,7 @@
 //! and inside tests. Knows nothing of bodies or garments, and nothing of Bevy.
 
 pub mod clip;
+pub mod cut;
 pub mod inside;
 pub mod io;
 pub mod marching;
