@@ -2,6 +2,7 @@
 
 mod body;
 mod cardigan;
+mod cli;
 mod collection;
 mod data;
 mod io;

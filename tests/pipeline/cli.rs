@@ -1,0 +1,64 @@
+//! The command line as a user runs it: real files in a temporary folder, exit codes, one-line
+//! errors.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn hm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hakka-museum")).args(args).output().expect("the binary runs")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hm-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+#[test]
+fn generate_info_and_convert_a_body() {
+    let obj = tmp("body.obj");
+    let out = hm(&["generate", "body", "--sex", "male", "--size", "L", "--chest", "1.1", "--out", obj.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let info = hm(&["info", obj.to_str().unwrap(), "--json"]);
+    assert!(info.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&info.stdout).expect("JSON");
+    assert_eq!(v["validation"]["watertight"], true);
+    assert_eq!(v["validation"]["components"], 1);
+    let glb = tmp("body.glb");
+    let conv = hm(&["convert", obj.to_str().unwrap(), glb.to_str().unwrap()]);
+    assert!(conv.status.success(), "{}", String::from_utf8_lossy(&conv.stderr));
+    let back: serde_json::Value = serde_json::from_slice(&hm(&["info", glb.to_str().unwrap(), "--json"]).stdout).unwrap();
+    assert_eq!(back["validation"]["triangles"], v["validation"]["triangles"]);
+}
+
+#[test]
+fn a_cardigan_file_has_its_groups() {
+    let glb = tmp("cardigan.glb");
+    let out = hm(&["generate", "cardigan", "--style", "mid", "--collar", "flat", "--colour", "grey", "--seed", "7", "--out", glb.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&hm(&["info", glb.to_str().unwrap(), "--json"]).stdout).unwrap();
+    let groups: Vec<String> = v["import"]["groups"].as_array().unwrap().iter().map(|g| g.as_str().unwrap().to_string()).collect();
+    for g in ["front_left", "front_right", "back", "sleeve_left", "sleeve_right", "collar", "buttons"] {
+        assert!(groups.iter().any(|x| x == g), "{g} in {groups:?}");
+    }
+}
+
+#[test]
+fn bad_input_is_one_clear_line_and_a_failure() {
+    let junk = tmp("junk.ply");
+    std::fs::write(&junk, b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1 2").unwrap();
+    for args in [
+        vec!["info", junk.to_str().unwrap()],
+        vec!["info", "/nonexistent/file.obj"],
+        vec!["info", "picture.png"],
+        vec!["generate", "body", "--stature", "17", "--out", "x.obj"],
+        vec!["generate", "body", "--size", "XXL", "--out", "x.obj"],
+    ] {
+        let out = hm(&args);
+        assert!(!out.status.success(), "{args:?} should fail");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.starts_with("error: "), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}
