@@ -8,8 +8,9 @@
 //! (the body's sections plus ease, flaring to the hem, with seeded drape folds below the waist)
 //! smoothly joined to wide round-cone sleeves, and also containing the body inflated by a minimum
 //! clearance, so no point of the shell can lie inside the body. The shell is polygonised, then
-//! clipped open at the hem, the cuffs, the neck hole and along the placket (a 5 mm slit). The
-//! collar is a band grown from the neckline; buttons are closed discs standing just off the cloth.
+//! clipped open at the hem, the cuffs and the neck hole and cut open along the placket (a 5 mm
+//! slit). The collar is a separate band grown from the neckline (1 mm above it, as a sewn-on
+//! piece); buttons are closed discs standing just off the cloth.
 //!
 //! Face groups (the answer key of garment decomposition): `front_left` (the wearer's left front,
 //! +X), `front_right` (the wearer's right front, −X, which carries the placket), `back`,
@@ -418,6 +419,36 @@ fn make_collar(shell: &Shell, cloth: &TriMesh, kind: Collar) -> TriMesh {
             }
         }
     }
+    // Keep the neckline going one way round the neck: boundary vertices where the placket meets
+    // the hole can step back, and a band grown from a run that doubles back would fold.
+    let angle = |v: u32| {
+        let p = cloth.positions[v as usize];
+        p.x.atan2(p.z - shell.neck_centre.y)
+    };
+    let mut unwrapped: Vec<(u32, f32)> = Vec::with_capacity(best.len());
+    for &v in &best {
+        let mut a = angle(v);
+        if let Some(&(_, prev)) = unwrapped.last() {
+            while a - prev > std::f32::consts::PI {
+                a -= std::f32::consts::TAU;
+            }
+            while a - prev < -std::f32::consts::PI {
+                a += std::f32::consts::TAU;
+            }
+        }
+        unwrapped.push((v, a));
+    }
+    let dir = match (unwrapped.first(), unwrapped.last()) {
+        (Some(f), Some(l)) if l.1 < f.1 => -1.0,
+        _ => 1.0,
+    };
+    let mut monotone: Vec<(u32, f32)> = Vec::with_capacity(unwrapped.len());
+    for (v, a) in unwrapped {
+        if monotone.last().is_none_or(|&(_, last)| (a - last) * dir > 1e-4) {
+            monotone.push((v, a));
+        }
+    }
+    let best: Vec<u32> = monotone.into_iter().map(|(v, _)| v).collect();
     let mut m = TriMesh { uvs: Some(Vec::new()), ..Default::default() };
     if best.len() < 3 {
         return m;
@@ -429,6 +460,8 @@ fn make_collar(shell: &Shell, cloth: &TriMesh, kind: Collar) -> TriMesh {
         let t = row as f32 / ROWS as f32;
         for (i, &p) in base.iter().enumerate() {
             let radial = Vec3::new(p.x, 0.0, p.z - shell.neck_centre.y).normalize_or_zero();
+            // The band starts 1 mm above the neckline: a separate piece, as a sewn collar is.
+            let p = p + Vec3::Y * 0.001;
             let q = match kind {
                 Collar::Stand => p + Vec3::Y * (COLLAR_HEIGHT * t) - radial * (0.005 * t),
                 _ => p + radial * (FLAT_COLLAR_WIDTH * t) + Vec3::Y * (0.010 * t * (1.0 - 0.5 * t)),
@@ -437,7 +470,6 @@ fn make_collar(shell: &Shell, cloth: &TriMesh, kind: Collar) -> TriMesh {
             m.uvs.as_mut().expect("uvs").push(Vec2::new(i as f32 / (n - 1) as f32, t));
         }
     }
-    // Row 0 are copies of the neckline vertices; they are welded to them below.
     let id = |row: usize, i: usize| (row * n + i) as u32;
     for row in 0..ROWS {
         for i in 0..n - 1 {
@@ -446,8 +478,6 @@ fn make_collar(shell: &Shell, cloth: &TriMesh, kind: Collar) -> TriMesh {
         }
     }
     m.groups = vec![FaceGroup { name: "collar".into(), faces: (0..m.triangles.len() as u32).collect() }];
-    // Weld row 0 onto the cloth: express the band with the cloth's own neckline vertex ids by
-    // marking them; `weld_collar` in `append` is not available, so the caller welds by position.
     m.normals = None;
     m
 }
@@ -458,7 +488,18 @@ fn make_buttons(shell: &Shell) -> TriMesh {
     let r = shell.placket_r;
     let mut spots: Vec<(f32, f32)> = Vec::new();
     // Along the slant: near the neck, mid-chest, under the arm.
-    for &(s, y) in &[(0.10 * r, l.neck - 0.05), (0.55 * r, l.chest + 0.055), (1.2 * r, l.armpit - 0.01)] {
+    // The top button sits 2.2 cm below the neck hole, wherever the neckline falls on this body.
+    let top_th = 0.16;
+    let mut top_y = l.neck - 0.03;
+    while top_y > l.chest + 0.1 {
+        let p = shell.surface_point(top_th, top_y);
+        let d = Vec2::new(p.x, p.z - shell.neck_centre.y) / shell.neck_radii;
+        if (1.0 - d.length()) * shell.neck_radii.x < -0.022 {
+            break;
+        }
+        top_y -= 0.004;
+    }
+    for &(s, y) in &[(top_th * r, top_y), (0.55 * r, l.chest + 0.055), (1.2 * r, l.armpit - 0.01)] {
         spots.push((s / r, y));
     }
     let side = std::f32::consts::FRAC_PI_2;
@@ -512,7 +553,7 @@ fn disc(c: Vec3, n: Vec3, radius: f32, thickness: f32, sides: usize) -> TriMesh 
     TriMesh::new(p, t)
 }
 
-/// Triangles reordered group by group in `GROUP_ORDER`, collar row 0 welded to the neckline.
+/// Triangles reordered group by group in `GROUP_ORDER`.
 fn order_by_group(mesh: &TriMesh) -> TriMesh {
     let welded = weld_exact(mesh);
     let mut order: Vec<u32> = Vec::with_capacity(welded.triangles.len());
@@ -530,7 +571,7 @@ fn order_by_group(mesh: &TriMesh) -> TriMesh {
     out
 }
 
-/// Merges vertices with bit-identical positions (the collar's first row and the neckline).
+/// Merges vertices with bit-identical positions.
 fn weld_exact(mesh: &TriMesh) -> TriMesh {
     let mut map = std::collections::HashMap::new();
     let mut remap = Vec::with_capacity(mesh.positions.len());

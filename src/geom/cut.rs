@@ -31,10 +31,12 @@ pub fn split_along(mesh: &TriMesh, h: impl Fn(Vec3) -> f32, mask: impl Fn(Vec3) 
             let t = (0.5 * (s0 + s1)).clamp(0.02, 0.98);
             let p = pa.lerp(pb, t);
             // Apart along the edge: each copy moves towards its own side.
-            let dir = (pb - pa).normalize_or_zero() * (0.5 * gap).min((pb - pa).length() * 0.2);
+            // Never past a third of the way to either end, so no triangle folds over.
+            let len = (pb - pa).length();
+            let dir = (pb - pa).normalize_or_zero();
             let base = out.positions.len() as u32;
-            out.positions.push(p - dir); // negative side
-            out.positions.push(p + dir); // positive side
+            out.positions.push(p - dir * (0.5 * gap).min(t * len / 3.0)); // negative side
+            out.positions.push(p + dir * (0.5 * gap).min((1.0 - t) * len / 3.0)); // positive side
             if let Some(uv) = out.uvs.as_mut() {
                 let src = mesh.uvs.as_ref().expect("uvs");
                 let u = src[lo as usize].lerp(src[hi as usize], t);

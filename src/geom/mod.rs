@@ -4,6 +4,7 @@
 pub mod clip;
 pub mod cut;
 pub mod inside;
+pub mod intersect;
 pub mod io;
 pub mod marching;
 pub mod mesh;

@@ -37,6 +37,8 @@ fn cardigans_stay_clear_of_their_bodies_with_every_group() {
             assert_eq!(m.groups.iter().map(|g| g.faces.len()).sum::<usize>(), m.triangles.len(), "every face in one group");
             let inside_count = m.positions.iter().filter(|&&p| inside.is_inside(p)).count();
             assert_eq!(inside_count, 0, "{sex:?} {size:?} {style:?}: {inside_count} vertices inside the body");
+            let crossing = hakka_museum::geom::intersect::self_intersections(m, 5);
+            assert!(crossing.is_empty(), "{sex:?} {size:?} {style:?}: self-intersections {crossing:?}");
             // 12 buttons, each a closed disc: 6 pairs.
             let buttons = m.submesh(&m.group("buttons").unwrap().faces);
             assert_eq!(buttons.connected_components().len(), 12);
