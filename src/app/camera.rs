@@ -11,6 +11,7 @@ use bevy::window::PrimaryWindow;
 pub(super) fn plugin(app: &mut App) {
     app.init_resource::<CameraMode>()
         .add_systems(Startup, spawn_camera)
+        .add_systems(PostStartup, start_at_exhibit)
         .add_systems(Update, (pick_exhibit, keyboard_modes).in_set(MuseumSystems::Input))
         .add_systems(Update, (walk, orbit).in_set(MuseumSystems::Move));
 }
@@ -48,6 +49,15 @@ fn spawn_camera(mut commands: Commands) {
         VisitorCamera,
         Transform::from_xyz(0.0, EYE_HEIGHT, 5.0),
     ));
+}
+
+/// With `MuseumOptions::start_exhibit`, begin orbiting that exhibit.
+fn start_at_exhibit(options: Res<super::MuseumOptions>, mut mode: ResMut<CameraMode>, exhibits: Query<(Entity, &Transform, &Exhibit)>) {
+    let Some(id) = &options.start_exhibit else { return };
+    match exhibits.iter().find(|(_, _, ex)| &ex.manifest.id == id) {
+        Some((e, t, _)) => orbit_exhibit(&mut mode, e, t.rotation.to_euler(EulerRot::YXZ).0),
+        None => warn!("no exhibit '{id}' in the collection; starting in the hall"),
+    }
 }
 
 fn look_rotation(yaw: f32, pitch: f32) -> Quat {

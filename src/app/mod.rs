@@ -20,11 +20,13 @@ pub struct MuseumOptions {
     pub collection: PathBuf,
     /// Render one frame to a PNG and quit, instead of running interactively.
     pub shot: Option<ShotRequest>,
+    /// Start looking at this exhibit (its id) instead of walking in the hall.
+    pub start_exhibit: Option<String>,
 }
 
 impl Default for MuseumOptions {
     fn default() -> Self {
-        MuseumOptions { collection: PathBuf::from("assets/collection"), shot: None }
+        MuseumOptions { collection: PathBuf::from("assets/collection"), shot: None, start_exhibit: None }
     }
 }
 

@@ -51,7 +51,7 @@ pub enum Command {
     Shot {
         #[arg(long)]
         out: PathBuf,
-        /// What to show: hall.
+        /// What to show: hall, or exhibit:ID (the first exhibit when ID is left out).
         #[arg(long, default_value = "hall")]
         view: String,
         #[arg(long, default_value_t = 1280)]
@@ -165,10 +165,21 @@ fn run_museum(_collection: PathBuf) -> Result<(), CliError> {
 
 #[cfg(feature = "app")]
 fn run_shot(collection: PathBuf, out: PathBuf, view: String, width: u32, height: u32) -> Result<(), CliError> {
-    if view != "hall" {
-        return Err(CliError::Message(format!("unknown view '{view}'; this version shows: hall")));
-    }
-    let opts = hakka_museum::app::MuseumOptions { collection, shot: Some(hakka_museum::app::ShotRequest { path: out.clone(), width, height }), ..Default::default() };
+    let start_exhibit = match view.as_str() {
+        "hall" => None,
+        v if v == "exhibit" || v.starts_with("exhibit:") => {
+            let id = v.strip_prefix("exhibit:").map(str::to_string);
+            let listing = hakka_museum::collection::load_collection(&collection)?;
+            let first = listing.exhibits.iter().find(|e| !e.exhibit.hidden).map(|e| e.exhibit.id.clone());
+            match id.or(first) {
+                Some(id) if listing.exhibits.iter().any(|e| e.exhibit.id == id) => Some(id),
+                Some(id) => return Err(CliError::Message(format!("no exhibit '{id}' in {}", collection.display()))),
+                None => return Err(CliError::Message(format!("the collection {} has no exhibits", collection.display()))),
+            }
+        }
+        _ => return Err(CliError::Message(format!("unknown view '{view}'; use hall or exhibit:ID"))),
+    };
+    let opts = hakka_museum::app::MuseumOptions { collection, shot: Some(hakka_museum::app::ShotRequest { path: out.clone(), width, height }), start_exhibit };
     hakka_museum::app::run(opts);
     if !out.exists() {
         return Err(CliError::Message(format!("no picture was written to {}; is a Vulkan driver (mesa-vulkan-drivers) installed and a display (xvfb-run) available?", out.display())));

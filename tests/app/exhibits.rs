@@ -10,7 +10,7 @@ fn headless(collection: &Path) -> App {
     app.add_plugins((MinimalPlugins, AssetPlugin::default()))
         .init_asset::<Mesh>()
         .init_asset::<StandardMaterial>()
-        .insert_resource(MuseumOptions { collection: collection.to_path_buf(), shot: None });
+        .insert_resource(MuseumOptions { collection: collection.to_path_buf(), shot: None, start_exhibit: None });
     museum_plugins(&mut app);
     app
 }
