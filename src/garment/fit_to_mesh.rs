@@ -55,7 +55,16 @@ pub fn mannequin_for(mesh: &TriMesh) -> Result<MannequinFit, FitError> {
     p.neck_girth = girth(0.862, "neck").unwrap_or(p.neck_girth * scale);
     p.check()?;
     let shape = BodyShape::new(p)?;
-    Ok(MannequinFit { shape, offset: Vec3::new(axis.x, bb.min.y, axis.y) })
+    // Line the mannequin's torso up with the body's: the chest loop's centre over the loft's.
+    let plane = crate::geom::slice::Plane::horizontal(level(0.72));
+    let q = glam::DVec2::new(axis.x as f64, axis.y as f64);
+    let centre = crate::geom::slice::slice(&mesh.positions, &mesh.triangles, &plane)
+        .into_iter()
+        .find(|l| l.closed && l.contains_2d(&plane, q))
+        .map(|l| l.centroid())
+        .ok_or(FitError::NoLoop("chest"))?;
+    let zc = shape.torso.centre_z.eval(shape.levels.chest);
+    Ok(MannequinFit { shape, offset: Vec3::new(centre.x, bb.min.y, centre.z - zc) })
 }
 
 /// A cardigan from `shape` placed at `offset`, with no vertex inside `body`.

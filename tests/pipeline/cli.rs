@@ -62,3 +62,18 @@ fn bad_input_is_one_clear_line_and_a_failure() {
         assert!(!err.contains("panicked"), "{err}");
     }
 }
+
+#[test]
+fn a_cardigan_cut_for_a_body_file_and_a_refusal_in_words() {
+    let body = tmp("for-cardigan.ply");
+    assert!(hm(&["generate", "body", "--size", "XL", "--out", body.to_str().unwrap()]).status.success());
+    let out_glb = tmp("fitted.glb");
+    let out = hm(&["generate", "cardigan", "--body", body.to_str().unwrap(), "--out", out_glb.to_str().unwrap(), "--with-body"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // A MakeHuman body (real data, decimetres) is measured; where the cut cannot clear it, the
+    // refusal says why in one line.
+    let mh = crate::data::shared_data().join("bodies/makehuman_hm08/derived/hm08_female_young.obj");
+    let out = hm(&["generate", "cardigan", "--body", mh.to_str().unwrap(), "--out", tmp("mh.glb").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() || (err.starts_with("error: ") && err.trim_end().lines().count() == 1 && !err.contains("panicked")), "{err}");
+}
