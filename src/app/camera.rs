@@ -2,7 +2,7 @@
 //! exhibit (or Tab) to fly to it and orbit (drag to turn, wheel to zoom), Escape to walk again.
 
 use super::exhibits::{Exhibit, PLINTH_HEIGHT};
-use super::hall::HALL_RADIUS;
+use super::hall::{column_centres, HALL_RADIUS};
 use super::MuseumSystems;
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
 use bevy::prelude::*;
@@ -95,11 +95,11 @@ fn walk(
         next.x = f.x;
         next.z = f.y;
     }
-    for t in &exhibits {
-        let c = Vec2::new(t.translation().x, t.translation().z);
+    let obstacles = exhibits.iter().map(|t| (Vec2::new(t.translation().x, t.translation().z), PLINTH_CLEARANCE)).chain(column_centres().map(|c| (c, 0.45)));
+    for (c, clearance) in obstacles {
         let d = Vec2::new(next.x, next.z) - c;
-        if d.length() < PLINTH_CLEARANCE {
-            let p = c + d.normalize_or(Vec2::X) * PLINTH_CLEARANCE;
+        if d.length() < clearance {
+            let p = c + d.normalize_or(Vec2::X) * clearance;
             next.x = p.x;
             next.z = p.y;
         }

@@ -15,6 +15,14 @@ const WALL_SEGMENTS: usize = 48;
 const COLUMN_RING: f32 = 10.5;
 const COLUMNS: usize = 16;
 
+/// Where the gallery's columns stand (x, z), for the camera to walk round them.
+pub fn column_centres() -> impl Iterator<Item = Vec2> {
+    (0..COLUMNS).map(|i| {
+        let a = std::f32::consts::TAU * (i as f32 + 0.5) / COLUMNS as f32;
+        Vec2::new(COLUMN_RING * a.sin(), COLUMN_RING * a.cos())
+    })
+}
+
 fn spawn_hall(mut commands: Commands, mut meshes: ResMut<Assets<Mesh>>, mut materials: ResMut<Assets<StandardMaterial>>) {
     let floor = materials.add(StandardMaterial { base_color: Color::srgb(0.55, 0.52, 0.47), perceptual_roughness: 0.9, ..default() });
     commands.spawn((
@@ -46,9 +54,8 @@ fn spawn_hall(mut commands: Commands, mut meshes: ResMut<Assets<Mesh>>, mut mate
     // The timber gallery: a ring of beams on red columns.
     let timber = materials.add(StandardMaterial { base_color: Color::srgb(0.45, 0.12, 0.08), perceptual_roughness: 0.55, ..default() });
     let column = meshes.add(Cylinder::new(0.16, 3.2));
-    for i in 0..COLUMNS {
-        let a = std::f32::consts::TAU * (i as f32 + 0.5) / COLUMNS as f32;
-        commands.spawn((Mesh3d(column.clone()), MeshMaterial3d(timber.clone()), Transform::from_xyz(COLUMN_RING * a.sin(), 1.6, COLUMN_RING * a.cos())));
+    for c in column_centres() {
+        commands.spawn((Mesh3d(column.clone()), MeshMaterial3d(timber.clone()), Transform::from_xyz(c.x, 1.6, c.y)));
     }
     let beam_len = std::f32::consts::TAU * COLUMN_RING / COLUMNS as f32 + 0.1;
     let beam = meshes.add(Cuboid::new(beam_len, 0.35, 0.4));
