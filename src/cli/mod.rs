@@ -1,5 +1,6 @@
 //! Command-line interface: argument parsing and the file-system side of every command.
 
+mod bench;
 mod files;
 mod generate;
 
@@ -39,6 +40,21 @@ pub enum Command {
         output: PathBuf,
         #[arg(long)]
         units: Option<String>,
+    },
+    /// Slice a mesh with N evenly spaced horizontal planes into loops.
+    Slice {
+        mesh: PathBuf,
+        #[arg(long, default_value_t = 200)]
+        planes: usize,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Time our side of the peer benchmark (../shared/peerbench) on its input folder.
+    Bench {
+        input_dir: PathBuf,
+        /// Comma-separated ops (default: all we implement: slice, slice_segments).
+        #[arg(long)]
+        only: Option<String>,
     },
     /// Check that a rendered PNG is not blank and shows a cloth colour (used by CI).
     CheckPicture {
@@ -129,6 +145,28 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             eprintln!("wrote {} ({} triangles)", output.display(), mesh.triangles.len());
             Ok(())
         }
+        Some(Command::Slice { mesh, planes, json }) => {
+            if planes == 0 {
+                return Err(CliError::Message("--planes must be at least 1".into()));
+            }
+            let (m, _) = files::load_mesh(&mesh, &ImportOptions::default())?;
+            let bb = m.bounding_box();
+            let heights: Vec<f32> = (0..planes).map(|k| bb.min.y + (k as f32 + 0.5) * bb.size().y / planes as f32).collect();
+            let start = std::time::Instant::now();
+            let loops = hakka_museum::geom::slice::slice_horizontal(&m.positions, &m.triangles, &heights);
+            let elapsed_ms = start.elapsed().as_secs_f64() * 1e3;
+            let total: f64 = loops.iter().flatten().map(|l| l.perimeter()).sum();
+            let count = loops.iter().flatten().count();
+            let open = loops.iter().flatten().filter(|l| !l.closed).count();
+            if json {
+                let per_plane: Vec<_> = loops.iter().zip(&heights).map(|(ls, h)| serde_json::json!({"y_m": h, "loops": ls.iter().map(|l| serde_json::json!({"closed": l.closed, "points": l.points.len(), "perimeter_m": l.perimeter()})).collect::<Vec<_>>()})).collect();
+                println!("{}", serde_json::json!({"loops": count, "open_loops": open, "planes": per_plane, "total_perimeter_m": total, "elapsed_ms": elapsed_ms}));
+            } else {
+                println!("{count} loops ({open} open) on {planes} planes, total perimeter {total:.4} m, sliced in {elapsed_ms:.2} ms");
+            }
+            Ok(())
+        }
+        Some(Command::Bench { input_dir, only }) => bench::run(&input_dir, only.as_deref()),
         Some(Command::CheckPicture { file, expect_colour }) => {
             let bytes = std::fs::read(&file).map_err(|source| CliError::Io { path: file.clone(), source })?;
             let s = hakka_museum::picture::picture_stats(&bytes).map_err(|e| CliError::Message(format!("{}: {e}", file.display())))?;

@@ -6,7 +6,6 @@
 //! non-manifold meshes) are returned as open loops, not dropped.
 
 use glam::{DVec2, Vec3};
-use std::collections::HashMap;
 
 /// A cutting plane: points `p` with `(p - origin) · normal = 0`.
 #[derive(Clone, Copy, Debug)]
@@ -106,68 +105,129 @@ pub fn slice(positions: &[Vec3], triangles: &[[u32; 3]], plane: &Plane) -> Vec<S
 
 /// The core of `slice`: `d` is a per-vertex signed height, the cut is at `d = level`.
 pub fn slice_with_distances(positions: &[Vec3], triangles: &[[u32; 3]], d: &[f32], level: f32) -> Vec<SliceLoop> {
-    // One directed segment per crossed triangle, from the edge where the surface goes up through
-    // the plane to the edge where it comes down (so loops wind consistently with the faces).
-    let mut next: HashMap<(u32, u32), (u32, u32)> = HashMap::new();
-    let mut starts: Vec<(u32, u32)> = Vec::new();
+    let n = positions.len();
+    let segments: Vec<Segment> = triangles.iter().filter(|t| t.iter().all(|&v| (v as usize) < n)).filter_map(|t| segment_of(t, d, level)).collect();
+    chain(&segments, |e| crossing_point(positions, d, level, e))
+}
+
+/// An edge where the surface goes up through the plane, and the edge where it comes down.
+type Segment = ((u32, u32), (u32, u32));
+
+/// The directed segment a triangle leaves on the level `d = level` (a vertex on the level counts
+/// as above), so loops wind consistently with the faces.
+fn segment_of(t: &[u32; 3], d: &[f32], level: f32) -> Option<Segment> {
+    let above = t.map(|v| d[v as usize] >= level);
+    if above[0] == above[1] && above[1] == above[2] {
+        return None;
+    }
+    let mut exit = None;
+    let mut entry = None;
+    for k in 0..3 {
+        let (a, b) = (t[k], t[(k + 1) % 3]);
+        let (ua, ub) = (above[k], above[(k + 1) % 3]);
+        if ua && !ub {
+            exit = Some(crate::geom::mesh::edge_key(a, b));
+        } else if !ua && ub {
+            entry = Some(crate::geom::mesh::edge_key(a, b));
+        }
+    }
+    Some((entry?, exit?))
+}
+
+fn crossing_point(positions: &[Vec3], d: &[f32], level: f32, e: (u32, u32)) -> LoopPoint {
+    let (da, db) = (d[e.0 as usize] - level, d[e.1 as usize] - level);
+    let t = (da / (da - db)).clamp(0.0, 1.0);
+    let (pa, pb) = (positions[e.0 as usize], positions[e.1 as usize]);
+    LoopPoint { position: pa + (pb - pa) * t, edge: e, t }
+}
+
+/// Chains directed segments into loops; chains that cannot close are returned open, from their
+/// true start (an edge no segment leads to). Segments are matched by sorting their packed entry
+/// edges and searching for each exit (no hashing: this is the hot loop of a 200-plane slice).
+fn chain(segments: &[Segment], point: impl Fn((u32, u32)) -> LoopPoint) -> Vec<SliceLoop> {
+    let pack = |e: (u32, u32)| ((e.0 as u64) << 32) | e.1 as u64;
+    let mut by_entry: Vec<(u64, u32)> = segments.iter().enumerate().map(|(i, s)| (pack(s.0), i as u32)).collect();
+    by_entry.sort_unstable();
+    let find = |key: u64| -> Option<u32> {
+        let i = by_entry.partition_point(|x| x.0 < key);
+        by_entry.get(i).filter(|x| x.0 == key).map(|x| x.1)
+    };
+    let n = segments.len();
+    let mut next = vec![u32::MAX; n];
+    let mut has_pred = vec![false; n];
+    for (i, s) in segments.iter().enumerate() {
+        if let Some(j) = find(pack(s.1)) {
+            next[i] = j;
+            has_pred[j as usize] = true;
+        }
+    }
+    let mut used = vec![false; n];
+    let mut loops = Vec::new();
+    let order = (0..n).filter(|&i| !has_pred[i]).chain((0..n).filter(|&i| has_pred[i]));
+    for s in order {
+        if used[s] {
+            continue;
+        }
+        let mut pts = vec![point(segments[s].0)];
+        let mut cur = s;
+        let mut closed = false;
+        loop {
+            used[cur] = true;
+            let nx = next[cur];
+            if nx == u32::MAX {
+                // An open end: the last point is where the surface leaves the plane's reach.
+                pts.push(point(segments[cur].1));
+                break;
+            }
+            if nx as usize == s {
+                closed = true;
+                break;
+            }
+            if used[nx as usize] {
+                break;
+            }
+            pts.push(point(segments[nx as usize].0));
+            cur = nx as usize;
+        }
+        loops.push(SliceLoop { points: pts, closed });
+    }
+    loops
+}
+
+/// The raw triangle/plane segments at many heights (no chaining): for each height, the
+/// segments as point pairs. One pass over the triangles; each finds its planes by binary search
+/// in the sorted `heights`.
+pub fn horizontal_segments(positions: &[Vec3], triangles: &[[u32; 3]], heights: &[f32]) -> Vec<Vec<Segment>> {
+    let d: Vec<f32> = positions.iter().map(|p| p.y).collect();
+    let mut per_plane: Vec<Vec<Segment>> = vec![Vec::new(); heights.len()];
+    debug_assert!(heights.windows(2).all(|w| w[0] <= w[1]), "heights must be sorted");
     let n = positions.len();
     for t in triangles {
         if t.iter().any(|&v| v as usize >= n) {
             continue;
         }
-        let above = t.map(|v| d[v as usize] >= level);
-        if above[0] == above[1] && above[1] == above[2] {
-            continue;
-        }
-        let mut exit = None;
-        let mut entry = None;
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            let (ua, ub) = (above[k], above[(k + 1) % 3]);
-            if ua && !ub {
-                exit = Some(crate::geom::mesh::edge_key(a, b));
-            } else if !ua && ub {
-                entry = Some(crate::geom::mesh::edge_key(a, b));
-            }
-        }
-        if let (Some(e0), Some(e1)) = (entry, exit) {
-            if next.insert(e0, e1).is_none() {
-                starts.push(e0);
+        let ys = t.map(|v| d[v as usize]);
+        let (lo, hi) = (ys[0].min(ys[1]).min(ys[2]), ys[0].max(ys[1]).max(ys[2]));
+        // Planes h with lo < h <= hi cross the triangle (a vertex at h counts as above).
+        let first = heights.partition_point(|&h| h <= lo);
+        let last = heights.partition_point(|&h| h <= hi);
+        for k in first..last {
+            if let Some(seg) = segment_of(t, &d, heights[k]) {
+                per_plane[k].push(seg);
             }
         }
     }
-    let point = |e: (u32, u32)| {
-        let (da, db) = (d[e.0 as usize] - level, d[e.1 as usize] - level);
-        let t = (da / (da - db)).clamp(0.0, 1.0);
-        let (pa, pb) = (positions[e.0 as usize], positions[e.1 as usize]);
-        LoopPoint { position: pa + (pb - pa) * t, edge: e, t }
-    };
-    // Chains that do not close: find their true starts (edges no segment leads to).
-    let mut has_pred: std::collections::HashSet<(u32, u32)> = std::collections::HashSet::with_capacity(next.len());
-    for v in next.values() {
-        has_pred.insert(*v);
-    }
-    let mut order: Vec<(u32, u32)> = starts.iter().copied().filter(|s| !has_pred.contains(s)).collect();
-    order.extend(starts.iter().copied().filter(|s| has_pred.contains(s)));
-    let mut loops = Vec::new();
-    for s in order {
-        if !next.contains_key(&s) {
-            continue;
-        }
-        let mut pts = vec![point(s)];
-        let mut cur = s;
-        let mut closed = false;
-        while let Some(nx) = next.remove(&cur) {
-            if nx == s {
-                closed = true;
-                break;
-            }
-            pts.push(point(nx));
-            cur = nx;
-        }
-        loops.push(SliceLoop { points: pts, closed });
-    }
-    loops
+    per_plane
+}
+
+/// Slices with every horizontal plane y = `heights[k]` (sorted) in one sweep; loops per plane.
+pub fn slice_horizontal(positions: &[Vec3], triangles: &[[u32; 3]], heights: &[f32]) -> Vec<Vec<SliceLoop>> {
+    let d: Vec<f32> = positions.iter().map(|p| p.y).collect();
+    horizontal_segments(positions, triangles, heights)
+        .into_iter()
+        .zip(heights)
+        .map(|(segs, &h)| chain(&segs, |e| crossing_point(positions, &d, h, e)))
+        .collect()
 }
 
 pub fn polygon_area(p: &[DVec2]) -> f64 {
@@ -242,6 +302,20 @@ mod tests {
         let loops = slice(&c.positions, &c.triangles, &Plane::horizontal(0.5)); // a ring of vertices
         assert_eq!(loops.len(), 1);
         assert!(loops[0].closed);
+    }
+
+    #[test]
+    fn batch_slicing_equals_one_plane_at_a_time() {
+        let c = cylinder(0.12, 1.0, 40, 13);
+        let heights: Vec<f32> = (0..37).map(|k| (k as f32 + 0.5) / 37.0).collect();
+        let batch = slice_horizontal(&c.positions, &c.triangles, &heights);
+        for (k, &h) in heights.iter().enumerate() {
+            let one = slice(&c.positions, &c.triangles, &Plane::horizontal(h));
+            assert_eq!(batch[k].len(), one.len());
+            assert!((batch[k][0].perimeter() - one[0].perimeter()).abs() < 1e-9);
+            let exact = 2.0 * 40.0 * 0.12f64 * (std::f64::consts::PI / 40.0).sin();
+            assert!((batch[k][0].perimeter() - exact).abs() / exact < 1e-6);
+        }
     }
 
     #[test]

@@ -77,3 +77,24 @@ fn a_cardigan_cut_for_a_body_file_and_a_refusal_in_words() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success() || (err.starts_with("error: ") && err.trim_end().lines().count() == 1 && !err.contains("panicked")), "{err}");
 }
+
+#[test]
+fn slice_and_bench_match_the_peer_harness_on_its_body() {
+    let inputs = crate::data::shared_data().join("../peerbench/inputs");
+    assert!(inputs.join("meta.json").exists(), "PEERBENCH INPUTS MISSING: {}", inputs.display());
+    let out = hm(&["bench", inputs.to_str().unwrap(), "--only", "slice,slice_segments"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout).lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let slice = lines.iter().find(|l| l["op"] == "slice").expect("slice line");
+    // trimesh + scipy on the same 200 planes: 390 closed loops, 171.805 m in all.
+    assert_eq!(slice["result_summary"]["loops"], 390);
+    assert_eq!(slice["result_summary"]["open_loops"], 0);
+    let total = slice["result_summary"]["total_perimeter_m"].as_f64().unwrap();
+    assert!((total - 171.805).abs() / 171.805 < 1e-5, "{total}");
+    let seg = lines.iter().find(|l| l["op"] == "slice_segments").expect("segments line");
+    assert!((seg["result_summary"]["total_length_m"].as_f64().unwrap() - 171.805).abs() < 2e-3);
+    let s = hm(&["slice", inputs.join("body_20k.obj").to_str().unwrap(), "--planes", "50", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&s.stdout).unwrap();
+    assert_eq!(v["open_loops"], 0);
+    assert!(v["elapsed_ms"].as_f64().is_some());
+}
