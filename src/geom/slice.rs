@@ -142,15 +142,37 @@ fn crossing_point(positions: &[Vec3], d: &[f32], level: f32, e: (u32, u32)) -> L
 }
 
 /// Chains directed segments into loops; chains that cannot close are returned open, from their
-/// true start (an edge no segment leads to). Segments are matched by sorting their packed entry
-/// edges and searching for each exit (no hashing: this is the hot loop of a 200-plane slice).
+/// true start (an edge no segment leads to). Segments are matched through a small open-addressing
+/// table of packed entry edges (this is the hot loop of a 200-plane slice).
 fn chain(segments: &[Segment], point: impl Fn((u32, u32)) -> LoopPoint) -> Vec<SliceLoop> {
     let pack = |e: (u32, u32)| ((e.0 as u64) << 32) | e.1 as u64;
-    let mut by_entry: Vec<(u64, u32)> = segments.iter().enumerate().map(|(i, s)| (pack(s.0), i as u32)).collect();
-    by_entry.sort_unstable();
-    let find = |key: u64| -> Option<u32> {
-        let i = by_entry.partition_point(|x| x.0 < key);
-        by_entry.get(i).filter(|x| x.0 == key).map(|x| x.1)
+    let cap = (segments.len() * 2).next_power_of_two().max(16);
+    let mask = cap - 1;
+    let slot_of = |k: u64| (k.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize & mask;
+    let mut keys = vec![u64::MAX; cap];
+    let mut vals = vec![0u32; cap];
+    for (i, s) in segments.iter().enumerate() {
+        let k = pack(s.0);
+        let mut j = slot_of(k);
+        while keys[j] != u64::MAX && keys[j] != k {
+            j = (j + 1) & mask;
+        }
+        if keys[j] == u64::MAX {
+            keys[j] = k;
+            vals[j] = i as u32;
+        }
+    }
+    let find = |k: u64| -> Option<u32> {
+        let mut j = slot_of(k);
+        loop {
+            if keys[j] == u64::MAX {
+                return None;
+            }
+            if keys[j] == k {
+                return Some(vals[j]);
+            }
+            j = (j + 1) & mask;
+        }
     };
     let n = segments.len();
     let mut next = vec![u32::MAX; n];
