@@ -221,7 +221,14 @@ fn chain(segments: &[Segment], point: impl Fn((u32, u32)) -> LoopPoint) -> Vec<S
 /// in the sorted `heights`.
 pub fn horizontal_segments(positions: &[Vec3], triangles: &[[u32; 3]], heights: &[f32]) -> Vec<Vec<Segment>> {
     let d: Vec<f32> = positions.iter().map(|p| p.y).collect();
-    let mut per_plane: Vec<Vec<Segment>> = vec![Vec::new(); heights.len()];
+    horizontal_segments_of(&d, triangles, heights)
+}
+
+fn horizontal_segments_of(d: &[f32], triangles: &[[u32; 3]], heights: &[f32]) -> Vec<Vec<Segment>> {
+    // A guess at each plane's share, so the vectors rarely grow.
+    let guess = (triangles.len() * 2 / heights.len().max(1)).max(16);
+    let mut per_plane: Vec<Vec<Segment>> = (0..heights.len()).map(|_| Vec::with_capacity(guess)).collect();
+    let positions = d;
     debug_assert!(heights.windows(2).all(|w| w[0] <= w[1]), "heights must be sorted");
     let n = positions.len();
     for t in triangles {
@@ -234,7 +241,7 @@ pub fn horizontal_segments(positions: &[Vec3], triangles: &[[u32; 3]], heights: 
         let first = heights.partition_point(|&h| h <= lo);
         let last = heights.partition_point(|&h| h <= hi);
         for k in first..last {
-            if let Some(seg) = segment_of(t, &d, heights[k]) {
+            if let Some(seg) = segment_of(t, d, heights[k]) {
                 per_plane[k].push(seg);
             }
         }
@@ -245,7 +252,7 @@ pub fn horizontal_segments(positions: &[Vec3], triangles: &[[u32; 3]], heights: 
 /// Slices with every horizontal plane y = `heights[k]` (sorted) in one sweep; loops per plane.
 pub fn slice_horizontal(positions: &[Vec3], triangles: &[[u32; 3]], heights: &[f32]) -> Vec<Vec<SliceLoop>> {
     let d: Vec<f32> = positions.iter().map(|p| p.y).collect();
-    horizontal_segments(positions, triangles, heights)
+    horizontal_segments_of(&d, triangles, heights)
         .into_iter()
         .zip(heights)
         .map(|(segs, &h)| chain(&segs, |e| crossing_point(positions, &d, h, e)))
