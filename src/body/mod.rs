@@ -2,6 +2,7 @@
 //! Knows nothing of garments.
 
 pub mod girth;
+pub mod measure;
 pub mod parametric;
 pub mod sizes;
 

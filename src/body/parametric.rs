@@ -331,6 +331,13 @@ pub struct GeneratedBody {
 /// Makes the mannequin mesh for `params` (deterministic).
 pub fn generate_body(params: BodyParams) -> Result<GeneratedBody, BodyError> {
     let shape = BodyShape::new(params)?;
+    let mesh = mesh_of_shape(&shape);
+    Ok(GeneratedBody { mesh, shape })
+}
+
+/// Polygonises a (possibly edited) body shape into the mannequin mesh.
+pub fn mesh_of_shape(shape: &BodyShape) -> TriMesh {
+    let params = shape.params;
     let f = |p: Vec3| shape.value(p);
     let (min, max) = shape.bounds();
     let grid = Grid::sample(min, max, grid_step(&params), f);
@@ -340,10 +347,9 @@ pub fn generate_body(params: BodyParams) -> Result<GeneratedBody, BodyError> {
     for p in &mut mesh.positions {
         p.y -= ground;
     }
-    correct_girths(&mut mesh, &shape);
+    correct_girths(&mut mesh, shape);
     mesh.groups = vec![crate::geom::mesh::FaceGroup { name: "body".into(), faces: (0..mesh.triangles.len() as u32).collect() }];
-    let mesh = mesh.with_vertex_normals();
-    Ok(GeneratedBody { mesh, shape })
+    mesh.with_vertex_normals()
 }
 
 /// Tangential relaxation: each vertex moves halfway to its neighbours' centroid, then back onto

@@ -41,6 +41,14 @@ pub enum Command {
         #[arg(long)]
         units: Option<String>,
     },
+    /// Measure an A-pose body: landmarks and tape girths from slice loops.
+    Measure {
+        body: PathBuf,
+        #[arg(long)]
+        json: bool,
+        #[arg(long)]
+        units: Option<String>,
+    },
     /// Slice a mesh with N evenly spaced horizontal planes into loops.
     Slice {
         mesh: PathBuf,
@@ -143,6 +151,29 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 eprintln!("note: {n}");
             }
             eprintln!("wrote {} ({} triangles)", output.display(), mesh.triangles.len());
+            Ok(())
+        }
+        Some(Command::Measure { body, json, units }) => {
+            let t0 = std::time::Instant::now();
+            let (mesh, report) = files::load_mesh(&body, &ImportOptions::default().with_units(parse_units(&units)?))?;
+            let load_ms = t0.elapsed().as_secs_f64() * 1e3;
+            let t1 = std::time::Instant::now();
+            let m = hakka_museum::body::measure::measure_body(&mesh).map_err(|e| CliError::Message(format!("{}: {e}", body.display())))?;
+            let measure_ms = t1.elapsed().as_secs_f64() * 1e3;
+            if json {
+                let landmarks: serde_json::Map<String, serde_json::Value> = m.landmarks.iter().map(|(k, l)| (k.to_string(), serde_json::json!(l.position))).collect();
+                let rules: serde_json::Map<String, serde_json::Value> = m.landmarks.iter().map(|(k, l)| (k.to_string(), serde_json::json!(l.rule))).collect();
+                println!("{}", serde_json::to_string_pretty(&serde_json::json!({
+                    "units_detected": report.units_detected, "landmarks": landmarks, "landmark_rules": rules,
+                    "measurements": m.measurements, "loop_perimeters_m": m.loop_perimeters,
+                    "timings_ms": {"load": load_ms, "measure": measure_ms}
+                })).expect("plain JSON"));
+            } else {
+                println!("{} ({:?}, measured in {measure_ms:.1} ms)", body.display(), report.units_detected);
+                for (k, v) in &m.measurements {
+                    println!("  {k:<18} {:.1} cm", v * 100.0);
+                }
+            }
             Ok(())
         }
         Some(Command::Slice { mesh, planes, json }) => {

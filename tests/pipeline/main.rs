@@ -6,3 +6,4 @@ mod cli;
 mod collection;
 mod data;
 mod io;
+mod measure;

@@ -1,0 +1,203 @@
+//! Measuring an A-pose body from its slice loops (seed 000 §4.3 ring cutting, seed 001 "Human
+//! body decomposition", seed 004 §5.1 feature points): the body is cut by 400 horizontal planes;
+//! the torso loop at each level is the closed loop around the body's axis.
+//!
+//! Rules, from the feet up: the **crotch** is the lowest level where a loop encloses the axis (two
+//! leg loops become one); the **armpit** is the highest level, coming down from 80 % of stature, where
+//! separate arm loops (over 15 cm round) appear left and right of the torso; the **neck** is the smallest torso
+//! girth between the shoulders and the head; the **chest** the largest torso girth in the 12 %
+//! of stature below the armpit; the **hip** the largest torso girth in the 25 % of stature above
+//! the crotch; the **waist** the smallest torso girth between hip and chest; **knees** and
+//! **ankles** the smallest leg girths at 20–35 % and 3–12 % of stature. Girths are tape girths
+//! (convex hull of the loop), raw loop perimeters beside. Names follow ISO 8559-1.
+//!
+//! A body whose arms never hang free of a torso narrower than 35 % of stature (a T-pose, or arms
+//! against the sides) is refused with a reason: no number is given that the rules could not find.
+
+use crate::geom::mesh::TriMesh;
+use crate::geom::slice::{slice_horizontal, Plane, SliceLoop};
+use glam::{DVec2, Vec3};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Planes cut through the body's height.
+pub const PLANES: usize = 400;
+/// The smallest perimeter (m) of a loop that counts as an arm at the armpit: an upper arm is
+/// 25–40 cm round; smaller loops there are the tips of the shoulders.
+const MIN_ARM_LOOP: f64 = 0.15;
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum MeasureError {
+    #[error("the body is {0:.2} m tall; measuring needs 1.0–2.5 m (check its unit)")]
+    Height(f32),
+    #[error("no loop encloses the body's axis at mid-height; is the body standing upright, Y up?")]
+    NoTorso,
+    #[error("no torso loop was found in the band where the {0} should be; the body's proportions are outside what the rules expect")]
+    NoLevel(&'static str),
+    #[error("the legs never join into one loop (no crotch found); is this a whole standing body?")]
+    NoCrotch,
+    #[error("no arm hangs free of the torso on both sides (no armpit found); the body must be in A-pose, not T-pose or with arms against the sides")]
+    NoArmpits,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Landmark {
+    pub position: [f32; 3],
+    /// The rule that found it.
+    pub rule: &'static str,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct BodyMeasurement {
+    pub landmarks: BTreeMap<&'static str, Landmark>,
+    /// Metres; girths are tape girths.
+    pub measurements: BTreeMap<&'static str, f64>,
+    /// Raw loop perimeters beside each tape girth.
+    pub loop_perimeters: BTreeMap<&'static str, f64>,
+}
+
+struct Level {
+    y: f32,
+    loops: Vec<SliceLoop>,
+    torso: Option<usize>,
+}
+
+fn tape(l: &SliceLoop, y: f32) -> f64 {
+    l.hull_perimeter(&Plane::horizontal(y))
+}
+
+pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
+    let bb = mesh.bounding_box();
+    let stature = bb.size().y;
+    if !(1.0..=2.5).contains(&stature) {
+        return Err(MeasureError::Height(stature));
+    }
+    let (y0, s) = (bb.min.y, stature);
+    let heights: Vec<f32> = (0..PLANES).map(|k| y0 + (k as f32 + 0.5) * s / PLANES as f32).collect();
+    let sliced = slice_horizontal(&mesh.positions, &mesh.triangles, &heights);
+    // The axis: the centre of the loop around the bounding box's middle at 60 % of stature.
+    let mid = (0.6 * PLANES as f32) as usize;
+    let centre = DVec2::new(bb.center().x as f64, bb.center().z as f64);
+    // The largest closed loop centred near the middle of the bounding box (the box's own centre
+    // can fall outside the torso: the feet reach forward).
+    let axis_loop = sliced[mid]
+        .iter()
+        .filter(|l| l.closed && (l.centroid().x as f64 - centre.x).abs() < 0.1)
+        .max_by(|a, b| a.perimeter().total_cmp(&b.perimeter()))
+        .ok_or(MeasureError::NoTorso)?;
+    let c = axis_loop.centroid();
+    let axis = DVec2::new(c.x as f64, c.z as f64);
+    let mut levels: Vec<Level> = sliced
+        .into_iter()
+        .zip(&heights)
+        .map(|(loops, &y)| Level { y, loops: loops.into_iter().filter(|l| l.closed && l.points.len() >= 3).collect(), torso: None })
+        .collect();
+    // Follow the torso up and down from mid-height: at each level the loop enclosing the centre of
+    // the torso loop next to it (the body's axis bends: the neck sits forward of the waist).
+    for range in [(mid..PLANES).collect::<Vec<_>>(), (0..mid).rev().collect::<Vec<_>>()] {
+        let mut centre_here = axis;
+        for k in range {
+            let plane = Plane::horizontal(levels[k].y);
+            // The outermost loop around the centre (inner loops: mouth, nostrils, ear canals).
+            let found = levels[k]
+                .loops
+                .iter()
+                .enumerate()
+                .filter(|(_, l)| l.contains_2d(&plane, centre_here))
+                .max_by(|a, b| a.1.perimeter().total_cmp(&b.1.perimeter()))
+                .map(|(i, _)| i);
+            levels[k].torso = found;
+            match found {
+                Some(i) => {
+                    let c = levels[k].loops[i].centroid();
+                    centre_here = DVec2::new(c.x as f64, c.z as f64);
+                }
+                None => centre_here = axis,
+            }
+        }
+    }
+    let frac = |f: f32| ((f * PLANES as f32) as usize).min(PLANES - 1);
+    let torso_girth = |k: usize| levels[k].torso.map(|i| tape(&levels[k].loops[i], levels[k].y));
+    let arg = |range: std::ops::Range<usize>, want_max: bool| -> Option<(usize, f64)> {
+        range.filter_map(|k| torso_girth(k).map(|g| (k, g))).reduce(|a, b| if (b.1 > a.1) == want_max && b.1 != a.1 { b } else { a })
+    };
+    // Crotch: lowest level, from 30 % of stature up, whose loop encloses the axis.
+    let crotch_k = (frac(0.30)..frac(0.65)).find(|&k| levels[k].torso.is_some()).ok_or(MeasureError::NoCrotch)?;
+    // Armpit: from the head down, the first level with a free arm loop on each side.
+    let side_loop = |k: usize, sign: f64| -> Option<usize> {
+        let lv = &levels[k];
+        lv.loops.iter().enumerate().position(|(i, l)| {
+            let cen = l.centroid();
+            Some(i) != lv.torso && (cen.x as f64 - axis.x) * sign > 0.08 && l.perimeter() > MIN_ARM_LOOP
+        })
+    };
+    // A torso wider than 35 % of stature there still carries its arms (a T-pose: what hangs free
+    // at that level are the hands), so that level is no armpit.
+    let narrow_torso = |k: usize| {
+        levels[k].torso.is_some_and(|i| {
+            let xs = levels[k].loops[i].positions().map(|p| p.x);
+            let (lo, hi) = xs.fold((f32::MAX, f32::MIN), |(a, b), x| (a.min(x), b.max(x)));
+            hi - lo < 0.35 * s
+        })
+    };
+    let armpit_k = (frac(0.55)..frac(0.80)).rev().find(|&k| narrow_torso(k) && side_loop(k, 1.0).is_some() && side_loop(k, -1.0).is_some()).ok_or(MeasureError::NoArmpits)?;
+    let top_k = frac(0.88);
+    let (neck_k, neck) = arg(armpit_k + frac(0.06)..top_k, false).ok_or(MeasureError::NoLevel("neck"))?;
+    let (chest_k, chest) = arg(armpit_k.saturating_sub(frac(0.12))..armpit_k, true).ok_or(MeasureError::NoLevel("chest"))?;
+    let (hip_k, hip) = arg(crotch_k + 1..crotch_k + frac(0.25), true).ok_or(MeasureError::NoLevel("hip"))?;
+    let (waist_k, waist) = arg(hip_k + 1..chest_k, false).ok_or(MeasureError::NoLevel("waist"))?;
+    let mut m = BTreeMap::new();
+    let mut raw = BTreeMap::new();
+    let mut marks = BTreeMap::new();
+    let torso_loop = |k: usize| &levels[k].loops[levels[k].torso.expect("a torso level")];
+    m.insert("stature_m", s as f64);
+    m.insert("crotch_height_m", (levels[crotch_k].y - y0) as f64);
+    for (name, raw_name, k, g, rule) in [
+        ("neck_girth_m", "neck", neck_k, neck, "smallest torso girth between shoulders and head"),
+        ("chest_girth_m", "chest", chest_k, chest, "largest torso girth within 12 % of stature below the armpits"),
+        ("waist_girth_m", "waist", waist_k, waist, "smallest torso girth between hip and chest"),
+        ("hip_girth_m", "hip", hip_k, hip, "largest torso girth within 25 % of stature above the crotch"),
+    ] {
+        m.insert(name, g);
+        raw.insert(raw_name, torso_loop(k).perimeter());
+        let cen = torso_loop(k).centroid();
+        marks.insert(raw_name, Landmark { position: cen.to_array(), rule });
+    }
+    let top = mesh.positions.iter().copied().fold(Vec3::splat(f32::MIN), |a, p| if p.y > a.y { p } else { a });
+    marks.insert("head_top", Landmark { position: top.to_array(), rule: "highest vertex" });
+    marks.insert("crotch", Landmark { position: [axis.x as f32, levels[crotch_k].y, axis.y as f32], rule: "lowest level where the two leg loops become one" });
+    for (name, sign) in [("armpit_left", 1.0), ("armpit_right", -1.0)] {
+        let lv = &levels[armpit_k];
+        let arm = &lv.loops[side_loop(armpit_k, sign).expect("found above")];
+        // The arm loop's point nearest the axis: where arm and torso part.
+        let p = arm.positions().min_by(|a, b| ((a.x as f64 - axis.x).abs()).total_cmp(&(b.x as f64 - axis.x).abs())).expect("a loop has points");
+        marks.insert(name, Landmark { position: p.to_array(), rule: "highest level where the arm loop parts from the torso loop" });
+    }
+    // Legs: the loops left and right of the axis below the crotch.
+    let leg_girth = |k: usize, sign: f64| -> Option<(f64, Vec3)> {
+        let lv = &levels[k];
+        lv.loops
+            .iter()
+            .filter(|l| (l.centroid().x as f64 - axis.x) * sign > 0.0)
+            .max_by(|a, b| a.perimeter().total_cmp(&b.perimeter()))
+            .map(|l| (tape(l, lv.y), l.centroid()))
+    };
+    for (side, sign) in [("left", 1.0), ("right", -1.0)] {
+        for (what, lo, hi) in [("knee", 0.20, 0.35), ("ankle", 0.03, 0.12)] {
+            let best = (frac(lo)..frac(hi)).filter_map(|k| leg_girth(k, sign)).min_by(|a, b| a.0.total_cmp(&b.0));
+            if let Some((g, p)) = best {
+                let key: &'static str = match (what, side) {
+                    ("knee", "left") => "knee_left",
+                    ("knee", _) => "knee_right",
+                    (_, "left") => "ankle_left",
+                    _ => "ankle_right",
+                };
+                marks.insert(key, Landmark { position: p.to_array(), rule: "smallest leg girth in its band of stature" });
+                if side == "left" {
+                    m.insert(if what == "knee" { "knee_girth_m" } else { "ankle_girth_m" }, g);
+                }
+            }
+        }
+    }
+    Ok(BodyMeasurement { landmarks: marks, measurements: m, loop_perimeters: raw })
+}

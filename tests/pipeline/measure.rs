@@ -1,0 +1,85 @@
+//! Measuring bodies from slice loops: generated bodies against their parameters, analytic
+//! shapes, the MakeHuman bodies (real data), and a T-pose refused in words.
+
+use crate::data::shared_data;
+use glam::Vec3;
+use hakka_museum::body::measure::{measure_body, MeasureError};
+use hakka_museum::body::parametric::mesh_of_shape;
+use hakka_museum::body::{generate_body, BodyParams, BodyShape, Sex, Size};
+use hakka_museum::geom::io::{import, Format, ImportOptions};
+use hakka_museum::geom::primitives::elliptic_cylinder;
+use hakka_museum::geom::slice::{slice, Plane};
+
+#[test]
+fn generated_bodies_measure_as_asked_within_5_mm() {
+    for sex in [Sex::Female, Sex::Male] {
+        for size in Size::ALL {
+            let p = BodyParams::size(sex, size);
+            let b = generate_body(p).unwrap();
+            let m = measure_body(&b.mesh).unwrap_or_else(|e| panic!("{sex:?} {size:?}: {e}"));
+            for (name, want) in [("stature_m", p.stature), ("chest_girth_m", p.chest_girth), ("waist_girth_m", p.waist_girth), ("hip_girth_m", p.hip_girth)] {
+                let got = m.measurements[name];
+                println!("{sex:?} {size:?} {name}: {got:.4} vs {want:.4}");
+                assert!((got - want as f64).abs() < 0.005, "{sex:?} {size:?} {name}: {got:.4} vs {want:.4}");
+            }
+        }
+    }
+}
+
+#[test]
+fn an_elliptic_cylinder_girth_is_exact() {
+    let (a, b) = (0.16f64, 0.11f64);
+    let c = elliptic_cylinder(a as f32, b as f32, 1.0, 720, 3);
+    let plane = Plane::horizontal(0.4);
+    let loops = slice(&c.positions, &c.triangles, &plane);
+    assert_eq!(loops.len(), 1);
+    let h = ((a - b) / (a + b)).powi(2);
+    let ramanujan = std::f64::consts::PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()));
+    let g = loops[0].hull_perimeter(&plane);
+    assert!((g - ramanujan).abs() / ramanujan < 1e-4, "{g} vs {ramanujan}");
+}
+
+#[test]
+fn makehuman_bodies_have_landmarks_in_anatomical_order() {
+    let dir = shared_data().join("bodies/makehuman_hm08/derived");
+    for name in ["hm08_base_body", "hm08_female_young", "hm08_male_young", "hm08_male_young_heavy"] {
+        let bytes = std::fs::read(dir.join(format!("{name}.obj"))).unwrap();
+        let (mesh, report) = import(&bytes, Format::Obj, &ImportOptions::default(), &|_| None).unwrap();
+        assert_eq!(format!("{:?}", report.units_detected), "Decimetres");
+        let m = measure_body(&mesh).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let bb = mesh.bounding_box();
+        assert!((m.measurements["stature_m"] - bb.size().y as f64).abs() < 0.005);
+        let y = |k: &str| m.landmarks[k].position[1];
+        let order = ["ankle_left", "knee_left", "crotch", "hip", "waist", "chest", "armpit_left", "neck", "head_top"];
+        for w in order.windows(2) {
+            assert!(y(w[0]) < y(w[1]), "{name}: {} ({}) should be below {} ({})", w[0], y(w[0]), w[1], y(w[1]));
+        }
+        for (l, r) in [("ankle_left", "ankle_right"), ("knee_left", "knee_right"), ("armpit_left", "armpit_right")] {
+            let (pl, pr) = (Vec3::from(m.landmarks[l].position), Vec3::from(m.landmarks[r].position));
+            let mirrored = Vec3::new(-pr.x, pr.y, pr.z);
+            assert!(pl.distance(mirrored) < 0.01, "{name}: {l} {pl:?} vs {r} {pr:?}");
+        }
+        let g = |k: &str| m.measurements[k];
+        assert!((0.25..0.5).contains(&g("neck_girth_m")) && (0.7..1.3).contains(&g("chest_girth_m")) && (0.6..1.3).contains(&g("waist_girth_m")), "{name}: {:?}", m.measurements);
+    }
+}
+
+#[test]
+fn a_t_pose_is_refused_with_a_reason() {
+    let mut shape = BodyShape::new(BodyParams::size(Sex::Female, Size::M)).unwrap();
+    for (i, side) in [1.0f32, -1.0].into_iter().enumerate() {
+        let [up, fore] = &mut shape.arms[i];
+        let dir = Vec3::new(side, 0.0, 0.0);
+        let len_u = (up.b - up.a).length();
+        let len_f = (fore.b - fore.a).length();
+        up.b = up.a + dir * len_u;
+        fore.a = up.b;
+        fore.b = fore.a + dir * len_f;
+        shape.hands[i].0 = fore.b + dir * 0.09;
+        shape.hands[i].1 = [dir, Vec3::Y, Vec3::Z];
+    }
+    let mesh = mesh_of_shape(&shape);
+    let e = measure_body(&mesh).unwrap_err();
+    assert_eq!(e, MeasureError::NoArmpits);
+    assert!(e.to_string().contains("A-pose"));
+}
