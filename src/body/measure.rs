@@ -54,6 +54,22 @@ pub struct BodyMeasurement {
     pub measurements: BTreeMap<&'static str, f64>,
     /// Raw loop perimeters beside each tape girth.
     pub loop_perimeters: BTreeMap<&'static str, f64>,
+    /// Where the rules cut the body, for segmentation.
+    pub frame: BodyFrame,
+}
+
+/// The levels and axis the measurement found (m, in the mesh's frame).
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct BodyFrame {
+    /// The torso's axis at mid-height (x, z).
+    pub axis: [f64; 2],
+    pub floor_y: f32,
+    pub stature: f32,
+    pub crotch_y: f32,
+    pub armpit_y: f32,
+    pub neck_y: f32,
+    /// How far from the axis (in x) the arms part from the torso at the armpit level.
+    pub armpit_offset_x: f32,
 }
 
 struct Level {
@@ -199,5 +215,15 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
             }
         }
     }
-    Ok(BodyMeasurement { landmarks: marks, measurements: m, loop_perimeters: raw })
+    let armpit_offset_x = (marks["armpit_left"].position[0] as f64 - axis.x).abs().min((marks["armpit_right"].position[0] as f64 - axis.x).abs()) as f32;
+    let frame = BodyFrame {
+        axis: [axis.x, axis.y],
+        floor_y: y0,
+        stature: s,
+        crotch_y: levels[crotch_k].y,
+        armpit_y: levels[armpit_k].y,
+        neck_y: levels[neck_k].y,
+        armpit_offset_x,
+    };
+    Ok(BodyMeasurement { landmarks: marks, measurements: m, loop_perimeters: raw, frame })
 }

@@ -4,6 +4,7 @@
 pub mod girth;
 pub mod measure;
 pub mod parametric;
+pub mod segment;
 pub mod sizes;
 
 pub use parametric::{generate_body, BodyParams, BodyShape, GeneratedBody};

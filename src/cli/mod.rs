@@ -48,6 +48,9 @@ pub enum Command {
         json: bool,
         #[arg(long)]
         units: Option<String>,
+        /// Also write the body with one face group per segment (head_neck, torso, arms, legs).
+        #[arg(long)]
+        segments: Option<PathBuf>,
     },
     /// Slice a mesh with N evenly spaced horizontal planes into loops.
     Slice {
@@ -153,20 +156,32 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             eprintln!("wrote {} ({} triangles)", output.display(), mesh.triangles.len());
             Ok(())
         }
-        Some(Command::Measure { body, json, units }) => {
+        Some(Command::Measure { body, json, units, segments }) => {
             let t0 = std::time::Instant::now();
             let (mesh, report) = files::load_mesh(&body, &ImportOptions::default().with_units(parse_units(&units)?))?;
             let load_ms = t0.elapsed().as_secs_f64() * 1e3;
             let t1 = std::time::Instant::now();
             let m = hakka_museum::body::measure::measure_body(&mesh).map_err(|e| CliError::Message(format!("{}: {e}", body.display())))?;
             let measure_ms = t1.elapsed().as_secs_f64() * 1e3;
+            let t2 = std::time::Instant::now();
+            let labels = hakka_museum::body::segment::segment_body(&mesh, &m);
+            let segment_ms = t2.elapsed().as_secs_f64() * 1e3;
+            if let Some(out) = &segments {
+                let mut seg = mesh.clone();
+                seg.groups = hakka_museum::body::segment::BodyPart::ALL
+                    .iter()
+                    .map(|&p| hakka_museum::geom::FaceGroup { name: p.name().to_string(), faces: (0..labels.len() as u32).filter(|&f| labels[f as usize] == p).collect() })
+                    .collect();
+                let fmt = Format::from_path(&out.to_string_lossy()).map_err(|e| CliError::Message(e.to_string()))?;
+                files::write_atomic(out, &io::export(&seg, fmt, [0.7, 0.66, 0.58, 1.0]))?;
+            }
             if json {
                 let landmarks: serde_json::Map<String, serde_json::Value> = m.landmarks.iter().map(|(k, l)| (k.to_string(), serde_json::json!(l.position))).collect();
                 let rules: serde_json::Map<String, serde_json::Value> = m.landmarks.iter().map(|(k, l)| (k.to_string(), serde_json::json!(l.rule))).collect();
                 println!("{}", serde_json::to_string_pretty(&serde_json::json!({
                     "units_detected": report.units_detected, "landmarks": landmarks, "landmark_rules": rules,
                     "measurements": m.measurements, "loop_perimeters_m": m.loop_perimeters,
-                    "timings_ms": {"load": load_ms, "measure": measure_ms}
+                    "timings_ms": {"load": load_ms, "measure": measure_ms, "segment": segment_ms}
                 })).expect("plain JSON"));
             } else {
                 println!("{} ({:?}, measured in {measure_ms:.1} ms)", body.display(), report.units_detected);

@@ -83,3 +83,28 @@ fn a_t_pose_is_refused_with_a_reason() {
     assert_eq!(e, MeasureError::NoArmpits);
     assert!(e.to_string().contains("A-pose"));
 }
+
+#[test]
+fn segmentation_labels_every_face_with_one_piece_per_limb() {
+    use hakka_museum::body::segment::{segment_body, BodyPart};
+    let dir = shared_data().join("bodies/makehuman_hm08/derived");
+    let mut meshes = vec![("generated F M".to_string(), generate_body(BodyParams::size(Sex::Female, Size::M)).unwrap().mesh)];
+    for name in ["hm08_female_young", "hm08_male_young_heavy"] {
+        let bytes = std::fs::read(dir.join(format!("{name}.obj"))).unwrap();
+        meshes.push((name.to_string(), import(&bytes, Format::Obj, &ImportOptions::default(), &|_| None).unwrap().0));
+    }
+    for (name, mesh) in meshes {
+        let m = measure_body(&mesh).unwrap();
+        let labels = segment_body(&mesh, &m);
+        assert_eq!(labels.len(), mesh.triangles.len());
+        for part in BodyPart::ALL {
+            let faces: Vec<u32> = (0..labels.len() as u32).filter(|&f| labels[f as usize] == part).collect();
+            assert!(!faces.is_empty(), "{name}: no {part:?}");
+            let pieces = mesh.submesh(&faces).connected_components().len();
+            println!("{name} {part:?}: {} faces, {pieces} piece(s)", faces.len());
+            if part != BodyPart::Torso && part != BodyPart::HeadNeck {
+                assert_eq!(pieces, 1, "{name}: {part:?} in {pieces} pieces");
+            }
+        }
+    }
+}
