@@ -51,6 +51,9 @@ pub enum Command {
         /// Also write the body with one face group per segment (head_neck, torso, arms, legs).
         #[arg(long)]
         segments: Option<PathBuf>,
+        /// Draw the measurement chart (front and side silhouettes, levels, landmarks) as SVG.
+        #[arg(long)]
+        chart: Option<PathBuf>,
     },
     /// Slice a mesh with N evenly spaced horizontal planes into loops.
     Slice {
@@ -156,7 +159,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             eprintln!("wrote {} ({} triangles)", output.display(), mesh.triangles.len());
             Ok(())
         }
-        Some(Command::Measure { body, json, units, segments }) => {
+        Some(Command::Measure { body, json, units, segments, chart }) => {
             let t0 = std::time::Instant::now();
             let (mesh, report) = files::load_mesh(&body, &ImportOptions::default().with_units(parse_units(&units)?))?;
             let load_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -166,6 +169,12 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             let t2 = std::time::Instant::now();
             let labels = hakka_museum::body::segment::segment_body(&mesh, &m);
             let segment_ms = t2.elapsed().as_secs_f64() * 1e3;
+            if let Some(out) = &chart {
+                if !out.to_string_lossy().to_ascii_lowercase().ends_with(".svg") {
+                    return Err(CliError::Message(format!("{}: the chart is drawn as SVG; name the file .svg", out.display())));
+                }
+                files::write_atomic(out, hakka_museum::body::chart::measurement_chart_svg(&mesh, &m).as_bytes())?;
+            }
             if let Some(out) = &segments {
                 let mut seg = mesh.clone();
                 seg.groups = hakka_museum::body::segment::BodyPart::ALL

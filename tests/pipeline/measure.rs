@@ -108,3 +108,16 @@ fn segmentation_labels_every_face_with_one_piece_per_limb() {
         }
     }
 }
+
+#[test]
+fn the_chart_labels_every_measured_level() {
+    let b = generate_body(BodyParams::size(Sex::Male, Size::M)).unwrap();
+    let m = measure_body(&b.mesh).unwrap();
+    let svg = hakka_museum::body::chart::measurement_chart_svg(&b.mesh, &m);
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    for (label, key) in [("chest", "chest_girth_m"), ("waist", "waist_girth_m"), ("hip", "hip_girth_m"), ("neck", "neck_girth_m")] {
+        let text = format!("{label} {:.1} cm", m.measurements[key] * 100.0);
+        assert!(svg.contains(&text), "missing '{text}'");
+    }
+    assert!(svg.matches("<circle").count() >= 2 * m.landmarks.len());
+}
