@@ -8,7 +8,8 @@
 //! girth between the shoulders and the head; the **chest** the largest torso girth in the 12 %
 //! of stature below the armpit; the **hip** the largest torso girth in the 25 % of stature above
 //! the crotch; the **waist** the smallest torso girth between hip and chest; **knees** and
-//! **ankles** the smallest leg girths at 20–35 % and 3–12 % of stature. Girths are tape girths
+//! **ankles** the smallest leg girths at 20–35 % and 3–12 % of stature; the **thigh** the largest
+//! leg girth in the 6 % of stature below the crotch, the **calf** the largest at 12–25 %. Girths are tape girths
 //! (convex hull of the loop), raw loop perimeters beside. Names follow ISO 8559-1.
 //!
 //! A body whose arms never hang free of a torso narrower than 35 % of stature (a T-pose, or arms
@@ -213,6 +214,13 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
                     m.insert(if what == "knee" { "knee_girth_m" } else { "ankle_girth_m" }, g);
                 }
             }
+        }
+    }
+    // Thigh: the largest leg girth just below the crotch; calf: the largest between ankle and knee.
+    let crotch_frac = (levels[crotch_k].y - y0) / s;
+    for (key, lo, hi) in [("thigh_girth_m", crotch_frac - 0.06, crotch_frac - 0.005), ("calf_girth_m", 0.12, 0.25)] {
+        if let Some((g, _)) = (frac(lo.max(0.0))..frac(hi.max(0.0))).filter_map(|k| leg_girth(k, 1.0)).max_by(|a, b| a.0.total_cmp(&b.0)) {
+            m.insert(key, g);
         }
     }
     let armpit_offset_x = (marks["armpit_left"].position[0] as f64 - axis.x).abs().min((marks["armpit_right"].position[0] as f64 - axis.x).abs()) as f32;

@@ -60,6 +60,7 @@ fn makehuman_bodies_have_landmarks_in_anatomical_order() {
             assert!(pl.distance(mirrored) < 0.01, "{name}: {l} {pl:?} vs {r} {pr:?}");
         }
         let g = |k: &str| m.measurements[k];
+        assert!(g("ankle_girth_m") < g("calf_girth_m") && g("calf_girth_m") < g("thigh_girth_m"), "{name}: {:?}", m.measurements);
         assert!((0.25..0.5).contains(&g("neck_girth_m")) && (0.7..1.3).contains(&g("chest_girth_m")) && (0.6..1.3).contains(&g("waist_girth_m")), "{name}: {:?}", m.measurements);
     }
 }
