@@ -1,5 +1,5 @@
 //! Cutting a cardigan for a body read from a file: its measurements are taken from the mesh
-//! (girths from slice loops around the torso at the ANSUR II levels, stature from its height),
+//! (`body::measure` where its rules apply, else girths from slice loops at the ANSUR II levels),
 //! a mannequin of those measurements gives the shell, and the result is checked vertex by vertex
 //! against the file's own body with the ray-parity inside test; where any vertex falls inside,
 //! the cut is loosened by a centimetre and tried again (up to three times).
@@ -45,14 +45,28 @@ pub fn mannequin_for(mesh: &TriMesh) -> Result<MannequinFit, FitError> {
     p.arm_length *= scale;
     p.crotch_height *= scale;
     p.shoulder_width *= scale;
-    let axis = Vec2::new(bb.center().x, bb.center().z);
-    // Refine the axis to the chest loop's centre, then measure.
     let level = |f: f32| bb.min.y + f * stature;
-    let girth = |f: f32, name: &'static str| torso_girth_at(mesh, level(f), axis).map(|g| g.tape as f32).ok_or(FitError::NoLoop(name));
-    p.chest_girth = girth(0.72, "chest")?;
-    p.waist_girth = girth(0.60, "waist")?;
-    p.hip_girth = girth(0.51, "hip")?;
-    p.neck_girth = girth(0.862, "neck").unwrap_or(p.neck_girth * scale);
+    // Measured by the slice-loop rules where they apply; else girths at the ANSUR II levels.
+    let axis = match crate::body::measure::measure_body(mesh) {
+        Ok(m) => {
+            let g = |k: &str| m.measurements.get(k).map(|&v| v as f32);
+            p.chest_girth = g("chest_girth_m").unwrap_or(p.chest_girth);
+            p.waist_girth = g("waist_girth_m").unwrap_or(p.waist_girth);
+            p.hip_girth = g("hip_girth_m").unwrap_or(p.hip_girth);
+            p.neck_girth = g("neck_girth_m").unwrap_or(p.neck_girth);
+            p.crotch_height = g("crotch_height_m").unwrap_or(p.crotch_height);
+            Vec2::new(m.frame.axis[0] as f32, m.frame.axis[1] as f32)
+        }
+        Err(_) => {
+            let axis = Vec2::new(bb.center().x, bb.center().z);
+            let girth = |f: f32, name: &'static str| torso_girth_at(mesh, level(f), axis).map(|g| g.tape as f32).ok_or(FitError::NoLoop(name));
+            p.chest_girth = girth(0.72, "chest")?;
+            p.waist_girth = girth(0.60, "waist")?;
+            p.hip_girth = girth(0.51, "hip")?;
+            p.neck_girth = girth(0.862, "neck").unwrap_or(p.neck_girth * scale);
+            axis
+        }
+    };
     p.check()?;
     let shape = BodyShape::new(p)?;
     // Line the mannequin's torso up with the body's: the chest loop's centre over the loft's.

@@ -229,7 +229,18 @@ fn horizontal_segments_of(d: &[f32], triangles: &[[u32; 3]], heights: &[f32]) ->
     let guess = (triangles.len() * 2 / heights.len().max(1)).max(16);
     let mut per_plane: Vec<Vec<Segment>> = (0..heights.len()).map(|_| Vec::with_capacity(guess)).collect();
     let positions = d;
-    debug_assert!(heights.windows(2).all(|w| w[0] <= w[1]), "heights must be sorted");
+    if !heights.windows(2).all(|w| w[0] <= w[1]) {
+        // Unsorted heights: slice them in order, hand the results back in the caller's order.
+        let mut order: Vec<usize> = (0..heights.len()).collect();
+        order.sort_by(|&a, &b| heights[a].total_cmp(&heights[b]));
+        let sorted: Vec<f32> = order.iter().map(|&i| heights[i]).collect();
+        let mut by_sorted = horizontal_segments_of(positions, triangles, &sorted).into_iter();
+        let mut out = vec![Vec::new(); heights.len()];
+        for &i in &order {
+            out[i] = by_sorted.next().unwrap_or_default();
+        }
+        return out;
+    }
     let n = positions.len();
     for t in triangles {
         if t.iter().any(|&v| v as usize >= n) {
@@ -249,7 +260,7 @@ fn horizontal_segments_of(d: &[f32], triangles: &[[u32; 3]], heights: &[f32]) ->
     per_plane
 }
 
-/// Slices with every horizontal plane y = `heights[k]` (sorted) in one sweep; loops per plane.
+/// Slices with every horizontal plane y = `heights[k]` in one sweep; loops per plane.
 pub fn slice_horizontal(positions: &[Vec3], triangles: &[[u32; 3]], heights: &[f32]) -> Vec<Vec<SliceLoop>> {
     let d: Vec<f32> = positions.iter().map(|p| p.y).collect();
     horizontal_segments_of(&d, triangles, heights)
@@ -331,6 +342,13 @@ mod tests {
         let loops = slice(&c.positions, &c.triangles, &Plane::horizontal(0.5)); // a ring of vertices
         assert_eq!(loops.len(), 1);
         assert!(loops[0].closed);
+    }
+
+    #[test]
+    fn unsorted_heights_come_back_in_their_order() {
+        let c = cylinder(0.1, 1.0, 16, 4);
+        let r = slice_horizontal(&c.positions, &c.triangles, &[0.9, 0.1, 2.0, 0.5]);
+        assert_eq!(r.iter().map(Vec::len).collect::<Vec<_>>(), vec![1, 1, 0, 1]);
     }
 
     #[test]
