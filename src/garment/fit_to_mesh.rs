@@ -54,7 +54,10 @@ pub fn mannequin_for(mesh: &TriMesh) -> Result<MannequinFit, FitError> {
             p.waist_girth = g("waist_girth_m").unwrap_or(p.waist_girth);
             p.hip_girth = g("hip_girth_m").unwrap_or(p.hip_girth);
             p.neck_girth = g("neck_girth_m").unwrap_or(p.neck_girth);
-            p.crotch_height = g("crotch_height_m").unwrap_or(p.crotch_height);
+            // Only a plausible crotch: the rule can land low on some bodies (see the measure notes).
+            if let Some(c) = g("crotch_height_m").filter(|&c| (0.42 * stature..=0.52 * stature).contains(&c)) {
+                p.crotch_height = c;
+            }
             Vec2::new(m.frame.axis[0] as f32, m.frame.axis[1] as f32)
         }
         Err(_) => {
