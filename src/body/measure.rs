@@ -6,11 +6,12 @@
 //! leg loops become one); the **armpit** is the highest level, coming down from 80 % of stature, where
 //! separate arm loops (over 15 cm round) appear left and right of the torso; the **neck** is the smallest torso
 //! girth between the shoulders and the head; the **chest** the largest torso girth in the 12 %
-//! of stature below the armpit; the **hip** the largest torso girth in the 25 % of stature above
+//! of stature below the armpit; the **hip** the largest torso girth in the 12 % of stature above
 //! the crotch; the **waist** the smallest torso girth between hip and chest; **knees** and
 //! **ankles** the smallest leg girths at 20–35 % and 3–12 % of stature; the **thigh** the largest
 //! leg girth in the 6 % of stature below the crotch, the **calf** the largest at 12–25 %. Girths are tape girths
-//! (convex hull of the loop), raw loop perimeters beside. Names follow ISO 8559-1.
+//! (convex hull of the loop), raw loop perimeters beside, and only at levels where the torso loop
+//! is centred on the axis and has no hand joined to it. Names follow ISO 8559-1.
 //!
 //! A body whose arms never hang free of a torso narrower than 35 % of stature (a T-pose, or arms
 //! against the sides) is refused with a reason: no number is given that the rules could not find.
@@ -23,6 +24,8 @@ use std::collections::BTreeMap;
 
 /// Planes cut through the body's height.
 pub const PLANES: usize = 400;
+/// How far (m) a torso loop's centre may lie from the axis sideways; a leg's lies 8–12 cm out.
+const TORSO_OFFSET_X: f64 = 0.05;
 /// The smallest perimeter (m) of a loop that counts as an arm at the armpit: an upper arm is
 /// 25–40 cm round; smaller loops there are the tips of the shoulders.
 const MIN_ARM_LOOP: f64 = 0.15;
@@ -120,7 +123,9 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
                 .loops
                 .iter()
                 .enumerate()
-                .filter(|(_, l)| l.contains_2d(&plane, centre_here))
+                // Centred on the axis: where the thighs nearly touch, a leg loop can cross the
+                // axis by a millimetre, and following it would track the leg down.
+                .filter(|(_, l)| l.contains_2d(&plane, centre_here) && (l.centroid().x as f64 - axis.x).abs() < TORSO_OFFSET_X)
                 .max_by(|a, b| a.1.perimeter().total_cmp(&b.1.perimeter()))
                 .map(|(i, _)| i);
             levels[k].torso = found;
@@ -134,7 +139,10 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
         }
     }
     let frac = |f: f32| ((f * PLANES as f32) as usize).min(PLANES - 1);
-    let torso_girth = |k: usize| levels[k].torso.map(|i| tape(&levels[k].loops[i], levels[k].y));
+    // Girths only where the torso loop is the torso alone: one reaching further than 14 % of
+    // stature from the axis has the hands joined to it.
+    let alone = |k: usize| levels[k].torso.is_some_and(|i| levels[k].loops[i].positions().all(|p| ((p.x as f64 - axis.x).abs() as f32) < 0.14 * s));
+    let torso_girth = |k: usize| levels[k].torso.filter(|_| alone(k)).map(|i| tape(&levels[k].loops[i], levels[k].y));
     let arg = |range: std::ops::Range<usize>, want_max: bool| -> Option<(usize, f64)> {
         range.filter_map(|k| torso_girth(k).map(|g| (k, g))).reduce(|a, b| if (b.1 > a.1) == want_max && b.1 != a.1 { b } else { a })
     };
@@ -161,7 +169,7 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
     let top_k = frac(0.88);
     let (neck_k, neck) = arg(armpit_k + frac(0.06)..top_k, false).ok_or(MeasureError::NoLevel("neck"))?;
     let (chest_k, chest) = arg(armpit_k.saturating_sub(frac(0.12))..armpit_k, true).ok_or(MeasureError::NoLevel("chest"))?;
-    let (hip_k, hip) = arg(crotch_k + 1..crotch_k + frac(0.25), true).ok_or(MeasureError::NoLevel("hip"))?;
+    let (hip_k, hip) = arg(crotch_k + 1..crotch_k + frac(0.12), true).ok_or(MeasureError::NoLevel("hip"))?;
     let (waist_k, waist) = arg(hip_k + 1..chest_k, false).ok_or(MeasureError::NoLevel("waist"))?;
     let mut m = BTreeMap::new();
     let mut raw = BTreeMap::new();
@@ -173,7 +181,7 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
         ("neck_girth_m", "neck", neck_k, neck, "smallest torso girth between shoulders and head"),
         ("chest_girth_m", "chest", chest_k, chest, "largest torso girth within 12 % of stature below the armpits"),
         ("waist_girth_m", "waist", waist_k, waist, "smallest torso girth between hip and chest"),
-        ("hip_girth_m", "hip", hip_k, hip, "largest torso girth within 25 % of stature above the crotch"),
+        ("hip_girth_m", "hip", hip_k, hip, "largest torso girth within 12 % of stature above the crotch"),
     ] {
         m.insert(name, g);
         raw.insert(raw_name, torso_loop(k).perimeter());

@@ -17,6 +17,10 @@ fn generated_bodies_measure_as_asked_within_5_mm() {
             let p = BodyParams::size(sex, size);
             let b = generate_body(p).unwrap();
             let m = measure_body(&b.mesh).unwrap_or_else(|e| panic!("{sex:?} {size:?}: {e}"));
+            // The mannequin's thighs overlap just below its loft: the legs part some centimetres
+            // under the requested crotch height, and the measure reports where they part.
+            let crotch = m.measurements["crotch_height_m"];
+            assert!(crotch < p.crotch_height as f64 + 0.01 && crotch > p.crotch_height as f64 - 0.10, "{sex:?} {size:?} crotch {crotch:.3} vs {:.3}", p.crotch_height);
             for (name, want) in [("stature_m", p.stature), ("chest_girth_m", p.chest_girth), ("waist_girth_m", p.waist_girth), ("hip_girth_m", p.hip_girth)] {
                 let got = m.measurements[name];
                 println!("{sex:?} {size:?} {name}: {got:.4} vs {want:.4}");
