@@ -131,7 +131,7 @@ fn orbit(
         *yaw += 0.15 * time.delta_secs();
     }
     *distance = (*distance * (1.0 - 0.1 * scroll.delta.y)).clamp(0.8, 6.0);
-    let centre = t.translation() + Vec3::Y * (PLINTH_HEIGHT + 0.55 * (ex.height - PLINTH_HEIGHT));
+    let centre = t.translation() + Vec3::Y * (PLINTH_HEIGHT + 0.66 * (ex.height - PLINTH_HEIGHT));
     let offset = Quat::from_euler(EulerRot::YXZ, *yaw, -*pitch, 0.0) * Vec3::new(0.0, 0.0, *distance);
     camera.translation = centre + offset;
     camera.look_at(centre, Vec3::Y);
@@ -143,7 +143,7 @@ pub fn orbit_exhibit(mode: &mut CameraMode, exhibit: Entity, facing_yaw: f32) {
         CameraMode::Orbit { back_to, .. } => back_to.clone(),
         walk => Box::new(walk.clone()),
     };
-    *mode = CameraMode::Orbit { exhibit, yaw: facing_yaw, pitch: 0.15, distance: 2.6, back_to };
+    *mode = CameraMode::Orbit { exhibit, yaw: facing_yaw, pitch: 0.12, distance: 2.0, back_to };
 }
 
 fn pick_exhibit(
