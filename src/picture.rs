@@ -25,10 +25,16 @@ pub enum PictureError {
 pub fn picture_stats(bytes: &[u8]) -> Result<PictureStats, PictureError> {
     let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
     decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
-    let mut reader = decoder.read_info().map_err(|e| PictureError::Decode(e.to_string()))?;
-    let size = reader.output_buffer_size().ok_or_else(|| PictureError::Decode("the image is too large".into()))?;
+    let mut reader = decoder
+        .read_info()
+        .map_err(|e| PictureError::Decode(e.to_string()))?;
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| PictureError::Decode("the image is too large".into()))?;
     let mut buf = vec![0u8; size];
-    let info = reader.next_frame(&mut buf).map_err(|e| PictureError::Decode(e.to_string()))?;
+    let info = reader
+        .next_frame(&mut buf)
+        .map_err(|e| PictureError::Decode(e.to_string()))?;
     let channels = info.color_type.samples();
     let px = (info.width * info.height) as usize;
     if channels < 3 || px == 0 {

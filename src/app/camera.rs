@@ -1,9 +1,9 @@
 //! The visitor's camera: walk (WASD or arrows, hold the right mouse button to look), click an
 //! exhibit (or Tab) to fly to it and orbit (drag to turn, wheel to zoom), Escape to walk again.
 
-use super::exhibits::{Exhibit, PLINTH_HEIGHT};
-use super::hall::{column_centres, HALL_RADIUS};
 use super::MuseumSystems;
+use super::exhibits::{Exhibit, PLINTH_HEIGHT};
+use super::hall::{HALL_RADIUS, column_centres};
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
 use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
@@ -12,7 +12,10 @@ pub(super) fn plugin(app: &mut App) {
     app.init_resource::<CameraMode>()
         .add_systems(Startup, spawn_camera)
         .add_systems(PostStartup, start_at_exhibit)
-        .add_systems(Update, (pick_exhibit, keyboard_modes).in_set(MuseumSystems::Input))
+        .add_systems(
+            Update,
+            (pick_exhibit, keyboard_modes).in_set(MuseumSystems::Input),
+        )
         .add_systems(Update, (walk, orbit).in_set(MuseumSystems::Move));
 }
 
@@ -27,14 +30,28 @@ const PLINTH_CLEARANCE: f32 = 0.9;
 
 #[derive(Resource, Debug, Clone, PartialEq)]
 pub enum CameraMode {
-    Walk { position: Vec3, yaw: f32, pitch: f32 },
-    Orbit { exhibit: Entity, yaw: f32, pitch: f32, distance: f32, back_to: Box<CameraMode> },
+    Walk {
+        position: Vec3,
+        yaw: f32,
+        pitch: f32,
+    },
+    Orbit {
+        exhibit: Entity,
+        yaw: f32,
+        pitch: f32,
+        distance: f32,
+        back_to: Box<CameraMode>,
+    },
 }
 
 impl Default for CameraMode {
     fn default() -> Self {
         // In the courtyard, looking across at the exhibits that face it.
-        CameraMode::Walk { position: Vec3::new(0.0, EYE_HEIGHT + 0.4, 5.0), yaw: 0.0, pitch: -0.13 }
+        CameraMode::Walk {
+            position: Vec3::new(0.0, EYE_HEIGHT + 0.4, 5.0),
+            yaw: 0.0,
+            pitch: -0.13,
+        }
     }
 }
 
@@ -45,15 +62,24 @@ fn spawn_camera(mut commands: Commands) {
     commands.spawn((
         Name::new("visitor camera"),
         Camera3d::default(),
-        Projection::Perspective(PerspectiveProjection { fov: 60f32.to_radians(), ..default() }),
+        Projection::Perspective(PerspectiveProjection {
+            fov: 60f32.to_radians(),
+            ..default()
+        }),
         VisitorCamera,
         Transform::from_xyz(0.0, EYE_HEIGHT, 5.0),
     ));
 }
 
 /// With `MuseumOptions::start_exhibit`, begin orbiting that exhibit.
-fn start_at_exhibit(options: Res<super::MuseumOptions>, mut mode: ResMut<CameraMode>, exhibits: Query<(Entity, &Transform, &Exhibit)>) {
-    let Some(id) = &options.start_exhibit else { return };
+fn start_at_exhibit(
+    options: Res<super::MuseumOptions>,
+    mut mode: ResMut<CameraMode>,
+    exhibits: Query<(Entity, &Transform, &Exhibit)>,
+) {
+    let Some(id) = &options.start_exhibit else {
+        return;
+    };
     match exhibits.iter().find(|(_, _, ex)| &ex.manifest.id == id) {
         Some((e, t, _)) => orbit_exhibit(&mut mode, e, t.rotation.to_euler(EulerRot::YXZ).0),
         None => warn!("no exhibit '{id}' in the collection; starting in the hall"),
@@ -73,7 +99,14 @@ fn walk(
     exhibits: Query<&GlobalTransform, With<Exhibit>>,
     mut camera: Single<&mut Transform, With<VisitorCamera>>,
 ) {
-    let CameraMode::Walk { position, yaw, pitch } = mode.as_mut() else { return };
+    let CameraMode::Walk {
+        position,
+        yaw,
+        pitch,
+    } = mode.as_mut()
+    else {
+        return;
+    };
     if buttons.pressed(MouseButton::Right) {
         *yaw -= motion.delta.x * LOOK_SENSITIVITY;
         *pitch = (*pitch - motion.delta.y * LOOK_SENSITIVITY).clamp(-1.3, 1.3);
@@ -81,12 +114,21 @@ fn walk(
     let forward = Quat::from_rotation_y(*yaw) * Vec3::NEG_Z;
     let right = Quat::from_rotation_y(*yaw) * Vec3::X;
     let mut step = Vec3::ZERO;
-    for (k, alt, d) in [(KeyCode::KeyW, KeyCode::ArrowUp, forward), (KeyCode::KeyS, KeyCode::ArrowDown, -forward), (KeyCode::KeyD, KeyCode::ArrowRight, right), (KeyCode::KeyA, KeyCode::ArrowLeft, -right)] {
+    for (k, alt, d) in [
+        (KeyCode::KeyW, KeyCode::ArrowUp, forward),
+        (KeyCode::KeyS, KeyCode::ArrowDown, -forward),
+        (KeyCode::KeyD, KeyCode::ArrowRight, right),
+        (KeyCode::KeyA, KeyCode::ArrowLeft, -right),
+    ] {
         if keys.pressed(k) || keys.pressed(alt) {
             step += d;
         }
     }
-    let speed = if keys.pressed(KeyCode::ShiftLeft) { WALK_SPEED * 2.0 } else { WALK_SPEED };
+    let speed = if keys.pressed(KeyCode::ShiftLeft) {
+        WALK_SPEED * 2.0
+    } else {
+        WALK_SPEED
+    };
     let mut next = *position + step.normalize_or_zero() * speed * time.delta_secs();
     // No walking through the wall or into a plinth.
     let flat = Vec2::new(next.x, next.z);
@@ -95,7 +137,15 @@ fn walk(
         next.x = f.x;
         next.z = f.y;
     }
-    let obstacles = exhibits.iter().map(|t| (Vec2::new(t.translation().x, t.translation().z), PLINTH_CLEARANCE)).chain(column_centres().map(|c| (c, 0.45)));
+    let obstacles = exhibits
+        .iter()
+        .map(|t| {
+            (
+                Vec2::new(t.translation().x, t.translation().z),
+                PLINTH_CLEARANCE,
+            )
+        })
+        .chain(column_centres().map(|c| (c, 0.45)));
     for (c, clearance) in obstacles {
         let d = Vec2::new(next.x, next.z) - c;
         if d.length() < clearance {
@@ -118,7 +168,16 @@ fn orbit(
     exhibits: Query<(&GlobalTransform, &Exhibit)>,
     mut camera: Single<&mut Transform, With<VisitorCamera>>,
 ) {
-    let CameraMode::Orbit { exhibit, yaw, pitch, distance, .. } = mode.as_mut() else { return };
+    let CameraMode::Orbit {
+        exhibit,
+        yaw,
+        pitch,
+        distance,
+        ..
+    } = mode.as_mut()
+    else {
+        return;
+    };
     let Ok((t, ex)) = exhibits.get(*exhibit) else {
         *mode = CameraMode::default();
         return;
@@ -132,7 +191,8 @@ fn orbit(
     }
     *distance = (*distance * (1.0 - 0.1 * scroll.delta.y)).clamp(0.8, 6.0);
     let centre = t.translation() + Vec3::Y * (PLINTH_HEIGHT + 0.66 * (ex.height - PLINTH_HEIGHT));
-    let offset = Quat::from_euler(EulerRot::YXZ, *yaw, -*pitch, 0.0) * Vec3::new(0.0, 0.0, *distance);
+    let offset =
+        Quat::from_euler(EulerRot::YXZ, *yaw, -*pitch, 0.0) * Vec3::new(0.0, 0.0, *distance);
     camera.translation = centre + offset;
     camera.look_at(centre, Vec3::Y);
 }
@@ -143,7 +203,13 @@ pub fn orbit_exhibit(mode: &mut CameraMode, exhibit: Entity, facing_yaw: f32) {
         CameraMode::Orbit { back_to, .. } => back_to.clone(),
         walk => Box::new(walk.clone()),
     };
-    *mode = CameraMode::Orbit { exhibit, yaw: facing_yaw, pitch: 0.12, distance: 2.0, back_to };
+    *mode = CameraMode::Orbit {
+        exhibit,
+        yaw: facing_yaw,
+        pitch: 0.12,
+        distance: 2.0,
+        back_to,
+    };
 }
 
 fn pick_exhibit(
@@ -160,13 +226,19 @@ fn pick_exhibit(
     if egui.ctx_mut().is_ok_and(|c| c.is_pointer_over_egui()) {
         return;
     }
-    let Some(cursor) = window.cursor_position() else { return };
+    let Some(cursor) = window.cursor_position() else {
+        return;
+    };
     let (cam, cam_t) = *camera;
-    let Ok(ray) = cam.viewport_to_world(cam_t, cursor) else { return };
+    let Ok(ray) = cam.viewport_to_world(cam_t, cursor) else {
+        return;
+    };
     // Each exhibit is a vertical cylinder of radius 0.6 m up to its height.
     let mut best: Option<(f32, Entity, f32)> = None;
     for (e, t, ex) in &exhibits {
-        if let Some(d) = ray_hits_cylinder(ray.origin, *ray.direction, t.translation(), 0.6, ex.height) {
+        if let Some(d) =
+            ray_hits_cylinder(ray.origin, *ray.direction, t.translation(), 0.6, ex.height)
+        {
             if best.is_none_or(|b| d < b.0) {
                 best = Some((d, e, t.rotation().to_euler(EulerRot::YXZ).0));
             }
@@ -178,7 +250,13 @@ fn pick_exhibit(
 }
 
 /// Distance along the ray to a vertical cylinder standing at `base`, if it is hit.
-pub fn ray_hits_cylinder(origin: Vec3, dir: Vec3, base: Vec3, radius: f32, height: f32) -> Option<f32> {
+pub fn ray_hits_cylinder(
+    origin: Vec3,
+    dir: Vec3,
+    base: Vec3,
+    radius: f32,
+    height: f32,
+) -> Option<f32> {
     let o = Vec2::new(origin.x - base.x, origin.z - base.z);
     let d = Vec2::new(dir.x, dir.z);
     let a = d.length_squared();
@@ -197,7 +275,11 @@ pub fn ray_hits_cylinder(origin: Vec3, dir: Vec3, base: Vec3, radius: f32, heigh
     (t >= 0.0 && (0.0..=height).contains(&y)).then_some(t)
 }
 
-fn keyboard_modes(mut mode: ResMut<CameraMode>, keys: Res<ButtonInput<KeyCode>>, exhibits: Query<(Entity, &GlobalTransform, &Exhibit)>) {
+fn keyboard_modes(
+    mut mode: ResMut<CameraMode>,
+    keys: Res<ButtonInput<KeyCode>>,
+    exhibits: Query<(Entity, &GlobalTransform, &Exhibit)>,
+) {
     if keys.just_pressed(KeyCode::Escape) {
         if let CameraMode::Orbit { back_to, .. } = mode.as_ref() {
             let back = (**back_to).clone();
@@ -205,13 +287,19 @@ fn keyboard_modes(mut mode: ResMut<CameraMode>, keys: Res<ButtonInput<KeyCode>>,
         }
     }
     if keys.just_pressed(KeyCode::Tab) {
-        let mut list: Vec<(usize, Entity, f32)> = exhibits.iter().map(|(e, t, ex)| (ex.slot, e, t.rotation().to_euler(EulerRot::YXZ).0)).collect();
+        let mut list: Vec<(usize, Entity, f32)> = exhibits
+            .iter()
+            .map(|(e, t, ex)| (ex.slot, e, t.rotation().to_euler(EulerRot::YXZ).0))
+            .collect();
         list.sort_by_key(|x| x.0);
         if list.is_empty() {
             return;
         }
         let next = match mode.as_ref() {
-            CameraMode::Orbit { exhibit, .. } => list.iter().position(|x| x.1 == *exhibit).map_or(0, |i| (i + 1) % list.len()),
+            CameraMode::Orbit { exhibit, .. } => list
+                .iter()
+                .position(|x| x.1 == *exhibit)
+                .map_or(0, |i| (i + 1) % list.len()),
             _ => 0,
         };
         orbit_exhibit(&mut mode, list[next].1, list[next].2);

@@ -6,13 +6,33 @@ use bevy::mesh::{Indices, Mesh, PrimitiveTopology};
 
 /// A Bevy mesh of `mesh` (normals computed when absent, UVs when present).
 pub fn to_bevy_mesh(mesh: &TriMesh) -> Mesh {
-    let normals = mesh.normals.clone().unwrap_or_else(|| mesh.compute_vertex_normals());
-    let mut m = Mesh::new(PrimitiveTopology::TriangleList, RenderAssetUsages::default());
-    m.insert_attribute(Mesh::ATTRIBUTE_POSITION, mesh.positions.iter().map(|p| p.to_array()).collect::<Vec<_>>());
-    m.insert_attribute(Mesh::ATTRIBUTE_NORMAL, normals.iter().map(|n| n.to_array()).collect::<Vec<_>>());
+    let normals = mesh
+        .normals
+        .clone()
+        .unwrap_or_else(|| mesh.compute_vertex_normals());
+    let mut m = Mesh::new(
+        PrimitiveTopology::TriangleList,
+        RenderAssetUsages::default(),
+    );
+    m.insert_attribute(
+        Mesh::ATTRIBUTE_POSITION,
+        mesh.positions
+            .iter()
+            .map(|p| p.to_array())
+            .collect::<Vec<_>>(),
+    );
+    m.insert_attribute(
+        Mesh::ATTRIBUTE_NORMAL,
+        normals.iter().map(|n| n.to_array()).collect::<Vec<_>>(),
+    );
     if let Some(uv) = &mesh.uvs {
-        m.insert_attribute(Mesh::ATTRIBUTE_UV_0, uv.iter().map(|t| t.to_array()).collect::<Vec<_>>());
+        m.insert_attribute(
+            Mesh::ATTRIBUTE_UV_0,
+            uv.iter().map(|t| t.to_array()).collect::<Vec<_>>(),
+        );
     }
-    m.insert_indices(Indices::U32(mesh.triangles.iter().flatten().copied().collect()));
+    m.insert_indices(Indices::U32(
+        mesh.triangles.iter().flatten().copied().collect(),
+    ));
     m
 }

@@ -1,16 +1,17 @@
 //! Loading the collection into the world: one `Exhibit` entity per readable exhibit, each with
 //! its mannequin and cardigan meshes as children; unreadable ones listed in `SkippedExhibits`.
 
-use super::convert::to_bevy_mesh;
 use super::MuseumOptions;
+use super::convert::to_bevy_mesh;
 use crate::collection::builtin::MANNEQUIN_RGBA;
-use crate::collection::{load_collection, Exhibit as Manifest};
-use crate::geom::io::{import, Format, ImportOptions};
+use crate::collection::{Exhibit as Manifest, load_collection};
 use crate::geom::TriMesh;
+use crate::geom::io::{Format, ImportOptions, import};
 use bevy::prelude::*;
 
 pub(super) fn plugin(app: &mut App) {
-    app.init_resource::<SkippedExhibits>().add_systems(Startup, spawn_exhibits);
+    app.init_resource::<SkippedExhibits>()
+        .add_systems(Startup, spawn_exhibits);
 }
 
 /// An exhibit in the hall.
@@ -48,8 +49,18 @@ fn linear(c: [f32; 4]) -> Color {
 fn split_exhibit(mesh: &TriMesh, manifest: &Manifest) -> Vec<(TriMesh, Color)> {
     let style = manifest.style;
     let cloth = style.map_or([0.035, 0.085, 0.24, 1.0], |s| s.colour.rgba());
-    let trim = style.map_or(cloth, |s| if s.edging { s.colour.edging_rgba() } else { cloth });
-    let mut classes: [(Vec<u32>, [f32; 4]); 3] = [(Vec::new(), MANNEQUIN_RGBA), (Vec::new(), cloth), (Vec::new(), trim)];
+    let trim = style.map_or(cloth, |s| {
+        if s.edging {
+            s.colour.edging_rgba()
+        } else {
+            cloth
+        }
+    });
+    let mut classes: [(Vec<u32>, [f32; 4]); 3] = [
+        (Vec::new(), MANNEQUIN_RGBA),
+        (Vec::new(), cloth),
+        (Vec::new(), trim),
+    ];
     for g in &mesh.groups {
         let class = match g.name.as_str() {
             "body" | "mannequin" => 0,
@@ -58,7 +69,11 @@ fn split_exhibit(mesh: &TriMesh, manifest: &Manifest) -> Vec<(TriMesh, Color)> {
         };
         classes[class].0.extend_from_slice(&g.faces);
     }
-    classes.into_iter().filter(|(f, _)| !f.is_empty()).map(|(f, c)| (mesh.submesh(&f), linear(c))).collect()
+    classes
+        .into_iter()
+        .filter(|(f, _)| !f.is_empty())
+        .map(|(f, c)| (mesh.submesh(&f), linear(c)))
+        .collect()
 }
 
 fn spawn_exhibits(
@@ -71,24 +86,44 @@ fn spawn_exhibits(
     let collection = match load_collection(&options.collection) {
         Ok(c) => c,
         Err(e) => {
-            skipped.0.push((options.collection.display().to_string(), e.to_string()));
+            skipped
+                .0
+                .push((options.collection.display().to_string(), e.to_string()));
             return;
         }
     };
     for s in &collection.skipped {
         warn!("skipped exhibit {}: {}", s.path.display(), s.reason);
-        skipped.0.push((s.path.display().to_string(), s.reason.clone()));
+        skipped
+            .0
+            .push((s.path.display().to_string(), s.reason.clone()));
     }
-    let shown: Vec<_> = collection.exhibits.iter().filter(|e| !e.exhibit.hidden).collect();
+    let shown: Vec<_> = collection
+        .exhibits
+        .iter()
+        .filter(|e| !e.exhibit.hidden)
+        .collect();
     let plinth = meshes.add(Cylinder::new(0.55, PLINTH_HEIGHT));
-    let plinth_mat = materials.add(StandardMaterial { base_color: Color::srgb(0.36, 0.2, 0.13), perceptual_roughness: 0.6, ..default() });
+    let plinth_mat = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.36, 0.2, 0.13),
+        perceptual_roughness: 0.6,
+        ..default()
+    });
     let mut slot = 0;
     for ex in &shown {
-        let mesh = match import(&ex.garment_glb, Format::Glb, &ImportOptions::default(), &|_| None) {
+        let mesh = match import(
+            &ex.garment_glb,
+            Format::Glb,
+            &ImportOptions::default(),
+            &|_| None,
+        ) {
             Ok((m, _)) => m,
             Err(e) => {
                 warn!("skipped exhibit {}: {e}", ex.exhibit.id);
-                skipped.0.push((ex.exhibit.id.clone(), format!("its garment could not be read: {e}")));
+                skipped.0.push((
+                    ex.exhibit.id.clone(),
+                    format!("its garment could not be read: {e}"),
+                ));
                 continue;
             }
         };
@@ -97,15 +132,33 @@ fn spawn_exhibits(
         commands
             .spawn((
                 Name::new(ex.exhibit.id.clone()),
-                Exhibit { manifest: ex.exhibit.clone(), slot, height: height + PLINTH_HEIGHT },
+                Exhibit {
+                    manifest: ex.exhibit.clone(),
+                    slot,
+                    height: height + PLINTH_HEIGHT,
+                },
                 exhibit_transform(slot, shown.len()),
                 Visibility::default(),
             ))
             .with_children(|c| {
-                c.spawn((Mesh3d(plinth.clone()), MeshMaterial3d(plinth_mat.clone()), Transform::from_xyz(0.0, PLINTH_HEIGHT * 0.5, 0.0)));
+                c.spawn((
+                    Mesh3d(plinth.clone()),
+                    MeshMaterial3d(plinth_mat.clone()),
+                    Transform::from_xyz(0.0, PLINTH_HEIGHT * 0.5, 0.0),
+                ));
                 for (part, colour) in parts {
-                    let mat = materials.add(StandardMaterial { base_color: colour, perceptual_roughness: 0.85, double_sided: true, cull_mode: None, ..default() });
-                    c.spawn((Mesh3d(meshes.add(to_bevy_mesh(&part))), MeshMaterial3d(mat), Transform::from_xyz(0.0, PLINTH_HEIGHT, 0.0)));
+                    let mat = materials.add(StandardMaterial {
+                        base_color: colour,
+                        perceptual_roughness: 0.85,
+                        double_sided: true,
+                        cull_mode: None,
+                        ..default()
+                    });
+                    c.spawn((
+                        Mesh3d(meshes.add(to_bevy_mesh(&part))),
+                        MeshMaterial3d(mat),
+                        Transform::from_xyz(0.0, PLINTH_HEIGHT, 0.0),
+                    ));
                 }
             });
         slot += 1;

@@ -5,7 +5,7 @@
 use super::camera::{CameraMode, VisitorCamera};
 use super::exhibits::{Exhibit, SkippedExhibits};
 use bevy::prelude::*;
-use bevy_egui::{egui, EguiContexts, EguiPrimaryContextPass};
+use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 
 pub(super) fn plugin(app: &mut App) {
     app.add_systems(EguiPrimaryContextPass, (install_fonts, draw_labels).chain());
@@ -19,9 +19,16 @@ fn install_fonts(mut contexts: EguiContexts, mut done: Local<bool>) -> Result {
     }
     let ctx = contexts.ctx_mut()?;
     let mut fonts = egui::FontDefinitions::default();
-    fonts.font_data.insert("noto-sans-sc".to_owned(), std::sync::Arc::new(egui::FontData::from_static(CJK_FONT)));
+    fonts.font_data.insert(
+        "noto-sans-sc".to_owned(),
+        std::sync::Arc::new(egui::FontData::from_static(CJK_FONT)),
+    );
     for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
-        fonts.families.entry(family).or_default().push("noto-sans-sc".to_owned());
+        fonts
+            .families
+            .entry(family)
+            .or_default()
+            .push("noto-sans-sc".to_owned());
     }
     ctx.set_fonts(fonts);
     *done = true;
@@ -50,36 +57,53 @@ fn draw_labels(
         if dist > 14.0 {
             continue;
         }
-        let Ok(screen) = cam.world_to_viewport(cam_t, anchor) else { continue };
+        let Ok(screen) = cam.world_to_viewport(cam_t, anchor) else {
+            continue;
+        };
         egui::Area::new(egui::Id::new(("label", e)))
             .fixed_pos(egui::pos2(screen.x - 90.0, screen.y - 50.0))
             .interactable(false)
             .show(ctx, |ui| {
-                egui::Frame::popup(ui.style()).fill(egui::Color32::from_rgba_unmultiplied(250, 245, 235, 225)).show(ui, |ui| {
-                    ui.set_max_width(180.0);
-                    ui.label(egui::RichText::new(&ex.manifest.title.zh).size(15.0).color(egui::Color32::from_rgb(60, 30, 20)));
-                    ui.label(egui::RichText::new(&ex.manifest.title.en).size(11.0).color(egui::Color32::from_rgb(70, 60, 50)));
-                });
+                egui::Frame::popup(ui.style())
+                    .fill(egui::Color32::from_rgba_unmultiplied(250, 245, 235, 225))
+                    .show(ui, |ui| {
+                        ui.set_max_width(180.0);
+                        ui.label(
+                            egui::RichText::new(&ex.manifest.title.zh)
+                                .size(15.0)
+                                .color(egui::Color32::from_rgb(60, 30, 20)),
+                        );
+                        ui.label(
+                            egui::RichText::new(&ex.manifest.title.en)
+                                .size(11.0)
+                                .color(egui::Color32::from_rgb(70, 60, 50)),
+                        );
+                    });
             });
     }
     if let Some((_, _, ex)) = focused.and_then(|f| exhibits.get(f).ok()) {
         let m = &ex.manifest;
-        egui::Window::new("exhibit").title_bar(false).anchor(egui::Align2::RIGHT_TOP, [-16.0, 16.0]).default_width(340.0).resizable(false).show(ctx, |ui| {
-            ui.heading(&m.title.zh);
-            ui.label(egui::RichText::new(&m.title.en).strong());
-            ui.label(format!("{} · {} · {}", m.region.zh, m.region.en, m.date));
-            ui.separator();
-            ui.label(&m.description.zh);
-            ui.label(&m.description.en);
-            ui.separator();
-            ui.label(format!(
-                "胸围 chest {:.0} cm · 衣长 length {:.0} cm · 袖口 cuff {:.0} cm",
-                m.measurements.chest_girth_m * 100.0,
-                m.measurements.length_m * 100.0,
-                m.measurements.cuff_girth_m * 100.0
-            ));
-            ui.label(egui::RichText::new(format!("{} · {}", m.accession, m.credits)).small());
-        });
+        egui::Window::new("exhibit")
+            .title_bar(false)
+            .anchor(egui::Align2::RIGHT_TOP, [-16.0, 16.0])
+            .default_width(340.0)
+            .resizable(false)
+            .show(ctx, |ui| {
+                ui.heading(&m.title.zh);
+                ui.label(egui::RichText::new(&m.title.en).strong());
+                ui.label(format!("{} · {} · {}", m.region.zh, m.region.en, m.date));
+                ui.separator();
+                ui.label(&m.description.zh);
+                ui.label(&m.description.en);
+                ui.separator();
+                ui.label(format!(
+                    "胸围 chest {:.0} cm · 衣长 length {:.0} cm · 袖口 cuff {:.0} cm",
+                    m.measurements.chest_girth_m * 100.0,
+                    m.measurements.length_m * 100.0,
+                    m.measurements.cuff_girth_m * 100.0
+                ));
+                ui.label(egui::RichText::new(format!("{} · {}", m.accession, m.credits)).small());
+            });
     }
     egui::Area::new(egui::Id::new("hint")).anchor(egui::Align2::LEFT_BOTTOM, [12.0, -12.0]).interactable(false).show(ctx, |ui| {
         let text = if focused.is_some() {
@@ -90,11 +114,14 @@ fn draw_labels(
         ui.label(egui::RichText::new(text).size(13.0).color(egui::Color32::from_rgb(40, 30, 25)).background_color(egui::Color32::from_rgba_unmultiplied(255, 255, 255, 170)));
     });
     if !skipped.0.is_empty() {
-        egui::Window::new("Some exhibits could not be shown · 部分展品无法展示").anchor(egui::Align2::LEFT_TOP, [12.0, 12.0]).collapsible(true).show(ctx, |ui| {
-            for (what, why) in &skipped.0 {
-                ui.label(format!("{what}: {why}"));
-            }
-        });
+        egui::Window::new("Some exhibits could not be shown · 部分展品无法展示")
+            .anchor(egui::Align2::LEFT_TOP, [12.0, 12.0])
+            .collapsible(true)
+            .show(ctx, |ui| {
+                for (what, why) in &skipped.0 {
+                    ui.label(format!("{what}: {why}"));
+                }
+            });
     }
     Ok(())
 }

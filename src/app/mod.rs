@@ -26,7 +26,11 @@ pub struct MuseumOptions {
 
 impl Default for MuseumOptions {
     fn default() -> Self {
-        MuseumOptions { collection: PathBuf::from("assets/collection"), shot: None, start_exhibit: None }
+        MuseumOptions {
+            collection: PathBuf::from("assets/collection"),
+            shot: None,
+            start_exhibit: None,
+        }
     }
 }
 
@@ -54,7 +58,10 @@ pub fn museum_plugins(app: &mut App) {
 
 /// Runs the museum until its window closes (or, with a shot request, until the picture is saved).
 pub fn run(options: MuseumOptions) {
-    let (w, h) = options.shot.as_ref().map_or((1280, 720), |s| (s.width, s.height));
+    let (w, h) = options
+        .shot
+        .as_ref()
+        .map_or((1280, 720), |s| (s.width, s.height));
     let mut app = App::new();
     app.add_plugins(DefaultPlugins.set(WindowPlugin {
         primary_window: Some(Window {

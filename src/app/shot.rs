@@ -3,7 +3,7 @@
 
 use super::MuseumOptions;
 use bevy::prelude::*;
-use bevy::render::view::screenshot::{save_to_disk, Screenshot, ScreenshotCaptured};
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured, save_to_disk};
 
 pub(super) fn plugin(app: &mut App) {
     app.add_systems(Update, take_shot);
@@ -14,14 +14,25 @@ const SETTLE_FRAMES: u32 = 30;
 /// Seconds after which the shot gives up.
 const TIME_LIMIT_S: f32 = 300.0;
 
-fn take_shot(mut commands: Commands, options: Res<MuseumOptions>, mut frames: Local<u32>, time: Res<Time<Real>>, mut exit: MessageWriter<AppExit>) {
+fn take_shot(
+    mut commands: Commands,
+    options: Res<MuseumOptions>,
+    mut frames: Local<u32>,
+    time: Res<Time<Real>>,
+    mut exit: MessageWriter<AppExit>,
+) {
     let Some(shot) = &options.shot else { return };
     *frames += 1;
     if *frames == SETTLE_FRAMES {
         let path = shot.path.clone();
-        commands.spawn(Screenshot::primary_window()).observe(save_to_disk(path)).observe(|_: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| {
-            exit.write(AppExit::Success);
-        });
+        commands
+            .spawn(Screenshot::primary_window())
+            .observe(save_to_disk(path))
+            .observe(
+                |_: On<ScreenshotCaptured>, mut exit: MessageWriter<AppExit>| {
+                    exit.write(AppExit::Success);
+                },
+            );
     }
     if time.elapsed_secs() > TIME_LIMIT_S {
         error!("the frame could not be captured within {TIME_LIMIT_S} s");

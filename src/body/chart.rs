@@ -14,7 +14,9 @@ const SCALE: f32 = 400.0;
 pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
     let bb = mesh.bounding_box();
     let f = m.frame;
-    let heights: Vec<f32> = (0..LEVELS).map(|k| f.floor_y + (k as f32 + 0.5) * f.stature / LEVELS as f32).collect();
+    let heights: Vec<f32> = (0..LEVELS)
+        .map(|k| f.floor_y + (k as f32 + 0.5) * f.stature / LEVELS as f32)
+        .collect();
     let loops = slice_horizontal(&mesh.positions, &mesh.triangles, &heights);
     let (w_front, w_side) = (bb.size().x * SCALE, bb.size().z * SCALE);
     let margin = 60.0;
@@ -26,9 +28,16 @@ pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
     let xs = |z: f32| margin + w_front + gap + (z - bb.min.z) * SCALE;
     let stroke = (f.stature * SCALE / LEVELS as f32) * 1.1;
     let mut s = String::new();
-    let _ = writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="sans-serif" font-size="13">"#);
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0}" height="{height:.0}" viewBox="0 0 {width:.0} {height:.0}" font-family="sans-serif" font-size="13">"#
+    );
     let _ = writeln!(s, r##"<rect width="100%" height="100%" fill="#faf6ef"/>"##);
-    let _ = writeln!(s, r##"<text x="{margin}" y="30" font-size="16" fill="#3a2418">正面 front</text><text x="{:.0}" y="30" font-size="16" fill="#3a2418">侧面 side</text>"##, margin + w_front + gap);
+    let _ = writeln!(
+        s,
+        r##"<text x="{margin}" y="30" font-size="16" fill="#3a2418">正面 front</text><text x="{:.0}" y="30" font-size="16" fill="#3a2418">侧面 side</text>"##,
+        margin + w_front + gap
+    );
     let _ = writeln!(s, r##"<g stroke="#b9a995" stroke-width="{stroke:.2}">"##);
     for (k, ls) in loops.iter().enumerate() {
         let y = y_px(heights[k]);
@@ -40,27 +49,82 @@ pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
                 z0 = z0.min(p.z);
                 z1 = z1.max(p.z);
             }
-            let _ = writeln!(s, r#"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}"/>"#, xf(x0), xf(x1));
-            let _ = writeln!(s, r#"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}"/>"#, xs(z0), xs(z1));
+            let _ = writeln!(
+                s,
+                r#"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}"/>"#,
+                xf(x0),
+                xf(x1)
+            );
+            let _ = writeln!(
+                s,
+                r#"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}"/>"#,
+                xs(z0),
+                xs(z1)
+            );
         }
     }
     s.push_str("</g>\n");
     // Measured levels, labelled with their girths.
-    for (name, key, zh) in [("neck", "neck_girth_m", "颈围"), ("chest", "chest_girth_m", "胸围"), ("waist", "waist_girth_m", "腰围"), ("hip", "hip_girth_m", "臀围")] {
-        let (Some(l), Some(g)) = (m.landmarks.get(name), m.measurements.get(key)) else { continue };
+    for (name, key, zh) in [
+        ("neck", "neck_girth_m", "颈围"),
+        ("chest", "chest_girth_m", "胸围"),
+        ("waist", "waist_girth_m", "腰围"),
+        ("hip", "hip_girth_m", "臀围"),
+    ] {
+        let (Some(l), Some(g)) = (m.landmarks.get(name), m.measurements.get(key)) else {
+            continue;
+        };
         let y = y_px(l.position[1]);
-        let _ = writeln!(s, r##"<line x1="{:.0}" y1="{y:.1}" x2="{:.0}" y2="{y:.1}" stroke="#1f4e8c" stroke-width="1.5" stroke-dasharray="6 3"/>"##, margin - 20.0, margin + w_front + gap + w_side + 20.0);
-        let _ = writeln!(s, r##"<text x="{:.0}" y="{:.1}" fill="#1f4e8c">{zh} {name} {:.1} cm</text>"##, margin + w_front + gap + w_side + 26.0, y + 4.0, g * 100.0);
+        let _ = writeln!(
+            s,
+            r##"<line x1="{:.0}" y1="{y:.1}" x2="{:.0}" y2="{y:.1}" stroke="#1f4e8c" stroke-width="1.5" stroke-dasharray="6 3"/>"##,
+            margin - 20.0,
+            margin + w_front + gap + w_side + 20.0
+        );
+        let _ = writeln!(
+            s,
+            r##"<text x="{:.0}" y="{:.1}" fill="#1f4e8c">{zh} {name} {:.1} cm</text>"##,
+            margin + w_front + gap + w_side + 26.0,
+            y + 4.0,
+            g * 100.0
+        );
     }
     for (name, l) in &m.landmarks {
         let [x, y, z] = l.position;
-        let _ = writeln!(s, r##"<circle cx="{:.1}" cy="{:.1}" r="4" fill="#b8322a"><title>{name}: {}</title></circle>"##, xf(x), y_px(y), l.rule);
-        let _ = writeln!(s, r##"<circle cx="{:.1}" cy="{:.1}" r="3" fill="#b8322a"/>"##, xs(z), y_px(y));
+        let _ = writeln!(
+            s,
+            r##"<circle cx="{:.1}" cy="{:.1}" r="4" fill="#b8322a"><title>{name}: {}</title></circle>"##,
+            xf(x),
+            y_px(y),
+            l.rule
+        );
+        let _ = writeln!(
+            s,
+            r##"<circle cx="{:.1}" cy="{:.1}" r="3" fill="#b8322a"/>"##,
+            xs(z),
+            y_px(y)
+        );
         if !name.ends_with("_right") {
-            let _ = writeln!(s, r##"<text x="{:.1}" y="{:.1}" font-size="11" fill="#b8322a">{}</text>"##, xf(x) + 6.0, y_px(y) - 4.0, name.trim_end_matches("_left"));
+            let _ = writeln!(
+                s,
+                r##"<text x="{:.1}" y="{:.1}" font-size="11" fill="#b8322a">{}</text>"##,
+                xf(x) + 6.0,
+                y_px(y) - 4.0,
+                name.trim_end_matches("_left")
+            );
         }
     }
-    let _ = writeln!(s, r##"<text x="{margin}" y="{:.0}" fill="#3a2418">身高 stature {:.1} cm · 裆高 crotch height {:.1} cm</text>"##, height - 20.0, f.stature * 100.0, m.measurements.get("crotch_height_m").copied().unwrap_or(0.0) * 100.0);
+    let _ = writeln!(
+        s,
+        r##"<text x="{margin}" y="{:.0}" fill="#3a2418">身高 stature {:.1} cm · 裆高 crotch height {:.1} cm</text>"##,
+        height - 20.0,
+        f.stature * 100.0,
+        m.measurements
+            .get("crotch_height_m")
+            .copied()
+            .unwrap_or(0.0)
+            * 100.0
+    );
     s.push_str("</svg>\n");
     s
 }

@@ -2,7 +2,7 @@
 //! tape would (the perimeter of its convex hull) beside the raw loop perimeter.
 
 use crate::geom::mesh::TriMesh;
-use crate::geom::slice::{slice, Plane};
+use crate::geom::slice::{Plane, slice};
 use glam::{DVec2, Vec2};
 use serde::Serialize;
 
@@ -24,6 +24,9 @@ pub fn torso_girth_at(mesh: &TriMesh, y: f32, axis: Vec2) -> Option<Girth> {
     loops
         .iter()
         .filter(|l| l.closed && l.contains_2d(&plane, q))
-        .map(|l| Girth { tape: l.hull_perimeter(&plane), loop_perimeter: l.perimeter() })
+        .map(|l| Girth {
+            tape: l.hull_perimeter(&plane),
+            loop_perimeter: l.perimeter(),
+        })
         .min_by(|a, b| a.loop_perimeter.total_cmp(&b.loop_perimeter))
 }

@@ -17,7 +17,7 @@
 //! against the sides) is refused with a reason: no number is given that the rules could not find.
 
 use crate::geom::mesh::TriMesh;
-use crate::geom::slice::{slice_horizontal, Plane, SliceLoop};
+use crate::geom::slice::{Plane, SliceLoop, slice_horizontal};
 use glam::{DVec2, Vec3};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -36,11 +36,15 @@ pub enum MeasureError {
     Height(f32),
     #[error("no loop encloses the body's axis at mid-height; is the body standing upright, Y up?")]
     NoTorso,
-    #[error("no torso loop was found in the band where the {0} should be; the body's proportions are outside what the rules expect")]
+    #[error(
+        "no torso loop was found in the band where the {0} should be; the body's proportions are outside what the rules expect"
+    )]
     NoLevel(&'static str),
     #[error("the legs never join into one loop (no crotch found); is this a whole standing body?")]
     NoCrotch,
-    #[error("no arm hangs free of the torso on both sides (no armpit found); the body must be in A-pose, not T-pose or with arms against the sides")]
+    #[error(
+        "no arm hangs free of the torso on both sides (no armpit found); the body must be in A-pose, not T-pose or with arms against the sides"
+    )]
     NoArmpits,
 }
 
@@ -93,7 +97,9 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
         return Err(MeasureError::Height(stature));
     }
     let (y0, s) = (bb.min.y, stature);
-    let heights: Vec<f32> = (0..PLANES).map(|k| y0 + (k as f32 + 0.5) * s / PLANES as f32).collect();
+    let heights: Vec<f32> = (0..PLANES)
+        .map(|k| y0 + (k as f32 + 0.5) * s / PLANES as f32)
+        .collect();
     let sliced = slice_horizontal(&mesh.positions, &mesh.triangles, &heights);
     // The axis: the centre of the loop around the bounding box's middle at 60 % of stature.
     let mid = (0.6 * PLANES as f32) as usize;
@@ -110,11 +116,21 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
     let mut levels: Vec<Level> = sliced
         .into_iter()
         .zip(&heights)
-        .map(|(loops, &y)| Level { y, loops: loops.into_iter().filter(|l| l.closed && l.points.len() >= 3).collect(), torso: None })
+        .map(|(loops, &y)| Level {
+            y,
+            loops: loops
+                .into_iter()
+                .filter(|l| l.closed && l.points.len() >= 3)
+                .collect(),
+            torso: None,
+        })
         .collect();
     // Follow the torso up and down from mid-height: at each level the loop enclosing the centre of
     // the torso loop next to it (the body's axis bends: the neck sits forward of the waist).
-    for range in [(mid..PLANES).collect::<Vec<_>>(), (0..mid).rev().collect::<Vec<_>>()] {
+    for range in [
+        (mid..PLANES).collect::<Vec<_>>(),
+        (0..mid).rev().collect::<Vec<_>>(),
+    ] {
         let mut centre_here = axis;
         for k in range {
             let plane = Plane::horizontal(levels[k].y);
@@ -125,7 +141,10 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
                 .enumerate()
                 // Centred on the axis: where the thighs nearly touch, a leg loop can cross the
                 // axis by a millimetre, and following it would track the leg down.
-                .filter(|(_, l)| l.contains_2d(&plane, centre_here) && (l.centroid().x as f64 - axis.x).abs() < TORSO_OFFSET_X)
+                .filter(|(_, l)| {
+                    l.contains_2d(&plane, centre_here)
+                        && (l.centroid().x as f64 - axis.x).abs() < TORSO_OFFSET_X
+                })
                 .max_by(|a, b| a.1.perimeter().total_cmp(&b.1.perimeter()))
                 .map(|(i, _)| i);
             levels[k].torso = found;
@@ -141,19 +160,42 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
     let frac = |f: f32| ((f * PLANES as f32) as usize).min(PLANES - 1);
     // Girths only where the torso loop is the torso alone: one reaching further than 14 % of
     // stature from the axis has the hands joined to it.
-    let alone = |k: usize| levels[k].torso.is_some_and(|i| levels[k].loops[i].positions().all(|p| ((p.x as f64 - axis.x).abs() as f32) < 0.14 * s));
-    let torso_girth = |k: usize| levels[k].torso.filter(|_| alone(k)).map(|i| tape(&levels[k].loops[i], levels[k].y));
+    let alone = |k: usize| {
+        levels[k].torso.is_some_and(|i| {
+            levels[k].loops[i]
+                .positions()
+                .all(|p| ((p.x as f64 - axis.x).abs() as f32) < 0.14 * s)
+        })
+    };
+    let torso_girth = |k: usize| {
+        levels[k]
+            .torso
+            .filter(|_| alone(k))
+            .map(|i| tape(&levels[k].loops[i], levels[k].y))
+    };
     let arg = |range: std::ops::Range<usize>, want_max: bool| -> Option<(usize, f64)> {
-        range.filter_map(|k| torso_girth(k).map(|g| (k, g))).reduce(|a, b| if (b.1 > a.1) == want_max && b.1 != a.1 { b } else { a })
+        range
+            .filter_map(|k| torso_girth(k).map(|g| (k, g)))
+            .reduce(|a, b| {
+                if (b.1 > a.1) == want_max && b.1 != a.1 {
+                    b
+                } else {
+                    a
+                }
+            })
     };
     // Crotch: lowest level, from 30 % of stature up, whose loop encloses the axis.
-    let crotch_k = (frac(0.30)..frac(0.65)).find(|&k| levels[k].torso.is_some()).ok_or(MeasureError::NoCrotch)?;
+    let crotch_k = (frac(0.30)..frac(0.65))
+        .find(|&k| levels[k].torso.is_some())
+        .ok_or(MeasureError::NoCrotch)?;
     // Armpit: from the head down, the first level with a free arm loop on each side.
     let side_loop = |k: usize, sign: f64| -> Option<usize> {
         let lv = &levels[k];
         lv.loops.iter().enumerate().position(|(i, l)| {
             let cen = l.centroid();
-            Some(i) != lv.torso && (cen.x as f64 - axis.x) * sign > 0.08 && l.perimeter() > MIN_ARM_LOOP
+            Some(i) != lv.torso
+                && (cen.x as f64 - axis.x) * sign > 0.08
+                && l.perimeter() > MIN_ARM_LOOP
         })
     };
     // A torso wider than 35 % of stature there still carries its arms (a T-pose: what hangs free
@@ -165,11 +207,17 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
             hi - lo < 0.35 * s
         })
     };
-    let armpit_k = (frac(0.55)..frac(0.80)).rev().find(|&k| narrow_torso(k) && side_loop(k, 1.0).is_some() && side_loop(k, -1.0).is_some()).ok_or(MeasureError::NoArmpits)?;
+    let armpit_k = (frac(0.55)..frac(0.80))
+        .rev()
+        .find(|&k| narrow_torso(k) && side_loop(k, 1.0).is_some() && side_loop(k, -1.0).is_some())
+        .ok_or(MeasureError::NoArmpits)?;
     let top_k = frac(0.88);
-    let (neck_k, neck) = arg(armpit_k + frac(0.06)..top_k, false).ok_or(MeasureError::NoLevel("neck"))?;
-    let (chest_k, chest) = arg(armpit_k.saturating_sub(frac(0.12))..armpit_k, true).ok_or(MeasureError::NoLevel("chest"))?;
-    let (hip_k, hip) = arg(crotch_k + 1..crotch_k + frac(0.12), true).ok_or(MeasureError::NoLevel("hip"))?;
+    let (neck_k, neck) =
+        arg(armpit_k + frac(0.06)..top_k, false).ok_or(MeasureError::NoLevel("neck"))?;
+    let (chest_k, chest) = arg(armpit_k.saturating_sub(frac(0.12))..armpit_k, true)
+        .ok_or(MeasureError::NoLevel("chest"))?;
+    let (hip_k, hip) =
+        arg(crotch_k + 1..crotch_k + frac(0.12), true).ok_or(MeasureError::NoLevel("hip"))?;
     let (waist_k, waist) = arg(hip_k + 1..chest_k, false).ok_or(MeasureError::NoLevel("waist"))?;
     let mut m = BTreeMap::new();
     let mut raw = BTreeMap::new();
@@ -178,25 +226,80 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
     m.insert("stature_m", s as f64);
     m.insert("crotch_height_m", (levels[crotch_k].y - y0) as f64);
     for (name, raw_name, k, g, rule) in [
-        ("neck_girth_m", "neck", neck_k, neck, "smallest torso girth between shoulders and head"),
-        ("chest_girth_m", "chest", chest_k, chest, "largest torso girth within 12 % of stature below the armpits"),
-        ("waist_girth_m", "waist", waist_k, waist, "smallest torso girth between hip and chest"),
-        ("hip_girth_m", "hip", hip_k, hip, "largest torso girth within 12 % of stature above the crotch"),
+        (
+            "neck_girth_m",
+            "neck",
+            neck_k,
+            neck,
+            "smallest torso girth between shoulders and head",
+        ),
+        (
+            "chest_girth_m",
+            "chest",
+            chest_k,
+            chest,
+            "largest torso girth within 12 % of stature below the armpits",
+        ),
+        (
+            "waist_girth_m",
+            "waist",
+            waist_k,
+            waist,
+            "smallest torso girth between hip and chest",
+        ),
+        (
+            "hip_girth_m",
+            "hip",
+            hip_k,
+            hip,
+            "largest torso girth within 12 % of stature above the crotch",
+        ),
     ] {
         m.insert(name, g);
         raw.insert(raw_name, torso_loop(k).perimeter());
         let cen = torso_loop(k).centroid();
-        marks.insert(raw_name, Landmark { position: cen.to_array(), rule });
+        marks.insert(
+            raw_name,
+            Landmark {
+                position: cen.to_array(),
+                rule,
+            },
+        );
     }
-    let top = mesh.positions.iter().copied().fold(Vec3::splat(f32::MIN), |a, p| if p.y > a.y { p } else { a });
-    marks.insert("head_top", Landmark { position: top.to_array(), rule: "highest vertex" });
-    marks.insert("crotch", Landmark { position: [axis.x as f32, levels[crotch_k].y, axis.y as f32], rule: "lowest level where the two leg loops become one" });
+    let top = mesh
+        .positions
+        .iter()
+        .copied()
+        .fold(Vec3::splat(f32::MIN), |a, p| if p.y > a.y { p } else { a });
+    marks.insert(
+        "head_top",
+        Landmark {
+            position: top.to_array(),
+            rule: "highest vertex",
+        },
+    );
+    marks.insert(
+        "crotch",
+        Landmark {
+            position: [axis.x as f32, levels[crotch_k].y, axis.y as f32],
+            rule: "lowest level where the two leg loops become one",
+        },
+    );
     for (name, sign) in [("armpit_left", 1.0), ("armpit_right", -1.0)] {
         let lv = &levels[armpit_k];
         let arm = &lv.loops[side_loop(armpit_k, sign).expect("found above")];
         // The arm loop's point nearest the axis: where arm and torso part.
-        let p = arm.positions().min_by(|a, b| ((a.x as f64 - axis.x).abs()).total_cmp(&(b.x as f64 - axis.x).abs())).expect("a loop has points");
-        marks.insert(name, Landmark { position: p.to_array(), rule: "highest level where the arm loop parts from the torso loop" });
+        let p = arm
+            .positions()
+            .min_by(|a, b| ((a.x as f64 - axis.x).abs()).total_cmp(&(b.x as f64 - axis.x).abs()))
+            .expect("a loop has points");
+        marks.insert(
+            name,
+            Landmark {
+                position: p.to_array(),
+                rule: "highest level where the arm loop parts from the torso loop",
+            },
+        );
     }
     // Legs: the loops left and right of the axis below the crotch.
     let leg_girth = |k: usize, sign: f64| -> Option<(f64, Vec3)> {
@@ -209,7 +312,9 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
     };
     for (side, sign) in [("left", 1.0), ("right", -1.0)] {
         for (what, lo, hi) in [("knee", 0.20, 0.35), ("ankle", 0.03, 0.12)] {
-            let best = (frac(lo)..frac(hi)).filter_map(|k| leg_girth(k, sign)).min_by(|a, b| a.0.total_cmp(&b.0));
+            let best = (frac(lo)..frac(hi))
+                .filter_map(|k| leg_girth(k, sign))
+                .min_by(|a, b| a.0.total_cmp(&b.0));
             if let Some((g, p)) = best {
                 let key: &'static str = match (what, side) {
                     ("knee", "left") => "knee_left",
@@ -217,21 +322,43 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
                     (_, "left") => "ankle_left",
                     _ => "ankle_right",
                 };
-                marks.insert(key, Landmark { position: p.to_array(), rule: "smallest leg girth in its band of stature" });
+                marks.insert(
+                    key,
+                    Landmark {
+                        position: p.to_array(),
+                        rule: "smallest leg girth in its band of stature",
+                    },
+                );
                 if side == "left" {
-                    m.insert(if what == "knee" { "knee_girth_m" } else { "ankle_girth_m" }, g);
+                    m.insert(
+                        if what == "knee" {
+                            "knee_girth_m"
+                        } else {
+                            "ankle_girth_m"
+                        },
+                        g,
+                    );
                 }
             }
         }
     }
     // Thigh: the largest leg girth just below the crotch; calf: the largest between ankle and knee.
     let crotch_frac = (levels[crotch_k].y - y0) / s;
-    for (key, lo, hi) in [("thigh_girth_m", crotch_frac - 0.06, crotch_frac - 0.005), ("calf_girth_m", 0.12, 0.25)] {
-        if let Some((g, _)) = (frac(lo.max(0.0))..frac(hi.max(0.0))).filter_map(|k| leg_girth(k, 1.0)).max_by(|a, b| a.0.total_cmp(&b.0)) {
+    for (key, lo, hi) in [
+        ("thigh_girth_m", crotch_frac - 0.06, crotch_frac - 0.005),
+        ("calf_girth_m", 0.12, 0.25),
+    ] {
+        if let Some((g, _)) = (frac(lo.max(0.0))..frac(hi.max(0.0)))
+            .filter_map(|k| leg_girth(k, 1.0))
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+        {
             m.insert(key, g);
         }
     }
-    let armpit_offset_x = (marks["armpit_left"].position[0] as f64 - axis.x).abs().min((marks["armpit_right"].position[0] as f64 - axis.x).abs()) as f32;
+    let armpit_offset_x = (marks["armpit_left"].position[0] as f64 - axis.x)
+        .abs()
+        .min((marks["armpit_right"].position[0] as f64 - axis.x).abs())
+        as f32;
     let frame = BodyFrame {
         axis: [axis.x, axis.y],
         floor_y: y0,
@@ -241,5 +368,10 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
         neck_y: levels[neck_k].y,
         armpit_offset_x,
     };
-    Ok(BodyMeasurement { landmarks: marks, measurements: m, loop_perimeters: raw, frame })
+    Ok(BodyMeasurement {
+        landmarks: marks,
+        measurements: m,
+        loop_perimeters: raw,
+        frame,
+    })
 }

@@ -8,5 +8,5 @@ pub mod parametric;
 pub mod segment;
 pub mod sizes;
 
-pub use parametric::{generate_body, BodyParams, BodyShape, GeneratedBody};
+pub use parametric::{BodyParams, BodyShape, GeneratedBody, generate_body};
 pub use sizes::{Sex, Size};

@@ -12,10 +12,12 @@
 //! polygon of a sampled curve is a little shorter than the curve).
 
 use super::girth::torso_girth_at;
-use super::sizes::{ansur, normal_quantile, Sex, Size};
-use crate::geom::marching::{marching_cubes, Grid};
+use super::sizes::{Sex, Size, ansur, normal_quantile};
+use crate::geom::marching::{Grid, marching_cubes};
 use crate::geom::mesh::TriMesh;
-use crate::geom::sdf::{project_to_surface, smin, superellipse_perimeter, Ellipsoid, Loft, Pchip, RoundCone};
+use crate::geom::sdf::{
+    Ellipsoid, Loft, Pchip, RoundCone, project_to_surface, smin, superellipse_perimeter,
+};
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -37,9 +39,18 @@ pub struct BodyParams {
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum BodyError {
-    #[error("{name} = {value} m is outside the range a body can have ({min}–{max} m); check the unit (metres)")]
-    OutOfRange { name: &'static str, value: f32, min: f32, max: f32 },
-    #[error("the waist girth {waist} m is larger than both chest ({chest} m) and hip ({hip} m) by more than 30 %; the mannequin cannot take that shape")]
+    #[error(
+        "{name} = {value} m is outside the range a body can have ({min}–{max} m); check the unit (metres)"
+    )]
+    OutOfRange {
+        name: &'static str,
+        value: f32,
+        min: f32,
+        max: f32,
+    },
+    #[error(
+        "the waist girth {waist} m is larger than both chest ({chest} m) and hip ({hip} m) by more than 30 %; the mannequin cannot take that shape"
+    )]
     Proportions { waist: f32, chest: f32, hip: f32 },
 }
 
@@ -75,15 +86,29 @@ impl BodyParams {
             ("hip girth", self.hip_girth, 0.7, 1.7),
             ("shoulder width", self.shoulder_width, 0.25, 0.55),
             ("arm length", self.arm_length, 0.35, 0.85),
-            ("crotch height", self.crotch_height, 0.38 * self.stature, 0.56 * self.stature),
+            (
+                "crotch height",
+                self.crotch_height,
+                0.38 * self.stature,
+                0.56 * self.stature,
+            ),
         ];
         for (name, value, min, max) in ranges {
             if !(value >= min && value <= max) {
-                return Err(BodyError::OutOfRange { name, value, min, max });
+                return Err(BodyError::OutOfRange {
+                    name,
+                    value,
+                    min,
+                    max,
+                });
             }
         }
         if self.waist_girth > 1.3 * self.chest_girth.max(self.hip_girth) {
-            return Err(BodyError::Proportions { waist: self.waist_girth, chest: self.chest_girth, hip: self.hip_girth });
+            return Err(BodyError::Proportions {
+                waist: self.waist_girth,
+                chest: self.chest_girth,
+                hip: self.hip_girth,
+            });
         }
         Ok(())
     }
@@ -153,8 +178,30 @@ struct Proportions {
 
 fn proportions(sex: Sex) -> Proportions {
     match sex {
-        Sex::Female => Proportions { chest: 0.7194, waist: 0.6018, hip: 0.5119, armpit: 0.7608, acromion: 0.8198, cervicale: 0.8570, knee: 0.2757, chest_ratio: 0.919, waist_ratio: 0.710, hip_ratio: 0.658 },
-        Sex::Male => Proportions { chest: 0.7352, waist: 0.6016, hip: 0.5056, armpit: 0.7568, acromion: 0.8203, cervicale: 0.8640, knee: 0.2781, chest_ratio: 0.877, waist_ratio: 0.729, hip_ratio: 0.711 },
+        Sex::Female => Proportions {
+            chest: 0.7194,
+            waist: 0.6018,
+            hip: 0.5119,
+            armpit: 0.7608,
+            acromion: 0.8198,
+            cervicale: 0.8570,
+            knee: 0.2757,
+            chest_ratio: 0.919,
+            waist_ratio: 0.710,
+            hip_ratio: 0.658,
+        },
+        Sex::Male => Proportions {
+            chest: 0.7352,
+            waist: 0.6016,
+            hip: 0.5056,
+            armpit: 0.7568,
+            acromion: 0.8203,
+            cervicale: 0.8640,
+            knee: 0.2781,
+            chest_ratio: 0.877,
+            waist_ratio: 0.729,
+            hip_ratio: 0.711,
+        },
     }
 }
 
@@ -195,13 +242,20 @@ impl BodyShape {
             (waist_y, wa, wb, 0.0),
             (chest_y, ca, cb, 0.012),
             (armpit_y, ca * 0.97, cb * 0.93, 0.002),
-            (acromion_y - 0.025, (sw2 * 0.80).min(ca * 0.97), cb * 0.80, -0.008),
+            (
+                acromion_y - 0.025,
+                (sw2 * 0.80).min(ca * 0.97),
+                cb * 0.80,
+                -0.008,
+            ),
             (acromion_y + 0.008, sw2 * 0.60, cb * 0.62, -0.015),
             (neck_base_y, na * 1.35, nb * 1.30, -0.012),
             (neck_y, na, nb, 0.0),
             (neck_y + 0.05, na * 0.95, nb * 0.95, 0.006),
         ];
-        let spline = |f: fn(&(f32, f32, f32, f32)) -> f32| Pchip::new(&knots.iter().map(|k| (k.0, f(k))).collect::<Vec<_>>());
+        let spline = |f: fn(&(f32, f32, f32, f32)) -> f32| {
+            Pchip::new(&knots.iter().map(|k| (k.0, f(k))).collect::<Vec<_>>())
+        };
         let torso = Loft {
             half_width: spline(|k| k.1),
             half_depth: spline(|k| k.2),
@@ -218,7 +272,12 @@ impl BodyShape {
         };
         let upper_len = 0.563 * p.arm_length;
         let fore_len = 0.437 * p.arm_length;
-        let mut arms = [[RoundCone { a: Vec3::ZERO, b: Vec3::ZERO, ra: 0.0, rb: 0.0 }; 2]; 2];
+        let mut arms = [[RoundCone {
+            a: Vec3::ZERO,
+            b: Vec3::ZERO,
+            ra: 0.0,
+            rb: 0.0,
+        }; 2]; 2];
         let mut hands = [(Vec3::ZERO, [Vec3::ZERO; 3], Vec3::ZERO); 2];
         for (i, side) in [1.0f32, -1.0].into_iter().enumerate() {
             let joint = Vec3::new(side * (sw2 - 0.035), acromion_y - 0.045, -0.005);
@@ -227,16 +286,35 @@ impl BodyShape {
             let d_fore = Vec3::new(side * 0.62, -0.78, 0.10).normalize();
             let wrist = elbow + d_fore * fore_len;
             arms[i] = [
-                RoundCone { a: joint, b: elbow, ra: 0.050 * chest_k, rb: 0.036 * chest_k },
-                RoundCone { a: elbow, b: wrist, ra: 0.037 * chest_k, rb: 0.0255 * chest_k },
+                RoundCone {
+                    a: joint,
+                    b: elbow,
+                    ra: 0.050 * chest_k,
+                    rb: 0.036 * chest_k,
+                },
+                RoundCone {
+                    a: elbow,
+                    b: wrist,
+                    ra: 0.037 * chest_k,
+                    rb: 0.0255 * chest_k,
+                },
             ];
             let thickness = (d_fore.cross(Vec3::Z)).normalize() * side;
             let width = d_fore.cross(thickness).normalize();
-            hands[i] = (wrist + d_fore * 0.085 * stature_k, [d_fore, thickness, width], Vec3::new(0.095 * stature_k, 0.024, 0.046 * stature_k));
+            hands[i] = (
+                wrist + d_fore * 0.085 * stature_k,
+                [d_fore, thickness, width],
+                Vec3::new(0.095 * stature_k, 0.024, 0.046 * stature_k),
+            );
         }
         let knee_y = pr.knee * s;
         let foot_len = 0.151 * s;
-        let mut legs = [[RoundCone { a: Vec3::ZERO, b: Vec3::ZERO, ra: 0.0, rb: 0.0 }; 4]; 2];
+        let mut legs = [[RoundCone {
+            a: Vec3::ZERO,
+            b: Vec3::ZERO,
+            ra: 0.0,
+            rb: 0.0,
+        }; 4]; 2];
         for (i, side) in [1.0f32, -1.0].into_iter().enumerate() {
             let hip_joint = Vec3::new(side * 0.42 * ha, crotch + 0.035, -0.012);
             let knee = Vec3::new(side * 0.50 * ha, knee_y, 0.0);
@@ -246,14 +324,51 @@ impl BodyShape {
             let toe_r = 0.024;
             let toe = Vec3::new(ankle.x * 1.12, toe_r, heel.z - 0.035 + foot_len - toe_r);
             legs[i] = [
-                RoundCone { a: hip_joint, b: knee, ra: 0.085 * hip_k, rb: 0.052 * hip_k },
-                RoundCone { a: knee, b: calf, ra: 0.050 * hip_k, rb: 0.057 * hip_k },
-                RoundCone { a: calf, b: ankle, ra: 0.057 * hip_k, rb: 0.033 * hip_k },
-                RoundCone { a: heel, b: toe, ra: 0.035, rb: toe_r },
+                RoundCone {
+                    a: hip_joint,
+                    b: knee,
+                    ra: 0.085 * hip_k,
+                    rb: 0.052 * hip_k,
+                },
+                RoundCone {
+                    a: knee,
+                    b: calf,
+                    ra: 0.050 * hip_k,
+                    rb: 0.057 * hip_k,
+                },
+                RoundCone {
+                    a: calf,
+                    b: ankle,
+                    ra: 0.057 * hip_k,
+                    rb: 0.033 * hip_k,
+                },
+                RoundCone {
+                    a: heel,
+                    b: toe,
+                    ra: 0.035,
+                    rb: toe_r,
+                },
             ];
         }
-        let levels = BodyLevels { neck: neck_y, shoulder: acromion_y, armpit: armpit_y, chest: chest_y, waist: waist_y, hip: hip_y, crotch, knee: knee_y };
-        Ok(BodyShape { params: p, levels, torso, head, arms, hands, legs })
+        let levels = BodyLevels {
+            neck: neck_y,
+            shoulder: acromion_y,
+            armpit: armpit_y,
+            chest: chest_y,
+            waist: waist_y,
+            hip: hip_y,
+            crotch,
+            knee: knee_y,
+        };
+        Ok(BodyShape {
+            params: p,
+            levels,
+            torso,
+            head,
+            arms,
+            hands,
+            legs,
+        })
     }
 
     pub fn arm_distance(&self, i: usize, p: Vec3) -> f32 {
@@ -261,13 +376,25 @@ impl BodyShape {
         let (c, axes, r) = &self.hands[i];
         let q = p - *c;
         let local = Vec3::new(q.dot(axes[0]), q.dot(axes[1]), q.dot(axes[2]));
-        let hand = Ellipsoid { centre: Vec3::ZERO, radii: *r }.distance(local);
+        let hand = Ellipsoid {
+            centre: Vec3::ZERO,
+            radii: *r,
+        }
+        .distance(local);
         smin(smin(u.distance(p), f.distance(p), LIMB_BLEND), hand, 0.015)
     }
 
     pub fn leg_distance(&self, i: usize, p: Vec3) -> f32 {
         let [t, k, c, f] = &self.legs[i];
-        smin(smin(smin(t.distance(p), k.distance(p), LIMB_BLEND), c.distance(p), LIMB_BLEND), f.distance(p), 0.03)
+        smin(
+            smin(
+                smin(t.distance(p), k.distance(p), LIMB_BLEND),
+                c.distance(p),
+                LIMB_BLEND,
+            ),
+            f.distance(p),
+            0.03,
+        )
     }
 
     /// Signed value of the implicit body at `p` (negative inside; near the surface roughly metres).
@@ -300,7 +427,11 @@ impl BodyShape {
 
     /// A box that holds the whole body.
     pub fn bounds(&self) -> (Vec3, Vec3) {
-        let mut min = Vec3::new(-self.torso.half_width.eval(self.levels.hip) - 0.05, -0.01, -0.3);
+        let mut min = Vec3::new(
+            -self.torso.half_width.eval(self.levels.hip) - 0.05,
+            -0.01,
+            -0.3,
+        );
         let mut max = Vec3::new(-min.x, self.params.stature + 0.01, 0.3);
         for (c, _, r) in &self.hands {
             min = min.min(*c - Vec3::splat(r.max_element() + 0.02));
@@ -348,7 +479,10 @@ pub fn mesh_of_shape(shape: &BodyShape) -> TriMesh {
         p.y -= ground;
     }
     correct_girths(&mut mesh, shape);
-    mesh.groups = vec![crate::geom::mesh::FaceGroup { name: "body".into(), faces: (0..mesh.triangles.len() as u32).collect() }];
+    mesh.groups = vec![crate::geom::mesh::FaceGroup {
+        name: "body".into(),
+        faces: (0..mesh.triangles.len() as u32).collect(),
+    }];
     mesh.with_vertex_normals()
 }
 
@@ -384,12 +518,23 @@ pub fn relax_on_surface(mesh: &mut TriMesh, f: &impl Fn(Vec3) -> f32, iterations
 fn correct_girths(mesh: &mut TriMesh, shape: &BodyShape) {
     let p = &shape.params;
     let l = &shape.levels;
-    let targets = [(l.neck, p.neck_girth), (l.chest, p.chest_girth), (l.waist, p.waist_girth), (l.hip, p.hip_girth)];
-    let torso_vertex: Vec<bool> = mesh.positions.iter().map(|&v| shape.dominant_part(v) == Part::Torso).collect();
+    let targets = [
+        (l.neck, p.neck_girth),
+        (l.chest, p.chest_girth),
+        (l.waist, p.waist_girth),
+        (l.hip, p.hip_girth),
+    ];
+    let torso_vertex: Vec<bool> = mesh
+        .positions
+        .iter()
+        .map(|&v| shape.dominant_part(v) == Part::Torso)
+        .collect();
     for _pass in 0..3 {
         for &(y, target) in &targets {
             let zc = shape.torso.centre_z.eval(y);
-            let Some(g) = torso_girth_at(mesh, y, Vec2::new(0.0, zc)) else { continue };
+            let Some(g) = torso_girth_at(mesh, y, Vec2::new(0.0, zc)) else {
+                continue;
+            };
             let s = target as f64 / g.tape;
             if (s - 1.0).abs() < 1e-6 {
                 continue;
@@ -400,7 +545,12 @@ fn correct_girths(mesh: &mut TriMesh, shape: &BodyShape) {
                     continue;
                 }
                 // Full scale within 2.5 cm (every edge the level crosses), fading out by 7 cm.
-                let w = if dy <= 0.025 { 1.0 } else { let t = (0.07 - dy) / 0.045; t * t * (3.0 - 2.0 * t) };
+                let w = if dy <= 0.025 {
+                    1.0
+                } else {
+                    let t = (0.07 - dy) / 0.045;
+                    t * t * (3.0 - 2.0 * t)
+                };
                 let k = 1.0 + (s as f32 - 1.0) * w;
                 pos.x *= k;
                 pos.z = zc + (pos.z - zc) * k;

@@ -8,8 +8,8 @@
 //! pieces) then join the part most of their neighbours have, so each limb is one piece.
 
 use super::measure::BodyMeasurement;
-use crate::geom::mesh::{edge_key, TriMesh};
-use crate::geom::slice::{slice_horizontal, SliceLoop};
+use crate::geom::mesh::{TriMesh, edge_key};
+use crate::geom::slice::{SliceLoop, slice_horizontal};
 use glam::{Vec2, Vec3};
 use serde::Serialize;
 use std::collections::HashMap;
@@ -26,7 +26,14 @@ pub enum BodyPart {
 }
 
 impl BodyPart {
-    pub const ALL: [BodyPart; 6] = [BodyPart::HeadNeck, BodyPart::Torso, BodyPart::ArmLeft, BodyPart::ArmRight, BodyPart::LegLeft, BodyPart::LegRight];
+    pub const ALL: [BodyPart; 6] = [
+        BodyPart::HeadNeck,
+        BodyPart::Torso,
+        BodyPart::ArmLeft,
+        BodyPart::ArmRight,
+        BodyPart::LegLeft,
+        BodyPart::LegRight,
+    ];
     pub fn name(self) -> &'static str {
         match self {
             BodyPart::HeadNeck => "head_neck",
@@ -45,7 +52,9 @@ const LEVELS: usize = 200;
 pub fn segment_body(mesh: &TriMesh, m: &BodyMeasurement) -> Vec<BodyPart> {
     let f = m.frame;
     let axis = Vec2::new(f.axis[0] as f32, f.axis[1] as f32);
-    let heights: Vec<f32> = (0..LEVELS).map(|k| f.floor_y + (k as f32 + 0.5) * f.stature / LEVELS as f32).collect();
+    let heights: Vec<f32> = (0..LEVELS)
+        .map(|k| f.floor_y + (k as f32 + 0.5) * f.stature / LEVELS as f32)
+        .collect();
     let loops: Vec<Vec<SliceLoop>> = slice_horizontal(&mesh.positions, &mesh.triangles, &heights)
         .into_iter()
         .map(|ls| ls.into_iter().filter(|l| l.closed).collect())
@@ -60,7 +69,11 @@ pub fn segment_body(mesh: &TriMesh, m: &BodyMeasurement) -> Vec<BodyPart> {
             } else if p.y < f.crotch_y {
                 side(p.x, BodyPart::LegLeft, BodyPart::LegRight)
             } else if p.y >= f.armpit_y {
-                if (p.x - axis.x).abs() > f.armpit_offset_x { side(p.x, BodyPart::ArmLeft, BodyPart::ArmRight) } else { BodyPart::Torso }
+                if (p.x - axis.x).abs() > f.armpit_offset_x {
+                    side(p.x, BodyPart::ArmLeft, BodyPart::ArmRight)
+                } else {
+                    BodyPart::Torso
+                }
             } else {
                 let k = (((p.y - f.floor_y) / f.stature * LEVELS as f32) as usize).min(LEVELS - 1);
                 nearest_loop_part(&loops[k], heights[k], p, axis, side)
@@ -79,11 +92,18 @@ pub fn segment_body(mesh: &TriMesh, m: &BodyMeasurement) -> Vec<BodyPart> {
 /// For each face, the faces across its three edges (`u32::MAX` on a boundary or non-manifold
 /// edge beyond the second face).
 fn face_neighbours(mesh: &TriMesh) -> Vec<[u32; 3]> {
-    let mut by_edge: HashMap<(u32, u32), (u32, u32)> = HashMap::with_capacity(mesh.triangles.len() * 3 / 2);
+    let mut by_edge: HashMap<(u32, u32), (u32, u32)> =
+        HashMap::with_capacity(mesh.triangles.len() * 3 / 2);
     for (f, t) in mesh.triangles.iter().enumerate() {
         for k in 0..3 {
-            let e = by_edge.entry(edge_key(t[k], t[(k + 1) % 3])).or_insert((u32::MAX, u32::MAX));
-            if e.0 == u32::MAX { e.0 = f as u32 } else { e.1 = f as u32 }
+            let e = by_edge
+                .entry(edge_key(t[k], t[(k + 1) % 3]))
+                .or_insert((u32::MAX, u32::MAX));
+            if e.0 == u32::MAX {
+                e.0 = f as u32
+            } else {
+                e.1 = f as u32
+            }
         }
     }
     mesh.triangles
@@ -100,11 +120,20 @@ fn face_neighbours(mesh: &TriMesh) -> Vec<[u32; 3]> {
         .collect()
 }
 
-fn nearest_loop_part(loops: &[SliceLoop], _y: f32, p: Vec3, axis: Vec2, side: impl Fn(f32, BodyPart, BodyPart) -> BodyPart) -> BodyPart {
+fn nearest_loop_part(
+    loops: &[SliceLoop],
+    _y: f32,
+    p: Vec3,
+    axis: Vec2,
+    side: impl Fn(f32, BodyPart, BodyPart) -> BodyPart,
+) -> BodyPart {
     let q = Vec2::new(p.x, p.z);
     let mut best = (f32::INFINITY, None);
     for l in loops {
-        let d = l.positions().map(|v| Vec2::new(v.x, v.z).distance_squared(q)).fold(f32::INFINITY, f32::min);
+        let d = l
+            .positions()
+            .map(|v| Vec2::new(v.x, v.z).distance_squared(q))
+            .fold(f32::INFINITY, f32::min);
         if d < best.0 {
             best = (d, Some(l));
         }

@@ -2,10 +2,10 @@
 //! (`"peer": "ours"`) for the same ops on the same inputs: inputs parsed once, one untimed
 //! warm-up, the median of five timed runs.
 
-use super::{files, CliError};
+use super::{CliError, files};
 use hakka_museum::geom::io::ImportOptions;
 use hakka_museum::geom::slice::{horizontal_segments, slice_horizontal};
-use serde_json::{json, Value};
+use serde_json::{Value, json};
 use std::path::Path;
 use std::time::Instant;
 
@@ -51,7 +51,11 @@ fn round6(x: f64) -> f64 {
 pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
     let wanted = |op: &str| only.is_none_or(|o| o.split(',').any(|w| w.trim() == op));
     let meta_path = dir.join("meta.json");
-    let meta: Value = serde_json::from_slice(&std::fs::read(&meta_path).map_err(|source| CliError::Io { path: meta_path.clone(), source })?)
+    let meta: Value =
+        serde_json::from_slice(&std::fs::read(&meta_path).map_err(|source| CliError::Io {
+            path: meta_path.clone(),
+            source,
+        })?)
         .map_err(|e| CliError::Message(format!("{}: not JSON ({e})", meta_path.display())))?;
     if wanted("slice") || wanted("slice_segments") {
         let (mesh, _) = files::load_mesh(&dir.join("body_100k.obj"), &ImportOptions::default())?;
@@ -64,7 +68,8 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
         let params = json!({"mesh": "body_100k.obj", "planes": heights.len(), "plane_normal": [0.0, 1.0, 0.0], "heights": "meta.json slice.heights_y",
             "what": "geom::slice::slice_horizontal: one pass over the triangles, segments chained by shared edge into loops; perimeter = closed polygon length"});
         if wanted("slice") {
-            let (times, loops) = time(|| slice_horizontal(&mesh.positions, &mesh.triangles, &heights));
+            let (times, loops) =
+                time(|| slice_horizontal(&mesh.positions, &mesh.triangles, &heights));
             let all: Vec<_> = loops.iter().flatten().collect();
             let perims: Vec<f64> = all.iter().map(|l| l.perimeter()).collect();
             let summary = json!({
@@ -74,19 +79,47 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
                 "max_perimeter_m": round6(perims.iter().copied().fold(0.0, f64::max)),
                 "total_perimeter_m": round6(perims.iter().sum()),
             });
-            println!("{}", line("slice", mesh.triangles.len(), "triangles", &times, summary, params.clone()));
+            println!(
+                "{}",
+                line(
+                    "slice",
+                    mesh.triangles.len(),
+                    "triangles",
+                    &times,
+                    summary,
+                    params.clone()
+                )
+            );
         }
         if wanted("slice_segments") {
-            let (times, segs) = time(|| horizontal_segments(&mesh.positions, &mesh.triangles, &heights));
+            let (times, segs) =
+                time(|| horizontal_segments(&mesh.positions, &mesh.triangles, &heights));
             let d: Vec<f32> = mesh.positions.iter().map(|p| p.y).collect();
             let point = |h: f32, e: (u32, u32)| {
                 let (da, db) = (d[e.0 as usize] - h, d[e.1 as usize] - h);
                 let t = da / (da - db);
                 mesh.positions[e.0 as usize].lerp(mesh.positions[e.1 as usize], t)
             };
-            let total: f64 = segs.iter().zip(&heights).flat_map(|(s, &h)| s.iter().map(move |&(a, b)| (point(h, a) - point(h, b)).as_dvec3().length())).sum();
+            let total: f64 = segs
+                .iter()
+                .zip(&heights)
+                .flat_map(|(s, &h)| {
+                    s.iter()
+                        .map(move |&(a, b)| (point(h, a) - point(h, b)).as_dvec3().length())
+                })
+                .sum();
             let summary = json!({"segments": segs.iter().map(Vec::len).sum::<usize>(), "total_length_m": round6(total)});
-            println!("{}", line("slice_segments", mesh.triangles.len(), "triangles", &times, summary, params));
+            println!(
+                "{}",
+                line(
+                    "slice_segments",
+                    mesh.triangles.len(),
+                    "triangles",
+                    &times,
+                    summary,
+                    params
+                )
+            );
         }
     }
     Ok(())

@@ -1,8 +1,8 @@
 //! Reading and writing files for the commands (the core itself never touches the file system).
 
 use super::CliError;
-use hakka_museum::geom::io::{self, Format, ImportOptions, ImportReport};
 use hakka_museum::geom::TriMesh;
+use hakka_museum::geom::io::{self, Format, ImportOptions, ImportReport};
 use std::path::{Path, PathBuf};
 
 /// The collection folder: the one given, else `assets/collection` of the working folder, else
@@ -19,11 +19,21 @@ pub fn collection_dir(given: Option<&Path>) -> PathBuf {
 }
 
 pub fn load_mesh(path: &Path, opts: &ImportOptions) -> Result<(TriMesh, ImportReport), CliError> {
-    let io_err = |source| CliError::Io { path: path.to_path_buf(), source };
-    let fmt = Format::from_path(&path.to_string_lossy()).map_err(|e| CliError::Message(e.to_string()))?;
+    let io_err = |source| CliError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let fmt =
+        Format::from_path(&path.to_string_lossy()).map_err(|e| CliError::Message(e.to_string()))?;
     let len = std::fs::metadata(path).map_err(io_err)?.len() as usize;
     if len > opts.max_bytes {
-        return Err(CliError::Import { path: path.to_path_buf(), source: io::IoError::TooLarge { bytes: len, limit: opts.max_bytes } });
+        return Err(CliError::Import {
+            path: path.to_path_buf(),
+            source: io::IoError::TooLarge {
+                bytes: len,
+                limit: opts.max_bytes,
+            },
+        });
     }
     let bytes = std::fs::read(path).map_err(io_err)?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
@@ -33,12 +43,18 @@ pub fn load_mesh(path: &Path, opts: &ImportOptions) -> Result<(TriMesh, ImportRe
         }
         std::fs::read(dir.join(uri)).ok()
     };
-    io::import(&bytes, fmt, opts, &resolve).map_err(|source| CliError::Import { path: path.to_path_buf(), source })
+    io::import(&bytes, fmt, opts, &resolve).map_err(|source| CliError::Import {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Writes `data` to a temporary file beside `path`, then renames it over `path`.
 pub fn write_atomic(path: &Path, data: &[u8]) -> Result<(), CliError> {
-    let io_err = |source| CliError::Io { path: path.to_path_buf(), source };
+    let io_err = |source| CliError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(io_err)?;
     }

@@ -1,12 +1,14 @@
 //! `generate body|cardigan|collection`.
 
-use super::{files, CliError};
+use super::{CliError, files};
 use clap::{Args, Subcommand, ValueEnum};
-use hakka_museum::body::{generate_body, BodyParams, Sex, Size};
-use hakka_museum::collection::builtin::{build_exhibit, builtin_exhibits, MANNEQUIN, MANNEQUIN_RGBA};
+use hakka_museum::body::{BodyParams, Sex, Size, generate_body};
+use hakka_museum::collection::builtin::{
+    MANNEQUIN, MANNEQUIN_RGBA, build_exhibit, builtin_exhibits,
+};
 use hakka_museum::collection::write_exhibit;
-use hakka_museum::garment::{generate_cardigan, CardiganStyle, Collar, Colour, Length};
-use hakka_museum::geom::io::{self, write_glb, Format, GlbPart, ImportOptions};
+use hakka_museum::garment::{CardiganStyle, Collar, Colour, Length, generate_cardigan};
+use hakka_museum::geom::io::{self, Format, GlbPart, ImportOptions, write_glb};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::time::Duration;
@@ -81,12 +83,25 @@ pub struct BodyArgs {
 
 impl BodyArgs {
     fn params(&self) -> Result<BodyParams, CliError> {
-        let sex = Sex::parse(&self.sex).ok_or_else(|| CliError::Message(format!("unknown sex '{}'; use female or male", self.sex)))?;
+        let sex = Sex::parse(&self.sex).ok_or_else(|| {
+            CliError::Message(format!("unknown sex '{}'; use female or male", self.sex))
+        })?;
         let mut p = match (&self.size, self.percentile) {
-            (Some(_), Some(_)) => return Err(CliError::Message("give --size or --percentile, not both".into())),
-            (Some(s), None) => BodyParams::size(sex, Size::parse(s).ok_or_else(|| CliError::Message(format!("unknown size '{s}'; use S, M, L or XL")))?),
+            (Some(_), Some(_)) => {
+                return Err(CliError::Message(
+                    "give --size or --percentile, not both".into(),
+                ));
+            }
+            (Some(s), None) => BodyParams::size(
+                sex,
+                Size::parse(s).ok_or_else(|| {
+                    CliError::Message(format!("unknown size '{s}'; use S, M, L or XL"))
+                })?,
+            ),
             (None, Some(q)) if (1.0..=99.0).contains(&q) => BodyParams::percentile(sex, q),
-            (None, Some(q)) => return Err(CliError::Message(format!("percentile {q} is outside 1–99"))),
+            (None, Some(q)) => {
+                return Err(CliError::Message(format!("percentile {q} is outside 1–99")));
+            }
             (None, None) => BodyParams::size(sex, Size::M),
         };
         let set = |slot: &mut f32, v: Option<f32>| {
@@ -137,7 +152,8 @@ pub fn run(cmd: GenerateCommand) -> Result<(), CliError> {
     match cmd {
         GenerateCommand::Body { body, out } => {
             let p = body.params()?;
-            let fmt = Format::from_path(&out.to_string_lossy()).map_err(|e| CliError::Message(e.to_string()))?;
+            let fmt = Format::from_path(&out.to_string_lossy())
+                .map_err(|e| CliError::Message(e.to_string()))?;
             let pb = spinner("generating the body");
             let b = generate_body(p)?;
             pb.finish_and_clear();
@@ -153,20 +169,43 @@ pub fn run(cmd: GenerateCommand) -> Result<(), CliError> {
             );
             Ok(())
         }
-        GenerateCommand::Cardigan { body, size, style, collar, colour, edging, seed, with_body, out } => {
+        GenerateCommand::Cardigan {
+            body,
+            size,
+            style,
+            collar,
+            colour,
+            edging,
+            seed,
+            with_body,
+            out,
+        } => {
             let style = CardiganStyle {
-                length: match style { StyleArg::Short => Length::Short, StyleArg::Mid => Length::Mid },
-                collar: match collar { CollarArg::Stand => Collar::Stand, CollarArg::Flat => Collar::Flat, CollarArg::None => Collar::None },
-                colour: match colour { ColourArg::Blue => Colour::Blue, ColourArg::Black => Colour::Black, ColourArg::Grey => Colour::Grey },
+                length: match style {
+                    StyleArg::Short => Length::Short,
+                    StyleArg::Mid => Length::Mid,
+                },
+                collar: match collar {
+                    CollarArg::Stand => Collar::Stand,
+                    CollarArg::Flat => Collar::Flat,
+                    CollarArg::None => Collar::None,
+                },
+                colour: match colour {
+                    ColourArg::Blue => Colour::Blue,
+                    ColourArg::Black => Colour::Black,
+                    ColourArg::Grey => Colour::Grey,
+                },
                 edging,
                 seed,
             };
-            let fmt = Format::from_path(&out.to_string_lossy()).map_err(|e| CliError::Message(e.to_string()))?;
+            let fmt = Format::from_path(&out.to_string_lossy())
+                .map_err(|e| CliError::Message(e.to_string()))?;
             let pb = spinner("cutting the cardigan");
             let (shape, body_mesh, offset) = match &body {
                 Some(path) => {
                     let (mesh, _) = files::load_mesh(path, &ImportOptions::default())?;
-                    let fit = hakka_museum::garment::fit_to_mesh::mannequin_for(&mesh).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
+                    let fit = hakka_museum::garment::fit_to_mesh::mannequin_for(&mesh)
+                        .map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
                     (fit.shape, mesh, fit.offset)
                 }
                 None => {
@@ -175,26 +214,55 @@ pub fn run(cmd: GenerateCommand) -> Result<(), CliError> {
                 }
             };
             let c = match &body {
-                Some(_) => hakka_museum::garment::fit_to_mesh::cardigan_clear_of(&shape, &body_mesh, offset, &style).map_err(|e| CliError::Message(e.to_string()))?,
+                Some(_) => hakka_museum::garment::fit_to_mesh::cardigan_clear_of(
+                    &shape, &body_mesh, offset, &style,
+                )
+                .map_err(|e| CliError::Message(e.to_string()))?,
                 None => generate_cardigan(&shape, &style, 0.0)?,
             };
             pb.finish_and_clear();
             let bytes = match (fmt, with_body) {
                 (Format::Glb | Format::Gltf, true) => write_glb(&[
-                    GlbPart { name: MANNEQUIN, mesh: &body_mesh, base_colour: MANNEQUIN_RGBA, double_sided: false, group_colours: &[] },
-                    GlbPart { name: "cardigan", mesh: &c.mesh, base_colour: style.colour.rgba(), double_sided: true, group_colours: &[] },
+                    GlbPart {
+                        name: MANNEQUIN,
+                        mesh: &body_mesh,
+                        base_colour: MANNEQUIN_RGBA,
+                        double_sided: false,
+                        group_colours: &[],
+                    },
+                    GlbPart {
+                        name: "cardigan",
+                        mesh: &c.mesh,
+                        base_colour: style.colour.rgba(),
+                        double_sided: true,
+                        group_colours: &[],
+                    },
                 ]),
-                (_, true) => return Err(CliError::Message("--with-body needs a .glb output".into())),
+                (_, true) => {
+                    return Err(CliError::Message("--with-body needs a .glb output".into()));
+                }
                 _ => io::export(&c.mesh, fmt, style.colour.rgba()),
             };
             files::write_atomic(&out, &bytes)?;
-            eprintln!("wrote {}: {} triangles, groups {}", out.display(), c.mesh.triangles.len(), c.mesh.groups.iter().map(|g| g.name.as_str()).collect::<Vec<_>>().join(", "));
+            eprintln!(
+                "wrote {}: {} triangles, groups {}",
+                out.display(),
+                c.mesh.triangles.len(),
+                c.mesh
+                    .groups
+                    .iter()
+                    .map(|g| g.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
             Ok(())
         }
         GenerateCommand::Collection { out } => {
             let defs = builtin_exhibits();
             let pb = ProgressBar::new(defs.len() as u64);
-            pb.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("template"));
+            pb.set_style(
+                ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("template"),
+            );
             for def in &defs {
                 pb.set_message(def.id);
                 let (exhibit, glb) = build_exhibit(def)?;

@@ -10,7 +10,11 @@ use hakka_museum::geom::validate;
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
-#[command(name = "hakka-museum", version, about = "A 3D virtual museum of Hakka cardigans (客家大襟衫). With no command, opens the museum.")]
+#[command(
+    name = "hakka-museum",
+    version,
+    about = "A 3D virtual museum of Hakka cardigans (客家大襟衫). With no command, opens the museum."
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -96,7 +100,10 @@ pub enum CliError {
     #[error("{0}")]
     Message(String),
     #[error("{path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{path}: {source}")]
     Import { path: PathBuf, source: io::IoError },
     #[error(transparent)]
@@ -112,7 +119,9 @@ pub enum CliError {
 pub fn parse_units(s: &Option<String>) -> Result<Option<Units>, CliError> {
     match s {
         None => Ok(None),
-        Some(u) => Units::parse(u).map(Some).ok_or_else(|| CliError::Message(format!("unknown unit '{u}'; use m, dm, cm or mm"))),
+        Some(u) => Units::parse(u)
+            .map(Some)
+            .ok_or_else(|| CliError::Message(format!("unknown unit '{u}'; use m, dm, cm or mm"))),
     }
 }
 
@@ -127,14 +136,38 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             let v = validate(&mesh);
             if json {
                 let out = serde_json::json!({"file": file, "import": report, "validation": v, "problems": v.problems()});
-                println!("{}", serde_json::to_string_pretty(&out).expect("plain JSON"));
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&out).expect("plain JSON")
+                );
             } else {
-                println!("{}: {:?}, {} vertices, {} triangles", file.display(), report.format, v.vertices, v.triangles);
+                println!(
+                    "{}: {:?}, {} vertices, {} triangles",
+                    file.display(),
+                    report.format,
+                    v.vertices,
+                    v.triangles
+                );
                 for n in &report.notes {
                     println!("  note: {n}");
                 }
-                println!("  size: {:.3} × {:.3} × {:.3} m", v.bbox_max[0] - v.bbox_min[0], v.bbox_max[1] - v.bbox_min[1], v.bbox_max[2] - v.bbox_min[2]);
-                println!("  area {:.4} m², {} components, {} boundary loops, {}", v.area_m2, v.components, v.boundary_loops, if v.watertight { format!("watertight, volume {:.5} m³", v.volume_m3) } else { "not watertight".into() });
+                println!(
+                    "  size: {:.3} × {:.3} × {:.3} m",
+                    v.bbox_max[0] - v.bbox_min[0],
+                    v.bbox_max[1] - v.bbox_min[1],
+                    v.bbox_max[2] - v.bbox_min[2]
+                );
+                println!(
+                    "  area {:.4} m², {} components, {} boundary loops, {}",
+                    v.area_m2,
+                    v.components,
+                    v.boundary_loops,
+                    if v.watertight {
+                        format!("watertight, volume {:.5} m³", v.volume_m3)
+                    } else {
+                        "not watertight".into()
+                    }
+                );
                 if !report.groups.is_empty() {
                     println!("  groups: {}", report.groups.join(", "));
                 }
@@ -148,52 +181,95 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             }
             Ok(())
         }
-        Some(Command::Convert { input, output, units }) => {
+        Some(Command::Convert {
+            input,
+            output,
+            units,
+        }) => {
             let opts = ImportOptions::default().with_units(parse_units(&units)?);
             let (mesh, report) = files::load_mesh(&input, &opts)?;
-            let fmt = Format::from_path(&output.to_string_lossy()).map_err(|e| CliError::Message(e.to_string()))?;
+            let fmt = Format::from_path(&output.to_string_lossy())
+                .map_err(|e| CliError::Message(e.to_string()))?;
             files::write_atomic(&output, &io::export(&mesh, fmt, [0.6, 0.6, 0.6, 1.0]))?;
             for n in &report.notes {
                 eprintln!("note: {n}");
             }
-            eprintln!("wrote {} ({} triangles)", output.display(), mesh.triangles.len());
+            eprintln!(
+                "wrote {} ({} triangles)",
+                output.display(),
+                mesh.triangles.len()
+            );
             Ok(())
         }
-        Some(Command::Measure { body, json, units, segments, chart }) => {
+        Some(Command::Measure {
+            body,
+            json,
+            units,
+            segments,
+            chart,
+        }) => {
             let t0 = std::time::Instant::now();
-            let (mesh, report) = files::load_mesh(&body, &ImportOptions::default().with_units(parse_units(&units)?))?;
+            let (mesh, report) = files::load_mesh(
+                &body,
+                &ImportOptions::default().with_units(parse_units(&units)?),
+            )?;
             let load_ms = t0.elapsed().as_secs_f64() * 1e3;
             let t1 = std::time::Instant::now();
-            let m = hakka_museum::body::measure::measure_body(&mesh).map_err(|e| CliError::Message(format!("{}: {e}", body.display())))?;
+            let m = hakka_museum::body::measure::measure_body(&mesh)
+                .map_err(|e| CliError::Message(format!("{}: {e}", body.display())))?;
             let measure_ms = t1.elapsed().as_secs_f64() * 1e3;
             let t2 = std::time::Instant::now();
             let labels = hakka_museum::body::segment::segment_body(&mesh, &m);
             let segment_ms = t2.elapsed().as_secs_f64() * 1e3;
             if let Some(out) = &chart {
                 if !out.to_string_lossy().to_ascii_lowercase().ends_with(".svg") {
-                    return Err(CliError::Message(format!("{}: the chart is drawn as SVG; name the file .svg", out.display())));
+                    return Err(CliError::Message(format!(
+                        "{}: the chart is drawn as SVG; name the file .svg",
+                        out.display()
+                    )));
                 }
-                files::write_atomic(out, hakka_museum::body::chart::measurement_chart_svg(&mesh, &m).as_bytes())?;
+                files::write_atomic(
+                    out,
+                    hakka_museum::body::chart::measurement_chart_svg(&mesh, &m).as_bytes(),
+                )?;
             }
             if let Some(out) = &segments {
                 let mut seg = mesh.clone();
                 seg.groups = hakka_museum::body::segment::BodyPart::ALL
                     .iter()
-                    .map(|&p| hakka_museum::geom::FaceGroup { name: p.name().to_string(), faces: (0..labels.len() as u32).filter(|&f| labels[f as usize] == p).collect() })
+                    .map(|&p| hakka_museum::geom::FaceGroup {
+                        name: p.name().to_string(),
+                        faces: (0..labels.len() as u32)
+                            .filter(|&f| labels[f as usize] == p)
+                            .collect(),
+                    })
                     .collect();
-                let fmt = Format::from_path(&out.to_string_lossy()).map_err(|e| CliError::Message(e.to_string()))?;
+                let fmt = Format::from_path(&out.to_string_lossy())
+                    .map_err(|e| CliError::Message(e.to_string()))?;
                 files::write_atomic(out, &io::export(&seg, fmt, [0.7, 0.66, 0.58, 1.0]))?;
             }
             if json {
-                let landmarks: serde_json::Map<String, serde_json::Value> = m.landmarks.iter().map(|(k, l)| (k.to_string(), serde_json::json!(l.position))).collect();
-                let rules: serde_json::Map<String, serde_json::Value> = m.landmarks.iter().map(|(k, l)| (k.to_string(), serde_json::json!(l.rule))).collect();
+                let landmarks: serde_json::Map<String, serde_json::Value> = m
+                    .landmarks
+                    .iter()
+                    .map(|(k, l)| (k.to_string(), serde_json::json!(l.position)))
+                    .collect();
+                let rules: serde_json::Map<String, serde_json::Value> = m
+                    .landmarks
+                    .iter()
+                    .map(|(k, l)| (k.to_string(), serde_json::json!(l.rule)))
+                    .collect();
                 println!("{}", serde_json::to_string_pretty(&serde_json::json!({
                     "units_detected": report.units_detected, "landmarks": landmarks, "landmark_rules": rules,
                     "measurements": m.measurements, "loop_perimeters_m": m.loop_perimeters,
                     "timings_ms": {"load": load_ms, "measure": measure_ms, "segment": segment_ms}
                 })).expect("plain JSON"));
             } else {
-                println!("{} ({:?}, measured in {measure_ms:.1} ms)", body.display(), report.units_detected);
+                println!(
+                    "{} ({:?}, measured in {measure_ms:.1} ms)",
+                    body.display(),
+                    report.units_detected
+                );
                 for (k, v) in &m.measurements {
                     println!("  {k:<18} {:.1} cm", v * 100.0);
                 }
@@ -206,48 +282,83 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             }
             let (m, _) = files::load_mesh(&mesh, &ImportOptions::default())?;
             let bb = m.bounding_box();
-            let heights: Vec<f32> = (0..planes).map(|k| bb.min.y + (k as f32 + 0.5) * bb.size().y / planes as f32).collect();
+            let heights: Vec<f32> = (0..planes)
+                .map(|k| bb.min.y + (k as f32 + 0.5) * bb.size().y / planes as f32)
+                .collect();
             let start = std::time::Instant::now();
-            let loops = hakka_museum::geom::slice::slice_horizontal(&m.positions, &m.triangles, &heights);
+            let loops =
+                hakka_museum::geom::slice::slice_horizontal(&m.positions, &m.triangles, &heights);
             let elapsed_ms = start.elapsed().as_secs_f64() * 1e3;
             let total: f64 = loops.iter().flatten().map(|l| l.perimeter()).sum();
             let count = loops.iter().flatten().count();
             let open = loops.iter().flatten().filter(|l| !l.closed).count();
             if json {
                 let per_plane: Vec<_> = loops.iter().zip(&heights).map(|(ls, h)| serde_json::json!({"y_m": h, "loops": ls.iter().map(|l| serde_json::json!({"closed": l.closed, "points": l.points.len(), "perimeter_m": l.perimeter()})).collect::<Vec<_>>()})).collect();
-                println!("{}", serde_json::json!({"loops": count, "open_loops": open, "planes": per_plane, "total_perimeter_m": total, "elapsed_ms": elapsed_ms}));
+                println!(
+                    "{}",
+                    serde_json::json!({"loops": count, "open_loops": open, "planes": per_plane, "total_perimeter_m": total, "elapsed_ms": elapsed_ms})
+                );
             } else {
-                println!("{count} loops ({open} open) on {planes} planes, total perimeter {total:.4} m, sliced in {elapsed_ms:.2} ms");
+                println!(
+                    "{count} loops ({open} open) on {planes} planes, total perimeter {total:.4} m, sliced in {elapsed_ms:.2} ms"
+                );
             }
             Ok(())
         }
         Some(Command::Bench { input_dir, only }) => bench::run(&input_dir, only.as_deref()),
-        Some(Command::CheckPicture { file, expect_colour }) => {
-            let bytes = std::fs::read(&file).map_err(|source| CliError::Io { path: file.clone(), source })?;
-            let s = hakka_museum::picture::picture_stats(&bytes).map_err(|e| CliError::Message(format!("{}: {e}", file.display())))?;
+        Some(Command::CheckPicture {
+            file,
+            expect_colour,
+        }) => {
+            let bytes = std::fs::read(&file).map_err(|source| CliError::Io {
+                path: file.clone(),
+                source,
+            })?;
+            let s = hakka_museum::picture::picture_stats(&bytes)
+                .map_err(|e| CliError::Message(format!("{}: {e}", file.display())))?;
             println!("{}", serde_json::to_string(&s).expect("plain JSON"));
             if s.luminance_std < 8.0 {
-                return Err(CliError::Message(format!("{} is blank (luminance deviation {:.1})", file.display(), s.luminance_std)));
+                return Err(CliError::Message(format!(
+                    "{} is blank (luminance deviation {:.1})",
+                    file.display(),
+                    s.luminance_std
+                )));
             }
             let share = match expect_colour.as_deref() {
                 None => None,
                 Some("blue") => Some(s.blue_cloth),
                 Some("black") => Some(s.black_cloth),
                 Some("grey") => Some(s.grey_cloth),
-                Some(c) => return Err(CliError::Message(format!("unknown colour '{c}'; use blue, black or grey"))),
+                Some(c) => {
+                    return Err(CliError::Message(format!(
+                        "unknown colour '{c}'; use blue, black or grey"
+                    )));
+                }
             };
             if let Some(share) = share.filter(|&x| x < 0.002) {
-                return Err(CliError::Message(format!("{} shows too little of the expected cloth colour ({:.3} %)", file.display(), share * 100.0)));
+                return Err(CliError::Message(format!(
+                    "{} shows too little of the expected cloth colour ({:.3} %)",
+                    file.display(),
+                    share * 100.0
+                )));
             }
             Ok(())
         }
-        Some(Command::Shot { out, view, width, height }) => run_shot(collection, out, view, width, height),
+        Some(Command::Shot {
+            out,
+            view,
+            width,
+            height,
+        }) => run_shot(collection, out, view, width, height),
     }
 }
 
 #[cfg(feature = "app")]
 fn run_museum(collection: PathBuf) -> Result<(), CliError> {
-    hakka_museum::app::run(hakka_museum::app::MuseumOptions { collection, ..Default::default() });
+    hakka_museum::app::run(hakka_museum::app::MuseumOptions {
+        collection,
+        ..Default::default()
+    });
     Ok(())
 }
 
@@ -257,25 +368,60 @@ fn run_museum(_collection: PathBuf) -> Result<(), CliError> {
 }
 
 #[cfg(feature = "app")]
-fn run_shot(collection: PathBuf, out: PathBuf, view: String, width: u32, height: u32) -> Result<(), CliError> {
+fn run_shot(
+    collection: PathBuf,
+    out: PathBuf,
+    view: String,
+    width: u32,
+    height: u32,
+) -> Result<(), CliError> {
     let start_exhibit = match view.as_str() {
         "hall" => None,
         v if v == "exhibit" || v.starts_with("exhibit:") => {
             let id = v.strip_prefix("exhibit:").map(str::to_string);
             let listing = hakka_museum::collection::load_collection(&collection)?;
-            let first = listing.exhibits.iter().find(|e| !e.exhibit.hidden).map(|e| e.exhibit.id.clone());
+            let first = listing
+                .exhibits
+                .iter()
+                .find(|e| !e.exhibit.hidden)
+                .map(|e| e.exhibit.id.clone());
             match id.or(first) {
                 Some(id) if listing.exhibits.iter().any(|e| e.exhibit.id == id) => Some(id),
-                Some(id) => return Err(CliError::Message(format!("no exhibit '{id}' in {}", collection.display()))),
-                None => return Err(CliError::Message(format!("the collection {} has no exhibits", collection.display()))),
+                Some(id) => {
+                    return Err(CliError::Message(format!(
+                        "no exhibit '{id}' in {}",
+                        collection.display()
+                    )));
+                }
+                None => {
+                    return Err(CliError::Message(format!(
+                        "the collection {} has no exhibits",
+                        collection.display()
+                    )));
+                }
             }
         }
-        _ => return Err(CliError::Message(format!("unknown view '{view}'; use hall or exhibit:ID"))),
+        _ => {
+            return Err(CliError::Message(format!(
+                "unknown view '{view}'; use hall or exhibit:ID"
+            )));
+        }
     };
-    let opts = hakka_museum::app::MuseumOptions { collection, shot: Some(hakka_museum::app::ShotRequest { path: out.clone(), width, height }), start_exhibit };
+    let opts = hakka_museum::app::MuseumOptions {
+        collection,
+        shot: Some(hakka_museum::app::ShotRequest {
+            path: out.clone(),
+            width,
+            height,
+        }),
+        start_exhibit,
+    };
     hakka_museum::app::run(opts);
     if !out.exists() {
-        return Err(CliError::Message(format!("no picture was written to {}; is a Vulkan driver (mesa-vulkan-drivers) installed and a display (xvfb-run) available?", out.display())));
+        return Err(CliError::Message(format!(
+            "no picture was written to {}; is a Vulkan driver (mesa-vulkan-drivers) installed and a display (xvfb-run) available?",
+            out.display()
+        )));
     }
     eprintln!("wrote {}", out.display());
     Ok(())
@@ -283,5 +429,7 @@ fn run_shot(collection: PathBuf, out: PathBuf, view: String, width: u32, height:
 
 #[cfg(not(feature = "app"))]
 fn run_shot(_: PathBuf, _: PathBuf, _: String, _: u32, _: u32) -> Result<(), CliError> {
-    Err(CliError::Message("this build cannot render (built without the 'app' feature)".into()))
+    Err(CliError::Message(
+        "this build cannot render (built without the 'app' feature)".into(),
+    ))
 }

@@ -3,9 +3,9 @@
 //! younger style's contrast edging), each dressed on a mannequin of an ANSUR II size.
 
 use super::manifest::{Exhibit, Measurements, Text};
-use crate::body::{generate_body, BodyParams, Sex, Size};
-use crate::garment::{generate_cardigan, CardiganStyle, Collar, Colour, Length};
-use crate::geom::io::{write_glb, GlbPart};
+use crate::body::{BodyParams, Sex, Size, generate_body};
+use crate::garment::{CardiganStyle, Collar, Colour, Length, generate_cardigan};
+use crate::geom::io::{GlbPart, write_glb};
 
 /// Linear RGBA of the mannequins: a warm off-white.
 pub const MANNEQUIN_RGBA: [f32; 4] = [0.72, 0.66, 0.58, 1.0];
@@ -23,13 +23,22 @@ pub struct BuiltinExhibit {
 }
 
 pub fn builtin_exhibits() -> Vec<BuiltinExhibit> {
-    let st = |length, collar, colour, edging, seed| CardiganStyle { length, collar, colour, edging, seed };
+    let st = |length, collar, colour, edging, seed| CardiganStyle {
+        length,
+        collar,
+        colour,
+        edging,
+        seed,
+    };
     vec![
         BuiltinExhibit {
             id: "blue-short-stand",
             size: Size::M,
             style: st(Length::Short, Collar::Stand, Colour::Blue, false, 1),
-            title: ("蓝色短款立领大襟衫", "Hakka blue short cardigan with stand-up collar"),
+            title: (
+                "蓝色短款立领大襟衫",
+                "Hakka blue short cardigan with stand-up collar",
+            ),
             description: (
                 "客家女子日常所穿的“蓝衫”：立领、右衽大襟、六对盘扣，衣长及臀，宽袖便于劳作。",
                 "The everyday 'Hakka blue shirt': a stand-up collar, the slanted right placket fastened by six pairs of disc buttons, hip length and wide sleeves for work in the fields.",
@@ -41,7 +50,10 @@ pub fn builtin_exhibits() -> Vec<BuiltinExhibit> {
             id: "black-mid-stand",
             size: Size::L,
             style: st(Length::Mid, Collar::Stand, Colour::Black, false, 2),
-            title: ("黑色中长款立领大襟衫", "Black mid-length cardigan with stand-up collar"),
+            title: (
+                "黑色中长款立领大襟衫",
+                "Black mid-length cardigan with stand-up collar",
+            ),
             description: (
                 "中长款大襟衫多为中老年妇女闲暇时所穿，黑色庄重。",
                 "The mid-length cardigan was worn by middle-aged and elderly Hakka women in their leisure time; black for dignity.",
@@ -65,7 +77,10 @@ pub fn builtin_exhibits() -> Vec<BuiltinExhibit> {
             id: "blue-short-edged",
             size: Size::S,
             style: st(Length::Short, Collar::Stand, Colour::Blue, true, 4),
-            title: ("镶边蓝色短款大襟衫", "Blue short cardigan with contrast edging"),
+            title: (
+                "镶边蓝色短款大襟衫",
+                "Blue short cardigan with contrast edging",
+            ),
             description: (
                 "年轻女子所穿，领口与袖口饰以深色镶边，色彩更鲜明。",
                 "The younger women's style: dark edging on the collar and buttons, brighter than the everyday shirt.",
@@ -77,7 +92,10 @@ pub fn builtin_exhibits() -> Vec<BuiltinExhibit> {
             id: "blue-mid-collarless",
             size: Size::M,
             style: st(Length::Mid, Collar::None, Colour::Blue, false, 5),
-            title: ("蓝色中长款无领大襟衫", "Blue mid-length collarless cardigan"),
+            title: (
+                "蓝色中长款无领大襟衫",
+                "Blue mid-length collarless cardigan",
+            ),
             description: (
                 "无领款式，领口圆顺，适合炎热的夏季。",
                 "A collarless cut with a round neckline, for the hot southern summer.",
@@ -89,7 +107,10 @@ pub fn builtin_exhibits() -> Vec<BuiltinExhibit> {
             id: "black-short-edged",
             size: Size::XL,
             style: st(Length::Short, Collar::Stand, Colour::Black, true, 6),
-            title: ("镶边黑色短款大襟衫", "Black short cardigan with pale edging"),
+            title: (
+                "镶边黑色短款大襟衫",
+                "Black short cardigan with pale edging",
+            ),
             description: (
                 "黑衫配浅蓝镶边立领，用于较正式的场合。",
                 "A black cardigan with a pale blue edged stand-up collar, for more formal occasions.",
@@ -114,10 +135,26 @@ pub fn build_exhibit(def: &BuiltinExhibit) -> Result<(Exhibit, Vec<u8>), BuildEr
     let body = generate_body(params)?;
     let cardigan = generate_cardigan(&body.shape, &def.style, 0.0)?;
     let edging = def.style.colour.edging_rgba();
-    let overrides: Vec<(&str, [f32; 4])> = if def.style.edging { vec![("collar", edging), ("buttons", edging)] } else { vec![("buttons", def.style.colour.rgba())] };
+    let overrides: Vec<(&str, [f32; 4])> = if def.style.edging {
+        vec![("collar", edging), ("buttons", edging)]
+    } else {
+        vec![("buttons", def.style.colour.rgba())]
+    };
     let glb = write_glb(&[
-        GlbPart { name: MANNEQUIN, mesh: &body.mesh, base_colour: MANNEQUIN_RGBA, double_sided: false, group_colours: &[] },
-        GlbPart { name: "cardigan", mesh: &cardigan.mesh, base_colour: def.style.colour.rgba(), double_sided: true, group_colours: &overrides },
+        GlbPart {
+            name: MANNEQUIN,
+            mesh: &body.mesh,
+            base_colour: MANNEQUIN_RGBA,
+            double_sided: false,
+            group_colours: &[],
+        },
+        GlbPart {
+            name: "cardigan",
+            mesh: &cardigan.mesh,
+            base_colour: def.style.colour.rgba(),
+            double_sided: true,
+            group_colours: &overrides,
+        },
     ]);
     let exhibit = Exhibit {
         id: def.id.to_string(),
@@ -131,7 +168,11 @@ pub fn build_exhibit(def: &BuiltinExhibit) -> Result<(Exhibit, Vec<u8>), BuildEr
         category: "cardigan".into(),
         style: Some(def.style),
         mannequin: Some(params),
-        measurements: Measurements { chest_girth_m: cardigan.chest_girth, length_m: cardigan.length, cuff_girth_m: cardigan.cuff_girth },
+        measurements: Measurements {
+            chest_girth_m: cardigan.chest_girth,
+            length_m: cardigan.length,
+            cuff_girth_m: cardigan.cuff_girth,
+        },
         hidden: false,
     };
     Ok((exhibit, glb))

@@ -13,7 +13,10 @@ pub struct Text {
 
 impl Text {
     pub fn new(zh: &str, en: &str) -> Text {
-        Text { zh: zh.to_string(), en: en.to_string() }
+        Text {
+            zh: zh.to_string(),
+            en: en.to_string(),
+        }
     }
 }
 
@@ -51,5 +54,10 @@ pub struct Exhibit {
 
 /// Whether `id` is a safe folder name.
 pub fn valid_id(id: &str) -> bool {
-    !id.is_empty() && id.len() <= 64 && id.bytes().all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'-') && !id.starts_with('-')
+    !id.is_empty()
+        && id.len() <= 64
+        && id
+            .bytes()
+            .all(|b| b.is_ascii_lowercase() || b.is_ascii_digit() || b == b'-')
+        && !id.starts_with('-')
 }

@@ -8,4 +8,6 @@ pub mod manifest;
 pub mod store;
 
 pub use manifest::{Exhibit, Measurements, Text};
-pub use store::{load_collection, write_exhibit, LoadedCollection, LoadedExhibit, SkippedExhibit, StoreError};
+pub use store::{
+    LoadedCollection, LoadedExhibit, SkippedExhibit, StoreError, load_collection, write_exhibit,
+};

@@ -1,6 +1,6 @@
 //! Reading and writing the collection folder, atomically per exhibit.
 
-use super::manifest::{valid_id, Exhibit};
+use super::manifest::{Exhibit, valid_id};
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -12,9 +12,15 @@ pub enum StoreError {
     #[error("'{0}' is not a valid exhibit id; use lowercase letters, digits and '-' (at most 64)")]
     BadId(String),
     #[error("could not write the exhibit to {path}: {source}; the collection is unchanged")]
-    Write { path: PathBuf, source: std::io::Error },
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("could not read the collection folder {path}: {source}")]
-    ReadDir { path: PathBuf, source: std::io::Error },
+    ReadDir {
+        path: PathBuf,
+        source: std::io::Error,
+    },
 }
 
 /// One exhibit read from disk.
@@ -39,19 +45,27 @@ pub struct LoadedCollection {
 }
 
 /// Writes `exhibit` with its garment into `dir/<id>/`, replacing any earlier version whole.
-pub fn write_exhibit(dir: &Path, exhibit: &Exhibit, garment_glb: &[u8]) -> Result<PathBuf, StoreError> {
+pub fn write_exhibit(
+    dir: &Path,
+    exhibit: &Exhibit,
+    garment_glb: &[u8],
+) -> Result<PathBuf, StoreError> {
     if !valid_id(&exhibit.id) {
         return Err(StoreError::BadId(exhibit.id.clone()));
     }
     let wrap = |path: &Path| {
         let path = path.to_path_buf();
-        move |source| StoreError::Write { path: path.clone(), source }
+        move |source| StoreError::Write {
+            path: path.clone(),
+            source,
+        }
     };
     fs::create_dir_all(dir).map_err(wrap(dir))?;
     let tmp = dir.join(format!(".tmp-{}-{}", exhibit.id, std::process::id()));
     let _ = fs::remove_dir_all(&tmp);
     fs::create_dir(&tmp).map_err(wrap(&tmp))?;
-    let manifest = ron::ser::to_string_pretty(exhibit, ron::ser::PrettyConfig::default()).expect("an exhibit serialises");
+    let manifest = ron::ser::to_string_pretty(exhibit, ron::ser::PrettyConfig::default())
+        .expect("an exhibit serialises");
     let write = |name: &str, data: &[u8]| -> Result<(), StoreError> {
         let p = tmp.join(name);
         let mut f = fs::File::create(&p).map_err(wrap(&p))?;
@@ -86,7 +100,10 @@ pub fn remove_exhibit(dir: &Path, id: &str) -> Result<bool, StoreError> {
         return Ok(false);
     }
     let gone = dir.join(format!(".old-{}-{}", id, std::process::id()));
-    fs::rename(&target, &gone).map_err(|source| StoreError::Write { path: target.clone(), source })?;
+    fs::rename(&target, &gone).map_err(|source| StoreError::Write {
+        path: target.clone(),
+        source,
+    })?;
     let _ = fs::remove_dir_all(&gone);
     Ok(true)
 }
@@ -94,12 +111,22 @@ pub fn remove_exhibit(dir: &Path, id: &str) -> Result<bool, StoreError> {
 /// Reads every exhibit folder of `dir` (sorted by id); temporary folders of unfinished writes
 /// are ignored, unreadable exhibits reported in `skipped`.
 pub fn load_collection(dir: &Path) -> Result<LoadedCollection, StoreError> {
-    let entries = fs::read_dir(dir).map_err(|source| StoreError::ReadDir { path: dir.to_path_buf(), source })?;
-    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_dir()).collect();
+    let entries = fs::read_dir(dir).map_err(|source| StoreError::ReadDir {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut paths: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
     paths.sort();
     let mut out = LoadedCollection::default();
     for path in paths {
-        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("").to_string();
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or("")
+            .to_string();
         if name.starts_with('.') {
             continue;
         }
@@ -117,11 +144,18 @@ pub fn load_collection(dir: &Path) -> Result<LoadedCollection, StoreError> {
 }
 
 fn read_one(path: &Path) -> Result<LoadedExhibit, String> {
-    let manifest = fs::read_to_string(path.join(MANIFEST)).map_err(|e| format!("{MANIFEST} could not be read ({e})"))?;
-    let exhibit: Exhibit = ron::from_str(&manifest).map_err(|e| format!("{MANIFEST} is not a valid exhibit description: {e}"))?;
-    let garment_glb = fs::read(path.join(GARMENT)).map_err(|e| format!("{GARMENT} could not be read ({e})"))?;
+    let manifest = fs::read_to_string(path.join(MANIFEST))
+        .map_err(|e| format!("{MANIFEST} could not be read ({e})"))?;
+    let exhibit: Exhibit = ron::from_str(&manifest)
+        .map_err(|e| format!("{MANIFEST} is not a valid exhibit description: {e}"))?;
+    let garment_glb =
+        fs::read(path.join(GARMENT)).map_err(|e| format!("{GARMENT} could not be read ({e})"))?;
     if garment_glb.len() < 12 || &garment_glb[..4] != b"glTF" {
         return Err(format!("{GARMENT} is not a GLB file"));
     }
-    Ok(LoadedExhibit { exhibit, dir: path.to_path_buf(), garment_glb })
+    Ok(LoadedExhibit {
+        exhibit,
+        dir: path.to_path_buf(),
+        garment_glb,
+    })
 }

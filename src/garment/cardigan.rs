@@ -16,12 +16,12 @@
 //! +X), `front_right` (the wearer's right front, −X, which carries the placket), `back`,
 //! `sleeve_left`, `sleeve_right`, `collar` (when there is one) and `buttons`, in that order.
 
-use crate::body::parametric::{relax_on_surface, BodyShape};
+use crate::body::parametric::{BodyShape, relax_on_surface};
 use crate::geom::clip::{clip, largest_component};
 use crate::geom::cut::split_along;
-use crate::geom::marching::{marching_cubes, Grid};
+use crate::geom::marching::{Grid, marching_cubes};
 use crate::geom::mesh::{FaceGroup, TriMesh};
-use crate::geom::sdf::{gradient, project_to_surface, smin, Loft, Pchip, RoundCone};
+use crate::geom::sdf::{Loft, Pchip, RoundCone, gradient, project_to_surface, smin};
 use glam::{Vec2, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -89,7 +89,13 @@ pub struct CardiganStyle {
 
 impl Default for CardiganStyle {
     fn default() -> Self {
-        CardiganStyle { length: Length::Short, collar: Collar::Stand, colour: Colour::Blue, edging: false, seed: 1 }
+        CardiganStyle {
+            length: Length::Short,
+            collar: Collar::Stand,
+            colour: Colour::Blue,
+            edging: false,
+            seed: 1,
+        }
     }
 }
 
@@ -113,7 +119,9 @@ const GRID_STEP: f32 = 0.0125;
 
 #[derive(Debug, thiserror::Error)]
 pub enum CardiganError {
-    #[error("the cardigan came out with {0} triangles; the body is too small or too large for the pattern")]
+    #[error(
+        "the cardigan came out with {0} triangles; the body is too small or too large for the pattern"
+    )]
     BadSize(usize),
 }
 
@@ -158,16 +166,27 @@ impl<'a> Shell<'a> {
         let (ha, hb, hzc) = t.section(l.hip);
         let wide_a = ca.max(ha) + ease;
         let wide_b = cb.max(hb) + ease;
-        let flare = |y: f32| HEM_FLARE * ((l.chest - y) / (l.chest - hem)).clamp(0.0, 1.0).powf(1.5);
+        let flare =
+            |y: f32| HEM_FLARE * ((l.chest - y) / (l.chest - hem)).clamp(0.0, 1.0).powf(1.5);
         let upper = |y: f32, e: f32| {
             let (a, b, zc) = t.section(y);
             (y, a + e, b + e, zc)
         };
         let mut knots = vec![
-            (hem - 0.06, wide_a + flare(hem) + 0.004, wide_b + flare(hem) + 0.004, hzc),
+            (
+                hem - 0.06,
+                wide_a + flare(hem) + 0.004,
+                wide_b + flare(hem) + 0.004,
+                hzc,
+            ),
             (hem, wide_a + flare(hem), wide_b + flare(hem), hzc),
             (l.hip, wide_a + flare(l.hip), wide_b + flare(l.hip), hzc),
-            (l.waist, wide_a + flare(l.waist), wide_b + flare(l.waist), 0.5 * (hzc + czc)),
+            (
+                l.waist,
+                wide_a + flare(l.waist),
+                wide_b + flare(l.waist),
+                0.5 * (hzc + czc),
+            ),
             (l.chest, ca + ease, cb + ease, czc),
             upper(l.armpit, ease * 0.9),
             upper(l.shoulder - 0.025, SHOULDER_EASE + extra_ease + 0.012),
@@ -176,7 +195,9 @@ impl<'a> Shell<'a> {
         ];
         knots.sort_by(|a, b| a.0.total_cmp(&b.0));
         knots.dedup_by(|a, b| (a.0 - b.0).abs() < 1e-4);
-        let spline = |f: fn(&(f32, f32, f32, f32)) -> f32| Pchip::new(&knots.iter().map(|k| (k.0, f(k))).collect::<Vec<_>>());
+        let spline = |f: fn(&(f32, f32, f32, f32)) -> f32| {
+            Pchip::new(&knots.iter().map(|k| (k.0, f(k))).collect::<Vec<_>>())
+        };
         let loft = Loft {
             half_width: spline(|k| k.1),
             half_depth: spline(|k| k.2),
@@ -185,17 +206,40 @@ impl<'a> Shell<'a> {
             y0: hem - 0.06,
             y1: l.neck - 0.01,
         };
-        let mut sleeves = [[RoundCone { a: Vec3::ZERO, b: Vec3::ZERO, ra: 0.0, rb: 0.0 }; 2]; 2];
+        let mut sleeves = [[RoundCone {
+            a: Vec3::ZERO,
+            b: Vec3::ZERO,
+            ra: 0.0,
+            rb: 0.0,
+        }; 2]; 2];
         let mut cuffs = [(Vec3::ZERO, Vec3::ZERO); 2];
         for i in 0..2 {
             let [up, fore] = body.arms[i];
             let [r0, r1, r2] = SLEEVE_RADII.map(|r| r + extra_ease);
-            sleeves[i] = [RoundCone { a: up.a, b: up.b, ra: r0, rb: r1 }, RoundCone { a: fore.a, b: fore.b + (fore.b - fore.a).normalize() * 0.03, ra: r1, rb: r2 }];
+            sleeves[i] = [
+                RoundCone {
+                    a: up.a,
+                    b: up.b,
+                    ra: r0,
+                    rb: r1,
+                },
+                RoundCone {
+                    a: fore.a,
+                    b: fore.b + (fore.b - fore.a).normalize() * 0.03,
+                    ra: r1,
+                    rb: r2,
+                },
+            ];
             let dir = (fore.b - fore.a).normalize();
             cuffs[i] = (fore.b - dir * 0.015, dir);
         }
         let mut rng = style.seed ^ 0x48_414B_4B41;
-        let folds = [0; 3].map(|_| (splitmix(&mut rng) * std::f32::consts::TAU, 0.6 + 0.8 * splitmix(&mut rng)));
+        let folds = [0; 3].map(|_| {
+            (
+                splitmix(&mut rng) * std::f32::consts::TAU,
+                0.6 + 0.8 * splitmix(&mut rng),
+            )
+        });
         let (na, nb, nzc) = t.section(l.neck);
         let neck_floor = l.shoulder - 0.06;
         let placket_r = ca + ease;
@@ -233,7 +277,13 @@ impl<'a> Shell<'a> {
         if p.y < l.waist {
             let depth = 0.006 * ((l.waist - p.y) / (l.waist - self.hem)).clamp(0.0, 1.0);
             let th = p.x.atan2(p.z);
-            let w: f32 = self.folds.iter().enumerate().map(|(i, (ph, amp))| amp * ((5 + 2 * i) as f32 * th + ph).sin()).sum::<f32>() / 3.0;
+            let w: f32 = self
+                .folds
+                .iter()
+                .enumerate()
+                .map(|(i, (ph, amp))| amp * ((5 + 2 * i) as f32 * th + ph).sin())
+                .sum::<f32>()
+                / 3.0;
             v -= depth * w;
         }
         v
@@ -279,11 +329,17 @@ impl<'a> Shell<'a> {
 
     /// Signed distance (in the (s, y) chart) to the placket line, and where the cut may run.
     fn placket_side(&self, p: Vec3) -> f32 {
-        crate::geom::cut::signed_distance_to_polyline(&self.placket, Vec2::new(self.theta(p) * self.placket_r, p.y))
+        crate::geom::cut::signed_distance_to_polyline(
+            &self.placket,
+            Vec2::new(self.theta(p) * self.placket_r, p.y),
+        )
     }
     fn placket_region(&self, p: Vec3) -> bool {
         let th = self.theta(p);
-        (-0.3..2.0).contains(&th) && self.placket_side(p).abs() < 0.05 && !self.is_sleeve(0, p) && !self.is_sleeve(1, p)
+        (-0.3..2.0).contains(&th)
+            && self.placket_side(p).abs() < 0.05
+            && !self.is_sleeve(0, p)
+            && !self.is_sleeve(1, p)
     }
 
     /// Where the ray from the torso axis at height `y`, angle `th`, leaves the shell.
@@ -294,7 +350,11 @@ impl<'a> Shell<'a> {
         let (mut lo, mut hi) = (0.0f32, 0.6f32);
         for _ in 0..40 {
             let mid = 0.5 * (lo + hi);
-            if self.value(at(mid)) < 0.0 { lo = mid } else { hi = mid }
+            if self.value(at(mid)) < 0.0 {
+                lo = mid
+            } else {
+                hi = mid
+            }
         }
         at(hi)
     }
@@ -310,22 +370,43 @@ pub struct GeneratedCardigan {
     pub cuff_girth: f32,
 }
 
-pub const GROUP_ORDER: [&str; 7] = ["front_left", "front_right", "back", "sleeve_left", "sleeve_right", "collar", "buttons"];
+pub const GROUP_ORDER: [&str; 7] = [
+    "front_left",
+    "front_right",
+    "back",
+    "sleeve_left",
+    "sleeve_right",
+    "collar",
+    "buttons",
+];
 
 /// Makes the cardigan for `body` in `style` (deterministic). `extra_ease` (m) loosens the cut,
 /// for bodies read from files that differ from the mannequin the shell was built on.
-pub fn generate_cardigan(body: &BodyShape, style: &CardiganStyle, extra_ease: f32) -> Result<GeneratedCardigan, CardiganError> {
+pub fn generate_cardigan(
+    body: &BodyShape,
+    style: &CardiganStyle,
+    extra_ease: f32,
+) -> Result<GeneratedCardigan, CardiganError> {
     let shell = Shell::new(body, style, extra_ease);
     let f = |p: Vec3| shell.value(p);
     let l = body.levels;
-    let reach = body.arms.iter().map(|a| a[1].b.x.abs() + 0.15).fold(0.0, f32::max);
+    let reach = body
+        .arms
+        .iter()
+        .map(|a| a[1].b.x.abs() + 0.15)
+        .fold(0.0, f32::max);
     let depth = shell.loft.half_depth.eval(shell.hem) + 0.12;
     let min = Vec3::new(-reach, shell.hem - 0.03, -depth);
     let max = Vec3::new(reach, l.neck + 0.03, depth);
     let grid = Grid::sample(min, max, GRID_STEP, f);
     let mut raw = marching_cubes(&grid, |p| project_to_surface(&f, p, 4));
     relax_on_surface(&mut raw, &f, 2);
-    let opened = split_along(&raw, |p| shell.placket_side(p), |p| shell.placket_region(p), PLACKET_GAP);
+    let opened = split_along(
+        &raw,
+        |p| shell.placket_side(p),
+        |p| shell.placket_region(p),
+        PLACKET_GAP,
+    );
     let cloth = largest_component(&clip(&opened, |p| shell.cut(p)));
     let mut out = assign_groups(&shell, &cloth);
     out.uvs = Some(cloth_uvs(&shell, &out));
@@ -338,13 +419,29 @@ pub fn generate_cardigan(body: &BodyShape, style: &CardiganStyle, extra_ease: f3
     if !(8_000..=40_000).contains(&out.triangles.len()) {
         return Err(CardiganError::BadSize(out.triangles.len()));
     }
-    let chest_girth = crate::geom::sdf::superellipse_perimeter(shell.loft.half_width.eval(l.chest) as f64, shell.loft.half_depth.eval(l.chest) as f64, 2.2) as f32;
+    let chest_girth = crate::geom::sdf::superellipse_perimeter(
+        shell.loft.half_width.eval(l.chest) as f64,
+        shell.loft.half_depth.eval(l.chest) as f64,
+        2.2,
+    ) as f32;
     let cuff_girth = std::f32::consts::TAU * SLEEVE_RADII[2];
-    Ok(GeneratedCardigan { mesh: out, style: *style, chest_girth, length: l.neck - 0.02 - shell.hem, cuff_girth })
+    Ok(GeneratedCardigan {
+        mesh: out,
+        style: *style,
+        chest_girth,
+        length: l.neck - 0.02 - shell.hem,
+        cuff_girth,
+    })
 }
 
 fn assign_groups(shell: &Shell, cloth: &TriMesh) -> TriMesh {
-    let mut groups: Vec<FaceGroup> = GROUP_ORDER[..5].iter().map(|n| FaceGroup { name: n.to_string(), faces: Vec::new() }).collect();
+    let mut groups: Vec<FaceGroup> = GROUP_ORDER[..5]
+        .iter()
+        .map(|n| FaceGroup {
+            name: n.to_string(),
+            faces: Vec::new(),
+        })
+        .collect();
     for (f, _) in cloth.triangles.iter().enumerate() {
         let [a, b, c] = cloth.corners(f);
         let m = (a + b + c) / 3.0;
@@ -354,7 +451,13 @@ fn assign_groups(shell: &Shell, cloth: &TriMesh) -> TriMesh {
             4
         } else {
             let th = shell.theta(m);
-            if th.abs() > std::f32::consts::FRAC_PI_2 { 2 } else if th > 0.0 { 1 } else { 0 }
+            if th.abs() > std::f32::consts::FRAC_PI_2 {
+                2
+            } else if th > 0.0 {
+                1
+            } else {
+                0
+            }
         };
         groups[g].faces.push(f as u32);
     }
@@ -386,7 +489,10 @@ fn cloth_uvs(shell: &Shell, mesh: &TriMesh) -> Vec<Vec2> {
                 let ang = radial.z.atan2(radial.y);
                 Vec2::new(0.5 + ang / std::f32::consts::TAU, t)
             }
-            None => Vec2::new(0.5 - shell.theta(p) / std::f32::consts::TAU, (p.y - shell.hem) / span),
+            None => Vec2::new(
+                0.5 - shell.theta(p) / std::f32::consts::TAU,
+                (p.y - shell.hem) / span,
+            ),
         })
         .collect()
 }
@@ -400,12 +506,17 @@ fn make_collar(shell: &Shell, cloth: &TriMesh, kind: Collar) -> TriMesh {
     let mut best: Vec<u32> = Vec::new();
     for lp in cloth.boundary_loops() {
         let n = lp.len();
-        let marks: Vec<bool> = lp.iter().map(|&v| on_hole(cloth.positions[v as usize])).collect();
+        let marks: Vec<bool> = lp
+            .iter()
+            .map(|&v| on_hole(cloth.positions[v as usize]))
+            .collect();
         if marks.iter().all(|&m| m) {
             best = lp.clone();
             break;
         }
-        let Some(start) = (0..n).find(|&i| !marks[i]) else { continue };
+        let Some(start) = (0..n).find(|&i| !marks[i]) else {
+            continue;
+        };
         let mut run: Vec<u32> = Vec::new();
         for k in 1..=n {
             let i = (start + k) % n;
@@ -444,12 +555,18 @@ fn make_collar(shell: &Shell, cloth: &TriMesh, kind: Collar) -> TriMesh {
     };
     let mut monotone: Vec<(u32, f32)> = Vec::with_capacity(unwrapped.len());
     for (v, a) in unwrapped {
-        if monotone.last().is_none_or(|&(_, last)| (a - last) * dir > 1e-4) {
+        if monotone
+            .last()
+            .is_none_or(|&(_, last)| (a - last) * dir > 1e-4)
+        {
             monotone.push((v, a));
         }
     }
     let best: Vec<u32> = monotone.into_iter().map(|(v, _)| v).collect();
-    let mut m = TriMesh { uvs: Some(Vec::new()), ..Default::default() };
+    let mut m = TriMesh {
+        uvs: Some(Vec::new()),
+        ..Default::default()
+    };
     if best.len() < 3 {
         return m;
     }
@@ -467,17 +584,25 @@ fn make_collar(shell: &Shell, cloth: &TriMesh, kind: Collar) -> TriMesh {
                 _ => p + radial * (FLAT_COLLAR_WIDTH * t) + Vec3::Y * (0.010 * t * (1.0 - 0.5 * t)),
             };
             m.positions.push(q);
-            m.uvs.as_mut().expect("uvs").push(Vec2::new(i as f32 / (n - 1) as f32, t));
+            m.uvs
+                .as_mut()
+                .expect("uvs")
+                .push(Vec2::new(i as f32 / (n - 1) as f32, t));
         }
     }
     let id = |row: usize, i: usize| (row * n + i) as u32;
     for row in 0..ROWS {
         for i in 0..n - 1 {
-            m.triangles.push([id(row, i + 1), id(row, i), id(row + 1, i)]);
-            m.triangles.push([id(row, i + 1), id(row + 1, i), id(row + 1, i + 1)]);
+            m.triangles
+                .push([id(row, i + 1), id(row, i), id(row + 1, i)]);
+            m.triangles
+                .push([id(row, i + 1), id(row + 1, i), id(row + 1, i + 1)]);
         }
     }
-    m.groups = vec![FaceGroup { name: "collar".into(), faces: (0..m.triangles.len() as u32).collect() }];
+    m.groups = vec![FaceGroup {
+        name: "collar".into(),
+        faces: (0..m.triangles.len() as u32).collect(),
+    }];
     m.normals = None;
     m
 }
@@ -499,7 +624,11 @@ fn make_buttons(shell: &Shell) -> TriMesh {
         }
         top_y -= 0.004;
     }
-    for &(s, y) in &[(top_th * r, top_y), (0.55 * r, l.chest + 0.055), (1.2 * r, l.armpit - 0.01)] {
+    for &(s, y) in &[
+        (top_th * r, top_y),
+        (0.55 * r, l.chest + 0.055),
+        (1.2 * r, l.armpit - 0.01),
+    ] {
         spots.push((s / r, y));
     }
     let side = std::f32::consts::FRAC_PI_2;
@@ -507,7 +636,10 @@ fn make_buttons(shell: &Shell) -> TriMesh {
     for k in 0..3 {
         spots.push((side, l.armpit - 0.12 - span * k as f32 / 2.0));
     }
-    let mut out = TriMesh { uvs: Some(Vec::new()), ..Default::default() };
+    let mut out = TriMesh {
+        uvs: Some(Vec::new()),
+        ..Default::default()
+    };
     let f = |p: Vec3| shell.value(p);
     for &(th, y) in &spots {
         let p = shell.surface_point(th, y);
@@ -523,7 +655,10 @@ fn make_buttons(shell: &Shell) -> TriMesh {
     }
     let nv = out.positions.len();
     out.uvs = Some(vec![Vec2::ZERO; nv]);
-    out.groups = vec![FaceGroup { name: "buttons".into(), faces: (0..out.triangles.len() as u32).collect() }];
+    out.groups = vec![FaceGroup {
+        name: "buttons".into(),
+        faces: (0..out.triangles.len() as u32).collect(),
+    }];
     out
 }
 
@@ -562,11 +697,17 @@ fn order_by_group(mesh: &TriMesh) -> TriMesh {
         if let Some(g) = welded.group(name) {
             let start = order.len() as u32;
             order.extend_from_slice(&g.faces);
-            groups.push(FaceGroup { name: name.to_string(), faces: (start..order.len() as u32).collect() });
+            groups.push(FaceGroup {
+                name: name.to_string(),
+                faces: (start..order.len() as u32).collect(),
+            });
         }
     }
     let mut out = welded.clone();
-    out.triangles = order.iter().map(|&f| welded.triangles[f as usize]).collect();
+    out.triangles = order
+        .iter()
+        .map(|&f| welded.triangles[f as usize])
+        .collect();
     out.groups = groups;
     out
 }
@@ -575,7 +716,11 @@ fn order_by_group(mesh: &TriMesh) -> TriMesh {
 fn weld_exact(mesh: &TriMesh) -> TriMesh {
     let mut map = std::collections::HashMap::new();
     let mut remap = Vec::with_capacity(mesh.positions.len());
-    let mut out = TriMesh { uvs: mesh.uvs.as_ref().map(|_| Vec::new()), groups: mesh.groups.clone(), ..Default::default() };
+    let mut out = TriMesh {
+        uvs: mesh.uvs.as_ref().map(|_| Vec::new()),
+        groups: mesh.groups.clone(),
+        ..Default::default()
+    };
     for (i, p) in mesh.positions.iter().enumerate() {
         let key = [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
         let id = *map.entry(key).or_insert_with(|| {
@@ -587,6 +732,10 @@ fn weld_exact(mesh: &TriMesh) -> TriMesh {
         });
         remap.push(id);
     }
-    out.triangles = mesh.triangles.iter().map(|t| t.map(|v| remap[v as usize])).collect();
+    out.triangles = mesh
+        .triangles
+        .iter()
+        .map(|t| t.map(|v| remap[v as usize]))
+        .collect();
     out
 }

@@ -4,7 +4,7 @@
 //! against the file's own body with the ray-parity inside test; where any vertex falls inside,
 //! the cut is loosened by a centimetre and tried again (up to three times).
 
-use super::cardigan::{generate_cardigan, CardiganError, CardiganStyle, GeneratedCardigan};
+use super::cardigan::{CardiganError, CardiganStyle, GeneratedCardigan, generate_cardigan};
 use crate::body::girth::torso_girth_at;
 use crate::body::parametric::BodyError;
 use crate::body::{BodyParams, BodyShape, Sex};
@@ -16,13 +16,17 @@ use glam::{Vec2, Vec3};
 pub enum FitError {
     #[error("the body is {0:.2} m tall; a body for a cardigan must be 1.2–2.3 m (check its unit)")]
     Height(f32),
-    #[error("no closed loop around the torso at the {0} level; is the body in A-pose, feet down and facing +Z?")]
+    #[error(
+        "no closed loop around the torso at the {0} level; is the body in A-pose, feet down and facing +Z?"
+    )]
     NoLoop(&'static str),
     #[error("the measurements taken from the body do not make a mannequin: {0}")]
     Body(#[from] BodyError),
     #[error(transparent)]
     Cardigan(#[from] CardiganError),
-    #[error("even loosened by 3 cm, {0} cardigan vertices fall inside the body; its pose is too far from the A-pose")]
+    #[error(
+        "even loosened by 3 cm, {0} cardigan vertices fall inside the body; its pose is too far from the A-pose"
+    )]
     Inside(usize),
 }
 
@@ -55,14 +59,20 @@ pub fn mannequin_for(mesh: &TriMesh) -> Result<MannequinFit, FitError> {
             p.hip_girth = g("hip_girth_m").unwrap_or(p.hip_girth);
             p.neck_girth = g("neck_girth_m").unwrap_or(p.neck_girth);
             // Only a plausible crotch: the rule can land low on some bodies (see the measure notes).
-            if let Some(c) = g("crotch_height_m").filter(|&c| (0.42 * stature..=0.52 * stature).contains(&c)) {
+            if let Some(c) =
+                g("crotch_height_m").filter(|&c| (0.42 * stature..=0.52 * stature).contains(&c))
+            {
                 p.crotch_height = c;
             }
             Vec2::new(m.frame.axis[0] as f32, m.frame.axis[1] as f32)
         }
         Err(_) => {
             let axis = Vec2::new(bb.center().x, bb.center().z);
-            let girth = |f: f32, name: &'static str| torso_girth_at(mesh, level(f), axis).map(|g| g.tape as f32).ok_or(FitError::NoLoop(name));
+            let girth = |f: f32, name: &'static str| {
+                torso_girth_at(mesh, level(f), axis)
+                    .map(|g| g.tape as f32)
+                    .ok_or(FitError::NoLoop(name))
+            };
             p.chest_girth = girth(0.72, "chest")?;
             p.waist_girth = girth(0.60, "waist")?;
             p.hip_girth = girth(0.51, "hip")?;
@@ -81,11 +91,19 @@ pub fn mannequin_for(mesh: &TriMesh) -> Result<MannequinFit, FitError> {
         .map(|l| l.centroid())
         .ok_or(FitError::NoLoop("chest"))?;
     let zc = shape.torso.centre_z.eval(shape.levels.chest);
-    Ok(MannequinFit { shape, offset: Vec3::new(centre.x, bb.min.y, centre.z - zc) })
+    Ok(MannequinFit {
+        shape,
+        offset: Vec3::new(centre.x, bb.min.y, centre.z - zc),
+    })
 }
 
 /// A cardigan from `shape` placed at `offset`, with no vertex inside `body`.
-pub fn cardigan_clear_of(shape: &BodyShape, body: &TriMesh, offset: Vec3, style: &CardiganStyle) -> Result<GeneratedCardigan, FitError> {
+pub fn cardigan_clear_of(
+    shape: &BodyShape,
+    body: &TriMesh,
+    offset: Vec3,
+    style: &CardiganStyle,
+) -> Result<GeneratedCardigan, FitError> {
     let test = InsideTest::new(body);
     let mut last = 0;
     for step in 0..4 {
@@ -93,7 +111,12 @@ pub fn cardigan_clear_of(shape: &BodyShape, body: &TriMesh, offset: Vec3, style:
         for p in &mut c.mesh.positions {
             *p += offset;
         }
-        last = c.mesh.positions.iter().filter(|&&p| test.is_inside(p)).count();
+        last = c
+            .mesh
+            .positions
+            .iter()
+            .filter(|&&p| test.is_inside(p))
+            .count();
         if last == 0 {
             return Ok(c);
         }

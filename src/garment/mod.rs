@@ -4,4 +4,4 @@
 pub mod cardigan;
 pub mod fit_to_mesh;
 
-pub use cardigan::{generate_cardigan, CardiganStyle, Collar, Colour, GeneratedCardigan, Length};
+pub use cardigan::{CardiganStyle, Collar, Colour, GeneratedCardigan, Length, generate_cardigan};

@@ -3,14 +3,20 @@
 //! so curved cut surfaces are followed, not only planes). Crossing vertices are shared by the
 //! two triangles of an edge, so the result stays connected along the cut.
 
-use super::mesh::{edge_key, FaceGroup, TriMesh};
+use super::mesh::{FaceGroup, TriMesh, edge_key};
 use glam::{Vec2, Vec3};
 use std::collections::HashMap;
 
 pub fn clip(mesh: &TriMesh, g: impl Fn(Vec3) -> f32) -> TriMesh {
     let gv: Vec<f32> = mesh.positions.iter().map(|&p| g(p)).collect();
     let keep_v = |v: u32| gv[v as usize] < 0.0;
-    let mut out = TriMesh { positions: Vec::new(), triangles: Vec::new(), uvs: mesh.uvs.as_ref().map(|_| Vec::new()), normals: None, groups: Vec::new() };
+    let mut out = TriMesh {
+        positions: Vec::new(),
+        triangles: Vec::new(),
+        uvs: mesh.uvs.as_ref().map(|_| Vec::new()),
+        normals: None,
+        groups: Vec::new(),
+    };
     let mut remap = vec![u32::MAX; mesh.positions.len()];
     let mut cut: HashMap<(u32, u32), u32> = HashMap::new();
     let group_of = mesh.face_group_index();
@@ -36,7 +42,11 @@ pub fn clip(mesh: &TriMesh, g: impl Fn(Vec3) -> f32) -> TriMesh {
         let (mut lo, mut hi) = (0.0f32, 1.0f32);
         for _ in 0..24 {
             let mid = 0.5 * (lo + hi);
-            if g(pa.lerp(pb, mid)) < 0.0 { lo = mid } else { hi = mid }
+            if g(pa.lerp(pb, mid)) < 0.0 {
+                lo = mid
+            } else {
+                hi = mid
+            }
         }
         let t = (0.5 * (lo + hi)).clamp(0.02, 0.98);
         let id = out.positions.len() as u32;
@@ -65,7 +75,9 @@ pub fn clip(mesh: &TriMesh, g: impl Fn(Vec3) -> f32) -> TriMesh {
             }
             _ => {
                 // Rotate so the odd vertex (alone on its side) comes first, keeping the winding.
-                let odd = (0..3).find(|&i| k[i] != k[(i + 1) % 3] && k[i] != k[(i + 2) % 3]).unwrap_or(0);
+                let odd = (0..3)
+                    .find(|&i| k[i] != k[(i + 1) % 3] && k[i] != k[(i + 2) % 3])
+                    .unwrap_or(0);
                 let (a, b, c) = (t[odd], t[(odd + 1) % 3], t[(odd + 2) % 3]);
                 let ab = crossing(a, b, &mut out, &mut cut);
                 let ac = crossing(a, c, &mut out, &mut cut);
@@ -85,9 +97,16 @@ pub fn clip(mesh: &TriMesh, g: impl Fn(Vec3) -> f32) -> TriMesh {
         .iter()
         .zip(group_faces)
         .filter(|(_, f)| !f.is_empty())
-        .map(|(g, faces)| FaceGroup { name: g.name.clone(), faces })
+        .map(|(g, faces)| FaceGroup {
+            name: g.name.clone(),
+            faces,
+        })
         .collect();
-    if out.uvs.as_ref().is_some_and(|u: &Vec<Vec2>| u.len() != out.positions.len()) {
+    if out
+        .uvs
+        .as_ref()
+        .is_some_and(|u: &Vec<Vec2>| u.len() != out.positions.len())
+    {
         out.uvs = None;
     }
     out
@@ -97,7 +116,11 @@ pub fn clip(mesh: &TriMesh, g: impl Fn(Vec3) -> f32) -> TriMesh {
 pub fn largest_component(mesh: &TriMesh) -> TriMesh {
     let comps = mesh.connected_components();
     let Some(best) = comps.iter().max_by(|a, b| {
-        let area = |c: &Vec<u32>| c.iter().map(|&f| mesh.face_area(f as usize) as f64).sum::<f64>();
+        let area = |c: &Vec<u32>| {
+            c.iter()
+                .map(|&f| mesh.face_area(f as usize) as f64)
+                .sum::<f64>()
+        };
         area(a).total_cmp(&area(b))
     }) else {
         return mesh.clone();
@@ -117,7 +140,15 @@ pub fn keep_faces(mesh: &TriMesh, faces: &[u32]) -> TriMesh {
     out.groups = mesh
         .groups
         .iter()
-        .map(|g| FaceGroup { name: g.name.clone(), faces: g.faces.iter().map(|&f| new_index[f as usize]).filter(|&f| f != u32::MAX).collect() })
+        .map(|g| FaceGroup {
+            name: g.name.clone(),
+            faces: g
+                .faces
+                .iter()
+                .map(|&f| new_index[f as usize])
+                .filter(|&f| f != u32::MAX)
+                .collect(),
+        })
         .filter(|g| !g.faces.is_empty())
         .collect();
     out
@@ -127,7 +158,7 @@ pub fn keep_faces(mesh: &TriMesh, faces: &[u32]) -> TriMesh {
 mod tests {
     use super::*;
     use crate::geom::primitives::cylinder;
-    use crate::geom::slice::{slice, Plane};
+    use crate::geom::slice::{Plane, slice};
 
     #[test]
     fn clipping_a_cylinder_by_a_plane_leaves_an_exact_rim() {
@@ -140,6 +171,9 @@ mod tests {
         }
         assert!(half.bounding_box().max.y <= 0.37 + 1e-5);
         let rim = slice(&c.positions, &c.triangles, &Plane::horizontal(0.37));
-        assert!((rim[0].perimeter() - 2.0 * 48.0 * 0.1 * (std::f64::consts::PI / 48.0).sin()).abs() < 1e-5);
+        assert!(
+            (rim[0].perimeter() - 2.0 * 48.0 * 0.1 * (std::f64::consts::PI / 48.0).sin()).abs()
+                < 1e-5
+        );
     }
 }

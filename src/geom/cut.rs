@@ -7,16 +7,26 @@
 //! through an edge, through a vertex, through two edges); vertices exactly on the curve count as
 //! positive, which folds the through-a-vertex case into the others.
 
-use super::mesh::{edge_key, FaceGroup, TriMesh};
+use super::mesh::{FaceGroup, TriMesh, edge_key};
 use glam::{Vec2, Vec3};
 use std::collections::HashMap;
 
-pub fn split_along(mesh: &TriMesh, h: impl Fn(Vec3) -> f32, mask: impl Fn(Vec3) -> bool, gap: f32) -> TriMesh {
+pub fn split_along(
+    mesh: &TriMesh,
+    h: impl Fn(Vec3) -> f32,
+    mask: impl Fn(Vec3) -> bool,
+    gap: f32,
+) -> TriMesh {
     split_along_sided(mesh, h, mask, gap).0
 }
 
 /// As `split_along`, with each output triangle's side (true: `h >= 0`).
-pub fn split_along_sided(mesh: &TriMesh, h: impl Fn(Vec3) -> f32, mask: impl Fn(Vec3) -> bool, gap: f32) -> (TriMesh, Vec<bool>) {
+pub fn split_along_sided(
+    mesh: &TriMesh,
+    h: impl Fn(Vec3) -> f32,
+    mask: impl Fn(Vec3) -> bool,
+    gap: f32,
+) -> (TriMesh, Vec<bool>) {
     let hv: Vec<f32> = mesh.positions.iter().map(|&p| h(p)).collect();
     let mv: Vec<bool> = mesh.positions.iter().map(|&p| mask(p)).collect();
     let pos = |v: u32| hv[v as usize] >= 0.0;
@@ -31,7 +41,11 @@ pub fn split_along_sided(mesh: &TriMesh, h: impl Fn(Vec3) -> f32, mask: impl Fn(
             let (mut s0, mut s1) = (0.0f32, 1.0f32);
             for _ in 0..24 {
                 let mid = 0.5 * (s0 + s1);
-                if h(pa.lerp(pb, mid)) >= 0.0 { s1 = mid } else { s0 = mid }
+                if h(pa.lerp(pb, mid)) >= 0.0 {
+                    s1 = mid
+                } else {
+                    s0 = mid
+                }
             }
             let t = (0.5 * (s0 + s1)).clamp(0.02, 0.98);
             let p = pa.lerp(pb, t);
@@ -42,7 +56,8 @@ pub fn split_along_sided(mesh: &TriMesh, h: impl Fn(Vec3) -> f32, mask: impl Fn(
             let base = out.positions.len() as u32;
             if gap > 0.0 {
                 out.positions.push(p - dir * (0.5 * gap).min(t * len / 3.0)); // negative side
-                out.positions.push(p + dir * (0.5 * gap).min((1.0 - t) * len / 3.0)); // positive side
+                out.positions
+                    .push(p + dir * (0.5 * gap).min((1.0 - t) * len / 3.0)); // positive side
             } else {
                 out.positions.extend([p, p]);
             }
@@ -68,7 +83,9 @@ pub fn split_along_sided(mesh: &TriMesh, h: impl Fn(Vec3) -> f32, mask: impl Fn(
         };
         match cuts.len() {
             2 => {
-                let odd = (0..3).find(|&i| pos(t[i]) != pos(t[(i + 1) % 3]) && pos(t[i]) != pos(t[(i + 2) % 3])).unwrap_or(0);
+                let odd = (0..3)
+                    .find(|&i| pos(t[i]) != pos(t[(i + 1) % 3]) && pos(t[i]) != pos(t[(i + 2) % 3]))
+                    .unwrap_or(0);
                 let (a, b, c) = (t[odd], t[(odd + 1) % 3], t[(odd + 2) % 3]);
                 let ab = crossing(a, b, &mut out);
                 let ac = crossing(a, c, &mut out);
@@ -95,7 +112,14 @@ pub fn split_along_sided(mesh: &TriMesh, h: impl Fn(Vec3) -> f32, mask: impl Fn(
     out.groups = mesh
         .groups
         .iter()
-        .map(|g| FaceGroup { name: g.name.clone(), faces: g.faces.iter().flat_map(|&f| new_faces[f as usize].iter().copied()).collect() })
+        .map(|g| FaceGroup {
+            name: g.name.clone(),
+            faces: g
+                .faces
+                .iter()
+                .flat_map(|&f| new_faces[f as usize].iter().copied())
+                .collect(),
+        })
         .collect();
     (out, sides)
 }
@@ -107,9 +131,16 @@ pub fn split_by_plane(mesh: &TriMesh, plane: &crate::geom::slice::Plane) -> (Tri
     let (cut, sides) = split_along_sided(mesh, |p| plane.distance(p), |_| true, 0.0);
     let (mut neg, mut pos) = (Vec::new(), Vec::new());
     for (f, &positive) in sides.iter().enumerate() {
-        if positive { pos.push(f as u32) } else { neg.push(f as u32) }
+        if positive {
+            pos.push(f as u32)
+        } else {
+            neg.push(f as u32)
+        }
     }
-    (crate::geom::clip::keep_faces(&cut, &neg), crate::geom::clip::keep_faces(&cut, &pos))
+    (
+        crate::geom::clip::keep_faces(&cut, &neg),
+        crate::geom::clip::keep_faces(&cut, &pos),
+    )
 }
 
 /// Signed distance in 2D from `q` to an open polyline: positive to the left of its direction.
@@ -139,11 +170,23 @@ mod tests {
         use crate::geom::slice::Plane;
         let c = cylinder(0.1, 1.0, 36, 9);
         // Through vertices (y = 1/3 is a ring), through edges, and tilted through both.
-        for plane in [Plane::horizontal(1.0 / 3.0), Plane::horizontal(0.41), Plane { origin: Vec3::new(0.0, 0.5, 0.0), normal: Vec3::new(0.3, 1.0, 0.2).normalize() }] {
+        for plane in [
+            Plane::horizontal(1.0 / 3.0),
+            Plane::horizontal(0.41),
+            Plane {
+                origin: Vec3::new(0.0, 0.5, 0.0),
+                normal: Vec3::new(0.3, 1.0, 0.2).normalize(),
+            },
+        ] {
             let (lo, hi) = split_by_plane(&c, &plane);
             assert!((lo.area() + hi.area() - c.area()).abs() < 1e-9);
             let rim = |m: &TriMesh| {
-                let mut v: Vec<[u32; 3]> = m.boundary_loops().concat().iter().map(|&i| m.positions[i as usize].to_array().map(f32::to_bits)).collect();
+                let mut v: Vec<[u32; 3]> = m
+                    .boundary_loops()
+                    .concat()
+                    .iter()
+                    .map(|&i| m.positions[i as usize].to_array().map(f32::to_bits))
+                    .collect();
                 v.sort_unstable();
                 v
             };
@@ -151,7 +194,11 @@ mod tests {
             assert_eq!(lo.boundary_loops().len(), 1);
             // A vertex on the plane counts as above: the cut passes just below it.
             assert!(lo.positions.iter().all(|&p| plane.distance(p) <= 1e-6));
-            assert!(hi.positions.iter().all(|&p| plane.distance(p) >= -0.03 * 1.0 / 9.0));
+            assert!(
+                hi.positions
+                    .iter()
+                    .all(|&p| plane.distance(p) >= -0.03 * 1.0 / 9.0)
+            );
         }
     }
 
@@ -159,7 +206,12 @@ mod tests {
     fn a_slit_down_a_cylinder_opens_it_into_one_boundary() {
         let c = cylinder(0.1, 1.0, 36, 9);
         // Cut along the line x > 0, z = 0 (the seam at angle 0), from top to bottom.
-        let cut = split_along(&c, |p| p.z, |p| p.x > 0.02 && p.y > 1e-4 && p.y < 1.0 - 1e-4, 0.0);
+        let cut = split_along(
+            &c,
+            |p| p.z,
+            |p| p.x > 0.02 && p.y > 1e-4 && p.y < 1.0 - 1e-4,
+            0.0,
+        );
         let r = validate(&cut);
         assert_eq!(r.non_manifold_edges, 0);
         assert!(r.boundary_edges >= 2 * 9, "{r:?}");

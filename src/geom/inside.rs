@@ -26,18 +26,32 @@ impl<'a> InsideTest<'a> {
         let nx = ((size.x / cell).ceil() as usize).clamp(1, 4096);
         let nz = ((size.y / cell).ceil() as usize).clamp(1, 4096);
         let mut bins = vec![Vec::new(); nx * nz];
-        let cell_of = |v: f64, lo: f64, n: usize| (((v - lo) / cell).floor().max(0.0) as usize).min(n - 1);
+        let cell_of =
+            |v: f64, lo: f64, n: usize| (((v - lo) / cell).floor().max(0.0) as usize).min(n - 1);
         for (f, t) in mesh.triangles.iter().enumerate() {
             let ps = t.map(|v| mesh.positions[v as usize]);
-            let (x0, x1) = (ps.iter().map(|p| p.x).fold(f32::MAX, f32::min), ps.iter().map(|p| p.x).fold(f32::MIN, f32::max));
-            let (z0, z1) = (ps.iter().map(|p| p.z).fold(f32::MAX, f32::min), ps.iter().map(|p| p.z).fold(f32::MIN, f32::max));
+            let (x0, x1) = (
+                ps.iter().map(|p| p.x).fold(f32::MAX, f32::min),
+                ps.iter().map(|p| p.x).fold(f32::MIN, f32::max),
+            );
+            let (z0, z1) = (
+                ps.iter().map(|p| p.z).fold(f32::MAX, f32::min),
+                ps.iter().map(|p| p.z).fold(f32::MIN, f32::max),
+            );
             for i in cell_of(x0 as f64, min.x, nx)..=cell_of(x1 as f64, min.x, nx) {
                 for k in cell_of(z0 as f64, min.y, nz)..=cell_of(z1 as f64, min.y, nz) {
                     bins[k * nx + i].push(f as u32);
                 }
             }
         }
-        InsideTest { mesh, min, cell, nx, nz, bins }
+        InsideTest {
+            mesh,
+            min,
+            cell,
+            nx,
+            nz,
+            bins,
+        }
     }
 
     fn crossings_above(&self, q: Vec3, jitter: DVec2) -> usize {
@@ -69,8 +83,15 @@ impl<'a> InsideTest<'a> {
     }
 
     pub fn is_inside(&self, q: Vec3) -> bool {
-        let jitters = [DVec2::new(1.3e-7, 0.7e-7), DVec2::new(-0.9e-7, 1.1e-7), DVec2::new(0.4e-7, -1.7e-7)];
-        let votes = jitters.iter().filter(|&&j| self.crossings_above(q, j) % 2 == 1).count();
+        let jitters = [
+            DVec2::new(1.3e-7, 0.7e-7),
+            DVec2::new(-0.9e-7, 1.1e-7),
+            DVec2::new(0.4e-7, -1.7e-7),
+        ];
+        let votes = jitters
+            .iter()
+            .filter(|&&j| self.crossings_above(q, j) % 2 == 1)
+            .count();
         votes >= 2
     }
 }

@@ -36,10 +36,13 @@ pub fn self_intersections(mesh: &TriMesh, limit: usize) -> Vec<(u32, u32)> {
     if n < 2 {
         return Vec::new();
     }
-    let mean_edge = (0..n).map(|f| {
-        let [a, b, c] = mesh.corners(f);
-        ((a - b).length() + (b - c).length() + (c - a).length()) as f64 / 3.0
-    }).sum::<f64>() / n as f64;
+    let mean_edge = (0..n)
+        .map(|f| {
+            let [a, b, c] = mesh.corners(f);
+            ((a - b).length() + (b - c).length() + (c - a).length()) as f64 / 3.0
+        })
+        .sum::<f64>()
+        / n as f64;
     let cell = (mean_edge * 2.0).max(1e-6) as f32;
     let key = |p: Vec3| (p / cell).floor().as_ivec3();
     let mut grid: HashMap<IVec3, Vec<u32>> = HashMap::new();
@@ -68,8 +71,11 @@ pub fn self_intersections(mesh: &TriMesh, limit: usize) -> Vec<(u32, u32)> {
                 }
                 let pf = mesh.corners(f as usize).map(|p| p.as_dvec3());
                 let pg = mesh.corners(g as usize).map(|p| p.as_dvec3());
-                let crosses = (0..3).any(|k| segment_hits_triangle(pf[k], pf[(k + 1) % 3], pg[0], pg[1], pg[2]))
-                    || (0..3).any(|k| segment_hits_triangle(pg[k], pg[(k + 1) % 3], pf[0], pf[1], pf[2]));
+                let crosses = (0..3)
+                    .any(|k| segment_hits_triangle(pf[k], pf[(k + 1) % 3], pg[0], pg[1], pg[2]))
+                    || (0..3).any(|k| {
+                        segment_hits_triangle(pg[k], pg[(k + 1) % 3], pf[0], pf[1], pf[2])
+                    });
                 if crosses {
                     out.push((f, g));
                     if out.len() >= limit {
@@ -94,7 +100,8 @@ mod tests {
         let mut b = a.clone();
         let mut other = cylinder(0.1, 1.0, 24, 6);
         for p in &mut other.positions {
-            *p = glam::Quat::from_rotation_z(std::f32::consts::FRAC_PI_2) * (*p - Vec3::Y * 0.5) + Vec3::Y * 0.5;
+            *p = glam::Quat::from_rotation_z(std::f32::consts::FRAC_PI_2) * (*p - Vec3::Y * 0.5)
+                + Vec3::Y * 0.5;
         }
         b.append(&other);
         assert!(!self_intersections(&b, 10).is_empty());

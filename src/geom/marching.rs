@@ -36,7 +36,12 @@ impl Grid {
                 }
             }
         }
-        Grid { origin, step, dims, values }
+        Grid {
+            origin,
+            step,
+            dims,
+            values,
+        }
     }
 
     fn index(&self, i: u32, j: u32, k: u32) -> usize {
@@ -72,14 +77,24 @@ fn faces() -> [[usize; 4]; 6] {
 pub fn marching_cubes(grid: &Grid, project: impl Fn(Vec3) -> Vec3) -> TriMesh {
     let d = grid.dims;
     let npts = grid.values.len();
-    let mut edge_vertex: [Vec<u32>; 3] = [vec![u32::MAX; npts], vec![u32::MAX; npts], vec![u32::MAX; npts]];
+    let mut edge_vertex: [Vec<u32>; 3] = [
+        vec![u32::MAX; npts],
+        vec![u32::MAX; npts],
+        vec![u32::MAX; npts],
+    ];
     let mut positions: Vec<Vec3> = Vec::new();
     let mut triangles: Vec<[u32; 3]> = Vec::new();
     let faces = faces();
     let mut next = [usize::MAX; 12 * 12];
     let mut vertex_of = |a: UVec3, b: UVec3, positions: &mut Vec<Vec3>| -> u32 {
         // The edge from grid point a to b (b = a + one axis step).
-        let axis = if b.x != a.x { 0 } else if b.y != a.y { 1 } else { 2 };
+        let axis = if b.x != a.x {
+            0
+        } else if b.y != a.y {
+            1
+        } else {
+            2
+        };
         let ia = grid.index(a.x, a.y, a.z);
         let slot = &mut edge_vertex[axis][ia];
         if *slot == u32::MAX {
@@ -180,15 +195,29 @@ mod tests {
         assert_eq!(rep.components, 1);
         assert_eq!(rep.degenerate_triangles, 0);
         let exact = 4.0 * std::f64::consts::PI * (r as f64).powi(2);
-        assert!((m.area() - exact).abs() / exact < 0.01, "area {} vs {exact}", m.area());
+        assert!(
+            (m.area() - exact).abs() / exact < 0.01,
+            "area {} vs {exact}",
+            m.area()
+        );
         assert!(m.signed_volume() > 0.0);
     }
 
     #[test]
     fn two_touching_blobs_stay_manifold() {
         // Two spheres whose gap is under a cell: ambiguous faces everywhere near the neck.
-        let f = |p: Vec3| (p - Vec3::X * 0.105).length().min((p + Vec3::X * 0.105).length()) - 0.1;
-        let g = Grid::sample(Vec3::new(-0.21, -0.1, -0.1), Vec3::new(0.21, 0.1, 0.1), 0.013, f);
+        let f = |p: Vec3| {
+            (p - Vec3::X * 0.105)
+                .length()
+                .min((p + Vec3::X * 0.105).length())
+                - 0.1
+        };
+        let g = Grid::sample(
+            Vec3::new(-0.21, -0.1, -0.1),
+            Vec3::new(0.21, 0.1, 0.1),
+            0.013,
+            f,
+        );
         let rep = validate(&marching_cubes(&g, |p| p));
         assert!(rep.watertight, "{rep:?}");
     }

@@ -35,12 +35,18 @@ pub struct Aabb {
 }
 
 impl Aabb {
-    pub const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
+    pub const EMPTY: Aabb = Aabb {
+        min: Vec3::splat(f32::INFINITY),
+        max: Vec3::splat(f32::NEG_INFINITY),
+    };
     pub fn from_points<'a>(points: impl IntoIterator<Item = &'a Vec3>) -> Aabb {
         points.into_iter().fold(Aabb::EMPTY, |b, p| b.grow(*p))
     }
     pub fn grow(self, p: Vec3) -> Aabb {
-        Aabb { min: self.min.min(p), max: self.max.max(p) }
+        Aabb {
+            min: self.min.min(p),
+            max: self.max.max(p),
+        }
     }
     pub fn size(&self) -> Vec3 {
         (self.max - self.min).max(Vec3::ZERO)
@@ -67,16 +73,26 @@ pub struct EdgeAdjacency {
 
 impl EdgeAdjacency {
     pub fn boundary_edges(&self) -> impl Iterator<Item = EdgeKey> + '_ {
-        self.faces_of_edge.iter().filter(|(_, f)| f.len() == 1).map(|(e, _)| *e)
+        self.faces_of_edge
+            .iter()
+            .filter(|(_, f)| f.len() == 1)
+            .map(|(e, _)| *e)
     }
     pub fn non_manifold_edges(&self) -> impl Iterator<Item = EdgeKey> + '_ {
-        self.faces_of_edge.iter().filter(|(_, f)| f.len() > 2).map(|(e, _)| *e)
+        self.faces_of_edge
+            .iter()
+            .filter(|(_, f)| f.len() > 2)
+            .map(|(e, _)| *e)
     }
 }
 
 impl TriMesh {
     pub fn new(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> TriMesh {
-        TriMesh { positions, triangles, ..Default::default() }
+        TriMesh {
+            positions,
+            triangles,
+            ..Default::default()
+        }
     }
 
     pub fn vertex_count(&self) -> usize {
@@ -88,7 +104,11 @@ impl TriMesh {
 
     pub fn corners(&self, f: usize) -> [Vec3; 3] {
         let t = self.triangles[f];
-        [self.positions[t[0] as usize], self.positions[t[1] as usize], self.positions[t[2] as usize]]
+        [
+            self.positions[t[0] as usize],
+            self.positions[t[1] as usize],
+            self.positions[t[2] as usize],
+        ]
     }
 
     /// Area of face `f` in m².
@@ -99,7 +119,9 @@ impl TriMesh {
 
     /// Total surface area in m² (summed in f64).
     pub fn area(&self) -> f64 {
-        (0..self.triangles.len()).map(|f| self.face_area(f) as f64).sum()
+        (0..self.triangles.len())
+            .map(|f| self.face_area(f) as f64)
+            .sum()
     }
 
     /// Signed enclosed volume in m³ (positive for a closed, outward-wound mesh).
@@ -142,12 +164,16 @@ impl TriMesh {
     }
 
     pub fn edge_adjacency(&self) -> EdgeAdjacency {
-        let mut faces_of_edge: HashMap<EdgeKey, Vec<u32>> = HashMap::with_capacity(self.triangles.len() * 3 / 2);
+        let mut faces_of_edge: HashMap<EdgeKey, Vec<u32>> =
+            HashMap::with_capacity(self.triangles.len() * 3 / 2);
         for (f, t) in self.triangles.iter().enumerate() {
             for k in 0..3 {
                 let (a, b) = (t[k], t[(k + 1) % 3]);
                 if a != b {
-                    faces_of_edge.entry(edge_key(a, b)).or_default().push(f as u32);
+                    faces_of_edge
+                        .entry(edge_key(a, b))
+                        .or_default()
+                        .push(f as u32);
                 }
             }
         }
@@ -204,7 +230,10 @@ impl TriMesh {
         let mut by_root: HashMap<usize, Vec<u32>> = HashMap::new();
         for (f, t) in self.triangles.iter().enumerate() {
             if (t[0] as usize) < n {
-                by_root.entry(uf.find(t[0] as usize)).or_default().push(f as u32);
+                by_root
+                    .entry(uf.find(t[0] as usize))
+                    .or_default()
+                    .push(f as u32);
             }
         }
         let mut comps: Vec<Vec<u32>> = by_root.into_values().collect();
@@ -253,7 +282,12 @@ impl TriMesh {
         let fbase = self.triangles.len() as u32;
         let had_uvs = self.uvs.is_some() || self.positions.is_empty();
         self.positions.extend_from_slice(&other.positions);
-        self.triangles.extend(other.triangles.iter().map(|t| [t[0] + base, t[1] + base, t[2] + base]));
+        self.triangles.extend(
+            other
+                .triangles
+                .iter()
+                .map(|t| [t[0] + base, t[1] + base, t[2] + base]),
+        );
         match (&mut self.uvs, &other.uvs) {
             (Some(a), Some(b)) => a.extend_from_slice(b),
             (Some(a), None) => a.extend(std::iter::repeat_n(Vec2::ZERO, other.positions.len())),
@@ -268,7 +302,10 @@ impl TriMesh {
             let faces = g.faces.iter().map(|f| f + fbase);
             match self.groups.iter_mut().find(|h| h.name == g.name) {
                 Some(h) => h.faces.extend(faces),
-                None => self.groups.push(FaceGroup { name: g.name.clone(), faces: faces.collect() }),
+                None => self.groups.push(FaceGroup {
+                    name: g.name.clone(),
+                    faces: faces.collect(),
+                }),
             }
         }
     }
@@ -313,7 +350,9 @@ pub struct UnionFind {
 
 impl UnionFind {
     pub fn new(n: usize) -> Self {
-        UnionFind { parent: (0..n).collect() }
+        UnionFind {
+            parent: (0..n).collect(),
+        }
     }
     pub fn find(&mut self, mut x: usize) -> usize {
         while self.parent[x] != x {
@@ -336,10 +375,22 @@ mod tests {
 
     /// A unit cube, closed and outward-wound.
     pub fn cube() -> TriMesh {
-        let p = (0..8).map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32)).collect();
+        let p = (0..8)
+            .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32))
+            .collect();
         let t = vec![
-            [0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
-            [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5],
+            [0, 2, 1],
+            [1, 2, 3],
+            [4, 5, 6],
+            [5, 7, 6],
+            [0, 1, 4],
+            [1, 5, 4],
+            [2, 6, 3],
+            [3, 6, 7],
+            [0, 4, 2],
+            [2, 4, 6],
+            [1, 3, 5],
+            [3, 7, 5],
         ];
         TriMesh::new(p, t)
     }

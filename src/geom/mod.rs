@@ -14,4 +14,4 @@ pub mod slice;
 pub mod validate;
 
 pub use mesh::{Aabb, FaceGroup, TriMesh};
-pub use validate::{validate, ValidMesh, ValidationError, ValidationReport};
+pub use validate::{ValidMesh, ValidationError, ValidationReport, validate};

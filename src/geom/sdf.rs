@@ -65,7 +65,11 @@ impl Ellipsoid {
         let q = p - self.centre;
         let k0 = (q / self.radii).length();
         let k1 = (q / (self.radii * self.radii)).length();
-        if k1 == 0.0 { -self.radii.min_element() } else { k0 * (k0 - 1.0) / k1 }
+        if k1 == 0.0 {
+            -self.radii.min_element()
+        } else {
+            k0 * (k0 - 1.0) / k1
+        }
     }
 }
 
@@ -82,7 +86,9 @@ impl Pchip {
         let xs: Vec<f32> = knots.iter().map(|k| k.0).collect();
         let ys: Vec<f32> = knots.iter().map(|k| k.1).collect();
         let n = xs.len();
-        let d: Vec<f32> = (0..n.saturating_sub(1)).map(|i| (ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i])).collect();
+        let d: Vec<f32> = (0..n.saturating_sub(1))
+            .map(|i| (ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i]))
+            .collect();
         let mut ms = vec![0.0; n];
         for i in 1..n.saturating_sub(1) {
             if d[i - 1] * d[i] > 0.0 {
@@ -102,11 +108,18 @@ impl Pchip {
         if x >= self.xs[n - 1] {
             return self.ys[n - 1];
         }
-        let i = self.xs.partition_point(|&k| k <= x).saturating_sub(1).min(n - 2);
+        let i = self
+            .xs
+            .partition_point(|&k| k <= x)
+            .saturating_sub(1)
+            .min(n - 2);
         let h = self.xs[i + 1] - self.xs[i];
         let t = (x - self.xs[i]) / h;
         let (t2, t3) = (t * t, t * t * t);
-        (2.0 * t3 - 3.0 * t2 + 1.0) * self.ys[i] + (t3 - 2.0 * t2 + t) * h * self.ms[i] + (-2.0 * t3 + 3.0 * t2) * self.ys[i + 1] + (t3 - t2) * h * self.ms[i + 1]
+        (2.0 * t3 - 3.0 * t2 + 1.0) * self.ys[i]
+            + (t3 - 2.0 * t2 + t) * h * self.ms[i]
+            + (-2.0 * t3 + 3.0 * t2) * self.ys[i + 1]
+            + (t3 - t2) * h * self.ms[i + 1]
     }
 }
 
@@ -125,7 +138,11 @@ pub struct Loft {
 
 impl Loft {
     pub fn section(&self, y: f32) -> (f32, f32, f32) {
-        (self.half_width.eval(y), self.half_depth.eval(y), self.centre_z.eval(y))
+        (
+            self.half_width.eval(y),
+            self.half_depth.eval(y),
+            self.centre_z.eval(y),
+        )
     }
     pub fn distance(&self, p: Vec3) -> f32 {
         let y = p.y.clamp(self.y0, self.y1);
@@ -190,13 +207,19 @@ mod tests {
     fn ellipse_perimeter_matches_ramanujan() {
         let (a, b) = (0.16f64, 0.12f64);
         let h = ((a - b) / (a + b)).powi(2);
-        let ram = std::f64::consts::PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()));
+        let ram =
+            std::f64::consts::PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()));
         assert!((superellipse_perimeter(a, b, 2.0) - ram).abs() / ram < 1e-7);
     }
 
     #[test]
     fn round_cone_distance_at_known_points() {
-        let c = RoundCone { a: Vec3::ZERO, b: Vec3::Y, ra: 0.2, rb: 0.1 };
+        let c = RoundCone {
+            a: Vec3::ZERO,
+            b: Vec3::Y,
+            ra: 0.2,
+            rb: 0.1,
+        };
         assert!((c.distance(Vec3::new(0.0, -0.5, 0.0)) - 0.3).abs() < 1e-6);
         assert!((c.distance(Vec3::new(0.0, 1.5, 0.0)) - 0.4).abs() < 1e-6);
         assert!(c.distance(Vec3::new(0.0, 0.5, 0.0)) < 0.0);

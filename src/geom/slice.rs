@@ -17,7 +17,10 @@ pub struct Plane {
 impl Plane {
     /// The horizontal plane y = `height`.
     pub fn horizontal(height: f32) -> Plane {
-        Plane { origin: Vec3::new(0.0, height, 0.0), normal: Vec3::Y }
+        Plane {
+            origin: Vec3::new(0.0, height, 0.0),
+            normal: Vec3::Y,
+        }
     }
     pub fn distance(&self, p: Vec3) -> f32 {
         (p - self.origin).dot(self.normal)
@@ -61,7 +64,13 @@ impl SliceLoop {
             return 0.0;
         }
         let segs = if self.closed { n } else { n - 1 };
-        (0..segs).map(|i| (self.points[(i + 1) % n].position - self.points[i].position).as_dvec3().length()).sum()
+        (0..segs)
+            .map(|i| {
+                (self.points[(i + 1) % n].position - self.points[i].position)
+                    .as_dvec3()
+                    .length()
+            })
+            .sum()
     }
     pub fn centroid(&self) -> Vec3 {
         let s: glam::DVec3 = self.points.iter().map(|p| p.position.as_dvec3()).sum();
@@ -93,7 +102,10 @@ impl SliceLoop {
     }
     /// Whether `other` lies inside this loop (tested at its first point).
     pub fn contains_loop(&self, plane: &Plane, other: &SliceLoop) -> bool {
-        other.project(plane).first().is_some_and(|&q| self.contains_2d(plane, q))
+        other
+            .project(plane)
+            .first()
+            .is_some_and(|&q| self.contains_2d(plane, q))
     }
 }
 
@@ -104,9 +116,18 @@ pub fn slice(positions: &[Vec3], triangles: &[[u32; 3]], plane: &Plane) -> Vec<S
 }
 
 /// The core of `slice`: `d` is a per-vertex signed height, the cut is at `d = level`.
-pub fn slice_with_distances(positions: &[Vec3], triangles: &[[u32; 3]], d: &[f32], level: f32) -> Vec<SliceLoop> {
+pub fn slice_with_distances(
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    d: &[f32],
+    level: f32,
+) -> Vec<SliceLoop> {
     let n = positions.len();
-    let segments: Vec<Segment> = triangles.iter().filter(|t| t.iter().all(|&v| (v as usize) < n)).filter_map(|t| segment_of(t, d, level)).collect();
+    let segments: Vec<Segment> = triangles
+        .iter()
+        .filter(|t| t.iter().all(|&v| (v as usize) < n))
+        .filter_map(|t| segment_of(t, d, level))
+        .collect();
     chain(&segments, |e| crossing_point(positions, d, level, e))
 }
 
@@ -138,7 +159,11 @@ fn crossing_point(positions: &[Vec3], d: &[f32], level: f32, e: (u32, u32)) -> L
     let (da, db) = (d[e.0 as usize] - level, d[e.1 as usize] - level);
     let t = (da / (da - db)).clamp(0.0, 1.0);
     let (pa, pb) = (positions[e.0 as usize], positions[e.1 as usize]);
-    LoopPoint { position: pa + (pb - pa) * t, edge: e, t }
+    LoopPoint {
+        position: pa + (pb - pa) * t,
+        edge: e,
+        t,
+    }
 }
 
 /// Chains directed segments into loops; chains that cannot close are returned open, from their
@@ -185,7 +210,9 @@ fn chain(segments: &[Segment], point: impl Fn((u32, u32)) -> LoopPoint) -> Vec<S
     }
     let mut used = vec![false; n];
     let mut loops = Vec::new();
-    let order = (0..n).filter(|&i| !has_pred[i]).chain((0..n).filter(|&i| has_pred[i]));
+    let order = (0..n)
+        .filter(|&i| !has_pred[i])
+        .chain((0..n).filter(|&i| has_pred[i]));
     for s in order {
         if used[s] {
             continue;
@@ -211,7 +238,10 @@ fn chain(segments: &[Segment], point: impl Fn((u32, u32)) -> LoopPoint) -> Vec<S
             pts.push(point(segments[nx as usize].0));
             cur = nx as usize;
         }
-        loops.push(SliceLoop { points: pts, closed });
+        loops.push(SliceLoop {
+            points: pts,
+            closed,
+        });
     }
     loops
 }
@@ -219,7 +249,11 @@ fn chain(segments: &[Segment], point: impl Fn((u32, u32)) -> LoopPoint) -> Vec<S
 /// The raw triangle/plane segments at many heights (no chaining): for each height, the
 /// segments as point pairs. One pass over the triangles; each finds its planes by binary search
 /// in the sorted `heights`.
-pub fn horizontal_segments(positions: &[Vec3], triangles: &[[u32; 3]], heights: &[f32]) -> Vec<Vec<Segment>> {
+pub fn horizontal_segments(
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    heights: &[f32],
+) -> Vec<Vec<Segment>> {
     let d: Vec<f32> = positions.iter().map(|p| p.y).collect();
     horizontal_segments_of(&d, triangles, heights)
 }
@@ -227,7 +261,9 @@ pub fn horizontal_segments(positions: &[Vec3], triangles: &[[u32; 3]], heights: 
 fn horizontal_segments_of(d: &[f32], triangles: &[[u32; 3]], heights: &[f32]) -> Vec<Vec<Segment>> {
     // A guess at each plane's share, so the vectors rarely grow.
     let guess = (triangles.len() * 2 / heights.len().max(1)).max(16);
-    let mut per_plane: Vec<Vec<Segment>> = (0..heights.len()).map(|_| Vec::with_capacity(guess)).collect();
+    let mut per_plane: Vec<Vec<Segment>> = (0..heights.len())
+        .map(|_| Vec::with_capacity(guess))
+        .collect();
     let positions = d;
     if !heights.windows(2).all(|w| w[0] <= w[1]) {
         // Unsorted heights: slice them in order, hand the results back in the caller's order.
@@ -261,7 +297,11 @@ fn horizontal_segments_of(d: &[f32], triangles: &[[u32; 3]], heights: &[f32]) ->
 }
 
 /// Slices with every horizontal plane y = `heights[k]` in one sweep; loops per plane.
-pub fn slice_horizontal(positions: &[Vec3], triangles: &[[u32; 3]], heights: &[f32]) -> Vec<Vec<SliceLoop>> {
+pub fn slice_horizontal(
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    heights: &[f32],
+) -> Vec<Vec<SliceLoop>> {
     let d: Vec<f32> = positions.iter().map(|p| p.y).collect();
     horizontal_segments_of(&d, triangles, heights)
         .into_iter()
@@ -294,9 +334,15 @@ pub fn convex_hull(points: &[DVec2]) -> Vec<DVec2> {
     let mut h: Vec<DVec2> = Vec::with_capacity(p.len() * 2);
     for pass in 0..2 {
         let start = h.len();
-        let iter: Box<dyn Iterator<Item = &DVec2>> = if pass == 0 { Box::new(p.iter()) } else { Box::new(p.iter().rev()) };
+        let iter: Box<dyn Iterator<Item = &DVec2>> = if pass == 0 {
+            Box::new(p.iter())
+        } else {
+            Box::new(p.iter().rev())
+        };
         for &q in iter {
-            while h.len() >= start + 2 && (h[h.len() - 1] - h[h.len() - 2]).perp_dot(q - h[h.len() - 2]) <= 0.0 {
+            while h.len() >= start + 2
+                && (h[h.len() - 1] - h[h.len() - 2]).perp_dot(q - h[h.len() - 2]) <= 0.0
+            {
                 h.pop();
             }
             h.push(q);
@@ -332,7 +378,11 @@ mod tests {
         assert_eq!(loops.len(), 1);
         assert!(loops[0].closed);
         let exact = 2.0 * n as f64 * r as f64 * (std::f64::consts::PI / n as f64).sin();
-        assert!((loops[0].perimeter() - exact).abs() / exact < 1e-6, "{} vs {exact}", loops[0].perimeter());
+        assert!(
+            (loops[0].perimeter() - exact).abs() / exact < 1e-6,
+            "{} vs {exact}",
+            loops[0].perimeter()
+        );
         assert!((loops[0].hull_perimeter(&plane) - exact).abs() / exact < 1e-6);
     }
 
@@ -367,7 +417,14 @@ mod tests {
 
     #[test]
     fn hull_of_square_with_inner_points() {
-        let pts = [DVec2::ZERO, DVec2::X, DVec2::ONE, DVec2::Y, DVec2::splat(0.5), DVec2::new(0.5, 0.0)];
+        let pts = [
+            DVec2::ZERO,
+            DVec2::X,
+            DVec2::ONE,
+            DVec2::Y,
+            DVec2::splat(0.5),
+            DVec2::new(0.5, 0.0),
+        ];
         let h = convex_hull(&pts);
         assert_eq!(h.len(), 4);
         assert!((polygon_area(&h) - 1.0).abs() < 1e-12);

@@ -4,7 +4,7 @@
 //! `validate()` never fails: it always returns a `ValidationReport`. `ValidMesh::new` turns the
 //! first hard problem into a `ValidationError` that names the offending index and says what to do.
 
-use super::mesh::{edge_key, TriMesh};
+use super::mesh::{TriMesh, edge_key};
 use serde::Serialize;
 use std::collections::{HashMap, HashSet};
 
@@ -55,7 +55,9 @@ impl ValidationReport {
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
         if self.triangles == 0 {
-            out.push("the mesh has no triangles; export it with faces, not as a point cloud".into());
+            out.push(
+                "the mesh has no triangles; export it with faces, not as a point cloud".into(),
+            );
         }
         if self.non_finite_vertices > 0 {
             out.push(format!(
@@ -76,7 +78,10 @@ impl ValidationReport {
             ));
         }
         if self.duplicate_triangles > 0 {
-            out.push(format!("{} triangles are duplicates of earlier ones (first: {:?})", self.duplicate_triangles, self.duplicate_examples));
+            out.push(format!(
+                "{} triangles are duplicates of earlier ones (first: {:?})",
+                self.duplicate_triangles, self.duplicate_examples
+            ));
         }
         if self.non_manifold_edges > 0 {
             out.push(format!(
@@ -99,14 +104,27 @@ impl ValidationReport {
 pub enum ValidationError {
     #[error("the mesh is empty: it has no triangles (export it with faces, not only points)")]
     Empty,
-    #[error("vertex {index} has a non-finite coordinate {value:?}; re-export the file or delete that vertex")]
+    #[error(
+        "vertex {index} has a non-finite coordinate {value:?}; re-export the file or delete that vertex"
+    )]
     NonFinite { index: usize, value: [f32; 3] },
-    #[error("triangle {face} names vertex {vertex}, but the mesh has only {vertices} vertices; the file is truncated or corrupt")]
-    IndexOutOfRange { face: usize, vertex: u32, vertices: usize },
+    #[error(
+        "triangle {face} names vertex {vertex}, but the mesh has only {vertices} vertices; the file is truncated or corrupt"
+    )]
+    IndexOutOfRange {
+        face: usize,
+        vertex: u32,
+        vertices: usize,
+    },
     #[error("triangle {face} has zero area; merge duplicate vertices or remove that face")]
     Degenerate { face: usize },
-    #[error("the mesh is not closed: {boundary_edges} edges lie on {boundary_loops} holes; fill the holes (a body must be watertight)")]
-    NotWatertight { boundary_edges: usize, boundary_loops: usize },
+    #[error(
+        "the mesh is not closed: {boundary_edges} edges lie on {boundary_loops} holes; fill the holes (a body must be watertight)"
+    )]
+    NotWatertight {
+        boundary_edges: usize,
+        boundary_loops: usize,
+    },
     #[error("edge {edge:?} is shared by {faces} triangles; the surface folds onto itself there")]
     NonManifold { edge: (u32, u32), faces: usize },
 }
@@ -118,7 +136,11 @@ const DEGENERATE_SIN2: f64 = 1e-14;
 /// Checks everything about `mesh` and reports; never fails.
 pub fn validate(mesh: &TriMesh) -> ValidationReport {
     let n = mesh.positions.len();
-    let mut r = ValidationReport { vertices: n, triangles: mesh.triangles.len(), ..Default::default() };
+    let mut r = ValidationReport {
+        vertices: n,
+        triangles: mesh.triangles.len(),
+        ..Default::default()
+    };
     for (i, p) in mesh.positions.iter().enumerate() {
         if !p.is_finite() {
             r.non_finite_vertices += 1;
@@ -148,9 +170,17 @@ pub fn validate(mesh: &TriMesh) -> ValidationReport {
         let [a, b, c] = mesh.corners(f);
         let (ab, ac, bc) = ((b - a).as_dvec3(), (c - a).as_dvec3(), (c - b).as_dvec3());
         let area2 = ab.cross(ac).length_squared();
-        let longest2 = ab.length_squared().max(ac.length_squared()).max(bc.length_squared());
+        let longest2 = ab
+            .length_squared()
+            .max(ac.length_squared())
+            .max(bc.length_squared());
         // Zero area, or so thin that its corners are collinear to within float precision.
-        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || !(area2 > DEGENERATE_SIN2 * longest2 * longest2) || longest2 < 1e-24 * diag2 {
+        if t[0] == t[1]
+            || t[1] == t[2]
+            || t[0] == t[2]
+            || !(area2 > DEGENERATE_SIN2 * longest2 * longest2)
+            || longest2 < 1e-24 * diag2
+        {
             r.degenerate_triangles += 1;
             if r.degenerate_examples.len() < EXAMPLES {
                 r.degenerate_examples.push(f);
@@ -198,7 +228,11 @@ pub fn validate(mesh: &TriMesh) -> ValidationReport {
         }
     }
     if r.out_of_range_triangles == 0 {
-        r.boundary_loops = if r.boundary_edges > 0 { mesh.boundary_loops().len() } else { 0 };
+        r.boundary_loops = if r.boundary_edges > 0 {
+            mesh.boundary_loops().len()
+        } else {
+            0
+        };
         r.components = mesh.connected_components().len();
         if r.non_finite_vertices == 0 {
             r.volume_m3 = mesh.signed_volume();
@@ -221,13 +255,25 @@ impl ValidMesh {
         if mesh.triangles.is_empty() {
             return Err(ValidationError::Empty);
         }
-        if let Some((index, p)) = mesh.positions.iter().enumerate().find(|(_, p)| !p.is_finite()) {
-            return Err(ValidationError::NonFinite { index, value: p.to_array() });
+        if let Some((index, p)) = mesh
+            .positions
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !p.is_finite())
+        {
+            return Err(ValidationError::NonFinite {
+                index,
+                value: p.to_array(),
+            });
         }
         let n = mesh.positions.len();
         for (face, t) in mesh.triangles.iter().enumerate() {
             if let Some(&vertex) = t.iter().find(|&&v| v as usize >= n) {
-                return Err(ValidationError::IndexOutOfRange { face, vertex, vertices: n });
+                return Err(ValidationError::IndexOutOfRange {
+                    face,
+                    vertex,
+                    vertices: n,
+                });
             }
             if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
                 return Err(ValidationError::Degenerate { face });
@@ -246,7 +292,10 @@ impl ValidMesh {
             return Err(ValidationError::NonManifold { edge, faces });
         }
         if r.boundary_edges > 0 {
-            return Err(ValidationError::NotWatertight { boundary_edges: r.boundary_edges, boundary_loops: r.boundary_loops });
+            return Err(ValidationError::NotWatertight {
+                boundary_edges: r.boundary_edges,
+                boundary_loops: r.boundary_loops,
+            });
         }
         Ok(valid)
     }
@@ -311,6 +360,12 @@ mod tests {
         let mut m = tetra();
         m.triangles.pop();
         let e = ValidMesh::new_watertight(m).unwrap_err();
-        assert_eq!(e, ValidationError::NotWatertight { boundary_edges: 3, boundary_loops: 1 });
+        assert_eq!(
+            e,
+            ValidationError::NotWatertight {
+                boundary_edges: 3,
+                boundary_loops: 1
+            }
+        );
     }
 }

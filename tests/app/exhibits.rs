@@ -2,7 +2,7 @@
 
 use bevy::prelude::*;
 use hakka_museum::app::exhibits::{Exhibit, SkippedExhibits};
-use hakka_museum::app::{museum_plugins, MuseumOptions};
+use hakka_museum::app::{MuseumOptions, museum_plugins};
 use std::path::{Path, PathBuf};
 
 fn headless(collection: &Path) -> App {
@@ -10,7 +10,11 @@ fn headless(collection: &Path) -> App {
     app.add_plugins((MinimalPlugins, AssetPlugin::default()))
         .init_asset::<Mesh>()
         .init_asset::<StandardMaterial>()
-        .insert_resource(MuseumOptions { collection: collection.to_path_buf(), shot: None, start_exhibit: None });
+        .insert_resource(MuseumOptions {
+            collection: collection.to_path_buf(),
+            shot: None,
+            start_exhibit: None,
+        });
     museum_plugins(&mut app);
     app
 }
@@ -35,8 +39,17 @@ fn an_exhibit_entity_per_entry_and_broken_entries_skipped() {
     copy_dir(&builtin, &dir);
     let entries = std::fs::read_dir(&dir).unwrap().count();
     // One broken garment file (a GLB header and nothing else) and one unreadable manifest.
-    let first = std::fs::read_dir(&dir).unwrap().next().unwrap().unwrap().path();
-    std::fs::write(first.join("garment.glb"), b"glTF\x02\x00\x00\x00\x0c\x00\x00\x00").unwrap();
+    let first = std::fs::read_dir(&dir)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    std::fs::write(
+        first.join("garment.glb"),
+        b"glTF\x02\x00\x00\x00\x0c\x00\x00\x00",
+    )
+    .unwrap();
     std::fs::create_dir_all(dir.join("zz-unreadable")).unwrap();
     std::fs::write(dir.join("zz-unreadable/exhibit.ron"), "not ron").unwrap();
 
@@ -48,7 +61,11 @@ fn an_exhibit_entity_per_entry_and_broken_entries_skipped() {
     println!("shown {shown}, skipped {skipped:?}");
     assert_eq!(shown, entries - 1);
     assert_eq!(skipped.len(), 2);
-    assert!(skipped.iter().any(|(_, why)| why.contains("garment could not be read")));
+    assert!(
+        skipped
+            .iter()
+            .any(|(_, why)| why.contains("garment could not be read"))
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -66,6 +83,10 @@ fn clicking_rays_hit_the_exhibit_cylinder() {
     use hakka_museum::app::camera::ray_hits_cylinder;
     let hit = ray_hits_cylinder(Vec3::new(0.0, 1.0, 5.0), Vec3::NEG_Z, Vec3::ZERO, 0.6, 2.0);
     assert!((hit.unwrap() - 4.4).abs() < 1e-5);
-    assert!(ray_hits_cylinder(Vec3::new(0.0, 3.0, 5.0), Vec3::NEG_Z, Vec3::ZERO, 0.6, 2.0).is_none());
-    assert!(ray_hits_cylinder(Vec3::new(1.0, 1.0, 5.0), Vec3::NEG_Z, Vec3::ZERO, 0.6, 2.0).is_none());
+    assert!(
+        ray_hits_cylinder(Vec3::new(0.0, 3.0, 5.0), Vec3::NEG_Z, Vec3::ZERO, 0.6, 2.0).is_none()
+    );
+    assert!(
+        ray_hits_cylinder(Vec3::new(1.0, 1.0, 5.0), Vec3::NEG_Z, Vec3::ZERO, 0.6, 2.0).is_none()
+    );
 }

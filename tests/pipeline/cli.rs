@@ -5,7 +5,10 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 
 fn hm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_hakka-museum")).args(args).output().expect("the binary runs")
+    Command::new(env!("CARGO_BIN_EXE_hakka-museum"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -17,8 +20,23 @@ fn tmp(name: &str) -> PathBuf {
 #[test]
 fn generate_info_and_convert_a_body() {
     let obj = tmp("body.obj");
-    let out = hm(&["generate", "body", "--sex", "male", "--size", "L", "--chest", "1.1", "--out", obj.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = hm(&[
+        "generate",
+        "body",
+        "--sex",
+        "male",
+        "--size",
+        "L",
+        "--chest",
+        "1.1",
+        "--out",
+        obj.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let info = hm(&["info", obj.to_str().unwrap(), "--json"]);
     assert!(info.status.success());
     let v: serde_json::Value = serde_json::from_slice(&info.stdout).expect("JSON");
@@ -26,19 +44,58 @@ fn generate_info_and_convert_a_body() {
     assert_eq!(v["validation"]["components"], 1);
     let glb = tmp("body.glb");
     let conv = hm(&["convert", obj.to_str().unwrap(), glb.to_str().unwrap()]);
-    assert!(conv.status.success(), "{}", String::from_utf8_lossy(&conv.stderr));
-    let back: serde_json::Value = serde_json::from_slice(&hm(&["info", glb.to_str().unwrap(), "--json"]).stdout).unwrap();
-    assert_eq!(back["validation"]["triangles"], v["validation"]["triangles"]);
+    assert!(
+        conv.status.success(),
+        "{}",
+        String::from_utf8_lossy(&conv.stderr)
+    );
+    let back: serde_json::Value =
+        serde_json::from_slice(&hm(&["info", glb.to_str().unwrap(), "--json"]).stdout).unwrap();
+    assert_eq!(
+        back["validation"]["triangles"],
+        v["validation"]["triangles"]
+    );
 }
 
 #[test]
 fn a_cardigan_file_has_its_groups() {
     let glb = tmp("cardigan.glb");
-    let out = hm(&["generate", "cardigan", "--style", "mid", "--collar", "flat", "--colour", "grey", "--seed", "7", "--out", glb.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let v: serde_json::Value = serde_json::from_slice(&hm(&["info", glb.to_str().unwrap(), "--json"]).stdout).unwrap();
-    let groups: Vec<String> = v["import"]["groups"].as_array().unwrap().iter().map(|g| g.as_str().unwrap().to_string()).collect();
-    for g in ["front_left", "front_right", "back", "sleeve_left", "sleeve_right", "collar", "buttons"] {
+    let out = hm(&[
+        "generate",
+        "cardigan",
+        "--style",
+        "mid",
+        "--collar",
+        "flat",
+        "--colour",
+        "grey",
+        "--seed",
+        "7",
+        "--out",
+        glb.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_slice(&hm(&["info", glb.to_str().unwrap(), "--json"]).stdout).unwrap();
+    let groups: Vec<String> = v["import"]["groups"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g.as_str().unwrap().to_string())
+        .collect();
+    for g in [
+        "front_left",
+        "front_right",
+        "back",
+        "sleeve_left",
+        "sleeve_right",
+        "collar",
+        "buttons",
+    ] {
         assert!(groups.iter().any(|x| x == g), "{g} in {groups:?}");
     }
 }
@@ -46,7 +103,11 @@ fn a_cardigan_file_has_its_groups() {
 #[test]
 fn bad_input_is_one_clear_line_and_a_failure() {
     let junk = tmp("junk.ply");
-    std::fs::write(&junk, b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1 2").unwrap();
+    std::fs::write(
+        &junk,
+        b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1 2",
+    )
+    .unwrap();
     for args in [
         vec!["info", junk.to_str().unwrap()],
         vec!["info", "/nonexistent/file.obj"],
@@ -66,34 +127,100 @@ fn bad_input_is_one_clear_line_and_a_failure() {
 #[test]
 fn a_cardigan_cut_for_a_body_file_and_a_refusal_in_words() {
     let body = tmp("for-cardigan.ply");
-    assert!(hm(&["generate", "body", "--size", "XL", "--out", body.to_str().unwrap()]).status.success());
+    assert!(
+        hm(&[
+            "generate",
+            "body",
+            "--size",
+            "XL",
+            "--out",
+            body.to_str().unwrap()
+        ])
+        .status
+        .success()
+    );
     let out_glb = tmp("fitted.glb");
-    let out = hm(&["generate", "cardigan", "--body", body.to_str().unwrap(), "--out", out_glb.to_str().unwrap(), "--with-body"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = hm(&[
+        "generate",
+        "cardigan",
+        "--body",
+        body.to_str().unwrap(),
+        "--out",
+        out_glb.to_str().unwrap(),
+        "--with-body",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     // A MakeHuman body (real data, decimetres) is measured; where the cut cannot clear it, the
     // refusal says why in one line.
     let mh = crate::data::shared_data().join("bodies/makehuman_hm08/derived/hm08_female_young.obj");
-    let out = hm(&["generate", "cardigan", "--body", mh.to_str().unwrap(), "--out", tmp("mh.glb").to_str().unwrap()]);
+    let out = hm(&[
+        "generate",
+        "cardigan",
+        "--body",
+        mh.to_str().unwrap(),
+        "--out",
+        tmp("mh.glb").to_str().unwrap(),
+    ]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success() || (err.starts_with("error: ") && err.trim_end().lines().count() == 1 && !err.contains("panicked")), "{err}");
+    assert!(
+        out.status.success()
+            || (err.starts_with("error: ")
+                && err.trim_end().lines().count() == 1
+                && !err.contains("panicked")),
+        "{err}"
+    );
 }
 
 #[test]
 fn slice_and_bench_match_the_peer_harness_on_its_body() {
     let inputs = crate::data::shared_data().join("../peerbench/inputs");
-    assert!(inputs.join("meta.json").exists(), "PEERBENCH INPUTS MISSING: {}", inputs.display());
-    let out = hm(&["bench", inputs.to_str().unwrap(), "--only", "slice,slice_segments"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout).lines().map(|l| serde_json::from_str(l).unwrap()).collect();
-    let slice = lines.iter().find(|l| l["op"] == "slice").expect("slice line");
+    assert!(
+        inputs.join("meta.json").exists(),
+        "PEERBENCH INPUTS MISSING: {}",
+        inputs.display()
+    );
+    let out = hm(&[
+        "bench",
+        inputs.to_str().unwrap(),
+        "--only",
+        "slice,slice_segments",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let lines: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let slice = lines
+        .iter()
+        .find(|l| l["op"] == "slice")
+        .expect("slice line");
     // trimesh + scipy on the same 200 planes: 390 closed loops, 171.805 m in all.
     assert_eq!(slice["result_summary"]["loops"], 390);
     assert_eq!(slice["result_summary"]["open_loops"], 0);
-    let total = slice["result_summary"]["total_perimeter_m"].as_f64().unwrap();
+    let total = slice["result_summary"]["total_perimeter_m"]
+        .as_f64()
+        .unwrap();
     assert!((total - 171.805).abs() / 171.805 < 1e-5, "{total}");
-    let seg = lines.iter().find(|l| l["op"] == "slice_segments").expect("segments line");
+    let seg = lines
+        .iter()
+        .find(|l| l["op"] == "slice_segments")
+        .expect("segments line");
     assert!((seg["result_summary"]["total_length_m"].as_f64().unwrap() - 171.805).abs() < 2e-3);
-    let s = hm(&["slice", inputs.join("body_20k.obj").to_str().unwrap(), "--planes", "50", "--json"]);
+    let s = hm(&[
+        "slice",
+        inputs.join("body_20k.obj").to_str().unwrap(),
+        "--planes",
+        "50",
+        "--json",
+    ]);
     let v: serde_json::Value = serde_json::from_slice(&s.stdout).unwrap();
     assert_eq!(v["open_loops"], 0);
     assert!(v["elapsed_ms"].as_f64().is_some());

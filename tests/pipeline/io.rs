@@ -1,10 +1,12 @@
 //! Import and export: round trips, real files, the Khronos validator, and bad input.
 
 use crate::data::shared_data;
-use hakka_museum::body::{generate_body, BodyParams, Sex, Size};
-use hakka_museum::garment::{generate_cardigan, CardiganStyle};
-use hakka_museum::geom::io::{export, import, write_glb, Format, GlbPart, ImportOptions, IoError, Units};
-use hakka_museum::geom::{validate, TriMesh};
+use hakka_museum::body::{BodyParams, Sex, Size, generate_body};
+use hakka_museum::garment::{CardiganStyle, generate_cardigan};
+use hakka_museum::geom::io::{
+    Format, GlbPart, ImportOptions, IoError, Units, export, import, write_glb,
+};
+use hakka_museum::geom::{TriMesh, validate};
 use proptest::prelude::*;
 use std::path::Path;
 
@@ -13,12 +15,20 @@ fn no_files(_: &str) -> Option<Vec<u8>> {
 }
 
 fn read(bytes: &[u8], f: Format) -> Result<TriMesh, IoError> {
-    import(bytes, f, &ImportOptions::default().with_units(Some(Units::Metres)), &no_files).map(|r| r.0)
+    import(
+        bytes,
+        f,
+        &ImportOptions::default().with_units(Some(Units::Metres)),
+        &no_files,
+    )
+    .map(|r| r.0)
 }
 
 fn cardigan() -> TriMesh {
     let body = generate_body(BodyParams::size(Sex::Female, Size::M)).unwrap();
-    generate_cardigan(&body.shape, &CardiganStyle::default(), 0.0).unwrap().mesh
+    generate_cardigan(&body.shape, &CardiganStyle::default(), 0.0)
+        .unwrap()
+        .mesh
 }
 
 #[test]
@@ -42,7 +52,10 @@ fn obj_and_ply_round_trips_keep_topology() {
     assert_eq!(obj.triangles.len(), m.triangles.len());
     assert!((0..m.triangles.len()).all(|f| obj.corners(f) == m.corners(f)));
     assert_eq!(validate(&obj).boundary_edges, validate(&m).boundary_edges);
-    assert_eq!(obj.groups.iter().map(|g| &g.name).collect::<Vec<_>>(), m.groups.iter().map(|g| &g.name).collect::<Vec<_>>());
+    assert_eq!(
+        obj.groups.iter().map(|g| &g.name).collect::<Vec<_>>(),
+        m.groups.iter().map(|g| &g.name).collect::<Vec<_>>()
+    );
     let ply = read(&export(&m, Format::Ply, [1.0; 4]), Format::Ply).unwrap();
     assert_eq!(ply.positions, m.positions);
     assert_eq!(ply.triangles, m.triangles);
@@ -70,23 +83,47 @@ fn exported_glb_passes_the_khronos_validator() {
     let body = generate_body(BodyParams::size(Sex::Male, Size::L)).unwrap();
     let c = generate_cardigan(&body.shape, &CardiganStyle::default(), 0.0).unwrap();
     let tmp = std::env::temp_dir().join(format!("hm-validate-{}.glb", std::process::id()));
-    std::fs::write(&tmp, write_glb(&[
-        GlbPart { name: "mannequin", mesh: &body.mesh, base_colour: [0.7, 0.7, 0.6, 1.0], double_sided: false, group_colours: &[] },
-        GlbPart { name: "cardigan", mesh: &c.mesh, base_colour: [0.0, 0.1, 0.3, 1.0], double_sided: true, group_colours: &[("collar", [0.0, 0.0, 0.0, 1.0])] },
-    ]))
+    std::fs::write(
+        &tmp,
+        write_glb(&[
+            GlbPart {
+                name: "mannequin",
+                mesh: &body.mesh,
+                base_colour: [0.7, 0.7, 0.6, 1.0],
+                double_sided: false,
+                group_colours: &[],
+            },
+            GlbPart {
+                name: "cardigan",
+                mesh: &c.mesh,
+                base_colour: [0.0, 0.1, 0.3, 1.0],
+                double_sided: true,
+                group_colours: &[("collar", [0.0, 0.0, 0.0, 1.0])],
+            },
+        ]),
+    )
     .unwrap();
-    let out = std::process::Command::new("node").arg(dir.join("validate.mjs")).arg(&tmp).output().expect("node runs");
+    let out = std::process::Command::new("node")
+        .arg(dir.join("validate.mjs"))
+        .arg(&tmp)
+        .output()
+        .expect("node runs");
     let _ = std::fs::remove_file(&tmp);
     let text = String::from_utf8_lossy(&out.stdout);
     println!("{text}");
-    assert!(out.status.success(), "validator: {text} {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "validator: {text} {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(text.contains("\"errors\":0"), "{text}");
 }
 
 #[test]
 fn real_files_import_with_units_converted() {
     let data = shared_data();
-    let bytes = std::fs::read(data.join("bodies/makehuman_hm08/derived/hm08_male_young.obj")).unwrap();
+    let bytes =
+        std::fs::read(data.join("bodies/makehuman_hm08/derived/hm08_male_young.obj")).unwrap();
     let (m, r) = import(&bytes, Format::Obj, &ImportOptions::default(), &no_files).unwrap();
     assert_eq!(r.units_detected, Units::Decimetres);
     let h = m.bounding_box().size().y;
@@ -98,8 +135,19 @@ fn real_files_import_with_units_converted() {
     assert_eq!(f.triangles.len(), 576);
     // Buffers as base64 data URIs.
     let skin_dir = data.join("gltf/SimpleSkin");
-    let gltf_path = std::fs::read_dir(&skin_dir).unwrap().filter_map(|e| e.ok()).map(|e| e.path()).find(|p| p.extension().is_some_and(|e| e == "gltf")).expect("SimpleSkin .gltf");
-    let (s, _) = import(&std::fs::read(gltf_path).unwrap(), Format::Gltf, &ImportOptions::default(), &no_files).unwrap();
+    let gltf_path = std::fs::read_dir(&skin_dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .find(|p| p.extension().is_some_and(|e| e == "gltf"))
+        .expect("SimpleSkin .gltf");
+    let (s, _) = import(
+        &std::fs::read(gltf_path).unwrap(),
+        Format::Gltf,
+        &ImportOptions::default(),
+        &no_files,
+    )
+    .unwrap();
     assert_eq!(s.triangles.len(), 8);
 }
 
@@ -108,13 +156,22 @@ fn bad_files_get_clear_errors() {
     let m = cardigan();
     let glb = export(&m, Format::Glb, [1.0; 4]);
     for cut in [0, 11, 20, glb.len() / 3, glb.len() - 5] {
-        assert!(read(&glb[..cut], Format::Glb).is_err(), "truncated at {cut}");
+        assert!(
+            read(&glb[..cut], Format::Glb).is_err(),
+            "truncated at {cut}"
+        );
     }
     let ply = export(&m, Format::Ply, [1.0; 4]);
     let e = read(&ply[..ply.len() / 2], Format::Ply).unwrap_err();
-    assert!(e.to_string().contains("truncated") || e.to_string().contains("short"), "{e}");
+    assert!(
+        e.to_string().contains("truncated") || e.to_string().contains("short"),
+        "{e}"
+    );
     let nan = b"v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
-    assert!(matches!(read(nan, Format::Obj), Err(IoError::NonFinite { index: 0 })));
+    assert!(matches!(
+        read(nan, Format::Obj),
+        Err(IoError::NonFinite { index: 0 })
+    ));
     assert!(matches!(read(b"", Format::Obj), Err(IoError::Empty)));
     let e = read(&[0u8, 159, 146, 150, 0, 0, 1, 2], Format::Obj).unwrap_err();
     assert!(e.to_string().contains("binary"), "{e}");
@@ -130,13 +187,19 @@ fn huge_meshes_are_refused_before_they_are_allocated() {
     let opts = ImportOptions::default().with_max_triangles(1000);
     for f in [Format::Obj, Format::Ply, Format::Glb] {
         let e = import(&export(&m, f, [1.0; 4]), f, &opts, &no_files).unwrap_err();
-        assert!(matches!(e, IoError::TooManyTriangles { limit: 1000, .. }), "{f:?}: {e}");
+        assert!(
+            matches!(e, IoError::TooManyTriangles { limit: 1000, .. }),
+            "{f:?}: {e}"
+        );
     }
 }
 
 fn small_valid_files() -> Vec<(Format, Vec<u8>)> {
     let m = hakka_museum::geom::primitives::cylinder(0.1, 0.3, 8, 2);
-    [Format::Obj, Format::Ply, Format::Glb].into_iter().map(|f| (f, export(&m, f, [1.0; 4]))).collect()
+    [Format::Obj, Format::Ply, Format::Glb]
+        .into_iter()
+        .map(|f| (f, export(&m, f, [1.0; 4])))
+        .collect()
 }
 
 proptest! {

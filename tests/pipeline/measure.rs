@@ -3,12 +3,12 @@
 
 use crate::data::shared_data;
 use glam::Vec3;
-use hakka_museum::body::measure::{measure_body, MeasureError};
+use hakka_museum::body::measure::{MeasureError, measure_body};
 use hakka_museum::body::parametric::mesh_of_shape;
-use hakka_museum::body::{generate_body, BodyParams, BodyShape, Sex, Size};
-use hakka_museum::geom::io::{import, Format, ImportOptions};
+use hakka_museum::body::{BodyParams, BodyShape, Sex, Size, generate_body};
+use hakka_museum::geom::io::{Format, ImportOptions, import};
 use hakka_museum::geom::primitives::elliptic_cylinder;
-use hakka_museum::geom::slice::{slice, Plane};
+use hakka_museum::geom::slice::{Plane, slice};
 
 #[test]
 fn generated_bodies_measure_as_asked_within_5_mm() {
@@ -20,11 +20,23 @@ fn generated_bodies_measure_as_asked_within_5_mm() {
             // The mannequin's thighs overlap just below its loft: the legs part some centimetres
             // under the requested crotch height, and the measure reports where they part.
             let crotch = m.measurements["crotch_height_m"];
-            assert!(crotch < p.crotch_height as f64 + 0.01 && crotch > p.crotch_height as f64 - 0.10, "{sex:?} {size:?} crotch {crotch:.3} vs {:.3}", p.crotch_height);
-            for (name, want) in [("stature_m", p.stature), ("chest_girth_m", p.chest_girth), ("waist_girth_m", p.waist_girth), ("hip_girth_m", p.hip_girth)] {
+            assert!(
+                crotch < p.crotch_height as f64 + 0.01 && crotch > p.crotch_height as f64 - 0.10,
+                "{sex:?} {size:?} crotch {crotch:.3} vs {:.3}",
+                p.crotch_height
+            );
+            for (name, want) in [
+                ("stature_m", p.stature),
+                ("chest_girth_m", p.chest_girth),
+                ("waist_girth_m", p.waist_girth),
+                ("hip_girth_m", p.hip_girth),
+            ] {
                 let got = m.measurements[name];
                 println!("{sex:?} {size:?} {name}: {got:.4} vs {want:.4}");
-                assert!((got - want as f64).abs() < 0.005, "{sex:?} {size:?} {name}: {got:.4} vs {want:.4}");
+                assert!(
+                    (got - want as f64).abs() < 0.005,
+                    "{sex:?} {size:?} {name}: {got:.4} vs {want:.4}"
+                );
             }
         }
     }
@@ -38,34 +50,81 @@ fn an_elliptic_cylinder_girth_is_exact() {
     let loops = slice(&c.positions, &c.triangles, &plane);
     assert_eq!(loops.len(), 1);
     let h = ((a - b) / (a + b)).powi(2);
-    let ramanujan = std::f64::consts::PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()));
+    let ramanujan =
+        std::f64::consts::PI * (a + b) * (1.0 + 3.0 * h / (10.0 + (4.0 - 3.0 * h).sqrt()));
     let g = loops[0].hull_perimeter(&plane);
-    assert!((g - ramanujan).abs() / ramanujan < 1e-4, "{g} vs {ramanujan}");
+    assert!(
+        (g - ramanujan).abs() / ramanujan < 1e-4,
+        "{g} vs {ramanujan}"
+    );
 }
 
 #[test]
 fn makehuman_bodies_have_landmarks_in_anatomical_order() {
     let dir = shared_data().join("bodies/makehuman_hm08/derived");
-    for name in ["hm08_base_body", "hm08_female_young", "hm08_male_young", "hm08_male_young_heavy"] {
+    for name in [
+        "hm08_base_body",
+        "hm08_female_young",
+        "hm08_male_young",
+        "hm08_male_young_heavy",
+    ] {
         let bytes = std::fs::read(dir.join(format!("{name}.obj"))).unwrap();
-        let (mesh, report) = import(&bytes, Format::Obj, &ImportOptions::default(), &|_| None).unwrap();
+        let (mesh, report) =
+            import(&bytes, Format::Obj, &ImportOptions::default(), &|_| None).unwrap();
         assert_eq!(format!("{:?}", report.units_detected), "Decimetres");
         let m = measure_body(&mesh).unwrap_or_else(|e| panic!("{name}: {e}"));
         let bb = mesh.bounding_box();
         assert!((m.measurements["stature_m"] - bb.size().y as f64).abs() < 0.005);
         let y = |k: &str| m.landmarks[k].position[1];
-        let order = ["ankle_left", "knee_left", "crotch", "hip", "waist", "chest", "armpit_left", "neck", "head_top"];
+        let order = [
+            "ankle_left",
+            "knee_left",
+            "crotch",
+            "hip",
+            "waist",
+            "chest",
+            "armpit_left",
+            "neck",
+            "head_top",
+        ];
         for w in order.windows(2) {
-            assert!(y(w[0]) < y(w[1]), "{name}: {} ({}) should be below {} ({})", w[0], y(w[0]), w[1], y(w[1]));
+            assert!(
+                y(w[0]) < y(w[1]),
+                "{name}: {} ({}) should be below {} ({})",
+                w[0],
+                y(w[0]),
+                w[1],
+                y(w[1])
+            );
         }
-        for (l, r) in [("ankle_left", "ankle_right"), ("knee_left", "knee_right"), ("armpit_left", "armpit_right")] {
-            let (pl, pr) = (Vec3::from(m.landmarks[l].position), Vec3::from(m.landmarks[r].position));
+        for (l, r) in [
+            ("ankle_left", "ankle_right"),
+            ("knee_left", "knee_right"),
+            ("armpit_left", "armpit_right"),
+        ] {
+            let (pl, pr) = (
+                Vec3::from(m.landmarks[l].position),
+                Vec3::from(m.landmarks[r].position),
+            );
             let mirrored = Vec3::new(-pr.x, pr.y, pr.z);
-            assert!(pl.distance(mirrored) < 0.01, "{name}: {l} {pl:?} vs {r} {pr:?}");
+            assert!(
+                pl.distance(mirrored) < 0.01,
+                "{name}: {l} {pl:?} vs {r} {pr:?}"
+            );
         }
         let g = |k: &str| m.measurements[k];
-        assert!(g("ankle_girth_m") < g("calf_girth_m") && g("calf_girth_m") < g("thigh_girth_m"), "{name}: {:?}", m.measurements);
-        assert!((0.25..0.5).contains(&g("neck_girth_m")) && (0.7..1.3).contains(&g("chest_girth_m")) && (0.6..1.3).contains(&g("waist_girth_m")), "{name}: {:?}", m.measurements);
+        assert!(
+            g("ankle_girth_m") < g("calf_girth_m") && g("calf_girth_m") < g("thigh_girth_m"),
+            "{name}: {:?}",
+            m.measurements
+        );
+        assert!(
+            (0.25..0.5).contains(&g("neck_girth_m"))
+                && (0.7..1.3).contains(&g("chest_girth_m"))
+                && (0.6..1.3).contains(&g("waist_girth_m")),
+            "{name}: {:?}",
+            m.measurements
+        );
     }
 }
 
@@ -91,19 +150,31 @@ fn a_t_pose_is_refused_with_a_reason() {
 
 #[test]
 fn segmentation_labels_every_face_with_one_piece_per_limb() {
-    use hakka_museum::body::segment::{segment_body, BodyPart};
+    use hakka_museum::body::segment::{BodyPart, segment_body};
     let dir = shared_data().join("bodies/makehuman_hm08/derived");
-    let mut meshes = vec![("generated F M".to_string(), generate_body(BodyParams::size(Sex::Female, Size::M)).unwrap().mesh)];
+    let mut meshes = vec![(
+        "generated F M".to_string(),
+        generate_body(BodyParams::size(Sex::Female, Size::M))
+            .unwrap()
+            .mesh,
+    )];
     for name in ["hm08_female_young", "hm08_male_young_heavy"] {
         let bytes = std::fs::read(dir.join(format!("{name}.obj"))).unwrap();
-        meshes.push((name.to_string(), import(&bytes, Format::Obj, &ImportOptions::default(), &|_| None).unwrap().0));
+        meshes.push((
+            name.to_string(),
+            import(&bytes, Format::Obj, &ImportOptions::default(), &|_| None)
+                .unwrap()
+                .0,
+        ));
     }
     for (name, mesh) in meshes {
         let m = measure_body(&mesh).unwrap();
         let labels = segment_body(&mesh, &m);
         assert_eq!(labels.len(), mesh.triangles.len());
         for part in BodyPart::ALL {
-            let faces: Vec<u32> = (0..labels.len() as u32).filter(|&f| labels[f as usize] == part).collect();
+            let faces: Vec<u32> = (0..labels.len() as u32)
+                .filter(|&f| labels[f as usize] == part)
+                .collect();
             assert!(!faces.is_empty(), "{name}: no {part:?}");
             let pieces = mesh.submesh(&faces).connected_components().len();
             println!("{name} {part:?}: {} faces, {pieces} piece(s)", faces.len());
@@ -120,7 +191,12 @@ fn the_chart_labels_every_measured_level() {
     let m = measure_body(&b.mesh).unwrap();
     let svg = hakka_museum::body::chart::measurement_chart_svg(&b.mesh, &m);
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
-    for (label, key) in [("chest", "chest_girth_m"), ("waist", "waist_girth_m"), ("hip", "hip_girth_m"), ("neck", "neck_girth_m")] {
+    for (label, key) in [
+        ("chest", "chest_girth_m"),
+        ("waist", "waist_girth_m"),
+        ("hip", "hip_girth_m"),
+        ("neck", "neck_girth_m"),
+    ] {
         let text = format!("{label} {:.1} cm", m.measurements[key] * 100.0);
         assert!(svg.contains(&text), "missing '{text}'");
     }

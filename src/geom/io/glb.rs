@@ -27,50 +27,93 @@ pub(super) fn read_gltf(
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for b in gltf.document.buffers() {
         let data = match b.source() {
-            gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| err("the GLB has no binary chunk but its buffer needs one"))?,
+            gltf::buffer::Source::Bin => gltf
+                .blob
+                .clone()
+                .ok_or_else(|| err("the GLB has no binary chunk but its buffer needs one"))?,
             gltf::buffer::Source::Uri(uri) => {
                 if let Some(rest) = uri.strip_prefix("data:") {
-                    let b64 = rest.split_once(";base64,").map(|(_, d)| d).ok_or_else(|| err("a data URI buffer is not base64"))?;
-                    decode_base64(b64).ok_or_else(|| err("a data URI buffer is not valid base64"))?
+                    let b64 = rest
+                        .split_once(";base64,")
+                        .map(|(_, d)| d)
+                        .ok_or_else(|| err("a data URI buffer is not base64"))?;
+                    decode_base64(b64)
+                        .ok_or_else(|| err("a data URI buffer is not valid base64"))?
                 } else {
-                    resolve(uri).ok_or_else(|| err(format!("the external buffer '{uri}' was not found next to the file")))?
+                    resolve(uri).ok_or_else(|| {
+                        err(format!(
+                            "the external buffer '{uri}' was not found next to the file"
+                        ))
+                    })?
                 }
             }
         };
         if data.len() < b.length() {
-            return Err(err(format!("buffer {} holds {} bytes but declares {}; the file is truncated", b.index(), data.len(), b.length())));
+            return Err(err(format!(
+                "buffer {} holds {} bytes but declares {}; the file is truncated",
+                b.index(),
+                data.len(),
+                b.length()
+            )));
         }
         buffers.push(data);
     }
     // Every accessor must lie inside its view and every view inside its buffer, else the reader
     // would read past the end.
     for v in gltf.document.views() {
-        let end = v.offset().checked_add(v.length()).ok_or_else(|| err("a buffer view overflows"))?;
+        let end = v
+            .offset()
+            .checked_add(v.length())
+            .ok_or_else(|| err("a buffer view overflows"))?;
         if end > buffers.get(v.buffer().index()).map_or(0, |b| b.len()) {
-            return Err(err(format!("buffer view {} reaches past the end of its buffer", v.index())));
+            return Err(err(format!(
+                "buffer view {} reaches past the end of its buffer",
+                v.index()
+            )));
         }
     }
     for a in gltf.document.accessors() {
         let Some(view) = a.view() else {
-            return Err(err(format!("accessor {} has no data (sparse-only accessors are not supported)", a.index())));
+            return Err(err(format!(
+                "accessor {} has no data (sparse-only accessors are not supported)",
+                a.index()
+            )));
         };
         let elem = a.size();
         let stride = view.stride().unwrap_or(elem).max(elem);
-        let need = if a.count() == 0 { 0 } else { a.offset() + stride * (a.count() - 1) + elem };
+        let need = if a.count() == 0 {
+            0
+        } else {
+            a.offset() + stride * (a.count() - 1) + elem
+        };
         if need > view.length() {
-            return Err(err(format!("accessor {} reaches past the end of its buffer view", a.index())));
+            return Err(err(format!(
+                "accessor {} reaches past the end of its buffer view",
+                a.index()
+            )));
         }
     }
     let total_tris: usize = gltf
         .document
         .meshes()
         .flat_map(|m| m.primitives())
-        .map(|p| p.indices().map_or_else(|| p.get(&gltf::Semantic::Positions).map_or(0, |a| a.count()), |a| a.count()) / 3)
+        .map(|p| {
+            p.indices().map_or_else(
+                || p.get(&gltf::Semantic::Positions).map_or(0, |a| a.count()),
+                |a| a.count(),
+            ) / 3
+        })
         .sum();
     if total_tris > options.max_triangles {
-        return Err(IoError::TooManyTriangles { triangles: total_tris, limit: options.max_triangles });
+        return Err(IoError::TooManyTriangles {
+            triangles: total_tris,
+            limit: options.max_triangles,
+        });
     }
-    let scene = gltf.document.default_scene().or_else(|| gltf.document.scenes().next());
+    let scene = gltf
+        .document
+        .default_scene()
+        .or_else(|| gltf.document.scenes().next());
     let roots: Vec<gltf::Node> = match &scene {
         Some(s) => s.nodes().collect(),
         None => {
@@ -80,16 +123,26 @@ pub(super) fn read_gltf(
                     is_child[c.index()] = true;
                 }
             }
-            gltf.document.nodes().filter(|n| !is_child[n.index()]).collect()
+            gltf.document
+                .nodes()
+                .filter(|n| !is_child[n.index()])
+                .collect()
         }
     };
-    let mut out = TriMesh { uvs: Some(Vec::new()), normals: Some(Vec::new()), ..Default::default() };
+    let mut out = TriMesh {
+        uvs: Some(Vec::new()),
+        normals: Some(Vec::new()),
+        ..Default::default()
+    };
     let mut all_uv = true;
     let mut all_n = true;
-    let mut stack: Vec<(gltf::Node, Mat4, usize)> = roots.into_iter().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+    let mut stack: Vec<(gltf::Node, Mat4, usize)> =
+        roots.into_iter().map(|n| (n, Mat4::IDENTITY, 0)).collect();
     while let Some((node, parent, depth)) = stack.pop() {
         if depth > 64 {
-            return Err(err("the node hierarchy is more than 64 levels deep (a cycle?)"));
+            return Err(err(
+                "the node hierarchy is more than 64 levels deep (a cycle?)",
+            ));
         }
         let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
         for c in node.children() {
@@ -101,19 +154,36 @@ pub(super) fn read_gltf(
         let mut base_of_accessor: HashMap<usize, u32> = HashMap::new();
         for prim in mesh.primitives() {
             let mode = prim.mode();
-            if !matches!(mode, gltf::mesh::Mode::Triangles | gltf::mesh::Mode::TriangleStrip | gltf::mesh::Mode::TriangleFan) {
-                notes.push(format!("a {mode:?} primitive of mesh '{}' has no faces and was skipped", mesh.name().unwrap_or("?")));
+            if !matches!(
+                mode,
+                gltf::mesh::Mode::Triangles
+                    | gltf::mesh::Mode::TriangleStrip
+                    | gltf::mesh::Mode::TriangleFan
+            ) {
+                notes.push(format!(
+                    "a {mode:?} primitive of mesh '{}' has no faces and was skipped",
+                    mesh.name().unwrap_or("?")
+                ));
                 continue;
             }
-            let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else { continue };
+            let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else {
+                continue;
+            };
             let reader = prim.reader(|b| buffers.get(b.index()).map(|v| v.as_slice()));
             let base = match base_of_accessor.get(&pos_acc.index()) {
                 Some(&b) => b,
                 None => {
                     let b = out.positions.len() as u32;
-                    let positions: Vec<[f32; 3]> = reader.read_positions().ok_or_else(|| err("unreadable positions"))?.collect();
+                    let positions: Vec<[f32; 3]> = reader
+                        .read_positions()
+                        .ok_or_else(|| err("unreadable positions"))?
+                        .collect();
                     let n = positions.len();
-                    out.positions.extend(positions.into_iter().map(|p| world.transform_point3(Vec3::from(p))));
+                    out.positions.extend(
+                        positions
+                            .into_iter()
+                            .map(|p| world.transform_point3(Vec3::from(p))),
+                    );
                     match reader.read_normals() {
                         Some(it) if all_n => {
                             let before = out.normals.as_ref().map_or(0, |v| v.len());
@@ -146,20 +216,34 @@ pub(super) fn read_gltf(
                 None => (0..count).collect(),
             };
             if let Some(&bad) = idx.iter().find(|&&i| i >= count) {
-                return Err(err(format!("mesh '{}' has index {bad} but only {count} vertices", mesh.name().unwrap_or("?"))));
+                return Err(err(format!(
+                    "mesh '{}' has index {bad} but only {count} vertices",
+                    mesh.name().unwrap_or("?")
+                )));
             }
             let mut tris: Vec<[u32; 3]> = match mode {
-                gltf::mesh::Mode::Triangles => idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+                gltf::mesh::Mode::Triangles => {
+                    idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+                }
                 gltf::mesh::Mode::TriangleStrip => (2..idx.len())
-                    .map(|i| if i % 2 == 0 { [idx[i - 2], idx[i - 1], idx[i]] } else { [idx[i - 1], idx[i - 2], idx[i]] })
+                    .map(|i| {
+                        if i % 2 == 0 {
+                            [idx[i - 2], idx[i - 1], idx[i]]
+                        } else {
+                            [idx[i - 1], idx[i - 2], idx[i]]
+                        }
+                    })
                     .collect(),
-                _ => (2..idx.len()).map(|i| [idx[0], idx[i - 1], idx[i]]).collect(),
+                _ => (2..idx.len())
+                    .map(|i| [idx[0], idx[i - 1], idx[i]])
+                    .collect(),
             };
             if flip {
                 tris.iter_mut().for_each(|t| t.swap(1, 2));
             }
             let first = out.triangles.len() as u32;
-            out.triangles.extend(tris.into_iter().map(|t| t.map(|v| v + base)));
+            out.triangles
+                .extend(tris.into_iter().map(|t| t.map(|v| v + base)));
             let name = prim
                 .material()
                 .name()
@@ -169,18 +253,33 @@ pub(super) fn read_gltf(
             let faces = first..out.triangles.len() as u32;
             match out.groups.iter_mut().find(|g| g.name == name) {
                 Some(g) => g.faces.extend(faces),
-                None => out.groups.push(FaceGroup { name, faces: faces.collect() }),
+                None => out.groups.push(FaceGroup {
+                    name,
+                    faces: faces.collect(),
+                }),
             }
         }
     }
-    if !all_uv || out.uvs.as_ref().is_some_and(|u| u.len() != out.positions.len()) {
+    if !all_uv
+        || out
+            .uvs
+            .as_ref()
+            .is_some_and(|u| u.len() != out.positions.len())
+    {
         out.uvs = None;
     }
-    if !all_n || out.normals.as_ref().is_some_and(|u| u.len() != out.positions.len()) {
+    if !all_n
+        || out
+            .normals
+            .as_ref()
+            .is_some_and(|u| u.len() != out.positions.len())
+    {
         out.normals = None;
     }
     if out.positions.is_empty() {
-        return Err(IoError::NoGeometry("the glTF scene has no triangle meshes".into()));
+        return Err(IoError::NoGeometry(
+            "the glTF scene has no triangle meshes".into(),
+        ));
     }
     Ok(out)
 }
@@ -235,7 +334,9 @@ pub fn write_glb(parts: &[GlbPart]) -> Vec<u8> {
         }
         let offset = bin.len();
         bin.extend_from_slice(data);
-        views.push(json!({"buffer": 0, "byteOffset": offset, "byteLength": data.len(), "target": target}));
+        views.push(
+            json!({"buffer": 0, "byteOffset": offset, "byteLength": data.len(), "target": target}),
+        );
         views.len() - 1
     };
     for part in parts {
@@ -243,8 +344,14 @@ pub fn write_glb(parts: &[GlbPart]) -> Vec<u8> {
         if m.positions.is_empty() || m.triangles.is_empty() {
             continue;
         }
-        let normals = m.normals.clone().unwrap_or_else(|| m.compute_vertex_normals());
-        let f32s = |v: &mut Vec<u8>, xs: &[f32]| xs.iter().for_each(|x| v.extend_from_slice(&x.to_le_bytes()));
+        let normals = m
+            .normals
+            .clone()
+            .unwrap_or_else(|| m.compute_vertex_normals());
+        let f32s = |v: &mut Vec<u8>, xs: &[f32]| {
+            xs.iter()
+                .for_each(|x| v.extend_from_slice(&x.to_le_bytes()))
+        };
         let mut pos_bytes = Vec::with_capacity(m.positions.len() * 12);
         let mut nrm_bytes = Vec::with_capacity(m.positions.len() * 12);
         for (p, n) in m.positions.iter().zip(&normals) {
@@ -268,12 +375,19 @@ pub fn write_glb(parts: &[GlbPart]) -> Vec<u8> {
         });
         let group_of = m.face_group_index();
         let mut runs: Vec<(String, Vec<u32>)> = Vec::new();
-        let ungrouped: Vec<u32> = (0..m.triangles.len() as u32).filter(|&f| group_of[f as usize].is_none()).collect();
+        let ungrouped: Vec<u32> = (0..m.triangles.len() as u32)
+            .filter(|&f| group_of[f as usize].is_none())
+            .collect();
         if !ungrouped.is_empty() {
             runs.push((part.name.to_string(), ungrouped));
         }
         for (gi, g) in m.groups.iter().enumerate() {
-            let faces: Vec<u32> = g.faces.iter().copied().filter(|&f| group_of.get(f as usize) == Some(&Some(gi))).collect();
+            let faces: Vec<u32> = g
+                .faces
+                .iter()
+                .copied()
+                .filter(|&f| group_of.get(f as usize) == Some(&Some(gi)))
+                .collect();
             if !faces.is_empty() {
                 runs.push((g.name.clone(), faces));
             }
@@ -288,7 +402,11 @@ pub fn write_glb(parts: &[GlbPart]) -> Vec<u8> {
             }
             let iv = push_view(&mut bin, &ib, 34963);
             accessors.push(json!({"bufferView": iv, "componentType": 5125, "count": faces.len() * 3, "type": "SCALAR"}));
-            let [r, g, b, a] = part.group_colours.iter().find(|(n, _)| *n == name).map_or(part.base_colour, |c| c.1);
+            let [r, g, b, a] = part
+                .group_colours
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map_or(part.base_colour, |c| c.1);
             materials.push(json!({"name": name, "doubleSided": part.double_sided,
                 "pbrMetallicRoughness": {"baseColorFactor": [r, g, b, a], "metallicFactor": 0.0, "roughnessFactor": 0.85}}));
             let mut attrs = json!({"POSITION": pos_acc, "NORMAL": nrm_acc});

@@ -9,7 +9,7 @@ mod glb;
 mod obj;
 mod ply;
 
-pub use glb::{write_glb, GlbPart};
+pub use glb::{GlbPart, write_glb};
 pub use obj::write_obj;
 pub use ply::write_ply;
 
@@ -34,7 +34,9 @@ impl Format {
             "ply" => Ok(Format::Ply),
             "gltf" => Ok(Format::Gltf),
             "glb" => Ok(Format::Glb),
-            _ => Err(IoError::UnknownFormat { name: path.to_string() }),
+            _ => Err(IoError::UnknownFormat {
+                name: path.to_string(),
+            }),
         }
     }
 }
@@ -99,7 +101,11 @@ pub struct ImportOptions {
 
 impl Default for ImportOptions {
     fn default() -> Self {
-        ImportOptions { units: None, max_triangles: 5_000_000, max_bytes: 512 << 20 }
+        ImportOptions {
+            units: None,
+            max_triangles: 5_000_000,
+            max_bytes: 512 << 20,
+        }
     }
 }
 
@@ -138,9 +144,13 @@ pub enum IoError {
     Empty,
     #[error("the file is {bytes} bytes, over the limit of {limit}; split it or raise the limit")]
     TooLarge { bytes: usize, limit: usize },
-    #[error("the mesh has {triangles} triangles, over the limit of {limit}; decimate it first or raise the limit")]
+    #[error(
+        "the mesh has {triangles} triangles, over the limit of {limit}; decimate it first or raise the limit"
+    )]
     TooManyTriangles { triangles: usize, limit: usize },
-    #[error("the OBJ file could not be read: {0}; check that it is a text OBJ file and not cut short")]
+    #[error(
+        "the OBJ file could not be read: {0}; check that it is a text OBJ file and not cut short"
+    )]
     Obj(String),
     #[error("the PLY file could not be read: {0}")]
     Ply(String),
@@ -148,7 +158,9 @@ pub enum IoError {
     Gltf(String),
     #[error("the file has no geometry: {0}")]
     NoGeometry(String),
-    #[error("coordinate {index} is not a finite number; the file is corrupt or was exported wrongly")]
+    #[error(
+        "coordinate {index} is not a finite number; the file is corrupt or was exported wrongly"
+    )]
     NonFinite { index: usize },
 }
 
@@ -164,7 +176,10 @@ pub fn import(
         return Err(IoError::Empty);
     }
     if bytes.len() > options.max_bytes {
-        return Err(IoError::TooLarge { bytes: bytes.len(), limit: options.max_bytes });
+        return Err(IoError::TooLarge {
+            bytes: bytes.len(),
+            limit: options.max_bytes,
+        });
     }
     let mut notes = Vec::new();
     let mut mesh = match format {
@@ -173,7 +188,10 @@ pub fn import(
         Format::Gltf | Format::Glb => glb::read_gltf(bytes, options, resolve, &mut notes)?,
     };
     if mesh.triangles.len() > options.max_triangles {
-        return Err(IoError::TooManyTriangles { triangles: mesh.triangles.len(), limit: options.max_triangles });
+        return Err(IoError::TooManyTriangles {
+            triangles: mesh.triangles.len(),
+            limit: options.max_triangles,
+        });
     }
     if let Some(index) = mesh.positions.iter().position(|p| !p.is_finite()) {
         return Err(IoError::NonFinite { index });
@@ -191,7 +209,11 @@ pub fn import(
         mesh.scale(scale);
         notes.push(format!(
             "coordinates were in {units:?} ({}), scaled by {scale} to metres",
-            if given { "as given" } else { "detected from the size" }
+            if given {
+                "as given"
+            } else {
+                "detected from the size"
+            }
         ));
     }
     let report = ImportReport {
@@ -212,7 +234,13 @@ pub fn export(mesh: &TriMesh, format: Format, base_colour: [f32; 4]) -> Vec<u8> 
     match format {
         Format::Obj => write_obj(mesh).into_bytes(),
         Format::Ply => write_ply(mesh),
-        Format::Gltf | Format::Glb => write_glb(&[GlbPart { name: "mesh", mesh, base_colour, double_sided: true, group_colours: &[] }]),
+        Format::Gltf | Format::Glb => write_glb(&[GlbPart {
+            name: "mesh",
+            mesh,
+            base_colour,
+            double_sided: true,
+            group_colours: &[],
+        }]),
     }
 }
 

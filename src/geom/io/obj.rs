@@ -7,25 +7,45 @@ use glam::{Vec2, Vec3};
 use std::collections::HashMap;
 use std::fmt::Write;
 
-pub(super) fn read_obj(bytes: &[u8], options: &ImportOptions, notes: &mut Vec<String>) -> Result<TriMesh, IoError> {
+pub(super) fn read_obj(
+    bytes: &[u8],
+    options: &ImportOptions,
+    notes: &mut Vec<String>,
+) -> Result<TriMesh, IoError> {
     // An upper bound on triangles before tobj allocates them: every face line of k corners gives
     // k - 2 triangles, so counting whitespace-separated corners on `f` lines bounds the work.
     let mut corner_budget = 0usize;
     for line in bytes.split(|&b| b == b'\n') {
         if line.first() == Some(&b'f') && line.get(1).is_some_and(|c| c.is_ascii_whitespace()) {
-            corner_budget += line.split(|b| b.is_ascii_whitespace()).filter(|s| !s.is_empty()).count().saturating_sub(3);
+            corner_budget += line
+                .split(|b| b.is_ascii_whitespace())
+                .filter(|s| !s.is_empty())
+                .count()
+                .saturating_sub(3);
             if corner_budget > options.max_triangles {
-                return Err(IoError::TooManyTriangles { triangles: corner_budget, limit: options.max_triangles });
+                return Err(IoError::TooManyTriangles {
+                    triangles: corner_budget,
+                    limit: options.max_triangles,
+                });
             }
         }
     }
-    if std::str::from_utf8(bytes).is_err() && bytes.iter().take(4096).filter(|&&b| b == 0).count() > 0 {
+    if std::str::from_utf8(bytes).is_err()
+        && bytes.iter().take(4096).filter(|&&b| b == 0).count() > 0
+    {
         return Err(IoError::Obj("it contains binary data".into()));
     }
-    let load = tobj::LoadOptions { single_index: false, triangulate: true, ignore_points: true, ignore_lines: true, ..Default::default() };
+    let load = tobj::LoadOptions {
+        single_index: false,
+        triangulate: true,
+        ignore_points: true,
+        ignore_lines: true,
+        ..Default::default()
+    };
     let mut reader = std::io::BufReader::new(bytes);
-    let (models, _materials) = tobj::load_obj_buf(&mut reader, &load, |_| Err(tobj::LoadError::OpenFileFailed))
-        .map_err(|e| IoError::Obj(e.to_string()))?;
+    let (models, _materials) =
+        tobj::load_obj_buf(&mut reader, &load, |_| Err(tobj::LoadError::OpenFileFailed))
+            .map_err(|e| IoError::Obj(e.to_string()))?;
     let mut mesh = TriMesh::default();
     let mut uvs: Vec<Option<Vec2>> = Vec::new();
     let mut uv_conflicts = 0usize;
@@ -35,12 +55,19 @@ pub(super) fn read_obj(bytes: &[u8], options: &ImportOptions, notes: &mut Vec<St
     for model in &models {
         let m = &model.mesh;
         if m.indices.len() % 3 != 0 || m.positions.len() % 3 != 0 {
-            return Err(IoError::Obj(format!("object '{}' has an incomplete face", model.name)));
+            return Err(IoError::Obj(format!(
+                "object '{}' has an incomplete face",
+                model.name
+            )));
         }
         let nv = m.positions.len() / 3;
         let mut local = Vec::with_capacity(nv);
         for i in 0..nv {
-            let p = Vec3::new(m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]);
+            let p = Vec3::new(
+                m.positions[3 * i],
+                m.positions[3 * i + 1],
+                m.positions[3 * i + 2],
+            );
             let key = [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
             let id = *weld.entry(key).or_insert_with(|| {
                 mesh.positions.push(p);
@@ -56,12 +83,18 @@ pub(super) fn read_obj(bytes: &[u8], options: &ImportOptions, notes: &mut Vec<St
             for k in 0..3 {
                 let li = tri[k] as usize;
                 let Some(&gi) = local.get(li) else {
-                    return Err(IoError::Obj(format!("face {} names vertex {} which does not exist", c, li + 1)));
+                    return Err(IoError::Obj(format!(
+                        "face {} names vertex {} which does not exist",
+                        c,
+                        li + 1
+                    )));
                 };
                 t[k] = gi;
                 if has_uv {
                     let ti = m.texcoord_indices[3 * c + k] as usize;
-                    if let (Some(u), Some(v)) = (m.texcoords.get(2 * ti), m.texcoords.get(2 * ti + 1)) {
+                    if let (Some(u), Some(v)) =
+                        (m.texcoords.get(2 * ti), m.texcoords.get(2 * ti + 1))
+                    {
                         let uv = Vec2::new(*u, *v);
                         match uvs[gi as usize] {
                             None => uvs[gi as usize] = Some(uv),
@@ -75,11 +108,18 @@ pub(super) fn read_obj(bytes: &[u8], options: &ImportOptions, notes: &mut Vec<St
         }
         let last_face = mesh.triangles.len() as u32;
         if last_face > first_face {
-            let name = if model.name.is_empty() { "default".to_string() } else { model.name.clone() };
+            let name = if model.name.is_empty() {
+                "default".to_string()
+            } else {
+                model.name.clone()
+            };
             let faces = first_face..last_face;
             match mesh.groups.iter_mut().find(|g| g.name == name) {
                 Some(g) => g.faces.extend(faces),
-                None => mesh.groups.push(FaceGroup { name, faces: faces.collect() }),
+                None => mesh.groups.push(FaceGroup {
+                    name,
+                    faces: faces.collect(),
+                }),
             }
         }
     }

@@ -56,8 +56,15 @@ impl Scalar {
 
 #[derive(Clone, Debug)]
 enum Property {
-    Scalar { name: String, ty: Scalar },
-    List { name: String, count: Scalar, item: Scalar },
+    Scalar {
+        name: String,
+        ty: Scalar,
+    },
+    List {
+        name: String,
+        count: Scalar,
+        item: Scalar,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -71,8 +78,14 @@ fn err(msg: impl Into<String>) -> IoError {
     IoError::Ply(msg.into())
 }
 
-pub(super) fn read_ply(bytes: &[u8], options: &ImportOptions, notes: &mut Vec<String>) -> Result<TriMesh, IoError> {
-    let end = find_header_end(bytes).ok_or_else(|| err("no 'end_header' line: this is not a PLY file, or its header is cut short"))?;
+pub(super) fn read_ply(
+    bytes: &[u8],
+    options: &ImportOptions,
+    notes: &mut Vec<String>,
+) -> Result<TriMesh, IoError> {
+    let end = find_header_end(bytes).ok_or_else(|| {
+        err("no 'end_header' line: this is not a PLY file, or its header is cut short")
+    })?;
     let header = std::str::from_utf8(&bytes[..end.0]).map_err(|_| err("the header is not text"))?;
     let body = &bytes[end.1..];
     let mut lines = header.lines().map(str::trim);
@@ -87,28 +100,45 @@ pub(super) fn read_ply(bytes: &[u8], options: &ImportOptions, notes: &mut Vec<St
             ["format", "ascii", _] => binary = Some(false),
             ["format", "binary_little_endian", _] => binary = Some(true),
             ["format", "binary_big_endian", _] => {
-                return Err(err("binary big-endian PLY is not supported; re-save it as binary little-endian or ASCII"));
+                return Err(err(
+                    "binary big-endian PLY is not supported; re-save it as binary little-endian or ASCII",
+                ));
             }
             ["element", name, count] => {
-                let count: usize = count.parse().map_err(|_| err(format!("element '{name}' has a bad count '{count}'")))?;
-                elements.push(Element { name: name.to_string(), count, props: Vec::new() });
+                let count: usize = count
+                    .parse()
+                    .map_err(|_| err(format!("element '{name}' has a bad count '{count}'")))?;
+                elements.push(Element {
+                    name: name.to_string(),
+                    count,
+                    props: Vec::new(),
+                });
             }
             ["property", "list", c, i, name] => {
                 let (Some(count), Some(item)) = (Scalar::parse(c), Scalar::parse(i)) else {
                     return Err(err(format!("unknown list type in '{line}'")));
                 };
-                elements.last_mut().ok_or_else(|| err("a property comes before any element"))?.props.push(Property::List {
-                    name: name.to_string(),
-                    count,
-                    item,
-                });
+                elements
+                    .last_mut()
+                    .ok_or_else(|| err("a property comes before any element"))?
+                    .props
+                    .push(Property::List {
+                        name: name.to_string(),
+                        count,
+                        item,
+                    });
             }
             ["property", ty, name] => {
-                let ty = Scalar::parse(ty).ok_or_else(|| err(format!("unknown property type in '{line}'")))?;
-                elements.last_mut().ok_or_else(|| err("a property comes before any element"))?.props.push(Property::Scalar {
-                    name: name.to_string(),
-                    ty,
-                });
+                let ty = Scalar::parse(ty)
+                    .ok_or_else(|| err(format!("unknown property type in '{line}'")))?;
+                elements
+                    .last_mut()
+                    .ok_or_else(|| err("a property comes before any element"))?
+                    .props
+                    .push(Property::Scalar {
+                        name: name.to_string(),
+                        ty,
+                    });
             }
             ["comment", ..] | ["obj_info", ..] | [] => {}
             _ => return Err(err(format!("unexpected header line '{line}'"))),
@@ -119,26 +149,47 @@ pub(super) fn read_ply(bytes: &[u8], options: &ImportOptions, notes: &mut Vec<St
     // larger than the data could hold is a lie, refused before allocating.
     for e in &elements {
         let min_item = if binary {
-            e.props.iter().map(|p| match p { Property::Scalar { ty, .. } => ty.size(), Property::List { count, .. } => count.size() }).sum::<usize>().max(1)
+            e.props
+                .iter()
+                .map(|p| match p {
+                    Property::Scalar { ty, .. } => ty.size(),
+                    Property::List { count, .. } => count.size(),
+                })
+                .sum::<usize>()
+                .max(1)
         } else {
             1
         };
         if e.count.saturating_mul(min_item) > body.len() {
-            return Err(err(format!("the header promises {} {} items but the file is too short for them; it is truncated", e.count, e.name)));
+            return Err(err(format!(
+                "the header promises {} {} items but the file is too short for them; it is truncated",
+                e.count, e.name
+            )));
         }
         if e.name == "face" && e.count > options.max_triangles {
-            return Err(IoError::TooManyTriangles { triangles: e.count, limit: options.max_triangles });
+            return Err(IoError::TooManyTriangles {
+                triangles: e.count,
+                limit: options.max_triangles,
+            });
         }
     }
     let mut mesh = TriMesh::default();
     let mut normals = Vec::new();
     let mut uvs = Vec::new();
-    let mut cursor = Cursor { data: body, pos: 0, binary };
+    let mut cursor = Cursor {
+        data: body,
+        pos: 0,
+        binary,
+    };
     let mut polygons = 0usize;
     for e in &elements {
         let is_vertex = e.name == "vertex";
         let is_face = e.name == "face";
-        let idx = |n: &str| e.props.iter().position(|p| matches!(p, Property::Scalar { name, .. } if name == n));
+        let idx = |n: &str| {
+            e.props
+                .iter()
+                .position(|p| matches!(p, Property::Scalar { name, .. } if name == n))
+        };
         let (ix, iy, iz) = (idx("x"), idx("y"), idx("z"));
         let (inx, iny, inz) = (idx("nx"), idx("ny"), idx("nz"));
         let iu = idx("u").or(idx("s")).or(idx("texture_u"));
@@ -154,10 +205,17 @@ pub(super) fn read_ply(bytes: &[u8], options: &ImportOptions, notes: &mut Vec<St
             for (k, p) in e.props.iter().enumerate() {
                 match p {
                     Property::Scalar { ty, .. } => scalars[k] = cursor.scalar(*ty)?,
-                    Property::List { name, count, item: it } => {
+                    Property::List {
+                        name,
+                        count,
+                        item: it,
+                    } => {
                         let n = cursor.scalar(*count)?;
                         if !(0.0..=1024.0).contains(&n) {
-                            return Err(err(format!("{} {item} has a list of {n} entries", e.name)));
+                            return Err(err(format!(
+                                "{} {item} has a list of {n} entries",
+                                e.name
+                            )));
                         }
                         let n = n as usize;
                         let mut list = Vec::with_capacity(n);
@@ -169,8 +227,12 @@ pub(super) fn read_ply(bytes: &[u8], options: &ImportOptions, notes: &mut Vec<St
                                 polygons += (n > 3) as usize;
                                 for j in 1..n - 1 {
                                     let tri = [list[0], list[j], list[j + 1]];
-                                    if tri.iter().any(|&v| v < 0.0 || v >= u32::MAX as f64 || v.fract() != 0.0) {
-                                        return Err(err(format!("face {item} has an invalid vertex index")));
+                                    if tri.iter().any(|&v| {
+                                        v < 0.0 || v >= u32::MAX as f64 || v.fract() != 0.0
+                                    }) {
+                                        return Err(err(format!(
+                                            "face {item} has an invalid vertex index"
+                                        )));
                                     }
                                     mesh.triangles.push(tri.map(|v| v as u32));
                                 }
@@ -190,13 +252,24 @@ pub(super) fn read_ply(bytes: &[u8], options: &ImportOptions, notes: &mut Vec<St
                 }
             }
             if mesh.triangles.len() > options.max_triangles {
-                return Err(IoError::TooManyTriangles { triangles: mesh.triangles.len(), limit: options.max_triangles });
+                return Err(IoError::TooManyTriangles {
+                    triangles: mesh.triangles.len(),
+                    limit: options.max_triangles,
+                });
             }
         }
     }
     let n = mesh.positions.len();
-    if let Some((f, t)) = mesh.triangles.iter().enumerate().find(|(_, t)| t.iter().any(|&v| v as usize >= n)) {
-        return Err(err(format!("face {f} names vertex {} but there are only {n} vertices", t.iter().max().unwrap_or(&0))));
+    if let Some((f, t)) = mesh
+        .triangles
+        .iter()
+        .enumerate()
+        .find(|(_, t)| t.iter().any(|&v| v as usize >= n))
+    {
+        return Err(err(format!(
+            "face {f} names vertex {} but there are only {n} vertices",
+            t.iter().max().unwrap_or(&0)
+        )));
     }
     if normals.len() == n && n > 0 {
         mesh.normals = Some(normals);
@@ -205,7 +278,9 @@ pub(super) fn read_ply(bytes: &[u8], options: &ImportOptions, notes: &mut Vec<St
         mesh.uvs = Some(uvs);
     }
     if polygons > 0 {
-        notes.push(format!("{polygons} polygons with more than three corners were triangulated"));
+        notes.push(format!(
+            "{polygons} polygons with more than three corners were triangulated"
+        ));
     }
     if mesh.triangles.is_empty() {
         notes.push("the file holds points only (no faces)".into());
@@ -238,7 +313,10 @@ impl Cursor<'_> {
     fn scalar(&mut self, ty: Scalar) -> Result<f64, IoError> {
         if self.binary {
             let n = ty.size();
-            let b = self.data.get(self.pos..self.pos + n).ok_or_else(|| err("the data ends early; the file is truncated"))?;
+            let b = self
+                .data
+                .get(self.pos..self.pos + n)
+                .ok_or_else(|| err("the data ends early; the file is truncated"))?;
             self.pos += n;
             Ok(ty.read_le(b))
         } else {
@@ -252,23 +330,33 @@ impl Cursor<'_> {
             if start == self.pos {
                 return Err(err("the data ends early; the file is truncated"));
             }
-            let word = std::str::from_utf8(&self.data[start..self.pos]).map_err(|_| err("a number is not text"))?;
-            word.parse::<f64>().map_err(|_| err(format!("'{word}' is not a number")))
+            let word = std::str::from_utf8(&self.data[start..self.pos])
+                .map_err(|_| err("a number is not text"))?;
+            word.parse::<f64>()
+                .map_err(|_| err(format!("'{word}' is not a number")))
         }
     }
 }
 
 /// Binary little-endian PLY with positions, normals and UVs when present, and triangle faces.
 pub fn write_ply(mesh: &TriMesh) -> Vec<u8> {
-    let mut h = String::from("ply\nformat binary_little_endian 1.0\ncomment hakka-museum mesh, metres, Y up\n");
-    h += &format!("element vertex {}\nproperty float x\nproperty float y\nproperty float z\n", mesh.positions.len());
+    let mut h = String::from(
+        "ply\nformat binary_little_endian 1.0\ncomment hakka-museum mesh, metres, Y up\n",
+    );
+    h += &format!(
+        "element vertex {}\nproperty float x\nproperty float y\nproperty float z\n",
+        mesh.positions.len()
+    );
     if mesh.normals.is_some() {
         h += "property float nx\nproperty float ny\nproperty float nz\n";
     }
     if mesh.uvs.is_some() {
         h += "property float s\nproperty float t\n";
     }
-    h += &format!("element face {}\nproperty list uchar uint vertex_indices\nend_header\n", mesh.triangles.len());
+    h += &format!(
+        "element face {}\nproperty list uchar uint vertex_indices\nend_header\n",
+        mesh.triangles.len()
+    );
     let mut out = h.into_bytes();
     for (i, p) in mesh.positions.iter().enumerate() {
         for c in p.to_array() {
