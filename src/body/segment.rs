@@ -76,7 +76,7 @@ pub fn segment_body(mesh: &TriMesh, m: &BodyMeasurement) -> Vec<BodyPart> {
                 }
             } else {
                 let k = (((p.y - f.floor_y) / f.stature * LEVELS as f32) as usize).min(LEVELS - 1);
-                nearest_loop_part(&loops[k], heights[k], p, axis, side)
+                nearest_loop_part(&loops[k], p, axis, side)
             }
         })
         .collect();
@@ -122,7 +122,6 @@ fn face_neighbours(mesh: &TriMesh) -> Vec<[u32; 3]> {
 
 fn nearest_loop_part(
     loops: &[SliceLoop],
-    _y: f32,
     p: Vec3,
     axis: Vec2,
     side: impl Fn(f32, BodyPart, BodyPart) -> BodyPart,

@@ -690,52 +690,19 @@ fn disc(c: Vec3, n: Vec3, radius: f32, thickness: f32, sides: usize) -> TriMesh 
 
 /// Triangles reordered group by group in `GROUP_ORDER`.
 fn order_by_group(mesh: &TriMesh) -> TriMesh {
-    let welded = weld_exact(mesh);
-    let mut order: Vec<u32> = Vec::with_capacity(welded.triangles.len());
-    let mut groups = Vec::new();
+    let mut out = mesh.clone();
+    out.triangles.clear();
+    out.groups.clear();
     for name in GROUP_ORDER {
-        if let Some(g) = welded.group(name) {
-            let start = order.len() as u32;
-            order.extend_from_slice(&g.faces);
-            groups.push(FaceGroup {
+        if let Some(g) = mesh.group(name) {
+            let start = out.triangles.len() as u32;
+            out.triangles
+                .extend(g.faces.iter().map(|&f| mesh.triangles[f as usize]));
+            out.groups.push(FaceGroup {
                 name: name.to_string(),
-                faces: (start..order.len() as u32).collect(),
+                faces: (start..out.triangles.len() as u32).collect(),
             });
         }
     }
-    let mut out = welded.clone();
-    out.triangles = order
-        .iter()
-        .map(|&f| welded.triangles[f as usize])
-        .collect();
-    out.groups = groups;
-    out
-}
-
-/// Merges vertices with bit-identical positions.
-fn weld_exact(mesh: &TriMesh) -> TriMesh {
-    let mut map = std::collections::HashMap::new();
-    let mut remap = Vec::with_capacity(mesh.positions.len());
-    let mut out = TriMesh {
-        uvs: mesh.uvs.as_ref().map(|_| Vec::new()),
-        groups: mesh.groups.clone(),
-        ..Default::default()
-    };
-    for (i, p) in mesh.positions.iter().enumerate() {
-        let key = [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
-        let id = *map.entry(key).or_insert_with(|| {
-            out.positions.push(*p);
-            if let (Some(o), Some(u)) = (out.uvs.as_mut(), mesh.uvs.as_ref()) {
-                o.push(u[i]);
-            }
-            (out.positions.len() - 1) as u32
-        });
-        remap.push(id);
-    }
-    out.triangles = mesh
-        .triangles
-        .iter()
-        .map(|t| t.map(|v| remap[v as usize]))
-        .collect();
     out
 }

@@ -4,6 +4,7 @@
 //! two triangles of an edge, so the result stays connected along the cut.
 
 use super::mesh::{FaceGroup, TriMesh, edge_key};
+use super::sdf::bisect_crossing;
 use glam::{Vec2, Vec3};
 use std::collections::HashMap;
 
@@ -36,19 +37,10 @@ pub fn clip(mesh: &TriMesh, g: impl Fn(Vec3) -> f32) -> TriMesh {
         if let Some(&v) = cut.get(&key) {
             return v;
         }
-        // Bisection from the inside end (g < 0) to the outside end, 24 halvings.
+        // From the inside end (g < 0) to the outside end.
         let (lo_v, hi_v) = if gv[a as usize] < 0.0 { (a, b) } else { (b, a) };
         let (pa, pb) = (mesh.positions[lo_v as usize], mesh.positions[hi_v as usize]);
-        let (mut lo, mut hi) = (0.0f32, 1.0f32);
-        for _ in 0..24 {
-            let mid = 0.5 * (lo + hi);
-            if g(pa.lerp(pb, mid)) < 0.0 {
-                lo = mid
-            } else {
-                hi = mid
-            }
-        }
-        let t = (0.5 * (lo + hi)).clamp(0.02, 0.98);
+        let t = bisect_crossing(&g, pa, pb);
         let id = out.positions.len() as u32;
         out.positions.push(pa.lerp(pb, t));
         if let (Some(o), Some(u)) = (out.uvs.as_mut(), mesh.uvs.as_ref()) {

@@ -8,6 +8,7 @@
 //! positive, which folds the through-a-vertex case into the others.
 
 use super::mesh::{FaceGroup, TriMesh, edge_key};
+use super::sdf::bisect_crossing;
 use glam::{Vec2, Vec3};
 use std::collections::HashMap;
 
@@ -38,16 +39,7 @@ pub fn split_along_sided(
         *copies.entry(edge_key(a, b)).or_insert_with(|| {
             let (lo, hi) = if pos(a) { (b, a) } else { (a, b) };
             let (pa, pb) = (mesh.positions[lo as usize], mesh.positions[hi as usize]);
-            let (mut s0, mut s1) = (0.0f32, 1.0f32);
-            for _ in 0..24 {
-                let mid = 0.5 * (s0 + s1);
-                if h(pa.lerp(pb, mid)) >= 0.0 {
-                    s1 = mid
-                } else {
-                    s0 = mid
-                }
-            }
-            let t = (0.5 * (s0 + s1)).clamp(0.02, 0.98);
+            let t = bisect_crossing(&h, pa, pb);
             let p = pa.lerp(pb, t);
             // Apart along the edge: each copy moves towards its own side.
             // Never past a third of the way to either end, so no triangle folds over.

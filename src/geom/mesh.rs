@@ -187,11 +187,10 @@ impl TriMesh {
         // Directed boundary half-edges: an edge used by exactly one face, in that face's direction.
         let adj = self.edge_adjacency();
         let mut next: HashMap<u32, Vec<u32>> = HashMap::new();
-        for (f, t) in self.triangles.iter().enumerate() {
+        for t in &self.triangles {
             for k in 0..3 {
                 let (a, b) = (t[k], t[(k + 1) % 3]);
                 if a != b && adj.faces_of_edge[&edge_key(a, b)].len() == 1 {
-                    let _ = f;
                     next.entry(a).or_default().push(b);
                 }
             }

@@ -174,6 +174,22 @@ pub fn superellipse_perimeter(a: f64, b: f64, n: f64) -> f64 {
     4.0 * sum
 }
 
+/// Where `f` changes sign on the segment from `a` (`f < 0`) to `b` (`f >= 0`): the parameter
+/// t in [0, 1] after 24 halvings (about 6e-8 of the segment), clamped to [0.02, 0.98] so a new
+/// vertex never lands on an end.
+pub fn bisect_crossing(f: impl Fn(Vec3) -> f32, a: Vec3, b: Vec3) -> f32 {
+    let (mut lo, mut hi) = (0.0f32, 1.0f32);
+    for _ in 0..24 {
+        let mid = 0.5 * (lo + hi);
+        if f(a.lerp(b, mid)) < 0.0 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    (0.5 * (lo + hi)).clamp(0.02, 0.98)
+}
+
 /// Central-difference gradient of `f` at `p` with step `h`.
 pub fn gradient(f: &impl Fn(Vec3) -> f32, p: Vec3, h: f32) -> Vec3 {
     Vec3::new(

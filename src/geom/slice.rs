@@ -259,25 +259,24 @@ pub fn horizontal_segments(
 }
 
 fn horizontal_segments_of(d: &[f32], triangles: &[[u32; 3]], heights: &[f32]) -> Vec<Vec<Segment>> {
-    // A guess at each plane's share, so the vectors rarely grow.
-    let guess = (triangles.len() * 2 / heights.len().max(1)).max(16);
-    let mut per_plane: Vec<Vec<Segment>> = (0..heights.len())
-        .map(|_| Vec::with_capacity(guess))
-        .collect();
-    let positions = d;
     if !heights.windows(2).all(|w| w[0] <= w[1]) {
         // Unsorted heights: slice them in order, hand the results back in the caller's order.
         let mut order: Vec<usize> = (0..heights.len()).collect();
         order.sort_by(|&a, &b| heights[a].total_cmp(&heights[b]));
         let sorted: Vec<f32> = order.iter().map(|&i| heights[i]).collect();
-        let mut by_sorted = horizontal_segments_of(positions, triangles, &sorted).into_iter();
+        let mut by_sorted = horizontal_segments_of(d, triangles, &sorted).into_iter();
         let mut out = vec![Vec::new(); heights.len()];
         for &i in &order {
             out[i] = by_sorted.next().unwrap_or_default();
         }
         return out;
     }
-    let n = positions.len();
+    // A guess at each plane's share, so the vectors rarely grow.
+    let guess = (triangles.len() * 2 / heights.len().max(1)).max(16);
+    let mut per_plane: Vec<Vec<Segment>> = (0..heights.len())
+        .map(|_| Vec::with_capacity(guess))
+        .collect();
+    let n = d.len();
     for t in triangles {
         if t.iter().any(|&v| v as usize >= n) {
             continue;

@@ -158,7 +158,6 @@ pub fn validate(mesh: &TriMesh) -> ValidationReport {
     let mut seen: HashSet<[u32; 3]> = HashSet::with_capacity(mesh.triangles.len());
     // Directed-edge counts to find flipped neighbours: (a, b) and (b, a) both seen is consistent.
     let mut directed: HashMap<(u32, u32), u32> = HashMap::with_capacity(mesh.triangles.len() * 3);
-    let mut good_faces = Vec::with_capacity(mesh.triangles.len());
     for (f, t) in mesh.triangles.iter().enumerate() {
         if t.iter().any(|&v| v as usize >= n) {
             r.out_of_range_triangles += 1;
@@ -200,7 +199,6 @@ pub fn validate(mesh: &TriMesh) -> ValidationReport {
                 *directed.entry((a, b)).or_default() += 1;
             }
         }
-        good_faces.push(f);
         r.area_m2 += (area2.sqrt() * 0.5) as f64;
     }
     let mut undirected: HashMap<(u32, u32), (u32, u32)> = HashMap::with_capacity(directed.len());
