@@ -65,8 +65,7 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
             .iter()
             .filter_map(|v| v.as_f64().map(|x| x as f32))
             .collect();
-        let params = json!({"mesh": "body_100k.obj", "planes": heights.len(), "plane_normal": [0.0, 1.0, 0.0], "heights": "meta.json slice.heights_y",
-            "what": "geom::slice::slice_horizontal: one pass over the triangles, segments chained by shared edge into loops; perimeter = closed polygon length"});
+        let params = |what: &str| json!({"mesh": "body_100k.obj", "planes": heights.len(), "plane_normal": [0.0, 1.0, 0.0], "heights": "meta.json slice.heights_y", "what": what});
         if wanted("slice") {
             let (times, loops) =
                 time(|| slice_horizontal(&mesh.positions, &mesh.triangles, &heights));
@@ -87,7 +86,9 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
                     "triangles",
                     &times,
                     summary,
-                    params.clone()
+                    params(
+                        "geom::slice::slice_horizontal: one pass over the triangles, segments chained by shared edge into loops; perimeter = closed polygon length"
+                    )
                 )
             );
         }
@@ -117,7 +118,9 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
                     "triangles",
                     &times,
                     summary,
-                    params
+                    params(
+                        "geom::slice::horizontal_segments: the raw triangle/plane segments, no chaining"
+                    )
                 )
             );
         }

@@ -201,24 +201,25 @@ pub fn run(cmd: GenerateCommand) -> Result<(), CliError> {
             let fmt = Format::from_path(&out.to_string_lossy())
                 .map_err(|e| CliError::Message(e.to_string()))?;
             let pb = spinner("cutting the cardigan");
-            let (shape, body_mesh, offset) = match &body {
+            let (body_mesh, c) = match &body {
                 Some(path) => {
                     let (mesh, _) = files::load_mesh(path, &ImportOptions::default())?;
+                    let in_words = |e: &dyn std::fmt::Display| {
+                        CliError::Message(format!("{}: {e}", path.display()))
+                    };
                     let fit = hakka_museum::garment::fit_to_mesh::mannequin_for(&mesh)
-                        .map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
-                    (fit.shape, mesh, fit.offset)
+                        .map_err(|e| in_words(&e))?;
+                    let c = hakka_museum::garment::fit_to_mesh::cardigan_clear_of(
+                        &fit.shape, &mesh, fit.offset, &style,
+                    )
+                    .map_err(|e| in_words(&e))?;
+                    (mesh, c)
                 }
                 None => {
                     let g = generate_body(size.params()?)?;
-                    (g.shape, g.mesh, glam::Vec3::ZERO)
+                    let c = generate_cardigan(&g.shape, &style, 0.0)?;
+                    (g.mesh, c)
                 }
-            };
-            let c = match &body {
-                Some(_) => hakka_museum::garment::fit_to_mesh::cardigan_clear_of(
-                    &shape, &body_mesh, offset, &style,
-                )
-                .map_err(|e| CliError::Message(e.to_string()))?,
-                None => generate_cardigan(&shape, &style, 0.0)?,
             };
             pb.finish_and_clear();
             let bytes = match (fmt, with_body) {

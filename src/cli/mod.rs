@@ -218,9 +218,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             let m = hakka_museum::body::measure::measure_body(&mesh)
                 .map_err(|e| CliError::Message(format!("{}: {e}", body.display())))?;
             let measure_ms = t1.elapsed().as_secs_f64() * 1e3;
-            let t2 = std::time::Instant::now();
-            let labels = hakka_museum::body::segment::segment_body(&mesh, &m);
-            let segment_ms = t2.elapsed().as_secs_f64() * 1e3;
             if let Some(out) = &chart {
                 if !out.to_string_lossy().to_ascii_lowercase().ends_with(".svg") {
                     return Err(CliError::Message(format!(
@@ -233,7 +230,11 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                     hakka_museum::body::chart::measurement_chart_svg(&mesh, &m).as_bytes(),
                 )?;
             }
+            let mut segment_ms = None;
             if let Some(out) = &segments {
+                let t2 = std::time::Instant::now();
+                let labels = hakka_museum::body::segment::segment_body(&mesh, &m);
+                segment_ms = Some(t2.elapsed().as_secs_f64() * 1e3);
                 let mut seg = mesh.clone();
                 seg.groups = hakka_museum::body::segment::BodyPart::ALL
                     .iter()

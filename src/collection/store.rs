@@ -75,14 +75,28 @@ pub fn write_exhibit(
     write(GARMENT, garment_glb)?;
     write(MANIFEST, manifest.as_bytes())?;
     let target = dir.join(&exhibit.id);
-    if target.exists() {
-        // Move the old version aside first: a rename onto a non-empty folder fails.
+    let swapped = if target.exists() {
+        // Move the old version aside first: a rename onto a non-empty folder fails. If the new
+        // one cannot take its place, the old one goes back, so the exhibit never vanishes.
         let old = dir.join(format!(".old-{}-{}", exhibit.id, std::process::id()));
-        fs::rename(&target, &old).map_err(wrap(&target))?;
-        fs::rename(&tmp, &target).map_err(wrap(&target))?;
-        let _ = fs::remove_dir_all(&old);
+        fs::rename(&target, &old)
+            .and_then(|()| {
+                fs::rename(&tmp, &target).inspect_err(|_| {
+                    let _ = fs::rename(&old, &target);
+                })
+            })
+            .map(|()| {
+                let _ = fs::remove_dir_all(&old);
+            })
     } else {
-        fs::rename(&tmp, &target).map_err(wrap(&target))?;
+        fs::rename(&tmp, &target)
+    };
+    if let Err(source) = swapped {
+        let _ = fs::remove_dir_all(&tmp);
+        return Err(StoreError::Write {
+            path: target,
+            source,
+        });
     }
     if let Ok(d) = fs::File::open(dir) {
         let _ = d.sync_all();
@@ -132,9 +146,8 @@ pub fn load_collection(dir: &Path) -> Result<LoadedCollection, StoreError> {
         }
         match read_one(&path) {
             Ok(mut ex) => {
-                if ex.exhibit.id != name {
-                    ex.exhibit.id = name;
-                }
+                // The folder name is the id that counts.
+                ex.exhibit.id = name;
                 out.exhibits.push(ex);
             }
             Err(reason) => out.skipped.push(SkippedExhibit { path, reason }),
