@@ -9,7 +9,14 @@
 //! of stature below the armpit; the **hip** the largest torso girth in the 12 % of stature above
 //! the crotch; the **waist** the smallest torso girth between hip and chest; **knees** and
 //! **ankles** the smallest leg girths at 20–35 % and 3–12 % of stature; the **thigh** the largest
-//! leg girth in the 6 % of stature below the crotch, the **calf** the largest at 12–25 %. Girths are tape girths
+//! leg girth in the 6 % of stature below the crotch, the **calf** the largest at 12–25 %. The
+//! **neck points** (front, back, sides) are the extremes of the neck loop; the **shoulder
+//! points** the corners of the front outline between the neck sides and the arms (shoulder width
+//! between them); the **bust point** the front-most point of the torso near the chest level, the
+//! **under-bust** the sharpest turn of the front profile below it (none on a body without a fold
+//! there, with a note saying so); the **back length** follows the back profile from the back neck
+//! point to the waist level. Arm girths, the wrist and the arm length are taken across the arm's
+//! own axis (`body::arm`). Girths are tape girths
 //! (convex hull of the loop), raw loop perimeters beside, and only at levels where the torso loop
 //! is centred on the axis and has no hand joined to it. Names follow ISO 8559-1.
 //!
@@ -29,6 +36,9 @@ const TORSO_OFFSET_X: f64 = 0.05;
 /// The smallest perimeter (m) of a loop that counts as an arm at the armpit: an upper arm is
 /// 25–40 cm round; smaller loops there are the tips of the shoulders.
 const MIN_ARM_LOOP: f64 = 0.15;
+/// How sharply (m, second difference of the front profile over ±1 % of stature) the front of
+/// the torso must turn under the bust for the fold there to be the under-bust level.
+const MIN_FOLD: f32 = 0.003;
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum MeasureError {
@@ -62,6 +72,8 @@ pub struct BodyMeasurement {
     pub measurements: BTreeMap<&'static str, f64>,
     /// Raw loop perimeters beside each tape girth.
     pub loop_perimeters: BTreeMap<&'static str, f64>,
+    /// What could not be measured, and why, in words.
+    pub notes: Vec<String>,
     /// Where the rules cut the body, for segmentation.
     pub frame: BodyFrame,
 }
@@ -142,8 +154,8 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
                 // Centred on the axis: where the thighs nearly touch, a leg loop can cross the
                 // axis by a millimetre, and following it would track the leg down.
                 .filter(|(_, l)| {
-                    l.contains_2d(&plane, centre_here)
-                        && (l.centroid().x as f64 - axis.x).abs() < TORSO_OFFSET_X
+                    (l.centroid().x as f64 - axis.x).abs() < TORSO_OFFSET_X
+                        && l.contains_2d(&plane, centre_here)
                 })
                 .max_by(|a, b| a.1.perimeter().total_cmp(&b.1.perimeter()))
                 .map(|(i, _)| i);
@@ -222,6 +234,7 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
     let mut m = BTreeMap::new();
     let mut raw = BTreeMap::new();
     let mut marks = BTreeMap::new();
+    let mut notes = Vec::new();
     let torso_loop = |k: usize| &levels[k].loops[levels[k].torso.expect("a torso level")];
     m.insert("stature_m", s as f64);
     m.insert("crotch_height_m", (levels[crotch_k].y - y0) as f64);
@@ -355,10 +368,228 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
             m.insert(key, g);
         }
     }
+    // Neck points on the neck girth loop: front and back (largest and smallest z), sides.
+    let neck_loop = torso_loop(neck_k);
+    let extreme = |l: &SliceLoop, key: fn(Vec3) -> f32| {
+        l.positions()
+            .max_by(|a, b| key(*a).total_cmp(&key(*b)))
+            .expect("a loop has points")
+    };
+    for (name, key) in [
+        ("neck_front", (|p: Vec3| p.z) as fn(Vec3) -> f32),
+        ("neck_back", |p: Vec3| -p.z),
+        ("neck_left", |p: Vec3| p.x),
+        ("neck_right", |p: Vec3| -p.x),
+    ] {
+        marks.insert(
+            name,
+            Landmark {
+                position: extreme(neck_loop, key).to_array(),
+                rule: "extreme point of the neck girth loop",
+            },
+        );
+    }
+    // Shoulder points: on the upper outline of the front view, between the neck side and where
+    // the top of the arm comes down to the armpit level, the corner farthest above the chord
+    // joining the two (the shoulder slope turns down into the arm there).
+    let ax = axis.x as f32;
+    let (armpit_y, neck_y) = (levels[armpit_k].y, levels[neck_k].y);
+    for (name, sign, neck_side) in [
+        ("shoulder_left", 1.0f32, "neck_left"),
+        ("shoulder_right", -1.0, "neck_right"),
+    ] {
+        let a = Vec3::from(marks[neck_side].position);
+        let a_off = (a.x - ax) * sign;
+        const BIN: f32 = 0.005;
+        let mut top: Vec<Option<Vec3>> = Vec::new();
+        for &p in &mesh.positions {
+            let off = (p.x - ax) * sign;
+            if off < a_off || p.y < armpit_y || p.y > neck_y {
+                continue;
+            }
+            let b = ((off - a_off) / BIN) as usize;
+            if b >= top.len() {
+                top.resize(b + 1, None);
+            }
+            if top[b].is_none_or(|q| p.y > q.y) {
+                top[b] = Some(p);
+            }
+        }
+        let outline: Vec<Vec3> = top.into_iter().flatten().collect();
+        let Some(&b) = outline.last() else {
+            return Err(MeasureError::NoLevel("shoulder"));
+        };
+        let (a2, b2) = (DVec2::new(a_off as f64, a.y as f64), b);
+        let b2 = DVec2::new(((b2.x - ax) * sign) as f64, b2.y as f64);
+        let chord = (b2 - a2).normalize_or_zero();
+        let above = |p: Vec3| {
+            let q = DVec2::new(((p.x - ax) * sign) as f64, p.y as f64) - a2;
+            chord.perp_dot(q)
+        };
+        let corner = outline
+            .iter()
+            .copied()
+            .max_by(|p, q| above(*p).total_cmp(&above(*q)))
+            .expect("not empty");
+        marks.insert(
+            name,
+            Landmark {
+                position: corner.to_array(),
+                rule: "corner of the front outline between neck side and arm, farthest above their chord",
+            },
+        );
+    }
+    let shoulders = [
+        Vec3::from(marks["shoulder_left"].position),
+        Vec3::from(marks["shoulder_right"].position),
+    ];
+    m.insert(
+        "shoulder_width_m",
+        shoulders[0].distance(shoulders[1]) as f64,
+    );
+    // Arms: the chain of arm-loop centres from the armpit down, each the loop nearest the last.
+    let arm_chain = |sign: f64| -> Vec<Vec3> {
+        let Some(i0) = side_loop(armpit_k, sign) else {
+            return Vec::new();
+        };
+        let mut prev = levels[armpit_k].loops[i0].centroid();
+        let mut out = vec![prev];
+        for k in (frac(0.2)..armpit_k).rev() {
+            let lv = &levels[k];
+            let flat = |c: Vec3| (c.x - prev.x).hypot(c.z - prev.z);
+            let next = lv
+                .loops
+                .iter()
+                .enumerate()
+                .filter(|(i, l)| Some(*i) != lv.torso && l.perimeter() > 0.05)
+                .map(|(_, l)| l.centroid())
+                .filter(|&c| flat(c) < 0.04)
+                .min_by(|a, b| flat(*a).total_cmp(&flat(*b)));
+            match next {
+                Some(c) => {
+                    out.push(c);
+                    prev = c;
+                }
+                None => break,
+            }
+        }
+        out
+    };
     let armpit_offset_x = (marks["armpit_left"].position[0] as f64 - axis.x)
         .abs()
         .min((marks["armpit_right"].position[0] as f64 - axis.x).abs())
         as f32;
+    for (side, sign) in [("left", 1.0f32), ("right", -1.0)] {
+        let chain = arm_chain(sign as f64);
+        let Some(arm) = super::arm::measure_arm(
+            mesh,
+            &chain,
+            shoulders[(sign < 0.0) as usize],
+            ax,
+            armpit_offset_x,
+            sign,
+        ) else {
+            continue;
+        };
+        let (wrist_name, upper_name) = if sign > 0.0 {
+            ("wrist_left", "upper_arm_left")
+        } else {
+            ("wrist_right", "upper_arm_right")
+        };
+        marks.insert(
+            wrist_name,
+            Landmark {
+                position: arm.wrist.centre.to_array(),
+                rule: "smallest girth across the arm between 45 % and 90 % of shoulder to hand",
+            },
+        );
+        marks.insert(
+            upper_name,
+            Landmark {
+                position: arm.upper_arm.centre.to_array(),
+                rule: "across the arm at 28 % of the arm length from the shoulder point",
+            },
+        );
+        if side == "left" {
+            m.insert("arm_length_m", arm.length);
+            m.insert("wrist_girth_m", arm.wrist.tape);
+            m.insert("upper_arm_girth_m", arm.upper_arm.tape);
+            raw.insert("wrist", arm.wrist.raw);
+            raw.insert("upper_arm", arm.upper_arm.raw);
+        }
+    }
+    // The front and back profiles of the torso, level by level (z of its front- and back-most
+    // points), smoothed over five levels.
+    let profile = |k: usize, front: bool| -> Option<f32> {
+        levels[k].torso.map(|i| {
+            let zs = levels[k].loops[i].positions().map(|p| p.z);
+            if front {
+                zs.fold(f32::MIN, f32::max)
+            } else {
+                zs.fold(f32::MAX, f32::min)
+            }
+        })
+    };
+    let smoothed = |k: usize, front: bool| -> Option<f32> {
+        let vals: Vec<f32> = (k.saturating_sub(2)..=(k + 2).min(PLANES - 1))
+            .filter_map(|j| profile(j, front))
+            .collect();
+        (!vals.is_empty()).then(|| vals.iter().sum::<f32>() / vals.len() as f32)
+    };
+    // Bust point: the front-most point of the torso between the chest level less 5 % of stature
+    // and the armpit; under-bust: below it (1.5–10 % of stature, above the waist), the level where
+    // the front profile turns most sharply from receding to upright (the fold under the breasts).
+    let bust_k = (chest_k.saturating_sub(frac(0.05))..armpit_k)
+        .filter_map(|k| smoothed(k, true).map(|z| (k, z)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(k, _)| k)
+        .ok_or(MeasureError::NoLevel("bust"))?;
+    let bust_point = extreme(torso_loop(bust_k), |p| p.z);
+    marks.insert(
+        "bust_point",
+        Landmark {
+            position: bust_point.to_array(),
+            rule: "front-most point of the torso around the chest level",
+        },
+    );
+    let d = frac(0.01).max(1);
+    let under_range = (bust_k.saturating_sub(frac(0.06)).max(waist_k + d + 1))
+        ..bust_k.saturating_sub(frac(0.015));
+    let turn = |k: usize| -> Option<f32> {
+        Some(smoothed(k + d, true)? + smoothed(k - d, true)? - 2.0 * smoothed(k, true)?)
+    };
+    let fold = under_range
+        .filter_map(|k| Some((k, turn(k)?, torso_girth(k)?)))
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    match fold {
+        Some((under_k, turn, g)) if turn >= MIN_FOLD => {
+            m.insert("under_bust_girth_m", g);
+            raw.insert("under_bust", torso_loop(under_k).perimeter());
+            marks.insert(
+                "under_bust",
+                Landmark {
+                    position: extreme(torso_loop(under_k), |p| p.z).to_array(),
+                    rule: "where the front profile 1.5–6 % of stature below the bust point turns most sharply",
+                },
+            );
+        }
+        _ => notes.push(format!(
+            "no under-bust girth: the front of the torso has no fold under the bust (its profile turns less than {:.0} mm), as on a body without breasts",
+            MIN_FOLD * 1000.0
+        )),
+    }
+    // Back length: along the back profile from the back neck point down to the waist level.
+    let mut back = 0.0f64;
+    let mut last: Option<(f32, f32)> = None;
+    for k in (waist_k..=neck_k).rev() {
+        if let Some(z) = smoothed(k, false) {
+            if let Some((y0, z0)) = last {
+                back += ((levels[k].y - y0) as f64).hypot((z - z0) as f64);
+            }
+            last = Some((levels[k].y, z));
+        }
+    }
+    m.insert("back_length_m", back);
     let frame = BodyFrame {
         axis: [axis.x, axis.y],
         floor_y: y0,
@@ -372,6 +603,7 @@ pub fn measure_body(mesh: &TriMesh) -> Result<BodyMeasurement, MeasureError> {
         landmarks: marks,
         measurements: m,
         loop_perimeters: raw,
+        notes,
         frame,
     })
 }

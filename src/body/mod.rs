@@ -1,6 +1,7 @@
 //! Bodies: the parametric mannequin, sizes from ANSUR II, girths of a body mesh.
 //! Knows nothing of garments.
 
+pub mod arm;
 pub mod chart;
 pub mod girth;
 pub mod measure;

@@ -262,7 +262,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                     .collect();
                 println!("{}", serde_json::to_string_pretty(&serde_json::json!({
                     "units_detected": report.units_detected, "landmarks": landmarks, "landmark_rules": rules,
-                    "measurements": m.measurements, "loop_perimeters_m": m.loop_perimeters,
+                    "measurements": m.measurements, "loop_perimeters_m": m.loop_perimeters, "notes": m.notes,
                     "timings_ms": {"load": load_ms, "measure": measure_ms, "segment": segment_ms}
                 })).expect("plain JSON"));
             } else {
@@ -273,6 +273,9 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 );
                 for (k, v) in &m.measurements {
                     println!("  {k:<18} {:.1} cm", v * 100.0);
+                }
+                for n in &m.notes {
+                    println!("  note: {n}");
                 }
             }
             Ok(())

@@ -84,6 +84,7 @@ fn makehuman_bodies_have_landmarks_in_anatomical_order() {
             "waist",
             "chest",
             "armpit_left",
+            "shoulder_left",
             "neck",
             "head_top",
         ];
@@ -101,6 +102,10 @@ fn makehuman_bodies_have_landmarks_in_anatomical_order() {
             ("ankle_left", "ankle_right"),
             ("knee_left", "knee_right"),
             ("armpit_left", "armpit_right"),
+            ("shoulder_left", "shoulder_right"),
+            ("neck_left", "neck_right"),
+            ("wrist_left", "wrist_right"),
+            ("upper_arm_left", "upper_arm_right"),
         ] {
             let (pl, pr) = (
                 Vec3::from(m.landmarks[l].position),
@@ -121,10 +126,29 @@ fn makehuman_bodies_have_landmarks_in_anatomical_order() {
         assert!(
             (0.25..0.5).contains(&g("neck_girth_m"))
                 && (0.7..1.3).contains(&g("chest_girth_m"))
-                && (0.6..1.3).contains(&g("waist_girth_m")),
+                && (0.6..1.3).contains(&g("waist_girth_m"))
+                && (0.33..0.48).contains(&g("shoulder_width_m"))
+                && (0.40..0.75).contains(&g("arm_length_m"))
+                && (0.35..0.6).contains(&g("back_length_m")),
             "{name}: {:?}",
             m.measurements
         );
+        // Across the arm, the wrist is its thinnest, the upper arm thicker.
+        assert!(
+            g("wrist_girth_m") < g("upper_arm_girth_m") && g("wrist_girth_m") > 0.1,
+            "{name}: {:?}",
+            m.measurements
+        );
+        // The neck points lie on the neck loop: front ahead of back, sides apart.
+        let p = |k: &str| Vec3::from(m.landmarks[k].position);
+        assert!(p("neck_front").z > p("neck_back").z + 0.05);
+        assert!(p("neck_left").x > p("neck_right").x + 0.05);
+        // Only the young woman has a fold under the bust; it lies between waist and bust point.
+        if name == "hm08_female_young" {
+            let ub = g("under_bust_girth_m");
+            assert!(ub < g("chest_girth_m") && ub > g("waist_girth_m"), "{ub}");
+            assert!(y("under_bust") < y("bust_point") && y("under_bust") > y("waist"));
+        }
     }
 }
 
@@ -201,4 +225,72 @@ fn the_chart_labels_every_measured_level() {
         assert!(svg.contains(&text), "missing '{text}'");
     }
     assert!(svg.matches("<circle").count() >= 2 * m.landmarks.len());
+}
+
+/// The arm and shoulder rules against the mannequin's own construction: its wrist joint and the
+/// radii of its round-cone limbs are known exactly.
+#[test]
+fn arms_and_shoulders_of_generated_bodies_match_their_construction() {
+    use hakka_museum::body::BodyShape;
+    for sex in [Sex::Female, Sex::Male] {
+        for size in Size::ALL {
+            let p = BodyParams::size(sex, size);
+            let shape = BodyShape::new(p).unwrap();
+            let b = generate_body(p).unwrap();
+            let m = measure_body(&b.mesh).unwrap();
+            let g = |k: &str| m.measurements[k];
+            let at = |k: &str| Vec3::from(m.landmarks[k].position);
+            let [upper, fore] = shape.arms[0];
+            let wrist_joint = fore.b;
+            let tau = std::f64::consts::TAU;
+            // Upper arm: the cone's radius where the section's centre projects onto its axis.
+            let axis = upper.b - upper.a;
+            let t = ((at("upper_arm_left") - upper.a).dot(axis) / axis.length_squared())
+                .clamp(0.0, 1.0);
+            let r_upper = upper.ra + (upper.rb - upper.ra) * t;
+            let report = format!(
+                "{sex:?} {size:?}: shoulder {:.4} vs {:.4}; arm {:.4} vs {:.4}; wrist at {:.3} from joint, girth {:.4} vs {:.4}; upper arm {:.4} vs {:.4}",
+                g("shoulder_width_m"),
+                p.shoulder_width,
+                g("arm_length_m"),
+                p.arm_length,
+                at("wrist_left").distance(wrist_joint),
+                g("wrist_girth_m"),
+                tau * fore.rb as f64,
+                g("upper_arm_girth_m"),
+                tau * r_upper as f64,
+            );
+            println!("{report}");
+            // The shoulder point is a corner of the outline, the acromion a bone under it.
+            assert!(
+                (g("shoulder_width_m") - p.shoulder_width as f64).abs() < 0.015,
+                "{report}"
+            );
+            assert!(
+                (g("arm_length_m") - p.arm_length as f64).abs() < 0.035,
+                "{report}"
+            );
+            assert!(at("wrist_left").distance(wrist_joint) < 0.025, "{report}");
+            // The hand's smooth union thickens the wrist a little (the polygon of a sampled circle is
+            // a little shorter than the circle).
+            let wrist_ratio = g("wrist_girth_m") / (tau * fore.rb as f64);
+            assert!((0.99..1.04).contains(&wrist_ratio), "{report}");
+            assert!(
+                (g("upper_arm_girth_m") / (tau * r_upper as f64) - 1.0).abs() < 0.01,
+                "{report}"
+            );
+            // Back length follows the back from the neck to the waist: at least their height
+            // apart, and not much more on an upright mannequin.
+            let drop =
+                (m.landmarks["neck_back"].position[1] - m.landmarks["waist"].position[1]) as f64;
+            assert!(
+                g("back_length_m") >= drop - 0.005 && g("back_length_m") < 1.08 * drop,
+                "{sex:?} {size:?}: back {} vs drop {drop}",
+                g("back_length_m")
+            );
+            // The mannequin has no breasts: no under-bust is invented, and the note says why.
+            assert!(!m.measurements.contains_key("under_bust_girth_m"));
+            assert!(m.notes.iter().any(|n| n.contains("under-bust")));
+        }
+    }
 }
