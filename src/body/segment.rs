@@ -206,3 +206,85 @@ fn merge_islands(adjacency: &[[u32; 3]], labels: &mut [BodyPart]) -> bool {
     }
     changed
 }
+
+/// The four parts of the body below the belly that trousers cover (seed 001, Fig. 17c): cut at
+/// the waist level, then by the vertical planes through the crotch point across (left/right)
+/// and along (front/back) the body.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrouserPart {
+    FrontLeft,
+    FrontRight,
+    BackLeft,
+    BackRight,
+}
+
+impl TrouserPart {
+    pub const ALL: [TrouserPart; 4] = [
+        TrouserPart::FrontLeft,
+        TrouserPart::FrontRight,
+        TrouserPart::BackLeft,
+        TrouserPart::BackRight,
+    ];
+    pub fn name(self) -> &'static str {
+        match self {
+            TrouserPart::FrontLeft => "front_left",
+            TrouserPart::FrontRight => "front_right",
+            TrouserPart::BackLeft => "back_left",
+            TrouserPart::BackRight => "back_right",
+        }
+    }
+}
+
+/// Splits the body below the waist (arms and hands left out, by `labels`) into the four trouser
+/// parts, each a mesh; the cuts are exact planes, so neighbouring parts share their rim vertices.
+pub fn trouser_parts(
+    mesh: &TriMesh,
+    m: &BodyMeasurement,
+    labels: &[BodyPart],
+) -> Vec<(TrouserPart, TriMesh)> {
+    use crate::geom::clip::keep_faces;
+    use crate::geom::cut::split_by_plane;
+    use crate::geom::slice::Plane;
+    let lower_body: Vec<u32> = (0..mesh.triangles.len() as u32)
+        .filter(|&f| {
+            matches!(
+                labels[f as usize],
+                BodyPart::Torso | BodyPart::LegLeft | BodyPart::LegRight
+            )
+        })
+        .collect();
+    let body = keep_faces(mesh, &lower_body);
+    let waist_y = m
+        .landmarks
+        .get("waist")
+        .map_or(m.frame.crotch_y + 0.1 * m.frame.stature, |l| l.position[1]);
+    let crotch = glam::Vec3::from(m.landmarks["crotch"].position);
+    let (below, _) = split_by_plane(&body, &Plane::horizontal(waist_y));
+    let (right, left) = split_by_plane(
+        &below,
+        &Plane {
+            origin: crotch,
+            normal: glam::Vec3::X,
+        },
+    );
+    let mut out = Vec::with_capacity(4);
+    for (half, is_left) in [(left, true), (right, false)] {
+        let (back, front) = split_by_plane(
+            &half,
+            &Plane {
+                origin: crotch,
+                normal: glam::Vec3::Z,
+            },
+        );
+        let (f, b) = if is_left {
+            (TrouserPart::FrontLeft, TrouserPart::BackLeft)
+        } else {
+            (TrouserPart::FrontRight, TrouserPart::BackRight)
+        };
+        out.push((f, front));
+        out.push((b, back));
+    }
+    out.sort_by_key(|(p, _)| TrouserPart::ALL.iter().position(|q| q == p));
+    out
+}

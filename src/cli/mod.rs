@@ -58,6 +58,9 @@ pub enum Command {
         /// Draw the measurement chart (front and side silhouettes, levels, landmarks) as SVG.
         #[arg(long)]
         chart: Option<PathBuf>,
+        /// Also write the body below the waist as the four trouser parts (front/back, left/right).
+        #[arg(long)]
+        trousers: Option<PathBuf>,
     },
     /// Slice a mesh with N evenly spaced horizontal planes into loops.
     Slice {
@@ -207,6 +210,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             units,
             segments,
             chart,
+            trousers,
         }) => {
             let t0 = std::time::Instant::now();
             let (mesh, report) = files::load_mesh(
@@ -231,10 +235,28 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 )?;
             }
             let mut segment_ms = None;
-            if let Some(out) = &segments {
+            let mut labels = None;
+            if segments.is_some() || trousers.is_some() {
                 let t2 = std::time::Instant::now();
-                let labels = hakka_museum::body::segment::segment_body(&mesh, &m);
+                labels = Some(hakka_museum::body::segment::segment_body(&mesh, &m));
                 segment_ms = Some(t2.elapsed().as_secs_f64() * 1e3);
+            }
+            if let (Some(out), Some(labels)) = (&trousers, &labels) {
+                let mut all = hakka_museum::geom::TriMesh::default();
+                for (part, mut piece) in
+                    hakka_museum::body::segment::trouser_parts(&mesh, &m, labels)
+                {
+                    piece.groups = vec![hakka_museum::geom::FaceGroup {
+                        name: part.name().to_string(),
+                        faces: (0..piece.triangles.len() as u32).collect(),
+                    }];
+                    all.append(&piece);
+                }
+                let fmt = Format::from_path(&out.to_string_lossy())
+                    .map_err(|e| CliError::Message(e.to_string()))?;
+                files::write_atomic(out, &io::export(&all, fmt, [0.7, 0.66, 0.58, 1.0]))?;
+            }
+            if let (Some(out), Some(labels)) = (&segments, &labels) {
                 let mut seg = mesh.clone();
                 seg.groups = hakka_museum::body::segment::BodyPart::ALL
                     .iter()

@@ -294,3 +294,88 @@ fn arms_and_shoulders_of_generated_bodies_match_their_construction() {
         }
     }
 }
+
+/// The trouser split: four parts below the waist whose areas add up to the lower body's, each one
+/// piece, neighbours meeting on shared rim points.
+#[test]
+fn the_body_below_the_waist_splits_into_four_trouser_parts() {
+    use hakka_museum::body::segment::{BodyPart, TrouserPart, segment_body, trouser_parts};
+    let dir = shared_data().join("bodies/makehuman_hm08/derived");
+    let bytes = std::fs::read(dir.join("hm08_female_young.obj")).unwrap();
+    let mh = import(&bytes, Format::Obj, &ImportOptions::default(), &|_| None)
+        .unwrap()
+        .0;
+    let generated = generate_body(BodyParams::size(Sex::Male, Size::L))
+        .unwrap()
+        .mesh;
+    for (name, mesh) in [("hm08_female_young", mh), ("generated M L", generated)] {
+        let m = measure_body(&mesh).unwrap();
+        let labels = segment_body(&mesh, &m);
+        let parts = trouser_parts(&mesh, &m, &labels);
+        assert_eq!(
+            parts.iter().map(|p| p.0).collect::<Vec<_>>(),
+            TrouserPart::ALL.to_vec()
+        );
+        // The area below the waist of the torso and legs, from the faces wholly below it.
+        let waist_y = m.landmarks["waist"].position[1];
+        let crotch = Vec3::from(m.landmarks["crotch"].position);
+        let below: f64 = (0..mesh.triangles.len())
+            .filter(|&f| {
+                labels[f] != BodyPart::ArmLeft
+                    && labels[f] != BodyPart::ArmRight
+                    && labels[f] != BodyPart::HeadNeck
+                    && mesh.corners(f).iter().all(|p| p.y < waist_y)
+            })
+            .map(|f| mesh.face_area(f) as f64)
+            .sum();
+        let total: f64 = parts.iter().map(|(_, p)| p.area()).sum();
+        println!("{name}: parts {total:.4} m², faces wholly below {below:.4} m²");
+        assert!(total >= below && total < below * 1.02, "{name}");
+        // A cut point is kept 2 % of an edge from either end (no sliver triangles), so rims
+        // lie within a millimetre of their planes.
+        let tol = 1e-3;
+        for (part, piece) in &parts {
+            let bb = piece.bounding_box();
+            assert!(
+                bb.max.y <= waist_y + tol,
+                "{name} {part:?} {} vs {waist_y}",
+                bb.max.y
+            );
+            let (left, front) = (
+                matches!(part, TrouserPart::FrontLeft | TrouserPart::BackLeft),
+                matches!(part, TrouserPart::FrontLeft | TrouserPart::FrontRight),
+            );
+            if left {
+                assert!(bb.min.x >= crotch.x - tol)
+            } else {
+                assert!(bb.max.x <= crotch.x + tol)
+            }
+            if front {
+                assert!(bb.min.z >= crotch.z - tol)
+            } else {
+                assert!(bb.max.z <= crotch.z + tol)
+            }
+            let pieces = piece.connected_components().len();
+            assert_eq!(pieces, 1, "{name} {part:?} in {pieces} pieces");
+        }
+        // Front and back of the left leg meet on the coronal plane at identical points.
+        let bits = |p: &hakka_museum::geom::TriMesh| -> std::collections::HashSet<[u32; 3]> {
+            p.positions
+                .iter()
+                .map(|v| v.to_array().map(f32::to_bits))
+                .collect()
+        };
+        let shared: Vec<[u32; 3]> = bits(&parts[0].1)
+            .intersection(&bits(&parts[2].1))
+            .copied()
+            .collect();
+        assert!(
+            shared.len() > 20,
+            "{name}: {} shared rim points",
+            shared.len()
+        );
+        for v in shared {
+            assert!((f32::from_bits(v[2]) - crotch.z).abs() < tol);
+        }
+    }
+}
