@@ -1,4 +1,5 @@
-//! Cutting a mesh open along a curve on its surface: the zero set of a per-vertex signed field
+//! Cutting a mesh open along a curve on its surface (`cut_along_polyline` for a line of points
+//! drawn on it, `split_by_plane` for a plane): the zero set of a per-vertex signed field
 //! `h`, where `mask` allows it. Every mask-allowed edge whose ends lie on opposite sides gets a
 //! crossing point (found by bisection on `h`) in two copies, one for each side, so the surface
 //! parts there; a triangle with one cut edge only is split at its far corner, which becomes the
@@ -28,8 +29,18 @@ pub fn split_along_sided(
     mask: impl Fn(Vec3) -> bool,
     gap: f32,
 ) -> (TriMesh, Vec<bool>) {
-    let hv: Vec<f32> = mesh.positions.iter().map(|&p| h(p)).collect();
     let mv: Vec<bool> = mesh.positions.iter().map(|&p| mask(p)).collect();
+    split_along_masked(mesh, h, &mv, gap)
+}
+
+/// As `split_along_sided`, with the mask given per vertex.
+pub fn split_along_masked(
+    mesh: &TriMesh,
+    h: impl Fn(Vec3) -> f32,
+    mv: &[bool],
+    gap: f32,
+) -> (TriMesh, Vec<bool>) {
+    let hv: Vec<f32> = mesh.positions.iter().map(|&p| h(p)).collect();
     let pos = |v: u32| hv[v as usize] >= 0.0;
     let is_cut = |a: u32, b: u32| pos(a) != pos(b) && mv[a as usize] && mv[b as usize];
     let mut out = mesh.clone();
@@ -135,6 +146,115 @@ pub fn split_by_plane(mesh: &TriMesh, plane: &crate::geom::slice::Plane) -> (Tri
     )
 }
 
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum CutError {
+    #[error("a cutting line needs at least two points (got {0})")]
+    TooFewPoints(usize),
+    #[error("point {index} of the cutting line is not a number")]
+    NotFinite { index: usize },
+    #[error(
+        "point {index} of the cutting line lies {distance_mm:.1} mm from the surface; the line must be drawn on the mesh"
+    )]
+    OffSurface { index: usize, distance_mm: f32 },
+}
+
+/// Cuts `mesh` open along a polyline drawn on its surface (`points`, closed into a ring when
+/// `closed`). Each segment with the surface normal at its ends spans a cutting plane; near the
+/// line (within two and a half of its longest edges, facing the same way), a vertex takes the signed distance to the plane of its
+/// nearest segment, and the surface is split where that changes sign (`split_along_sided`, so
+/// the line may pass through an edge, through a vertex or through two edges of a triangle). An
+/// open line ends at its end points: the slit stops there. A closed ring, or a line from one
+/// boundary to another, divides the mesh, whose pieces are then its connected components, with
+/// coincident rims.
+pub fn cut_along_polyline(
+    mesh: &TriMesh,
+    points: &[Vec3],
+    closed: bool,
+    gap: f32,
+) -> Result<(TriMesh, Vec<bool>), CutError> {
+    if points.len() < 2 {
+        return Err(CutError::TooFewPoints(points.len()));
+    }
+    if let Some(index) = points.iter().position(|p| !p.is_finite()) {
+        return Err(CutError::NotFinite { index });
+    }
+    let normals = mesh.compute_vertex_normals();
+    // The surface normal at each point: that of the nearest vertex; the reach of the cut: two
+    // and a half of the longest edges at those vertices, so every edge the line crosses is in it.
+    let mut longest = vec![0.0f32; mesh.positions.len()];
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+            let l = mesh.positions[a].distance(mesh.positions[b]);
+            longest[a] = longest[a].max(l);
+            longest[b] = longest[b].max(l);
+        }
+    }
+    let mut point_normals = Vec::with_capacity(points.len());
+    let mut radius = 0.0f32;
+    for (index, &p) in points.iter().enumerate() {
+        let (v, d) = mesh
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(i, &q)| (i, q.distance(p)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap_or((0, f32::INFINITY));
+        if d > 2.0 * longest.get(v).copied().unwrap_or(0.0) {
+            return Err(CutError::OffSurface {
+                index,
+                distance_mm: d * 1000.0,
+            });
+        }
+        point_normals.push(normals[v]);
+        radius = radius.max(2.5 * longest[v]);
+    }
+    let n = points.len();
+    let segs: Vec<(Vec3, Vec3, Vec3, Vec3)> = (0..if closed { n } else { n - 1 })
+        .map(|i| {
+            let (a, b) = (points[i], points[(i + 1) % n]);
+            let normal = (point_normals[i] + point_normals[(i + 1) % n]).normalize_or_zero();
+            let side = (b - a).cross(normal).normalize_or_zero();
+            (a, b, side, normal)
+        })
+        .filter(|s| s.2 != Vec3::ZERO)
+        .collect();
+    if segs.is_empty() {
+        return Err(CutError::TooFewPoints(1));
+    }
+    let last = segs.len() - 1;
+    // The nearest segment to q: (index, distance, parameter along it unclamped).
+    let nearest = |q: Vec3| -> (usize, f32, f32) {
+        let mut best = (0, f32::INFINITY, 0.0);
+        for (i, &(a, b, _, _)) in segs.iter().enumerate() {
+            let ab = b - a;
+            let t = (q - a).dot(ab) / ab.length_squared().max(1e-20);
+            let d = q.distance(a + ab * t.clamp(0.0, 1.0));
+            if d < best.1 {
+                best = (i, d, t);
+            }
+        }
+        best
+    };
+    let h = |q: Vec3| {
+        let (i, _, _) = nearest(q);
+        (q - segs[i].0).dot(segs[i].2)
+    };
+    // Near the line, on its side of the surface (the far side of a thin part may be as near),
+    // and not past the ends of an open line.
+    let mask: Vec<bool> = mesh
+        .positions
+        .iter()
+        .zip(&normals)
+        .map(|(&q, &nq)| {
+            let (i, d, t) = nearest(q);
+            let past_end = !closed && ((i == 0 && t < 0.0) || (i == last && t > 1.0));
+            d < radius && !past_end && nq.dot(segs[i].3) > 0.3
+        })
+        .collect();
+    Ok(split_along_masked(mesh, h, &mask, gap))
+}
+
 /// Signed distance in 2D from `q` to an open polyline: positive to the left of its direction.
 pub fn signed_distance_to_polyline(path: &[Vec2], q: Vec2) -> f32 {
     let mut best = (f32::INFINITY, 1.0f32);
@@ -209,5 +329,99 @@ mod tests {
         assert!(r.boundary_edges >= 2 * 9, "{r:?}");
         assert!((cut.area() - c.area()).abs() < 1e-9);
         assert_eq!(r.inconsistent_winding_edges, 0);
+    }
+
+    /// A ring drawn on a capped cylinder, between vertex rings and exactly through one: the
+    /// cylinder falls into two pieces with coincident rims and no area lost.
+    #[test]
+    fn a_ring_drawn_on_a_cylinder_cuts_it_in_two() {
+        let c = cylinder(0.1, 1.0, 36, 9);
+        for y in [0.41f32, 1.0 / 3.0 * 1.0, 5.0 / 9.0] {
+            let ring: Vec<Vec3> = (0..24)
+                .map(|k| {
+                    let th = std::f32::consts::TAU * k as f32 / 24.0;
+                    // On the facets: the circle pulled in to the polygon's apothem.
+                    let r = 0.1 * (std::f32::consts::PI / 36.0).cos();
+                    Vec3::new(r * th.cos(), y, r * th.sin())
+                })
+                .collect();
+            let (cut, _) = cut_along_polyline(&c, &ring, true, 0.0).unwrap();
+            let pieces = cut.connected_components();
+            assert_eq!(pieces.len(), 2, "y = {y}");
+            assert!((cut.area() - c.area()).abs() < 1e-6);
+            let r = validate(&cut);
+            assert_eq!(r.non_manifold_edges, 0);
+            assert_eq!(r.inconsistent_winding_edges, 0);
+            let (lo, hi) = (cut.submesh(&pieces[0]), cut.submesh(&pieces[1]));
+            let rim = |m: &TriMesh| {
+                let mut v: Vec<[u32; 3]> = m
+                    .boundary_loops()
+                    .concat()
+                    .iter()
+                    .map(|&i| m.positions[i as usize].to_array().map(f32::to_bits))
+                    .collect();
+                v.sort_unstable();
+                v
+            };
+            assert_eq!(rim(&lo), rim(&hi), "y = {y}: the rims coincide");
+            // The rim follows the drawn ring: within 2 % of an edge of its height.
+            for p in lo.boundary_loops().concat() {
+                assert!((lo.positions[p as usize].y - y).abs() < 0.03 / 9.0 + 1e-6);
+            }
+        }
+    }
+
+    /// An open line down the side of a cylinder, starting and ending on the surface away from
+    /// the caps, opens a slit: one piece, one new boundary loop, area unchanged.
+    #[test]
+    fn an_open_line_cuts_a_slit_that_ends_at_its_end_points() {
+        let c = cylinder(0.1, 1.0, 36, 9);
+        let r = 0.1 * (std::f32::consts::PI / 36.0).cos();
+        // A slanted line through edges and faces.
+        let line: Vec<Vec3> = (0..=20)
+            .map(|k| {
+                let t = k as f32 / 20.0;
+                let th = 0.4 + 0.6 * t;
+                Vec3::new(r * th.cos(), 0.2 + 0.6 * t, -r * th.sin())
+            })
+            .collect();
+        let (cut, _) = cut_along_polyline(&c, &line, false, 0.002).unwrap();
+        assert_eq!(cut.connected_components().len(), 1);
+        let loops = cut.boundary_loops();
+        assert_eq!(loops.len(), 1, "one slit");
+        // The slit spans the line: its ends lie near the line's ends.
+        let slit: Vec<Vec3> = loops[0]
+            .iter()
+            .map(|&v| cut.positions[v as usize])
+            .collect();
+        let (lo, hi) = slit
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(a, b), p| (a.min(p.y), b.max(p.y)));
+        assert!(
+            (lo - 0.2).abs() < 0.12 && (hi - 0.8).abs() < 0.12,
+            "{lo} {hi}"
+        );
+        // Drawn 2 mm apart, the lips give up at most the slit's length (0.6 m) times the gap.
+        let lost = c.area() - cut.area();
+        assert!(lost > 0.0 && lost < 0.65 * 0.002, "{lost}");
+        assert_eq!(validate(&cut).non_manifold_edges, 0);
+    }
+
+    #[test]
+    fn a_line_off_the_surface_is_refused_in_words() {
+        let c = cylinder(0.1, 1.0, 36, 9);
+        let e = cut_along_polyline(
+            &c,
+            &[Vec3::new(0.1, 0.5, 0.0), Vec3::new(0.5, 0.5, 0.0)],
+            false,
+            0.0,
+        )
+        .unwrap_err();
+        assert!(matches!(e, CutError::OffSurface { index: 1, .. }));
+        assert!(e.to_string().contains("drawn on the mesh"));
+        assert_eq!(
+            cut_along_polyline(&c, &[Vec3::NAN, Vec3::ZERO], false, 0.0).unwrap_err(),
+            CutError::NotFinite { index: 0 }
+        );
     }
 }

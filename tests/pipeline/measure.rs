@@ -379,3 +379,45 @@ fn the_body_below_the_waist_splits_into_four_trouser_parts() {
         }
     }
 }
+
+/// Cutting a real body along a line drawn on it: a ring of surface points round the left knee
+/// takes the lower leg off, with coincident rims.
+#[test]
+fn a_ring_drawn_round_a_real_knee_takes_the_lower_leg_off() {
+    use hakka_museum::geom::cut::cut_along_polyline;
+    let dir = shared_data().join("bodies/makehuman_hm08/derived");
+    let bytes = std::fs::read(dir.join("hm08_male_young.obj")).unwrap();
+    let mesh = import(&bytes, Format::Obj, &ImportOptions::default(), &|_| None)
+        .unwrap()
+        .0;
+    let m = measure_body(&mesh).unwrap();
+    let knee = Vec3::from(m.landmarks["knee_left"].position);
+    let plane = Plane::horizontal(knee.y);
+    let ring = slice(&mesh.positions, &mesh.triangles, &plane)
+        .into_iter()
+        .filter(|l| l.closed && l.centroid().x > 0.0)
+        .min_by(|a, b| {
+            a.centroid()
+                .distance(knee)
+                .total_cmp(&b.centroid().distance(knee))
+        })
+        .unwrap();
+    let points: Vec<Vec3> = ring.positions().step_by(3).collect();
+    let (cut, _) = cut_along_polyline(&mesh, &points, true, 0.0).unwrap();
+    let mut pieces = cut.connected_components();
+    pieces.sort_by_key(|p| p.len());
+    assert_eq!(pieces.len(), 2);
+    let lower = cut.submesh(&pieces[0]);
+    let bb = lower.bounding_box();
+    assert!(
+        (bb.max.y - knee.y).abs() < 0.003,
+        "{} vs {}",
+        bb.max.y,
+        knee.y
+    );
+    assert!(
+        bb.min.y <= mesh.bounding_box().min.y + 1e-4,
+        "the foot goes with it"
+    );
+    assert!((cut.area() - mesh.area()).abs() / mesh.area() < 1e-6);
+}
