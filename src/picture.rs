@@ -69,3 +69,48 @@ pub fn picture_stats(bytes: &[u8]) -> Result<PictureStats, PictureError> {
         grey_cloth: grey as f64 / n,
     })
 }
+
+/// The Chinese and Latin font the museum draws its words in (Noto Sans CJK SC, a GB2312 subset,
+/// SIL Open Font License; see assets/fonts).
+pub const CJK_FONT: &[u8] = include_bytes!("../assets/fonts/NotoSansSC-Subset.otf");
+
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error("the drawing could not be read: {0}")]
+    Parse(String),
+    #[error("the drawing is {0}×{1} pixels; nothing that size can be rendered")]
+    Size(u32, u32),
+    #[error("the picture could not be encoded: {0}")]
+    Encode(String),
+}
+
+/// Renders an SVG drawing (charts, pattern sheets) to PNG bytes at `scale` pixels per SVG unit,
+/// its text set in `CJK_FONT`.
+pub fn svg_to_png(svg: &str, scale: f32) -> Result<Vec<u8>, RenderError> {
+    let mut opt = resvg::usvg::Options {
+        font_family: "Noto Sans CJK SC".into(),
+        ..Default::default()
+    };
+    opt.fontdb_mut().load_font_data(CJK_FONT.to_vec());
+    let db = opt.fontdb_mut();
+    db.set_sans_serif_family("Noto Sans CJK SC");
+    let tree =
+        resvg::usvg::Tree::from_str(svg, &opt).map_err(|e| RenderError::Parse(e.to_string()))?;
+    let size = tree.size();
+    let (w, h) = (
+        (size.width() * scale).ceil() as u32,
+        (size.height() * scale).ceil() as u32,
+    );
+    if w == 0 || h == 0 || w > 16_384 || h > 16_384 {
+        return Err(RenderError::Size(w, h));
+    }
+    let mut pixmap = resvg::tiny_skia::Pixmap::new(w, h).ok_or(RenderError::Size(w, h))?;
+    resvg::render(
+        &tree,
+        resvg::tiny_skia::Transform::from_scale(scale, scale),
+        &mut pixmap.as_mut(),
+    );
+    pixmap
+        .encode_png()
+        .map_err(|e| RenderError::Encode(e.to_string()))
+}

@@ -11,7 +11,7 @@ pub(super) fn plugin(app: &mut App) {
     app.add_systems(EguiPrimaryContextPass, (install_fonts, draw_labels).chain());
 }
 
-const CJK_FONT: &[u8] = include_bytes!("../../assets/fonts/NotoSansSC-Subset.otf");
+use crate::picture::CJK_FONT;
 
 fn install_fonts(mut contexts: EguiContexts, mut done: Local<bool>) -> Result {
     if *done {

@@ -21,7 +21,8 @@ pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
     let (w_front, w_side) = (bb.size().x * SCALE, bb.size().z * SCALE);
     let margin = 60.0;
     let gap = 220.0;
-    let width = margin * 2.0 + w_front + gap + w_side + 160.0;
+    let table_x = margin + w_front + gap + w_side + 200.0;
+    let width = table_x + 300.0;
     let height = margin * 2.0 + f.stature * SCALE;
     let y_px = |y: f32| margin + (bb.max.y - y) * SCALE;
     let xf = |x: f32| margin + (x - bb.min.x) * SCALE;
@@ -68,6 +69,7 @@ pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
     for (name, key, zh) in [
         ("neck", "neck_girth_m", "颈围"),
         ("chest", "chest_girth_m", "胸围"),
+        ("under_bust", "under_bust_girth_m", "下胸围"),
         ("waist", "waist_girth_m", "腰围"),
         ("hip", "hip_girth_m", "臀围"),
     ] {
@@ -104,7 +106,8 @@ pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
             xs(z),
             y_px(y)
         );
-        if !name.ends_with("_right") {
+        // One label per pair, and none for the neck's four points (the neck level names them).
+        if !name.ends_with("_right") && !name.starts_with("neck_") {
             let _ = writeln!(
                 s,
                 r##"<text x="{:.1}" y="{:.1}" font-size="11" fill="#b8322a">{}</text>"##,
@@ -113,6 +116,66 @@ pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
                 name.trim_end_matches("_left")
             );
         }
+    }
+    // Shoulder width across the front view.
+    if let (Some(l), Some(r)) = (
+        m.landmarks.get("shoulder_left"),
+        m.landmarks.get("shoulder_right"),
+    ) {
+        let _ = writeln!(
+            s,
+            r##"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#1f4e8c" stroke-width="1.5"/>"##,
+            xf(l.position[0]),
+            y_px(l.position[1]),
+            xf(r.position[0]),
+            y_px(r.position[1])
+        );
+    }
+    // Every measurement in a table, in both languages.
+    let _ = writeln!(
+        s,
+        r##"<text x="{table_x:.0}" y="{:.0}" font-size="15" fill="#3a2418">测量 measurements</text>"##,
+        margin
+    );
+    let mut row = 0;
+    for (key, zh, en) in [
+        ("stature_m", "身高", "stature"),
+        ("neck_girth_m", "颈围", "neck girth"),
+        ("chest_girth_m", "胸围", "chest girth"),
+        ("under_bust_girth_m", "下胸围", "under-bust girth"),
+        ("waist_girth_m", "腰围", "waist girth"),
+        ("hip_girth_m", "臀围", "hip girth"),
+        ("shoulder_width_m", "肩宽", "shoulder width"),
+        ("back_length_m", "背长", "back length"),
+        ("arm_length_m", "臂长", "arm length"),
+        ("upper_arm_girth_m", "上臂围", "upper-arm girth"),
+        ("wrist_girth_m", "腕围", "wrist girth"),
+        ("crotch_height_m", "裆高", "crotch height"),
+        ("thigh_girth_m", "大腿围", "thigh girth"),
+        ("knee_girth_m", "膝围", "knee girth"),
+        ("calf_girth_m", "小腿围", "calf girth"),
+        ("ankle_girth_m", "踝围", "ankle girth"),
+    ] {
+        let Some(v) = m.measurements.get(key) else {
+            continue;
+        };
+        row += 1;
+        let _ = writeln!(
+            s,
+            r##"<text x="{table_x:.0}" y="{:.0}" fill="#3a2418">{zh} {en}</text><text x="{:.0}" y="{:.0}" text-anchor="end" fill="#1f4e8c">{:.1} cm</text>"##,
+            margin + 8.0 + 20.0 * row as f32,
+            table_x + 270.0,
+            margin + 8.0 + 20.0 * row as f32,
+            v * 100.0
+        );
+    }
+    for (i, note) in m.notes.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            r##"<text x="{table_x:.0}" y="{:.0}" font-size="11" fill="#7a6a5a">{}</text>"##,
+            margin + 30.0 + 20.0 * (row + 1 + i) as f32,
+            xml_escape(note)
+        );
     }
     let _ = writeln!(
         s,
@@ -127,4 +190,10 @@ pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
     );
     s.push_str("</svg>\n");
     s
+}
+
+fn xml_escape(t: &str) -> String {
+    t.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }

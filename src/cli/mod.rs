@@ -55,7 +55,7 @@ pub enum Command {
         /// Also write the body with one face group per segment (head_neck, torso, arms, legs).
         #[arg(long)]
         segments: Option<PathBuf>,
-        /// Draw the measurement chart (front and side silhouettes, levels, landmarks) as SVG.
+        /// Draw the measurement chart (front and side silhouettes, levels, landmarks) as .svg or .png.
         #[arg(long)]
         chart: Option<PathBuf>,
         /// Also write the body below the waist as the four trouser parts (front/back, left/right).
@@ -223,16 +223,20 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 .map_err(|e| CliError::Message(format!("{}: {e}", body.display())))?;
             let measure_ms = t1.elapsed().as_secs_f64() * 1e3;
             if let Some(out) = &chart {
-                if !out.to_string_lossy().to_ascii_lowercase().ends_with(".svg") {
+                let svg = hakka_museum::body::chart::measurement_chart_svg(&mesh, &m);
+                let name = out.to_string_lossy().to_ascii_lowercase();
+                let bytes = if name.ends_with(".svg") {
+                    svg.into_bytes()
+                } else if name.ends_with(".png") {
+                    hakka_museum::picture::svg_to_png(&svg, 1.0)
+                        .map_err(|e| CliError::Message(format!("{}: {e}", out.display())))?
+                } else {
                     return Err(CliError::Message(format!(
-                        "{}: the chart is drawn as SVG; name the file .svg",
+                        "{}: the chart is drawn as SVG or PNG; name the file .svg or .png",
                         out.display()
                     )));
-                }
-                files::write_atomic(
-                    out,
-                    hakka_museum::body::chart::measurement_chart_svg(&mesh, &m).as_bytes(),
-                )?;
+                };
+                files::write_atomic(out, &bytes)?;
             }
             let mut segment_ms = None;
             let mut labels = None;

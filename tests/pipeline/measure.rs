@@ -225,6 +225,23 @@ fn the_chart_labels_every_measured_level() {
         assert!(svg.contains(&text), "missing '{text}'");
     }
     assert!(svg.matches("<circle").count() >= 2 * m.landmarks.len());
+    for row in ["肩宽 shoulder width", "臂长 arm length", "背长 back length"] {
+        assert!(svg.contains(row), "missing '{row}'");
+    }
+    // As a picture: drawn to the SVG's size, not blank, the silhouettes' colour present.
+    let png = hakka_museum::picture::svg_to_png(&svg, 1.0).unwrap();
+    let stats = hakka_museum::picture::picture_stats(&png).unwrap();
+    let w: f32 = svg
+        .split("width=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(stats.width, w.ceil() as u32);
+    assert!(stats.luminance_std > 20.0, "{stats:?}");
 }
 
 /// The arm and shoulder rules against the mannequin's own construction: its wrist joint and the
