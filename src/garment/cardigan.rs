@@ -14,7 +14,9 @@
 //!
 //! Face groups (the answer key of garment decomposition): `front_left` (the wearer's left front,
 //! +X), `front_right` (the wearer's right front, −X, which carries the placket), `back`,
-//! `sleeve_left`, `sleeve_right`, `collar` (when there is one) and `buttons`, in that order.
+//! `sleeve_left`, `sleeve_right`, `collar` (when there is one) and `buttons`, in that order. A
+//! sleeve is cut from the body across the arm at its underarm point, square to the upper arm
+//! (the seam where a sleeve extension is joined to a flat-cut jacket).
 
 use crate::body::parametric::{BodyShape, relax_on_surface};
 use crate::geom::clip::{clip, largest_component};
@@ -142,6 +144,9 @@ struct Shell<'a> {
     placket: Vec<Vec2>,
     placket_r: f32,
     clearance: f32,
+    /// The sleeve seams: the underarm point of each sleeve and the upper arm's direction, the
+    /// normal of the seam plane across the sleeve there.
+    seams: [(Vec3, Vec3); 2],
 }
 
 /// A small deterministic generator (SplitMix64) so folds depend only on the seed.
@@ -267,7 +272,52 @@ impl<'a> Shell<'a> {
             placket,
             placket_r,
             clearance: MIN_CLEARANCE + extra_ease * 0.5,
+            seams: [(Vec3::ZERO, Vec3::X); 2],
         }
+        .with_seams()
+    }
+
+    /// Places the sleeve seams. The underarm point is the apex of the gap between body and
+    /// sleeve in the vertical plane of the upper arm: going out along the upper arm, the highest
+    /// point where a line dropped from the arm's axis leaves the cloth.
+    fn with_seams(mut self) -> Self {
+        for i in 0..2 {
+            let up = self.sleeves[i][0];
+            let dir = (up.b - up.a).normalize();
+            let mut apex: Option<Vec3> = None;
+            for k in 0..=120 {
+                let c = up.a.lerp(up.b, k as f32 / 120.0);
+                let Some(j) =
+                    (1..=200).find(|&j| self.value(c - Vec3::Y * (0.004 * j as f32)) > 0.0)
+                else {
+                    continue;
+                };
+                let (mut lo, mut hi) = (0.004 * (j - 1) as f32, 0.004 * j as f32);
+                for _ in 0..12 {
+                    let mid = 0.5 * (lo + hi);
+                    if self.value(c - Vec3::Y * mid) > 0.0 {
+                        hi = mid
+                    } else {
+                        lo = mid
+                    }
+                }
+                let p = c - Vec3::Y * hi;
+                if apex.is_none_or(|a| p.y > a.y) {
+                    apex = Some(p);
+                }
+            }
+            self.seams[i] = (apex.unwrap_or(up.b), dir);
+        }
+        self
+    }
+
+    /// Whether `p` lies on sleeve `i` as cut: beyond the seam across the sleeve at the underarm
+    /// point, outside it, and near the sleeve's own surface.
+    fn on_sleeve(&self, i: usize, p: Vec3) -> bool {
+        let (apex, dir) = self.seams[i];
+        (p - apex).dot(dir) > 0.0
+            && (p.x - apex.x) * dir.x.signum() > 0.0
+            && self.sleeve_value(i, p) < 0.05
     }
 
     fn torso_value(&self, p: Vec3) -> f32 {
@@ -445,9 +495,9 @@ fn assign_groups(shell: &Shell, cloth: &TriMesh) -> TriMesh {
     for (f, _) in cloth.triangles.iter().enumerate() {
         let [a, b, c] = cloth.corners(f);
         let m = (a + b + c) / 3.0;
-        let g = if shell.is_sleeve(0, m) {
+        let g = if shell.on_sleeve(0, m) {
             3
-        } else if shell.is_sleeve(1, m) {
+        } else if shell.on_sleeve(1, m) {
             4
         } else {
             let th = shell.theta(m);

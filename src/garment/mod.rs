@@ -5,3 +5,5 @@ pub mod cardigan;
 pub mod fit_to_mesh;
 
 pub use cardigan::{CardiganStyle, Collar, Colour, GeneratedCardigan, Length, generate_cardigan};
+pub mod decompose;
+pub mod pattern;

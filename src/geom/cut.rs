@@ -30,16 +30,17 @@ pub fn split_along_sided(
     gap: f32,
 ) -> (TriMesh, Vec<bool>) {
     let mv: Vec<bool> = mesh.positions.iter().map(|&p| mask(p)).collect();
-    split_along_masked(mesh, h, &mv, gap)
+    let (out, sides, _) = split_along_masked(mesh, h, &mv, gap);
+    (out, sides)
 }
 
-/// As `split_along_sided`, with the mask given per vertex.
+/// As `split_along_sided`, with the mask given per vertex, and each output face's source face.
 pub fn split_along_masked(
     mesh: &TriMesh,
     h: impl Fn(Vec3) -> f32,
     mv: &[bool],
     gap: f32,
-) -> (TriMesh, Vec<bool>) {
+) -> (TriMesh, Vec<bool>, Vec<u32>) {
     let hv: Vec<f32> = mesh.positions.iter().map(|&p| h(p)).collect();
     let pos = |v: u32| hv[v as usize] >= 0.0;
     let is_cut = |a: u32, b: u32| pos(a) != pos(b) && mv[a as usize] && mv[b as usize];
@@ -124,7 +125,7 @@ pub fn split_along_masked(
                 .collect(),
         })
         .collect();
-    (out, sides)
+    (out, sides, face_of)
 }
 
 /// Splits `mesh` by `plane` into the part on its negative side and the part on its positive side;
@@ -252,7 +253,8 @@ pub fn cut_along_polyline(
             d < radius && !past_end && nq.dot(segs[i].3) > 0.3
         })
         .collect();
-    Ok(split_along_masked(mesh, h, &mask, gap))
+    let (out, sides, _) = split_along_masked(mesh, h, &mask, gap);
+    Ok((out, sides))
 }
 
 /// Signed distance in 2D from `q` to an open polyline: positive to the left of its direction.

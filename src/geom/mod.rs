@@ -3,6 +3,7 @@
 
 pub mod clip;
 pub mod cut;
+pub mod flatten;
 pub mod inside;
 pub mod intersect;
 pub mod io;

@@ -5,5 +5,6 @@ mod cardigan;
 mod cli;
 mod collection;
 mod data;
+mod decompose;
 mod io;
 mod measure;

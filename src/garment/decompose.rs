@@ -1,0 +1,1010 @@
+//! Garment decomposition (seed 001 "3D garment decomposition" and "Seam line generation",
+//! seed 000 §4.2): a top, from its mesh alone (upright, Y up, facing +Z, metres), cut into named
+//! patches — `sleeve_left`, `sleeve_right`, `back`, `front_left`, `front_right` and `collar` when
+//! there is one — with the twin seam lines where two patches were one cloth.
+//!
+//! Rules. The file's pieces are told apart first: the top is the largest piece reaching
+//! highest (trousers in the same file are left out), a collar is a separate band round the top
+//! of it, small closed pieces are trims (buttons). On the top, 200 horizontal slice loops find
+//! the **armpits**: coming down, the first level where a sleeve loop hangs free of the body loop
+//! on each side (for five levels in a row); the armpit point lies midway between the two loops.
+//! A cluster of planes through the armpit, each holding the front-back direction and turned in
+//! 5° steps, cuts a ring round the sleeve: the shortest ring is the **armhole**, and the sleeve is
+//! what lies beyond it. The rest is parted into front and back where it is as far forward as
+//! back (the middle of each slice loop's depth, the side seams and shoulder line), and the
+//! front into left and right at the centre front. Small holes (a scan's) are closed on a copy
+//! while the landmarks are found; the cuts then run on the garment as it is.
+
+use crate::geom::clip::keep_faces;
+use crate::geom::cut::split_along_masked;
+use crate::geom::mesh::TriMesh;
+use crate::geom::slice::{Plane, SliceLoop, slice, slice_horizontal};
+use glam::{DVec2, Vec3};
+use serde::Serialize;
+use std::collections::{BTreeMap, HashMap};
+
+/// The patches of a top, in this order.
+pub const PATCH_NAMES: [&str; 6] = [
+    "front_left",
+    "front_right",
+    "back",
+    "sleeve_left",
+    "sleeve_right",
+    "collar",
+];
+
+const LEVELS: usize = 200;
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum DecomposeError {
+    #[error("the garment has no faces")]
+    Empty,
+    #[error("the garment is {0:.2} m tall; a top is 0.25–1.6 m (check its unit)")]
+    Height(f32),
+    #[error(
+        "no armpit was found on the wearer's {0}: no sleeve hangs free of the body of the garment below the shoulders (is it a top with sleeves, upright with Y up?)"
+    )]
+    NoArmpit(&'static str),
+    #[error(
+        "no armhole was found round the {0} sleeve: every plane through the armpit also cut the body of the garment"
+    )]
+    NoArmhole(&'static str),
+}
+
+/// One patch: its mesh (the input's face groups carried through the cuts; a tube is cut open
+/// along its shortest line between rims, so it lies flat), its own texture chart (`mesh.uvs`,
+/// the flattened piece scaled into the unit square), and the flattened piece itself.
+#[derive(Clone, Debug)]
+pub struct Patch {
+    pub name: &'static str,
+    pub mesh: TriMesh,
+    /// Plane coordinates (m) per vertex: the pattern piece, upright (the garment's up is +v).
+    pub flat: Vec<glam::Vec2>,
+    /// Mean |L' − L| / L over the patch's edges, flattened against 3D.
+    pub edge_deviation: f64,
+    /// Edges counted in `edge_deviation`.
+    pub edges: usize,
+    /// Vertex pairs (a, b) that were one vertex before the patch was cut open to lie flat.
+    pub cut_pairs: Vec<(u32, u32)>,
+}
+
+/// Twin seam lines: where patches `a` and `b` were joined (or, for a collar, are to be sewn).
+/// `line_a` and `line_b` are vertex indices into each patch's mesh, in order along the seam;
+/// `pairs` match them (one to one, or one to many where one side is denser).
+#[derive(Clone, Debug, Serialize)]
+pub struct Seam {
+    pub a: &'static str,
+    pub b: &'static str,
+    pub line_a: Vec<u32>,
+    pub line_b: Vec<u32>,
+    pub pairs: Vec<(u32, u32)>,
+    pub one_to_many: bool,
+    pub length_a: f64,
+    pub length_b: f64,
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Timings {
+    pub landmarks: f64,
+    pub cut: f64,
+    pub seams: f64,
+    pub flatten: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Decomposition {
+    pub patches: Vec<Patch>,
+    pub seams: Vec<Seam>,
+    /// Small closed pieces (buttons) and other garments in the file, left as they are.
+    pub trims: TriMesh,
+    pub others: TriMesh,
+    pub landmarks: BTreeMap<&'static str, Vec3>,
+    pub timings_ms: Timings,
+}
+
+impl Decomposition {
+    pub fn patch(&self, name: &str) -> Option<&Patch> {
+        self.patches.iter().find(|p| p.name == name)
+    }
+    /// Mean |L' − L| / L over the edges of every patch.
+    pub fn mean_abs_edge_deviation(&self) -> f64 {
+        let edges: usize = self.patches.iter().map(|p| p.edges).sum();
+        self.patches
+            .iter()
+            .map(|p| p.edge_deviation * p.edges as f64)
+            .sum::<f64>()
+            / edges.max(1) as f64
+    }
+}
+
+fn ms(t: std::time::Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+/// A slice chain as a polygon in (x, z), open chains closed by their chord.
+struct Chain {
+    poly: Vec<DVec2>,
+    perimeter: f64,
+    x_range: (f64, f64),
+    z_range: (f64, f64),
+    centroid: DVec2,
+}
+
+impl Chain {
+    fn new(l: &SliceLoop) -> Chain {
+        let poly = l.project(&Plane::horizontal(0.0));
+        let xs = poly.iter().map(|p| p.x);
+        let zs = poly.iter().map(|p| p.y);
+        let range = |it: &mut dyn Iterator<Item = f64>| {
+            it.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)))
+        };
+        let c = poly.iter().copied().sum::<DVec2>() / poly.len().max(1) as f64;
+        Chain {
+            perimeter: l.perimeter(),
+            x_range: range(&mut xs.into_iter()),
+            z_range: range(&mut zs.into_iter()),
+            centroid: c,
+            poly,
+        }
+    }
+    fn spans(&self, x: f64) -> bool {
+        self.x_range.0 <= x && x <= self.x_range.1
+    }
+}
+
+/// Slice chains with fragments joined: open chains whose ends lie within `tol` of each other
+/// are chained end to end (a scan's holes and a mesh's unwelded seams break loops); a chain
+/// whose two ends then meet within `tol` counts as closed.
+fn join_chains(loops: Vec<SliceLoop>, tol: f32) -> Vec<SliceLoop> {
+    let (mut closed, mut open): (Vec<SliceLoop>, Vec<SliceLoop>) =
+        loops.into_iter().partition(|l| l.closed);
+    while let Some(mut cur) = open.pop() {
+        loop {
+            let end = cur.points.last().expect("points").position;
+            let start = cur.points[0].position;
+            if cur.points.len() > 2 && end.distance(start) < tol {
+                cur.closed = true;
+                break;
+            }
+            // The open chain with an end nearest this chain's end.
+            let best = open
+                .iter()
+                .enumerate()
+                .flat_map(|(i, l)| {
+                    [
+                        (i, false, l.points[0].position.distance(end)),
+                        (
+                            i,
+                            true,
+                            l.points.last().expect("points").position.distance(end),
+                        ),
+                    ]
+                })
+                .filter(|c| c.2 < tol)
+                .min_by(|a, b| a.2.total_cmp(&b.2));
+            match best {
+                Some((i, reversed, _)) => {
+                    let mut next = open.swap_remove(i);
+                    if reversed {
+                        next.points.reverse();
+                    }
+                    cur.points.extend(next.points);
+                }
+                None => break,
+            }
+        }
+        closed.push(cur);
+    }
+    closed
+}
+
+/// The body loop and the free sleeve loops (left, right) of one level.
+struct Level {
+    y: f32,
+    chains: Vec<Chain>,
+    torso: Option<usize>,
+    sleeves: [Option<usize>; 2],
+}
+
+fn levels_of(mesh: &TriMesh, x0: f64) -> Vec<Level> {
+    let bb = mesh.bounding_box();
+    let heights: Vec<f32> = (0..LEVELS)
+        .map(|k| bb.min.y + (k as f32 + 0.5) * bb.size().y / LEVELS as f32)
+        .collect();
+    slice_horizontal(&mesh.positions, &mesh.triangles, &heights)
+        .into_iter()
+        .zip(&heights)
+        .map(|(loops, &y)| {
+            let chains: Vec<Chain> = join_chains(loops, 0.02)
+                .iter()
+                .filter(|l| l.points.len() >= 3)
+                .map(Chain::new)
+                .collect();
+            let torso = chains
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.spans(x0))
+                .max_by(|a, b| a.1.perimeter.total_cmp(&b.1.perimeter))
+                .map(|(i, _)| i);
+            let sleeve = |sign: f64| {
+                chains
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, c)| {
+                        Some(*i) != torso
+                            && !c.spans(x0)
+                            && (c.centroid.x - x0) * sign > 0.0
+                            && c.perimeter > 0.08
+                    })
+                    .max_by(|a, b| a.1.perimeter.total_cmp(&b.1.perimeter))
+                    .map(|(i, _)| i)
+            };
+            Level {
+                y,
+                torso,
+                sleeves: [sleeve(1.0), sleeve(-1.0)],
+                chains,
+            }
+        })
+        .collect()
+}
+
+/// Closes boundary loops shorter than `max_perimeter` with a fan round their centre (on a copy,
+/// for finding landmarks on a scan with holes).
+fn close_small_holes(mesh: &TriMesh, max_perimeter: f32) -> TriMesh {
+    let mut out = TriMesh::new(mesh.positions.clone(), mesh.triangles.clone());
+    for lp in mesh.boundary_loops() {
+        let pts: Vec<Vec3> = lp.iter().map(|&v| mesh.positions[v as usize]).collect();
+        let per: f32 = (0..pts.len())
+            .map(|i| pts[i].distance(pts[(i + 1) % pts.len()]))
+            .sum();
+        if per >= max_perimeter || pts.len() < 3 {
+            continue;
+        }
+        let c = out.positions.len() as u32;
+        out.positions
+            .push(pts.iter().copied().sum::<Vec3>() / pts.len() as f32);
+        for i in 0..lp.len() {
+            // Boundary loops run with the faces on their left: the fan runs the other way.
+            out.triangles.push([lp[(i + 1) % lp.len()], lp[i], c]);
+        }
+    }
+    out
+}
+
+struct Sleeve {
+    armpit: Vec3,
+    shoulder: Vec3,
+    normal: Vec3,
+    ring_centre: Vec3,
+    ring_radius: f32,
+}
+
+/// Finds the armpit, the shoulder point above it and the armhole plane of one side.
+fn find_sleeve(
+    work: &TriMesh,
+    levels: &[Level],
+    x0: f64,
+    side: usize,
+) -> Result<Sleeve, DecomposeError> {
+    let sign = if side == 0 { 1.0 } else { -1.0 };
+    let name = if side == 0 { "left" } else { "right" };
+    let n = levels.len();
+    // From the top down: the first level where the sleeve hangs free for five levels running.
+    let free = |k: usize| levels[k].torso.is_some() && levels[k].sleeves[side].is_some();
+    let k_a = (n / 4..(n * 19 / 20))
+        .rev()
+        .find(|&k| k >= 4 && (k - 4..=k).all(free))
+        .ok_or(DecomposeError::NoArmpit(name))?;
+    let lv = &levels[k_a];
+    let sl = &lv.chains[lv.sleeves[side].expect("free")];
+    let to = &lv.chains[lv.torso.expect("free")];
+    let inner = sl
+        .poly
+        .iter()
+        .min_by(|a, b| ((a.x - x0) * sign).total_cmp(&((b.x - x0) * sign)))
+        .copied()
+        .expect("a chain has points");
+    let outer_torso = to
+        .poly
+        .iter()
+        .filter(|p| (p.x - x0) * sign > 0.0)
+        .min_by(|a, b| a.distance(inner).total_cmp(&b.distance(inner)))
+        .copied()
+        .unwrap_or(inner);
+    let mid = (inner + outer_torso) * 0.5;
+    let armpit = Vec3::new(mid.x as f32, lv.y, mid.y as f32);
+    // The shoulder point: the top of the garment above the armpit.
+    let band = |p: &Vec3| ((p.x - armpit.x).abs()) < 0.015;
+    let shoulder = work
+        .positions
+        .iter()
+        .filter(|p| band(p))
+        .copied()
+        .max_by(|a, b| a.y.total_cmp(&b.y))
+        .unwrap_or(armpit + Vec3::Y * 0.15);
+    // The armhole: the shortest ring round the sleeve cut by a plane through the armpit.
+    let reach = 0.45f32;
+    let near: Vec<[u32; 3]> = work
+        .triangles
+        .iter()
+        .copied()
+        .filter(|t| {
+            t.iter().all(|&v| {
+                let p = work.positions[v as usize];
+                p.distance(armpit) < reach && (p.x - armpit.x) * sign as f32 > -0.08
+            })
+        })
+        .collect();
+    let mut best: Option<(f64, Vec3, Vec3, f32)> = None;
+    for step in 0..=24 {
+        let phi = (-75.0f32 + 5.0 * step as f32).to_radians();
+        let normal = Vec3::new(sign as f32 * phi.cos(), phi.sin(), 0.0);
+        let plane = Plane {
+            origin: armpit,
+            normal,
+        };
+        for l in join_chains(slice(&work.positions, &near, &plane), 0.02) {
+            // A ring round a sleeve: closed, and at least as long as a wrist is round.
+            if !l.closed || l.points.len() < 6 || l.perimeter() < 0.15 {
+                continue;
+            }
+            // The ring through the armpit, round the sleeve (its centre beyond the armpit).
+            let through = l
+                .positions()
+                .map(|p| p.distance(armpit))
+                .fold(f32::MAX, f32::min)
+                < 0.03;
+            let c = l.centroid();
+            if !through || (c.x - armpit.x) * (sign as f32) < 0.0 {
+                continue;
+            }
+            let per = l.perimeter();
+            let radius = l.positions().map(|p| p.distance(c)).fold(0.0, f32::max);
+            if best.is_none_or(|b| per < b.0) {
+                best = Some((per, normal, c, radius));
+            }
+        }
+    }
+    let (_, normal, ring_centre, ring_radius) = best.ok_or(DecomposeError::NoArmhole(name))?;
+    Ok(Sleeve {
+        armpit,
+        shoulder,
+        normal,
+        ring_centre,
+        ring_radius,
+    })
+}
+
+/// Which piece each face of `mesh` is in, and the pieces' areas.
+fn components_of(mesh: &TriMesh) -> Vec<Vec<u32>> {
+    mesh.connected_components()
+}
+
+fn area_of(mesh: &TriMesh, faces: &[u32]) -> f64 {
+    faces
+        .iter()
+        .map(|&f| mesh.face_area(f as usize) as f64)
+        .sum()
+}
+
+pub fn decompose(garment: &TriMesh) -> Result<Decomposition, DecomposeError> {
+    if garment.triangles.is_empty() {
+        return Err(DecomposeError::Empty);
+    }
+    let t0 = std::time::Instant::now();
+    // The file's pieces: the top, a collar, trims, other garments.
+    let comps = components_of(garment);
+    let areas: Vec<f64> = comps.iter().map(|c| area_of(garment, c)).collect();
+    let largest = areas.iter().copied().fold(0.0, f64::max);
+    let top_of = |c: &Vec<u32>| {
+        c.iter()
+            .flat_map(|&f| garment.triangles[f as usize])
+            .map(|v| garment.positions[v as usize].y)
+            .fold(f32::MIN, f32::max)
+    };
+    let main = (0..comps.len())
+        .filter(|&i| areas[i] >= 0.2 * largest)
+        .max_by(|&a, &b| top_of(&comps[a]).total_cmp(&top_of(&comps[b])))
+        .ok_or(DecomposeError::Empty)?;
+    let main_faces = &comps[main];
+    let top = keep_faces(garment, main_faces);
+    let bb = top.bounding_box();
+    let h = bb.size().y;
+    if !(0.25..=1.6).contains(&h) {
+        return Err(DecomposeError::Height(h));
+    }
+    let x0 = bb.center().x as f64;
+    let mut collar_faces = Vec::new();
+    let mut trim_faces = Vec::new();
+    let mut cloth_faces: Vec<u32> = main_faces.clone();
+    let mut other_faces = Vec::new();
+    for (i, c) in comps.iter().enumerate() {
+        if i == main {
+            continue;
+        }
+        let sub = garment.submesh(c);
+        let cb = sub.bounding_box();
+        let inside_top = cb.min.x >= bb.min.x - 0.05
+            && cb.max.x <= bb.max.x + 0.05
+            && cb.min.y >= bb.min.y - 0.05
+            && cb.max.y <= bb.max.y + 0.15;
+        let closed = sub.edge_adjacency().boundary_edges().next().is_none();
+        if !inside_top {
+            other_faces.extend_from_slice(c);
+        } else if !closed
+            && areas[i] >= 0.003 * areas[main]
+            && cb.min.y > bb.min.y + 0.75 * h
+            && (cb.min.x as f64) < x0
+            && (cb.max.x as f64) > x0
+        {
+            collar_faces.extend_from_slice(c);
+        } else if closed {
+            trim_faces.extend_from_slice(c);
+        } else {
+            // A loose scrap of the cloth itself (a scan's): it joins the patches.
+            cloth_faces.extend_from_slice(c);
+        }
+    }
+    cloth_faces.sort_unstable();
+    let cloth = keep_faces(garment, &cloth_faces);
+    // Landmarks on a copy with its small holes closed.
+    let work = close_small_holes(&top, 0.12);
+    let levels = levels_of(&work, x0);
+    let sleeves = [
+        find_sleeve(&work, &levels, x0, 0)?,
+        find_sleeve(&work, &levels, x0, 1)?,
+    ];
+    // The middle of the body's depth, level by level (front/back parting).
+    let mids: Vec<(f32, f32)> = levels
+        .iter()
+        .filter_map(|lv| {
+            lv.torso.map(|i| {
+                let c = &lv.chains[i];
+                (lv.y, (0.5 * (c.z_range.0 + c.z_range.1)) as f32)
+            })
+        })
+        .collect();
+    let z_mid = |y: f32| -> f32 {
+        match mids.partition_point(|m| m.0 < y) {
+            0 => mids.first().map_or(0.0, |m| m.1),
+            i if i >= mids.len() => mids.last().map_or(0.0, |m| m.1),
+            i => {
+                let (a, b) = (mids[i - 1], mids[i]);
+                let t = (y - a.0) / (b.0 - a.0).max(1e-9);
+                a.1 + (b.1 - a.1) * t
+            }
+        }
+    };
+    let mut landmarks = BTreeMap::new();
+    for (s, name) in [(0, "left"), (1, "right")] {
+        let key = |what: &str| -> &'static str {
+            match (what, name) {
+                ("armpit", "left") => "armpit_left",
+                ("armpit", _) => "armpit_right",
+                ("shoulder", "left") => "shoulder_left",
+                _ => "shoulder_right",
+            }
+        };
+        landmarks.insert(key("armpit"), sleeves[s].armpit);
+        landmarks.insert(key("shoulder"), sleeves[s].shoulder);
+    }
+    let landmarks_ms = ms(t0);
+    let t1 = std::time::Instant::now();
+    // The cuts: each sleeve at its armhole, then front from back, then the front at its centre.
+    const BODY: u8 = u8::MAX;
+    const FRONT: u8 = u8::MAX - 1;
+    let mut cut = cloth;
+    let mut part: Vec<u8> = vec![BODY; cut.triangles.len()];
+    let vertices_of = |mesh: &TriMesh, part: &[u8], want: u8| -> Vec<bool> {
+        let mut m = vec![false; mesh.positions.len()];
+        for (f, t) in mesh.triangles.iter().enumerate() {
+            if part[f] == want {
+                for &v in t {
+                    m[v as usize] = true;
+                }
+            }
+        }
+        m
+    };
+    let centre_of = |mesh: &TriMesh, f: usize| {
+        let [a, b, c] = mesh.corners(f);
+        (a + b + c) / 3.0
+    };
+    for (s, sl) in sleeves.iter().enumerate() {
+        let sign = if s == 0 { 1.0 } else { -1.0 };
+        let reach = 1.5 * sl.ring_radius + 0.02;
+        let mut mask = vertices_of(&cut, &part, BODY);
+        for (m, p) in mask.iter_mut().zip(&cut.positions) {
+            *m &= p.distance(sl.ring_centre) < reach;
+        }
+        let (next, _, src) =
+            split_along_masked(&cut, |p| (p - sl.armpit).dot(sl.normal), &mask, 0.0);
+        part = src.iter().map(|&f| part[f as usize]).collect();
+        cut = next;
+        // The sleeve: the largest body piece beyond the armhole on its side (scraps of a torn
+        // scan are placed at the end).
+        let beyond =
+            |c: Vec3| (c - sl.armpit).dot(sl.normal) > 0.0 && (c.x - sl.armpit.x) * sign > 0.0;
+        let comps = cut.connected_components();
+        let body_comps: Vec<&Vec<u32>> = comps
+            .iter()
+            .filter(|c| part[c[0] as usize] == BODY)
+            .collect();
+        let biggest = body_comps.iter().map(|c| c.len()).max().unwrap_or(0);
+        if let Some(sleeve) = body_comps
+            .iter()
+            .filter(|c| c.len() < biggest)
+            .filter(|c| {
+                let centre =
+                    c.iter().map(|&f| centre_of(&cut, f as usize)).sum::<Vec3>() / c.len() as f32;
+                beyond(centre)
+            })
+            .max_by_key(|c| c.len())
+        {
+            for &f in sleeve.iter() {
+                part[f as usize] = 3 + s as u8;
+            }
+        }
+    }
+    // Front from back, on the body only.
+    let mask = vertices_of(&cut, &part, BODY);
+    let (next, _, src) = split_along_masked(&cut, |p| p.z - z_mid(p.y), &mask, 0.0);
+    part = src.iter().map(|&f| part[f as usize]).collect();
+    cut = next;
+    for (f, p) in part.iter_mut().enumerate() {
+        if *p == BODY {
+            let c = centre_of(&cut, f);
+            *p = if c.z < z_mid(c.y) { 2 } else { FRONT };
+        }
+    }
+    // The front at its centre.
+    let mask = vertices_of(&cut, &part, FRONT);
+    let (next, _, src) = split_along_masked(&cut, |p| p.x - x0 as f32, &mask, 0.0);
+    part = src.iter().map(|&f| part[f as usize]).collect();
+    cut = next;
+    for (f, p) in part.iter_mut().enumerate() {
+        if *p == FRONT {
+            *p = if centre_of(&cut, f).x as f64 >= x0 {
+                0
+            } else {
+                1
+            };
+        }
+    }
+    place_scraps(&cut, &mut part);
+    let mut patches = Vec::new();
+    for (i, name) in PATCH_NAMES[..5].iter().enumerate() {
+        let faces: Vec<u32> = (0..part.len() as u32)
+            .filter(|&f| part[f as usize] == i as u8)
+            .collect();
+        if !faces.is_empty() {
+            patches.push((*name, keep_faces(&cut, &faces)));
+        }
+    }
+    if !collar_faces.is_empty() {
+        collar_faces.sort_unstable();
+        patches.push(("collar", keep_faces(garment, &collar_faces)));
+    }
+    let cut_ms = ms(t1);
+    let t3 = std::time::Instant::now();
+    let mut patches: Vec<Patch> = patches
+        .into_iter()
+        .map(|(name, mesh)| flatten_patch(name, &mesh))
+        .collect();
+    let flatten_ms = ms(t3);
+    let t2 = std::time::Instant::now();
+    let mut seams = find_seams(&mut patches);
+    for p in &patches {
+        if !p.cut_pairs.is_empty() {
+            let (line_a, line_b): (Vec<u32>, Vec<u32>) = p.cut_pairs.iter().copied().unzip();
+            seams.push(Seam {
+                a: p.name,
+                b: p.name,
+                length_a: polyline_length(&p.mesh, &line_a),
+                length_b: polyline_length(&p.mesh, &line_b),
+                pairs: p.cut_pairs.clone(),
+                line_a,
+                line_b,
+                one_to_many: false,
+            });
+        }
+    }
+    let seams_ms = ms(t2);
+    trim_faces.sort_unstable();
+    other_faces.sort_unstable();
+    Ok(Decomposition {
+        patches,
+        seams,
+        trims: keep_faces(garment, &trim_faces),
+        others: keep_faces(garment, &other_faces),
+        landmarks,
+        timings_ms: Timings {
+            landmarks: landmarks_ms,
+            cut: cut_ms,
+            seams: seams_ms,
+            flatten: flatten_ms,
+        },
+    })
+}
+
+/// Scraps (pieces under 1 % of the faces, as a torn scan leaves) take the part of the nearest
+/// face of a larger piece.
+fn place_scraps(mesh: &TriMesh, part: &mut [u8]) {
+    let comps = mesh.connected_components();
+    let limit = mesh.triangles.len() / 100;
+    let centre = |f: u32| {
+        let [a, b, c] = mesh.corners(f as usize);
+        (a + b + c) / 3.0
+    };
+    const CELL: f32 = 0.03;
+    let cell = |p: Vec3| (p / CELL).floor().as_ivec3();
+    let mut grid: HashMap<glam::IVec3, Vec<u32>> = HashMap::new();
+    let mut scraps = Vec::new();
+    for c in &comps {
+        if c.len() <= limit {
+            scraps.extend_from_slice(c);
+        } else {
+            for &f in c {
+                grid.entry(cell(centre(f))).or_default().push(f);
+            }
+        }
+    }
+    for f in scraps {
+        let p = centre(f);
+        let c = cell(p);
+        let mut best = (f32::MAX, None);
+        for dx in -2..=2 {
+            for dy in -2..=2 {
+                for dz in -2..=2 {
+                    for &g in grid
+                        .get(&(c + glam::IVec3::new(dx, dy, dz)))
+                        .into_iter()
+                        .flatten()
+                    {
+                        let d = centre(g).distance_squared(p);
+                        if d < best.0 {
+                            best = (d, Some(g));
+                        }
+                    }
+                }
+            }
+        }
+        if let Some(g) = best.1 {
+            part[f as usize] = part[g as usize];
+        }
+    }
+}
+
+fn bits(p: Vec3) -> [u32; 3] {
+    p.to_array().map(f32::to_bits)
+}
+
+fn polyline_length(mesh: &TriMesh, line: &[u32]) -> f64 {
+    line.windows(2)
+        .map(|w| mesh.positions[w[0] as usize].distance(mesh.positions[w[1] as usize]) as f64)
+        .sum()
+}
+
+/// Runs of consecutive loop vertices for which `keep` holds (a loop wholly kept is one run).
+fn runs(lp: &[u32], keep: impl Fn(u32) -> bool) -> Vec<Vec<u32>> {
+    let n = lp.len();
+    let Some(start) = (0..n).find(|&i| !keep(lp[i])) else {
+        let mut all = lp.to_vec();
+        all.push(lp[0]);
+        return vec![all];
+    };
+    let mut out = Vec::new();
+    let mut run: Vec<u32> = Vec::new();
+    for k in 1..=n {
+        let v = lp[(start + k) % n];
+        if keep(v) {
+            run.push(v);
+        } else if !run.is_empty() {
+            out.push(std::mem::take(&mut run));
+        }
+    }
+    if !run.is_empty() {
+        out.push(run);
+    }
+    out
+}
+
+/// Pairs two lines by arc-length fraction: every vertex of the denser line to the nearest
+/// vertex of the other (one to one when they have equal counts).
+fn pair_by_fraction(ma: &TriMesh, a: &[u32], mb: &TriMesh, b: &[u32]) -> Vec<(u32, u32)> {
+    let fractions = |m: &TriMesh, l: &[u32]| -> Vec<f64> {
+        let mut acc = vec![0.0];
+        for w in l.windows(2) {
+            let d = m.positions[w[0] as usize].distance(m.positions[w[1] as usize]) as f64;
+            acc.push(acc.last().unwrap() + d);
+        }
+        let total = acc.last().copied().unwrap_or(0.0).max(1e-12);
+        acc.iter().map(|x| x / total).collect()
+    };
+    let (fa, fb) = (fractions(ma, a), fractions(mb, b));
+    let nearest = |f: f64, fs: &[f64]| -> usize {
+        let i = fs.partition_point(|&x| x < f).min(fs.len() - 1);
+        if i > 0 && (fs[i - 1] - f).abs() < (fs[i] - f).abs() {
+            i - 1
+        } else {
+            i
+        }
+    };
+    if a.len() >= b.len() {
+        (0..a.len())
+            .map(|i| (a[i], b[nearest(fa[i], &fb)]))
+            .collect()
+    } else {
+        (0..b.len())
+            .map(|j| (a[nearest(fb[j], &fa)], b[j]))
+            .collect()
+    }
+}
+
+/// The twin seam lines between every two patches: where a cut parted them, their rims share
+/// points exactly (one to one); a separate collar is matched to the neckline within 5 mm (one
+/// to many where the counts differ).
+fn find_seams(patches: &mut [Patch]) -> Vec<Seam> {
+    let mut loops: Vec<Vec<Vec<u32>>> = patches.iter().map(|p| p.mesh.boundary_loops()).collect();
+    let mut at: HashMap<[u32; 3], Vec<(usize, u32)>> = HashMap::new();
+    for (i, ls) in loops.iter().enumerate() {
+        for l in ls {
+            for &v in l {
+                at.entry(bits(patches[i].mesh.positions[v as usize]))
+                    .or_default()
+                    .push((i, v));
+            }
+        }
+    }
+    let mut seams = Vec::new();
+    for i in 0..patches.len() {
+        for j in i + 1..patches.len() {
+            let (mi, mj) = (&patches[i].mesh, &patches[j].mesh);
+            let twin = |v: u32| -> Option<u32> {
+                at.get(&bits(mi.positions[v as usize]))?
+                    .iter()
+                    .find(|(p, _)| *p == j)
+                    .map(|&(_, w)| w)
+            };
+            let mut found = false;
+            for l in &loops[i] {
+                for run in runs(l, |v| twin(v).is_some()) {
+                    if run.len() < 2 {
+                        continue;
+                    }
+                    let line_b: Vec<u32> = run.iter().map(|&v| twin(v).expect("kept")).collect();
+                    found = true;
+                    seams.push(Seam {
+                        a: patches[i].name,
+                        b: patches[j].name,
+                        pairs: run.iter().copied().zip(line_b.iter().copied()).collect(),
+                        length_a: polyline_length(mi, &run),
+                        length_b: polyline_length(mj, &line_b),
+                        line_a: run,
+                        line_b,
+                        one_to_many: false,
+                    });
+                }
+            }
+            if found || (patches[i].name != "collar" && patches[j].name != "collar") {
+                continue;
+            }
+            // The collar against a body patch's neckline.
+            let (ci, bi) = if patches[i].name == "collar" {
+                (i, j)
+            } else {
+                (j, i)
+            };
+            let neck = {
+                let (mc, mb) = (&patches[ci].mesh, &patches[bi].mesh);
+                let near_collar = |v: u32| {
+                    let p = mb.positions[v as usize];
+                    loops[ci]
+                        .iter()
+                        .flatten()
+                        .any(|&w| mc.positions[w as usize].distance(p) < 0.005)
+                };
+                let Some(neck) = loops[bi]
+                    .iter()
+                    .flat_map(|l| runs(l, near_collar))
+                    .max_by_key(|r| r.len())
+                    .filter(|r| r.len() >= 2)
+                else {
+                    continue;
+                };
+                neck
+            };
+            // The collar's rim between the points nearest the neckline's ends, put into the
+            // collar's rim as vertices so both lines span the same stretch.
+            let ends = [neck[0], *neck.last().expect("two or more")]
+                .map(|v| patches[bi].mesh.positions[v as usize]);
+            let mut end_vertex = [0u32; 2];
+            for (k, &q) in ends.iter().enumerate() {
+                end_vertex[k] = insert_on_boundary(&mut patches[ci].mesh, q);
+            }
+            loops[ci] = patches[ci].mesh.boundary_loops();
+            let (mc, mb) = (&patches[ci].mesh, &patches[bi].mesh);
+            let Some(rim) = loops[ci]
+                .iter()
+                .find(|l| l.contains(&end_vertex[0]) && l.contains(&end_vertex[1]))
+            else {
+                continue;
+            };
+            let n = rim.len();
+            let s = rim.iter().position(|&v| v == end_vertex[0]).expect("found");
+            let e = rim.iter().position(|&v| v == end_vertex[1]).expect("found");
+            let forward: Vec<u32> = (0..=((e + n - s) % n)).map(|k| rim[(s + k) % n]).collect();
+            let backward: Vec<u32> = (0..=((s + n - e) % n))
+                .map(|k| rim[(s + n - k) % n])
+                .collect();
+            // The stretch that runs along the neckline (its middle near the neckline's middle).
+            let mid = mb.positions[neck[neck.len() / 2] as usize];
+            let off = |l: &[u32]| mc.positions[l[l.len() / 2] as usize].distance(mid);
+            let line_c = if off(&forward) <= off(&backward) {
+                forward
+            } else {
+                backward
+            };
+            let (line_a, line_b, ma, mbb) = if ci == i {
+                (line_c, neck, mc, mb)
+            } else {
+                (neck, line_c, mb, mc)
+            };
+            let pairs = pair_by_fraction(ma, &line_a, mbb, &line_b);
+            seams.push(Seam {
+                a: patches[i].name,
+                b: patches[j].name,
+                one_to_many: line_a.len() != line_b.len(),
+                length_a: polyline_length(ma, &line_a),
+                length_b: polyline_length(mbb, &line_b),
+                pairs,
+                line_a,
+                line_b,
+            });
+        }
+    }
+    seams
+}
+
+/// The boundary vertex of `mesh` at the point of its boundary nearest `q`: an existing vertex
+/// within 0.1 mm, else a new one splitting the boundary edge there (and its triangle).
+fn insert_on_boundary(mesh: &mut TriMesh, q: Vec3) -> u32 {
+    let adjacency = mesh.edge_adjacency();
+    let mut best: Option<(f32, (u32, u32), f32)> = None;
+    for (a, b) in adjacency.boundary_edges() {
+        let (pa, pb) = (mesh.positions[a as usize], mesh.positions[b as usize]);
+        let ab = pb - pa;
+        let t = ((q - pa).dot(ab) / ab.length_squared().max(1e-20)).clamp(0.0, 1.0);
+        let d = (pa + ab * t).distance(q);
+        if best.is_none_or(|b| d < b.0) {
+            best = Some((d, (a, b), t));
+        }
+    }
+    let Some((_, (a, b), t)) = best else {
+        return 0;
+    };
+    let (pa, pb) = (mesh.positions[a as usize], mesh.positions[b as usize]);
+    let len = pa.distance(pb);
+    if t * len < 1e-4 {
+        return a;
+    }
+    if (1.0 - t) * len < 1e-4 {
+        return b;
+    }
+    let v = mesh.positions.len() as u32;
+    mesh.positions.push(pa.lerp(pb, t));
+    if let Some(uv) = mesh.uvs.as_mut() {
+        let u = uv[a as usize].lerp(uv[b as usize], t);
+        uv.push(u);
+    }
+    mesh.normals = None;
+    let f = adjacency.faces_of_edge[&(a.min(b), a.max(b))][0] as usize;
+    let tri = mesh.triangles[f];
+    let k = (0..3)
+        .find(|&k| {
+            let (x, y) = (tri[k], tri[(k + 1) % 3]);
+            (x == a && y == b) || (x == b && y == a)
+        })
+        .expect("the face has the edge");
+    let (x, y, z) = (tri[k], tri[(k + 1) % 3], tri[(k + 2) % 3]);
+    mesh.triangles[f] = [x, v, z];
+    mesh.triangles.push([v, y, z]);
+    for g in mesh.groups.iter_mut() {
+        if g.faces.contains(&(f as u32)) {
+            g.faces.push(mesh.triangles.len() as u32 - 1);
+        }
+    }
+    v
+}
+
+/// Flattens each piece of a patch, stands it upright (the garment's up along +v) and lays the
+/// pieces side by side; the patch's texture chart is that layout scaled into the unit square.
+fn flatten_patch(name: &'static str, mesh: &TriMesh) -> Patch {
+    use crate::geom::flatten::flatten;
+    use glam::Vec2;
+    let mut out = TriMesh::default();
+    let mut flat: Vec<Vec2> = Vec::new();
+    let mut cut_pairs = Vec::new();
+    let (mut dev_sum, mut edges) = (0.0, 0usize);
+    let mut x_at = 0.0f32;
+    for comp in mesh.connected_components() {
+        let piece = keep_faces(mesh, &comp);
+        let base = out.positions.len() as u32;
+        let (pm, mut uv, pairs, dev) = match flatten(&piece) {
+            Ok(f) => (f.mesh, f.uv, f.cut_pairs, f.mean_abs_edge_deviation),
+            // A closed scrap: keep it, projected (it counts with its distortion).
+            Err(_) => {
+                let uv: Vec<Vec2> = piece
+                    .positions
+                    .iter()
+                    .map(|p| Vec2::new(p.x, p.y))
+                    .collect();
+                let d = crate::geom::flatten::edge_deviation(&piece, &uv);
+                (piece.clone(), uv, Vec::new(), d)
+            }
+        };
+        // Upright: the garment's y increases along +v (area-weighted gradient of y).
+        let mut g = Vec2::ZERO;
+        for (f, t) in pm.triangles.iter().enumerate() {
+            let [a, b, c] = t.map(|v| uv[v as usize]);
+            let [ya, yb, yc] = t.map(|v| pm.positions[v as usize].y);
+            let (e1, e2) = (b - a, c - a);
+            let det = e1.perp_dot(e2);
+            if det.abs() < 1e-12 {
+                continue;
+            }
+            // ∇y in the plane: solve [e1 e2]^T ∇ = (yb − ya, yc − ya).
+            let grad = Vec2::new(
+                (e2.y * (yb - ya) - e1.y * (yc - ya)) / det,
+                (-e2.x * (yb - ya) + e1.x * (yc - ya)) / det,
+            );
+            g += grad * pm.face_area(f);
+        }
+        let angle = if g.length() > 1e-9 {
+            std::f32::consts::FRAC_PI_2 - g.y.atan2(g.x)
+        } else {
+            0.0
+        };
+        let rot = Vec2::from_angle(angle);
+        for p in uv.iter_mut() {
+            *p = rot.rotate(*p);
+        }
+        let (lo, hi) = uv
+            .iter()
+            .fold((Vec2::MAX, Vec2::MIN), |(a, b), p| (a.min(*p), b.max(*p)));
+        for p in uv.iter_mut() {
+            *p = *p - lo + Vec2::new(x_at, 0.0);
+        }
+        x_at += (hi - lo).x + 0.02;
+        let n_edges = {
+            let mut e = std::collections::HashSet::new();
+            for t in &pm.triangles {
+                for k in 0..3 {
+                    e.insert(crate::geom::mesh::edge_key(t[k], t[(k + 1) % 3]));
+                }
+            }
+            e.len()
+        };
+        dev_sum += dev * n_edges as f64;
+        edges += n_edges;
+        cut_pairs.extend(pairs.iter().map(|&(a, b)| (a + base, b + base)));
+        let mut pm = pm;
+        pm.uvs = None;
+        out.append(&pm);
+        flat.extend(uv);
+    }
+    let (lo, hi) = flat
+        .iter()
+        .fold((Vec2::MAX, Vec2::MIN), |(a, b), p| (a.min(*p), b.max(*p)));
+    let span = (hi - lo).max_element().max(1e-9);
+    out.uvs = Some(flat.iter().map(|p| (*p - lo) / span).collect());
+    Patch {
+        name,
+        mesh: out,
+        flat,
+        edge_deviation: dev_sum / edges.max(1) as f64,
+        edges,
+        cut_pairs,
+    }
+}

@@ -1,0 +1,231 @@
+//! The pattern sheet: every flattened patch laid out on one page, to scale (1 SVG unit = 1 mm,
+//! the page sized in millimetres so it prints true), with its name in both languages, its seam
+//! lines coloured seam by seam, matching notches at a quarter, half and three quarters of each
+//! seam on both of its twin lines, a 5 cm grid and a 10 cm ruler with centimetre ticks.
+
+use super::decompose::{Decomposition, Patch};
+use glam::Vec2;
+use std::fmt::Write;
+
+const GAP_MM: f32 = 40.0;
+const MARGIN_MM: f32 = 30.0;
+const PALETTE: [&str; 8] = [
+    "#1f4e8c", "#b8322a", "#2e7d32", "#8e44ad", "#d35400", "#00838f", "#6d4c41", "#c2185b",
+];
+
+fn names(patch: &str) -> (&'static str, &'static str) {
+    match patch {
+        "front_left" => ("左前片", "front left"),
+        "front_right" => ("右前片 大襟", "front right"),
+        "back" => ("后片", "back"),
+        "sleeve_left" => ("左袖", "left sleeve"),
+        "sleeve_right" => ("右袖", "right sleeve"),
+        "collar" => ("领", "collar"),
+        _ => ("", "piece"),
+    }
+}
+
+/// Where each patch goes on the sheet (mm): its offset, and the page size.
+fn layout(patches: &[Patch]) -> (Vec<(Vec2, Vec2, Vec2)>, Vec2) {
+    let sizes: Vec<(Vec2, Vec2)> = patches
+        .iter()
+        .map(|p| {
+            p.flat
+                .iter()
+                .fold((Vec2::MAX, Vec2::MIN), |(a, b), q| (a.min(*q), b.max(*q)))
+        })
+        .map(|(lo, hi)| (lo * 1000.0, hi * 1000.0))
+        .collect();
+    let widest = sizes.iter().map(|(lo, hi)| hi.x - lo.x).fold(0.0, f32::max);
+    let page_w = widest.max(1200.0);
+    let mut order: Vec<usize> = (0..patches.len()).collect();
+    order.sort_by(|&a, &b| {
+        let h = |i: usize| sizes[i].1.y - sizes[i].0.y;
+        h(b).total_cmp(&h(a))
+    });
+    let mut at = vec![(Vec2::ZERO, Vec2::ZERO, Vec2::ZERO); patches.len()];
+    let (mut x, mut y, mut row_h) = (0.0f32, 0.0f32, 0.0f32);
+    for i in order {
+        let (lo, hi) = sizes[i];
+        let size = hi - lo;
+        if x > 0.0 && x + size.x > page_w {
+            x = 0.0;
+            y += row_h + GAP_MM;
+            row_h = 0.0;
+        }
+        at[i] = (Vec2::new(MARGIN_MM + x, MARGIN_MM + 40.0 + y), lo, hi);
+        x += size.x + GAP_MM;
+        row_h = row_h.max(size.y);
+    }
+    (
+        at,
+        Vec2::new(page_w + 2.0 * MARGIN_MM, y + row_h + 2.0 * MARGIN_MM + 90.0),
+    )
+}
+
+pub fn pattern_svg(d: &Decomposition) -> String {
+    let (at, page) = layout(&d.patches);
+    // A flat point of patch `i` on the page (y down, the garment's up is up the page).
+    let to_page = |i: usize, q: Vec2| -> Vec2 {
+        let (off, lo, hi) = at[i];
+        let q = q * 1000.0;
+        Vec2::new(off.x + q.x - lo.x, off.y + (hi.y - q.y))
+    };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}mm" height="{h:.0}mm" viewBox="0 0 {w:.0} {h:.0}" font-family="sans-serif">"#,
+        w = page.x,
+        h = page.y
+    );
+    let _ = writeln!(s, r##"<rect width="100%" height="100%" fill="#fbf8f2"/>"##);
+    // The 5 cm grid.
+    let _ = write!(s, r##"<g stroke="#e6ddd0" stroke-width="0.4">"##);
+    let mut g = 0.0;
+    while g <= page.x {
+        let _ = write!(
+            s,
+            r#"<line x1="{g:.0}" y1="0" x2="{g:.0}" y2="{:.0}"/>"#,
+            page.y
+        );
+        g += 50.0;
+    }
+    g = 0.0;
+    while g <= page.y {
+        let _ = write!(
+            s,
+            r#"<line x1="0" y1="{g:.0}" x2="{:.0}" y2="{g:.0}"/>"#,
+            page.x
+        );
+        g += 50.0;
+    }
+    s.push_str("</g>\n");
+    let _ = writeln!(
+        s,
+        r##"<text x="{MARGIN_MM}" y="{:.0}" font-size="14" fill="#3a2418">纸样 pattern pieces · 1:1 · grid 5 cm · flattening {:.2} % mean edge-length change</text>"##,
+        MARGIN_MM + 10.0,
+        100.0 * d.mean_abs_edge_deviation()
+    );
+    // Pieces.
+    for (i, p) in d.patches.iter().enumerate() {
+        let mut path = String::new();
+        for lp in p.mesh.boundary_loops() {
+            for (k, &v) in lp.iter().enumerate() {
+                let q = to_page(i, p.flat[v as usize]);
+                let _ = write!(
+                    path,
+                    "{}{:.1},{:.1} ",
+                    if k == 0 { "M" } else { "L" },
+                    q.x,
+                    q.y
+                );
+            }
+            path.push('Z');
+        }
+        let _ = writeln!(
+            s,
+            r##"<path d="{path}" fill="#efe6d6" fill-rule="evenodd" stroke="#3a2418" stroke-width="0.8"/>"##
+        );
+        let c = p.flat.iter().copied().sum::<Vec2>() / p.flat.len().max(1) as f32;
+        let c = to_page(i, c);
+        let (zh, en) = names(p.name);
+        let _ = writeln!(
+            s,
+            r##"<text x="{:.0}" y="{:.0}" font-size="16" text-anchor="middle" fill="#3a2418">{zh}</text><text x="{:.0}" y="{:.0}" font-size="12" text-anchor="middle" fill="#3a2418">{en} · {:.0} cm² · {:.2} %</text>"##,
+            c.x,
+            c.y - 4.0,
+            c.x,
+            c.y + 14.0,
+            p.mesh.area() * 1e4,
+            100.0 * p.edge_deviation
+        );
+    }
+    // Seams with matching notches.
+    for (k, seam) in d.seams.iter().enumerate() {
+        let colour = PALETTE[k % PALETTE.len()];
+        for (name, line) in [(seam.a, &seam.line_a), (seam.b, &seam.line_b)] {
+            let Some(i) = d.patches.iter().position(|p| p.name == name) else {
+                continue;
+            };
+            let p = &d.patches[i];
+            let pts: Vec<Vec2> = line
+                .iter()
+                .map(|&v| to_page(i, p.flat[v as usize]))
+                .collect();
+            if pts.len() < 2 {
+                continue;
+            }
+            let mut path = String::new();
+            for (j, q) in pts.iter().enumerate() {
+                let _ = write!(
+                    path,
+                    "{}{:.1},{:.1} ",
+                    if j == 0 { "M" } else { "L" },
+                    q.x,
+                    q.y
+                );
+            }
+            let _ = writeln!(
+                s,
+                r#"<path d="{path}" fill="none" stroke="{colour}" stroke-width="2"/>"#
+            );
+            let mut acc = vec![0.0f32];
+            for w in pts.windows(2) {
+                acc.push(acc.last().unwrap() + w[0].distance(w[1]));
+            }
+            let total = *acc.last().unwrap();
+            for f in [0.25f32, 0.5, 0.75] {
+                let t = f * total;
+                let j = acc.partition_point(|&a| a < t).clamp(1, pts.len() - 1);
+                let dir = (pts[j] - pts[j - 1]).normalize_or_zero();
+                let q = pts[j - 1].lerp(
+                    pts[j],
+                    ((t - acc[j - 1]) / (acc[j] - acc[j - 1]).max(1e-6)).clamp(0.0, 1.0),
+                );
+                let n = dir.perp() * 6.0;
+                let _ = write!(
+                    s,
+                    r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}" stroke-width="1.5"/>"#,
+                    q.x - n.x,
+                    q.y - n.y,
+                    q.x + n.x,
+                    q.y + n.y
+                );
+                if f == 0.5 {
+                    let _ = write!(
+                        s,
+                        r#"<text x="{:.1}" y="{:.1}" font-size="9" fill="{colour}">{}</text>"#,
+                        q.x + n.x * 1.6,
+                        q.y + n.y * 1.6,
+                        k + 1
+                    );
+                }
+            }
+            s.push('\n');
+        }
+    }
+    // The ruler.
+    let (rx, ry) = (MARGIN_MM, page.y - MARGIN_MM - 20.0);
+    let _ = write!(
+        s,
+        r##"<g stroke="#3a2418" stroke-width="0.8"><line x1="{rx}" y1="{ry}" x2="{:.0}" y2="{ry}"/>"##,
+        rx + 100.0
+    );
+    for cm in 0..=10 {
+        let x = rx + 10.0 * cm as f32;
+        let len = if cm % 5 == 0 { 8.0 } else { 4.0 };
+        let _ = write!(
+            s,
+            r#"<line x1="{x}" y1="{ry}" x2="{x}" y2="{:.0}"/>"#,
+            ry - len
+        );
+    }
+    let _ = writeln!(
+        s,
+        r##"</g><text x="{:.0}" y="{:.0}" font-size="10" fill="#3a2418">10 cm</text>"##,
+        rx + 104.0,
+        ry
+    );
+    s.push_str("</svg>\n");
+    s
+}

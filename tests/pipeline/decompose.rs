@@ -1,0 +1,235 @@
+//! Garment decomposition: generated cardigans against their own groups (the answer key, never
+//! read by the decomposition), the MakeHuman shirts (real garments), noise and holes.
+
+use crate::data::shared_data;
+use hakka_museum::body::{BodyParams, BodyShape, Sex, Size};
+use hakka_museum::garment::decompose::{PATCH_NAMES, decompose};
+use hakka_museum::garment::{CardiganStyle, Collar, Colour, Length, generate_cardigan};
+use hakka_museum::geom::TriMesh;
+use hakka_museum::geom::io::{Format, ImportOptions, import};
+
+fn styles() -> Vec<CardiganStyle> {
+    let mut v = Vec::new();
+    for (i, (length, collar)) in [
+        (Length::Short, Collar::Stand),
+        (Length::Mid, Collar::Flat),
+        (Length::Short, Collar::None),
+        (Length::Mid, Collar::Stand),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        v.push(CardiganStyle {
+            length,
+            collar,
+            colour: [Colour::Blue, Colour::Black, Colour::Grey, Colour::Blue][i],
+            edging: i == 1,
+            seed: i as u64 + 11,
+        });
+    }
+    v
+}
+
+/// Area of the faces of `mesh` in its group `name`.
+fn group_area(mesh: &TriMesh, name: &str) -> f64 {
+    mesh.group(name).map_or(0.0, |g| {
+        g.faces
+            .iter()
+            .map(|&f| mesh.face_area(f as usize) as f64)
+            .sum()
+    })
+}
+
+#[test]
+fn generated_cardigans_decompose_into_their_own_patches() {
+    for (sex, size) in [(Sex::Female, Size::M), (Sex::Male, Size::XL)] {
+        let shape = BodyShape::new(BodyParams::size(sex, size)).unwrap();
+        for style in styles() {
+            let c = generate_cardigan(&shape, &style, 0.0).unwrap();
+            let d =
+                decompose(&c.mesh).unwrap_or_else(|e| panic!("{sex:?} {size:?} {style:?}: {e}"));
+            let cloth_area: f64 = c.mesh.area() - group_area(&c.mesh, "buttons");
+            let mut total = 0.0;
+            for name in PATCH_NAMES {
+                let Some(p) = d.patch(name) else {
+                    assert!(
+                        name == "collar" && style.collar == Collar::None,
+                        "{style:?}: no {name}"
+                    );
+                    continue;
+                };
+                let area = p.mesh.area();
+                total += area;
+                // Overlap: the patch's area in the generator's group of that name, against both
+                // the patch and the group.
+                let inside = group_area(&p.mesh, name);
+                let key = group_area(&c.mesh, name);
+                let report = format!(
+                    "{sex:?} {size:?} {:?}/{:?} {name}: {:.4} m², {:.1} % in the key's group, {:.1} % of the key's group",
+                    style.length,
+                    style.collar,
+                    area,
+                    100.0 * inside / area,
+                    100.0 * inside / key
+                );
+                println!("{report}");
+                assert!(inside / area >= 0.95 && inside / key >= 0.95, "{report}");
+            }
+            assert!(
+                (total - cloth_area).abs() / cloth_area < 0.005,
+                "{total} vs {cloth_area}"
+            );
+            assert!(
+                d.mean_abs_edge_deviation() < 0.01,
+                "{}",
+                d.mean_abs_edge_deviation()
+            );
+            assert_eq!(
+                d.trims.triangles.len(),
+                c.mesh.group("buttons").unwrap().faces.len()
+            );
+            println!(
+                "  patches {total:.4} vs cloth {cloth_area:.4}; flattening {:.3} % ({:?}); {:?}",
+                100.0 * d.mean_abs_edge_deviation(),
+                d.patches
+                    .iter()
+                    .map(|p| (p.name, (p.edge_deviation * 1e4).round() / 100.0))
+                    .collect::<Vec<_>>(),
+                d.timings_ms
+            );
+            for s in &d.seams {
+                println!(
+                    "  seam {}–{}: {} pairs {:.4} / {:.4} m {}",
+                    s.a,
+                    s.b,
+                    s.pairs.len(),
+                    s.length_a,
+                    s.length_b,
+                    if s.one_to_many { "one-to-many" } else { "" }
+                );
+                assert!(s.line_a.len() == s.line_b.len() || s.one_to_many);
+                let rel = (s.length_a - s.length_b).abs() / s.length_a.max(s.length_b);
+                if s.a == "collar" || s.b == "collar" {
+                    // The generator's collar band skips a neckline vertex where the neckline
+                    // turns back on itself: the two lines differ by that step.
+                    assert!(rel < 0.05, "{}–{}: {rel}", s.a, s.b);
+                } else {
+                    assert!(rel < 0.01, "{}–{}: {rel}", s.a, s.b);
+                }
+            }
+            // Every pair of neighbouring patches is joined by a seam.
+            for (a, b) in [
+                ("front_left", "back"),
+                ("front_right", "back"),
+                ("front_left", "front_right"),
+                ("sleeve_left", "back"),
+                ("sleeve_left", "front_left"),
+                ("sleeve_right", "back"),
+                ("sleeve_right", "front_right"),
+            ] {
+                assert!(
+                    d.seams
+                        .iter()
+                        .any(|s| (s.a, s.b) == (a, b) || (s.a, s.b) == (b, a)),
+                    "no seam {a}–{b}"
+                );
+            }
+            // Sleeves are tubes: each is cut open along its underarm, recorded as its own seam.
+            for sl in ["sleeve_left", "sleeve_right"] {
+                assert!(d.seams.iter().any(|s| s.a == sl && s.b == sl));
+            }
+        }
+    }
+}
+
+fn import_file(path: &std::path::Path) -> TriMesh {
+    let bytes = std::fs::read(path).unwrap();
+    import(&bytes, Format::Obj, &ImportOptions::default(), &|_| None)
+        .unwrap()
+        .0
+}
+
+/// Real garments not made here: the MakeHuman long-sleeve shirt (with jeans in the same file)
+/// and T-shirt, in decimetres and quads.
+#[test]
+fn makehuman_shirts_give_two_sleeves_of_plausible_size() {
+    let dir = shared_data().join("garments/makehuman");
+    for file in [
+        "male_casualsuit03/male_casualsuit03.obj",
+        "male_casualsuit06/male_casualsuit06.obj",
+        "fitted/male_casualsuit03__top__on_hm08_male_young.obj",
+    ] {
+        let mesh = import_file(&dir.join(file));
+        let d = decompose(&mesh).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let top: f64 = d.patches.iter().map(|p| p.mesh.area()).sum();
+        for sl in ["sleeve_left", "sleeve_right"] {
+            let share = d.patch(sl).unwrap().mesh.area() / top;
+            println!("{file}: {sl} {:.1} % of the top", 100.0 * share);
+            // The long-sleeved shirt's sleeves; the T-shirt's short sleeves are smaller.
+            let range = if file.contains("casualsuit06") {
+                0.02..0.30
+            } else {
+                0.08..0.30
+            };
+            assert!(
+                range.contains(&share),
+                "{file}: {sl} is {:.1} % of the top",
+                100.0 * share
+            );
+        }
+        for name in ["front_left", "front_right", "back"] {
+            assert!(d.patch(name).is_some(), "{file}: no {name}");
+        }
+        println!(
+            "{file}: flattening {:.2} %, trousers left aside: {} triangles",
+            100.0 * d.mean_abs_edge_deviation(),
+            d.others.triangles.len()
+        );
+    }
+}
+
+/// A scan is noisy and torn: σ = 2 mm noise on every vertex and 5 % of the faces removed
+/// still give all six patches.
+#[test]
+fn noise_and_holes_still_give_the_six_patches() {
+    let shape = BodyShape::new(BodyParams::size(Sex::Female, Size::L)).unwrap();
+    let c = generate_cardigan(&shape, &styles()[0], 0.0).unwrap();
+    let mut m = c.mesh.clone();
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for p in m.positions.iter_mut() {
+        // Box–Muller, σ = 2 mm.
+        let g = |u1: f64, u2: f64| {
+            ((-2.0 * u1.max(1e-12).ln()).sqrt() * (std::f64::consts::TAU * u2).cos()) as f32
+        };
+        *p += glam::Vec3::new(g(next(), next()), g(next(), next()), g(next(), next())) * 0.002;
+    }
+    let keep: Vec<u32> = (0..m.triangles.len() as u32)
+        .filter(|_| next() >= 0.05)
+        .collect();
+    let torn = hakka_museum::geom::clip::keep_faces(&m, &keep);
+    let d = decompose(&torn).unwrap();
+    for name in PATCH_NAMES {
+        let p = d.patch(name).unwrap_or_else(|| panic!("no {name}"));
+        let inside = group_area(&p.mesh, name) / p.mesh.area();
+        println!(
+            "{name}: {:.1} % in the key's group; {:?}",
+            100.0 * inside,
+            [
+                "front_left",
+                "front_right",
+                "back",
+                "sleeve_left",
+                "sleeve_right",
+                "collar"
+            ]
+            .map(|g| (g, (100.0 * group_area(&p.mesh, g) / p.mesh.area()).round()))
+        );
+        assert!(inside > 0.9, "{name}: {inside}");
+    }
+}
