@@ -87,6 +87,15 @@ pub enum RenderError {
 /// Renders an SVG drawing (charts, pattern sheets) to PNG bytes at `scale` pixels per SVG unit,
 /// its text set in `CJK_FONT`.
 pub fn svg_to_png(svg: &str, scale: f32) -> Result<Vec<u8>, RenderError> {
+    render_svg(svg, |_, _| scale)
+}
+
+/// As `svg_to_png`, scaled so the longer side is `max_side` pixels (or less).
+pub fn svg_to_png_fit(svg: &str, max_side: f32) -> Result<Vec<u8>, RenderError> {
+    render_svg(svg, |w, h| (max_side / w.max(h)).min(4.0))
+}
+
+fn render_svg(svg: &str, scale_for: impl Fn(f32, f32) -> f32) -> Result<Vec<u8>, RenderError> {
     let mut opt = resvg::usvg::Options {
         font_family: "Noto Sans CJK SC".into(),
         ..Default::default()
@@ -97,6 +106,7 @@ pub fn svg_to_png(svg: &str, scale: f32) -> Result<Vec<u8>, RenderError> {
     let tree =
         resvg::usvg::Tree::from_str(svg, &opt).map_err(|e| RenderError::Parse(e.to_string()))?;
     let size = tree.size();
+    let scale = scale_for(size.width(), size.height());
     let (w, h) = (
         (size.width() * scale).ceil() as u32,
         (size.height() * scale).ceil() as u32,

@@ -125,5 +125,39 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
             );
         }
     }
+    if wanted("decompose") {
+        // No peer decomposes garments; ours on our own cardigan (the harness's jacket holds its
+        // sleeves out level, which decomposition refuses).
+        let shape = hakka_museum::body::BodyShape::new(hakka_museum::body::BodyParams::size(
+            hakka_museum::body::Sex::Female,
+            hakka_museum::body::Size::M,
+        ))
+        .map_err(|e| CliError::Message(e.to_string()))?;
+        let garment = hakka_museum::garment::generate_cardigan(
+            &shape,
+            &hakka_museum::garment::CardiganStyle::default(),
+            0.0,
+        )
+        .map_err(|e| CliError::Message(e.to_string()))?
+        .mesh;
+        let (times, d) = time(|| hakka_museum::garment::decompose::decompose(&garment));
+        let d = d.map_err(|e| CliError::Message(e.to_string()))?;
+        let summary = json!({
+            "patches": d.patches.len(), "seams": d.seams.len(),
+            "mean_abs_edge_deviation": round6(d.mean_abs_edge_deviation()),
+            "timings_ms": d.timings_ms,
+        });
+        println!(
+            "{}",
+            line(
+                "decompose",
+                garment.triangles.len(),
+                "triangles",
+                &times,
+                summary,
+                json!({"what": "garment::decompose::decompose of the generated female M short cardigan with a stand collar: landmarks, cuts, seams, flattening"}),
+            )
+        );
+    }
     Ok(())
 }

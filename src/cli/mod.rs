@@ -62,6 +62,18 @@ pub enum Command {
         #[arg(long)]
         trousers: Option<PathBuf>,
     },
+    /// Cut a garment (a top) into its patches, with seams and flattened pattern pieces.
+    Decompose {
+        garment: PathBuf,
+        /// Folder for one GLB per patch (each with its own texture chart).
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long)]
+        json: bool,
+        /// Draw the pattern sheet (every piece flat, to scale) as .svg or .png.
+        #[arg(long)]
+        pattern: Option<PathBuf>,
+    },
     /// Slice a mesh with N evenly spaced horizontal planes into loops.
     Slice {
         mesh: PathBuf,
@@ -303,6 +315,85 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 for n in &m.notes {
                     println!("  note: {n}");
                 }
+            }
+            Ok(())
+        }
+        Some(Command::Decompose {
+            garment,
+            out,
+            json,
+            pattern,
+        }) => {
+            let (mesh, _) = files::load_mesh(&garment, &ImportOptions::default())?;
+            let d = hakka_museum::garment::decompose::decompose(&mesh)
+                .map_err(|e| CliError::Message(format!("{}: {e}", garment.display())))?;
+            std::fs::create_dir_all(&out).map_err(|e| {
+                CliError::Message(format!("{}: cannot make the folder: {e}", out.display()))
+            })?;
+            for p in &d.patches {
+                let path = out.join(format!("{}.glb", p.name));
+                files::write_atomic(
+                    &path,
+                    &io::export(&p.mesh, Format::Glb, [0.12, 0.23, 0.42, 1.0]),
+                )?;
+            }
+            if let Some(path) = &pattern {
+                let svg = hakka_museum::garment::pattern::pattern_svg(&d);
+                let name = path.to_string_lossy().to_ascii_lowercase();
+                let bytes = if name.ends_with(".svg") {
+                    svg.into_bytes()
+                } else if name.ends_with(".png") {
+                    hakka_museum::picture::svg_to_png_fit(&svg, 4000.0)
+                        .map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?
+                } else {
+                    return Err(CliError::Message(format!(
+                        "{}: the pattern is drawn as SVG or PNG; name the file .svg or .png",
+                        path.display()
+                    )));
+                };
+                files::write_atomic(path, &bytes)?;
+            }
+            let per_patch: serde_json::Map<String, serde_json::Value> = d
+                .patches
+                .iter()
+                .map(|p| (p.name.to_string(), serde_json::json!(p.edge_deviation)))
+                .collect();
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&serde_json::json!({
+                        "patches": d.patches.iter().map(|p| serde_json::json!({
+                            "name": p.name, "triangles": p.mesh.triangles.len(), "area_m2": p.mesh.area()
+                        })).collect::<Vec<_>>(),
+                        "seams": d.seams.iter().map(|s| serde_json::json!({
+                            "a": s.a, "b": s.b, "pairs": s.pairs.len(), "length_m": s.length_a,
+                            "length_b_m": s.length_b, "one_to_many": s.one_to_many
+                        })).collect::<Vec<_>>(),
+                        "flattening": {"mean_abs_edge_deviation": d.mean_abs_edge_deviation(), "per_patch": per_patch},
+                        "landmarks": d.landmarks.iter().map(|(k, v)| (k.to_string(), serde_json::json!(v.to_array()))).collect::<serde_json::Map<_, _>>(),
+                        "trims_triangles": d.trims.triangles.len(),
+                        "other_garments_triangles": d.others.triangles.len(),
+                        "timings_ms": d.timings_ms,
+                    }))
+                    .expect("plain JSON")
+                );
+            } else {
+                println!(
+                    "{}: {} patches, {} seams",
+                    garment.display(),
+                    d.patches.len(),
+                    d.seams.len()
+                );
+                for p in &d.patches {
+                    println!(
+                        "  {:<13} {:>6} triangles {:>7.1} cm²  flat within {:.2} %",
+                        p.name,
+                        p.mesh.triangles.len(),
+                        p.mesh.area() * 1e4,
+                        100.0 * p.edge_deviation
+                    );
+                }
+                println!("  written to {}", out.display());
             }
             Ok(())
         }

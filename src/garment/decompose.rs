@@ -49,6 +49,10 @@ pub enum DecomposeError {
         "no armhole was found round the {0} sleeve: every plane through the armpit also cut the body of the garment"
     )]
     NoArmhole(&'static str),
+    #[error(
+        "the {0} sleeve did not come apart from the body at its armhole (sleeves held out level, as in a T-pose, are not yet handled)"
+    )]
+    NoSleeve(&'static str),
 }
 
 /// One patch: its mesh (the input's face groups carried through the cuts; a tube is cut open
@@ -545,6 +549,12 @@ pub fn decompose(garment: &TriMesh) -> Result<Decomposition, DecomposeError> {
             for &f in sleeve.iter() {
                 part[f as usize] = 3 + s as u8;
             }
+        } else {
+            return Err(DecomposeError::NoSleeve(if s == 0 {
+                "left"
+            } else {
+                "right"
+            }));
         }
     }
     // Front from back, on the body only.
@@ -821,7 +831,8 @@ fn find_seams(patches: &mut [Patch]) -> Vec<Seam> {
                 .map(|v| patches[bi].mesh.positions[v as usize]);
             let mut end_vertex = [0u32; 2];
             for (k, &q) in ends.iter().enumerate() {
-                end_vertex[k] = insert_on_boundary(&mut patches[ci].mesh, q);
+                let p = &mut patches[ci];
+                end_vertex[k] = insert_on_boundary(&mut p.mesh, &mut p.flat, q);
             }
             loops[ci] = patches[ci].mesh.boundary_loops();
             let (mc, mb) = (&patches[ci].mesh, &patches[bi].mesh);
@@ -869,7 +880,7 @@ fn find_seams(patches: &mut [Patch]) -> Vec<Seam> {
 
 /// The boundary vertex of `mesh` at the point of its boundary nearest `q`: an existing vertex
 /// within 0.1 mm, else a new one splitting the boundary edge there (and its triangle).
-fn insert_on_boundary(mesh: &mut TriMesh, q: Vec3) -> u32 {
+fn insert_on_boundary(mesh: &mut TriMesh, flat: &mut Vec<glam::Vec2>, q: Vec3) -> u32 {
     let adjacency = mesh.edge_adjacency();
     let mut best: Option<(f32, (u32, u32), f32)> = None;
     for (a, b) in adjacency.boundary_edges() {
@@ -897,6 +908,10 @@ fn insert_on_boundary(mesh: &mut TriMesh, q: Vec3) -> u32 {
     if let Some(uv) = mesh.uvs.as_mut() {
         let u = uv[a as usize].lerp(uv[b as usize], t);
         uv.push(u);
+    }
+    if flat.len() == v as usize {
+        let u = flat[a as usize].lerp(flat[b as usize], t);
+        flat.push(u);
     }
     mesh.normals = None;
     let f = adjacency.faces_of_edge[&(a.min(b), a.max(b))][0] as usize;

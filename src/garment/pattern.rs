@@ -148,10 +148,23 @@ pub fn pattern_svg(d: &Decomposition) -> String {
                 continue;
             };
             let p = &d.patches[i];
-            let pts: Vec<Vec2> = line
+            let all: Vec<Vec2> = line
                 .iter()
                 .map(|&v| to_page(i, p.flat[v as usize]))
                 .collect();
+            // A seam can run onto another piece of the patch (a scrap the cuts left): draw
+            // only its longest stretch on one piece (no jump over 3 cm).
+            let mut best = (0usize, 0usize);
+            let mut from = 0;
+            for j in 1..=all.len() {
+                if j == all.len() || all[j].distance(all[j - 1]) > 30.0 {
+                    if j - from > best.1 - best.0 {
+                        best = (from, j);
+                    }
+                    from = j;
+                }
+            }
+            let pts = &all[best.0..best.1];
             if pts.len() < 2 {
                 continue;
             }

@@ -225,3 +225,80 @@ fn slice_and_bench_match_the_peer_harness_on_its_body() {
     assert_eq!(v["open_loops"], 0);
     assert!(v["elapsed_ms"].as_f64().is_some());
 }
+
+#[test]
+fn decompose_writes_patches_a_pattern_and_its_report() {
+    let glb = tmp("decompose-cardigan.glb");
+    let out = hm(&["generate", "cardigan", "--out", glb.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let dir = tmp("patches");
+    let png = tmp("pattern.png");
+    let out = hm(&[
+        "decompose",
+        glb.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+        "--pattern",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let names: Vec<&str> = v["patches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap())
+        .collect();
+    for name in [
+        "front_left",
+        "front_right",
+        "back",
+        "sleeve_left",
+        "sleeve_right",
+        "collar",
+    ] {
+        assert!(names.contains(&name), "{names:?}");
+        let file = dir.join(format!("{name}.glb"));
+        let info = hm(&["info", file.to_str().unwrap(), "--json"]);
+        assert!(info.status.success());
+    }
+    assert!(v["flattening"]["mean_abs_edge_deviation"].as_f64().unwrap() < 0.01);
+    assert!(v["seams"].as_array().unwrap().len() >= 9);
+    for k in ["landmarks", "cut", "seams", "flatten"] {
+        assert!(v["timings_ms"][k].as_f64().is_some(), "{k}");
+    }
+    let stats = hakka_museum::picture::picture_stats(&std::fs::read(&png).unwrap()).unwrap();
+    assert!(
+        stats.luminance_std > 5.0 && stats.height > stats.width / 2,
+        "{stats:?}"
+    );
+    // A body is not a garment: one line saying why.
+    let body = tmp("decompose-body.obj");
+    assert!(
+        hm(&["generate", "body", "--out", body.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let out = hm(&[
+        "decompose",
+        body.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    println!("{err}");
+    assert!(
+        err.lines().count() == 1 && err.contains("decompose-body.obj"),
+        "{err}"
+    );
+}
