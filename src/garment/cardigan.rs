@@ -603,16 +603,11 @@ fn make_collar(shell: &Shell, cloth: &TriMesh, kind: Collar) -> TriMesh {
         (Some(f), Some(l)) if l.1 < f.1 => -1.0,
         _ => 1.0,
     };
-    let mut monotone: Vec<(u32, f32)> = Vec::with_capacity(unwrapped.len());
-    for (v, a) in unwrapped {
-        if monotone
-            .last()
-            .is_none_or(|&(_, last)| (a - last) * dir > 1e-4)
-        {
-            monotone.push((v, a));
-        }
-    }
-    let best: Vec<u32> = monotone.into_iter().map(|(v, _)| v).collect();
+    // The bottom row follows the neckline vertex for vertex (so the collar's seam matches it);
+    // where the neckline steps back round the neck, the rows above take the point midway between
+    // the neighbours that go on round, so the band cannot fold.
+    let forward = |i: usize| i == 0 || (unwrapped[i].1 - unwrapped[i - 1].1) * dir > 1e-4;
+    let best: Vec<u32> = unwrapped.iter().map(|&(v, _)| v).collect();
     let mut m = TriMesh {
         uvs: Some(Vec::new()),
         ..Default::default()
@@ -622,9 +617,20 @@ fn make_collar(shell: &Shell, cloth: &TriMesh, kind: Collar) -> TriMesh {
     }
     const ROWS: usize = 3;
     let n = best.len();
-    let base: Vec<Vec3> = best.iter().map(|&v| cloth.positions[v as usize]).collect();
+    let exact: Vec<Vec3> = best.iter().map(|&v| cloth.positions[v as usize]).collect();
+    let smooth: Vec<Vec3> = (0..n)
+        .map(|i| {
+            if forward(i) && (i + 1 == n || forward(i + 1)) {
+                exact[i]
+            } else {
+                let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+                0.5 * (exact[a] + exact[b])
+            }
+        })
+        .collect();
     for row in 0..=ROWS {
         let t = row as f32 / ROWS as f32;
+        let base = if row == 0 { &exact } else { &smooth };
         for (i, &p) in base.iter().enumerate() {
             let radial = Vec3::new(p.x, 0.0, p.z - shell.neck_centre.y).normalize_or_zero();
             // The band starts 1 mm above the neckline: a separate piece, as a sewn collar is.

@@ -34,6 +34,9 @@ pub const PATCH_NAMES: [&str; 6] = [
 ];
 
 const LEVELS: usize = 200;
+/// How near (m) a neckline point must be to a separate collar to be sewn to it: the collar
+/// stands 1 mm above its neckline.
+const COLLAR_REACH: f32 = 0.0025;
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum DecomposeError {
@@ -753,7 +756,7 @@ fn pair_by_fraction(ma: &TriMesh, a: &[u32], mb: &TriMesh, b: &[u32]) -> Vec<(u3
 }
 
 /// The twin seam lines between every two patches: where a cut parted them, their rims share
-/// points exactly (one to one); a separate collar is matched to the neckline within 5 mm (one
+/// points exactly (one to one); a separate collar is matched to the neckline within 2.5 mm (one
 /// to many where the counts differ).
 fn find_seams(patches: &mut [Patch]) -> Vec<Seam> {
     let mut loops: Vec<Vec<Vec<u32>>> = patches.iter().map(|p| p.mesh.boundary_loops()).collect();
@@ -813,7 +816,7 @@ fn find_seams(patches: &mut [Patch]) -> Vec<Seam> {
                     loops[ci]
                         .iter()
                         .flatten()
-                        .any(|&w| mc.positions[w as usize].distance(p) < 0.005)
+                        .any(|&w| mc.positions[w as usize].distance(p) < COLLAR_REACH)
                 };
                 let Some(neck) = loops[bi]
                     .iter()

@@ -69,27 +69,6 @@ struct Csr {
 }
 
 impl Csr {
-    fn from_triplets(n: usize, mut t: Vec<(u32, u32, f64)>) -> Csr {
-        t.sort_unstable_by_key(|e| (e.0, e.1));
-        let mut start = vec![0usize; n + 1];
-        let mut col = Vec::with_capacity(t.len());
-        let mut val: Vec<f64> = Vec::with_capacity(t.len());
-        let mut last: Option<(u32, u32)> = None;
-        for (r, c, v) in t {
-            if last == Some((r, c)) {
-                *val.last_mut().expect("a value") += v;
-                continue;
-            }
-            last = Some((r, c));
-            col.push(c);
-            val.push(v);
-            start[r as usize + 1] = col.len();
-        }
-        for i in 1..=n {
-            start[i] = start[i].max(start[i - 1]);
-        }
-        Csr { start, col, val }
-    }
     fn mul(&self, x: &[f64], y: &mut [f64]) {
         for (i, yi) in y.iter_mut().enumerate() {
             let mut s = 0.0;
@@ -383,7 +362,46 @@ fn split_along_path(mesh: &mut TriMesh, path: &[u32]) -> Vec<(u32, u32)> {
     pairs
 }
 
-/// LSCM with two boundary vertices pinned far apart (at their true distance).
+impl Csr {
+    /// The pattern of a mesh's vertex-to-vertex coupling (each vertex with itself and its edge
+    /// neighbours), `block` unknowns per vertex, values zero.
+    fn mesh_pattern(n: usize, triangles: &[[u32; 3]], block: usize) -> Csr {
+        let mut nbrs: Vec<Vec<u32>> = (0..n as u32).map(|v| vec![v]).collect();
+        for t in triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                nbrs[a as usize].push(b);
+                nbrs[b as usize].push(a);
+            }
+        }
+        let mut start = Vec::with_capacity(n * block + 1);
+        let mut col = Vec::new();
+        start.push(0);
+        for nb in nbrs.iter_mut() {
+            nb.sort_unstable();
+            nb.dedup();
+            for _ in 0..block {
+                for &w in nb.iter() {
+                    for c in 0..block {
+                        col.push(w * block as u32 + c as u32);
+                    }
+                }
+                start.push(col.len());
+            }
+        }
+        let val = vec![0.0; col.len()];
+        Csr { start, col, val }
+    }
+    /// Adds `v` at (r, c), which must be in the pattern.
+    fn add(&mut self, r: u32, c: u32, v: f64) {
+        let row = &self.col[self.start[r as usize]..self.start[r as usize + 1]];
+        let k = row.binary_search(&c).expect("in the pattern");
+        self.val[self.start[r as usize] + k] += v;
+    }
+}
+
+/// LSCM with two boundary vertices pinned far apart (at their true distance). Unknowns
+/// interleaved (u, v) per vertex; pinned ones become identity rows.
 fn lscm(mesh: &TriMesh, frames: &[[DVec2; 3]], boundary: &[u32]) -> Vec<DVec2> {
     let n = mesh.positions.len();
     // The two boundary vertices farthest apart (approximately: from the first, the farthest,
@@ -402,20 +420,13 @@ fn lscm(mesh: &TriMesh, frames: &[[DVec2; 3]], boundary: &[u32]) -> Vec<DVec2> {
     let p0 = far(boundary[0]);
     let p1 = far(p0);
     let d = mesh.positions[p0 as usize].distance(mesh.positions[p1 as usize]) as f64;
-    let mut pinned: HashMap<u32, DVec2> = HashMap::new();
-    pinned.insert(p0, DVec2::ZERO);
-    pinned.insert(p1, DVec2::new(d, 0.0));
-    // Unknown index of each free vertex.
-    let mut index = vec![u32::MAX; n];
-    let mut free = 0u32;
-    for (v, slot) in index.iter_mut().enumerate() {
-        if !pinned.contains_key(&(v as u32)) {
-            *slot = free;
-            free += 1;
-        }
-    }
-    let m = 2 * free as usize;
-    let mut trip: Vec<(u32, u32, f64)> = Vec::with_capacity(mesh.triangles.len() * 36);
+    let mut value = vec![None; 2 * n];
+    value[2 * p0 as usize] = Some(0.0);
+    value[2 * p0 as usize + 1] = Some(0.0);
+    value[2 * p1 as usize] = Some(d);
+    value[2 * p1 as usize + 1] = Some(0.0);
+    let m = 2 * n;
+    let mut a = Csr::mesh_pattern(n, &mesh.triangles, 2);
     let mut rhs = vec![0.0; m];
     for (t, q) in mesh.triangles.iter().zip(frames) {
         let area = 0.5 * (q[1].perp_dot(q[2])).abs();
@@ -423,58 +434,57 @@ fn lscm(mesh: &TriMesh, frames: &[[DVec2; 3]], boundary: &[u32]) -> Vec<DVec2> {
             continue;
         }
         let s = 1.0 / (2.0 * area).sqrt();
-        // W_j = (q_{j+2} − q_{j+1}) / sqrt(2A), as (a_j, b_j).
+        // W_j = (q_{j+2} − q_{j+1}) / sqrt(2A), as (a_j, b_j); two residual rows over (u_j, v_j):
+        // Σ a u − b v and Σ b u + a v.
         let w: [DVec2; 3] = std::array::from_fn(|j| (q[(j + 2) % 3] - q[(j + 1) % 3]) * s);
-        // Two residual rows: Σ a u − b v and Σ b u + a v, over (u_j, v_j).
-        let rows: [[(usize, f64); 6]; 2] = [
+        let rows: [[(u32, f64); 6]; 2] = [
             std::array::from_fn(|k| {
                 let j = k / 2;
+                let v = 2 * t[j];
                 if k % 2 == 0 {
-                    (j * 2, w[j].x)
+                    (v, w[j].x)
                 } else {
-                    (j * 2 + 1, -w[j].y)
+                    (v + 1, -w[j].y)
                 }
             }),
             std::array::from_fn(|k| {
                 let j = k / 2;
+                let v = 2 * t[j];
                 if k % 2 == 0 {
-                    (j * 2, w[j].y)
+                    (v, w[j].y)
                 } else {
-                    (j * 2 + 1, w[j].x)
+                    (v + 1, w[j].x)
                 }
             }),
         ];
         for row in rows {
-            // Split into free unknowns and the pinned constant.
-            let mut entries: Vec<(u32, f64)> = Vec::with_capacity(6);
-            let mut constant = 0.0;
-            for (slot, c) in row {
-                let v = t[slot / 2];
-                let comp = slot % 2;
-                match pinned.get(&v) {
-                    Some(p) => constant += c * if comp == 0 { p.x } else { p.y },
-                    None => entries.push((2 * index[v as usize] + comp as u32, c)),
+            for &(i, ci) in &row {
+                if value[i as usize].is_some() {
+                    continue;
                 }
-            }
-            for &(i, ci) in &entries {
-                rhs[i as usize] -= ci * constant;
-                for &(j, cj) in &entries {
-                    trip.push((i, j, ci * cj));
+                for &(j, cj) in &row {
+                    match value[j as usize] {
+                        Some(x) => rhs[i as usize] -= ci * cj * x,
+                        None => a.add(i, j, ci * cj),
+                    }
                 }
             }
         }
     }
-    let a = Csr::from_triplets(m, trip);
-    // Start from the projection onto the best-fit plane, scaled: a good guess for CG.
+    for (i, v) in value.iter().enumerate() {
+        if let Some(x) = v {
+            a.add(i as u32, i as u32, 1.0);
+            rhs[i] = *x;
+        }
+    }
+    // Start from the projection onto the best-fit plane: a good guess if CG is needed.
     let mut x = vec![0.0; m];
     let (u0, v0) = best_plane(mesh);
     let origin = mesh.positions[p0 as usize].as_dvec3();
     for v in 0..n {
-        if index[v] != u32::MAX {
-            let d = mesh.positions[v].as_dvec3() - origin;
-            x[2 * index[v] as usize] = d.dot(u0);
-            x[2 * index[v] as usize + 1] = d.dot(v0);
-        }
+        let dv = mesh.positions[v].as_dvec3() - origin;
+        x[2 * v] = value[2 * v].unwrap_or(dv.dot(u0));
+        x[2 * v + 1] = value[2 * v + 1].unwrap_or(dv.dot(v0));
     }
     match Spd::new(m, &a) {
         Some(f) => {
@@ -485,12 +495,7 @@ fn lscm(mesh: &TriMesh, frames: &[[DVec2; 3]], boundary: &[u32]) -> Vec<DVec2> {
             cg(&a, &rhs, &mut x, 1e-9, 4 * m + 100);
         }
     }
-    (0..n)
-        .map(|v| match pinned.get(&(v as u32)) {
-            Some(&p) => p,
-            None => DVec2::new(x[2 * index[v] as usize], x[2 * index[v] as usize + 1]),
-        })
-        .collect()
+    (0..n).map(|v| DVec2::new(x[2 * v], x[2 * v + 1])).collect()
 }
 
 /// Two axes of the plane best fitting the mesh (area-weighted normal's complement).
@@ -523,20 +528,19 @@ fn arap(mesh: &TriMesh, frames: &[[DVec2; 3]], uv: &mut [DVec2], iterations: usi
         .collect();
     // The Laplacian with vertex 0 pinned (its row and column become the identity).
     let pin = 0u32;
-    let mut trip = Vec::with_capacity(mesh.triangles.len() * 12);
+    let mut l = Csr::mesh_pattern(n, &mesh.triangles, 1);
     for (t, c) in mesh.triangles.iter().zip(&cots) {
         for k in 0..3 {
             let (i, j) = (t[(k + 1) % 3], t[(k + 2) % 3]);
             let w = c[k];
             for (r, s, v) in [(i, i, w), (j, j, w), (i, j, -w), (j, i, -w)] {
                 if r != pin && s != pin {
-                    trip.push((r, s, v));
+                    l.add(r, s, v);
                 }
             }
         }
     }
-    trip.push((pin, pin, 1.0));
-    let l = Csr::from_triplets(n, trip);
+    l.add(pin, pin, 1.0);
     let factored = Spd::new(n, &l);
     let mut xs = vec![0.0; n];
     let mut ys = vec![0.0; n];
@@ -718,9 +722,29 @@ pub fn flatten(piece: &TriMesh) -> Result<Flattened, FlattenError> {
         return Err(FlattenError::Closed);
     };
     let frames = local_frames(&mesh);
+    let tl = std::time::Instant::now();
     let mut uv = lscm(&mesh, &frames, boundary);
-    arap(&mesh, &frames, &mut uv, ARAP_ITERATIONS);
-    relax_lengths(&mesh, &mut uv, RELAX_ITERATIONS);
+    if std::env::var("HM_T").is_ok() {
+        eprintln!("lscm {:?}", tl.elapsed());
+    }
+    let env = |k: &str, d: usize| {
+        std::env::var(k)
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(d)
+    };
+    let t0 = std::time::Instant::now();
+    arap(&mesh, &frames, &mut uv, env("HM_ARAP", ARAP_ITERATIONS));
+    let t1 = t0.elapsed();
+    relax_lengths(&mesh, &mut uv, env("HM_RELAX", RELAX_ITERATIONS));
+    if std::env::var("HM_T").is_ok() {
+        eprintln!(
+            "n {} arap {:?} relax {:?}",
+            mesh.positions.len(),
+            t1,
+            t0.elapsed() - t1
+        );
+    }
     let uv: Vec<Vec2> = uv.iter().map(|p| p.as_vec2()).collect();
     let dev = edge_deviation(&mesh, &uv);
     Ok(Flattened {

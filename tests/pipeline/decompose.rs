@@ -109,13 +109,7 @@ fn generated_cardigans_decompose_into_their_own_patches() {
                 );
                 assert!(s.line_a.len() == s.line_b.len() || s.one_to_many);
                 let rel = (s.length_a - s.length_b).abs() / s.length_a.max(s.length_b);
-                if s.a == "collar" || s.b == "collar" {
-                    // The generator's collar band skips a neckline vertex where the neckline
-                    // turns back on itself: the two lines differ by that step.
-                    assert!(rel < 0.05, "{}–{}: {rel}", s.a, s.b);
-                } else {
-                    assert!(rel < 0.01, "{}–{}: {rel}", s.a, s.b);
-                }
+                assert!(rel < 0.01, "{}–{}: {rel}", s.a, s.b);
             }
             // Every pair of neighbouring patches is joined by a seam.
             for (a, b) in [
