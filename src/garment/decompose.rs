@@ -24,6 +24,9 @@ use serde::Serialize;
 use std::collections::{BTreeMap, HashMap};
 
 /// The patches of a top, in this order.
+/// The patches of trousers: each leg's front and back with its half of the seat.
+pub const TROUSER_PATCHES: [&str; 4] = ["front_left", "front_right", "back_left", "back_right"];
+
 pub const PATCH_NAMES: [&str; 6] = [
     "front_left",
     "front_right",
@@ -56,6 +59,8 @@ pub enum DecomposeError {
         "the {0} sleeve did not come apart from the body at its armhole (sleeves held out level, as in a T-pose, are not yet handled)"
     )]
     NoSleeve(&'static str),
+    #[error("the trousers' legs never join into one loop (no crotch found)")]
+    NoCrotch,
 }
 
 /// One patch: its mesh (the input's face groups carried through the cuts; a tube is cut open
@@ -458,31 +463,16 @@ pub fn decompose(garment: &TriMesh) -> Result<Decomposition, DecomposeError> {
     // Landmarks on a copy with its small holes closed.
     let work = close_small_holes(&top, 0.12);
     let levels = levels_of(&work, x0);
+    if is_trousers(&levels) {
+        return decompose_trousers(garment, &cloth, &levels, x0, trim_faces, other_faces, t0);
+    }
     let sleeves = [
         find_sleeve(&work, &levels, x0, 0)?,
         find_sleeve(&work, &levels, x0, 1)?,
     ];
     // The middle of the body's depth, level by level (front/back parting).
-    let mids: Vec<(f32, f32)> = levels
-        .iter()
-        .filter_map(|lv| {
-            lv.torso.map(|i| {
-                let c = &lv.chains[i];
-                (lv.y, (0.5 * (c.z_range.0 + c.z_range.1)) as f32)
-            })
-        })
-        .collect();
-    let z_mid = |y: f32| -> f32 {
-        match mids.partition_point(|m| m.0 < y) {
-            0 => mids.first().map_or(0.0, |m| m.1),
-            i if i >= mids.len() => mids.last().map_or(0.0, |m| m.1),
-            i => {
-                let (a, b) = (mids[i - 1], mids[i]);
-                let t = (y - a.0) / (b.0 - a.0).max(1e-9);
-                a.1 + (b.1 - a.1) * t
-            }
-        }
-    };
+    let mids = depth_middles(&levels);
+    let z_mid = |y: f32| interpolate(&mids, y);
     let mut landmarks = BTreeMap::new();
     for (s, name) in [(0, "left"), (1, "right")] {
         let key = |what: &str| -> &'static str {
@@ -1025,4 +1015,131 @@ fn flatten_patch(name: &'static str, mesh: &TriMesh) -> Patch {
         edges,
         cut_pairs,
     }
+}
+
+/// The middle of the garment's depth at each level: of the body loop, or of the two leg loops.
+fn depth_middles(levels: &[Level]) -> Vec<(f32, f32)> {
+    let mid = |c: &Chain| (0.5 * (c.z_range.0 + c.z_range.1)) as f32;
+    levels
+        .iter()
+        .filter_map(|lv| match (lv.torso, lv.sleeves) {
+            (Some(i), _) => Some((lv.y, mid(&lv.chains[i]))),
+            (None, [Some(a), Some(b)]) => {
+                Some((lv.y, 0.5 * (mid(&lv.chains[a]) + mid(&lv.chains[b]))))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// Linear interpolation in sorted (x, y) knots, constant beyond the ends.
+fn interpolate(knots: &[(f32, f32)], x: f32) -> f32 {
+    match knots.partition_point(|m| m.0 < x) {
+        0 => knots.first().map_or(0.0, |m| m.1),
+        i if i >= knots.len() => knots.last().map_or(0.0, |m| m.1),
+        i => {
+            let (a, b) = (knots[i - 1], knots[i]);
+            let t = (x - a.0) / (b.0 - a.0).max(1e-9);
+            a.1 + (b.1 - a.1) * t
+        }
+    }
+}
+
+/// Trousers: in the lower third two leg loops side by side and no body loop, at the top one
+/// loop round the middle and nothing beside it.
+fn is_trousers(levels: &[Level]) -> bool {
+    let n = levels.len();
+    let legs = (n / 10..n / 3)
+        .filter(|&k| levels[k].torso.is_none() && levels[k].sleeves.iter().all(Option::is_some))
+        .count();
+    let waist = (n * 17 / 20..n * 19 / 20)
+        .filter(|&k| levels[k].torso.is_some() && levels[k].sleeves.iter().all(Option::is_none))
+        .count();
+    legs > (n / 3 - n / 10) / 2 && waist > (n / 10) / 2
+}
+
+/// Trousers in four patches (seed 001 Fig. 13): the crotch is the lowest level where the leg
+/// loops have become one; each leg's front and back parted where the garment is as far forward
+/// as back, left from right at the crotch point's side-to-side position.
+#[allow(clippy::too_many_arguments)]
+fn decompose_trousers(
+    garment: &TriMesh,
+    cloth: &TriMesh,
+    levels: &[Level],
+    x0: f64,
+    mut trim_faces: Vec<u32>,
+    mut other_faces: Vec<u32>,
+    t0: std::time::Instant,
+) -> Result<Decomposition, DecomposeError> {
+    let n = levels.len();
+    let crotch_k = (n / 4..n)
+        .find(|&k| levels[k].torso.is_some())
+        .ok_or(DecomposeError::NoCrotch)?;
+    let lv = &levels[crotch_k];
+    let c = &lv.chains[lv.torso.expect("found")];
+    // The crotch point: the loop's lowest-middle point, between the legs.
+    let crotch = Vec3::new(
+        c.centroid.x as f32,
+        lv.y,
+        (0.5 * (c.z_range.0 + c.z_range.1)) as f32,
+    );
+    let x_c = crotch.x;
+    let _ = x0;
+    let mids = depth_middles(levels);
+    let z_mid = |y: f32| interpolate(&mids, y);
+    let mut landmarks = BTreeMap::new();
+    landmarks.insert("crotch", crotch);
+    let landmarks_ms = ms(t0);
+    let t1 = std::time::Instant::now();
+    let all = vec![true; cloth.positions.len()];
+    let (cut, _, _) = split_along_masked(cloth, |p| p.z - z_mid(p.y), &all, 0.0);
+    let all = vec![true; cut.positions.len()];
+    let (cut, _, _) = split_along_masked(&cut, |p| p.x - x_c, &all, 0.0);
+    let mut part: Vec<u8> = (0..cut.triangles.len())
+        .map(|f| {
+            let [a, b, d] = cut.corners(f);
+            let m = (a + b + d) / 3.0;
+            match (m.z >= z_mid(m.y), m.x >= x_c) {
+                (true, true) => 0,
+                (true, false) => 1,
+                (false, true) => 2,
+                (false, false) => 3,
+            }
+        })
+        .collect();
+    place_scraps(&cut, &mut part);
+    let mut patches = Vec::new();
+    for (i, name) in TROUSER_PATCHES.iter().enumerate() {
+        let faces: Vec<u32> = (0..part.len() as u32)
+            .filter(|&f| part[f as usize] == i as u8)
+            .collect();
+        if !faces.is_empty() {
+            patches.push((*name, keep_faces(&cut, &faces)));
+        }
+    }
+    let cut_ms = ms(t1);
+    let t3 = std::time::Instant::now();
+    let mut patches: Vec<Patch> = patches
+        .into_iter()
+        .map(|(name, mesh)| flatten_patch(name, &mesh))
+        .collect();
+    let flatten_ms = ms(t3);
+    let t2 = std::time::Instant::now();
+    let seams = find_seams(&mut patches);
+    let seams_ms = ms(t2);
+    trim_faces.sort_unstable();
+    other_faces.sort_unstable();
+    Ok(Decomposition {
+        patches,
+        seams,
+        trims: keep_faces(garment, &trim_faces),
+        others: keep_faces(garment, &other_faces),
+        landmarks,
+        timings_ms: Timings {
+            landmarks: landmarks_ms,
+            cut: cut_ms,
+            seams: seams_ms,
+            flatten: flatten_ms,
+        },
+    })
 }

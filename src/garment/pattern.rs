@@ -21,6 +21,8 @@ fn names(patch: &str) -> (&'static str, &'static str) {
         "sleeve_left" => ("左袖", "left sleeve"),
         "sleeve_right" => ("右袖", "right sleeve"),
         "collar" => ("领", "collar"),
+        "back_left" => ("左后片", "back left"),
+        "back_right" => ("右后片", "back right"),
         _ => ("", "piece"),
     }
 }

@@ -227,3 +227,54 @@ fn noise_and_holes_still_give_the_six_patches() {
         assert!(inside > 0.9, "{name}: {inside}");
     }
 }
+
+/// The MakeHuman jeans (the other garment in the shirt's file): four patches, left and right
+/// alike, joined by their seams, flat within a few per cent.
+#[test]
+fn makehuman_jeans_decompose_into_four_panels() {
+    use hakka_museum::garment::decompose::TROUSER_PATCHES;
+    let dir = shared_data().join("garments/makehuman");
+    for file in [
+        "male_casualsuit03/male_casualsuit03.obj",
+        "male_casualsuit06/male_casualsuit06.obj",
+    ] {
+        let both = import_file(&dir.join(file));
+        let jeans = decompose(&both).unwrap().others;
+        assert!(
+            jeans.triangles.len() > 1000,
+            "{file}: the jeans are left aside whole"
+        );
+        let d = decompose(&jeans).unwrap_or_else(|e| panic!("{file} jeans: {e}"));
+        let names: Vec<&str> = d.patches.iter().map(|p| p.name).collect();
+        assert_eq!(names, TROUSER_PATCHES.to_vec(), "{file}");
+        let total: f64 = d.patches.iter().map(|p| p.mesh.area()).sum();
+        assert!((total - jeans.area()).abs() / jeans.area() < 0.005);
+        let area = |n: &str| d.patch(n).unwrap().mesh.area();
+        for (l, r) in [("front_left", "front_right"), ("back_left", "back_right")] {
+            let (a, b) = (area(l), area(r));
+            println!("{file}: {l} {a:.4} m², {r} {b:.4} m²");
+            assert!(
+                (a - b).abs() / a.max(b) < 0.05,
+                "{file}: {l} {a} vs {r} {b}"
+            );
+            assert!(a / total > 0.15 && a / total < 0.35);
+        }
+        for (a, b) in [
+            ("front_left", "back_left"),
+            ("front_right", "back_right"),
+            ("front_left", "front_right"),
+            ("back_left", "back_right"),
+        ] {
+            assert!(
+                d.seams.iter().any(|s| (s.a, s.b) == (a, b)),
+                "{file}: no seam {a}–{b}"
+            );
+        }
+        println!(
+            "{file}: jeans flat within {:.2} %, crotch at {:?}",
+            100.0 * d.mean_abs_edge_deviation(),
+            d.landmarks["crotch"]
+        );
+        assert!(d.mean_abs_edge_deviation() < 0.03);
+    }
+}
