@@ -7,8 +7,10 @@
 pub mod app;
 pub mod body;
 pub mod collection;
+pub mod fit;
 pub mod garment;
 pub mod geom;
+pub mod job;
 pub mod picture;
 
 pub use glam;

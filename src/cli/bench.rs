@@ -125,6 +125,65 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
             );
         }
     }
+    if wanted("icp_p2p") || wanted("icp_p2plane") {
+        use hakka_museum::fit::icp::{Icp, IcpParams, Method, Rigid};
+        use hakka_museum::job::Job;
+        let icp = &meta["icp"];
+        let name = |k: &str| icp[k].as_str().unwrap_or_default().to_string();
+        let (src, _) = read_ply_points(&dir.join(name("source")))?;
+        let (src0, _) = read_ply_points(&dir.join(name("source_unperturbed")))?;
+        let (tgt, normals) = read_ply_points(&dir.join(name("target")))?;
+        let t = &icp["T_perturb"];
+        let m = |r: usize, c: usize| t[r][c].as_f64().unwrap_or(0.0);
+        let r_perturb = glam::DMat3::from_cols(
+            glam::DVec3::new(m(0, 0), m(1, 0), m(2, 0)),
+            glam::DVec3::new(m(0, 1), m(1, 1), m(2, 1)),
+            glam::DVec3::new(m(0, 2), m(1, 2), m(2, 2)),
+        );
+        for (op, method) in [
+            ("icp_p2p", Method::PointToPoint),
+            ("icp_p2plane", Method::PointToPlane),
+        ] {
+            if !wanted(op) {
+                continue;
+            }
+            let params = IcpParams {
+                method,
+                max_distance: 0.1,
+                iterations: 50,
+            };
+            let (times, r) =
+                time(|| Icp::new(&src, &tgt, &normals, params).map(|mut job| job.run()));
+            let r = r.map_err(|e| CliError::Message(e.to_string()))?;
+            let err = Rigid {
+                rotation: r.transform.rotation * r_perturb,
+                translation: glam::DVec3::ZERO,
+            };
+            let gt: f64 = src
+                .iter()
+                .zip(&src0)
+                .map(|(&p, &p0)| (r.transform.apply(p) - p0).as_dvec3().length_squared())
+                .sum::<f64>()
+                / src.len() as f64;
+            let summary = json!({
+                "fitness": round6(r.fitness), "inlier_rmse_m": round6(r.inlier_rmse),
+                "correspondences": r.correspondences,
+                "rotation_error_deg": round6(err.angle_deg()), "gt_rmse_m": round6(gt.sqrt()),
+            });
+            println!(
+                "{}",
+                line(
+                    op,
+                    src.len(),
+                    "source_points",
+                    &times,
+                    summary,
+                    json!({"max_correspondence_distance_m": 0.1, "max_iteration": 50, "init": "identity",
+                           "what": "fit::icp (kd-tree pairs, Horn / linearised point-to-plane), including the kd-tree build"}),
+                )
+            );
+        }
+    }
     if wanted("decompose") {
         // No peer decomposes garments; ours on our own cardigan (the harness's jacket holds its
         // sleeves out level, which decomposition refuses).
@@ -160,4 +219,49 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// Points (and normals, when the file has them) of an ASCII PLY point cloud.
+fn read_ply_points(path: &Path) -> Result<(Vec<glam::Vec3>, Vec<glam::Vec3>), CliError> {
+    let text = std::fs::read_to_string(path).map_err(|source| CliError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let bad = |why: &str| CliError::Message(format!("{}: {why}", path.display()));
+    let (header, body) = text
+        .split_once("end_header")
+        .ok_or_else(|| bad("no PLY header end"))?;
+    let count: usize = header
+        .lines()
+        .find_map(|l| l.strip_prefix("element vertex "))
+        .and_then(|n| n.trim().parse().ok())
+        .ok_or_else(|| bad("no vertex count"))?;
+    let props: Vec<&str> = header
+        .lines()
+        .filter_map(|l| l.strip_prefix("property "))
+        .filter_map(|l| l.split_whitespace().last())
+        .collect();
+    let at = |n: &str| props.iter().position(|p| *p == n);
+    let (ix, iy, iz) = (at("x"), at("y"), at("z"));
+    let (nx, ny, nz) = (at("nx"), at("ny"), at("nz"));
+    let (Some(ix), Some(iy), Some(iz)) = (ix, iy, iz) else {
+        return Err(bad("no x y z properties"));
+    };
+    let mut pts = Vec::with_capacity(count);
+    let mut normals = Vec::new();
+    for line in body.lines().filter(|l| !l.trim().is_empty()).take(count) {
+        let v: Vec<f32> = line
+            .split_whitespace()
+            .map(|x| x.parse().map_err(|_| bad("a number could not be read")))
+            .collect::<Result<_, _>>()?;
+        let get = |i: usize| v.get(i).copied().ok_or_else(|| bad("a short line"));
+        pts.push(glam::Vec3::new(get(ix)?, get(iy)?, get(iz)?));
+        if let (Some(a), Some(b), Some(c)) = (nx, ny, nz) {
+            normals.push(glam::Vec3::new(get(a)?, get(b)?, get(c)?));
+        }
+    }
+    if pts.len() != count {
+        return Err(bad("fewer points than the header says"));
+    }
+    Ok((pts, normals))
 }

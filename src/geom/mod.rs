@@ -7,6 +7,7 @@ pub mod flatten;
 pub mod inside;
 pub mod intersect;
 pub mod io;
+pub mod kdtree;
 pub mod marching;
 pub mod mesh;
 pub mod primitives;

@@ -1,0 +1,461 @@
+//! Iterative closest point: a source cloud moved rigidly onto a target. Each iteration pairs
+//! every moved source point with its nearest target point (kd-tree) within a distance, rejects
+//! pairs farther than that, and solves the best rigid motion for the pairs — point to point
+//! (Horn's closed form, quaternion of the largest eigenvalue) or point to plane (the linearised
+//! 6×6 least squares on the target's normals). One iteration is one unit of work of the job.
+
+use crate::geom::kdtree::KdTree;
+use crate::job::{Budget, Job, Progress, Step};
+use glam::{DMat3, DQuat, DVec3, Vec3};
+use serde::Serialize;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    PointToPoint,
+    PointToPlane,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct IcpParams {
+    pub method: Method,
+    /// Pairs farther apart than this (m) are rejected.
+    pub max_distance: f32,
+    pub iterations: usize,
+}
+
+/// A rigid motion p ↦ R p + t.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rigid {
+    pub rotation: DMat3,
+    pub translation: DVec3,
+}
+
+impl Rigid {
+    pub const IDENTITY: Rigid = Rigid {
+        rotation: DMat3::IDENTITY,
+        translation: DVec3::ZERO,
+    };
+    pub fn apply(&self, p: Vec3) -> Vec3 {
+        (self.rotation * p.as_dvec3() + self.translation).as_vec3()
+    }
+    /// `self` after `other`.
+    pub fn then(&self, next: &Rigid) -> Rigid {
+        Rigid {
+            rotation: next.rotation * self.rotation,
+            translation: next.rotation * self.translation + next.translation,
+        }
+    }
+    /// The rotation's angle (degrees).
+    pub fn angle_deg(&self) -> f64 {
+        let c = ((self.rotation.x_axis.x + self.rotation.y_axis.y + self.rotation.z_axis.z - 1.0)
+            * 0.5)
+            .clamp(-1.0, 1.0);
+        c.acos().to_degrees()
+    }
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct IcpResult {
+    #[serde(skip)]
+    pub transform: Rigid,
+    /// Share of source points with a pair within `max_distance`, at the final transform.
+    pub fitness: f64,
+    /// RMS distance of those pairs (m).
+    pub inlier_rmse: f64,
+    pub correspondences: usize,
+    pub iterations: usize,
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum IcpError {
+    #[error("the {0} cloud is empty")]
+    Empty(&'static str),
+    #[error(
+        "point to plane needs one normal per target point ({normals} normals for {points} points)"
+    )]
+    Normals { points: usize, normals: usize },
+}
+
+pub struct Icp {
+    source: Vec<Vec3>,
+    tree: KdTree,
+    normals: Vec<Vec3>,
+    params: IcpParams,
+    transform: Rigid,
+    done: usize,
+}
+
+impl Icp {
+    pub fn new(
+        source: &[Vec3],
+        target: &[Vec3],
+        target_normals: &[Vec3],
+        params: IcpParams,
+    ) -> Result<Icp, IcpError> {
+        if source.is_empty() {
+            return Err(IcpError::Empty("source"));
+        }
+        if target.is_empty() {
+            return Err(IcpError::Empty("target"));
+        }
+        if params.method == Method::PointToPlane && target_normals.len() != target.len() {
+            return Err(IcpError::Normals {
+                points: target.len(),
+                normals: target_normals.len(),
+            });
+        }
+        Ok(Icp {
+            source: source.to_vec(),
+            tree: KdTree::new(target),
+            normals: target_normals.to_vec(),
+            params,
+            transform: Rigid::IDENTITY,
+            done: 0,
+        })
+    }
+
+    pub fn transform(&self) -> Rigid {
+        self.transform
+    }
+
+    /// Pairs (moved source point, target index, squared distance) at the current transform.
+    fn pairs(&self) -> Vec<(Vec3, u32, f32)> {
+        self.source
+            .iter()
+            .filter_map(|&p| {
+                let m = self.transform.apply(p);
+                self.tree
+                    .nearest(m, self.params.max_distance)
+                    .map(|(i, d2)| (m, i, d2))
+            })
+            .collect()
+    }
+
+    /// One iteration: pair, solve, move.
+    fn iterate(&mut self) {
+        let pairs = self.pairs();
+        if pairs.len() < 3 {
+            return;
+        }
+        let update = match self.params.method {
+            Method::PointToPoint => point_to_point(&pairs, &self.tree),
+            Method::PointToPlane => point_to_plane(&pairs, &self.tree, &self.normals),
+        };
+        if let Some(u) = update {
+            self.transform = self.transform.then(&u);
+        }
+    }
+
+    pub fn evaluate(&self) -> IcpResult {
+        let pairs = self.pairs();
+        let n = pairs.len();
+        let sum: f64 = pairs.iter().map(|p| p.2 as f64).sum();
+        IcpResult {
+            transform: self.transform,
+            fitness: n as f64 / self.source.len() as f64,
+            inlier_rmse: if n > 0 { (sum / n as f64).sqrt() } else { 0.0 },
+            correspondences: n,
+            iterations: self.done,
+        }
+    }
+}
+
+impl Job for Icp {
+    type Output = IcpResult;
+    fn step(&mut self, budget: &mut Budget) -> Step<IcpResult> {
+        while self.done < self.params.iterations {
+            if !budget.take() {
+                return Step::Working(Progress {
+                    done: self.done as u64,
+                    total: self.params.iterations as u64,
+                    stage: "ICP",
+                });
+            }
+            self.iterate();
+            self.done += 1;
+        }
+        Step::Done(self.evaluate())
+    }
+}
+
+/// Horn's closed-form rigid motion for point pairs.
+fn point_to_point(pairs: &[(Vec3, u32, f32)], tree: &KdTree) -> Option<Rigid> {
+    let n = pairs.len() as f64;
+    let (mut pc, mut qc) = (DVec3::ZERO, DVec3::ZERO);
+    for &(p, i, _) in pairs {
+        pc += p.as_dvec3();
+        qc += tree.point(i).as_dvec3();
+    }
+    pc /= n;
+    qc /= n;
+    let mut s = [[0.0f64; 3]; 3];
+    for &(p, i, _) in pairs {
+        let a = p.as_dvec3() - pc;
+        let b = tree.point(i).as_dvec3() - qc;
+        for r in 0..3 {
+            for c in 0..3 {
+                s[r][c] += a[r] * b[c];
+            }
+        }
+    }
+    let [[sxx, sxy, sxz], [syx, syy, syz], [szx, szy, szz]] = s;
+    let m = [
+        [sxx + syy + szz, syz - szy, szx - sxz, sxy - syx],
+        [syz - szy, sxx - syy - szz, sxy + syx, szx + sxz],
+        [szx - sxz, sxy + syx, -sxx + syy - szz, syz + szy],
+        [sxy - syx, szx + sxz, syz + szy, -sxx - syy + szz],
+    ];
+    let q = largest_eigenvector(m);
+    let rot = DQuat::from_xyzw(q[1], q[2], q[3], q[0]).normalize();
+    let rotation = DMat3::from_quat(rot);
+    Some(Rigid {
+        rotation,
+        translation: qc - rotation * pc,
+    })
+}
+
+/// The unit eigenvector of the largest eigenvalue of a symmetric 4×4 matrix (cyclic Jacobi).
+fn largest_eigenvector(mut a: [[f64; 4]; 4]) -> [f64; 4] {
+    let mut v = [[0.0f64; 4]; 4];
+    for (i, row) in v.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    for _ in 0..50 {
+        let off: f64 = (0..4)
+            .flat_map(|i| (0..4).filter(move |&j| j != i).map(move |j| (i, j)))
+            .map(|(i, j)| a[i][j] * a[i][j])
+            .sum();
+        if off < 1e-30 {
+            break;
+        }
+        for p in 0..4 {
+            for q in p + 1..4 {
+                if a[p][q].abs() < 1e-300 {
+                    continue;
+                }
+                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..4 {
+                    let (akp, akq) = (a[k][p], a[k][q]);
+                    a[k][p] = c * akp - s * akq;
+                    a[k][q] = s * akp + c * akq;
+                }
+                for k in 0..4 {
+                    let (apk, aqk) = (a[p][k], a[q][k]);
+                    a[p][k] = c * apk - s * aqk;
+                    a[q][k] = s * apk + c * aqk;
+                }
+                for row in v.iter_mut() {
+                    let (vkp, vkq) = (row[p], row[q]);
+                    row[p] = c * vkp - s * vkq;
+                    row[q] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+    let best = (0..4)
+        .max_by(|&i, &j| a[i][i].total_cmp(&a[j][j]))
+        .expect("four");
+    [v[0][best], v[1][best], v[2][best], v[3][best]]
+}
+
+/// The linearised point-to-plane step: minimise Σ ((R p + t − q) · n)² for small rotations,
+/// R = Rz(γ) Ry(β) Rx(α).
+fn point_to_plane(pairs: &[(Vec3, u32, f32)], tree: &KdTree, normals: &[Vec3]) -> Option<Rigid> {
+    let mut ata = [[0.0f64; 6]; 6];
+    let mut atb = [0.0f64; 6];
+    for &(p, i, _) in pairs {
+        let (p, q, n) = (
+            p.as_dvec3(),
+            tree.point(i).as_dvec3(),
+            normals[i as usize].as_dvec3(),
+        );
+        let c = p.cross(n);
+        let row = [c.x, c.y, c.z, n.x, n.y, n.z];
+        let r = (p - q).dot(n);
+        for a in 0..6 {
+            atb[a] -= row[a] * r;
+            for b in 0..6 {
+                ata[a][b] += row[a] * row[b];
+            }
+        }
+    }
+    let x = solve6(ata, atb)?;
+    let rotation =
+        DMat3::from_rotation_z(x[2]) * DMat3::from_rotation_y(x[1]) * DMat3::from_rotation_x(x[0]);
+    Some(Rigid {
+        rotation,
+        translation: DVec3::new(x[3], x[4], x[5]),
+    })
+}
+
+/// Solves a symmetric positive definite 6×6 system by Cholesky; `None` if it is singular.
+fn solve6(a: [[f64; 6]; 6], b: [f64; 6]) -> Option<[f64; 6]> {
+    let mut l = [[0.0f64; 6]; 6];
+    for i in 0..6 {
+        for j in 0..=i {
+            let s: f64 = a[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
+            if i == j {
+                if s <= 1e-18 {
+                    return None;
+                }
+                l[i][i] = s.sqrt();
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    let mut y = [0.0f64; 6];
+    for i in 0..6 {
+        y[i] = (b[i] - (0..i).map(|k| l[i][k] * y[k]).sum::<f64>()) / l[i][i];
+    }
+    let mut x = [0.0f64; 6];
+    for i in (0..6).rev() {
+        x[i] = (y[i] - (i + 1..6).map(|k| l[k][i] * x[k]).sum::<f64>()) / l[i][i];
+    }
+    Some(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::job::{Budget, Job, Step};
+
+    /// Points on a bumpy, curved patch (so both methods are well posed), their normals.
+    fn surface() -> (Vec<Vec3>, Vec<Vec3>) {
+        let f = |x: f32, z: f32| 0.02 * (20.0 * x).sin() * (17.0 * z).cos() + 0.2 * x * x;
+        let mut p = Vec::new();
+        let mut n = Vec::new();
+        // Jittered samples: a regular grid lets point-to-point ICP lock one grid step off.
+        let mut s = 987654321u64;
+        let mut rnd = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for _ in 0..3600 {
+            {
+                let (x, z) = (-0.3 + 0.6 * rnd(), -0.3 + 0.6 * rnd());
+                let h = 1e-3;
+                let dx = (f(x + h, z) - f(x - h, z)) / (2.0 * h);
+                let dz = (f(x, z + h) - f(x, z - h)) / (2.0 * h);
+                p.push(Vec3::new(x, f(x, z), z));
+                n.push(Vec3::new(-dx, 1.0, -dz).normalize());
+            }
+        }
+        (p, n)
+    }
+
+    /// A known rotation and translation is undone by both methods.
+    #[test]
+    fn a_known_motion_is_recovered() {
+        let (target, normals) = surface();
+        let motion = Rigid {
+            rotation: DMat3::from_axis_angle(
+                DVec3::new(1.0, 2.0, 3.0).normalize(),
+                4f64.to_radians(),
+            ),
+            translation: DVec3::new(0.015, -0.01, 0.01),
+        };
+        // Every target point, moved: at convergence each pairs with its own original.
+        let source: Vec<Vec3> = target.iter().map(|&p| motion.apply(p)).collect();
+        for method in [Method::PointToPoint, Method::PointToPlane] {
+            let mut icp = Icp::new(
+                &source,
+                &target,
+                &normals,
+                IcpParams {
+                    method,
+                    max_distance: 0.1,
+                    iterations: 100,
+                },
+            )
+            .unwrap();
+            let r = icp.run();
+            // The estimate composed with the motion is the identity.
+            let back = motion.then(&r.transform);
+            println!(
+                "{method:?}: angle {:.4}°, rmse {:.2e}",
+                back.angle_deg(),
+                r.inlier_rmse
+            );
+            assert!(back.angle_deg() < 0.05, "{method:?}: {}", back.angle_deg());
+            assert!(back.translation.length() < 1e-3, "{method:?}");
+            assert!(r.fitness > 0.99 && r.inlier_rmse < 1e-3);
+        }
+    }
+
+    /// Stepped one iteration at a time, ICP ends exactly where one unlimited step ends.
+    #[test]
+    fn small_budgets_give_the_same_result() {
+        let (target, normals) = surface();
+        let motion = Rigid {
+            rotation: DMat3::from_rotation_y(0.05),
+            translation: DVec3::new(0.01, 0.0, 0.0),
+        };
+        let source: Vec<Vec3> = target.iter().step_by(5).map(|&p| motion.apply(p)).collect();
+        let params = IcpParams {
+            method: Method::PointToPlane,
+            max_distance: 0.05,
+            iterations: 20,
+        };
+        let whole = Icp::new(&source, &target, &normals, params).unwrap().run();
+        let mut job = Icp::new(&source, &target, &normals, params).unwrap();
+        let mut steps = 0;
+        let stepped = loop {
+            steps += 1;
+            match job.step(&mut Budget::units(1)) {
+                Step::Done(r) => break r,
+                Step::Working(p) => assert_eq!(p.total, 20),
+            }
+        };
+        assert_eq!(steps, 20);
+        assert_eq!(whole.transform, stepped.transform);
+    }
+
+    /// Horn's closed form is exact for exact pairs.
+    #[test]
+    fn horn_is_exact_for_exact_pairs() {
+        let (pts, _) = surface();
+        let motion = Rigid {
+            rotation: DMat3::from_axis_angle(DVec3::new(0.3, -1.0, 0.5).normalize(), 0.7),
+            translation: DVec3::new(0.1, 0.2, -0.3),
+        };
+        let target: Vec<Vec3> = pts.iter().map(|&p| motion.apply(p)).collect();
+        let tree = KdTree::new(&target);
+        let pairs: Vec<(Vec3, u32, f32)> = pts
+            .iter()
+            .map(|&p| (p, tree.nearest(motion.apply(p), 1e-3).unwrap().0, 0.0))
+            .collect();
+        let est = point_to_point(&pairs, &tree).unwrap();
+        let err = motion.rotation.transpose() * est.rotation;
+        let angle = Rigid {
+            rotation: err,
+            translation: DVec3::ZERO,
+        }
+        .angle_deg();
+        assert!(angle < 1e-3, "{angle}");
+        assert!((est.translation - motion.translation).length() < 1e-5);
+    }
+
+    #[test]
+    fn bad_input_is_refused_in_words() {
+        let p = [Vec3::ZERO; 3];
+        let params = IcpParams {
+            method: Method::PointToPlane,
+            max_distance: 0.1,
+            iterations: 1,
+        };
+        assert_eq!(
+            Icp::new(&[], &p, &p, params).err(),
+            Some(IcpError::Empty("source"))
+        );
+        let e = Icp::new(&p, &p, &p[..1], params).err().unwrap();
+        assert!(e.to_string().contains("one normal per target point"));
+    }
+}
