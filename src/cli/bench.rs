@@ -184,6 +184,116 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
             );
         }
     }
+    let distance_ops = [
+        "sdf_bvh_build",
+        "closest_point",
+        "signed_distance",
+        "closest_point_subset",
+        "signed_distance_subset",
+    ];
+    if distance_ops.iter().any(|op| wanted(op)) {
+        use hakka_museum::geom::bvh::{Bvh, signed_distances};
+        let (body, _) = files::load_mesh(&dir.join("body_20k.obj"), &ImportOptions::default())?;
+        let stride = meta["signed_distance"]["subset_stride"]
+            .as_u64()
+            .unwrap_or(5) as usize;
+        // Queries in the file's vertex order (the subset is every `stride`-th `v` line; our
+        // importer may order vertices differently).
+        let text = std::fs::read_to_string(dir.join("garment_20k.obj")).map_err(|source| {
+            CliError::Io {
+                path: dir.join("garment_20k.obj"),
+                source,
+            }
+        })?;
+        let all: Vec<glam::Vec3> = text
+            .lines()
+            .filter_map(|l| l.strip_prefix("v "))
+            .filter_map(|l| {
+                let v: Vec<f32> = l
+                    .split_whitespace()
+                    .filter_map(|x| x.parse().ok())
+                    .collect();
+                (v.len() >= 3).then(|| glam::Vec3::new(v[0], v[1], v[2]))
+            })
+            .collect();
+        let subset: Vec<glam::Vec3> = all.iter().step_by(stride).copied().collect();
+        let stats = |d: &[f32]| {
+            let mut s: Vec<f64> = d.iter().map(|&x| x as f64).collect();
+            s.sort_by(f64::total_cmp);
+            let n = s.len();
+            let median = if n % 2 == 1 {
+                s[n / 2]
+            } else {
+                0.5 * (s[n / 2 - 1] + s[n / 2])
+            };
+            json!({"inside_count": s.iter().filter(|&&x| x < 0.0).count(), "min_m": round6(s[0]),
+                   "median_m": round6(median), "max_m": round6(s[n - 1]),
+                   "mean_m": round6(s.iter().sum::<f64>() / n as f64)})
+        };
+        let what = json!({"mesh": "body_20k.obj", "what": "geom::bvh (median-split AABB tree, 4 triangles a leaf, built before timing); sign by ray parity"});
+        if wanted("sdf_bvh_build") {
+            let (times, _) = time(|| Bvh::new(&body).closest(glam::Vec3::ZERO).map(|c| c.2));
+            let summary = json!({"triangles": body.triangles.len()});
+            println!(
+                "{}",
+                line(
+                    "sdf_bvh_build",
+                    body.triangles.len(),
+                    "triangles",
+                    &times,
+                    summary,
+                    what.clone()
+                )
+            );
+        }
+        for (op, queries) in [("closest_point", &all), ("closest_point_subset", &subset)] {
+            if !wanted(op) {
+                continue;
+            }
+            let bvh = Bvh::new(&body);
+            let (times, d) = time(|| {
+                queries
+                    .iter()
+                    .map(|&q| bvh.closest(q).map_or(f32::INFINITY, |c| c.2))
+                    .collect::<Vec<f32>>()
+            });
+            let mut summary = stats(&d);
+            summary.as_object_mut().map(|o| o.remove("inside_count"));
+            println!(
+                "{}",
+                line(
+                    op,
+                    queries.len(),
+                    "query_points",
+                    &times,
+                    summary,
+                    what.clone()
+                )
+            );
+        }
+        for (op, queries) in [
+            ("signed_distance", &all),
+            ("signed_distance_subset", &subset),
+        ] {
+            if !wanted(op) {
+                continue;
+            }
+            // The structures are rebuilt inside the timing here (the BVH and the parity grid):
+            // the build is a few milliseconds; see sdf_bvh_build.
+            let (times, d) = time(|| signed_distances(&body, queries));
+            println!(
+                "{}",
+                line(
+                    op,
+                    queries.len(),
+                    "query_points",
+                    &times,
+                    stats(&d),
+                    json!({"mesh": "body_20k.obj", "what": "geom::bvh::signed_distances: BVH closest point, sign by ray parity, structures built inside the timing"})
+                )
+            );
+        }
+    }
     if wanted("decompose") {
         // No peer decomposes garments; ours on our own cardigan (the harness's jacket holds its
         // sleeves out level, which decomposition refuses).

@@ -1,6 +1,7 @@
 //! The geometry core: meshes, validation, import/export, implicit surfaces, slicing, clipping
 //! and inside tests. Knows nothing of bodies or garments, and nothing of Bevy.
 
+pub mod bvh;
 pub mod clip;
 pub mod cut;
 pub mod flatten;

@@ -1,0 +1,219 @@
+//! A bounding-volume hierarchy over a mesh's triangles for closest-point queries (garment to
+//! body distances, penetration, gap maps); signed distance takes its sign from ray parity
+//! (`geom::inside`), negative inside.
+
+use super::inside::InsideTest;
+use super::mesh::TriMesh;
+use glam::Vec3;
+
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    min: Vec3,
+    max: Vec3,
+    /// Leaf: first triangle in `order` and count; inner: left child index, count 0 (right child
+    /// follows its left subtree, at `right`).
+    start: u32,
+    count: u32,
+    right: u32,
+}
+
+pub struct Bvh<'a> {
+    mesh: &'a TriMesh,
+    nodes: Vec<Node>,
+    order: Vec<u32>,
+}
+
+const LEAF: usize = 4;
+
+/// The closest point to `p` on triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5).
+pub fn closest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return a;
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return b;
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return a + ab * (d1 / (d1 - d3));
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return c;
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return a + ac * (d2 / (d2 - d6));
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    }
+    let denom = 1.0 / (va + vb + vc);
+    a + ab * (vb * denom) + ac * (vc * denom)
+}
+
+fn box_distance2(p: Vec3, min: Vec3, max: Vec3) -> f32 {
+    let d = (min - p).max(p - max).max(Vec3::ZERO);
+    d.length_squared()
+}
+
+impl<'a> Bvh<'a> {
+    pub fn new(mesh: &'a TriMesh) -> Bvh<'a> {
+        let n = mesh.triangles.len();
+        let centres: Vec<Vec3> = (0..n)
+            .map(|f| {
+                let [a, b, c] = mesh.corners(f);
+                (a + b + c) / 3.0
+            })
+            .collect();
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        let mut nodes = Vec::with_capacity(2 * n / LEAF + 1);
+        build(mesh, &centres, &mut order, 0, &mut nodes);
+        Bvh { mesh, nodes, order }
+    }
+
+    /// The closest point of the mesh to `p`: (point, triangle, distance).
+    pub fn closest(&self, p: Vec3) -> Option<(Vec3, u32, f32)> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let mut best = (Vec3::ZERO, u32::MAX, f32::INFINITY);
+        let mut stack: Vec<u32> = Vec::with_capacity(64);
+        stack.push(0);
+        while let Some(i) = stack.pop() {
+            let node = self.nodes[i as usize];
+            if box_distance2(p, node.min, node.max) >= best.2 {
+                continue;
+            }
+            if node.count > 0 {
+                for &f in &self.order[node.start as usize..(node.start + node.count) as usize] {
+                    let [a, b, c] = self.mesh.corners(f as usize);
+                    let q = closest_on_triangle(p, a, b, c);
+                    let d2 = q.distance_squared(p);
+                    if d2 < best.2 {
+                        best = (q, f, d2);
+                    }
+                }
+            } else {
+                let (l, r) = (i + 1, node.right);
+                let (nl, nr) = (self.nodes[l as usize], self.nodes[r as usize]);
+                let (dl, dr) = (
+                    box_distance2(p, nl.min, nl.max),
+                    box_distance2(p, nr.min, nr.max),
+                );
+                // Nearer child last, so it is searched first.
+                if dl < dr {
+                    stack.push(r);
+                    stack.push(l);
+                } else {
+                    stack.push(l);
+                    stack.push(r);
+                }
+            }
+        }
+        (best.1 != u32::MAX).then(|| (best.0, best.1, best.2.sqrt()))
+    }
+}
+
+fn build(mesh: &TriMesh, centres: &[Vec3], order: &mut [u32], start: usize, nodes: &mut Vec<Node>) {
+    let (mut min, mut max) = (Vec3::MAX, Vec3::MIN);
+    let (mut cmin, mut cmax) = (Vec3::MAX, Vec3::MIN);
+    for &f in order.iter() {
+        for p in mesh.corners(f as usize) {
+            min = min.min(p);
+            max = max.max(p);
+        }
+        cmin = cmin.min(centres[f as usize]);
+        cmax = cmax.max(centres[f as usize]);
+    }
+    let me = nodes.len();
+    nodes.push(Node {
+        min,
+        max,
+        start: start as u32,
+        count: order.len() as u32,
+        right: 0,
+    });
+    if order.len() <= LEAF {
+        return;
+    }
+    let ext = cmax - cmin;
+    let axis = if ext.x >= ext.y && ext.x >= ext.z {
+        0
+    } else if ext.y >= ext.z {
+        1
+    } else {
+        2
+    };
+    let mid = order.len() / 2;
+    order.select_nth_unstable_by(mid, |&a, &b| {
+        centres[a as usize][axis].total_cmp(&centres[b as usize][axis])
+    });
+    nodes[me].count = 0;
+    let (left, right) = order.split_at_mut(mid);
+    build(mesh, centres, left, start, nodes);
+    nodes[me].right = nodes.len() as u32;
+    build(mesh, centres, right, start + mid, nodes);
+}
+
+/// Signed distances from `queries` to a closed `mesh`: negative inside (by ray parity).
+pub fn signed_distances(mesh: &TriMesh, queries: &[Vec3]) -> Vec<f32> {
+    let bvh = Bvh::new(mesh);
+    let inside = InsideTest::new(mesh);
+    queries
+        .iter()
+        .map(|&q| {
+            let d = bvh.closest(q).map_or(f32::INFINITY, |c| c.2);
+            if inside.is_inside(q) { -d } else { d }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::primitives::cylinder;
+
+    /// Against brute force over every triangle, and the analytic distance to a cylinder.
+    #[test]
+    fn closest_points_match_brute_force_and_a_cylinder() {
+        let c = cylinder(0.1, 1.0, 64, 20);
+        let bvh = Bvh::new(&c);
+        let mut s = 42u64;
+        let mut rnd = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for _ in 0..300 {
+            let q = Vec3::new(rnd() * 0.6 - 0.3, rnd() * 1.4 - 0.2, rnd() * 0.6 - 0.3);
+            let brute = (0..c.triangles.len())
+                .map(|f| {
+                    let [a, b, d] = c.corners(f);
+                    closest_on_triangle(q, a, b, d).distance(q)
+                })
+                .fold(f32::INFINITY, f32::min);
+            let got = bvh.closest(q).unwrap().2;
+            assert!((got - brute).abs() < 1e-6, "{got} vs {brute}");
+        }
+        // Beside the wall at mid-height: the distance to a 64-gon of radius 0.1 along a face
+        // normal is the gap to its apothem.
+        let apothem = 0.1 * (std::f32::consts::PI / 64.0).cos();
+        let th = std::f32::consts::TAU * 0.5 / 64.0;
+        let q = Vec3::new(0.25 * th.cos(), 0.5, -0.25 * th.sin());
+        let d = signed_distances(&c, &[q, Vec3::new(0.0, 0.5, 0.0)]);
+        assert!((d[0] - (0.25 - apothem)).abs() < 1e-5, "{}", d[0]);
+        assert!(
+            (d[1] + apothem).abs() < 1e-5,
+            "inside is negative: {}",
+            d[1]
+        );
+    }
+}
