@@ -8,6 +8,7 @@
 //! every iteration's right-hand sides (conjugate gradients if a factorisation fails).
 
 use super::mesh::{TriMesh, edge_key};
+use super::sparse::{Csr, Spd, cg};
 use glam::{DVec2, DVec3, Vec2};
 use std::collections::{BinaryHeap, HashMap};
 
@@ -60,113 +61,6 @@ const ARAP_ITERATIONS: usize = 30;
 const RELAX_ITERATIONS: usize = 200;
 /// Edges shorter than this (m) are merged away before flattening.
 const MIN_EDGE: f32 = 0.002;
-
-/// A symmetric sparse matrix in compressed rows.
-struct Csr {
-    start: Vec<usize>,
-    col: Vec<u32>,
-    val: Vec<f64>,
-}
-
-impl Csr {
-    fn mul(&self, x: &[f64], y: &mut [f64]) {
-        for (i, yi) in y.iter_mut().enumerate() {
-            let mut s = 0.0;
-            for k in self.start[i]..self.start[i + 1] {
-                s += self.val[k] * x[self.col[k] as usize];
-            }
-            *yi = s;
-        }
-    }
-    fn diagonal(&self) -> Vec<f64> {
-        (0..self.start.len() - 1)
-            .map(|i| {
-                (self.start[i]..self.start[i + 1])
-                    .find(|&k| self.col[k] as usize == i)
-                    .map_or(1.0, |k| self.val[k])
-            })
-            .collect()
-    }
-}
-
-/// A symmetric positive definite matrix factored once (sparse Cholesky, faer), for solving
-/// many right-hand sides.
-struct Spd {
-    n: usize,
-    llt: faer::sparse::linalg::solvers::Llt<usize, f64>,
-}
-
-impl Spd {
-    fn new(n: usize, a: &Csr) -> Option<Spd> {
-        use faer::sparse::{SparseColMat, Triplet};
-        let mut t = Vec::with_capacity(a.val.len());
-        for r in 0..n {
-            for k in a.start[r]..a.start[r + 1] {
-                t.push(Triplet::new(r, a.col[k] as usize, a.val[k]));
-            }
-        }
-        let m = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &t).ok()?;
-        let llt = m.sp_cholesky(faer::Side::Lower).ok()?;
-        Some(Spd { n, llt })
-    }
-    /// Solves in place for each column.
-    fn solve(&self, cols: &mut [&mut Vec<f64>]) {
-        use faer::prelude::Solve;
-        let mut rhs = faer::Mat::<f64>::from_fn(self.n, cols.len(), |i, j| cols[j][i]);
-        self.llt.solve_in_place(rhs.as_mut());
-        for (j, c) in cols.iter_mut().enumerate() {
-            for (i, v) in c.iter_mut().enumerate() {
-                *v = rhs[(i, j)];
-            }
-        }
-    }
-}
-
-/// Conjugate gradients on `a x = b` from the given `x`; stops at relative residual `tol`.
-fn cg(a: &Csr, b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> usize {
-    let n = b.len();
-    let inv_d: Vec<f64> = a
-        .diagonal()
-        .iter()
-        .map(|&d| if d.abs() > 1e-300 { 1.0 / d } else { 1.0 })
-        .collect();
-    let mut r = vec![0.0; n];
-    a.mul(x, &mut r);
-    for i in 0..n {
-        r[i] = b[i] - r[i];
-    }
-    let bnorm = b.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-300);
-    let mut z: Vec<f64> = (0..n).map(|i| r[i] * inv_d[i]).collect();
-    let mut p = z.clone();
-    let mut rz: f64 = (0..n).map(|i| r[i] * z[i]).sum();
-    let mut ap = vec![0.0; n];
-    for it in 0..max_iter {
-        let rnorm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if rnorm / bnorm < tol {
-            return it;
-        }
-        a.mul(&p, &mut ap);
-        let pap: f64 = (0..n).map(|i| p[i] * ap[i]).sum();
-        if pap.abs() < 1e-300 {
-            return it;
-        }
-        let alpha = rz / pap;
-        for i in 0..n {
-            x[i] += alpha * p[i];
-            r[i] -= alpha * ap[i];
-        }
-        for i in 0..n {
-            z[i] = r[i] * inv_d[i];
-        }
-        let rz2: f64 = (0..n).map(|i| r[i] * z[i]).sum();
-        let beta = rz2 / rz;
-        rz = rz2;
-        for i in 0..n {
-            p[i] = z[i] + beta * p[i];
-        }
-    }
-    max_iter
-}
 
 /// Each triangle in its own plane: 2D corner coordinates (first corner at the origin).
 fn local_frames(mesh: &TriMesh) -> Vec<[DVec2; 3]> {
@@ -360,44 +254,6 @@ fn split_along_path(mesh: &mut TriMesh, path: &[u32]) -> Vec<(u32, u32)> {
     }
     mesh.normals = None;
     pairs
-}
-
-impl Csr {
-    /// The pattern of a mesh's vertex-to-vertex coupling (each vertex with itself and its edge
-    /// neighbours), `block` unknowns per vertex, values zero.
-    fn mesh_pattern(n: usize, triangles: &[[u32; 3]], block: usize) -> Csr {
-        let mut nbrs: Vec<Vec<u32>> = (0..n as u32).map(|v| vec![v]).collect();
-        for t in triangles {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                nbrs[a as usize].push(b);
-                nbrs[b as usize].push(a);
-            }
-        }
-        let mut start = Vec::with_capacity(n * block + 1);
-        let mut col = Vec::new();
-        start.push(0);
-        for nb in nbrs.iter_mut() {
-            nb.sort_unstable();
-            nb.dedup();
-            for _ in 0..block {
-                for &w in nb.iter() {
-                    for c in 0..block {
-                        col.push(w * block as u32 + c as u32);
-                    }
-                }
-                start.push(col.len());
-            }
-        }
-        let val = vec![0.0; col.len()];
-        Csr { start, col, val }
-    }
-    /// Adds `v` at (r, c), which must be in the pattern.
-    fn add(&mut self, r: u32, c: u32, v: f64) {
-        let row = &self.col[self.start[r as usize]..self.start[r as usize + 1]];
-        let k = row.binary_search(&c).expect("in the pattern");
-        self.val[self.start[r as usize] + k] += v;
-    }
 }
 
 /// LSCM with two boundary vertices pinned far apart (at their true distance). Unknowns
@@ -722,29 +578,9 @@ pub fn flatten(piece: &TriMesh) -> Result<Flattened, FlattenError> {
         return Err(FlattenError::Closed);
     };
     let frames = local_frames(&mesh);
-    let tl = std::time::Instant::now();
     let mut uv = lscm(&mesh, &frames, boundary);
-    if std::env::var("HM_T").is_ok() {
-        eprintln!("lscm {:?}", tl.elapsed());
-    }
-    let env = |k: &str, d: usize| {
-        std::env::var(k)
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(d)
-    };
-    let t0 = std::time::Instant::now();
-    arap(&mesh, &frames, &mut uv, env("HM_ARAP", ARAP_ITERATIONS));
-    let t1 = t0.elapsed();
-    relax_lengths(&mesh, &mut uv, env("HM_RELAX", RELAX_ITERATIONS));
-    if std::env::var("HM_T").is_ok() {
-        eprintln!(
-            "n {} arap {:?} relax {:?}",
-            mesh.positions.len(),
-            t1,
-            t0.elapsed() - t1
-        );
-    }
+    arap(&mesh, &frames, &mut uv, ARAP_ITERATIONS);
+    relax_lengths(&mesh, &mut uv, RELAX_ITERATIONS);
     let uv: Vec<Vec2> = uv.iter().map(|p| p.as_vec2()).collect();
     let dev = edge_deviation(&mesh, &uv);
     Ok(Flattened {

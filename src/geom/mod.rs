@@ -14,6 +14,7 @@ pub mod mesh;
 pub mod primitives;
 pub mod sdf;
 pub mod slice;
+pub mod sparse;
 pub mod validate;
 
 pub use mesh::{Aabb, FaceGroup, TriMesh};

@@ -1,0 +1,148 @@
+//! Sparse symmetric systems on meshes: a compressed-row matrix on a mesh's own vertex-to-vertex
+//! pattern (assembled without sorting), faer's sparse Cholesky factored once for many
+//! right-hand sides, and conjugate gradients as a fallback.
+
+/// A symmetric sparse matrix in compressed rows.
+pub struct Csr {
+    pub start: Vec<usize>,
+    pub col: Vec<u32>,
+    pub val: Vec<f64>,
+}
+
+impl Csr {
+    pub fn mul(&self, x: &[f64], y: &mut [f64]) {
+        for (i, yi) in y.iter_mut().enumerate() {
+            let mut s = 0.0;
+            for k in self.start[i]..self.start[i + 1] {
+                s += self.val[k] * x[self.col[k] as usize];
+            }
+            *yi = s;
+        }
+    }
+    pub fn diagonal(&self) -> Vec<f64> {
+        (0..self.start.len() - 1)
+            .map(|i| {
+                (self.start[i]..self.start[i + 1])
+                    .find(|&k| self.col[k] as usize == i)
+                    .map_or(1.0, |k| self.val[k])
+            })
+            .collect()
+    }
+}
+
+/// A symmetric positive definite matrix factored once (sparse Cholesky, faer), for solving
+/// many right-hand sides.
+pub struct Spd {
+    n: usize,
+    llt: faer::sparse::linalg::solvers::Llt<usize, f64>,
+}
+
+impl Spd {
+    pub fn new(n: usize, a: &Csr) -> Option<Spd> {
+        use faer::sparse::{SparseColMat, Triplet};
+        let mut t = Vec::with_capacity(a.val.len());
+        for r in 0..n {
+            for k in a.start[r]..a.start[r + 1] {
+                t.push(Triplet::new(r, a.col[k] as usize, a.val[k]));
+            }
+        }
+        let m = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &t).ok()?;
+        let llt = m.sp_cholesky(faer::Side::Lower).ok()?;
+        Some(Spd { n, llt })
+    }
+    /// Solves in place for each column.
+    pub fn solve(&self, cols: &mut [&mut Vec<f64>]) {
+        use faer::prelude::Solve;
+        let mut rhs = faer::Mat::<f64>::from_fn(self.n, cols.len(), |i, j| cols[j][i]);
+        self.llt.solve_in_place(rhs.as_mut());
+        for (j, c) in cols.iter_mut().enumerate() {
+            for (i, v) in c.iter_mut().enumerate() {
+                *v = rhs[(i, j)];
+            }
+        }
+    }
+}
+
+/// Conjugate gradients on `a x = b` from the given `x`; stops at relative residual `tol`.
+pub fn cg(a: &Csr, b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> usize {
+    let n = b.len();
+    let inv_d: Vec<f64> = a
+        .diagonal()
+        .iter()
+        .map(|&d| if d.abs() > 1e-300 { 1.0 / d } else { 1.0 })
+        .collect();
+    let mut r = vec![0.0; n];
+    a.mul(x, &mut r);
+    for i in 0..n {
+        r[i] = b[i] - r[i];
+    }
+    let bnorm = b.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-300);
+    let mut z: Vec<f64> = (0..n).map(|i| r[i] * inv_d[i]).collect();
+    let mut p = z.clone();
+    let mut rz: f64 = (0..n).map(|i| r[i] * z[i]).sum();
+    let mut ap = vec![0.0; n];
+    for it in 0..max_iter {
+        let rnorm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if rnorm / bnorm < tol {
+            return it;
+        }
+        a.mul(&p, &mut ap);
+        let pap: f64 = (0..n).map(|i| p[i] * ap[i]).sum();
+        if pap.abs() < 1e-300 {
+            return it;
+        }
+        let alpha = rz / pap;
+        for i in 0..n {
+            x[i] += alpha * p[i];
+            r[i] -= alpha * ap[i];
+        }
+        for i in 0..n {
+            z[i] = r[i] * inv_d[i];
+        }
+        let rz2: f64 = (0..n).map(|i| r[i] * z[i]).sum();
+        let beta = rz2 / rz;
+        rz = rz2;
+        for i in 0..n {
+            p[i] = z[i] + beta * p[i];
+        }
+    }
+    max_iter
+}
+
+impl Csr {
+    /// The pattern of a mesh's vertex-to-vertex coupling (each vertex with itself and its edge
+    /// neighbours), `block` unknowns per vertex, values zero.
+    pub fn mesh_pattern(n: usize, triangles: &[[u32; 3]], block: usize) -> Csr {
+        let mut nbrs: Vec<Vec<u32>> = (0..n as u32).map(|v| vec![v]).collect();
+        for t in triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                nbrs[a as usize].push(b);
+                nbrs[b as usize].push(a);
+            }
+        }
+        let mut start = Vec::with_capacity(n * block + 1);
+        let mut col = Vec::new();
+        start.push(0);
+        for nb in nbrs.iter_mut() {
+            nb.sort_unstable();
+            nb.dedup();
+            for _ in 0..block {
+                for &w in nb.iter() {
+                    for c in 0..block {
+                        col.push(w * block as u32 + c as u32);
+                    }
+                }
+                start.push(col.len());
+            }
+        }
+        let val = vec![0.0; col.len()];
+        Csr { start, col, val }
+    }
+    /// Adds `v` at (r, c), which must be in the pattern.
+    pub fn add(&mut self, r: u32, c: u32, v: f64) {
+        let row = &self.col[self.start[r as usize]..self.start[r as usize + 1]];
+        let k = row.binary_search(&c).expect("in the pattern");
+        self.val[self.start[r as usize] + k] += v;
+    }
+}
