@@ -9,6 +9,7 @@ pub mod inside;
 pub mod intersect;
 pub mod io;
 pub mod kdtree;
+pub mod laplacian;
 pub mod marching;
 pub mod mesh;
 pub mod primitives;

@@ -1,0 +1,198 @@
+//! The cotangent Laplacian and harmonic deformation: L_ij = ½ (cot α + cot β) over each edge's
+//! two opposite angles, L_ii = −Σ_j L_ij (negative semi-definite, libigl's `cotmatrix`
+//! convention). A deformation that moves some vertices by given displacements spreads them to
+//! the rest by solving (−L_ff) d_f = L_fb d_b, factored once (sparse Cholesky) for every
+//! right-hand side: the seam-closing and penetration-repair steps of redressing use it.
+
+use super::mesh::TriMesh;
+use super::sparse::{Csr, Spd};
+use glam::{DVec3, Vec3};
+
+/// The cotangent Laplacian on the mesh's own sparsity pattern.
+pub fn cotan_laplacian(mesh: &TriMesh) -> Csr {
+    let n = mesh.positions.len();
+    let mut l = Csr::mesh_pattern(n, &mesh.triangles, 1);
+    for t in &mesh.triangles {
+        let p = t.map(|v| mesh.positions[v as usize].as_dvec3());
+        for k in 0..3 {
+            // The angle at corner k is opposite edge (k+1, k+2).
+            let (a, b, c) = (p[k], p[(k + 1) % 3], p[(k + 2) % 3]);
+            let (e1, e2) = (b - a, c - a);
+            let cross = e1.cross(e2).length();
+            if cross < 1e-20 {
+                continue;
+            }
+            let w = 0.5 * e1.dot(e2) / cross;
+            let (i, j) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+            l.add(i, j, w);
+            l.add(j, i, w);
+            l.add(i, i, -w);
+            l.add(j, j, -w);
+        }
+    }
+    l
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum DeformError {
+    #[error("no vertex is held fixed; a harmonic deformation needs at least one")]
+    NothingFixed,
+    #[error("vertex {0} is held fixed but the mesh has only {1} vertices")]
+    BadIndex(u32, usize),
+    #[error("the system could not be factored: some free part of the mesh touches no fixed vertex")]
+    Singular,
+}
+
+/// A harmonic deformation with a fixed set of constrained vertices, factored once.
+pub struct Harmonic {
+    n: usize,
+    /// Index of each vertex among the free ones (`u32::MAX` when fixed).
+    free_index: Vec<u32>,
+    free: Vec<u32>,
+    /// L_fb as (free row, fixed vertex, weight).
+    coupling: Vec<(u32, u32, f64)>,
+    factor: Spd,
+    /// Non-zeros of −L_ff.
+    pub nnz: usize,
+}
+
+impl Harmonic {
+    pub fn new(mesh: &TriMesh, fixed: &[u32]) -> Result<Harmonic, DeformError> {
+        let n = mesh.positions.len();
+        if fixed.is_empty() {
+            return Err(DeformError::NothingFixed);
+        }
+        if let Some(&v) = fixed.iter().find(|&&v| v as usize >= n) {
+            return Err(DeformError::BadIndex(v, n));
+        }
+        let l = cotan_laplacian(mesh);
+        let mut is_fixed = vec![false; n];
+        for &v in fixed {
+            is_fixed[v as usize] = true;
+        }
+        let mut free_index = vec![u32::MAX; n];
+        let mut free = Vec::with_capacity(n);
+        for v in 0..n {
+            if !is_fixed[v] {
+                free_index[v] = free.len() as u32;
+                free.push(v as u32);
+            }
+        }
+        // −L_ff on its own compressed rows, and L_fb.
+        let m = free.len();
+        let mut a = Csr {
+            start: Vec::with_capacity(m + 1),
+            col: Vec::new(),
+            val: Vec::new(),
+        };
+        a.start.push(0);
+        let mut coupling = Vec::new();
+        for (r, &v) in free.iter().enumerate() {
+            for k in l.start[v as usize]..l.start[v as usize + 1] {
+                let c = l.col[k];
+                let w = l.val[k];
+                if is_fixed[c as usize] {
+                    coupling.push((r as u32, c, w));
+                } else {
+                    a.col.push(free_index[c as usize]);
+                    a.val.push(-w);
+                }
+            }
+            a.start.push(a.col.len());
+        }
+        let nnz = a.val.len();
+        let factor = Spd::new(m, &a).ok_or(DeformError::Singular)?;
+        Ok(Harmonic {
+            n,
+            free_index,
+            free,
+            coupling,
+            factor,
+            nnz,
+        })
+    }
+
+    /// Displacements of every vertex, given those of the fixed ones (`fixed_displacement(v)`).
+    pub fn solve(&self, fixed_displacement: impl Fn(u32) -> Vec3) -> Vec<Vec3> {
+        let m = self.free.len();
+        let mut cols = [vec![0.0; m], vec![0.0; m], vec![0.0; m]];
+        for &(r, v, w) in &self.coupling {
+            let d = fixed_displacement(v).as_dvec3();
+            for (c, col) in cols.iter_mut().enumerate() {
+                col[r as usize] += w * d[c];
+            }
+        }
+        let [x, y, z] = &mut cols;
+        self.factor.solve(&mut [x, y, z]);
+        (0..self.n as u32)
+            .map(|v| match self.free_index[v as usize] {
+                u32::MAX => fixed_displacement(v),
+                i => DVec3::new(
+                    cols[0][i as usize],
+                    cols[1][i as usize],
+                    cols[2][i as usize],
+                )
+                .as_vec3(),
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::primitives::cylinder;
+
+    /// A flat grid: the Laplacian of a linear function vanishes inside, so a displacement that
+    /// is linear on the rim is reproduced exactly inside (harmonic functions include linear ones).
+    #[test]
+    fn linear_displacements_are_reproduced_exactly() {
+        let k = 20;
+        let mut pos = Vec::new();
+        for j in 0..=k {
+            for i in 0..=k {
+                // A little shear so the triangles are not all right-angled.
+                pos.push(Vec3::new(
+                    i as f32 * 0.01 + j as f32 * 0.002,
+                    0.0,
+                    j as f32 * 0.01,
+                ));
+            }
+        }
+        let id = |i: usize, j: usize| (j * (k + 1) + i) as u32;
+        let mut tris = Vec::new();
+        for j in 0..k {
+            for i in 0..k {
+                tris.push([id(i, j), id(i + 1, j + 1), id(i + 1, j)]);
+                tris.push([id(i, j), id(i, j + 1), id(i + 1, j + 1)]);
+            }
+        }
+        let m = TriMesh::new(pos, tris);
+        let l = cotan_laplacian(&m);
+        let rows: f64 = (0..m.positions.len())
+            .map(|r| (l.start[r]..l.start[r + 1]).map(|q| l.val[q]).sum::<f64>())
+            .map(f64::abs)
+            .fold(0.0, f64::max);
+        assert!(rows < 1e-9, "rows sum to zero: {rows}");
+        let rim: Vec<u32> = m.boundary_loops().concat();
+        let h = Harmonic::new(&m, &rim).unwrap();
+        let f = |p: Vec3| Vec3::new(0.3 * p.x - 0.1 * p.z, 0.2 * p.z + 0.05, 0.7 * p.x);
+        let d = h.solve(|v| f(m.positions[v as usize]));
+        for (v, p) in m.positions.iter().enumerate() {
+            assert!((d[v] - f(*p)).length() < 1e-5, "{v}");
+        }
+    }
+
+    #[test]
+    fn nothing_fixed_is_refused() {
+        let c = cylinder(0.1, 0.2, 8, 2);
+        assert_eq!(
+            Harmonic::new(&c, &[]).err(),
+            Some(DeformError::NothingFixed)
+        );
+        assert_eq!(
+            Harmonic::new(&c, &[1000]).err(),
+            Some(DeformError::BadIndex(1000, c.positions.len()))
+        );
+    }
+}
