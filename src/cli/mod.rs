@@ -62,6 +62,25 @@ pub enum Command {
         #[arg(long)]
         trousers: Option<PathBuf>,
     },
+    /// Dress a garment onto a body: sizing verdict, positioning, penetration recovery.
+    Dress {
+        #[arg(long)]
+        body: PathBuf,
+        #[arg(long)]
+        garment: PathBuf,
+        /// Clearance every garment vertex keeps from the skin, in millimetres.
+        #[arg(long, default_value_t = 3.0)]
+        skin_offset_mm: f32,
+        /// The dressed garment (GLB, metres, in the body file's frame).
+        #[arg(long)]
+        out: PathBuf,
+        /// The fit report (JSON).
+        #[arg(long)]
+        report: Option<PathBuf>,
+        /// Colour the garment by its gap from the skin (tight red to loose blue).
+        #[arg(long)]
+        gap_map: bool,
+    },
     /// Cut a garment (a top) into its patches, with seams and flattened pattern pieces.
     Decompose {
         garment: PathBuf,
@@ -316,6 +335,101 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                     println!("  note: {n}");
                 }
             }
+            Ok(())
+        }
+        Some(Command::Dress {
+            body,
+            garment,
+            skin_offset_mm,
+            out,
+            report,
+            gap_map,
+        }) => {
+            use hakka_museum::job::{Budget, Job, Step};
+            if !(0.0..=50.0).contains(&skin_offset_mm) {
+                return Err(CliError::Message(format!(
+                    "--skin-offset-mm {skin_offset_mm}: give a clearance between 0 and 50 mm"
+                )));
+            }
+            let (b, _) = files::load_mesh(&body, &ImportOptions::default())?;
+            let (g, _) = files::load_mesh(&garment, &ImportOptions::default())?;
+            let params = hakka_museum::fit::redress::RedressParams {
+                skin_offset: skin_offset_mm / 1000.0,
+                ..Default::default()
+            };
+            let mut job = hakka_museum::fit::redress::RedressJob::new(b, g, params);
+            let bar = indicatif::ProgressBar::new(1);
+            let dressed = loop {
+                match job.step(&mut Budget::units(1)) {
+                    Step::Working(p) => {
+                        bar.set_length(p.total);
+                        bar.set_position(p.done);
+                        bar.set_message(p.stage);
+                    }
+                    Step::Done(r) => break r,
+                }
+            };
+            bar.finish_and_clear();
+            let dressed = dressed.map_err(|e| {
+                CliError::Message(format!("{} on {}: {e}", garment.display(), body.display()))
+            })?;
+            // The gap map: five bands of clearance as face groups, each its own colour.
+            let bands: [(&str, f32, [f32; 4]); 5] = [
+                ("gap_under_5mm", 0.005, [0.80, 0.10, 0.08, 1.0]),
+                ("gap_5_to_15mm", 0.015, [0.90, 0.55, 0.10, 1.0]),
+                ("gap_15_to_30mm", 0.030, [0.85, 0.85, 0.25, 1.0]),
+                ("gap_30_to_60mm", 0.060, [0.35, 0.70, 0.40, 1.0]),
+                ("gap_over_60mm", f32::INFINITY, [0.15, 0.35, 0.80, 1.0]),
+            ];
+            let mut mesh = dressed.mesh.clone();
+            if gap_map {
+                mesh.groups = bands
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (name, hi, _))| hakka_museum::geom::FaceGroup {
+                        name: name.to_string(),
+                        faces: (0..mesh.triangles.len() as u32)
+                            .filter(|&f| {
+                                let t = mesh.triangles[f as usize];
+                                let gap =
+                                    t.iter().map(|&v| dressed.gap[v as usize]).sum::<f32>() / 3.0;
+                                let lo = if i == 0 { f32::MIN } else { bands[i - 1].1 };
+                                gap >= lo && gap < *hi
+                            })
+                            .collect(),
+                    })
+                    .collect();
+            }
+            let colours: Vec<(&str, [f32; 4])> = if gap_map {
+                bands.iter().map(|(n, _, c)| (*n, *c)).collect()
+            } else {
+                Vec::new()
+            };
+            let glb = hakka_museum::geom::io::write_glb(&[hakka_museum::geom::io::GlbPart {
+                name: "garment",
+                mesh: &mesh,
+                base_colour: [0.12, 0.23, 0.42, 1.0],
+                double_sided: true,
+                group_colours: &colours,
+            }]);
+            files::write_atomic(&out, &glb)?;
+            let json = serde_json::to_string_pretty(&dressed.report).expect("plain JSON");
+            match &report {
+                Some(path) => files::write_atomic(path, json.as_bytes())?,
+                None => println!("{json}"),
+            }
+            let r = &dressed.report;
+            eprintln!(
+                "{}: fit {:?} (shoulders ×{:.2}, {} ×{:.2}); {} vertices inside before, {} after; clearance min {:.1} mm",
+                out.display(),
+                r.fit.verdict,
+                r.fit.shoulder_width_ratio,
+                r.fit.girth_at,
+                r.fit.hip_girth_ratio,
+                r.penetrating_vertices_before,
+                r.penetrating_vertices_after,
+                r.clearance_mm.min
+            );
             Ok(())
         }
         Some(Command::Decompose {

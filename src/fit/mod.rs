@@ -2,3 +2,4 @@
 //! by ICP so far; sizing, sewing and penetration recovery follow.
 
 pub mod icp;
+pub mod redress;

@@ -302,3 +302,86 @@ fn decompose_writes_patches_a_pattern_and_its_report() {
         "{err}"
     );
 }
+
+#[test]
+fn dress_writes_the_garment_with_a_gap_map_and_its_report() {
+    let body = tmp("dress-body.obj");
+    let garment = tmp("dress-cardigan.glb");
+    let out = tmp("dressed.glb");
+    let report = tmp("fit.json");
+    assert!(
+        hm(&[
+            "generate",
+            "body",
+            "--sex",
+            "female",
+            "--size",
+            "XL",
+            "--out",
+            body.to_str().unwrap()
+        ])
+        .status
+        .success()
+    );
+    assert!(
+        hm(&[
+            "generate",
+            "cardigan",
+            "--size",
+            "S",
+            "--out",
+            garment.to_str().unwrap()
+        ])
+        .status
+        .success()
+    );
+    let run = hm(&[
+        "dress",
+        "--body",
+        body.to_str().unwrap(),
+        "--garment",
+        garment.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+        "--gap-map",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    for k in [
+        "fit",
+        "area_change_pct",
+        "penetrating_vertices_before",
+        "penetrating_vertices_after",
+        "clearance_mm",
+        "timings_ms",
+    ] {
+        assert!(r.get(k).is_some(), "{k} missing: {r}");
+    }
+    assert_eq!(r["penetrating_vertices_after"], 0);
+    assert!(r["clearance_mm"]["min"].as_f64().unwrap() >= 2.5);
+    let info = hm(&["info", out.to_str().unwrap(), "--json"]);
+    let text = String::from_utf8_lossy(&info.stdout);
+    assert!(
+        text.contains("gap_under_5mm") && text.contains("gap_over_60mm"),
+        "{text}"
+    );
+    // A negative clearance is refused in words.
+    let bad = hm(&[
+        "dress",
+        "--body",
+        body.to_str().unwrap(),
+        "--garment",
+        garment.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--skin-offset-mm=-2",
+    ]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("between 0 and 50 mm"));
+}

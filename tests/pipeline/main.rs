@@ -8,3 +8,4 @@ mod data;
 mod decompose;
 mod io;
 mod measure;
+mod redress;

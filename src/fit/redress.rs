@@ -1,0 +1,508 @@
+//! Redressing a garment onto a body, as a steppable job (seed 001 "Garment redressing" to
+//! "Penetration recovery"): `Analysed → Sized → Positioned → Sewn → Recovered → Dressed`.
+//!
+//! As built so far: the body is measured (`body::measure`) and the garment decomposed
+//! (`garment::decompose`); sizing compares shoulder width (5 %) and hip girth (3 %, the
+//! garment's loop at the body's hip level, or the chest when the garment is shorter); the garment
+//! is placed as one rigid piece — its shoulder points over the body's, then point-to-plane ICP of
+//! its body patches onto the body's torso, one iteration a step — so its seams stay closed (the
+//! per-patch placement and sewing of seed 001 are the next step); penetration recovery finds
+//! every garment vertex nearer the skin than the offset (default 3 mm, as CLO uses) or inside
+//! (BVH closest point, sign by ray parity), moves it out along the skin's normal to the offset,
+//! and spreads the motion over a ring neighbourhood by harmonic (cotangent Laplacian)
+//! deformation with the vertices outside it held still, so drape and wrinkles survive; rounds
+//! repeat until nothing is nearer than the offset.
+
+use super::icp::{Icp, IcpParams, Method};
+use crate::body::measure::{BodyMeasurement, measure_body};
+use crate::geom::bvh::Bvh;
+use crate::geom::inside::InsideTest;
+use crate::geom::laplacian::Harmonic;
+use crate::geom::mesh::TriMesh;
+use crate::geom::slice::{Plane, slice};
+use crate::job::{Budget, Job, Progress, Step};
+use glam::{DVec2, Vec3};
+use serde::Serialize;
+
+#[derive(Clone, Copy, Debug)]
+pub struct RedressParams {
+    /// Clearance (m) every garment vertex keeps from the skin.
+    pub skin_offset: f32,
+    /// Rings of neighbours round the moved vertices that follow them.
+    pub rings: usize,
+    pub icp_iterations: usize,
+    pub recovery_rounds: usize,
+}
+
+impl Default for RedressParams {
+    fn default() -> Self {
+        RedressParams {
+            skin_offset: 0.003,
+            rings: 3,
+            icp_iterations: 10,
+            recovery_rounds: 6,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    Fits,
+    TooSmall,
+    TooLarge,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Sizing {
+    pub verdict: Verdict,
+    pub shoulder_width_ratio: f64,
+    pub hip_girth_ratio: f64,
+    /// Which garment loop the hip ratio used: "hip" or "chest".
+    pub girth_at: &'static str,
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Clearance {
+    pub min: f64,
+    pub p1: f64,
+    pub median: f64,
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct StageTimes {
+    #[serde(rename = "analyse")]
+    pub analyse: f64,
+    pub size: f64,
+    pub position: f64,
+    pub recover: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct FitReport {
+    pub fit: Sizing,
+    pub area_change_pct: f64,
+    pub penetrating_vertices_before: usize,
+    pub penetrating_vertices_after: usize,
+    /// Garment vertices nearer the skin than the offset, before and after.
+    pub within_offset_before: usize,
+    pub within_offset_after: usize,
+    pub clearance_mm: Clearance,
+    pub recovery_rounds: usize,
+    pub timings_ms: StageTimes,
+}
+
+#[derive(Clone, Debug)]
+pub struct Dressed {
+    pub mesh: TriMesh,
+    /// Clearance (m) of each garment vertex from the skin (negative inside).
+    pub gap: Vec<f32>,
+    pub report: FitReport,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RedressError {
+    #[error("the body could not be measured: {0}")]
+    Body(#[from] crate::body::measure::MeasureError),
+    #[error("the garment could not be decomposed: {0}")]
+    Garment(#[from] crate::garment::decompose::DecomposeError),
+    #[error("the garment has no faces")]
+    Empty,
+}
+
+enum Stage {
+    Analyse,
+    Size,
+    Position,
+    Recover,
+    Done,
+}
+
+pub struct RedressJob {
+    body: TriMesh,
+    garment: TriMesh,
+    params: RedressParams,
+    stage: Stage,
+    measurement: Option<BodyMeasurement>,
+    garment_marks: std::collections::BTreeMap<&'static str, Vec3>,
+    sizing: Option<Sizing>,
+    icp: Option<Icp>,
+    icp_done: usize,
+    round: usize,
+    before: (usize, usize),
+    area_before: f64,
+    times: StageTimes,
+    result: Option<Dressed>,
+}
+
+impl RedressJob {
+    pub fn new(body: TriMesh, garment: TriMesh, params: RedressParams) -> RedressJob {
+        RedressJob {
+            area_before: garment.area(),
+            body,
+            garment,
+            params,
+            stage: Stage::Analyse,
+            measurement: None,
+            garment_marks: Default::default(),
+            sizing: None,
+            icp: None,
+            icp_done: 0,
+            round: 0,
+            before: (0, 0),
+            times: StageTimes::default(),
+            result: None,
+        }
+    }
+
+    fn stage_name(&self) -> &'static str {
+        match self.stage {
+            Stage::Analyse => "Analysed",
+            Stage::Size => "Sized",
+            Stage::Position => "Positioned",
+            Stage::Recover => "Recovered",
+            Stage::Done => "Dressed",
+        }
+    }
+
+    /// One unit of work; `Err` ends the job.
+    fn advance(&mut self) -> Result<(), RedressError> {
+        let t = std::time::Instant::now();
+        match self.stage {
+            Stage::Analyse => {
+                if self.garment.triangles.is_empty() {
+                    return Err(RedressError::Empty);
+                }
+                self.measurement = Some(measure_body(&self.body)?);
+                let d = crate::garment::decompose::decompose(&self.garment)?;
+                self.garment_marks = d.landmarks;
+                self.times.analyse += ms(t);
+                self.stage = Stage::Size;
+            }
+            Stage::Size => {
+                self.sizing = Some(self.size());
+                self.times.size += ms(t);
+                self.stage = Stage::Position;
+            }
+            Stage::Position => {
+                if self.icp.is_none() {
+                    self.place_on_shoulders();
+                    self.icp = self.torso_icp();
+                }
+                if let Some(icp) = self.icp.as_mut() {
+                    if self.icp_done < self.params.icp_iterations {
+                        icp.step(&mut Budget::units(1));
+                        self.icp_done += 1;
+                        self.times.position += ms(t);
+                        return Ok(());
+                    }
+                    let tr = icp.transform();
+                    for p in self.garment.positions.iter_mut() {
+                        *p = tr.apply(*p);
+                    }
+                }
+                self.before = self.penetration();
+                self.times.position += ms(t);
+                self.stage = Stage::Recover;
+            }
+            Stage::Recover => {
+                let moved = self.recover_round();
+                self.round += 1;
+                self.times.recover += ms(t);
+                if moved == 0 || self.round >= self.params.recovery_rounds {
+                    self.finish();
+                    self.stage = Stage::Done;
+                }
+            }
+            Stage::Done => {}
+        }
+        Ok(())
+    }
+
+    fn size(&self) -> Sizing {
+        let m = self.measurement.as_ref().expect("analysed");
+        let body_sw = m
+            .measurements
+            .get("shoulder_width_m")
+            .copied()
+            .unwrap_or(0.0);
+        let garment_sw = match (
+            self.garment_marks.get("shoulder_left"),
+            self.garment_marks.get("shoulder_right"),
+        ) {
+            (Some(a), Some(b)) => a.distance(*b) as f64,
+            _ => 0.0,
+        };
+        // The garment is still in its own frame: its level for a body level is as far below
+        // its shoulder line as the body's level is below the body's.
+        let body_sh = 0.5
+            * (m.landmarks["shoulder_left"].position[1]
+                + m.landmarks["shoulder_right"].position[1]);
+        let garment_sh = match (
+            self.garment_marks.get("shoulder_left"),
+            self.garment_marks.get("shoulder_right"),
+        ) {
+            (Some(a), Some(b)) => 0.5 * (a.y + b.y),
+            _ => self.garment.bounding_box().max.y,
+        };
+        let level = |k: &str| garment_sh - (body_sh - m.landmarks[k].position[1]);
+        let (key, y) = if self.garment.bounding_box().min.y < level("hip") {
+            ("hip", level("hip"))
+        } else {
+            ("chest", level("chest"))
+        };
+        let body_g = m.measurements[if key == "hip" {
+            "hip_girth_m"
+        } else {
+            "chest_girth_m"
+        }];
+        let gb = self.garment.bounding_box();
+        let axis = DVec2::new(gb.center().x as f64, gb.center().z as f64);
+        let plane = Plane::horizontal(y);
+        let garment_g = slice(&self.garment.positions, &self.garment.triangles, &plane)
+            .iter()
+            .filter(|l| l.points.len() >= 3)
+            .filter(|l| {
+                let xs = l.positions().map(|p| p.x as f64);
+                let (lo, hi) = xs.fold((f64::MAX, f64::MIN), |(a, b), x| (a.min(x), b.max(x)));
+                lo <= axis.x && axis.x <= hi
+            })
+            .map(|l| l.hull_perimeter(&plane))
+            .fold(0.0, f64::max);
+        let sw = if body_sw > 0.0 {
+            garment_sw / body_sw
+        } else {
+            0.0
+        };
+        let hg = garment_g / body_g;
+        let verdict = if sw < 0.95 || hg < 0.97 {
+            Verdict::TooSmall
+        } else if sw > 1.05 || hg > 1.03 {
+            Verdict::TooLarge
+        } else {
+            Verdict::Fits
+        };
+        Sizing {
+            verdict,
+            shoulder_width_ratio: sw,
+            hip_girth_ratio: hg,
+            girth_at: key,
+        }
+    }
+
+    /// Moves the garment so its shoulder points sit over the body's (midpoints matched across and
+    /// front to back; the garment's shoulder line 1 cm above the body's).
+    fn place_on_shoulders(&mut self) {
+        let m = self.measurement.as_ref().expect("analysed");
+        let mid = |a: &Vec3, b: &Vec3| (*a + *b) * 0.5;
+        let body_mid = mid(
+            &Vec3::from(m.landmarks["shoulder_left"].position),
+            &Vec3::from(m.landmarks["shoulder_right"].position),
+        );
+        let (Some(a), Some(b)) = (
+            self.garment_marks.get("shoulder_left"),
+            self.garment_marks.get("shoulder_right"),
+        ) else {
+            return;
+        };
+        let g_mid = mid(a, b);
+        let shift = Vec3::new(
+            body_mid.x - g_mid.x,
+            body_mid.y + 0.01 - g_mid.y,
+            body_mid.z - g_mid.z,
+        );
+        for p in self.garment.positions.iter_mut() {
+            *p += shift;
+        }
+    }
+
+    /// ICP of the garment's torso (between armpits and hem, inside the armpits' span) onto the
+    /// body's torso vertices, point to plane.
+    fn torso_icp(&self) -> Option<Icp> {
+        let m = self.measurement.as_ref()?;
+        let f = m.frame;
+        let reach = f.armpit_offset_x + 0.02;
+        let in_torso = |p: &Vec3| {
+            p.y > f.crotch_y && p.y < f.armpit_y && (p.x - f.axis[0] as f32).abs() < reach
+        };
+        let normals = self.body.compute_vertex_normals();
+        let (target, tn): (Vec<Vec3>, Vec<Vec3>) = self
+            .body
+            .positions
+            .iter()
+            .zip(&normals)
+            .filter(|(p, _)| in_torso(p))
+            .map(|(p, n)| (*p, *n))
+            .unzip();
+        let source: Vec<Vec3> = self
+            .garment
+            .positions
+            .iter()
+            .filter(|p| in_torso(p))
+            .step_by(4)
+            .copied()
+            .collect();
+        Icp::new(
+            &source,
+            &target,
+            &tn,
+            IcpParams {
+                method: Method::PointToPlane,
+                max_distance: 0.08,
+                iterations: self.params.icp_iterations,
+            },
+        )
+        .ok()
+    }
+
+    /// (vertices inside the body, vertices nearer than the offset).
+    fn penetration(&self) -> (usize, usize) {
+        let inside = InsideTest::new(&self.body);
+        let bvh = Bvh::new(&self.body);
+        let mut n_in = 0;
+        let mut n_near = 0;
+        for &p in &self.garment.positions {
+            let is_in = inside.is_inside(p);
+            let d = bvh.closest(p).map_or(f32::INFINITY, |c| c.2);
+            n_in += is_in as usize;
+            n_near += (is_in || d < self.params.skin_offset) as usize;
+        }
+        (n_in, n_near)
+    }
+
+    /// Pushes every vertex nearer than the offset out to it and lets its ring neighbourhood
+    /// follow; returns how many vertices were pushed.
+    fn recover_round(&mut self) -> usize {
+        let bvh = Bvh::new(&self.body);
+        let inside = InsideTest::new(&self.body);
+        let offset = self.params.skin_offset;
+        let g = &self.garment;
+        let mut push: Vec<Option<Vec3>> = vec![None; g.positions.len()];
+        for (v, &p) in g.positions.iter().enumerate() {
+            let Some((q, f, d)) = bvh.closest(p) else {
+                continue;
+            };
+            let is_in = inside.is_inside(p);
+            if is_in || d < offset {
+                let n = self.body.face_normal(f as usize);
+                // A little beyond the offset, so the smoothing does not pull it back under.
+                push[v] = Some(q + n * (offset * 1.2) - p);
+            }
+        }
+        let pushed = push.iter().filter(|p| p.is_some()).count();
+        if pushed == 0 {
+            return 0;
+        }
+        // The ring neighbourhood: free; everything beyond it held still.
+        let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); g.positions.len()];
+        for t in &g.triangles {
+            for k in 0..3 {
+                nbrs[t[k] as usize].push(t[(k + 1) % 3]);
+                nbrs[t[(k + 1) % 3] as usize].push(t[k]);
+            }
+        }
+        let mut ring = vec![usize::MAX; g.positions.len()];
+        let mut frontier: Vec<u32> = (0..g.positions.len() as u32)
+            .filter(|&v| push[v as usize].is_some())
+            .collect();
+        for &v in &frontier {
+            ring[v as usize] = 0;
+        }
+        for r in 1..=self.params.rings {
+            let mut next = Vec::new();
+            for &v in &frontier {
+                for &w in &nbrs[v as usize] {
+                    if ring[w as usize] == usize::MAX {
+                        ring[w as usize] = r;
+                        next.push(w);
+                    }
+                }
+            }
+            frontier = next;
+        }
+        let fixed: Vec<u32> = (0..g.positions.len() as u32)
+            .filter(|&v| ring[v as usize] == 0 || ring[v as usize] == usize::MAX)
+            .collect();
+        let moves: Vec<Vec3> = match Harmonic::new(g, &fixed) {
+            Ok(h) => h.solve(|v| push[v as usize].unwrap_or(Vec3::ZERO)),
+            // A piece with no still vertex (a small trim wholly pushed): move what was pushed.
+            Err(_) => push.iter().map(|p| p.unwrap_or(Vec3::ZERO)).collect(),
+        };
+        for (p, d) in self.garment.positions.iter_mut().zip(moves) {
+            *p += d;
+        }
+        pushed
+    }
+
+    fn finish(&mut self) {
+        let bvh = Bvh::new(&self.body);
+        let inside = InsideTest::new(&self.body);
+        let gap: Vec<f32> = self
+            .garment
+            .positions
+            .iter()
+            .map(|&p| {
+                let d = bvh.closest(p).map_or(f32::INFINITY, |c| c.2);
+                if inside.is_inside(p) { -d } else { d }
+            })
+            .collect();
+        let mut sorted: Vec<f64> = gap.iter().map(|&d| d as f64 * 1000.0).collect();
+        sorted.sort_by(f64::total_cmp);
+        let pick = |q: f64| sorted[((sorted.len() - 1) as f64 * q) as usize];
+        let after = self.penetration();
+        let mut mesh = self.garment.clone();
+        mesh.normals = None;
+        let mesh = mesh.with_vertex_normals();
+        self.result = Some(Dressed {
+            report: FitReport {
+                fit: self.sizing.clone().expect("sized"),
+                area_change_pct: 100.0 * (mesh.area() / self.area_before - 1.0),
+                penetrating_vertices_before: self.before.0,
+                penetrating_vertices_after: after.0,
+                within_offset_before: self.before.1,
+                within_offset_after: after.1,
+                clearance_mm: Clearance {
+                    min: pick(0.0),
+                    p1: pick(0.01),
+                    median: pick(0.5),
+                },
+                recovery_rounds: self.round,
+                timings_ms: self.times.clone(),
+            },
+            mesh,
+            gap,
+        });
+    }
+}
+
+fn ms(t: std::time::Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e3
+}
+
+impl Job for RedressJob {
+    type Output = Result<Dressed, RedressError>;
+    fn step(&mut self, budget: &mut Budget) -> Step<Self::Output> {
+        loop {
+            if let Stage::Done = self.stage {
+                return Step::Done(self.result.take().ok_or(RedressError::Empty));
+            }
+            if !budget.take() {
+                return Step::Working(Progress {
+                    done: match self.stage {
+                        Stage::Analyse => 0,
+                        Stage::Size => 1,
+                        Stage::Position => 2 + self.icp_done as u64,
+                        Stage::Recover => 2 + self.params.icp_iterations as u64 + self.round as u64,
+                        Stage::Done => 0,
+                    },
+                    total: 2 + (self.params.icp_iterations + self.params.recovery_rounds) as u64,
+                    stage: self.stage_name(),
+                });
+            }
+            if let Err(e) = self.advance() {
+                self.stage = Stage::Done;
+                return Step::Done(Err(e));
+            }
+        }
+    }
+}
