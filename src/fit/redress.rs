@@ -69,12 +69,21 @@ pub struct Clearance {
     pub median: f64,
 }
 
+/// Milliseconds per stage, named as seed 001's timing table: human segmentation (measuring),
+/// garment decomposition, seam generation, patch positioning, penetration correction; and the
+/// sizing check.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct StageTimes {
-    #[serde(rename = "analyse")]
-    pub analyse: f64,
-    pub size: f64,
+    #[serde(rename = "HS")]
+    pub human: f64,
+    #[serde(rename = "GD")]
+    pub decomposition: f64,
+    #[serde(rename = "SG")]
+    pub seams: f64,
+    pub sizing: f64,
+    #[serde(rename = "PP")]
     pub position: f64,
+    #[serde(rename = "PC")]
     pub recover: f64,
 }
 
@@ -174,14 +183,16 @@ impl RedressJob {
                     return Err(RedressError::Empty);
                 }
                 self.measurement = Some(measure_body(&self.body)?);
+                self.times.human += ms(t);
                 let d = crate::garment::decompose::decompose(&self.garment)?;
                 self.garment_marks = d.landmarks;
-                self.times.analyse += ms(t);
+                self.times.seams += d.timings_ms.seams;
+                self.times.decomposition += ms(t) - self.times.human - d.timings_ms.seams;
                 self.stage = Stage::Size;
             }
             Stage::Size => {
                 self.sizing = Some(self.size());
-                self.times.size += ms(t);
+                self.times.sizing += ms(t);
                 self.stage = Stage::Position;
             }
             Stage::Position => {
