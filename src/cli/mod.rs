@@ -1,6 +1,7 @@
 //! Command-line interface: argument parsing and the file-system side of every command.
 
 mod bench;
+mod collection;
 mod files;
 mod generate;
 
@@ -28,6 +29,9 @@ pub enum Command {
     /// Generate a body, a cardigan or a whole collection.
     #[command(subcommand)]
     Generate(generate::GenerateCommand),
+    /// List, import or remove the collection's exhibits.
+    #[command(subcommand)]
+    Collection(collection::CollectionCommand),
     /// Print a mesh file's validation report.
     Info {
         file: PathBuf,
@@ -164,6 +168,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         None => run_museum(collection),
         Some(Command::Generate(g)) => generate::run(g),
+        Some(Command::Collection(c)) => collection::run(c, Some(collection.as_path())),
         Some(Command::Info { file, json, units }) => {
             let opts = ImportOptions::default().with_units(parse_units(&units)?);
             let (mesh, report) = files::load_mesh(&file, &opts)?;

@@ -9,5 +9,6 @@ pub mod store;
 
 pub use manifest::{Exhibit, Measurements, Text};
 pub use store::{
-    LoadedCollection, LoadedExhibit, SkippedExhibit, StoreError, load_collection, write_exhibit,
+    LoadedCollection, LoadedExhibit, SkippedExhibit, StoreError, load_collection, recover,
+    remove_exhibit, write_exhibit,
 };

@@ -125,6 +125,7 @@ pub fn remove_exhibit(dir: &Path, id: &str) -> Result<bool, StoreError> {
 /// Reads every exhibit folder of `dir` (sorted by id); temporary folders of unfinished writes
 /// are ignored, unreadable exhibits reported in `skipped`.
 pub fn load_collection(dir: &Path) -> Result<LoadedCollection, StoreError> {
+    recover(dir);
     let entries = fs::read_dir(dir).map_err(|source| StoreError::ReadDir {
         path: dir.to_path_buf(),
         source,
@@ -171,4 +172,49 @@ fn read_one(path: &Path) -> Result<LoadedExhibit, String> {
         dir: path.to_path_buf(),
         garment_glb,
     })
+}
+
+/// Whether the process `pid` is still running (Linux: /proc; elsewhere assumed alive, so
+/// nothing of a live writer is ever touched).
+fn alive(pid: u32) -> bool {
+    let proc = Path::new("/proc");
+    if !proc.exists() {
+        return true;
+    }
+    pid == std::process::id() || proc.join(pid.to_string()).exists()
+}
+
+/// Finishes what a writer killed mid-way left: a previous version moved aside (`.old-<id>-<pid>`)
+/// goes back in place when the new one never arrived, and is deleted when it did; an unfinished
+/// new version (`.tmp-<id>-<pid>`) is deleted. Folders of writers still running are left alone.
+pub fn recover(dir: &Path) {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().to_string();
+        let (kind, rest) = if let Some(r) = name.strip_prefix(".old-") {
+            ("old", r)
+        } else if let Some(r) = name.strip_prefix(".tmp-") {
+            ("tmp", r)
+        } else {
+            continue;
+        };
+        let Some((id, pid)) = rest.rsplit_once('-') else {
+            continue;
+        };
+        let Ok(pid) = pid.parse::<u32>() else {
+            continue;
+        };
+        if alive(pid) || !valid_id(id) {
+            continue;
+        }
+        let path = e.path();
+        let target = dir.join(id);
+        if kind == "old" && !target.exists() {
+            let _ = fs::rename(&path, &target);
+        } else {
+            let _ = fs::remove_dir_all(&path);
+        }
+    }
 }

@@ -136,3 +136,97 @@ fn baked_ansur_numbers_match_the_csv() {
         }
     }
 }
+
+/// `collection import` killed (SIGKILL) at random moments: the collection only ever lists whole
+/// exhibits; an exhibit being replaced is always there, old or new, never missing or half.
+#[test]
+fn a_kill_at_any_moment_of_an_import_leaves_only_whole_exhibits() {
+    use std::process::{Command, Stdio};
+    let dir = temp_dir("kill");
+    let bin = env!("CARGO_BIN_EXE_hakka-museum");
+    let garment = dir.with_extension("cardigan.glb");
+    assert!(
+        Command::new(bin)
+            .args(["generate", "cardigan", "--out", garment.to_str().unwrap()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let import = |id: &str, title: &str| {
+        Command::new(bin)
+            .args(["collection", "import", garment.to_str().unwrap(), "--dir"])
+            .arg(&dir)
+            .args(["--id", id, "--title-en", title, "--title-zh", "衫"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap()
+    };
+    // One exhibit imported whole first: it is being replaced in the killed runs.
+    assert!(import("kept", "first").wait().unwrap().success());
+    let mut seed = 0x2545_F491_4F6C_DD1Du64;
+    let mut killed_mid = 0;
+    for round in 0..24 {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        let delay = std::time::Duration::from_micros(seed % 80_000);
+        let new_id = format!("new-{round}");
+        let mut a = import("kept", &format!("replacement {round}"));
+        let mut b = import(&new_id, "new");
+        std::thread::sleep(delay);
+        let _ = a.kill();
+        let _ = b.kill();
+        let (sa, sb) = (a.wait().unwrap(), b.wait().unwrap());
+        killed_mid += (!sa.success()) as usize + (!sb.success()) as usize;
+        let c = load_collection(&dir).unwrap();
+        assert!(c.skipped.is_empty(), "round {round}: {:?}", c.skipped);
+        let ids: Vec<&str> = c.exhibits.iter().map(|e| e.exhibit.id.as_str()).collect();
+        assert!(
+            ids.contains(&"kept"),
+            "round {round}: the replaced exhibit vanished: {ids:?}"
+        );
+        for e in &c.exhibits {
+            assert!(e.garment_glb.starts_with(b"glTF") && e.garment_glb.len() > 10_000);
+        }
+        // What is listed is what a new process lists too (nothing hidden in temporary folders).
+        let names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().to_string())
+            .filter(|n| !n.starts_with('.'))
+            .collect();
+        assert_eq!(
+            names.len(),
+            ids.len(),
+            "round {round}: {names:?} vs {ids:?}"
+        );
+    }
+    println!("{killed_mid} of 48 imports were killed before they finished");
+    assert!(
+        killed_mid > 0,
+        "no import was ever interrupted: the test proved nothing"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_file(&garment);
+}
+
+/// A writer killed between its two renames leaves the previous version aside: the next reader
+/// puts it back; a finished swap's leftover and a dead writer's temporary folder are cleared.
+#[test]
+fn a_version_left_aside_by_a_dead_writer_is_put_back() {
+    let dir = temp_dir("aside");
+    let defs = builtin_exhibits();
+    let (ex, glb) = build_exhibit(&defs[0]).unwrap();
+    write_exhibit(&dir, &ex, &glb).unwrap();
+    // No process has this id (above Linux's pid_max).
+    let dead = 999_999_999u32;
+    std::fs::rename(dir.join(&ex.id), dir.join(format!(".old-{}-{dead}", ex.id))).unwrap();
+    std::fs::create_dir_all(dir.join(format!(".tmp-other-{dead}"))).unwrap();
+    let c = load_collection(&dir).unwrap();
+    assert_eq!(c.exhibits.len(), 1);
+    assert_eq!(c.exhibits[0].exhibit.id, ex.id);
+    assert!(!dir.join(format!(".tmp-other-{dead}")).exists());
+    assert!(!dir.join(format!(".old-{}-{dead}", ex.id)).exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
