@@ -12,5 +12,6 @@ pub mod garment;
 pub mod geom;
 pub mod job;
 pub mod picture;
+pub mod scan;
 
 pub use glam;

@@ -426,6 +426,94 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
             );
         }
     }
+    if wanted("bilateral") || wanted("depth_to_pointcloud") {
+        use hakka_museum::scan::depth::{DepthFrame, Intrinsics};
+        let cam_path = dir.join("depth/cameras.json");
+        let cams: Value =
+            serde_json::from_slice(&std::fs::read(&cam_path).map_err(|source| CliError::Io {
+                path: cam_path.clone(),
+                source,
+            })?)
+            .map_err(|e| CliError::Message(format!("{}: not JSON ({e})", cam_path.display())))?;
+        let g = |k: &str| cams[k].as_f64().unwrap_or(0.0);
+        let k = Intrinsics {
+            width: g("width") as u32,
+            height: g("height") as u32,
+            fx: g("fx"),
+            fy: g("fy"),
+            cx: g("cx"),
+            cy: g("cy"),
+        };
+        let png = dir.join("depth/depth_000.png");
+        let bytes = std::fs::read(&png).map_err(|source| CliError::Io {
+            path: png.clone(),
+            source,
+        })?;
+        let frame = DepthFrame::from_png(&bytes, g("depth_scale"), k)
+            .map_err(|e| CliError::Message(format!("{}: {e}", png.display())))?;
+        let n = (k.width * k.height) as usize;
+        if wanted("bilateral") {
+            use hakka_museum::scan::filter::{Bilateral, bilateral};
+            let p = Bilateral::default();
+            let (times, out) = time(|| bilateral(&frame, &p));
+            let changes: Vec<f64> = frame
+                .depth
+                .iter()
+                .zip(&out)
+                .filter(|(d, _)| **d != 0)
+                .map(|(&d, &f)| (d as f64 - f as f64).abs())
+                .collect();
+            let valid = changes.len();
+            let mean_mm: f64 = out
+                .iter()
+                .filter(|&&f| f != 0.0)
+                .map(|&f| f as f64)
+                .sum::<f64>()
+                / valid.max(1) as f64;
+            let summary = json!({"valid_pixels": valid,
+                "mean_abs_change_mm": round6(changes.iter().sum::<f64>() / valid.max(1) as f64),
+                "max_abs_change_mm": round6(changes.iter().copied().fold(0.0, f64::max)),
+                "mean_mm": round6(mean_mm)});
+            println!(
+                "{}",
+                line(
+                    "bilateral",
+                    n,
+                    "pixels",
+                    &times,
+                    summary,
+                    json!({"frame": "depth/depth_000.png", "radius_px": 4, "sigma_space_px": 4.0, "sigma_depth_mm": 4.0,
+                       "what": "scan::filter::bilateral: a disc of radius 4 (d = 9), zeros lend no weight and stay zero"})
+                )
+            );
+        }
+        if wanted("depth_to_pointcloud") {
+            let t = &cams["frames"][0]["T_world_camera"];
+            let m = |r: usize, c: usize| t[r][c].as_f64().unwrap_or(0.0);
+            let pose = glam::DMat4::from_cols_array_2d(&[
+                [m(0, 0), m(1, 0), m(2, 0), m(3, 0)],
+                [m(0, 1), m(1, 1), m(2, 1), m(3, 1)],
+                [m(0, 2), m(1, 2), m(2, 2), m(3, 2)],
+                [m(0, 3), m(1, 3), m(2, 3), m(3, 3)],
+            ]);
+            let (times, pts) = time(|| frame.to_points(&pose, 3.0));
+            let c = pts.iter().map(|p| p.as_dvec3()).sum::<glam::DVec3>() / pts.len().max(1) as f64;
+            let summary =
+                json!({"points": pts.len(), "centroid_m": [round6(c.x), round6(c.y), round6(c.z)]});
+            println!(
+                "{}",
+                line(
+                    "depth_to_pointcloud",
+                    n,
+                    "pixels",
+                    &times,
+                    summary,
+                    json!({"frame": "depth/depth_000.png", "depth_scale": 1000.0, "depth_trunc_m": 3.0,
+                       "what": "scan::depth::DepthFrame::to_points with frame 0's T_world_camera"})
+                )
+            );
+        }
+    }
     if wanted("decompose") {
         // No peer decomposes garments; ours on our own cardigan (the harness's jacket holds its
         // sleeves out level, which decomposition refuses).

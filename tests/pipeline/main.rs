@@ -9,3 +9,4 @@ mod decompose;
 mod io;
 mod measure;
 mod redress;
+mod scan;

@@ -1,0 +1,6 @@
+//! The scanner's core (no Bevy): depth frames and their cameras, filtering, back-projection to
+//! point clouds, and the frame sources (TUM RGB-D and Redwood readers so far).
+
+pub mod depth;
+pub mod filter;
+pub mod sources;

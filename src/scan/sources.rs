@@ -1,0 +1,204 @@
+//! Where depth frames come from, behind one trait: recorded datasets in the TUM RGB-D layout
+//! (`depth.txt` listing 16-bit PNGs at 5000 per metre) and the Redwood layout (`depth/*.png` in
+//! millimetres with a `trajectory.log` of camera poses). Readers work on bytes handed to them by
+//! a file-access closure, so the core never touches the file system.
+
+use super::depth::{DepthError, DepthFrame, Intrinsics};
+use glam::DMat4;
+
+#[derive(Debug, thiserror::Error)]
+pub enum SourceError {
+    #[error("{file}: {why}")]
+    Listing { file: String, why: String },
+    #[error("{file} could not be read: {why}")]
+    Missing { file: String, why: String },
+    #[error("{file}: {source}")]
+    Frame {
+        file: String,
+        #[source]
+        source: DepthError,
+    },
+}
+
+/// A frame and, when the source knows it, the camera's pose (camera to world).
+pub struct Captured {
+    pub frame: DepthFrame,
+    pub pose: Option<DMat4>,
+    pub name: String,
+}
+
+pub trait FrameSource {
+    /// The next frame, `None` at the end.
+    fn next_frame(&mut self) -> Option<Result<Captured, SourceError>>;
+    /// Frames still to come, if known.
+    fn remaining(&self) -> Option<usize>;
+}
+
+type Reader = Box<dyn Fn(&str) -> Result<Vec<u8>, String>>;
+
+/// TUM RGB-D: `depth.txt` lines `timestamp filename`, `#` comments; depth 5000 per metre.
+pub struct TumSource {
+    entries: Vec<(f64, String)>,
+    next: usize,
+    read: Reader,
+    intrinsics: Intrinsics,
+}
+
+impl TumSource {
+    pub fn new(read: Reader, intrinsics: Intrinsics) -> Result<TumSource, SourceError> {
+        let listing = read("depth.txt").map_err(|why| SourceError::Missing {
+            file: "depth.txt".into(),
+            why,
+        })?;
+        let text = String::from_utf8_lossy(&listing);
+        let mut entries = Vec::new();
+        for (n, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let mut it = line.split_whitespace();
+            let (Some(t), Some(f)) = (it.next(), it.next()) else {
+                return Err(SourceError::Listing {
+                    file: "depth.txt".into(),
+                    why: format!("line {} is not 'timestamp filename'", n + 1),
+                });
+            };
+            let t: f64 = t.parse().map_err(|_| SourceError::Listing {
+                file: "depth.txt".into(),
+                why: format!("line {}: '{t}' is not a timestamp", n + 1),
+            })?;
+            entries.push((t, f.to_string()));
+        }
+        Ok(TumSource {
+            entries,
+            next: 0,
+            read,
+            intrinsics,
+        })
+    }
+}
+
+impl FrameSource for TumSource {
+    fn next_frame(&mut self) -> Option<Result<Captured, SourceError>> {
+        let (t, file) = self.entries.get(self.next)?.clone();
+        self.next += 1;
+        Some((|| {
+            let bytes = (self.read)(&file).map_err(|why| SourceError::Missing {
+                file: file.clone(),
+                why,
+            })?;
+            let mut frame =
+                DepthFrame::from_png(&bytes, 5000.0, self.intrinsics).map_err(|source| {
+                    SourceError::Frame {
+                        file: file.clone(),
+                        source,
+                    }
+                })?;
+            frame.timestamp = t;
+            Ok(Captured {
+                frame,
+                pose: None,
+                name: file,
+            })
+        })())
+    }
+    fn remaining(&self) -> Option<usize> {
+        Some(self.entries.len() - self.next)
+    }
+}
+
+/// Redwood: `depth/NNNNN.png` in millimetres, poses in `trajectory.log` (a `i j n` line, then the
+/// 4×4 camera-to-world matrix, per frame).
+pub struct RedwoodSource {
+    files: Vec<String>,
+    poses: Vec<DMat4>,
+    next: usize,
+    read: Reader,
+    intrinsics: Intrinsics,
+}
+
+/// Parses a Redwood/Open3D `trajectory.log`.
+pub fn parse_trajectory(text: &str) -> Result<Vec<DMat4>, String> {
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    if lines.len() % 5 != 0 {
+        return Err(format!(
+            "{} lines: a pose takes 5 (a header and 4 rows)",
+            lines.len()
+        ));
+    }
+    lines
+        .chunks(5)
+        .enumerate()
+        .map(|(k, c)| {
+            let mut m = [[0.0f64; 4]; 4];
+            for (r, row) in c[1..].iter().enumerate() {
+                let v: Vec<f64> = row
+                    .split_whitespace()
+                    .map(|x| x.parse::<f64>())
+                    .collect::<Result<_, _>>()
+                    .map_err(|_| format!("pose {k}, row {r}: not numbers"))?;
+                if v.len() != 4 {
+                    return Err(format!("pose {k}, row {r}: {} numbers, not 4", v.len()));
+                }
+                m[r].copy_from_slice(&v);
+            }
+            Ok(DMat4::from_cols_array_2d(&m).transpose())
+        })
+        .collect()
+}
+
+impl RedwoodSource {
+    /// `files` are the depth images in order (as the folder lists them).
+    pub fn new(
+        read: Reader,
+        files: Vec<String>,
+        intrinsics: Intrinsics,
+    ) -> Result<RedwoodSource, SourceError> {
+        let poses = match read("trajectory.log") {
+            Ok(bytes) => parse_trajectory(&String::from_utf8_lossy(&bytes)).map_err(|why| {
+                SourceError::Listing {
+                    file: "trajectory.log".into(),
+                    why,
+                }
+            })?,
+            Err(_) => Vec::new(),
+        };
+        Ok(RedwoodSource {
+            files,
+            poses,
+            next: 0,
+            read,
+            intrinsics,
+        })
+    }
+}
+
+impl FrameSource for RedwoodSource {
+    fn next_frame(&mut self) -> Option<Result<Captured, SourceError>> {
+        let file = self.files.get(self.next)?.clone();
+        let k = self.next;
+        self.next += 1;
+        Some((|| {
+            let bytes = (self.read)(&file).map_err(|why| SourceError::Missing {
+                file: file.clone(),
+                why,
+            })?;
+            let frame =
+                DepthFrame::from_png(&bytes, 1000.0, self.intrinsics).map_err(|source| {
+                    SourceError::Frame {
+                        file: file.clone(),
+                        source,
+                    }
+                })?;
+            Ok(Captured {
+                frame,
+                pose: self.poses.get(k).copied(),
+                name: file,
+            })
+        })())
+    }
+    fn remaining(&self) -> Option<usize> {
+        Some(self.files.len() - self.next)
+    }
+}
