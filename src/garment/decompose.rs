@@ -471,7 +471,7 @@ pub fn decompose(garment: &TriMesh) -> Result<Decomposition, DecomposeError> {
         find_sleeve(&work, &levels, x0, 1)?,
     ];
     // The middle of the body's depth, level by level (front/back parting).
-    let mids = depth_middles(&levels);
+    let mids = depth_middles(&levels, false);
     let z_mid = |y: f32| interpolate(&mids, y);
     let mut landmarks = BTreeMap::new();
     for (s, name) in [(0, "left"), (1, "right")] {
@@ -1017,14 +1017,15 @@ fn flatten_patch(name: &'static str, mesh: &TriMesh) -> Patch {
     }
 }
 
-/// The middle of the garment's depth at each level: of the body loop, or of the two leg loops.
-fn depth_middles(levels: &[Level]) -> Vec<(f32, f32)> {
+/// The middle of the garment's depth at each level: of the body loop, or (for trousers,
+/// `legs`) of the two leg loops where there is no body loop.
+fn depth_middles(levels: &[Level], legs: bool) -> Vec<(f32, f32)> {
     let mid = |c: &Chain| (0.5 * (c.z_range.0 + c.z_range.1)) as f32;
     levels
         .iter()
         .filter_map(|lv| match (lv.torso, lv.sleeves) {
             (Some(i), _) => Some((lv.y, mid(&lv.chains[i]))),
-            (None, [Some(a), Some(b)]) => {
+            (None, [Some(a), Some(b)]) if legs => {
                 Some((lv.y, 0.5 * (mid(&lv.chains[a]) + mid(&lv.chains[b]))))
             }
             _ => None,
@@ -1085,7 +1086,7 @@ fn decompose_trousers(
     );
     let x_c = crotch.x;
     let _ = x0;
-    let mids = depth_middles(levels);
+    let mids = depth_middles(levels, true);
     let z_mid = |y: f32| interpolate(&mids, y);
     let mut landmarks = BTreeMap::new();
     landmarks.insert("crotch", crotch);
