@@ -3,4 +3,5 @@
 
 pub mod depth;
 pub mod filter;
+pub mod grbl;
 pub mod sources;
