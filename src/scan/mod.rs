@@ -4,4 +4,5 @@
 pub mod depth;
 pub mod filter;
 pub mod grbl;
+pub mod rig;
 pub mod sources;

@@ -9,4 +9,6 @@ mod decompose;
 mod io;
 mod measure;
 mod redress;
+#[cfg(feature = "rig")]
+mod rig;
 mod scan;

@@ -1,0 +1,246 @@
+//! The live turntable rig: a driver thread that talks grbl over any byte port (a serial port
+//! in the museum, a pseudo-terminal in the tests) and the rest of the program through bounded
+//! channels. It polls `?` for the table's angle, sends G-code within grbl's buffer, and on any
+//! fault (no reply in time, `error:N`, `ALARM:N`, the port gone) holds the motor (`!`, then a
+//! soft reset), reports the fault in one sentence and stops, keeping the last known angle so a
+//! resumed scan can continue from it.
+
+use super::grbl::{
+    self, FEED_HOLD, LineReader, MachineState, Response, SOFT_RESET, STATUS_QUERY, Sender,
+};
+use std::io::{ErrorKind, Read, Write};
+use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, sync_channel};
+use std::time::{Duration, Instant};
+
+/// A byte port: a serial port, or anything that reads with a short timeout and writes.
+pub trait Port: Read + Write + Send {}
+impl<T: Read + Write + Send> Port for T {}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum RigCommand {
+    Home,
+    /// Turn the table by this many degrees at this speed (degrees a minute).
+    Turn {
+        degrees: f64,
+        speed: f64,
+    },
+    Stop,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum RigFault {
+    NoReply { seconds: f64 },
+    Refused { code: u8 },
+    Alarm { code: u8 },
+    Lost(String),
+}
+
+impl RigFault {
+    /// One sentence: what happened and what to do.
+    pub fn advice(&self) -> String {
+        match self {
+            RigFault::NoReply { seconds } => format!(
+                "The turntable stopped answering for {seconds:.1} s; check its cable and power, then resume the scan."
+            ),
+            RigFault::Refused { code } => format!(
+                "The turntable refused a command ({}); the scan is paused, resume it when the table is idle.",
+                grbl::error_text(*code)
+            ),
+            RigFault::Alarm { code } => format!(
+                "The turntable raised an alarm ({}); clear the table, home it, then resume the scan.",
+                grbl::alarm_text(*code)
+            ),
+            RigFault::Lost(why) => format!(
+                "The turntable's connection was lost ({why}); plug it back in and resume the scan."
+            ),
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum RigEvent {
+    Connected {
+        version: String,
+    },
+    /// The table's angle (degrees) from a status report.
+    Angle(f64),
+    /// A command was carried out (the table is idle again after it).
+    Done(RigCommand),
+    Fault(RigFault),
+    Stopped {
+        last_angle: Option<f64>,
+    },
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct RigTiming {
+    /// How often the angle is asked for.
+    pub poll: Duration,
+    /// How long without any reply counts as the rig gone quiet.
+    pub timeout: Duration,
+}
+
+impl Default for RigTiming {
+    fn default() -> Self {
+        RigTiming {
+            poll: Duration::from_millis(100),
+            timeout: Duration::from_secs(2),
+        }
+    }
+}
+
+pub struct Rig {
+    pub commands: SyncSender<RigCommand>,
+    pub events: Receiver<RigEvent>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Rig {
+    /// Starts the driver thread on `port`.
+    pub fn start(port: Box<dyn Port>, timing: RigTiming) -> Rig {
+        let (ctx, crx) = sync_channel(16);
+        let (etx, erx) = sync_channel(256);
+        let thread = std::thread::spawn(move || drive(port, crx, etx, timing));
+        Rig {
+            commands: ctx,
+            events: erx,
+            thread: Some(thread),
+        }
+    }
+}
+
+impl Drop for Rig {
+    fn drop(&mut self) {
+        let _ = self.commands.try_send(RigCommand::Stop);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+fn gcode(cmd: &RigCommand) -> Option<String> {
+    match cmd {
+        RigCommand::Home => Some("$H".into()),
+        RigCommand::Turn { degrees, speed } => Some(grbl::turn(*degrees, *speed)),
+        RigCommand::Stop => None,
+    }
+}
+
+fn drive(
+    mut port: Box<dyn Port>,
+    commands: Receiver<RigCommand>,
+    events: SyncSender<RigEvent>,
+    timing: RigTiming,
+) {
+    let mut reader = LineReader::default();
+    let mut sender = Sender::default();
+    let mut queue: std::collections::VecDeque<RigCommand> = Default::default();
+    let mut waiting: std::collections::VecDeque<RigCommand> = Default::default();
+    let mut moving: Option<RigCommand> = None;
+    let mut last_angle = None;
+    let mut last_reply = Instant::now();
+    let mut last_poll = Instant::now() - timing.poll;
+    let mut buf = [0u8; 256];
+    let send =
+        |port: &mut Box<dyn Port>, bytes: &[u8]| port.write_all(bytes).and_then(|_| port.flush());
+    let fault = |port: &mut Box<dyn Port>, f: RigFault, last: Option<f64>| {
+        // Hold the motor, then reset: the table must not keep turning unattended.
+        let _ = send(port, &[FEED_HOLD]);
+        let _ = send(port, &[SOFT_RESET]);
+        let _ = events.send(RigEvent::Fault(f));
+        let _ = events.send(RigEvent::Stopped { last_angle: last });
+    };
+    loop {
+        match commands.try_recv() {
+            Ok(RigCommand::Stop) | Err(TryRecvError::Disconnected) => {
+                let _ = send(&mut port, &[FEED_HOLD]);
+                let _ = events.send(RigEvent::Stopped { last_angle });
+                return;
+            }
+            Ok(c) => queue.push_back(c),
+            Err(TryRecvError::Empty) => {}
+        }
+        // Send what fits in grbl's buffer.
+        while let Some(c) = queue.front() {
+            let Some(line) = gcode(c) else { break };
+            match sender.try_send(&line) {
+                Ok(Some(bytes)) => {
+                    if let Err(e) = send(&mut port, &bytes) {
+                        return fault(&mut port, RigFault::Lost(e.to_string()), last_angle);
+                    }
+                    waiting.push_back(queue.pop_front().expect("front"));
+                }
+                _ => break,
+            }
+        }
+        if last_poll.elapsed() >= timing.poll {
+            if let Err(e) = send(&mut port, &[STATUS_QUERY]) {
+                return fault(&mut port, RigFault::Lost(e.to_string()), last_angle);
+            }
+            last_poll = Instant::now();
+        }
+        match port.read(&mut buf) {
+            Ok(0) => {
+                return fault(
+                    &mut port,
+                    RigFault::Lost("the port closed".into()),
+                    last_angle,
+                );
+            }
+            Ok(n) => {
+                last_reply = Instant::now();
+                for line in reader.push(&buf[..n]) {
+                    match grbl::parse_line(&line) {
+                        Response::Ok => {
+                            sender.answered();
+                            if let Some(c) = waiting.pop_front() {
+                                moving = Some(c);
+                            }
+                        }
+                        Response::Error(code) => {
+                            sender.answered();
+                            return fault(&mut port, RigFault::Refused { code }, last_angle);
+                        }
+                        Response::Alarm(code) => {
+                            return fault(&mut port, RigFault::Alarm { code }, last_angle);
+                        }
+                        Response::Banner(version) => {
+                            sender.reset();
+                            let _ = events.send(RigEvent::Connected { version });
+                        }
+                        Response::Status(st) => {
+                            if let Some(p) = st.mpos.or(st.wpos) {
+                                last_angle = Some(p[0]);
+                                let _ = events.try_send(RigEvent::Angle(p[0]));
+                            }
+                            if st.state == MachineState::Alarm {
+                                return fault(&mut port, RigFault::Alarm { code: 0 }, last_angle);
+                            }
+                            if st.state == MachineState::Idle && waiting.is_empty() {
+                                if let Some(c) = moving.take() {
+                                    let _ = events.send(RigEvent::Done(c));
+                                }
+                            }
+                        }
+                        Response::Feedback(_) | Response::Other(_) => {}
+                    }
+                }
+            }
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
+                ) => {}
+            Err(e) => return fault(&mut port, RigFault::Lost(e.to_string()), last_angle),
+        }
+        if last_reply.elapsed() > timing.timeout {
+            return fault(
+                &mut port,
+                RigFault::NoReply {
+                    seconds: last_reply.elapsed().as_secs_f64(),
+                },
+                last_angle,
+            );
+        }
+    }
+}

@@ -1,0 +1,238 @@
+//! The turntable driver against a simulated grbl 1.1 controller on a pseudo-terminal: the
+//! driver opens a real serial device path (`/dev/pts/N`) with `serialport`, as it opens the rig's.
+
+use hakka_museum::scan::rig::{Rig, RigCommand, RigEvent, RigFault, RigTiming};
+use std::io::{Read, Write};
+use std::os::fd::FromRawFd;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+#[derive(Clone, Copy, PartialEq)]
+enum Fail {
+    None,
+    SilentAfterFirstTurn,
+    RefuseTurns,
+    AlarmOnTurn,
+}
+
+/// A grbl controller in a thread on the pty's master side: banner, `ok` per line, status reports
+/// with the table moving 100°/s towards its target, and the faults of `fail`. Records what it
+/// received.
+fn simulated_grbl(fail: Fail) -> (String, Arc<Mutex<Vec<u8>>>, std::fs::File) {
+    let (mut master, mut slave) = (0, 0);
+    let mut name = [0 as libc::c_char; 128];
+    let rc = unsafe {
+        libc::openpty(
+            &mut master,
+            &mut slave,
+            name.as_mut_ptr(),
+            std::ptr::null(),
+            std::ptr::null(),
+        )
+    };
+    assert_eq!(rc, 0, "openpty");
+    let path = unsafe { std::ffi::CStr::from_ptr(name.as_ptr()) }
+        .to_string_lossy()
+        .to_string();
+    let slave_keep = unsafe { std::fs::File::from_raw_fd(slave) };
+    let received = Arc::new(Mutex::new(Vec::new()));
+    let rec = received.clone();
+    std::thread::spawn(move || {
+        let mut m = unsafe { std::fs::File::from_raw_fd(master) };
+        let mut w = m.try_clone().unwrap();
+        let _ = w.write_all(b"\r\nGrbl 1.1h ['$' for help]\r\n");
+        let (mut angle, mut target) = (0.0f64, 0.0f64);
+        let mut last = Instant::now();
+        let mut line = Vec::new();
+        let mut turns = 0;
+        let mut buf = [0u8; 64];
+        loop {
+            let n = match m.read(&mut buf) {
+                Ok(0) | Err(_) => return,
+                Ok(n) => n,
+            };
+            rec.lock().unwrap().extend_from_slice(&buf[..n]);
+            let dt = last.elapsed().as_secs_f64();
+            last = Instant::now();
+            let step = 100.0 * dt;
+            angle = if (target - angle).abs() <= step {
+                target
+            } else {
+                angle + step * (target - angle).signum()
+            };
+            if fail == Fail::SilentAfterFirstTurn && turns >= 1 {
+                continue;
+            }
+            for &b in &buf[..n] {
+                match b {
+                    b'?' => {
+                        let state = if angle == target { "Idle" } else { "Run" };
+                        // A little noise on the line, as cheap cables give.
+                        let _ = w.write_all(
+                            format!("<{state}|MPos:{angle:.3},0.000,0.000|FS:360,0>\r\n\x00")
+                                .as_bytes(),
+                        );
+                    }
+                    b'!' | b'~' => {}
+                    0x18 => {
+                        let _ = w.write_all(b"\r\nGrbl 1.1h ['$' for help]\r\n");
+                    }
+                    b'\n' => {
+                        let l = String::from_utf8_lossy(&line).to_string();
+                        line.clear();
+                        if l == "$H" {
+                            target = 0.0;
+                            let _ = w.write_all(b"ok\r\n");
+                        } else if let Some(x) = l.strip_prefix("G91 G1 X") {
+                            turns += 1;
+                            match fail {
+                                Fail::RefuseTurns => {
+                                    let _ = w.write_all(b"error:9\r\n");
+                                }
+                                Fail::AlarmOnTurn => {
+                                    let _ = w.write_all(b"ALARM:1\r\n");
+                                }
+                                _ => {
+                                    let d: f64 =
+                                        x.split_whitespace().next().unwrap().parse().unwrap();
+                                    target += d;
+                                    let _ = w.write_all(b"ok\r\n");
+                                }
+                            }
+                        } else {
+                            let _ = w.write_all(b"error:20\r\n");
+                        }
+                    }
+                    b => line.push(b),
+                }
+            }
+        }
+    });
+    (path, received, slave_keep)
+}
+
+fn open(path: &str) -> Rig {
+    let port = serialport::new(path, 115_200)
+        .timeout(Duration::from_millis(10))
+        .open()
+        .expect("the pseudo-terminal opens as a serial port");
+    Rig::start(
+        Box::new(port),
+        RigTiming {
+            poll: Duration::from_millis(20),
+            timeout: Duration::from_millis(600),
+        },
+    )
+}
+
+fn collect_until(rig: &Rig, done: impl Fn(&RigEvent) -> bool, limit: Duration) -> Vec<RigEvent> {
+    let start = Instant::now();
+    let mut out = Vec::new();
+    while start.elapsed() < limit {
+        if let Ok(e) = rig.events.recv_timeout(Duration::from_millis(50)) {
+            let stop = done(&e);
+            out.push(e);
+            if stop {
+                break;
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_table_homes_and_turns_in_steps() {
+    let (path, received, _keep) = simulated_grbl(Fail::None);
+    let rig = open(&path);
+    rig.commands.send(RigCommand::Home).unwrap();
+    for _ in 0..3 {
+        rig.commands
+            .send(RigCommand::Turn {
+                degrees: 10.0,
+                speed: 600.0,
+            })
+            .unwrap();
+    }
+    let events = collect_until(&rig, |_| false, Duration::from_millis(1500));
+    let dones = events
+        .iter()
+        .filter(|e| matches!(e, RigEvent::Done(RigCommand::Turn { .. })))
+        .count();
+    assert!(
+        events
+            .iter()
+            .any(|e| matches!(e, RigEvent::Connected { version } if version == "1.1h"))
+    );
+    let last = events.iter().rev().find_map(|e| {
+        if let RigEvent::Angle(a) = e {
+            Some(*a)
+        } else {
+            None
+        }
+    });
+    assert_eq!(last, Some(30.0), "{events:?}");
+    assert!(dones >= 1, "{events:?}");
+    assert!(
+        !events.iter().any(|e| matches!(e, RigEvent::Fault(_))),
+        "{events:?}"
+    );
+    let got = String::from_utf8_lossy(&received.lock().unwrap()).to_string();
+    assert!(
+        got.contains("$H\n") && got.matches("G91 G1 X10.000 F600\n").count() == 3,
+        "{got}"
+    );
+}
+
+#[test]
+fn faults_halt_the_motor_and_say_what_to_do() {
+    for (fail, check) in [
+        (Fail::SilentAfterFirstTurn, "stopped answering"),
+        (Fail::RefuseTurns, "refused"),
+        (Fail::AlarmOnTurn, "alarm"),
+    ] {
+        let (path, received, _keep) = simulated_grbl(fail);
+        let rig = open(&path);
+        rig.commands
+            .send(RigCommand::Turn {
+                degrees: 10.0,
+                speed: 600.0,
+            })
+            .unwrap();
+        rig.commands
+            .send(RigCommand::Turn {
+                degrees: 10.0,
+                speed: 600.0,
+            })
+            .unwrap();
+        let events = collect_until(
+            &rig,
+            |e| matches!(e, RigEvent::Stopped { .. }),
+            Duration::from_secs(3),
+        );
+        let fault = events
+            .iter()
+            .find_map(|e| {
+                if let RigEvent::Fault(f) = e {
+                    Some(f.clone())
+                } else {
+                    None
+                }
+            })
+            .unwrap_or_else(|| panic!("no fault: {events:?}"));
+        let advice = fault.advice();
+        println!("{advice}");
+        assert!(advice.contains(check), "{advice}");
+        assert_eq!(advice.matches(". ").count(), 0, "one sentence: {advice}");
+        if fail == Fail::SilentAfterFirstTurn {
+            assert!(matches!(fault, RigFault::NoReply { .. }));
+        }
+        assert!(matches!(events.last(), Some(RigEvent::Stopped { .. })));
+        // The motor was held and the controller reset.
+        std::thread::sleep(Duration::from_millis(50));
+        let got = received.lock().unwrap().clone();
+        assert!(
+            got.contains(&b'!') && got.contains(&0x18),
+            "no feed hold and reset"
+        );
+    }
+}
