@@ -84,6 +84,8 @@ pub struct Icp {
     params: IcpParams,
     transform: Rigid,
     done: usize,
+    /// Each source point's partner at the last pairing (`u32::MAX`: none), the next search's hint.
+    partners: Vec<u32>,
 }
 
 impl Icp {
@@ -112,6 +114,7 @@ impl Icp {
             params,
             transform: Rigid::IDENTITY,
             done: 0,
+            partners: vec![u32::MAX; source.len()],
         })
     }
 
@@ -119,22 +122,35 @@ impl Icp {
         self.transform
     }
 
-    /// Pairs (moved source point, target index, squared distance) at the current transform.
-    fn pairs(&self) -> Vec<(Vec3, u32, f32)> {
-        self.source
-            .iter()
-            .filter_map(|&p| {
-                let m = self.transform.apply(p);
-                self.tree
-                    .nearest(m, self.params.max_distance)
-                    .map(|(i, d2)| (m, i, d2))
-            })
-            .collect()
+    /// Pairs (moved source point, target index, squared distance) at the current transform, and
+    /// each source point's partner. Last pairing's partners bound the searches: the points moved
+    /// little, so the old partner is near and most of the tree is never visited.
+    fn pairs(&self) -> (Vec<(Vec3, u32, f32)>, Vec<u32>) {
+        let idx: Vec<u32> = (0..self.source.len() as u32).collect();
+        // (moved point, partner, squared distance) per source point, in parallel chunks.
+        let found = crate::par::map_chunks(&idx, |chunk| {
+            chunk
+                .iter()
+                .map(|&k| {
+                    let m = self.transform.apply(self.source[k as usize]);
+                    let hint = self.partners[k as usize];
+                    let hint = (hint != u32::MAX).then_some(hint);
+                    match self.tree.nearest_from(m, self.params.max_distance, hint) {
+                        Some((i, d2)) => (m, i, d2),
+                        None => (m, u32::MAX, f32::INFINITY),
+                    }
+                })
+                .collect()
+        });
+        let partners = found.iter().map(|f| f.1).collect();
+        let pairs = found.into_iter().filter(|f| f.1 != u32::MAX).collect();
+        (pairs, partners)
     }
 
     /// One iteration: pair, solve, move.
     fn iterate(&mut self) {
-        let pairs = self.pairs();
+        let (pairs, partners) = self.pairs();
+        self.partners = partners;
         if pairs.len() < 3 {
             return;
         }
@@ -148,7 +164,7 @@ impl Icp {
     }
 
     pub fn evaluate(&self) -> IcpResult {
-        let pairs = self.pairs();
+        let (pairs, _) = self.pairs();
         let n = pairs.len();
         let sum: f64 = pairs.iter().map(|p| p.2 as f64).sum();
         IcpResult {

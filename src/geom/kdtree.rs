@@ -1,25 +1,45 @@
 //! A static 3D kd-tree over points for nearest-neighbour queries (ICP correspondences, closest
-//! vertex lookups): built once by median splits into one array, queried without allocation.
+//! vertex lookups): built once by median splits, points copied into tree order so a leaf's
+//! bucket is one contiguous run, queried without allocation. A query may start from a hint (a
+//! point known to be near, such as last iteration's partner), which bounds the search from the
+//! first node on.
 
 use glam::Vec3;
 
+/// Points per leaf: a bucket scanned straight through beats descending to single points.
+const LEAF: usize = 32;
+
+#[derive(Clone, Copy)]
+struct Node {
+    /// Leaf: the bucket `lo..hi` of the tree-ordered points. Inner: children `lo` and `hi`.
+    lo: u32,
+    hi: u32,
+    /// Split axis; 3 marks a leaf.
+    axis: u8,
+    split: f32,
+}
+
 pub struct KdTree {
-    /// Point indices in tree order: node `i` of a subtree over `lo..hi` is at the middle.
-    order: Vec<u32>,
+    nodes: Vec<Node>,
+    /// Points in tree order and their original indices.
+    sorted: Vec<Vec3>,
+    ids: Vec<u32>,
+    /// Points in the caller's order.
     points: Vec<Vec3>,
-    /// Split axis of the node at each position of `order`.
-    axis: Vec<u8>,
 }
 
 impl KdTree {
     pub fn new(points: &[Vec3]) -> KdTree {
         let mut order: Vec<u32> = (0..points.len() as u32).collect();
-        let mut axis = vec![0u8; points.len()];
-        build(points, &mut order, &mut axis, 0);
+        let mut nodes = Vec::with_capacity(2 * points.len() / LEAF + 1);
+        if !points.is_empty() {
+            build(points, &mut order, 0, &mut nodes);
+        }
         KdTree {
-            order,
+            nodes,
+            sorted: order.iter().map(|&i| points[i as usize]).collect(),
+            ids: order,
             points: points.to_vec(),
-            axis,
         }
     }
 
@@ -37,42 +57,71 @@ impl KdTree {
 
     /// The nearest point to `q` within `max_dist` (index, squared distance).
     pub fn nearest(&self, q: Vec3, max_dist: f32) -> Option<(u32, f32)> {
+        self.nearest_from(q, max_dist, None)
+    }
+
+    /// As [`KdTree::nearest`], the search bounded from the start by the distance to `hint` (an
+    /// index of a point thought to be near). The answer is the same with or without it, up to
+    /// which of two equally near points is returned.
+    pub fn nearest_from(&self, q: Vec3, max_dist: f32, hint: Option<u32>) -> Option<(u32, f32)> {
+        if self.nodes.is_empty() {
+            return None;
+        }
         let mut best = (u32::MAX, max_dist * max_dist);
-        self.search(q, 0, self.order.len(), &mut best);
+        if let Some(h) = hint {
+            let d2 = self.points[h as usize].distance_squared(q);
+            if d2 < best.1 {
+                best = (h, d2);
+            }
+        }
+        // Depth-first, nearer child first; a far child is entered only when its cell (the
+        // per-axis offsets to the splits crossed so far) is nearer than the best point.
+        self.search(0, q, &mut [0.0; 3], 0.0, &mut best);
         (best.0 != u32::MAX).then_some(best)
     }
 
-    fn search(&self, q: Vec3, lo: usize, hi: usize, best: &mut (u32, f32)) {
-        if lo >= hi {
+    fn search(&self, n: u32, q: Vec3, off: &mut [f32; 3], cell2: f32, best: &mut (u32, f32)) {
+        let node = self.nodes[n as usize];
+        if node.axis == 3 {
+            let (lo, hi) = (node.lo as usize, node.hi as usize);
+            for (k, p) in self.sorted[lo..hi].iter().enumerate() {
+                let d2 = p.distance_squared(q);
+                if d2 < best.1 {
+                    *best = (self.ids[lo + k], d2);
+                }
+            }
             return;
         }
-        let mid = (lo + hi) / 2;
-        let i = self.order[mid];
-        let p = self.points[i as usize];
-        let d2 = p.distance_squared(q);
-        if d2 < best.1 {
-            *best = (i, d2);
-        }
-        let a = self.axis[mid] as usize;
-        let diff = q[a] - p[a];
+        let a = node.axis as usize;
+        let diff = q[a] - node.split;
         let (near, far) = if diff < 0.0 {
-            ((lo, mid), (mid + 1, hi))
+            (node.lo, node.hi)
         } else {
-            ((mid + 1, hi), (lo, mid))
+            (node.hi, node.lo)
         };
-        self.search(q, near.0, near.1, best);
-        if diff * diff < best.1 {
-            self.search(q, far.0, far.1, best);
+        self.search(near, q, off, cell2, best);
+        let old = off[a];
+        let far2 = cell2 - old * old + diff * diff;
+        if far2 < best.1 {
+            off[a] = diff;
+            self.search(far, q, off, far2, best);
+            off[a] = old;
         }
     }
 }
 
-fn build(points: &[Vec3], order: &mut [u32], axis: &mut [u8], depth: usize) {
-    if order.len() <= 1 {
-        if let Some(a) = axis.first_mut() {
-            *a = 0;
-        }
-        return;
+/// Builds the subtree over `order` (whose first point is `start` in tree order); returns its
+/// node index.
+fn build(points: &[Vec3], order: &mut [u32], start: usize, nodes: &mut Vec<Node>) -> u32 {
+    let me = nodes.len() as u32;
+    if order.len() <= LEAF {
+        nodes.push(Node {
+            lo: start as u32,
+            hi: (start + order.len()) as u32,
+            axis: 3,
+            split: 0.0,
+        });
+        return me;
     }
     // Split on the widest axis of this cell.
     let (lo, hi) = order.iter().fold((Vec3::MAX, Vec3::MIN), |(a, b), &i| {
@@ -91,11 +140,19 @@ fn build(points: &[Vec3], order: &mut [u32], axis: &mut [u8], depth: usize) {
     order.select_nth_unstable_by(mid, |&i, &j| {
         points[i as usize][a].total_cmp(&points[j as usize][a])
     });
-    axis[mid] = a as u8;
+    let split = points[order[mid] as usize][a];
+    nodes.push(Node {
+        lo: 0,
+        hi: 0,
+        axis: a as u8,
+        split,
+    });
     let (left, right) = order.split_at_mut(mid);
-    let (al, ar) = axis.split_at_mut(mid);
-    build(points, left, al, depth + 1);
-    build(points, &mut right[1..], &mut ar[1..], depth + 1);
+    let l = build(points, left, start, nodes);
+    let r = build(points, right, start + mid, nodes);
+    nodes[me as usize].lo = l;
+    nodes[me as usize].hi = r;
+    me
 }
 
 #[cfg(test)]
@@ -123,7 +180,19 @@ mod tests {
             assert_eq!(tree.nearest(q, 10.0).unwrap().0, brute.0);
             let limited = tree.nearest(q, 0.02);
             assert_eq!(limited.is_some(), brute.1 < 0.02 * 0.02);
+            // Any hint, near or far or beyond the limit, gives the same distance.
+            for hint in [0u32, 777, brute.0] {
+                let h = tree.nearest_from(q, 10.0, Some(hint)).unwrap();
+                assert_eq!(h.1, brute.1);
+                let hl = tree.nearest_from(q, 0.02, Some(hint));
+                assert_eq!(hl.map(|h| h.1), limited.map(|l| l.1));
+            }
         }
+        // Duplicates and a cloud smaller than a leaf.
+        let dup = vec![Vec3::ONE; 40];
+        assert_eq!(KdTree::new(&dup).nearest(Vec3::ZERO, 10.0).unwrap().1, 3.0);
+        let few = KdTree::new(&pts[..3]);
+        assert!(few.nearest(pts[2], 1e-6).is_some());
         assert!(KdTree::new(&[]).nearest(Vec3::ZERO, 1.0).is_none());
     }
 }

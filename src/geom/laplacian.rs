@@ -8,12 +8,61 @@ use super::mesh::TriMesh;
 use super::sparse::{Csr, Spd};
 use glam::{DVec3, Vec3};
 
+/// The edge weights a Laplacian is built with.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Weights {
+    /// ½ (cot α + cot β): the mesh's own geometry, independent of how it is sampled.
+    #[default]
+    Cotangent,
+    /// 1 per edge (the umbrella operator).
+    Uniform,
+    /// 1 / ‖v_i − v_j‖ (seed 000, Formula 15).
+    InverseDistance,
+}
+
 /// The cotangent Laplacian on the mesh's own sparsity pattern.
 pub fn cotan_laplacian(mesh: &TriMesh) -> Csr {
-    let n = mesh.positions.len();
-    let mut l = Csr::mesh_pattern(n, &mesh.triangles, 1);
-    for t in &mesh.triangles {
-        let p = t.map(|v| mesh.positions[v as usize].as_dvec3());
+    laplacian(mesh, Weights::Cotangent)
+}
+
+/// The Laplacian with the given edge weights (L_ij = w_ij, L_ii = −Σ_j w_ij).
+pub fn laplacian(mesh: &TriMesh, weights: Weights) -> Csr {
+    let mut l = Csr::mesh_pattern(mesh.positions.len(), &mesh.triangles, 1);
+    fill(&mut l, &mesh.positions, &mesh.triangles, weights);
+    l
+}
+
+/// Fills a mesh pattern's values with the Laplacian of `positions` (the pattern is reused
+/// across iterations that move the vertices).
+pub fn fill(l: &mut Csr, positions: &[Vec3], triangles: &[[u32; 3]], weights: Weights) {
+    l.val.iter_mut().for_each(|v| *v = 0.0);
+    if weights != Weights::Cotangent {
+        let n = positions.len();
+        for r in 0..n {
+            let pr = positions[r].as_dvec3();
+            let (a, b) = (l.start[r], l.start[r + 1]);
+            let mut diag_at = a;
+            let mut sum = 0.0;
+            for k in a..b {
+                let c = l.col[k] as usize;
+                if c == r {
+                    diag_at = k;
+                    continue;
+                }
+                let w = match weights {
+                    Weights::Uniform => 1.0,
+                    _ => 1.0 / (pr.distance(positions[c].as_dvec3()) + 1e-12),
+                };
+                l.val[k] = w;
+                sum += w;
+            }
+            l.val[diag_at] = -sum;
+        }
+        return;
+    }
+    for t in triangles {
+        let p = t.map(|v| positions[v as usize].as_dvec3());
         for k in 0..3 {
             // The angle at corner k is opposite edge (k+1, k+2).
             let (a, b, c) = (p[k], p[(k + 1) % 3], p[(k + 2) % 3]);
@@ -30,7 +79,6 @@ pub fn cotan_laplacian(mesh: &TriMesh) -> Csr {
             l.add(j, j, -w);
         }
     }
-    l
 }
 
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -58,6 +106,15 @@ pub struct Harmonic {
 
 impl Harmonic {
     pub fn new(mesh: &TriMesh, fixed: &[u32]) -> Result<Harmonic, DeformError> {
+        Harmonic::with_weights(mesh, fixed, Weights::Cotangent)
+    }
+
+    /// As [`Harmonic::new`] with another choice of edge weights.
+    pub fn with_weights(
+        mesh: &TriMesh,
+        fixed: &[u32],
+        weights: Weights,
+    ) -> Result<Harmonic, DeformError> {
         let n = mesh.positions.len();
         if fixed.is_empty() {
             return Err(DeformError::NothingFixed);
@@ -65,7 +122,7 @@ impl Harmonic {
         if let Some(&v) = fixed.iter().find(|&&v| v as usize >= n) {
             return Err(DeformError::BadIndex(v, n));
         }
-        let l = cotan_laplacian(mesh);
+        let l = laplacian(mesh, weights);
         let mut is_fixed = vec![false; n];
         for &v in fixed {
             is_fixed[v as usize] = true;

@@ -15,6 +15,7 @@ pub mod mesh;
 pub mod primitives;
 pub mod sdf;
 pub mod slice;
+pub mod smooth;
 pub mod sparse;
 pub mod validate;
 

@@ -113,26 +113,56 @@ impl Csr {
     /// The pattern of a mesh's vertex-to-vertex coupling (each vertex with itself and its edge
     /// neighbours), `block` unknowns per vertex, values zero.
     pub fn mesh_pattern(n: usize, triangles: &[[u32; 3]], block: usize) -> Csr {
-        let mut nbrs: Vec<Vec<u32>> = (0..n as u32).map(|v| vec![v]).collect();
+        // Every vertex with itself and both ends of each of its triangles' edges, bucketed by
+        // counting (no allocation per vertex), then each bucket sorted and deduplicated.
+        let mut count = vec![1u32; n + 1];
+        for t in triangles {
+            for &v in t {
+                count[v as usize] += 2;
+            }
+        }
+        let mut at = Vec::with_capacity(n + 1);
+        let mut total = 0usize;
+        for c in &count[..n] {
+            at.push(total);
+            total += *c as usize;
+        }
+        at.push(total);
+        let mut raw = vec![0u32; total];
+        let mut fill = at.clone();
+        for v in 0..n {
+            raw[fill[v]] = v as u32;
+            fill[v] += 1;
+        }
         for t in triangles {
             for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                nbrs[a as usize].push(b);
-                nbrs[b as usize].push(a);
+                let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+                let f = &mut fill[a as usize];
+                raw[*f] = b;
+                raw[*f + 1] = c;
+                *f += 2;
             }
         }
         let mut start = Vec::with_capacity(n * block + 1);
-        let mut col = Vec::new();
+        let mut col = Vec::with_capacity(total * block * block);
         start.push(0);
-        for nb in nbrs.iter_mut() {
+        for v in 0..n {
+            let nb = &mut raw[at[v]..at[v + 1]];
             nb.sort_unstable();
-            nb.dedup();
-            for _ in 0..block {
-                for &w in nb.iter() {
+            let mut last = u32::MAX;
+            let row_start = col.len();
+            for &w in nb.iter() {
+                if w != last {
                     for c in 0..block {
                         col.push(w * block as u32 + c as u32);
                     }
+                    last = w;
                 }
+            }
+            let row_len = col.len() - row_start;
+            start.push(col.len());
+            for _ in 1..block {
+                col.extend_from_within(row_start..row_start + row_len);
                 start.push(col.len());
             }
         }
