@@ -470,7 +470,14 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
             }
         }
     }
-    if wanted("bilateral") || wanted("depth_to_pointcloud") {
+    let depth_ops = [
+        "bilateral",
+        "depth_to_pointcloud",
+        "tsdf_integrate",
+        "tsdf_extract",
+        "tsdf",
+    ];
+    if depth_ops.iter().any(|op| wanted(op)) {
         use hakka_museum::scan::depth::{DepthFrame, Intrinsics};
         let cam_path = dir.join("depth/cameras.json");
         let cams: Value =
@@ -556,6 +563,75 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
                        "what": "scan::depth::DepthFrame::to_points with frame 0's T_world_camera"})
                 )
             );
+        }
+        if wanted("tsdf_integrate") || wanted("tsdf_extract") || wanted("tsdf") {
+            use hakka_museum::scan::tsdf::{DepthMetres, Tsdf, TsdfParams};
+            let mut frames = Vec::new();
+            for f in cams["frames"].as_array().into_iter().flatten() {
+                let png = dir.join(f["file"].as_str().unwrap_or_default());
+                let bytes = std::fs::read(&png).map_err(|source| CliError::Io {
+                    path: png.clone(),
+                    source,
+                })?;
+                let frame = DepthFrame::from_png(&bytes, g("depth_scale"), k)
+                    .map_err(|e| CliError::Message(format!("{}: {e}", png.display())))?;
+                let t = &f["T_world_camera"];
+                let m = |r: usize, c: usize| t[r][c].as_f64().unwrap_or(0.0);
+                let pose = glam::DMat4::from_cols_array_2d(&[
+                    [m(0, 0), m(1, 0), m(2, 0), m(3, 0)],
+                    [m(0, 1), m(1, 1), m(2, 1), m(3, 1)],
+                    [m(0, 2), m(1, 2), m(2, 2), m(3, 2)],
+                    [m(0, 3), m(1, 3), m(2, 3), m(3, 3)],
+                ]);
+                frames.push((frame, pose));
+            }
+            let params = TsdfParams {
+                voxel: 0.005,
+                trunc: 0.02,
+                depth_trunc: 3.0,
+                max_weight: f32::MAX,
+            };
+            let integrate = || {
+                let mut v = Tsdf::new(params);
+                let mut buf = Vec::new();
+                for (frame, pose) in &frames {
+                    v.integrate(&DepthMetres::of(frame, &mut buf), pose);
+                }
+                v
+            };
+            let summary = |m: &hakka_museum::geom::TriMesh| {
+                let b = m.bounding_box();
+                json!({"triangles": m.triangle_count(), "vertices": m.vertex_count(),
+                       "bbox_min": [round6(b.min.x as f64), round6(b.min.y as f64), round6(b.min.z as f64)],
+                       "bbox_max": [round6(b.max.x as f64), round6(b.max.y as f64), round6(b.max.z as f64)]})
+            };
+            let tparams = json!({"frames": frames.len(), "voxel_m": 0.005, "sdf_trunc_m": 0.02,
+                "depth_trunc_m": 3.0, "block_resolution": hakka_museum::scan::tsdf::BLOCK,
+                "extract": "marching cubes over voxels seen at least once",
+                "what": "scan::tsdf (blocks allocated around each frame's points, running average, weight 1 per frame)"});
+            let volume = integrate();
+            let mesh = volume.extract(0.5);
+            for (op, which) in [("tsdf_integrate", 0), ("tsdf_extract", 1), ("tsdf", 2)] {
+                if !wanted(op) {
+                    continue;
+                }
+                let times = match which {
+                    0 => time(integrate).0,
+                    1 => time(|| volume.extract(0.5)).0,
+                    _ => time(|| integrate().extract(0.5)).0,
+                };
+                println!(
+                    "{}",
+                    line(
+                        op,
+                        frames.len(),
+                        "frames",
+                        &times,
+                        summary(&mesh),
+                        tparams.clone()
+                    )
+                );
+            }
         }
     }
     if wanted("decompose") {

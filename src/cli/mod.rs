@@ -4,6 +4,7 @@ mod bench;
 mod collection;
 mod files;
 mod generate;
+mod scan;
 
 use clap::{Parser, Subcommand};
 use hakka_museum::geom::io::{self, Format, ImportOptions, Units};
@@ -96,6 +97,33 @@ pub enum Command {
         /// Draw the pattern sheet (every piece flat, to scale) as .svg or .png.
         #[arg(long)]
         pattern: Option<PathBuf>,
+    },
+    /// Scan: frames from the simulated turntable (sim:MESH) or a recording (tum:DIR,
+    /// redwood:DIR) filtered, segmented, fused and meshed.
+    Scan {
+        /// sim:MESH, tum:DIR or redwood:DIR.
+        #[arg(long)]
+        source: String,
+        /// Frames in one turn of the simulated table (default 36), or at most N of a recording.
+        #[arg(long)]
+        frames: Option<usize>,
+        /// No filtering or segmentation: plain back-projection of every pixel.
+        #[arg(long)]
+        raw: bool,
+        /// Refine each frame's pose by ICP against the model so far.
+        #[arg(long)]
+        register: bool,
+        /// Keep every frame in DIR as it comes (Redwood layout: redwood:DIR reads it back).
+        #[arg(long)]
+        record: Option<PathBuf>,
+        /// The coarse point cloud (PLY).
+        #[arg(long)]
+        cloud: Option<PathBuf>,
+        /// The fused mesh (GLB, OBJ or PLY, metres).
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long)]
+        json: bool,
     },
     /// Slice a mesh with N evenly spaced horizontal planes into loops.
     Slice {
@@ -437,6 +465,25 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             );
             Ok(())
         }
+        Some(Command::Scan {
+            source,
+            frames,
+            raw,
+            register,
+            record,
+            cloud,
+            out,
+            json,
+        }) => scan::run(scan::ScanArgs {
+            source,
+            frames,
+            raw,
+            register,
+            record,
+            cloud,
+            out,
+            json,
+        }),
         Some(Command::Decompose {
             garment,
             out,

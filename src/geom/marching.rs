@@ -8,6 +8,8 @@
 //! choice and traverse each segment in opposite directions, so the polygons meet edge to edge and
 //! wind consistently; each polygon is fanned into triangles. Vertices live on grid edges and are
 //! shared through per-axis edge tables. Inside is `f < 0`; triangles face towards `f > 0`.
+//! A NaN value marks a point where the field is unknown (a voxel no depth frame saw): cubes
+//! touching one make no polygons, so the surface ends there with a boundary.
 
 use super::mesh::TriMesh;
 use glam::{UVec3, Vec3};
@@ -119,12 +121,16 @@ pub fn marching_cubes(grid: &Grid, project: impl Fn(Vec3) -> Vec3) -> TriMesh {
                 let base = UVec3::new(i, j, k);
                 let mut inside = [false; 8];
                 let mut mask = 0u8;
+                let mut unknown = false;
                 for c in 0..8 {
                     let p = base + corner_offset(c);
-                    inside[c] = grid.values[grid.index(p.x, p.y, p.z)] < 0.0;
+                    let v = grid.values[grid.index(p.x, p.y, p.z)];
+                    unknown |= v.is_nan();
+                    inside[c] = v < 0.0;
                     mask |= (inside[c] as u8) << c;
                 }
-                if mask == 0 || mask == 255 {
+                // A cube with an unobserved corner (NaN: a scan's unseen voxel) is left open.
+                if mask == 0 || mask == 255 || unknown {
                     continue;
                 }
                 // Face segments: from each exit edge (inside → outside going counter-clockwise)

@@ -142,6 +142,20 @@ impl DepthFrame {
         })
     }
 
+    /// The frame as a 16-bit greyscale PNG (the layout [`DepthFrame::from_png`] reads).
+    pub fn to_png(&self) -> Vec<u8> {
+        let mut out = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut out, self.width, self.height);
+            enc.set_color(png::ColorType::Grayscale);
+            enc.set_depth(png::BitDepth::Sixteen);
+            let mut w = enc.write_header().expect("writing to memory");
+            let bytes: Vec<u8> = self.depth.iter().flat_map(|d| d.to_be_bytes()).collect();
+            w.write_image_data(&bytes).expect("writing to memory");
+        }
+        out
+    }
+
     pub fn valid_pixels(&self) -> usize {
         self.depth.iter().filter(|&&d| d != 0).count()
     }

@@ -4,5 +4,8 @@
 pub mod depth;
 pub mod filter;
 pub mod grbl;
+pub mod pipeline;
 pub mod rig;
+pub mod sim;
 pub mod sources;
+pub mod tsdf;

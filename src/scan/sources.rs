@@ -148,6 +148,16 @@ pub fn parse_trajectory(text: &str) -> Result<Vec<DMat4>, String> {
         .collect()
 }
 
+/// One pose as a `trajectory.log` entry (frame `k`), the layout [`parse_trajectory`] reads.
+pub fn trajectory_entry(k: usize, pose: &DMat4) -> String {
+    let m = pose.transpose().to_cols_array_2d();
+    let mut s = format!("{k} {k} {}\n", k + 1);
+    for row in m {
+        s += &format!("{:.9} {:.9} {:.9} {:.9}\n", row[0], row[1], row[2], row[3]);
+    }
+    s
+}
+
 impl RedwoodSource {
     /// `files` are the depth images in order (as the folder lists them).
     pub fn new(

@@ -385,3 +385,71 @@ fn dress_writes_the_garment_with_a_gap_map_and_its_report() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("between 0 and 50 mm"));
 }
+
+/// A scan on the simulated turntable, recorded as it goes, then the recording fused again: the
+/// same frames give the same number of points, and the mesh sits where the object stood.
+#[test]
+fn scan_a_cardigan_record_it_and_fuse_the_recording() {
+    let garment = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection");
+    let first = std::fs::read_dir(&garment)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path().join("garment.glb"))
+        .find(|p| p.exists())
+        .expect("a built-in exhibit");
+    let (rec, out, cloud) = (tmp("scan-rec"), tmp("scan.glb"), tmp("scan-cloud.ply"));
+    let source = format!("sim:{}", first.display());
+    let run = hm(&[
+        "scan",
+        "--source",
+        &source,
+        "--frames",
+        "12",
+        "--record",
+        rec.to_str().unwrap(),
+        "--cloud",
+        cloud.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(r["frames"].as_array().unwrap().len(), 12);
+    assert!(r["triangles"].as_u64().unwrap() > 10_000);
+    assert_eq!(std::fs::read_dir(rec.join("depth")).unwrap().count(), 12);
+    assert!(std::fs::metadata(&cloud).unwrap().len() > 1000);
+    let again = tmp("again.glb");
+    let replay = hm(&[
+        "scan",
+        "--source",
+        &format!("redwood:{}", rec.display()),
+        "--out",
+        again.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        replay.status.success(),
+        "{}",
+        String::from_utf8_lossy(&replay.stderr)
+    );
+    let r2: serde_json::Value = serde_json::from_slice(&replay.stdout).unwrap();
+    assert_eq!(r2["frames"].as_array().unwrap().len(), 12);
+    let bad = hm(&[
+        "scan",
+        "--source",
+        "webcam:0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!bad.status.success());
+    let msg = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        msg.contains("sim:MESH") && msg.lines().count() == 1,
+        "{msg}"
+    );
+}

@@ -101,3 +101,216 @@ fn a_real_kinect_frame_is_read_in_the_tum_layout_and_filtered() {
     assert!(e.contains("depth/missing.png"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+mod fusion {
+    use crate::data::shared_data;
+    use glam::Vec3;
+    use hakka_museum::geom::TriMesh;
+    use hakka_museum::geom::bvh::Bvh;
+    use hakka_museum::geom::marching::{Grid, marching_cubes};
+    use hakka_museum::job::Job;
+    use hakka_museum::scan::depth::DepthFrame;
+    use hakka_museum::scan::pipeline::{ScanJob, ScanParams, Segmentation, segment};
+    use hakka_museum::scan::sim::{SimParams, SimRig, render, stand_on_table};
+    use hakka_museum::scan::sources::FrameSource;
+
+    /// A closed upright cylinder (radius 0.15 m, 0.5 m tall) standing on the table.
+    fn drum() -> TriMesh {
+        let (r, h) = (0.15f32, 0.5f32);
+        let g = Grid::sample(Vec3::new(-r, 0.0, -r), Vec3::new(r, h, r), 0.004, |p| {
+            let radial = Vec3::new(p.x, 0.0, p.z).length() - r;
+            let cap = (p.y - h / 2.0).abs() - h / 2.0;
+            radial.max(cap)
+        });
+        marching_cubes(&g, |p| p)
+    }
+
+    /// The renderer against the peer harness's frame 0 (Open3D's ray casting of the same body
+    /// from the same camera, then 2 mm noise and 2 % dropout): the same pixels are hit and the
+    /// depths agree to the noise.
+    #[test]
+    fn rendered_depth_matches_an_independent_ray_caster() {
+        let inputs = shared_data().join("../peerbench/inputs");
+        let (body, _) = hakka_museum::geom::io::import(
+            &std::fs::read(inputs.join("body_100k.obj")).unwrap(),
+            hakka_museum::geom::io::Format::Obj,
+            &Default::default(),
+            &|_| None,
+        )
+        .unwrap();
+        let k = hakka_museum::scan::depth::Intrinsics::PRIMESENSE;
+        let theirs = DepthFrame::from_png(
+            &std::fs::read(inputs.join("depth/depth_000.png")).unwrap(),
+            1000.0,
+            k,
+        )
+        .unwrap();
+        let rig = SimRig::new(
+            &body,
+            SimParams {
+                realistic: false,
+                table_radius: 0.0,
+                ..Default::default()
+            },
+        );
+        let to_camera = rig.camera_pose(0.0).inverse();
+        let cam: Vec<Vec3> = body
+            .positions
+            .iter()
+            .map(|p| to_camera.transform_point3(p.as_dvec3()).as_vec3())
+            .collect();
+        let (z, _) = render(&cam, &body.triangles, &k);
+        let ours = z.iter().filter(|d| d.is_finite()).count();
+        let mut both = 0;
+        let mut diff = 0.0f64;
+        for (i, d) in z.iter().enumerate() {
+            if d.is_finite() && theirs.depth[i] != 0 {
+                both += 1;
+                diff += (*d as f64 * 1000.0 - theirs.depth[i] as f64).abs();
+            }
+        }
+        let mean = diff / both as f64;
+        println!(
+            "ours {ours} hit pixels, theirs {} valid, {both} both, mean |Δ| {mean:.3} mm",
+            theirs.valid_pixels()
+        );
+        // Their 2 % dropout: ~98 % of our hits are theirs; N(0, 2 mm) has mean |x| = 1.6 mm.
+        assert!((both as f64 / ours as f64) > 0.97, "{both} of {ours}");
+        assert!((theirs.valid_pixels() as f64 / ours as f64 - 0.98).abs() < 0.01);
+        assert!(mean > 1.3 && mean < 1.9, "mean |Δ| {mean} mm");
+    }
+
+    /// A real scan on the simulated rig (noise, dropouts, wobble, the table): the drum's radius
+    /// comes back within 1.5 mm, the body's surface within 3 mm on average of the original.
+    #[test]
+    fn a_simulated_scan_gives_back_the_shape() {
+        let drum = drum();
+        let rig = SimRig::new(&drum, SimParams::aimed_at(&drum));
+        // With ICP on: a drum lets ICP slide along its axis and turn about it; those
+        // corrections must be refused, not fused.
+        let params = ScanParams {
+            register: true,
+            ..Default::default()
+        };
+        let r = ScanJob::new(Box::new(rig), params).run().unwrap();
+        let m = &r.mesh;
+        let band: Vec<f32> = m
+            .positions
+            .iter()
+            .filter(|p| p.y > 0.1 && p.y < 0.4)
+            .map(|p| Vec3::new(p.x, 0.0, p.z).length())
+            .collect();
+        let mean = band.iter().sum::<f32>() / band.len() as f32;
+        let spread = band.iter().map(|x| (x - mean).abs()).fold(0.0, f32::max);
+        println!(
+            "drum: {} triangles, watertight {}, radius {mean:.4} (max dev {spread:.4}), {:?}",
+            r.triangles, r.watertight, r.timings_ms
+        );
+        assert!((mean - 0.15).abs() < 0.0015, "radius {mean}");
+        assert!(spread < 0.006, "{spread}");
+        // No table in the result: nothing more than a voxel below its top.
+        assert!(m.bounding_box().min.y > -0.0051, "{:?}", m.bounding_box());
+        assert_eq!(r.frames.len(), 36);
+        assert!(r.frames.iter().all(|f| f.object_pixels > 5_000));
+
+        let params = hakka_museum::body::BodyParams::size(
+            hakka_museum::body::Sex::Female,
+            hakka_museum::body::Size::M,
+        );
+        let shape = hakka_museum::body::BodyShape::new(params).unwrap();
+        let body = stand_on_table(&hakka_museum::body::parametric::mesh_of_shape(&shape));
+        let bvh = Bvh::new(&body);
+        let rig = SimRig::new(&body, SimParams::aimed_at(&body));
+        let r = ScanJob::new(Box::new(rig), ScanParams::default())
+            .run()
+            .unwrap();
+        let d: Vec<f32> = r
+            .mesh
+            .positions
+            .iter()
+            .map(|&p| bvh.closest(p).map(|c| c.2).unwrap_or(f32::MAX))
+            .collect();
+        let mean = d.iter().sum::<f32>() / d.len() as f32;
+        let mut sorted = d.clone();
+        sorted.sort_by(f32::total_cmp);
+        let p95 = sorted[sorted.len() * 95 / 100];
+        println!(
+            "body: {} triangles, mean distance {:.2} mm, p95 {:.2} mm, {:?}",
+            r.triangles,
+            mean * 1e3,
+            p95 * 1e3,
+            r.timings_ms
+        );
+        assert!(mean < 0.003, "mean {mean}");
+        assert!(p95 < 0.008, "p95 {p95}");
+    }
+
+    /// Seed 002's segmentation keeps the object and drops the wall behind and the floor in
+    /// front, which touch nothing of it through similar depths.
+    #[test]
+    fn segmentation_keeps_the_object_only() {
+        let k = hakka_museum::scan::depth::Intrinsics::PRIMESENSE;
+        let (w, h) = (k.width as usize, k.height as usize);
+        let mut m = vec![3.5f32; w * h];
+        let mut object = 0;
+        for v in 0..h {
+            for u in 0..w {
+                let (x, y) = (u as f32 - 320.0, v as f32 - 240.0);
+                if x * x + y * y < 120.0 * 120.0 {
+                    m[v * w + u] = 1.4 + 0.0005 * (x * x + y * y).sqrt();
+                    object += 1;
+                } else if v > 440 {
+                    m[v * w + u] = 1.2; // something near the camera at the bottom
+                }
+                if (u * 7 + v * 13) % 50 == 0 {
+                    m[v * w + u] = 0.0; // dropouts
+                    if (x * x + y * y) < 120.0 * 120.0 {
+                        object -= 1;
+                    }
+                }
+            }
+        }
+        let kept = segment(&mut m, &k, &Segmentation::default());
+        assert_eq!(kept, object);
+        assert!(m.iter().all(|&d| d == 0.0 || d < 1.5));
+        // Nothing at the centre: nothing kept, and no panic.
+        let mut empty = vec![0.0f32; w * h];
+        assert_eq!(segment(&mut empty, &k, &Segmentation::default()), 0);
+    }
+
+    /// The real Redwood frames (a room, with the camera trajectory) fuse into one surface.
+    #[test]
+    fn real_frames_fuse_into_a_surface() {
+        let root = shared_data().join("depth/open3d_testdata");
+        let k = hakka_museum::scan::depth::Intrinsics::from_open3d_json(
+            &std::fs::read_to_string(root.join("camera_primesense.json")).unwrap(),
+        )
+        .unwrap();
+        let rgbd = root.join("RGBD");
+        let files: Vec<String> = (0..5).map(|i| format!("depth/{i:05}.png")).collect();
+        let src =
+            hakka_museum::scan::sources::RedwoodSource::new(super::reader(rgbd), files, k).unwrap();
+        assert_eq!(src.remaining(), Some(5));
+        let params = ScanParams {
+            segment: None,
+            register: false,
+            tsdf: hakka_museum::scan::tsdf::TsdfParams {
+                voxel: 0.01,
+                trunc: 0.04,
+                depth_trunc: 4.0,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let r = ScanJob::new(Box::new(src), params).run().unwrap();
+        let b = r.mesh.bounding_box();
+        println!(
+            "room: {} triangles, bbox {:?}, {:?}",
+            r.triangles, b, r.timings_ms
+        );
+        assert!(r.triangles > 50_000, "{}", r.triangles);
+        assert!(r.mesh.positions.iter().all(|p| p.is_finite()));
+        // A room a few metres across.
+        assert!(b.size().max_element() > 1.5 && b.size().max_element() < 8.0);
+    }
+}

@@ -1,0 +1,188 @@
+//! `hakka-museum scan`: frames from the simulated rig or a recording, fused into a mesh.
+
+use super::{CliError, files};
+use hakka_museum::geom::io::{self, Format, ImportOptions};
+use hakka_museum::job::{Budget, Job, Step};
+use hakka_museum::scan::depth::Intrinsics;
+use hakka_museum::scan::pipeline::{ScanJob, ScanParams};
+use hakka_museum::scan::sim::{SimParams, SimRig, stand_on_table};
+use hakka_museum::scan::sources::{FrameSource, RedwoodSource, TumSource, trajectory_entry};
+use std::path::{Path, PathBuf};
+
+pub struct ScanArgs {
+    pub source: String,
+    pub frames: Option<usize>,
+    pub raw: bool,
+    pub register: bool,
+    pub record: Option<PathBuf>,
+    pub cloud: Option<PathBuf>,
+    pub out: PathBuf,
+    pub json: bool,
+}
+
+fn reader(root: PathBuf) -> Box<dyn Fn(&str) -> Result<Vec<u8>, String>> {
+    Box::new(move |name: &str| std::fs::read(root.join(name)).map_err(|e| e.to_string()))
+}
+
+/// The camera of a recording: `camera.json` (Open3D intrinsics) in the folder or beside it,
+/// else a PrimeSense's.
+fn intrinsics_for(dir: &Path) -> Result<Intrinsics, CliError> {
+    for p in [
+        dir.join("camera.json"),
+        dir.join("../camera_primesense.json"),
+    ] {
+        if let Ok(text) = std::fs::read_to_string(&p) {
+            return Intrinsics::from_open3d_json(&text)
+                .map_err(|e| CliError::Message(format!("{}: {e}", p.display())));
+        }
+    }
+    Ok(Intrinsics::PRIMESENSE)
+}
+
+/// At most `n` frames of a source.
+struct Limit(Box<dyn FrameSource>, usize);
+impl FrameSource for Limit {
+    fn next_frame(
+        &mut self,
+    ) -> Option<
+        Result<hakka_museum::scan::sources::Captured, hakka_museum::scan::sources::SourceError>,
+    > {
+        if self.1 == 0 {
+            return None;
+        }
+        self.1 -= 1;
+        self.0.next_frame()
+    }
+    fn remaining(&self) -> Option<usize> {
+        self.0.remaining().map(|r| r.min(self.1))
+    }
+}
+
+pub fn run(a: ScanArgs) -> Result<(), CliError> {
+    let (kind, path) = a.source.split_once(':').ok_or_else(|| {
+        CliError::Message(format!(
+            "--source {}: say where frames come from: sim:MESH, tum:DIR or redwood:DIR",
+            a.source
+        ))
+    })?;
+    let path = PathBuf::from(path);
+    let mut params = ScanParams {
+        register: a.register,
+        ..Default::default()
+    };
+    if a.raw {
+        params.filter = None;
+        params.segment = None;
+    }
+    let source: Box<dyn FrameSource> = match kind {
+        "sim" => {
+            let (mesh, _) = files::load_mesh(&path, &ImportOptions::default())?;
+            let mesh = stand_on_table(&mesh);
+            let mut sp = SimParams::aimed_at(&mesh);
+            sp.frames = a.frames.unwrap_or(36).max(1);
+            Box::new(SimRig::new(&mesh, sp))
+        }
+        "redwood" | "tum" => {
+            let k = intrinsics_for(&path)?;
+            // Recordings have no table to cut away.
+            if let Some(s) = params.segment.as_mut() {
+                s.above_table = None;
+            }
+            let src: Box<dyn FrameSource> = if kind == "tum" {
+                Box::new(
+                    TumSource::new(reader(path.clone()), k)
+                        .map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?,
+                )
+            } else {
+                let mut names: Vec<String> = std::fs::read_dir(path.join("depth"))
+                    .map_err(|e| {
+                        CliError::Message(format!(
+                            "{}: no depth/ folder of PNG frames ({e})",
+                            path.display()
+                        ))
+                    })?
+                    .flatten()
+                    .map(|e| e.file_name().to_string_lossy().to_string())
+                    .filter(|n| n.ends_with(".png"))
+                    .map(|n| format!("depth/{n}"))
+                    .collect();
+                names.sort();
+                Box::new(
+                    RedwoodSource::new(reader(path.clone()), names, k)
+                        .map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?,
+                )
+            };
+            match a.frames {
+                Some(n) => Box::new(Limit(src, n)),
+                None => src,
+            }
+        }
+        other => {
+            return Err(CliError::Message(format!(
+                "--source {other}:…: the sources are sim:MESH, tum:DIR and redwood:DIR"
+            )));
+        }
+    };
+    let mut job = ScanJob::new(source, params);
+    if let Some(dir) = a.record.clone() {
+        // Every frame goes to disk as it comes, in the Redwood layout (`redwood:DIR` reads it
+        // back), so a scan that stops keeps what it captured.
+        std::fs::create_dir_all(dir.join("depth"))
+            .map_err(|e| CliError::Message(format!("{}: {e}", dir.display())))?;
+        let mut k = 0usize;
+        let mut log = String::new();
+        job.on_frame = Some(Box::new(move |c| {
+            let name = dir.join(format!("depth/{k:05}.png"));
+            let _ = files::write_atomic(&name, &c.frame.to_png());
+            if let Some(p) = &c.pose {
+                log += &trajectory_entry(k, p);
+                let _ = files::write_atomic(&dir.join("trajectory.log"), log.as_bytes());
+            }
+            let _ = files::write_atomic(
+                &dir.join("camera.json"),
+                c.frame.intrinsics.to_open3d_json().as_bytes(),
+            );
+            k += 1;
+        }));
+    }
+    let bar = indicatif::ProgressBar::new(1);
+    let result = loop {
+        match job.step(&mut Budget::units(1)) {
+            Step::Working(p) => {
+                bar.set_length(p.total);
+                bar.set_position(p.done);
+                bar.set_message(p.stage);
+            }
+            Step::Done(r) => break r,
+        }
+    };
+    bar.finish_and_clear();
+    let r = result.map_err(|e| CliError::Message(format!("{}: {e}", a.source)))?;
+    if let Some(c) = &a.cloud {
+        let cloud = hakka_museum::geom::TriMesh::new(r.cloud.clone(), Vec::new());
+        files::write_atomic(c, &io::write_ply(&cloud))?;
+    }
+    let fmt = Format::from_path(&a.out.to_string_lossy())
+        .map_err(|e| CliError::Message(e.to_string()))?;
+    files::write_atomic(&a.out, &io::export(&r.mesh, fmt, [0.75, 0.72, 0.66, 1.0]))?;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&r).expect("plain data serialises")
+        );
+    } else {
+        eprintln!(
+            "{}: {} frames fused into {} triangles ({}), coarse cloud of {} points",
+            a.out.display(),
+            r.frames.len(),
+            r.triangles,
+            if r.watertight {
+                "closed"
+            } else {
+                "open where the scan saw nothing"
+            },
+            r.cloud.len()
+        );
+    }
+    Ok(())
+}

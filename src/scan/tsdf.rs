@@ -1,0 +1,328 @@
+//! Fusion of depth frames into one surface: a truncated signed distance field (TSDF) on voxels
+//! allocated in blocks only where a frame saw something (Curless and Levoy's running average,
+//! the block layout of Open3D's `VoxelBlockGrid`). Each frame adds, at every voxel within the
+//! truncation band in front of or just behind its depth, the clamped distance along the camera
+//! axis `min(1, (d − z) / trunc)` with weight 1. The surface is the zero level set, polygonised
+//! by marching cubes on the voxels seen at least `min_weight` times (the rest are NaN, so the
+//! mesh ends where the scan saw nothing), then cleaned: the largest piece kept, small holes closed.
+
+use super::depth::{DepthFrame, Intrinsics};
+use crate::geom::marching::{Grid, marching_cubes};
+use crate::geom::mesh::TriMesh;
+use glam::{DMat4, IVec3, Vec3};
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// Voxels along a block's side.
+pub const BLOCK: i32 = 8;
+const B3: usize = (BLOCK * BLOCK * BLOCK) as usize;
+
+#[derive(Clone, Copy, Debug)]
+pub struct TsdfParams {
+    /// Voxel size (m).
+    pub voxel: f32,
+    /// Truncation distance (m), a few voxels.
+    pub trunc: f32,
+    /// Depths beyond this (m) are ignored.
+    pub depth_trunc: f32,
+    /// The running average's weight stops growing here, so late frames still count.
+    pub max_weight: f32,
+}
+
+impl Default for TsdfParams {
+    fn default() -> Self {
+        TsdfParams {
+            voxel: 0.005,
+            trunc: 0.02,
+            depth_trunc: 3.0,
+            max_weight: 64.0,
+        }
+    }
+}
+
+struct Block {
+    tsdf: [f32; B3],
+    weight: [f32; B3],
+}
+
+/// A small, fast hash for block coordinates (the std SipHash is built for hostile keys).
+#[derive(Default)]
+struct CoordHasher(u64);
+impl Hasher for CoordHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(5) ^ b as u64).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        }
+    }
+    fn write_i32(&mut self, i: i32) {
+        self.0 = (self.0.rotate_left(21) ^ i as u32 as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    }
+}
+type CoordMap<V> = HashMap<IVec3, V, BuildHasherDefault<CoordHasher>>;
+
+pub struct Tsdf {
+    pub params: TsdfParams,
+    index: CoordMap<u32>,
+    keys: Vec<IVec3>,
+    blocks: Vec<Block>,
+    frames: usize,
+}
+
+/// One frame's depth in metres (0 = no measurement), as the fusion reads it.
+pub struct DepthMetres<'a> {
+    pub intrinsics: Intrinsics,
+    pub metres: &'a [f32],
+}
+
+impl<'a> DepthMetres<'a> {
+    /// The frame's raw depth converted (into `buf`, reused between frames).
+    pub fn of(frame: &DepthFrame, buf: &'a mut Vec<f32>) -> DepthMetres<'a> {
+        let s = 1.0 / frame.scale as f32;
+        buf.clear();
+        buf.extend(frame.depth.iter().map(|&d| d as f32 * s));
+        DepthMetres {
+            intrinsics: frame.intrinsics,
+            metres: buf,
+        }
+    }
+}
+
+impl Tsdf {
+    pub fn new(params: TsdfParams) -> Tsdf {
+        Tsdf {
+            params,
+            index: CoordMap::default(),
+            keys: Vec::new(),
+            blocks: Vec::new(),
+            frames: 0,
+        }
+    }
+
+    pub fn block_count(&self) -> usize {
+        self.blocks.len()
+    }
+
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// Fuses one frame seen from `camera_to_world` (OpenCV camera axes).
+    pub fn integrate(&mut self, depth: &DepthMetres, camera_to_world: &DMat4) {
+        let k = depth.intrinsics;
+        let (w, h) = (k.width as usize, k.height as usize);
+        if depth.metres.len() != w * h {
+            return;
+        }
+        let p = self.params;
+        let to_world = camera_to_world.as_mat4();
+        let block_size = p.voxel * BLOCK as f32;
+        // The blocks within the band around every measured point (neighbouring pixels mostly
+        // fall in the same blocks: the last key is remembered).
+        let mut touched: Vec<u32> = Vec::new();
+        let mut seen = vec![false; self.blocks.len()];
+        let mut last = IVec3::MAX;
+        let (fx, fy, cx, cy) = (k.fx as f32, k.fy as f32, k.cx as f32, k.cy as f32);
+        for v in 0..h {
+            for u in 0..w {
+                let z = depth.metres[v * w + u];
+                if z <= 0.0 || z > p.depth_trunc || !z.is_finite() {
+                    continue;
+                }
+                let c = Vec3::new((u as f32 - cx) * z / fx, (v as f32 - cy) * z / fy, z);
+                let q = to_world.transform_point3(c);
+                let lo = ((q - p.trunc) / block_size).floor().as_ivec3();
+                let hi = ((q + p.trunc) / block_size).floor().as_ivec3();
+                if lo == hi && lo == last {
+                    continue;
+                }
+                last = if lo == hi { lo } else { IVec3::MAX };
+                for bz in lo.z..=hi.z {
+                    for by in lo.y..=hi.y {
+                        for bx in lo.x..=hi.x {
+                            let key = IVec3::new(bx, by, bz);
+                            let i = match self.index.get(&key) {
+                                Some(&i) => i,
+                                None => {
+                                    let i = self.blocks.len() as u32;
+                                    self.index.insert(key, i);
+                                    self.keys.push(key);
+                                    self.blocks.push(Block {
+                                        tsdf: [0.0; B3],
+                                        weight: [0.0; B3],
+                                    });
+                                    seen.push(false);
+                                    i
+                                }
+                            };
+                            if !seen[i as usize] {
+                                seen[i as usize] = true;
+                                touched.push(i);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        touched.sort_unstable();
+        // Each thread updates a run of blocks of its own (split off the block array).
+        let to_camera = camera_to_world.inverse().as_mat4();
+        let update = |key: IVec3, b: &mut Block| {
+            let base = key * BLOCK;
+            let mut n = 0;
+            for lz in 0..BLOCK {
+                for ly in 0..BLOCK {
+                    for lx in 0..BLOCK {
+                        let g = (base + IVec3::new(lx, ly, lz)).as_vec3() * p.voxel;
+                        let c = to_camera * g.extend(1.0);
+                        let zc = c.z;
+                        let cell = n;
+                        n += 1;
+                        if zc <= 0.0 {
+                            continue;
+                        }
+                        let uf = (fx * c.x / zc + cx).round();
+                        let vf = (fy * c.y / zc + cy).round();
+                        if uf < 0.0 || vf < 0.0 || uf >= w as f32 || vf >= h as f32 {
+                            continue;
+                        }
+                        let d = depth.metres[vf as usize * w + uf as usize];
+                        if d <= 0.0 || d > p.depth_trunc || !d.is_finite() {
+                            continue;
+                        }
+                        let sdf = d - zc;
+                        if sdf < -p.trunc {
+                            continue;
+                        }
+                        let t = (sdf / p.trunc).min(1.0);
+                        let wt = b.weight[cell];
+                        b.tsdf[cell] = (b.tsdf[cell] * wt + t) / (wt + 1.0);
+                        b.weight[cell] = (wt + 1.0).min(p.max_weight);
+                    }
+                }
+            }
+        };
+        let threads = crate::par::threads().min(touched.len() / 64).max(1);
+        let keys = &self.keys;
+        let per = touched.len().div_ceil(threads).max(1);
+        std::thread::scope(|s| {
+            let mut rest: &mut [Block] = &mut self.blocks;
+            let mut offset = 0usize;
+            let mut work = Vec::new();
+            for part in touched.chunks(per) {
+                let end = *part.last().expect("non-empty chunk") as usize + 1;
+                let (mine, tail) = std::mem::take(&mut rest).split_at_mut(end - offset);
+                let base = offset;
+                offset = end;
+                rest = tail;
+                work.push((part, mine, base));
+            }
+            let mut handles = Vec::new();
+            let mut first = None;
+            for (n, (part, mine, base)) in work.into_iter().enumerate() {
+                let job = move || {
+                    for &i in part {
+                        update(keys[i as usize], &mut mine[i as usize - base]);
+                    }
+                };
+                if n == 0 {
+                    first = Some(job);
+                } else {
+                    handles.push(s.spawn(job));
+                }
+            }
+            if let Some(mut job) = first {
+                job();
+            }
+            for h in handles {
+                h.join().expect("a fusion thread panicked");
+            }
+        });
+        self.frames += 1;
+    }
+
+    /// The fused surface: marching cubes over the voxels seen at least `min_weight` times.
+    pub fn extract(&self, min_weight: f32) -> TriMesh {
+        if self.keys.is_empty() {
+            return TriMesh::default();
+        }
+        let (mut lo, mut hi) = (IVec3::MAX, IVec3::MIN);
+        for k in &self.keys {
+            lo = lo.min(*k);
+            hi = hi.max(*k);
+        }
+        let dims = ((hi - lo + IVec3::ONE) * BLOCK).as_uvec3();
+        let mut values = vec![f32::NAN; (dims.x * dims.y * dims.z) as usize];
+        for (key, b) in self.keys.iter().zip(&self.blocks) {
+            let o = ((*key - lo) * BLOCK).as_uvec3();
+            let mut n = 0;
+            for lz in 0..BLOCK as u32 {
+                for ly in 0..BLOCK as u32 {
+                    let row = (((o.z + lz) * dims.y + o.y + ly) * dims.x + o.x) as usize;
+                    for lx in 0..BLOCK as usize {
+                        if b.weight[n] >= min_weight {
+                            // No exact zero: a vertex on a grid point would make slivers.
+                            let v = b.tsdf[n] * self.params.trunc;
+                            values[row + lx] = if v == 0.0 { 1e-9 } else { v };
+                        }
+                        n += 1;
+                    }
+                }
+            }
+        }
+        let grid = Grid {
+            origin: (lo * BLOCK).as_vec3() * self.params.voxel,
+            step: self.params.voxel,
+            dims,
+            values,
+        };
+        marching_cubes(&grid, |p| p)
+    }
+}
+
+/// The scan's mesh made ready for use: only the largest connected piece, and every hole whose
+/// rim has at most `max_hole_edges` edges closed by a fan around its centre.
+pub fn clean(mesh: &TriMesh, max_hole_edges: usize) -> TriMesh {
+    let comps = mesh.connected_components();
+    let Some(largest) = comps.first() else {
+        return TriMesh::default();
+    };
+    let mut m = mesh.submesh(largest);
+    m.groups.clear();
+    // Directed boundary edges, to tell closed rims from open chains at pinched vertices.
+    let adj = m.edge_adjacency();
+    let mut rim_edges = std::collections::HashSet::new();
+    for t in &m.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if adj.faces_of_edge[&crate::geom::mesh::edge_key(a, b)].len() == 1 {
+                rim_edges.insert((a, b));
+            }
+        }
+    }
+    for rim in m.boundary_loops() {
+        let n = rim.len();
+        if n < 3 || n > max_hole_edges {
+            continue;
+        }
+        if !(0..n).all(|i| rim_edges.contains(&(rim[i], rim[(i + 1) % n]))) {
+            continue;
+        }
+        let c = rim
+            .iter()
+            .map(|&v| m.positions[v as usize])
+            .fold(Vec3::ZERO, |a, b| a + b)
+            / rim.len() as f32;
+        let ci = m.positions.len() as u32;
+        m.positions.push(c);
+        // A boundary loop runs with the surface on its left; the patch runs against it.
+        for i in 0..rim.len() {
+            let (a, b) = (rim[i], rim[(i + 1) % rim.len()]);
+            m.triangles.push([b, a, ci]);
+        }
+    }
+    m.normals = None;
+    m
+}
