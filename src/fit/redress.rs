@@ -1,12 +1,15 @@
 //! Redressing a garment onto a body, as a steppable job (seed 001 "Garment redressing" to
 //! "Penetration recovery"): `Analysed → Sized → Positioned → Sewn → Recovered → Dressed`.
 //!
-//! As built so far: the body is measured (`body::measure`) and the garment decomposed
+//! As built: the body is measured (`body::measure`) and the garment decomposed
 //! (`garment::decompose`); sizing compares shoulder width (5 %) and hip girth (3 %, the
 //! garment's loop at the body's hip level, or the chest when the garment is shorter); the garment
 //! is placed as one rigid piece — its shoulder points over the body's, then point-to-plane ICP of
-//! its body patches onto the body's torso, one iteration a step — so its seams stay closed (the
-//! per-patch placement and sewing of seed 001 are the next step); penetration recovery finds
+//! its yoke onto the body's (one iteration a step; a correction over 4 cm or 8° is refused), then
+//! let down until it rests on the shoulders — so the seams decomposition cut through one piece
+//! stay closed by construction; sewing closes the seams between pieces that are separate in the
+//! mesh (a collar band on its neckline: both sides to their midpoint, a ring neighbourhood
+//! following by harmonic deformation); penetration recovery finds
 //! every garment vertex nearer the skin than the offset (default 3 mm, as CLO uses) or inside
 //! (BVH closest point, sign by ray parity), moves it out along the skin's normal to the offset,
 //! and spreads the motion over a ring neighbourhood by harmonic (cotangent Laplacian)
@@ -83,8 +86,11 @@ pub struct StageTimes {
     pub sizing: f64,
     #[serde(rename = "PP")]
     pub position: f64,
+    #[serde(rename = "VS")]
+    pub sewing: f64,
     #[serde(rename = "PC")]
     pub recover: f64,
+    pub total: f64,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -97,6 +103,10 @@ pub struct FitReport {
     pub within_offset_before: usize,
     pub within_offset_after: usize,
     pub clearance_mm: Clearance,
+    /// The widest gap left between the two sides of a seam (mm), and how many sewing pairs
+    /// there were (pairs of distinct garment vertices: separate pieces such as a collar band).
+    pub max_seam_gap_mm: f64,
+    pub sewing_pairs: usize,
     pub recovery_rounds: usize,
     pub timings_ms: StageTimes,
 }
@@ -123,6 +133,7 @@ enum Stage {
     Analyse,
     Size,
     Position,
+    Sew,
     Recover,
     Done,
 }
@@ -137,6 +148,10 @@ pub struct RedressJob {
     sizing: Option<Sizing>,
     icp: Option<Icp>,
     icp_done: usize,
+    /// Sewing pairs as garment vertices (the two sides of a seam between separate pieces).
+    seam_pairs: Vec<(u32, u32)>,
+    /// The body's closest-point tree and inside test, built once.
+    near: Option<(Bvh, InsideTest)>,
     round: usize,
     before: (usize, usize),
     area_before: f64,
@@ -157,6 +172,8 @@ impl RedressJob {
             sizing: None,
             icp: None,
             icp_done: 0,
+            seam_pairs: Vec::new(),
+            near: None,
             round: 0,
             before: (0, 0),
             times: StageTimes::default(),
@@ -169,6 +186,7 @@ impl RedressJob {
             Stage::Analyse => "Analysed",
             Stage::Size => "Sized",
             Stage::Position => "Positioned",
+            Stage::Sew => "Sewn",
             Stage::Recover => "Recovered",
             Stage::Done => "Dressed",
         }
@@ -183,8 +201,10 @@ impl RedressJob {
                     return Err(RedressError::Empty);
                 }
                 self.measurement = Some(measure_body(&self.body)?);
+                self.near = Some((Bvh::new(&self.body), InsideTest::new(&self.body)));
                 self.times.human += ms(t);
-                let d = crate::garment::decompose::decompose(&self.garment)?;
+                let d = crate::garment::decompose::decompose_with(&self.garment, false)?;
+                self.seam_pairs = sewing_pairs(&self.garment, &d);
                 self.garment_marks = d.landmarks;
                 self.times.seams += d.timings_ms.seams;
                 self.times.decomposition += ms(t) - self.times.human - d.timings_ms.seams;
@@ -207,13 +227,24 @@ impl RedressJob {
                         self.times.position += ms(t);
                         return Ok(());
                     }
+                    // ICP refines the landmark placement; a correction of more than a few
+                    // centimetres or degrees means it paired cloth with the wrong skin, and the
+                    // placement on the shoulders stands.
                     let tr = icp.transform();
-                    for p in self.garment.positions.iter_mut() {
-                        *p = tr.apply(*p);
+                    if tr.translation.length() < 0.04 && tr.angle_deg() < 8.0 {
+                        for p in self.garment.positions.iter_mut() {
+                            *p = tr.apply(*p);
+                        }
                     }
                 }
+                self.settle();
                 self.before = self.penetration();
                 self.times.position += ms(t);
+                self.stage = Stage::Sew;
+            }
+            Stage::Sew => {
+                self.sew();
+                self.times.sewing += ms(t);
                 self.stage = Stage::Recover;
             }
             Stage::Recover => {
@@ -327,14 +358,17 @@ impl RedressJob {
         }
     }
 
-    /// ICP of the garment's torso (between armpits and hem, inside the armpits' span) onto the
-    /// body's torso vertices, point to plane.
+    /// ICP of the garment's yoke (from the armpits up, inside the armpits' span: where a jacket
+    /// rests on the shoulders and the upper back) onto the body's, point to plane. Below the
+    /// armpits a loose garment (an A-line Hakka jacket) does not touch the body, and pairing
+    /// its hem with the hips only turns it.
     fn torso_icp(&self) -> Option<Icp> {
         let m = self.measurement.as_ref()?;
         let f = m.frame;
         let reach = f.armpit_offset_x + 0.02;
-        let in_torso = |p: &Vec3| {
-            p.y > f.crotch_y && p.y < f.armpit_y && (p.x - f.axis[0] as f32).abs() < reach
+        let top = f.armpit_y + 0.5 * (m.landmarks["neck_back"].position[1] as f32 - f.armpit_y);
+        let in_yoke = |p: &Vec3| {
+            p.y > f.armpit_y - 0.05 && p.y < top && (p.x - f.axis[0] as f32).abs() < reach
         };
         let normals = self.body.compute_vertex_normals();
         let (target, tn): (Vec<Vec3>, Vec<Vec3>) = self
@@ -342,15 +376,15 @@ impl RedressJob {
             .positions
             .iter()
             .zip(&normals)
-            .filter(|(p, _)| in_torso(p))
+            .filter(|(p, _)| in_yoke(p))
             .map(|(p, n)| (*p, *n))
             .unzip();
         let source: Vec<Vec3> = self
             .garment
             .positions
             .iter()
-            .filter(|p| in_torso(p))
-            .step_by(4)
+            .filter(|p| in_yoke(p))
+            .step_by(2)
             .copied()
             .collect();
         Icp::new(
@@ -359,86 +393,166 @@ impl RedressJob {
             &tn,
             IcpParams {
                 method: Method::PointToPlane,
-                max_distance: 0.08,
+                max_distance: 0.04,
                 iterations: self.params.icp_iterations,
             },
         )
         .ok()
     }
 
+    /// Lets the garment down onto the shoulders: it is lowered by its smallest clearance above
+    /// the skin offset until it rests (a vertical drop of d brings no point nearer the body than
+    /// its clearance minus d, so nothing can sink in). Skipped where it already touches.
+    fn settle(&mut self) {
+        if self.probe().iter().any(|p| p.0) {
+            return;
+        }
+        let (bvh, _) = self.near.as_ref().expect("analysed");
+        for _ in 0..6 {
+            // Each chunk's minimum bounds its later queries.
+            let min = crate::par::map_chunks(&self.garment.positions, |c| {
+                let mut m = f32::INFINITY;
+                for &p in c {
+                    if let Some(q) = bvh.closest_within(p, m) {
+                        m = q.2;
+                    }
+                }
+                vec![m]
+            })
+            .into_iter()
+            .fold(f32::INFINITY, f32::min);
+            let drop = min - self.params.skin_offset * 1.2;
+            if !drop.is_finite() || drop < 0.0005 {
+                return;
+            }
+            for p in self.garment.positions.iter_mut() {
+                p.y -= drop;
+            }
+        }
+    }
+
+    /// Virtual sewing (seed 001, Fig. 21): the two sides of every seam meet at their midpoint,
+    /// and a ring neighbourhood on each side follows by harmonic deformation, so the patches'
+    /// shape away from the seam is kept.
+    fn sew(&mut self) {
+        let n = self.garment.positions.len();
+        let mut target: Vec<Option<Vec3>> = vec![None; n];
+        for &(a, b) in &self.seam_pairs {
+            let (pa, pb) = (
+                self.garment.positions[a as usize],
+                self.garment.positions[b as usize],
+            );
+            if pa.distance(pb) < 1e-6 {
+                continue;
+            }
+            let mid = (pa + pb) * 0.5;
+            target[a as usize] = Some(mid - pa);
+            target[b as usize] = Some(mid - pb);
+        }
+        if target.iter().all(Option::is_none) {
+            return;
+        }
+        let moves = spread(&self.garment, &target, self.params.rings);
+        for (p, d) in self.garment.positions.iter_mut().zip(moves) {
+            *p += d;
+        }
+        // Exactly closed: every vertex sewn to others (one to many included) at their centre.
+        let mut root: std::collections::HashMap<u32, u32> = Default::default();
+        fn find(root: &mut std::collections::HashMap<u32, u32>, v: u32) -> u32 {
+            let r = *root.entry(v).or_insert(v);
+            if r == v {
+                return v;
+            }
+            let top = find(root, r);
+            root.insert(v, top);
+            top
+        }
+        for &(a, b) in &self.seam_pairs {
+            let (ra, rb) = (find(&mut root, a), find(&mut root, b));
+            if ra != rb {
+                root.insert(ra.max(rb), ra.min(rb));
+            }
+        }
+        let mut groups: std::collections::BTreeMap<u32, Vec<u32>> = Default::default();
+        // Sorted, so the centres (float sums) do not depend on the map's order.
+        let mut members: Vec<u32> = root.keys().copied().collect();
+        members.sort_unstable();
+        for v in members {
+            let r = find(&mut root, v);
+            groups.entry(r).or_default().push(v);
+        }
+        for g in groups.values() {
+            let c = g
+                .iter()
+                .map(|&v| self.garment.positions[v as usize])
+                .fold(Vec3::ZERO, |a, b| a + b)
+                / g.len() as f32;
+            for &v in g {
+                self.garment.positions[v as usize] = c;
+            }
+        }
+    }
+
+    fn seam_gap_mm(&self) -> f64 {
+        self.seam_pairs
+            .iter()
+            .map(|&(a, b)| {
+                self.garment.positions[a as usize].distance(self.garment.positions[b as usize])
+                    as f64
+                    * 1000.0
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// For every garment vertex: inside the body?, and its closest point on the skin (point,
+    /// face, distance), in parallel.
+    fn probe(&self) -> Vec<(bool, Option<(Vec3, u32, f32)>)> {
+        let (bvh, inside) = self.near.as_ref().expect("analysed");
+        crate::par::map_chunks(&self.garment.positions, |c| {
+            c.iter()
+                .map(|&p| (inside.is_inside(p), bvh.closest(p)))
+                .collect()
+        })
+    }
+
     /// (vertices inside the body, vertices nearer than the offset).
     fn penetration(&self) -> (usize, usize) {
-        let inside = InsideTest::new(&self.body);
-        let bvh = Bvh::new(&self.body);
-        let mut n_in = 0;
-        let mut n_near = 0;
-        for &p in &self.garment.positions {
-            let is_in = inside.is_inside(p);
-            let d = bvh.closest(p).map_or(f32::INFINITY, |c| c.2);
-            n_in += is_in as usize;
-            n_near += (is_in || d < self.params.skin_offset) as usize;
-        }
-        (n_in, n_near)
+        counts(&self.probe(), self.params.skin_offset)
     }
 
     /// Pushes every vertex nearer than the offset out to it and lets its ring neighbourhood
     /// follow; returns how many vertices were pushed.
     fn recover_round(&mut self) -> usize {
-        let bvh = Bvh::new(&self.body);
-        let inside = InsideTest::new(&self.body);
         let offset = self.params.skin_offset;
+        let probe = self.probe();
         let g = &self.garment;
         let mut push: Vec<Option<Vec3>> = vec![None; g.positions.len()];
         for (v, &p) in g.positions.iter().enumerate() {
-            let Some((q, f, d)) = bvh.closest(p) else {
+            let (is_in, Some((q, f, d))) = probe[v] else {
                 continue;
             };
-            let is_in = inside.is_inside(p);
             if is_in || d < offset {
                 let n = self.body.face_normal(f as usize);
                 // A little beyond the offset, so the smoothing does not pull it back under.
                 push[v] = Some(q + n * (offset * 1.2) - p);
             }
         }
+        // A seam's two sides move together, so recovery never opens what sewing closed.
+        for &(a, b) in &self.seam_pairs {
+            let (da, db) = (push[a as usize], push[b as usize]);
+            let d = match (da, db) {
+                (Some(x), Some(y)) => Some(if x.length() > y.length() { x } else { y }),
+                (Some(x), None) | (None, Some(x)) => Some(x),
+                _ => None,
+            };
+            push[a as usize] = d;
+            push[b as usize] = d;
+        }
         let pushed = push.iter().filter(|p| p.is_some()).count();
         if pushed == 0 {
             return 0;
         }
-        // The ring neighbourhood: free; everything beyond it held still.
-        let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); g.positions.len()];
-        for t in &g.triangles {
-            for k in 0..3 {
-                nbrs[t[k] as usize].push(t[(k + 1) % 3]);
-                nbrs[t[(k + 1) % 3] as usize].push(t[k]);
-            }
-        }
-        let mut ring = vec![usize::MAX; g.positions.len()];
-        let mut frontier: Vec<u32> = (0..g.positions.len() as u32)
-            .filter(|&v| push[v as usize].is_some())
-            .collect();
-        for &v in &frontier {
-            ring[v as usize] = 0;
-        }
-        for r in 1..=self.params.rings {
-            let mut next = Vec::new();
-            for &v in &frontier {
-                for &w in &nbrs[v as usize] {
-                    if ring[w as usize] == usize::MAX {
-                        ring[w as usize] = r;
-                        next.push(w);
-                    }
-                }
-            }
-            frontier = next;
-        }
-        let fixed: Vec<u32> = (0..g.positions.len() as u32)
-            .filter(|&v| ring[v as usize] == 0 || ring[v as usize] == usize::MAX)
-            .collect();
-        let moves: Vec<Vec3> = match Harmonic::new(g, &fixed) {
-            Ok(h) => h.solve(|v| push[v as usize].unwrap_or(Vec3::ZERO)),
-            // A piece with no still vertex (a small trim wholly pushed): move what was pushed.
-            Err(_) => push.iter().map(|p| p.unwrap_or(Vec3::ZERO)).collect(),
-        };
+        let moves = spread(g, &push, self.params.rings);
         for (p, d) in self.garment.positions.iter_mut().zip(moves) {
             *p += d;
         }
@@ -446,21 +560,21 @@ impl RedressJob {
     }
 
     fn finish(&mut self) {
-        let bvh = Bvh::new(&self.body);
-        let inside = InsideTest::new(&self.body);
-        let gap: Vec<f32> = self
-            .garment
-            .positions
+        let t = &mut self.times;
+        t.total =
+            t.human + t.decomposition + t.seams + t.sizing + t.position + t.sewing + t.recover;
+        let probe = self.probe();
+        let gap: Vec<f32> = probe
             .iter()
-            .map(|&p| {
-                let d = bvh.closest(p).map_or(f32::INFINITY, |c| c.2);
-                if inside.is_inside(p) { -d } else { d }
+            .map(|&(is_in, c)| {
+                let d = c.map_or(f32::INFINITY, |c| c.2);
+                if is_in { -d } else { d }
             })
             .collect();
         let mut sorted: Vec<f64> = gap.iter().map(|&d| d as f64 * 1000.0).collect();
         sorted.sort_by(f64::total_cmp);
         let pick = |q: f64| sorted[((sorted.len() - 1) as f64 * q) as usize];
-        let after = self.penetration();
+        let after = counts(&probe, self.params.skin_offset);
         let mut mesh = self.garment.clone();
         mesh.normals = None;
         let mesh = mesh.with_vertex_normals();
@@ -477,6 +591,8 @@ impl RedressJob {
                     p1: pick(0.01),
                     median: pick(0.5),
                 },
+                max_seam_gap_mm: self.seam_gap_mm(),
+                sewing_pairs: self.seam_pairs.len(),
                 recovery_rounds: self.round,
                 timings_ms: self.times.clone(),
             },
@@ -484,6 +600,86 @@ impl RedressJob {
             gap,
         });
     }
+}
+
+/// (inside, nearer than `offset` or inside) counts of a probe.
+fn counts(probe: &[(bool, Option<(Vec3, u32, f32)>)], offset: f32) -> (usize, usize) {
+    let n_in = probe.iter().filter(|p| p.0).count();
+    let n_near = probe
+        .iter()
+        .filter(|p| p.0 || p.1.map_or(f32::INFINITY, |c| c.2) < offset)
+        .count();
+    (n_in, n_near)
+}
+
+/// Displacements for every vertex: the given ones as they are, a ring neighbourhood of
+/// `rings` edges round them following by harmonic deformation, the rest still.
+fn spread(g: &TriMesh, given: &[Option<Vec3>], rings: usize) -> Vec<Vec3> {
+    let n = g.positions.len();
+    let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for t in &g.triangles {
+        for k in 0..3 {
+            nbrs[t[k] as usize].push(t[(k + 1) % 3]);
+            nbrs[t[(k + 1) % 3] as usize].push(t[k]);
+        }
+    }
+    let mut ring = vec![usize::MAX; n];
+    let mut frontier: Vec<u32> = (0..n as u32)
+        .filter(|&v| given[v as usize].is_some())
+        .collect();
+    for &v in &frontier {
+        ring[v as usize] = 0;
+    }
+    for r in 1..=rings {
+        let mut next = Vec::new();
+        for &v in &frontier {
+            for &w in &nbrs[v as usize] {
+                if ring[w as usize] == usize::MAX {
+                    ring[w as usize] = r;
+                    next.push(w);
+                }
+            }
+        }
+        frontier = next;
+    }
+    let fixed: Vec<u32> = (0..n as u32)
+        .filter(|&v| ring[v as usize] == 0 || ring[v as usize] == usize::MAX)
+        .collect();
+    match Harmonic::new(g, &fixed) {
+        Ok(h) => h.solve(|v| given[v as usize].unwrap_or(Vec3::ZERO)),
+        // A piece with no still vertex (a small trim wholly moved): move what was given.
+        Err(_) => given.iter().map(|p| p.unwrap_or(Vec3::ZERO)).collect(),
+    }
+}
+
+/// The decomposition's sewing pairs as pairs of distinct garment vertices: where a seam joins
+/// pieces that are separate in the garment's mesh (a collar band on its neckline). Seams that
+/// decomposition cut through one piece are closed by construction (both sides are one vertex
+/// of the garment) and need no sewing.
+fn sewing_pairs(g: &TriMesh, d: &crate::garment::decompose::Decomposition) -> Vec<(u32, u32)> {
+    let tree = crate::geom::kdtree::KdTree::new(&g.positions);
+    let find = |p: Vec3| tree.nearest(p, 1e-5).map(|(i, _)| i);
+    let patch = |name: &str| d.patches.iter().find(|p| p.name == name);
+    let mut out = Vec::new();
+    for s in &d.seams {
+        let (Some(pa), Some(pb)) = (patch(s.a), patch(s.b)) else {
+            continue;
+        };
+        for &(i, j) in &s.pairs {
+            let (Some(a), Some(b)) = (
+                find(pa.mesh.positions[i as usize]),
+                find(pb.mesh.positions[j as usize]),
+            ) else {
+                continue;
+            };
+            if a != b {
+                out.push((a.min(b), a.max(b)));
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
 }
 
 fn ms(t: std::time::Instant) -> f64 {
@@ -503,10 +699,11 @@ impl Job for RedressJob {
                         Stage::Analyse => 0,
                         Stage::Size => 1,
                         Stage::Position => 2 + self.icp_done as u64,
-                        Stage::Recover => 2 + self.params.icp_iterations as u64 + self.round as u64,
+                        Stage::Sew => 2 + self.params.icp_iterations as u64,
+                        Stage::Recover => 3 + self.params.icp_iterations as u64 + self.round as u64,
                         Stage::Done => 0,
                     },
-                    total: 2 + (self.params.icp_iterations + self.params.recovery_rounds) as u64,
+                    total: 3 + (self.params.icp_iterations + self.params.recovery_rounds) as u64,
                     stage: self.stage_name(),
                 });
             }

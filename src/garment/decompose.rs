@@ -401,6 +401,12 @@ fn area_of(mesh: &TriMesh, faces: &[u32]) -> f64 {
 }
 
 pub fn decompose(garment: &TriMesh) -> Result<Decomposition, DecomposeError> {
+    decompose_with(garment, true)
+}
+
+/// As [`decompose`]; with `flatten` false the patches are not unrolled (no pattern pieces, no
+/// texture charts: `flat` is empty and the deviation 0), which is all redressing needs.
+pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition, DecomposeError> {
     if garment.triangles.is_empty() {
         return Err(DecomposeError::Empty);
     }
@@ -464,7 +470,16 @@ pub fn decompose(garment: &TriMesh) -> Result<Decomposition, DecomposeError> {
     let work = close_small_holes(&top, 0.12);
     let levels = levels_of(&work, x0);
     if is_trousers(&levels) {
-        return decompose_trousers(garment, &cloth, &levels, x0, trim_faces, other_faces, t0);
+        return decompose_trousers(
+            garment,
+            &cloth,
+            &levels,
+            x0,
+            trim_faces,
+            other_faces,
+            t0,
+            flatten,
+        );
     }
     let sleeves = [
         find_sleeve(&work, &levels, x0, 0)?,
@@ -593,7 +608,13 @@ pub fn decompose(garment: &TriMesh) -> Result<Decomposition, DecomposeError> {
     let t3 = std::time::Instant::now();
     let mut patches: Vec<Patch> = patches
         .into_iter()
-        .map(|(name, mesh)| flatten_patch(name, &mesh))
+        .map(|(name, mesh)| {
+            if flatten {
+                flatten_patch(name, &mesh)
+            } else {
+                unflattened(name, mesh)
+            }
+        })
         .collect();
     let flatten_ms = ms(t3);
     let t2 = std::time::Instant::now();
@@ -926,6 +947,18 @@ fn insert_on_boundary(mesh: &mut TriMesh, flat: &mut Vec<glam::Vec2>, q: Vec3) -
     v
 }
 
+/// A patch as cut, not unrolled.
+fn unflattened(name: &'static str, mesh: TriMesh) -> Patch {
+    Patch {
+        name,
+        mesh,
+        flat: Vec::new(),
+        edge_deviation: 0.0,
+        edges: 0,
+        cut_pairs: Vec::new(),
+    }
+}
+
 /// Flattens each piece of a patch, stands it upright (the garment's up along +v) and lays the
 /// pieces side by side; the patch's texture chart is that layout scaled into the unit square.
 fn flatten_patch(name: &'static str, mesh: &TriMesh) -> Patch {
@@ -1071,6 +1104,7 @@ fn decompose_trousers(
     mut trim_faces: Vec<u32>,
     mut other_faces: Vec<u32>,
     t0: std::time::Instant,
+    flatten: bool,
 ) -> Result<Decomposition, DecomposeError> {
     let n = levels.len();
     let crotch_k = (n / 4..n)
@@ -1122,7 +1156,13 @@ fn decompose_trousers(
     let t3 = std::time::Instant::now();
     let mut patches: Vec<Patch> = patches
         .into_iter()
-        .map(|(name, mesh)| flatten_patch(name, &mesh))
+        .map(|(name, mesh)| {
+            if flatten {
+                flatten_patch(name, &mesh)
+            } else {
+                unflattened(name, mesh)
+            }
+        })
         .collect();
     let flatten_ms = ms(t3);
     let t2 = std::time::Instant::now();

@@ -17,8 +17,9 @@ struct Node {
     right: u32,
 }
 
-pub struct Bvh<'a> {
-    mesh: &'a TriMesh,
+pub struct Bvh {
+    /// Its own copy, so the structure can live beside the mesh it was built for.
+    mesh: TriMesh,
     nodes: Vec<Node>,
     order: Vec<u32>,
 }
@@ -63,8 +64,8 @@ fn box_distance2(p: Vec3, min: Vec3, max: Vec3) -> f32 {
     d.length_squared()
 }
 
-impl<'a> Bvh<'a> {
-    pub fn new(mesh: &'a TriMesh) -> Bvh<'a> {
+impl Bvh {
+    pub fn new(mesh: &TriMesh) -> Bvh {
         let n = mesh.triangles.len();
         let centres: Vec<Vec3> = (0..n)
             .map(|f| {
@@ -75,15 +76,25 @@ impl<'a> Bvh<'a> {
         let mut order: Vec<u32> = (0..n as u32).collect();
         let mut nodes = Vec::with_capacity(2 * n / LEAF + 1);
         build(mesh, &centres, &mut order, 0, &mut nodes);
-        Bvh { mesh, nodes, order }
+        Bvh {
+            mesh: mesh.clone(),
+            nodes,
+            order,
+        }
     }
 
     /// The closest point of the mesh to `p`: (point, triangle, distance).
     pub fn closest(&self, p: Vec3) -> Option<(Vec3, u32, f32)> {
+        self.closest_within(p, f32::INFINITY)
+    }
+
+    /// As [`Bvh::closest`], but only nearer than `max` (m): farther parts of the tree are never
+    /// opened, so a query far from the mesh with a small bound is cheap.
+    pub fn closest_within(&self, p: Vec3, max: f32) -> Option<(Vec3, u32, f32)> {
         if self.nodes.is_empty() {
             return None;
         }
-        let mut best = (Vec3::ZERO, u32::MAX, f32::INFINITY);
+        let mut best = (Vec3::ZERO, u32::MAX, max * max);
         let mut stack: Vec<u32> = Vec::with_capacity(64);
         stack.push(0);
         while let Some(i) = stack.pop() {

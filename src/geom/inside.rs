@@ -6,8 +6,9 @@
 use super::mesh::TriMesh;
 use glam::{DVec2, Vec3};
 
-pub struct InsideTest<'a> {
-    mesh: &'a TriMesh,
+pub struct InsideTest {
+    /// Its own copy, so the structure can live beside the mesh it was built for.
+    mesh: TriMesh,
     min: DVec2,
     cell: f64,
     nx: usize,
@@ -15,9 +16,9 @@ pub struct InsideTest<'a> {
     bins: Vec<Vec<u32>>,
 }
 
-impl<'a> InsideTest<'a> {
+impl InsideTest {
     /// `mesh` should be closed; open meshes give parity answers that mean little.
-    pub fn new(mesh: &'a TriMesh) -> InsideTest<'a> {
+    pub fn new(mesh: &TriMesh) -> InsideTest {
         let bb = mesh.bounding_box();
         let min = DVec2::new(bb.min.x as f64, bb.min.z as f64);
         let size = DVec2::new(bb.size().x as f64, bb.size().z as f64).max(DVec2::splat(1e-6));
@@ -45,7 +46,7 @@ impl<'a> InsideTest<'a> {
             }
         }
         InsideTest {
-            mesh,
+            mesh: mesh.clone(),
             min,
             cell,
             nx,

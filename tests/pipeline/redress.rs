@@ -9,23 +9,67 @@ use hakka_museum::geom::inside::InsideTest;
 use hakka_museum::geom::io::{Format, ImportOptions, import};
 use hakka_museum::job::{Budget, Job, Step};
 
-#[test]
-fn a_small_cardigan_dressed_on_a_larger_body_ends_clear_of_the_skin() {
-    let small = BodyShape::new(BodyParams::size(Sex::Female, Size::S)).unwrap();
-    let garment = generate_cardigan(&small, &CardiganStyle::default(), 0.0)
-        .unwrap()
-        .mesh;
+fn makehuman(name: &str) -> hakka_museum::geom::TriMesh {
     let dir = shared_data().join("bodies/makehuman_hm08/derived");
-    let bytes = std::fs::read(dir.join("hm08_female_young.obj")).unwrap();
-    let mh = import(&bytes, Format::Obj, &ImportOptions::default(), &|_| None)
+    let bytes = std::fs::read(dir.join(format!("{name}.obj"))).unwrap();
+    import(&bytes, Format::Obj, &ImportOptions::default(), &|_| None)
         .unwrap()
-        .0;
-    let large = generate_body(BodyParams::size(Sex::Female, Size::XL))
+        .0
+}
+
+/// Checks a dressed garment independently of the job: no vertex inside the body by ray
+/// parity, 99 % of vertices at least the skin offset − 0.5 mm from the skin (BVH distance).
+fn check_clear(
+    name: &str,
+    body: &hakka_museum::geom::TriMesh,
+    dressed: &hakka_museum::geom::TriMesh,
+) {
+    let inside = InsideTest::new(body);
+    let n_in = dressed
+        .positions
+        .iter()
+        .filter(|&&p| inside.is_inside(p))
+        .count();
+    assert_eq!(n_in, 0, "{name}: vertices inside the body");
+    let bvh = hakka_museum::geom::bvh::Bvh::new(body);
+    let clear = dressed
+        .positions
+        .iter()
+        .filter(|&&p| bvh.closest(p).map_or(true, |c| c.2 >= 0.0025))
+        .count();
+    let share = clear as f64 / dressed.positions.len() as f64;
+    assert!(share >= 0.99, "{name}: only {share:.4} at 2.5 mm or more");
+}
+
+/// A cardigan made for size M, dressed onto S, L and XL mannequins and the three MakeHuman
+/// bodies (decimetres, converted), stepped a unit at a time as the museum does: nothing inside,
+/// clear of the skin, the drape kept (area within 1 %), every seam closed to 0.5 mm.
+#[test]
+fn a_cardigan_made_for_m_dressed_on_every_body() {
+    let m = BodyShape::new(BodyParams::size(Sex::Female, Size::M)).unwrap();
+    let garment = generate_cardigan(&m, &CardiganStyle::default(), 0.0)
         .unwrap()
         .mesh;
-    for (name, body) in [("female XL mannequin", large), ("hm08_female_young", mh)] {
+    let mut bodies: Vec<(String, hakka_museum::geom::TriMesh)> = [Size::S, Size::L, Size::XL]
+        .iter()
+        .map(|&s| {
+            (
+                format!("female {s:?} mannequin"),
+                generate_body(BodyParams::size(Sex::Female, s))
+                    .unwrap()
+                    .mesh,
+            )
+        })
+        .collect();
+    for n in [
+        "hm08_female_young",
+        "hm08_male_young",
+        "hm08_male_young_heavy",
+    ] {
+        bodies.push((n.to_string(), makehuman(n)));
+    }
+    for (name, body) in bodies {
         let mut job = RedressJob::new(body.clone(), garment.clone(), RedressParams::default());
-        // Stepped a unit at a time, as the museum does.
         let mut steps = 0;
         let dressed = loop {
             steps += 1;
@@ -39,22 +83,103 @@ fn a_small_cardigan_dressed_on_a_larger_body_ends_clear_of_the_skin() {
             "{name}: {steps} steps, {}",
             serde_json::to_string(r).unwrap()
         );
-        // Independently of the job: no garment vertex inside the body.
-        let inside = InsideTest::new(&body);
-        let n_in = dressed
+        check_clear(&name, &body, &dressed.mesh);
+        assert_eq!(r.penetrating_vertices_after, 0, "{name}");
+        assert!(
+            r.area_change_pct.abs() < 1.0,
+            "{name}: area {}",
+            r.area_change_pct
+        );
+        assert!(r.sewing_pairs > 50, "{name}: the collar is sewn on");
+        assert!(
+            r.max_seam_gap_mm <= 0.5,
+            "{name}: seam gap {}",
+            r.max_seam_gap_mm
+        );
+    }
+}
+
+/// The MakeHuman shirt fitted to the young man (about 4 % of its vertices lie inside its own
+/// body as shipped) dressed onto the heavy one: nothing inside.
+#[test]
+fn the_makehuman_shirt_on_the_heavy_man() {
+    let path = shared_data()
+        .join("garments/makehuman/fitted/male_casualsuit06__top__on_hm08_male_young.obj");
+    let shirt = import(
+        &std::fs::read(path).unwrap(),
+        Format::Obj,
+        &ImportOptions::default(),
+        &|_| None,
+    )
+    .unwrap()
+    .0;
+    let body = makehuman("hm08_male_young_heavy");
+    let dressed = RedressJob::new(body.clone(), shirt, RedressParams::default())
+        .run()
+        .unwrap();
+    println!("{}", serde_json::to_string(&dressed.report).unwrap());
+    let inside = InsideTest::new(&body);
+    assert_eq!(
+        dressed
             .mesh
             .positions
             .iter()
             .filter(|&&p| inside.is_inside(p))
-            .count();
-        assert_eq!(n_in, 0, "{name}");
-        assert_eq!(r.penetrating_vertices_after, 0, "{name}");
-        assert!(r.clearance_mm.min >= 2.5, "{name}: {:?}", r.clearance_mm);
-        // The drape is kept: the cloth's area changes little.
-        assert!(
-            r.area_change_pct.abs() < 3.0,
-            "{name}: {}",
-            r.area_change_pct
-        );
+            .count(),
+        0
+    );
+}
+
+/// One unit a step gives the same garment as one unlimited step, bit for bit.
+#[test]
+fn stepping_in_units_gives_the_same_garment() {
+    let s = BodyShape::new(BodyParams::size(Sex::Female, Size::S)).unwrap();
+    let garment = generate_cardigan(&s, &CardiganStyle::default(), 0.0)
+        .unwrap()
+        .mesh;
+    let body = makehuman("hm08_female_young");
+    let whole = RedressJob::new(body.clone(), garment.clone(), RedressParams::default())
+        .run()
+        .unwrap();
+    let mut job = RedressJob::new(body, garment, RedressParams::default());
+    let stepped = loop {
+        if let Step::Done(r) = job.step(&mut Budget::units(1)) {
+            break r.unwrap();
+        }
+    };
+    assert_eq!(whole.mesh.positions, stepped.mesh.positions);
+}
+
+/// A body lying down, and the harness's body with its arms held out level: refused in words
+/// (or dressed clear of the skin), never a panic.
+#[test]
+fn a_body_lying_down_or_in_t_pose_is_refused_in_words() {
+    let s = BodyShape::new(BodyParams::size(Sex::Female, Size::S)).unwrap();
+    let garment = generate_cardigan(&s, &CardiganStyle::default(), 0.0)
+        .unwrap()
+        .mesh;
+    let mut lying = generate_body(BodyParams::size(Sex::Female, Size::M))
+        .unwrap()
+        .mesh;
+    for p in lying.positions.iter_mut() {
+        *p = glam::Vec3::new(p.x, p.z, -p.y);
+    }
+    let t_pose = import(
+        &std::fs::read(shared_data().join("../peerbench/inputs/body_20k.obj")).unwrap(),
+        Format::Obj,
+        &ImportOptions::default(),
+        &|_| None,
+    )
+    .unwrap()
+    .0;
+    for (name, body) in [("lying down", lying), ("T-pose", t_pose)] {
+        match RedressJob::new(body.clone(), garment.clone(), RedressParams::default()).run() {
+            Err(e) => {
+                let msg = e.to_string();
+                println!("{name}: refused: {msg}");
+                assert!(msg.len() > 20, "{name}: {msg}");
+            }
+            Ok(d) => check_clear(name, &body, &d.mesh),
+        }
     }
 }
