@@ -237,8 +237,7 @@ impl RedressJob {
                         }
                     }
                 }
-                self.settle();
-                self.before = self.penetration();
+                self.before = self.settle();
                 self.times.position += ms(t);
                 self.stage = Stage::Sew;
             }
@@ -403,11 +402,14 @@ impl RedressJob {
     /// Lets the garment down onto the shoulders: it is lowered by its smallest clearance above
     /// the skin offset until it rests (a vertical drop of d brings no point nearer the body than
     /// its clearance minus d, so nothing can sink in). Skipped where it already touches.
-    fn settle(&mut self) {
-        if self.probe().iter().any(|p| p.0) {
-            return;
+    /// Returns the penetration counts after it: (0, 0) when it settled (it stops at the offset).
+    fn settle(&mut self) -> (usize, usize) {
+        let probe = self.probe();
+        if probe.iter().any(|p| p.0) {
+            return counts(&probe, self.params.skin_offset);
         }
         let (bvh, _) = self.near.as_ref().expect("analysed");
+        let mut moved = false;
         for _ in 0..6 {
             // Each chunk's minimum bounds its later queries.
             let min = crate::par::map_chunks(&self.garment.positions, |c| {
@@ -423,11 +425,18 @@ impl RedressJob {
             .fold(f32::INFINITY, f32::min);
             let drop = min - self.params.skin_offset * 1.2;
             if !drop.is_finite() || drop < 0.0005 {
-                return;
+                break;
             }
             for p in self.garment.positions.iter_mut() {
                 p.y -= drop;
             }
+            moved = true;
+        }
+        // A drop leaves every vertex at least 1.2 offsets from the skin, none inside.
+        if moved {
+            (0, 0)
+        } else {
+            counts(&probe, self.params.skin_offset)
         }
     }
 
@@ -513,11 +522,6 @@ impl RedressJob {
                 .map(|&p| (inside.is_inside(p), bvh.closest(p)))
                 .collect()
         })
-    }
-
-    /// (vertices inside the body, vertices nearer than the offset).
-    fn penetration(&self) -> (usize, usize) {
-        counts(&self.probe(), self.params.skin_offset)
     }
 
     /// Pushes every vertex nearer than the offset out to it and lets its ring neighbourhood
