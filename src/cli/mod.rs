@@ -113,6 +113,10 @@ pub enum Command {
         /// Refine each frame's pose by ICP against the model so far.
         #[arg(long)]
         register: bool,
+        /// Drive the turntable through the grbl controller on this serial port (with sim:, the
+        /// simulated camera follows the angle the controller reports).
+        #[arg(long)]
+        rig: Option<String>,
         /// Keep every frame in DIR as it comes (Redwood layout: redwood:DIR reads it back).
         #[arg(long)]
         record: Option<PathBuf>,
@@ -470,6 +474,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             frames,
             raw,
             register,
+            rig,
             record,
             cloud,
             out,
@@ -479,6 +484,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             frames,
             raw,
             register,
+            rig,
             record,
             cloud,
             out,

@@ -14,6 +14,7 @@ pub struct ScanArgs {
     pub frames: Option<usize>,
     pub raw: bool,
     pub register: bool,
+    pub rig: Option<String>,
     pub record: Option<PathBuf>,
     pub cloud: Option<PathBuf>,
     pub out: PathBuf,
@@ -58,6 +59,31 @@ impl FrameSource for Limit {
     }
 }
 
+/// The turntable on `port`, driven a step before each frame.
+#[cfg(feature = "rig")]
+fn driven(port: &str, camera: SimRig, frames: usize) -> Result<Box<dyn FrameSource>, CliError> {
+    use hakka_museum::scan::rig::{Rig, RigTiming};
+    let serial = serialport::new(port, 115_200)
+        .timeout(std::time::Duration::from_millis(20))
+        .open()
+        .map_err(|e| {
+            CliError::Message(format!(
+                "--rig {port}: the turntable's port could not be opened ({e}); check the cable and the port's name"
+            ))
+        })?;
+    let rig = Rig::start(Box::new(serial), RigTiming::default());
+    Ok(Box::new(hakka_museum::scan::turntable::DrivenScan::new(
+        rig, camera, frames,
+    )))
+}
+
+#[cfg(not(feature = "rig"))]
+fn driven(_: &str, _: SimRig, _: usize) -> Result<Box<dyn FrameSource>, CliError> {
+    Err(CliError::Message(
+        "--rig: this build has no serial port support; build with --features rig".into(),
+    ))
+}
+
 pub fn run(a: ScanArgs) -> Result<(), CliError> {
     let (kind, path) = a.source.split_once(':').ok_or_else(|| {
         CliError::Message(format!(
@@ -80,7 +106,16 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
             let mesh = stand_on_table(&mesh);
             let mut sp = SimParams::aimed_at(&mesh);
             sp.frames = a.frames.unwrap_or(36).max(1);
-            Box::new(SimRig::new(&mesh, sp))
+            let camera = SimRig::new(&mesh, sp);
+            match &a.rig {
+                Some(port) => driven(port, camera, sp.frames)?,
+                None => Box::new(camera),
+            }
+        }
+        "redwood" | "tum" if a.rig.is_some() => {
+            return Err(CliError::Message(
+                "--rig drives the table for a live scan; a recording has already been taken (use sim:MESH to try the rig without a camera)".into(),
+            ));
         }
         "redwood" | "tum" => {
             let k = intrinsics_for(&path)?;

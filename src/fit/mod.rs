@@ -1,5 +1,7 @@
-//! Fitting garments to bodies (seed 001 "Garment redressing", seed 000 §3.2): rigid positioning
-//! by ICP so far; sizing, sewing and penetration recovery follow.
+//! Fitting garments to bodies (seed 001 "Garment redressing", seed 000 §3.2): ICP, the redress
+//! job (sizing, positioning, sewing, penetration recovery), and a visitor's try-on (an avatar to
+//! their size, then the redress).
 
 pub mod icp;
 pub mod redress;
+pub mod try_on;

@@ -129,6 +129,26 @@ pub enum RedressError {
     Empty,
 }
 
+/// The work of each stage, as progress reports name it.
+pub const STAGES_DOING: [&str; 6] = [
+    "analysing",
+    "sizing",
+    "positioning",
+    "sewing",
+    "recovering",
+    "dressed",
+];
+/// The stage reached when each is done: the states an entity passes through (as components in
+/// the museum).
+pub const STAGES_DONE: [&str; 6] = [
+    "Analysed",
+    "Sized",
+    "Positioned",
+    "Sewn",
+    "Recovered",
+    "Dressed",
+];
+
 enum Stage {
     Analyse,
     Size,
@@ -181,15 +201,21 @@ impl RedressJob {
         }
     }
 
-    fn stage_name(&self) -> &'static str {
-        match self.stage {
-            Stage::Analyse => "Analysed",
-            Stage::Size => "Sized",
-            Stage::Position => "Positioned",
-            Stage::Sew => "Sewn",
-            Stage::Recover => "Recovered",
-            Stage::Done => "Dressed",
-        }
+    /// The garment as it is now (it moves as the stages run).
+    pub fn garment(&self) -> &TriMesh {
+        &self.garment
+    }
+
+    /// What the job is doing now (its next units' work), one of [`STAGES_DOING`].
+    pub fn stage_name(&self) -> &'static str {
+        STAGES_DOING[match self.stage {
+            Stage::Analyse => 0,
+            Stage::Size => 1,
+            Stage::Position => 2,
+            Stage::Sew => 3,
+            Stage::Recover => 4,
+            Stage::Done => 5,
+        }]
     }
 
     /// One unit of work; `Err` ends the job.

@@ -9,3 +9,4 @@ pub mod rig;
 pub mod sim;
 pub mod sources;
 pub mod tsdf;
+pub mod turntable;

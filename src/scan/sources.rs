@@ -12,6 +12,9 @@ pub enum SourceError {
     Listing { file: String, why: String },
     #[error("{file} could not be read: {why}")]
     Missing { file: String, why: String },
+    /// The live rig failed; the text is the driver's advice (one sentence).
+    #[error("{0}")]
+    Rig(String),
     #[error("{file}: {source}")]
     Frame {
         file: String,

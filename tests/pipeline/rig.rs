@@ -31,6 +31,14 @@ fn simulated_grbl(fail: Fail) -> (String, Arc<Mutex<Vec<u8>>>, std::fs::File) {
         )
     };
     assert_eq!(rc, 0, "openpty");
+    // A serial line, not a terminal: no echo or line editing even before the driver opens it
+    // (a terminal's default echo would hand the controller its own banner back).
+    unsafe {
+        let mut t: libc::termios = std::mem::zeroed();
+        libc::tcgetattr(slave, &mut t);
+        libc::cfmakeraw(&mut t);
+        libc::tcsetattr(slave, libc::TCSANOW, &t);
+    }
     let path = unsafe { std::ffi::CStr::from_ptr(name.as_ptr()) }
         .to_string_lossy()
         .to_string();
@@ -235,4 +243,92 @@ fn faults_halt_the_motor_and_say_what_to_do() {
             "no feed hold and reset"
         );
     }
+}
+
+/// `scan --rig PORT`: the command line drives the table a step before each frame and takes the
+/// angle the controller reports; when the controller goes quiet mid-scan, the scan stops with
+/// the driver's one sentence and the frames taken so far are on disk.
+#[test]
+fn a_scan_driven_through_the_rig_and_one_that_loses_it() {
+    let garment = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection");
+    let first = std::fs::read_dir(&garment)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path().join("garment.glb"))
+        .find(|p| p.exists())
+        .unwrap();
+    let dir = std::env::temp_dir().join(format!("hm-rig-scan-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (path, received, _keep) = simulated_grbl(Fail::None);
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_hakka-museum"))
+        .args([
+            "scan",
+            "--source",
+            &format!("sim:{}", first.display()),
+            "--rig",
+            &path,
+        ])
+        .args([
+            "--frames",
+            "6",
+            "--out",
+            dir.join("scan.glb").to_str().unwrap(),
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{} (the controller received {:?})",
+        String::from_utf8_lossy(&run.stderr),
+        String::from_utf8_lossy(&received.lock().unwrap())
+    );
+    let r: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let names: Vec<&str> = r["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "rig 0.00°",
+            "rig 60.00°",
+            "rig 120.00°",
+            "rig 180.00°",
+            "rig 240.00°",
+            "rig 300.00°"
+        ]
+    );
+    let got = String::from_utf8_lossy(&received.lock().unwrap()).to_string();
+    assert_eq!(got.matches("G91 G1 X60.000").count(), 5, "{got}");
+
+    let (path, _received, _keep) = simulated_grbl(Fail::SilentAfterFirstTurn);
+    let rec = dir.join("frames");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_hakka-museum"))
+        .args([
+            "scan",
+            "--source",
+            &format!("sim:{}", first.display()),
+            "--rig",
+            &path,
+        ])
+        .args(["--frames", "6", "--record", rec.to_str().unwrap()])
+        .args(["--out", dir.join("lost.glb").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!run.status.success());
+    let msg = String::from_utf8_lossy(&run.stderr);
+    println!("{msg}");
+    assert!(
+        msg.contains("stopped answering") && msg.trim().lines().count() == 1,
+        "{msg}"
+    );
+    let kept = std::fs::read_dir(rec.join("depth")).unwrap().count();
+    assert!(kept >= 1, "the frames taken are kept");
+    assert!(
+        !dir.join("lost.glb").exists(),
+        "no half scan written as a result"
+    );
 }

@@ -1,0 +1,120 @@
+//! A visitor's try-on: an avatar made to the visitor's size (a size of the ANSUR II table, or
+//! their own height, chest, waist and hip on top of it), then the garment redressed onto it —
+//! one job, so the museum runs both off its frame and shows each stage as it lands.
+
+use super::redress::{Dressed, RedressError, RedressJob, RedressParams};
+use crate::body::{BodyParams, Sex, Size, generate_body};
+use crate::geom::mesh::TriMesh;
+use crate::job::{Budget, Job, Progress, Step};
+
+/// Who the avatar is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AvatarSpec {
+    pub sex: Sex,
+    pub size: Size,
+    /// The visitor's own measurements (m), each replacing the size's where given.
+    pub stature: Option<f32>,
+    pub chest: Option<f32>,
+    pub waist: Option<f32>,
+    pub hip: Option<f32>,
+}
+
+impl AvatarSpec {
+    pub fn of_size(sex: Sex, size: Size) -> AvatarSpec {
+        AvatarSpec {
+            sex,
+            size,
+            stature: None,
+            chest: None,
+            waist: None,
+            hip: None,
+        }
+    }
+
+    pub fn params(&self) -> BodyParams {
+        let mut p = BodyParams::size(self.sex, self.size);
+        if let Some(s) = self.stature {
+            // Lengths follow the stature in proportion, as a taller person of the same build.
+            let k = s / p.stature;
+            p.stature = s;
+            p.arm_length *= k;
+            p.crotch_height *= k;
+            p.shoulder_width *= k.sqrt();
+        }
+        p.chest_girth = self.chest.unwrap_or(p.chest_girth);
+        p.waist_girth = self.waist.unwrap_or(p.waist_girth);
+        p.hip_girth = self.hip.unwrap_or(p.hip_girth);
+        p
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum TryOnError {
+    #[error("no avatar can be made to these measurements: {0}")]
+    Avatar(String),
+    #[error(transparent)]
+    Redress(#[from] RedressError),
+}
+
+pub struct TryOn {
+    spec: AvatarSpec,
+    garment: Option<TriMesh>,
+    params: RedressParams,
+    avatar: Option<TriMesh>,
+    redress: Option<RedressJob>,
+}
+
+impl TryOn {
+    pub fn new(spec: AvatarSpec, garment: TriMesh, params: RedressParams) -> TryOn {
+        TryOn {
+            spec,
+            garment: Some(garment),
+            params,
+            avatar: None,
+            redress: None,
+        }
+    }
+
+    /// The avatar, once made (the first unit of work).
+    pub fn avatar(&self) -> Option<&TriMesh> {
+        self.avatar.as_ref()
+    }
+
+    /// The garment as it is now (before dressing starts: as given).
+    pub fn garment(&self) -> Option<&TriMesh> {
+        self.redress
+            .as_ref()
+            .map(|r| r.garment())
+            .or(self.garment.as_ref())
+    }
+}
+
+impl Job for TryOn {
+    type Output = Result<(TriMesh, Dressed), TryOnError>;
+    fn step(&mut self, budget: &mut Budget) -> Step<Self::Output> {
+        if self.avatar.is_none() {
+            if !budget.take() {
+                return Step::Working(Progress {
+                    done: 0,
+                    total: 1,
+                    stage: "making the avatar",
+                });
+            }
+            match generate_body(self.spec.params()) {
+                Ok(b) => self.avatar = Some(b.mesh),
+                Err(e) => return Step::Done(Err(TryOnError::Avatar(e.to_string()))),
+            }
+            let garment = self.garment.take().unwrap_or_default();
+            let body = self.avatar.clone().unwrap_or_default();
+            self.redress = Some(RedressJob::new(body, garment, self.params));
+        }
+        let job = self.redress.as_mut().expect("made with the avatar");
+        match job.step(budget) {
+            Step::Working(p) => Step::Working(p),
+            Step::Done(r) => Step::Done(
+                r.map(|d| (self.avatar.clone().unwrap_or_default(), d))
+                    .map_err(TryOnError::from),
+            ),
+        }
+    }
+}

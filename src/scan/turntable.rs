@@ -1,0 +1,117 @@
+//! A scan driven through the live turntable: before each frame the controller turns the table
+//! one step (`scan::rig`), and the frame is taken at the angle the controller reports once the
+//! table is idle — with the simulated camera of `scan::sim` following that angle when no depth
+//! camera is attached. A fault of the rig ends the scan with the driver's one-sentence advice;
+//! the frames taken so far have already gone wherever the scan records them.
+
+use super::rig::{Rig, RigCommand, RigEvent};
+use super::sim::SimRig;
+use super::sources::{Captured, FrameSource, SourceError};
+use std::time::{Duration, Instant};
+
+pub struct DrivenScan {
+    rig: Rig,
+    camera: SimRig,
+    frames: usize,
+    next: usize,
+    /// Table speed (degrees a minute).
+    pub speed: f64,
+    /// How long one step may take before the scan gives up on the table.
+    pub step_timeout: Duration,
+    angle: Option<f64>,
+    homed: bool,
+}
+
+impl DrivenScan {
+    pub fn new(rig: Rig, camera: SimRig, frames: usize) -> DrivenScan {
+        DrivenScan {
+            rig,
+            camera,
+            frames,
+            next: 0,
+            speed: 1800.0,
+            step_timeout: Duration::from_secs(30),
+            angle: None,
+            homed: false,
+        }
+    }
+
+    /// Waits until `cmd` is done, following the angle; a fault or a stop is the scan's end.
+    fn wait_done(&mut self, cmd: &RigCommand) -> Result<(), SourceError> {
+        let start = Instant::now();
+        loop {
+            let left = self.step_timeout.saturating_sub(start.elapsed());
+            if left.is_zero() {
+                return Err(SourceError::Rig(format!(
+                    "The turntable did not finish its turn within {} s; check that nothing blocks it, then resume the scan.",
+                    self.step_timeout.as_secs()
+                )));
+            }
+            match self
+                .rig
+                .events
+                .recv_timeout(left.min(Duration::from_millis(200)))
+            {
+                Ok(RigEvent::Angle(a)) => self.angle = Some(a),
+                Ok(RigEvent::Done(c)) if &c == cmd => return Ok(()),
+                Ok(RigEvent::Fault(f)) => return Err(SourceError::Rig(f.advice())),
+                Ok(RigEvent::Stopped { .. }) => {
+                    return Err(SourceError::Rig(
+                        "The turntable's driver stopped; plug the table back in and resume the scan."
+                            .into(),
+                    ));
+                }
+                Ok(_) | Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(SourceError::Rig(
+                        "The turntable's driver is gone; plug the table back in and resume the scan."
+                            .into(),
+                    ));
+                }
+            }
+        }
+    }
+
+    fn command(&mut self, cmd: RigCommand) -> Result<(), SourceError> {
+        self.rig.commands.send(cmd.clone()).map_err(|_| {
+            SourceError::Rig(
+                "The turntable's driver is gone; plug the table back in and resume the scan."
+                    .into(),
+            )
+        })?;
+        self.wait_done(&cmd)
+    }
+}
+
+impl FrameSource for DrivenScan {
+    fn next_frame(&mut self) -> Option<Result<Captured, SourceError>> {
+        if self.next >= self.frames {
+            return None;
+        }
+        if !self.homed {
+            if let Err(e) = self.command(RigCommand::Home) {
+                self.next = self.frames;
+                return Some(Err(e));
+            }
+            self.homed = true;
+        } else {
+            let step = 360.0 / self.frames as f64;
+            if let Err(e) = self.command(RigCommand::Turn {
+                degrees: step,
+                speed: self.speed,
+            }) {
+                self.next = self.frames;
+                return Some(Err(e));
+            }
+        }
+        let angle = self.angle.unwrap_or(0.0);
+        self.next += 1;
+        let mut c = self.camera.capture(angle);
+        c.name = format!("rig {angle:.2}°");
+        Some(Ok(c))
+    }
+
+    fn remaining(&self) -> Option<usize> {
+        Some(self.frames - self.next)
+    }
+}
