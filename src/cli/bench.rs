@@ -637,18 +637,7 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
     if wanted("decompose") {
         // No peer decomposes garments; ours on our own cardigan (the harness's jacket holds its
         // sleeves out level, which decomposition refuses).
-        let shape = hakka_museum::body::BodyShape::new(hakka_museum::body::BodyParams::size(
-            hakka_museum::body::Sex::Female,
-            hakka_museum::body::Size::M,
-        ))
-        .map_err(|e| CliError::Message(e.to_string()))?;
-        let garment = hakka_museum::garment::generate_cardigan(
-            &shape,
-            &hakka_museum::garment::CardiganStyle::default(),
-            0.0,
-        )
-        .map_err(|e| CliError::Message(e.to_string()))?
-        .mesh;
+        let garment = cardigan_for_m()?;
         let (times, d) = time(|| hakka_museum::garment::decompose::decompose(&garment));
         let d = d.map_err(|e| CliError::Message(e.to_string()))?;
         let summary = json!({
@@ -671,18 +660,10 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
     if wanted("redress") {
         // No peer redresses; ours: a cardigan cut for the female M mannequin dressed onto the
         // female S one (both generated here, about 25k triangles each), all stages.
-        use hakka_museum::body::{BodyParams, BodyShape, Sex, Size, generate_body};
+        use hakka_museum::body::{BodyParams, Sex, Size, generate_body};
         use hakka_museum::fit::redress::{RedressJob, RedressParams};
         use hakka_museum::job::Job;
-        let m = BodyShape::new(BodyParams::size(Sex::Female, Size::M))
-            .map_err(|e| CliError::Message(e.to_string()))?;
-        let garment = hakka_museum::garment::generate_cardigan(
-            &m,
-            &hakka_museum::garment::CardiganStyle::default(),
-            0.0,
-        )
-        .map_err(|e| CliError::Message(e.to_string()))?
-        .mesh;
+        let garment = cardigan_for_m()?;
         let body = generate_body(BodyParams::size(Sex::Female, Size::S))
             .map_err(|e| CliError::Message(e.to_string()))?
             .mesh;
@@ -709,6 +690,20 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// The default cardigan (short, stand collar) cut for the female M mannequin.
+fn cardigan_for_m() -> Result<hakka_museum::geom::TriMesh, CliError> {
+    use hakka_museum::body::{BodyParams, BodyShape, Sex, Size};
+    let shape = BodyShape::new(BodyParams::size(Sex::Female, Size::M))
+        .map_err(|e| CliError::Message(e.to_string()))?;
+    Ok(hakka_museum::garment::generate_cardigan(
+        &shape,
+        &hakka_museum::garment::CardiganStyle::default(),
+        0.0,
+    )
+    .map_err(|e| CliError::Message(e.to_string()))?
+    .mesh)
 }
 
 /// Points (and normals, when the file has them) of an ASCII PLY point cloud.

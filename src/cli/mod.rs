@@ -382,7 +382,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             report,
             gap_map,
         }) => {
-            use hakka_museum::job::{Budget, Job, Step};
             if !(0.0..=50.0).contains(&skin_offset_mm) {
                 return Err(CliError::Message(format!(
                     "--skin-offset-mm {skin_offset_mm}: give a clearance between 0 and 50 mm"
@@ -395,18 +394,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 ..Default::default()
             };
             let mut job = hakka_museum::fit::redress::RedressJob::new(b, g, params);
-            let bar = indicatif::ProgressBar::new(1);
-            let dressed = loop {
-                match job.step(&mut Budget::units(1)) {
-                    Step::Working(p) => {
-                        bar.set_length(p.total);
-                        bar.set_position(p.done);
-                        bar.set_message(p.stage);
-                    }
-                    Step::Done(r) => break r,
-                }
-            };
-            bar.finish_and_clear();
+            let dressed = run_with_bar(&mut job);
             let dressed = dressed.map_err(|e| {
                 CliError::Message(format!("{} on {}: {e}", garment.display(), body.display()))
             })?;
@@ -725,4 +713,22 @@ fn run_shot(_: PathBuf, _: PathBuf, _: String, _: u32, _: u32) -> Result<(), Cli
     Err(CliError::Message(
         "this build cannot render (built without the 'app' feature)".into(),
     ))
+}
+
+/// Runs a job a unit at a time behind a progress bar showing its stage (as the museum steps it).
+pub(crate) fn run_with_bar<J: hakka_museum::job::Job>(job: &mut J) -> J::Output {
+    use hakka_museum::job::{Budget, Step};
+    let bar = indicatif::ProgressBar::new(1);
+    let out = loop {
+        match job.step(&mut Budget::units(1)) {
+            Step::Working(p) => {
+                bar.set_length(p.total);
+                bar.set_position(p.done);
+                bar.set_message(p.stage);
+            }
+            Step::Done(r) => break r,
+        }
+    };
+    bar.finish_and_clear();
+    out
 }

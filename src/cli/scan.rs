@@ -2,7 +2,6 @@
 
 use super::{CliError, files};
 use hakka_museum::geom::io::{self, Format, ImportOptions};
-use hakka_museum::job::{Budget, Job, Step};
 use hakka_museum::scan::depth::Intrinsics;
 use hakka_museum::scan::pipeline::{ScanJob, ScanParams};
 use hakka_museum::scan::sim::{SimParams, SimRig, stand_on_table};
@@ -180,18 +179,7 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
             k += 1;
         }));
     }
-    let bar = indicatif::ProgressBar::new(1);
-    let result = loop {
-        match job.step(&mut Budget::units(1)) {
-            Step::Working(p) => {
-                bar.set_length(p.total);
-                bar.set_position(p.done);
-                bar.set_message(p.stage);
-            }
-            Step::Done(r) => break r,
-        }
-    };
-    bar.finish_and_clear();
+    let result = super::run_with_bar(&mut job);
     let r = result.map_err(|e| CliError::Message(format!("{}: {e}", a.source)))?;
     if let Some(c) = &a.cloud {
         let cloud = hakka_museum::geom::TriMesh::new(r.cloud.clone(), Vec::new());
