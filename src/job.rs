@@ -59,7 +59,8 @@ pub trait Job {
 /// bounded channel; the owner polls without waiting. Dropping the handle stops the job at its
 /// next unit.
 pub struct Background<O, S> {
-    updates: std::sync::mpsc::Receiver<Update<O, S>>,
+    /// Behind a mutex only so the handle can sit in shared places (an ECS component).
+    updates: std::sync::Mutex<std::sync::mpsc::Receiver<Update<O, S>>>,
     stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
 }
 
@@ -70,7 +71,7 @@ pub enum Update<O, S> {
 }
 
 impl<O: Send + 'static, S: Send + 'static> Background<O, S> {
-    pub fn start<J>(mut job: J, look: impl Fn(&J) -> S + Send + 'static) -> Background<O, S>
+    pub fn start<J>(mut job: J, mut look: impl FnMut(&J) -> S + Send + 'static) -> Background<O, S>
     where
         J: Job<Output = O> + Send + 'static,
     {
@@ -94,12 +95,18 @@ impl<O: Send + 'static, S: Send + 'static> Background<O, S> {
                 }
             }
         });
-        Background { updates: rx, stop }
+        Background {
+            updates: std::sync::Mutex::new(rx),
+            stop,
+        }
     }
 
     /// Everything sent since the last poll, oldest first.
     pub fn poll(&self) -> Vec<Update<O, S>> {
-        self.updates.try_iter().collect()
+        match self.updates.lock() {
+            Ok(rx) => rx.try_iter().collect(),
+            Err(_) => Vec::new(),
+        }
     }
 }
 

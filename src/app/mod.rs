@@ -8,6 +8,7 @@ pub mod exhibits;
 mod hall;
 mod labels;
 mod shot;
+pub mod try_on;
 
 use bevy::prelude::*;
 use bevy::window::WindowResolution;
@@ -22,6 +23,9 @@ pub struct MuseumOptions {
     pub shot: Option<ShotRequest>,
     /// Start looking at this exhibit (its id) instead of walking in the hall.
     pub start_exhibit: Option<String>,
+    /// Start at the first try-on booth, dressing this exhibit (its id) on a size M avatar with
+    /// the gap map on (the `try-on` view of `shot`).
+    pub start_try_on: Option<String>,
 }
 
 impl Default for MuseumOptions {
@@ -30,6 +34,7 @@ impl Default for MuseumOptions {
             collection: PathBuf::from("assets/collection"),
             shot: None,
             start_exhibit: None,
+            start_try_on: None,
         }
     }
 }
@@ -54,6 +59,7 @@ pub enum MuseumSystems {
 pub fn museum_plugins(app: &mut App) {
     app.configure_sets(Update, (MuseumSystems::Input, MuseumSystems::Move).chain());
     exhibits::plugin(app);
+    try_on::plugin(app);
 }
 
 /// Runs the museum until its window closes (or, with a shot request, until the picture is saved).
@@ -78,6 +84,7 @@ pub fn run(options: MuseumOptions) {
     hall::plugin(&mut app);
     camera::plugin(&mut app);
     labels::plugin(&mut app);
+    try_on::panel_plugin(&mut app);
     if options.shot.is_some() {
         shot::plugin(&mut app);
     }

@@ -20,8 +20,13 @@ fn take_shot(
     mut frames: Local<u32>,
     time: Res<Time<Real>>,
     mut exit: MessageWriter<AppExit>,
+    dressed: Query<(), With<super::try_on::Dressed>>,
 ) {
     let Some(shot) = &options.shot else { return };
+    // A try-on view waits for the garment to be dressed before it settles.
+    if options.start_try_on.is_some() && dressed.is_empty() {
+        return;
+    }
     *frames += 1;
     if *frames == SETTLE_FRAMES {
         let path = shot.path.clone();

@@ -155,7 +155,8 @@ pub enum Command {
     Shot {
         #[arg(long)]
         out: PathBuf,
-        /// What to show: hall, or exhibit:ID (the first exhibit when ID is left out).
+        /// What to show: hall, exhibit:ID (the first exhibit when ID is left out), or try-on
+        /// (the first booth, once the first exhibit is dressed on its avatar).
         #[arg(long, default_value = "hall")]
         view: String,
         #[arg(long, default_value_t = 1280)]
@@ -656,8 +657,24 @@ fn run_shot(
     width: u32,
     height: u32,
 ) -> Result<(), CliError> {
+    let mut start_try_on = None;
     let start_exhibit = match view.as_str() {
         "hall" => None,
+        "try-on" => {
+            let listing = hakka_museum::collection::load_collection(&collection)?;
+            start_try_on = listing
+                .exhibits
+                .iter()
+                .find(|e| !e.exhibit.hidden)
+                .map(|e| e.exhibit.id.clone());
+            if start_try_on.is_none() {
+                return Err(CliError::Message(format!(
+                    "the collection {} has no exhibits to try on",
+                    collection.display()
+                )));
+            }
+            None
+        }
         v if v == "exhibit" || v.starts_with("exhibit:") => {
             let id = v.strip_prefix("exhibit:").map(str::to_string);
             let listing = hakka_museum::collection::load_collection(&collection)?;
@@ -684,7 +701,7 @@ fn run_shot(
         }
         _ => {
             return Err(CliError::Message(format!(
-                "unknown view '{view}'; use hall or exhibit:ID"
+                "unknown view '{view}'; use hall, exhibit:ID or try-on"
             )));
         }
     };
@@ -696,6 +713,7 @@ fn run_shot(
             height,
         }),
         start_exhibit,
+        start_try_on,
     };
     hakka_museum::app::run(opts);
     if !out.exists() {

@@ -14,6 +14,7 @@ fn headless(collection: &Path) -> App {
             collection: collection.to_path_buf(),
             shot: None,
             start_exhibit: None,
+            start_try_on: None,
         });
     museum_plugins(&mut app);
     app

@@ -3,3 +3,4 @@
 
 mod exhibits;
 mod shot;
+mod try_on;

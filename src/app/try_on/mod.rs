@@ -1,0 +1,452 @@
+//! The try-on booths at the hall's centre: a visitor picks an avatar (a size from ANSUR II, or
+//! their own height, chest, waist and hip) and a cardigan of the collection, and watches it
+//! dressed: the avatar appears, the cardigan moves onto its shoulders, the seams close and the
+//! cloth settles clear of the skin, then the fit verdict and the gap map (tight red to loose
+//! blue). The work is `fit::try_on::TryOn`, stepped a unit at a time on its own thread
+//! (`job::Background`), so the hall never waits for it; each booth entity carries the stage it
+//! has reached as a component (`Analysed → Sized → Positioned → Sewn → Recovered → Dressed`; `Sized` is
+//! `SizeChecked` in code, the word being Rust's own).
+//! Several booths work at once, each with its own visitor.
+
+mod panel;
+
+use super::MuseumOptions;
+use super::convert::to_bevy_mesh;
+use crate::collection::builtin::MANNEQUIN_RGBA;
+use crate::fit::redress::{Dressed as DressedGarment, RedressParams, STAGES_DOING, STAGES_DONE};
+use crate::fit::try_on::{AvatarSpec, TryOn, TryOnError};
+use crate::geom::TriMesh;
+use crate::geom::io::{Format, ImportOptions, import};
+use crate::job::{Background, Progress, Update};
+use bevy::prelude::*;
+
+pub(super) fn plugin(app: &mut App) {
+    app.add_message::<TryOnRequest>()
+        .add_systems(Startup, (spawn_booths, start_demo).chain())
+        .add_systems(
+            Update,
+            (start_dressing, follow_dressing, turn_avatars)
+                .chain()
+                .in_set(super::MuseumSystems::Move),
+        );
+}
+
+/// The egui panel, for the windowed museum (headless tests drive booths by messages).
+pub(super) fn panel_plugin(app: &mut App) {
+    panel::plugin(app);
+}
+
+/// How many booths stand at the centre.
+pub const BOOTHS: usize = 2;
+/// Where the booths stand: on a circle of this radius round the hall's centre (m).
+const BOOTH_RING: f32 = 1.4;
+/// The booth platform's height (m).
+const PLATFORM: f32 = 0.12;
+
+/// A booth: its number, what its visitor chose, and the turn they gave the avatar.
+#[derive(Component, Debug, Clone)]
+pub struct Booth {
+    pub index: usize,
+    pub avatar: AvatarSpec,
+    pub garment: Option<String>,
+    /// Turn of the avatar about its axis (radians), from the panel.
+    pub turn: f32,
+    pub gap_map: bool,
+}
+
+/// A visitor asks booth `booth` to dress `garment` (an exhibit id) on `avatar`.
+#[derive(Message, Debug, Clone)]
+pub struct TryOnRequest {
+    pub booth: usize,
+    pub avatar: AvatarSpec,
+    pub garment: String,
+}
+
+/// What the booth shows while the job runs and after.
+#[derive(Component, Default)]
+pub struct BoothState {
+    pub progress: Option<Progress>,
+    pub result: Option<Result<DressedGarment, String>>,
+    /// Stages reached so far, in order (the marker components, as names).
+    pub stages: Vec<&'static str>,
+}
+
+/// The stage markers of the redress, as components on the booth.
+#[derive(Component)]
+pub struct Analysed;
+/// "Sized" in the design's words (the name is Rust's own).
+#[derive(Component)]
+pub struct SizeChecked;
+#[derive(Component)]
+pub struct Positioned;
+#[derive(Component)]
+pub struct Sewn;
+#[derive(Component)]
+pub struct Recovered;
+#[derive(Component)]
+pub struct Dressed;
+
+/// The job running for a booth, and the meshes it is shown through.
+#[derive(Component)]
+struct Dressing {
+    job: Background<Result<(TriMesh, DressedGarment), TryOnError>, Snapshot>,
+    avatar_shown: bool,
+}
+
+/// What the job sends after each unit: the avatar once made, the garment as it is.
+struct Snapshot {
+    avatar: Option<TriMesh>,
+    garment: Option<Vec<Vec3>>,
+}
+
+/// The avatar and garment mesh entities under a booth.
+#[derive(Component)]
+struct AvatarMesh;
+#[derive(Component)]
+struct GarmentMesh {
+    triangles: Vec<[u32; 3]>,
+    /// The cloth's colour (linear RGBA), carried by the vertex colours over a white material,
+    /// so the gap map can replace it vertex by vertex.
+    cloth: [f32; 4],
+}
+
+/// The gap map's bands (m) and colours: CLO's tight red to loose blue.
+pub const GAP_BANDS: [(f32, [f32; 4], &str); 5] = [
+    (0.005, [0.80, 0.10, 0.08, 1.0], "< 5 mm"),
+    (0.015, [0.90, 0.55, 0.10, 1.0], "5–15 mm"),
+    (0.030, [0.85, 0.85, 0.25, 1.0], "15–30 mm"),
+    (0.060, [0.35, 0.70, 0.40, 1.0], "30–60 mm"),
+    (f32::INFINITY, [0.15, 0.35, 0.80, 1.0], "> 60 mm"),
+];
+
+/// The colour of a clearance (m) on the gap map.
+pub fn gap_colour(gap: f32) -> [f32; 4] {
+    GAP_BANDS
+        .iter()
+        .find(|b| gap < b.0)
+        .map_or(GAP_BANDS[4].1, |b| b.1)
+}
+
+/// Booth `i`'s place at the hall's centre.
+pub fn booth_transform(i: usize) -> Transform {
+    let a = std::f32::consts::TAU * i as f32 / BOOTHS as f32 + std::f32::consts::FRAC_PI_2;
+    Transform::from_xyz(BOOTH_RING * a.cos(), 0.0, BOOTH_RING * a.sin())
+}
+
+fn spawn_booths(
+    mut commands: Commands,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    let platform = meshes.add(Cylinder::new(0.6, PLATFORM));
+    let wood = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.45, 0.18, 0.12),
+        perceptual_roughness: 0.5,
+        ..default()
+    });
+    for i in 0..BOOTHS {
+        commands
+            .spawn((
+                Name::new(format!("try-on booth {}", i + 1)),
+                Booth {
+                    index: i,
+                    avatar: AvatarSpec::of_size(crate::body::Sex::Female, crate::body::Size::M),
+                    garment: None,
+                    turn: 0.0,
+                    gap_map: false,
+                },
+                BoothState::default(),
+                booth_transform(i),
+                Visibility::default(),
+            ))
+            .with_child((
+                Mesh3d(platform.clone()),
+                MeshMaterial3d(wood.clone()),
+                Transform::from_xyz(0.0, PLATFORM * 0.5, 0.0),
+            ));
+    }
+}
+
+/// With `MuseumOptions::start_try_on`, booth 1 dresses that exhibit on a size M avatar, gap map
+/// on, and the visitor stands before it.
+fn start_demo(
+    options: Res<MuseumOptions>,
+    mut requests: MessageWriter<TryOnRequest>,
+    mut mode: Option<ResMut<super::camera::CameraMode>>,
+    mut booths: Query<&mut Booth>,
+) {
+    let Some(id) = &options.start_try_on else {
+        return;
+    };
+    requests.write(TryOnRequest {
+        booth: 0,
+        avatar: AvatarSpec::of_size(crate::body::Sex::Female, crate::body::Size::M),
+        garment: id.clone(),
+    });
+    for mut b in &mut booths {
+        b.gap_map = true;
+    }
+    if let Some(mode) = mode.as_mut() {
+        let at = booth_transform(0).translation;
+        **mode = super::camera::CameraMode::Walk {
+            position: at + Vec3::new(0.0, 1.25, 2.1),
+            yaw: 0.0,
+            pitch: -0.12,
+        };
+    }
+}
+
+/// The cardigan of an exhibit's GLB (its mannequin left out).
+fn exhibit_garment(options: &MuseumOptions, id: &str) -> Result<TriMesh, String> {
+    if !crate::collection::manifest::valid_id(id) {
+        return Err(format!("“{id}” is not an exhibit of this collection"));
+    }
+    let path = options.collection.join(id).join("garment.glb");
+    let bytes = std::fs::read(&path)
+        .map_err(|e| format!("the cardigan of {id} could not be read ({e})"))?;
+    let (mesh, _) = import(&bytes, Format::Glb, &ImportOptions::default(), &|_| None)
+        .map_err(|e| format!("the cardigan of {id} could not be read: {e}"))?;
+    let faces: Vec<u32> = mesh
+        .groups
+        .iter()
+        .filter(|g| !matches!(g.name.as_str(), "body" | "mannequin"))
+        .flat_map(|g| g.faces.iter().copied())
+        .collect();
+    if faces.is_empty() {
+        return Ok(mesh);
+    }
+    Ok(mesh.submesh(&faces))
+}
+
+/// Starts (or restarts) a booth's job for each request.
+#[allow(clippy::too_many_arguments)]
+fn start_dressing(
+    mut commands: Commands,
+    mut requests: MessageReader<TryOnRequest>,
+    options: Res<MuseumOptions>,
+    mut booths: Query<(Entity, &mut Booth, &mut BoothState, Option<&Children>)>,
+    shown: Query<(), Or<(With<AvatarMesh>, With<GarmentMesh>)>>,
+    exhibits: Query<&super::exhibits::Exhibit>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    for req in requests.read() {
+        let Some((e, mut booth, mut state, children)) =
+            booths.iter_mut().find(|b| b.1.index == req.booth)
+        else {
+            continue;
+        };
+        booth.avatar = req.avatar;
+        booth.garment = Some(req.garment.clone());
+        // A new visitor: the last avatar and garment go.
+        for c in children.into_iter().flatten() {
+            if shown.contains(*c) {
+                commands.entity(*c).despawn();
+            }
+        }
+        commands.entity(e).remove::<(
+            Dressing,
+            Analysed,
+            SizeChecked,
+            Positioned,
+            Sewn,
+            Recovered,
+            Dressed,
+        )>();
+        *state = BoothState::default();
+        let garment = match exhibit_garment(&options, &req.garment) {
+            Ok(g) => g,
+            Err(why) => {
+                state.result = Some(Err(why));
+                continue;
+            }
+        };
+        // The cardigan appears where it was made, and is seen moving onto the avatar.
+        let cloth = exhibits
+            .iter()
+            .find(|x| x.manifest.id == req.garment)
+            .and_then(|x| x.manifest.style)
+            .map_or([0.035, 0.085, 0.24, 1.0], |s| s.colour.rgba());
+        let mut shown_mesh = to_bevy_mesh(&garment);
+        shown_mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, vec![cloth; garment.positions.len()]);
+        commands.entity(e).with_child((
+            GarmentMesh {
+                triangles: garment.triangles.clone(),
+                cloth,
+            },
+            Mesh3d(meshes.add(shown_mesh)),
+            MeshMaterial3d(materials.add(StandardMaterial {
+                base_color: Color::WHITE,
+                perceptual_roughness: 0.85,
+                double_sided: true,
+                cull_mode: None,
+                ..default()
+            })),
+            Transform::from_xyz(0.0, PLATFORM, 0.0),
+        ));
+        let job = TryOn::new(req.avatar, garment, RedressParams::default());
+        let mut sent_avatar = false;
+        let bg = Background::start(job, move |j: &TryOn| {
+            let avatar = match (sent_avatar, j.avatar()) {
+                (false, Some(a)) => {
+                    sent_avatar = true;
+                    Some(a.clone())
+                }
+                _ => None,
+            };
+            Snapshot {
+                avatar,
+                garment: j.garment().map(|g| g.positions.clone()),
+            }
+        });
+        commands.entity(e).insert(Dressing {
+            job: bg,
+            avatar_shown: false,
+        });
+    }
+}
+
+fn mark_stage(commands: &mut Commands, e: Entity, stage: &'static str) {
+    let mut ec = commands.entity(e);
+    match stage {
+        "Analysed" => ec.insert(Analysed),
+        "Sized" => ec.insert(SizeChecked),
+        "Positioned" => ec.insert(Positioned),
+        "Sewn" => ec.insert(Sewn),
+        "Recovered" => ec.insert(Recovered),
+        "Dressed" => ec.insert(Dressed),
+        _ => &mut ec,
+    };
+}
+
+/// Takes what each booth's job has sent: shows the avatar, moves the garment, marks the stage.
+#[allow(clippy::type_complexity)]
+fn follow_dressing(
+    mut commands: Commands,
+    mut booths: Query<(Entity, &Booth, &mut BoothState, &mut Dressing)>,
+    garments: Query<(&ChildOf, &Mesh3d, &GarmentMesh)>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    // Booths are few; each finds its garment among the garment meshes.
+    for (e, booth, mut state, mut dressing) in &mut booths {
+        for update in dressing.job.poll() {
+            match update {
+                Update::Working(p, snap) => {
+                    if let Some(avatar) = snap.avatar {
+                        let skin = materials.add(StandardMaterial {
+                            base_color: Color::linear_rgba(
+                                MANNEQUIN_RGBA[0],
+                                MANNEQUIN_RGBA[1],
+                                MANNEQUIN_RGBA[2],
+                                1.0,
+                            ),
+                            perceptual_roughness: 0.7,
+                            ..default()
+                        });
+                        commands.entity(e).with_child((
+                            AvatarMesh,
+                            Mesh3d(meshes.add(to_bevy_mesh(&avatar))),
+                            MeshMaterial3d(skin),
+                            Transform::from_xyz(0.0, PLATFORM, 0.0),
+                        ));
+                        dressing.avatar_shown = true;
+                    }
+                    if let (Some(pos), Some((_, h, g))) =
+                        (snap.garment, garments.iter().find(|g| g.0.parent() == e))
+                    {
+                        show_garment(&pos, None, false, h, g, &mut meshes);
+                    }
+                    // Working on stage k means stages before it are done.
+                    if let Some(k) = STAGES_DOING.iter().position(|s| *s == p.stage) {
+                        for done in &STAGES_DONE[..k] {
+                            if !state.stages.contains(done) {
+                                state.stages.push(done);
+                                mark_stage(&mut commands, e, done);
+                            }
+                        }
+                    }
+                    state.progress = Some(p);
+                }
+                Update::Done(r) => {
+                    match r {
+                        Ok((_, dressed)) => {
+                            if let Some((_, h, g)) = garments.iter().find(|g| g.0.parent() == e) {
+                                show_garment(
+                                    &dressed.mesh.positions,
+                                    Some(&dressed.gap),
+                                    booth.gap_map,
+                                    h,
+                                    g,
+                                    &mut meshes,
+                                );
+                            }
+                            for done in STAGES_DONE {
+                                if !state.stages.contains(&done) {
+                                    state.stages.push(done);
+                                    mark_stage(&mut commands, e, done);
+                                }
+                            }
+                            state.result = Some(Ok(dressed));
+                        }
+                        Err(err) => state.result = Some(Err(err.to_string())),
+                    }
+                    state.progress = None;
+                    commands.entity(e).remove::<Dressing>();
+                }
+            }
+        }
+    }
+}
+
+/// Puts the garment's positions into its mesh, coloured by the gap map when the dressing is
+/// done and the visitor asked for it, else in the cloth's colour.
+fn show_garment(
+    positions: &[Vec3],
+    gap: Option<&[f32]>,
+    gap_map: bool,
+    handle: &Mesh3d,
+    g: &GarmentMesh,
+    meshes: &mut Assets<Mesh>,
+) {
+    let triangles = &g.triangles;
+    let Some(mut mesh) = meshes.get_mut(&handle.0) else {
+        return;
+    };
+    let tri = TriMesh::new(positions.to_vec(), triangles.to_vec());
+    let fresh = to_bevy_mesh(&tri);
+    if let Some(p) = fresh.attribute(Mesh::ATTRIBUTE_POSITION) {
+        mesh.insert_attribute(Mesh::ATTRIBUTE_POSITION, p.clone());
+    }
+    if let Some(n) = fresh.attribute(Mesh::ATTRIBUTE_NORMAL) {
+        mesh.insert_attribute(Mesh::ATTRIBUTE_NORMAL, n.clone());
+    }
+    let colours: Vec<[f32; 4]> = match (gap, gap_map) {
+        (Some(gap), true) => gap.iter().map(|&d| gap_colour(d)).collect(),
+        _ => vec![g.cloth; positions.len()],
+    };
+    mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, colours);
+}
+
+/// The panel's turn and gap-map switch, applied.
+fn turn_avatars(
+    mut booths: Query<(Entity, &Booth, &BoothState, &mut Transform), Changed<Booth>>,
+    garments: Query<(&ChildOf, &Mesh3d, &GarmentMesh)>,
+    mut meshes: ResMut<Assets<Mesh>>,
+) {
+    for (e, b, state, mut t) in &mut booths {
+        t.rotation = Quat::from_rotation_y(b.turn);
+        if let (Some(Ok(d)), Some((_, h, g))) =
+            (&state.result, garments.iter().find(|g| g.0.parent() == e))
+        {
+            show_garment(
+                &d.mesh.positions,
+                Some(&d.gap),
+                b.gap_map,
+                h,
+                g,
+                &mut meshes,
+            );
+        }
+    }
+}

@@ -1,0 +1,211 @@
+//! The booths' panel (egui): choose an avatar and a cardigan, start, watch the stages, read the
+//! fit and switch the gap map; one tab per booth.
+
+use super::{Booth, BoothState, GAP_BANDS, TryOnRequest};
+use crate::app::exhibits::Exhibit;
+use crate::body::{Sex, Size};
+use crate::fit::redress::Verdict;
+use bevy::prelude::*;
+use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
+
+pub(super) fn plugin(app: &mut App) {
+    app.init_resource::<PanelState>()
+        .add_systems(EguiPrimaryContextPass, draw_panel);
+}
+
+/// What the panel remembers between frames.
+#[derive(Resource)]
+struct PanelState {
+    open: bool,
+    booth: usize,
+    /// Per booth: use the visitor's own measurements (m): stature, chest, waist, hip.
+    own: Vec<Option<[f32; 4]>>,
+}
+
+impl Default for PanelState {
+    fn default() -> Self {
+        PanelState {
+            open: true,
+            booth: 0,
+            own: vec![None; super::BOOTHS],
+        }
+    }
+}
+
+fn verdict_words(v: Verdict) -> &'static str {
+    match v {
+        Verdict::Fits => "合身 · it fits",
+        Verdict::TooSmall => "偏小 · too small for this body",
+        Verdict::TooLarge => "偏大 · loose on this body",
+    }
+}
+
+fn draw_panel(
+    mut contexts: EguiContexts,
+    mut state: ResMut<PanelState>,
+    mut booths: Query<(&mut Booth, &BoothState)>,
+    exhibits: Query<&Exhibit>,
+    mut requests: MessageWriter<TryOnRequest>,
+) -> Result {
+    let ctx = contexts.ctx_mut()?;
+    let mut list: Vec<&Exhibit> = exhibits.iter().collect();
+    list.sort_by_key(|e| e.slot);
+    let mut open = state.open;
+    egui::Window::new("试衣间 · Try-on booths")
+        .anchor(egui::Align2::LEFT_BOTTOM, [12.0, -40.0])
+        .default_width(330.0)
+        .collapsible(true)
+        .default_open(false)
+        .open(&mut open)
+        .show(ctx, |ui| {
+            ui.horizontal(|ui| {
+                for i in 0..super::BOOTHS {
+                    ui.selectable_value(&mut state.booth, i, format!("展台 Booth {}", i + 1));
+                }
+            });
+            ui.separator();
+            let which = state.booth;
+            let Some((mut booth, bstate)) = booths.iter_mut().find(|b| b.0.index == which) else {
+                return;
+            };
+            let mut spec = booth.avatar;
+            ui.horizontal(|ui| {
+                ui.label("身形 Avatar:");
+                ui.selectable_value(&mut spec.sex, Sex::Female, "女 female");
+                ui.selectable_value(&mut spec.sex, Sex::Male, "男 male");
+            });
+            ui.horizontal(|ui| {
+                ui.label("尺码 Size:");
+                for s in [Size::S, Size::M, Size::L, Size::XL] {
+                    ui.selectable_value(&mut spec.size, s, format!("{s:?}"));
+                }
+            });
+            let mut own = state.own[which].is_some();
+            ui.checkbox(&mut own, "我的尺寸 my own measurements");
+            if own {
+                let p = crate::fit::try_on::AvatarSpec::of_size(spec.sex, spec.size).params();
+                let m = state.own[which].get_or_insert([
+                    p.stature,
+                    p.chest_girth,
+                    p.waist_girth,
+                    p.hip_girth,
+                ]);
+                let mut cm = m.map(|v| v * 100.0);
+                for (k, (label, lo, hi)) in [
+                    ("身高 height", 140.0, 200.0),
+                    ("胸围 chest", 70.0, 140.0),
+                    ("腰围 waist", 55.0, 140.0),
+                    ("臀围 hip", 75.0, 150.0),
+                ]
+                .into_iter()
+                .enumerate()
+                {
+                    ui.add(egui::Slider::new(&mut cm[k], lo..=hi).text(format!("{label} cm")));
+                }
+                *m = cm.map(|v| v / 100.0);
+                spec.stature = Some(m[0]);
+                spec.chest = Some(m[1]);
+                spec.waist = Some(m[2]);
+                spec.hip = Some(m[3]);
+            } else {
+                state.own[which] = None;
+                spec.stature = None;
+                spec.chest = None;
+                spec.waist = None;
+                spec.hip = None;
+            }
+            let mut chosen = booth.garment.clone();
+            let label = |id: &Option<String>| {
+                id.as_ref()
+                    .and_then(|id| list.iter().find(|e| &e.manifest.id == id))
+                    .map_or("选择一件 · choose one".to_string(), |e| {
+                        format!("{} · {}", e.manifest.title.zh, e.manifest.title.en)
+                    })
+            };
+            egui::ComboBox::from_label("衣服 cardigan")
+                .selected_text(label(&chosen))
+                .width(220.0)
+                .show_ui(ui, |ui| {
+                    for e in &list {
+                        let text = format!("{} · {}", e.manifest.title.zh, e.manifest.title.en);
+                        ui.selectable_value(&mut chosen, Some(e.manifest.id.clone()), text);
+                    }
+                });
+            let busy = bstate.progress.is_some();
+            let go = ui
+                .add_enabled(
+                    chosen.is_some() && !busy,
+                    egui::Button::new("试穿 · Try it on"),
+                )
+                .clicked();
+            if let (true, Some(id)) = (go, chosen.clone()) {
+                requests.write(TryOnRequest {
+                    booth: which,
+                    avatar: spec,
+                    garment: id,
+                });
+            } else if booth.avatar != spec || booth.garment != chosen {
+                booth.avatar = spec;
+                booth.garment = chosen;
+            }
+            ui.separator();
+            if let Some(p) = &bstate.progress {
+                let frac = p.done as f32 / p.total.max(1) as f32;
+                ui.add(egui::ProgressBar::new(frac).text(format!("{} …", p.stage)));
+            }
+            if !bstate.stages.is_empty() {
+                ui.label(egui::RichText::new(bstate.stages.join(" → ")).small());
+            }
+            match &bstate.result {
+                Some(Ok(d)) => {
+                    let r = &d.report;
+                    ui.label(egui::RichText::new(verdict_words(r.fit.verdict)).strong());
+                    ui.label(format!(
+                        "肩宽 shoulders ×{:.2} · {} ×{:.2}",
+                        r.fit.shoulder_width_ratio, r.fit.girth_at, r.fit.hip_girth_ratio
+                    ));
+                    ui.label(format!(
+                        "离皮肤最近 {:.1} mm · closest to the skin; 中位 {:.0} mm median",
+                        r.clearance_mm.min, r.clearance_mm.median
+                    ));
+                    ui.label(format!(
+                        "穿透修复 {} → {} points inside the body; 面积变化 area {:+.2} %",
+                        r.penetrating_vertices_before,
+                        r.penetrating_vertices_after,
+                        r.area_change_pct
+                    ));
+                    let mut gap = booth.gap_map;
+                    ui.checkbox(&mut gap, "松紧图 gap map");
+                    if gap != booth.gap_map {
+                        booth.gap_map = gap;
+                    }
+                    if gap {
+                        ui.horizontal_wrapped(|ui| {
+                            for (_, c, name) in GAP_BANDS {
+                                let col = egui::Color32::from_rgb(
+                                    (c[0] * 255.0) as u8,
+                                    (c[1] * 255.0) as u8,
+                                    (c[2] * 255.0) as u8,
+                                );
+                                ui.label(egui::RichText::new("■").color(col));
+                                ui.label(name);
+                            }
+                        });
+                    }
+                }
+                Some(Err(why)) => {
+                    ui.colored_label(egui::Color32::from_rgb(160, 30, 20), why);
+                }
+                None => {}
+            }
+            let mut turn = booth.turn.to_degrees();
+            if ui
+                .add(egui::Slider::new(&mut turn, -180.0..=180.0).text("转身 turn °"))
+                .changed()
+            {
+                booth.turn = turn.to_radians();
+            }
+        });
+    state.open = open;
+    Ok(())
+}

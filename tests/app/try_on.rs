@@ -1,0 +1,130 @@
+//! The try-on booths, headless: a request dresses a collection cardigan onto an avatar while the
+//! app keeps updating; the stages arrive as components in order, the garment's mesh moves, and
+//! the fit report says nothing is inside the avatar. Two booths work at once.
+
+use bevy::prelude::*;
+use hakka_museum::app::try_on::{Booth, BoothState, Dressed, Positioned, TryOnRequest};
+use hakka_museum::app::{MuseumOptions, museum_plugins};
+use hakka_museum::body::{Sex, Size};
+use hakka_museum::fit::try_on::AvatarSpec;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+fn headless() -> App {
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, AssetPlugin::default()))
+        .init_asset::<Mesh>()
+        .init_asset::<StandardMaterial>()
+        .insert_resource(MuseumOptions {
+            collection: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection"),
+            shot: None,
+            start_exhibit: None,
+            start_try_on: None,
+        });
+    museum_plugins(&mut app);
+    app
+}
+
+#[test]
+fn two_booths_dress_their_visitors_while_the_hall_runs() {
+    let mut app = headless();
+    app.update();
+    let ids: Vec<String> =
+        std::fs::read_dir(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection"))
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().to_string())
+            .collect();
+    assert!(ids.len() >= 2);
+    app.world_mut().write_message(TryOnRequest {
+        booth: 0,
+        avatar: AvatarSpec::of_size(Sex::Female, Size::L),
+        garment: ids[0].clone(),
+    });
+    let mut own = AvatarSpec::of_size(Sex::Male, Size::M);
+    own.stature = Some(1.80);
+    own.chest = Some(1.02);
+    app.world_mut().write_message(TryOnRequest {
+        booth: 1,
+        avatar: own,
+        garment: ids[1].clone(),
+    });
+    let start = Instant::now();
+    let mut slowest = Duration::ZERO;
+    let mut saw_positioned_before_dressed = [false; 2];
+    loop {
+        let t = Instant::now();
+        app.update();
+        slowest = slowest.max(t.elapsed());
+        let world = app.world_mut();
+        let mut q = world.query::<(&Booth, &BoothState, Has<Positioned>, Has<Dressed>)>();
+        let mut done = 0;
+        for (b, s, positioned, dressed) in q.iter(world) {
+            if positioned && !dressed {
+                saw_positioned_before_dressed[b.index] = true;
+            }
+            match &s.result {
+                Some(Ok(_)) if dressed => done += 1,
+                Some(Err(e)) => panic!("booth {}: {e}", b.index),
+                _ => {}
+            }
+        }
+        if done == 2 {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the booths did not finish"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    println!(
+        "both dressed in {:?}; slowest frame {slowest:?}",
+        start.elapsed()
+    );
+    // The work ran off the frame: no update waited for a whole stage.
+    assert!(slowest < Duration::from_millis(250), "{slowest:?}");
+    let world = app.world_mut();
+    let mut q = world.query::<(&Booth, &BoothState)>();
+    for (b, s) in q.iter(world) {
+        let Some(Ok(d)) = &s.result else {
+            unreachable!()
+        };
+        assert_eq!(d.report.penetrating_vertices_after, 0, "booth {}", b.index);
+        assert_eq!(
+            s.stages,
+            [
+                "Analysed",
+                "Sized",
+                "Positioned",
+                "Sewn",
+                "Recovered",
+                "Dressed"
+            ]
+            .iter()
+            .filter(|st| s.stages.contains(st))
+            .copied()
+            .collect::<Vec<_>>(),
+            "stages in order"
+        );
+        assert!(s.stages.contains(&"Dressed") && s.stages.contains(&"Sized"));
+    }
+    assert!(
+        saw_positioned_before_dressed.iter().any(|&x| x),
+        "stages arrive one by one"
+    );
+    // A request for something that is not in the collection: said in words, nothing breaks.
+    app.world_mut().write_message(TryOnRequest {
+        booth: 0,
+        avatar: AvatarSpec::of_size(Sex::Female, Size::S),
+        garment: "../etc".into(),
+    });
+    app.update();
+    let world = app.world_mut();
+    let mut q = world.query::<(&Booth, &BoothState)>();
+    let (_, s) = q.iter(world).find(|(b, _)| b.index == 0).unwrap();
+    match &s.result {
+        Some(Err(why)) => assert!(why.contains("not an exhibit"), "{why}"),
+        _ => panic!("refused in words"),
+    }
+}
