@@ -11,7 +11,33 @@ use bevy::prelude::*;
 
 pub(super) fn plugin(app: &mut App) {
     app.init_resource::<SkippedExhibits>()
-        .add_systems(Startup, spawn_exhibits);
+        .add_message::<CollectionChanged>()
+        .add_systems(Startup, spawn_exhibits)
+        .add_systems(Update, reload_exhibits.in_set(super::MuseumSystems::Input));
+}
+
+/// The collection on disk has changed (the curator's desk published, hid or removed an
+/// exhibit): the hall is filled again from it.
+#[derive(Message, Debug, Clone, Copy)]
+pub struct CollectionChanged;
+
+fn reload_exhibits(
+    mut changed: MessageReader<CollectionChanged>,
+    mut commands: Commands,
+    existing: Query<Entity, With<Exhibit>>,
+    options: Res<MuseumOptions>,
+    meshes: ResMut<Assets<Mesh>>,
+    materials: ResMut<Assets<StandardMaterial>>,
+    mut skipped: ResMut<SkippedExhibits>,
+) {
+    if changed.read().count() == 0 {
+        return;
+    }
+    for e in &existing {
+        commands.entity(e).despawn();
+    }
+    skipped.0.clear();
+    spawn_exhibits(commands, options, meshes, materials, skipped);
 }
 
 /// An exhibit in the hall.

@@ -4,6 +4,7 @@
 
 pub mod camera;
 pub mod convert;
+pub mod curator;
 pub mod exhibits;
 mod hall;
 mod labels;
@@ -60,6 +61,7 @@ pub fn museum_plugins(app: &mut App) {
     app.configure_sets(Update, (MuseumSystems::Input, MuseumSystems::Move).chain());
     exhibits::plugin(app);
     try_on::plugin(app);
+    curator::plugin(app);
 }
 
 /// Runs the museum until its window closes (or, with a shot request, until the picture is saved).
@@ -85,6 +87,7 @@ pub fn run(options: MuseumOptions) {
     camera::plugin(&mut app);
     labels::plugin(&mut app);
     try_on::panel_plugin(&mut app);
+    curator::panel_plugin(&mut app);
     if options.shot.is_some() {
         shot::plugin(&mut app);
     }

@@ -3,11 +3,9 @@
 
 use super::{CliError, files};
 use clap::Subcommand;
-use hakka_museum::collection::{
-    Exhibit, Measurements, Text, load_collection, remove_exhibit, write_exhibit,
-};
-use hakka_museum::geom::io::{GlbPart, ImportOptions, write_glb};
-use hakka_museum::geom::slice::{Plane, slice};
+use hakka_museum::collection::import::exhibit_from_mesh;
+use hakka_museum::collection::{Exhibit, Text, load_collection, remove_exhibit, write_exhibit};
+use hakka_museum::geom::io::ImportOptions;
 use std::path::{Path, PathBuf};
 
 #[derive(Subcommand, Debug)]
@@ -112,14 +110,7 @@ pub fn run(cmd: CollectionCommand, global: Option<&Path>) -> Result<(), CliError
                     file.display()
                 )));
             }
-            let glb = write_glb(&[GlbPart {
-                name: "cardigan",
-                mesh: &mesh,
-                base_colour: [0.12, 0.23, 0.42, 1.0],
-                double_sided: true,
-                group_colours: &[],
-            }]);
-            let exhibit = Exhibit {
+            let mut exhibit = Exhibit {
                 id: id.clone(),
                 title: Text::new(&title_zh, &title_en),
                 description: Text::new(&description_zh, &description_en),
@@ -131,9 +122,10 @@ pub fn run(cmd: CollectionCommand, global: Option<&Path>) -> Result<(), CliError
                 category: "garment".into(),
                 style: None,
                 mannequin: None,
-                measurements: measure_garment(&mesh),
+                measurements: Default::default(),
                 hidden: false,
             };
+            let glb = exhibit_from_mesh(&mesh, &mut exhibit);
             let at = write_exhibit(&dir, &exhibit, &glb)
                 .map_err(|e| CliError::Message(e.to_string()))?;
             println!(
@@ -158,47 +150,5 @@ pub fn run(cmd: CollectionCommand, global: Option<&Path>) -> Result<(), CliError
                 ))),
             }
         }
-    }
-}
-
-/// A garment's measurements from its mesh: the largest loop round its middle in its upper half
-/// (chest, as a tape takes it), its height, and its smallest boundary loop (a cuff).
-fn measure_garment(mesh: &hakka_museum::geom::TriMesh) -> Measurements {
-    let bb = mesh.bounding_box();
-    let cx = bb.center().x;
-    let chest = (0..20)
-        .map(|k| bb.min.y + bb.size().y * (0.5 + 0.4 * k as f32 / 20.0))
-        .map(|y| {
-            let plane = Plane::horizontal(y);
-            slice(&mesh.positions, &mesh.triangles, &plane)
-                .iter()
-                .filter(|l| l.points.len() >= 3)
-                .filter(|l| {
-                    let (lo, hi) = l
-                        .positions()
-                        .fold((f32::MAX, f32::MIN), |(a, b), p| (a.min(p.x), b.max(p.x)));
-                    lo <= cx && cx <= hi
-                })
-                .map(|l| l.hull_perimeter(&plane))
-                .fold(0.0, f64::max)
-        })
-        .fold(0.0, f64::max);
-    let cuff = mesh
-        .boundary_loops()
-        .iter()
-        .map(|l| {
-            (0..l.len())
-                .map(|i| {
-                    mesh.positions[l[i] as usize]
-                        .distance(mesh.positions[l[(i + 1) % l.len()] as usize])
-                })
-                .sum::<f32>()
-        })
-        .filter(|&p| p > 0.1)
-        .fold(f32::INFINITY, f32::min);
-    Measurements {
-        chest_girth_m: chest as f32,
-        length_m: bb.size().y,
-        cuff_girth_m: if cuff.is_finite() { cuff } else { 0.0 },
     }
 }

@@ -1,6 +1,7 @@
 //! App integration tests: headless `App`s with `MinimalPlugins` and the plugins under test, and
 //! a real rendered frame through lavapipe under Xvfb.
 
+mod curator;
 mod exhibits;
 mod shot;
 mod try_on;

@@ -1,0 +1,270 @@
+//! The curator's desk: read a scan or a garment file (OBJ, PLY, glTF/GLB) and see its validation
+//! report, its decomposition into patches and its measurements; fill in the record in both
+//! languages; publish it to the collection; hide, show or remove exhibits, with undo. Every
+//! change goes through `collection::store` (a temporary folder renamed into place) and the hall
+//! is filled again from disk. Reading and decomposing run on a thread of their own, so the hall
+//! keeps moving while a large scan is read.
+
+mod panel;
+
+use super::MuseumOptions;
+use super::exhibits::CollectionChanged;
+use crate::collection::import::exhibit_from_mesh;
+use crate::collection::{Exhibit, load_collection, remove_exhibit, write_exhibit};
+use crate::geom::TriMesh;
+use crate::geom::io::{Format, ImportOptions, import};
+use bevy::prelude::*;
+use std::path::PathBuf;
+
+pub(super) fn plugin(app: &mut App) {
+    app.add_message::<CuratorAction>()
+        .init_resource::<Desk>()
+        .add_systems(Startup, refresh_listing)
+        .add_systems(
+            Update,
+            (follow_reading, apply_actions)
+                .chain()
+                .in_set(super::MuseumSystems::Input),
+        );
+}
+
+/// The desk's panel (egui), for the windowed museum.
+pub(super) fn panel_plugin(app: &mut App) {
+    panel::plugin(app);
+}
+
+/// What a curator asks of the desk.
+#[derive(Message, Debug, Clone)]
+pub enum CuratorAction {
+    /// Read a file and examine it (validation, decomposition, measurements).
+    Read(PathBuf),
+    /// Publish the file read last under this record.
+    Publish(Box<Exhibit>),
+    /// Hide an exhibit from the hall, or show it again.
+    SetHidden {
+        id: String,
+        hidden: bool,
+    },
+    Remove {
+        id: String,
+    },
+    /// Put back what the last remove or hide took away.
+    Undo,
+}
+
+/// A file examined at the desk.
+#[derive(Clone, Debug)]
+pub struct Examined {
+    pub path: PathBuf,
+    pub mesh: TriMesh,
+    /// The validation report, in words, one finding a line.
+    pub report: Vec<String>,
+    /// Patches (name, share of the area) or why the garment could not be decomposed.
+    pub patches: Result<Vec<(String, f64)>, String>,
+    pub measurements: crate::collection::Measurements,
+}
+
+/// What can be undone: the exhibit as it was, with its garment.
+#[derive(Clone, Debug)]
+struct Undo {
+    exhibit: Exhibit,
+    glb: Vec<u8>,
+}
+
+#[derive(Resource, Default)]
+pub struct Desk {
+    pub examined: Option<Result<Examined, String>>,
+    /// A file being read (its thread's answer comes through here).
+    reading: Option<std::sync::Mutex<std::sync::mpsc::Receiver<Result<Examined, String>>>>,
+    undo: Vec<Undo>,
+    /// The last thing done, in words, for the panel.
+    pub notice: Option<String>,
+    /// Every exhibit on disk, hidden ones too: (id, title, hidden).
+    pub listing: Vec<(String, String, bool)>,
+}
+
+fn listing(dir: &std::path::Path) -> Vec<(String, String, bool)> {
+    load_collection(dir)
+        .map(|c| {
+            c.exhibits
+                .iter()
+                .map(|e| {
+                    let x = &e.exhibit;
+                    (
+                        x.id.clone(),
+                        format!("{} · {}", x.title.zh, x.title.en),
+                        x.hidden,
+                    )
+                })
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+fn refresh_listing(mut desk: ResMut<Desk>, options: Res<MuseumOptions>) {
+    desk.listing = listing(&options.collection);
+}
+
+impl Desk {
+    pub fn busy(&self) -> bool {
+        self.reading.is_some()
+    }
+    pub fn can_undo(&self) -> bool {
+        !self.undo.is_empty()
+    }
+}
+
+/// Reads and examines a garment file (the work of the desk's reading thread).
+pub fn examine(path: &std::path::Path) -> Result<Examined, String> {
+    let shown = path.display().to_string();
+    let fmt = Format::from_path(&shown).map_err(|e| format!("{shown}: {e}"))?;
+    let bytes = std::fs::read(path).map_err(|e| format!("{shown} could not be read: {e}"))?;
+    let dir = path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+    let resolve = move |uri: &str| -> Option<Vec<u8>> {
+        if uri.contains("..") || uri.starts_with('/') {
+            return None;
+        }
+        std::fs::read(dir.join(uri)).ok()
+    };
+    let (mesh, imported) = import(&bytes, fmt, &ImportOptions::default(), &resolve)
+        .map_err(|e| format!("{shown}: {e}"))?;
+    let v = crate::geom::validate::validate(&mesh);
+    let mut report = vec![
+        format!(
+            "{} triangles, {} vertices, {} piece(s), {:.2} m² of cloth",
+            mesh.triangle_count(),
+            mesh.vertex_count(),
+            v.components,
+            mesh.area()
+        ),
+        match imported.units_detected {
+            crate::geom::io::Units::Metres => "units: metres".to_string(),
+            u => format!(
+                "units: {} in the file, converted to metres",
+                format!("{u:?}").to_lowercase()
+            ),
+        },
+    ];
+    if v.non_manifold_edges > 0 {
+        report.push(format!(
+            "{} edges are shared by more than two faces (a scan artefact; decomposition may cut round them)",
+            v.non_manifold_edges
+        ));
+    }
+    if v.degenerate_triangles > 0 {
+        report.push(format!("{} triangles have no area", v.degenerate_triangles));
+    }
+    report.push(if v.watertight {
+        "closed surface".into()
+    } else {
+        format!("open surface with {} rims (as cloth is)", v.boundary_loops)
+    });
+    let patches = crate::garment::decompose::decompose_with(&mesh, false)
+        .map(|d| {
+            let total: f64 = d
+                .patches
+                .iter()
+                .map(|p| p.mesh.area())
+                .sum::<f64>()
+                .max(1e-12);
+            d.patches
+                .iter()
+                .map(|p| (p.name.to_string(), p.mesh.area() / total))
+                .collect()
+        })
+        .map_err(|e| e.to_string());
+    let measurements = crate::collection::import::measure_garment(&mesh);
+    Ok(Examined {
+        path: path.to_path_buf(),
+        mesh,
+        report,
+        patches,
+        measurements,
+    })
+}
+
+fn follow_reading(mut desk: ResMut<Desk>) {
+    let answer = match desk.reading.as_ref().and_then(|r| r.lock().ok()) {
+        Some(rx) => match rx.try_recv() {
+            Ok(a) => Some(a),
+            Err(std::sync::mpsc::TryRecvError::Empty) => return,
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                Some(Err("reading the file failed unexpectedly".into()))
+            }
+        },
+        None => return,
+    };
+    desk.reading = None;
+    desk.examined = answer;
+}
+
+fn apply_actions(
+    mut actions: MessageReader<CuratorAction>,
+    mut desk: ResMut<Desk>,
+    options: Res<MuseumOptions>,
+    mut changed: MessageWriter<CollectionChanged>,
+) {
+    for a in actions.read() {
+        let dir = &options.collection;
+        let outcome: Result<String, String> = match a.clone() {
+            CuratorAction::Read(path) => {
+                let (tx, rx) = std::sync::mpsc::channel();
+                std::thread::spawn(move || {
+                    let _ = tx.send(examine(&path));
+                });
+                desk.reading = Some(std::sync::Mutex::new(rx));
+                desk.examined = None;
+                continue;
+            }
+            CuratorAction::Publish(mut exhibit) => match &desk.examined {
+                Some(Ok(x)) => {
+                    let glb = exhibit_from_mesh(&x.mesh, &mut exhibit);
+                    write_exhibit(dir, &exhibit, &glb)
+                        .map(|_| format!("published “{}” as {}", exhibit.title.en, exhibit.id))
+                        .map_err(|e| e.to_string())
+                }
+                _ => Err("read a garment file first".into()),
+            },
+            CuratorAction::SetHidden { id, hidden } => current(dir, &id).and_then(|(ex, glb)| {
+                let mut changed = ex.clone();
+                changed.hidden = hidden;
+                write_exhibit(dir, &changed, &glb).map_err(|e| e.to_string())?;
+                desk.undo.push(Undo { exhibit: ex, glb });
+                Ok(format!("{} {id}", if hidden { "hid" } else { "showed" }))
+            }),
+            CuratorAction::Remove { id } => current(dir, &id).and_then(|(ex, glb)| {
+                remove_exhibit(dir, &id).map_err(|e| e.to_string())?;
+                desk.undo.push(Undo { exhibit: ex, glb });
+                Ok(format!("removed {id} (undo puts it back)"))
+            }),
+            CuratorAction::Undo => match desk.undo.pop() {
+                Some(u) => write_exhibit(dir, &u.exhibit, &u.glb)
+                    .map(|_| format!("put back {}", u.exhibit.id))
+                    .map_err(|e| e.to_string()),
+                None => Err("nothing to undo".into()),
+            },
+        };
+        match outcome {
+            Ok(done) => {
+                info!("curator: {done}");
+                desk.notice = Some(done);
+                desk.listing = listing(dir);
+                changed.write(CollectionChanged);
+            }
+            Err(why) => {
+                warn!("curator: {why}");
+                desk.notice = Some(why);
+            }
+        }
+    }
+}
+
+/// An exhibit as it is on disk now.
+fn current(dir: &std::path::Path, id: &str) -> Result<(Exhibit, Vec<u8>), String> {
+    let c = load_collection(dir).map_err(|e| e.to_string())?;
+    c.exhibits
+        .into_iter()
+        .find(|e| e.exhibit.id == id)
+        .map(|e| (e.exhibit, e.garment_glb))
+        .ok_or_else(|| format!("there is no exhibit {id} in the collection"))
+}

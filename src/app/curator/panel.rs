@@ -1,0 +1,202 @@
+//! The curator's desk panel (egui): a file to read, what was found in it, the record to fill in
+//! both languages, publish; the collection with hide/show, remove and undo.
+
+use super::{CuratorAction, Desk};
+use crate::collection::{Exhibit, Text, manifest::valid_id};
+use bevy::prelude::*;
+use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
+
+pub(super) fn plugin(app: &mut App) {
+    app.init_resource::<Form>()
+        .add_systems(EguiPrimaryContextPass, draw_desk);
+}
+
+/// The record being filled in.
+#[derive(Resource, Default)]
+struct Form {
+    path: String,
+    id: String,
+    title: [String; 2],
+    description: [String; 2],
+    region: [String; 2],
+    accession: String,
+    date: String,
+    provenance: String,
+    credits: String,
+}
+
+impl Form {
+    fn exhibit(&self) -> Exhibit {
+        Exhibit {
+            id: self.id.trim().to_string(),
+            title: Text::new(self.title[0].trim(), self.title[1].trim()),
+            description: Text::new(self.description[0].trim(), self.description[1].trim()),
+            accession: self.accession.trim().into(),
+            date: self.date.trim().into(),
+            region: Text::new(self.region[0].trim(), self.region[1].trim()),
+            provenance: self.provenance.trim().into(),
+            credits: self.credits.trim().into(),
+            category: "garment".into(),
+            style: None,
+            mannequin: None,
+            measurements: Default::default(),
+            hidden: false,
+        }
+    }
+
+    /// What still stops publishing, in words.
+    fn missing(&self) -> Option<&'static str> {
+        if !valid_id(self.id.trim()) {
+            Some("the id: lowercase letters, digits and '-'")
+        } else if self.title[0].trim().is_empty() || self.title[1].trim().is_empty() {
+            Some("the title in both languages")
+        } else {
+            None
+        }
+    }
+}
+
+fn draw_desk(
+    mut contexts: EguiContexts,
+    mut form: ResMut<Form>,
+    desk: Res<Desk>,
+    mut actions: MessageWriter<CuratorAction>,
+) -> Result {
+    let ctx = contexts.ctx_mut()?;
+    egui::Window::new("策展台 · Curator's desk")
+        .anchor(egui::Align2::RIGHT_BOTTOM, [-12.0, -40.0])
+        .default_width(380.0)
+        .default_open(false)
+        .show(ctx, |ui| {
+            ui.label("文件 file (OBJ, PLY, glTF, GLB):");
+            ui.horizontal(|ui| {
+                ui.text_edit_singleline(&mut form.path);
+                let can = !form.path.trim().is_empty() && !desk.busy();
+                if ui
+                    .add_enabled(can, egui::Button::new("读取 Read"))
+                    .clicked()
+                {
+                    actions.write(CuratorAction::Read(form.path.trim().into()));
+                }
+            });
+            if desk.busy() {
+                ui.add(egui::Spinner::new());
+            }
+            match &desk.examined {
+                Some(Ok(x)) => {
+                    for line in &x.report {
+                        ui.label(line);
+                    }
+                    match &x.patches {
+                        Ok(p) => {
+                            let names: Vec<String> = p
+                                .iter()
+                                .map(|(n, share)| format!("{n} {:.0} %", share * 100.0))
+                                .collect();
+                            ui.label(format!("patches: {}", names.join(", ")));
+                        }
+                        Err(why) => {
+                            ui.label(format!("not decomposed: {why}"));
+                        }
+                    }
+                    let m = &x.measurements;
+                    ui.label(format!(
+                        "胸围 chest {:.0} cm · 衣长 length {:.0} cm · 袖口 cuff {:.0} cm",
+                        m.chest_girth_m * 100.0,
+                        m.length_m * 100.0,
+                        m.cuff_girth_m * 100.0
+                    ));
+                }
+                Some(Err(why)) => {
+                    ui.colored_label(egui::Color32::from_rgb(160, 30, 20), why);
+                }
+                None => {}
+            }
+            ui.separator();
+            egui::Grid::new("record").num_columns(2).show(ui, |ui| {
+                ui.label("id");
+                ui.text_edit_singleline(&mut form.id);
+                ui.end_row();
+                for (label, k) in [("标题 title 中文", 0), ("title English", 1)] {
+                    ui.label(label);
+                    ui.text_edit_singleline(&mut form.title[k]);
+                    ui.end_row();
+                }
+                for (label, k) in [("说明 description 中文", 0), ("description English", 1)] {
+                    ui.label(label);
+                    ui.text_edit_multiline(&mut form.description[k]);
+                    ui.end_row();
+                }
+                for (label, k) in [("地区 region 中文", 0), ("region English", 1)] {
+                    ui.label(label);
+                    ui.text_edit_singleline(&mut form.region[k]);
+                    ui.end_row();
+                }
+                ui.label("馆藏号 accession");
+                ui.text_edit_singleline(&mut form.accession);
+                ui.end_row();
+                ui.label("年代 date");
+                ui.text_edit_singleline(&mut form.date);
+                ui.end_row();
+                ui.label("来源 provenance");
+                ui.text_edit_singleline(&mut form.provenance);
+                ui.end_row();
+                ui.label("致谢 credits");
+                ui.text_edit_singleline(&mut form.credits);
+                ui.end_row();
+            });
+            let ready = matches!(desk.examined, Some(Ok(_)));
+            let missing = form.missing();
+            if let (true, Some(what)) = (ready, missing) {
+                ui.label(format!("to publish, fill in {what}"));
+            }
+            if ui
+                .add_enabled(
+                    ready && missing.is_none(),
+                    egui::Button::new("发布 Publish"),
+                )
+                .clicked()
+            {
+                actions.write(CuratorAction::Publish(Box::new(form.exhibit())));
+            }
+            ui.separator();
+            ui.label(egui::RichText::new("展品 The collection").strong());
+            egui::ScrollArea::vertical()
+                .max_height(160.0)
+                .show(ui, |ui| {
+                    for (id, title, hidden) in &desk.listing {
+                        ui.horizontal(|ui| {
+                            ui.label(if *hidden {
+                                format!("({title})")
+                            } else {
+                                title.clone()
+                            });
+                            let flip = if *hidden {
+                                "显示 show"
+                            } else {
+                                "隐藏 hide"
+                            };
+                            if ui.small_button(flip).clicked() {
+                                actions.write(CuratorAction::SetHidden {
+                                    id: id.clone(),
+                                    hidden: !*hidden,
+                                });
+                            }
+                            if ui.small_button("删除 remove").clicked() {
+                                actions.write(CuratorAction::Remove { id: id.clone() });
+                            }
+                        });
+                    }
+                });
+            if ui
+                .add_enabled(desk.can_undo(), egui::Button::new("撤销 Undo"))
+                .clicked()
+            {
+                actions.write(CuratorAction::Undo);
+            }
+            if let Some(n) = &desk.notice {
+                ui.label(egui::RichText::new(n).italics());
+            }
+        });
+    Ok(())
+}

@@ -1,0 +1,168 @@
+//! The curator's desk, headless: a real garment file read and examined off the frame, published
+//! with its record, then removed, put back by undo, hidden and shown, the hall refilled from
+//! disk after each change.
+
+use bevy::prelude::*;
+use hakka_museum::app::curator::{CuratorAction, Desk};
+use hakka_museum::app::exhibits::Exhibit;
+use hakka_museum::app::{MuseumOptions, museum_plugins};
+use hakka_museum::collection::{Exhibit as Record, Text};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.path().is_dir() {
+            copy_dir(&e.path(), &to.join(e.file_name()));
+        } else {
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
+fn shown(app: &mut App) -> usize {
+    let world = app.world_mut();
+    world.query::<&Exhibit>().iter(world).count()
+}
+
+fn act(app: &mut App, a: CuratorAction) {
+    app.world_mut().write_message(a);
+    app.update();
+    app.update();
+}
+
+#[test]
+fn a_file_read_published_removed_undone_and_hidden() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("hm-desk-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    copy_dir(&root.join("assets/collection"), &dir);
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, AssetPlugin::default()))
+        .init_asset::<Mesh>()
+        .init_asset::<StandardMaterial>()
+        .insert_resource(MuseumOptions {
+            collection: dir.clone(),
+            shot: None,
+            start_exhibit: None,
+            start_try_on: None,
+        });
+    museum_plugins(&mut app);
+    app.update();
+    let before = shown(&mut app);
+    assert!(before >= 2);
+
+    // A real garment from elsewhere: the MakeHuman shirt, in decimetres.
+    let shirt = root.join(
+        "../shared/data/garments/makehuman/fitted/male_casualsuit06__top__on_hm08_male_young.obj",
+    );
+    assert!(shirt.exists(), "REAL DATA MISSING: {}", shirt.display());
+    act(&mut app, CuratorAction::Read(shirt));
+    let start = Instant::now();
+    loop {
+        app.update();
+        if app.world().resource::<Desk>().examined.is_some() {
+            break;
+        }
+        assert!(start.elapsed() < Duration::from_secs(60));
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    {
+        let desk = app.world().resource::<Desk>();
+        let x = desk.examined.as_ref().unwrap().as_ref().unwrap();
+        println!("{:?}\n{:?}\n{:?}", x.report, x.patches, x.measurements);
+        assert!(x.report[0].contains("triangles"));
+        assert!(
+            x.report[1].contains("decimetres in the file"),
+            "{:?}",
+            x.report
+        );
+        let names: Vec<&str> = x
+            .patches
+            .as_ref()
+            .unwrap()
+            .iter()
+            .map(|p| p.0.as_str())
+            .collect();
+        assert!(
+            names.contains(&"sleeve_left") && names.contains(&"back"),
+            "{names:?}"
+        );
+        assert!(x.measurements.chest_girth_m > 0.8 && x.measurements.chest_girth_m < 1.6);
+    }
+    let record = Record {
+        id: "shirt-from-makehuman".into(),
+        title: Text::new("衬衫", "A shirt"),
+        description: Text::new("", ""),
+        accession: "T-1".into(),
+        date: "2026".into(),
+        region: Text::new("", ""),
+        provenance: "MakeHuman (CC0)".into(),
+        credits: "".into(),
+        category: "garment".into(),
+        style: None,
+        mannequin: None,
+        measurements: Default::default(),
+        hidden: false,
+    };
+    act(&mut app, CuratorAction::Publish(Box::new(record)));
+    assert_eq!(
+        shown(&mut app),
+        before + 1,
+        "{:?}",
+        app.world().resource::<Desk>().notice
+    );
+    assert!(dir.join("shirt-from-makehuman/garment.glb").exists());
+
+    act(
+        &mut app,
+        CuratorAction::Remove {
+            id: "shirt-from-makehuman".into(),
+        },
+    );
+    assert_eq!(shown(&mut app), before);
+    act(&mut app, CuratorAction::Undo);
+    assert_eq!(shown(&mut app), before + 1);
+
+    let first = app.world().resource::<Desk>().listing[0].0.clone();
+    act(
+        &mut app,
+        CuratorAction::SetHidden {
+            id: first.clone(),
+            hidden: true,
+        },
+    );
+    assert_eq!(shown(&mut app), before);
+    assert!(
+        app.world()
+            .resource::<Desk>()
+            .listing
+            .iter()
+            .any(|l| l.0 == first && l.2)
+    );
+    act(&mut app, CuratorAction::Undo);
+    assert_eq!(shown(&mut app), before + 1);
+    // Nothing left to undo: said, nothing changes.
+    act(&mut app, CuratorAction::Undo);
+    assert_eq!(
+        app.world().resource::<Desk>().notice.as_deref(),
+        Some("nothing to undo")
+    );
+    // Publishing an unreadable file's record is refused in words.
+    act(&mut app, CuratorAction::Read(dir.join("missing.obj")));
+    for _ in 0..200 {
+        app.update();
+        if app.world().resource::<Desk>().examined.is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let desk = app.world().resource::<Desk>();
+    assert!(
+        matches!(&desk.examined, Some(Err(why)) if why.contains("could not be read")),
+        "{:?}",
+        desk.examined.as_ref().map(|e| e.as_ref().err())
+    );
+}
