@@ -40,6 +40,31 @@ pub fn map_chunks<T: Sync, R: Send>(items: &[T], f: impl Fn(&[T]) -> Vec<R> + Sy
     })
 }
 
+/// As [`map_chunks`], each chunk handed over mutably (per-item state kept between calls), and
+/// a thread started only for every `per_thread` items (cheap items want many per thread).
+pub fn map_chunks_mut<T: Send, R: Send>(
+    items: &mut [T],
+    per_thread: usize,
+    f: impl Fn(&mut [T]) -> Vec<R> + Sync,
+) -> Vec<R> {
+    let n = threads().min(items.len() / per_thread.max(1)).max(1);
+    if n == 1 {
+        return f(items);
+    }
+    let size = items.len().div_ceil(n);
+    std::thread::scope(|s| {
+        let mut chunks = items.chunks_mut(size);
+        let first = chunks.next().expect("non-empty");
+        let f = &f;
+        let handles: Vec<_> = chunks.map(|c| s.spawn(move || f(c))).collect();
+        let mut out = f(first);
+        for h in handles {
+            out.extend(h.join().expect("a worker thread panicked"));
+        }
+        out
+    })
+}
+
 #[cfg(test)]
 mod tests {
     #[test]

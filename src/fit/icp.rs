@@ -86,6 +86,39 @@ pub struct Icp {
     done: usize,
     /// Each source point's partner at the last pairing (`u32::MAX`: none), the next search's hint.
     partners: Vec<u32>,
+    /// Each source point's nearest target points, kept while they still answer exactly.
+    tracks: Vec<Track>,
+}
+
+/// Candidates per source point: the K nearest target points to where the point was (`at`),
+/// all of them within `reach`. While the point has moved by δ and its best candidate is at
+/// distance d with d + δ < reach, every target point nearer than d lay within reach of `at`, so
+/// it is a candidate: the best candidate is the exact nearest point, with no tree search.
+#[derive(Clone, Copy)]
+struct Track {
+    at: Vec3,
+    /// Where the point was at the last iteration, and its partner there.
+    last: Vec3,
+    partner: u32,
+    reach: f32,
+    n: u8,
+    ids: [u32; TRACK_K],
+}
+
+const TRACK_K: usize = 12;
+/// A point that moved less than this (m) in its last iteration is likely to stay near: its
+/// candidates are worth a k-nearest search. Faster movers get a plain nearest search.
+const SETTLING: f32 = 0.002;
+
+impl Track {
+    const EMPTY: Track = Track {
+        at: Vec3::ZERO,
+        last: Vec3::INFINITY,
+        partner: u32::MAX,
+        reach: 0.0,
+        n: 0,
+        ids: [0; TRACK_K],
+    };
 }
 
 impl Icp {
@@ -115,6 +148,7 @@ impl Icp {
             transform: Rigid::IDENTITY,
             done: 0,
             partners: vec![u32::MAX; source.len()],
+            tracks: vec![Track::EMPTY; source.len()],
         })
     }
 
@@ -147,10 +181,68 @@ impl Icp {
         (pairs, partners)
     }
 
+    /// As [`Icp::pairs`], answered from each point's candidates where they are still exact
+    /// (the usual case once ICP has begun to converge), by a k-nearest search where not.
+    fn tracked_pairs(&mut self) -> Vec<(Vec3, u32, f32)> {
+        let (tree, transform, max) = (&self.tree, self.transform, self.params.max_distance);
+        let mut work: Vec<(Vec3, &mut Track)> = self
+            .source
+            .iter()
+            .copied()
+            .zip(self.tracks.iter_mut())
+            .collect();
+        // Tracked points cost a few distances each: threads pay only for large clouds.
+        let found = crate::par::map_chunks_mut(&mut work, 8192, |chunk| {
+            let mut knn = Vec::with_capacity(TRACK_K);
+            chunk
+                .iter_mut()
+                .map(|(p, track)| {
+                    let m = transform.apply(*p);
+                    let moved = m.distance(track.at);
+                    let best = track.ids[..track.n as usize]
+                        .iter()
+                        .map(|&i| (i, tree.point(i).distance_squared(m)))
+                        .min_by(|a, b| a.1.total_cmp(&b.1));
+                    let exact = best.filter(|b| b.1.sqrt() + moved < track.reach);
+                    let (i, d2) = match exact {
+                        Some(b) => b,
+                        None if m.distance(track.last) >= SETTLING => {
+                            track.n = 0;
+                            let hint = (track.partner != u32::MAX).then_some(track.partner);
+                            tree.nearest_from(m, f32::INFINITY, hint)
+                                .unwrap_or((u32::MAX, f32::INFINITY))
+                        }
+                        None => {
+                            tree.nearest_k(m, TRACK_K, &mut knn);
+                            track.at = m;
+                            track.n = knn.len() as u8;
+                            for (slot, e) in track.ids.iter_mut().zip(&knn) {
+                                *slot = e.0;
+                            }
+                            // Fewer points than K: every point is a candidate.
+                            track.reach = if knn.len() < TRACK_K {
+                                f32::INFINITY
+                            } else {
+                                knn[TRACK_K - 1].1.sqrt()
+                            };
+                            knn.first().copied().unwrap_or((u32::MAX, f32::INFINITY))
+                        }
+                    };
+                    track.last = m;
+                    track.partner = i;
+                    (m, i, d2)
+                })
+                .collect::<Vec<_>>()
+        });
+        found
+            .into_iter()
+            .filter(|f| f.1 != u32::MAX && f.2 <= max * max)
+            .collect()
+    }
+
     /// One iteration: pair, solve, move.
     fn iterate(&mut self) {
-        let (pairs, partners) = self.pairs();
-        self.partners = partners;
+        let pairs = self.tracked_pairs();
         if pairs.len() < 3 {
             return;
         }
@@ -432,6 +524,40 @@ mod tests {
         };
         assert_eq!(steps, 20);
         assert_eq!(whole.transform, stepped.transform);
+    }
+
+    /// The candidates kept per point answer exactly what a full search answers, as the source
+    /// moves by steps large and small.
+    #[test]
+    fn tracked_pairs_are_the_nearest_points() {
+        let (target, normals) = surface();
+        let source: Vec<Vec3> = target
+            .iter()
+            .step_by(3)
+            .map(|&p| p + Vec3::Y * 0.01)
+            .collect();
+        let params = IcpParams {
+            method: Method::PointToPlane,
+            max_distance: 0.05,
+            iterations: 1,
+        };
+        let mut icp = Icp::new(&source, &target, &normals, params).unwrap();
+        let mut angle = 0.0;
+        for step in 0..40 {
+            // Big moves first, then ever smaller ones, as ICP converges.
+            angle += 0.05 / (1.0 + step as f64);
+            icp.transform = Rigid {
+                rotation: DMat3::from_rotation_y(angle),
+                translation: DVec3::new(0.002 * angle, 0.0, -0.001 * angle),
+            };
+            let tracked = icp.tracked_pairs();
+            let (full, _) = icp.pairs();
+            assert_eq!(tracked.len(), full.len(), "step {step}");
+            for (a, b) in tracked.iter().zip(&full) {
+                assert_eq!(a.1, b.1, "step {step}");
+                assert_eq!(a.2, b.2);
+            }
+        }
     }
 
     /// Horn's closed form is exact for exact pairs.

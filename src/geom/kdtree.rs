@@ -80,6 +80,63 @@ impl KdTree {
         (best.0 != u32::MAX).then_some(best)
     }
 
+    /// The `k` nearest points to `q` (index, squared distance), nearest first, into `out`.
+    /// Every point nearer than the last one returned is among them.
+    pub fn nearest_k(&self, q: Vec3, k: usize, out: &mut Vec<(u32, f32)>) {
+        out.clear();
+        if self.nodes.is_empty() || k == 0 {
+            return;
+        }
+        self.search_k(0, q, &mut [0.0; 3], 0.0, k, out);
+    }
+
+    fn search_k(
+        &self,
+        n: u32,
+        q: Vec3,
+        off: &mut [f32; 3],
+        cell2: f32,
+        k: usize,
+        out: &mut Vec<(u32, f32)>,
+    ) {
+        let node = self.nodes[n as usize];
+        let bound = |out: &Vec<(u32, f32)>| {
+            if out.len() < k {
+                f32::INFINITY
+            } else {
+                out[k - 1].1
+            }
+        };
+        if node.axis == 3 {
+            let (lo, hi) = (node.lo as usize, node.hi as usize);
+            for (i, p) in self.sorted[lo..hi].iter().enumerate() {
+                let d2 = p.distance_squared(q);
+                if d2 < bound(out) {
+                    // Insertion into the short sorted list.
+                    let at = out.partition_point(|e| e.1 <= d2);
+                    out.insert(at, (self.ids[lo + i], d2));
+                    out.truncate(k);
+                }
+            }
+            return;
+        }
+        let a = node.axis as usize;
+        let diff = q[a] - node.split;
+        let (near, far) = if diff < 0.0 {
+            (node.lo, node.hi)
+        } else {
+            (node.hi, node.lo)
+        };
+        self.search_k(near, q, off, cell2, k, out);
+        let old = off[a];
+        let far2 = cell2 - old * old + diff * diff;
+        if far2 < bound(out) {
+            off[a] = diff;
+            self.search_k(far, q, off, far2, k, out);
+            off[a] = old;
+        }
+    }
+
     fn search(&self, n: u32, q: Vec3, off: &mut [f32; 3], cell2: f32, best: &mut (u32, f32)) {
         let node = self.nodes[n as usize];
         if node.axis == 3 {
@@ -187,6 +244,16 @@ mod tests {
                 let hl = tree.nearest_from(q, 0.02, Some(hint));
                 assert_eq!(hl.map(|h| h.1), limited.map(|l| l.1));
             }
+        }
+        // k nearest against brute force.
+        let mut out = Vec::new();
+        for _ in 0..100 {
+            let q = Vec3::new(rnd(), rnd(), rnd());
+            tree.nearest_k(q, 10, &mut out);
+            let mut all: Vec<f32> = pts.iter().map(|p| p.distance_squared(q)).collect();
+            all.sort_by(f32::total_cmp);
+            let got: Vec<f32> = out.iter().map(|e| e.1).collect();
+            assert_eq!(got, all[..10].to_vec());
         }
         // Duplicates and a cloud smaller than a leaf.
         let dup = vec![Vec3::ONE; 40];
