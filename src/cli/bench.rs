@@ -251,12 +251,7 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
                 continue;
             }
             let bvh = Bvh::new(&body);
-            let (times, d) = time(|| {
-                queries
-                    .iter()
-                    .map(|&q| bvh.closest(q).map_or(f32::INFINITY, |c| c.2))
-                    .collect::<Vec<f32>>()
-            });
+            let (times, d) = time(|| bvh.distances(queries));
             let mut summary = stats(&d);
             summary.as_object_mut().map(|o| o.remove("inside_count"));
             println!(

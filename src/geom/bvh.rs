@@ -173,17 +173,32 @@ fn build(mesh: &TriMesh, centres: &[Vec3], order: &mut [u32], start: usize, node
     build(mesh, centres, right, start + mid, nodes);
 }
 
-/// Signed distances from `queries` to a closed `mesh`: negative inside (by ray parity).
+/// Signed distances from `queries` to a closed `mesh`: negative inside (by ray parity), the
+/// queries shared among the cores.
 pub fn signed_distances(mesh: &TriMesh, queries: &[Vec3]) -> Vec<f32> {
     let bvh = Bvh::new(mesh);
     let inside = InsideTest::new(mesh);
-    queries
-        .iter()
-        .map(|&q| {
-            let d = bvh.closest(q).map_or(f32::INFINITY, |c| c.2);
-            if inside.is_inside(q) { -d } else { d }
+    crate::par::map_chunks(queries, |chunk| {
+        chunk
+            .iter()
+            .map(|&q| {
+                let d = bvh.closest(q).map_or(f32::INFINITY, |c| c.2);
+                if inside.is_inside(q) { -d } else { d }
+            })
+            .collect()
+    })
+}
+
+impl Bvh {
+    /// Unsigned distances from every query to the mesh, the queries shared among the cores.
+    pub fn distances(&self, queries: &[Vec3]) -> Vec<f32> {
+        crate::par::map_chunks(queries, |chunk| {
+            chunk
+                .iter()
+                .map(|&q| self.closest(q).map_or(f32::INFINITY, |c| c.2))
+                .collect()
         })
-        .collect()
+    }
 }
 
 #[cfg(test)]
