@@ -11,6 +11,7 @@ pub mod fit;
 pub mod garment;
 pub mod geom;
 pub mod job;
+pub mod kiosk;
 pub mod par;
 pub mod picture;
 pub mod scan;

@@ -7,6 +7,7 @@ pub mod convert;
 pub mod curator;
 pub mod exhibits;
 mod hall;
+pub mod kiosk;
 mod labels;
 mod shot;
 pub mod try_on;
@@ -27,6 +28,8 @@ pub struct MuseumOptions {
     /// Start at the first try-on booth, dressing this exhibit (its id) on a size M avatar with
     /// the gap map on (the `try-on` view of `shot`).
     pub start_try_on: Option<String>,
+    /// Kiosk mode, with the curator PIN's lock: full screen, the desk locked, the attract loop.
+    pub kiosk: Option<crate::kiosk::PinLock>,
 }
 
 impl Default for MuseumOptions {
@@ -36,6 +39,7 @@ impl Default for MuseumOptions {
             shot: None,
             start_exhibit: None,
             start_try_on: None,
+            kiosk: None,
         }
     }
 }
@@ -62,6 +66,8 @@ pub fn museum_plugins(app: &mut App) {
     exhibits::plugin(app);
     try_on::plugin(app);
     curator::plugin(app);
+    app.init_resource::<camera::CameraMode>();
+    kiosk::plugin(app);
 }
 
 /// Runs the museum until its window closes (or, with a shot request, until the picture is saved).
@@ -75,6 +81,13 @@ pub fn run(options: MuseumOptions) {
         primary_window: Some(Window {
             title: "Hakka Cardigan Museum · 客家大襟衫博物馆".into(),
             resolution: WindowResolution::new(w, h),
+            mode: if options.kiosk.is_some() && options.shot.is_none() {
+                bevy::window::WindowMode::BorderlessFullscreen(
+                    bevy::window::MonitorSelection::Primary,
+                )
+            } else {
+                bevy::window::WindowMode::Windowed
+            },
             ..default()
         }),
         ..default()

@@ -62,3 +62,29 @@ pub fn write_atomic(path: &Path, data: &[u8]) -> Result<(), CliError> {
     std::fs::write(&tmp, data).map_err(io_err)?;
     std::fs::rename(&tmp, path).map_err(io_err)
 }
+
+/// The kiosk settings file: `$HAKKA_KIOSK_CONFIG`, else `$XDG_CONFIG_HOME/hakka-museum/kiosk.json`,
+/// else `~/.config/hakka-museum/kiosk.json`.
+pub fn kiosk_config() -> PathBuf {
+    if let Some(p) = std::env::var_os("HAKKA_KIOSK_CONFIG") {
+        return PathBuf::from(p);
+    }
+    let base = std::env::var_os("XDG_CONFIG_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config")))
+        .unwrap_or_else(|| PathBuf::from("."));
+    base.join("hakka-museum/kiosk.json")
+}
+
+/// 16 bytes from the system's randomness (a salt).
+pub fn random_salt() -> [u8; 16] {
+    use std::io::Read;
+    let mut salt = [0u8; 16];
+    let got = std::fs::File::open("/dev/urandom").and_then(|mut f| f.read_exact(&mut salt));
+    if got.is_err() {
+        // No /dev/urandom: the clock and the process id, hashed, are unique enough for a salt.
+        let seed = format!("{:?}{}", std::time::SystemTime::now(), std::process::id());
+        salt.copy_from_slice(&blake3::hash(seed.as_bytes()).as_bytes()[..16]);
+    }
+    salt
+}

@@ -23,6 +23,10 @@ pub struct Cli {
     /// The collection folder the museum shows (default: the built-in assets/collection).
     #[arg(long, global = true)]
     pub collection: Option<PathBuf>,
+    /// Public display: full screen, the curator's desk locked behind the PIN (see kiosk-pin),
+    /// and after 60 s without a visitor the guided tour plays and the booths are cleared.
+    #[arg(long)]
+    pub kiosk: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -33,6 +37,13 @@ pub enum Command {
     /// List, import or remove the collection's exhibits.
     #[command(subcommand)]
     Collection(collection::CollectionCommand),
+    /// Set the kiosk's curator PIN (4–12 digits, read from standard input); only its salted
+    /// hash is written, to the kiosk settings file.
+    KioskPin {
+        /// The settings file (default: ~/.config/hakka-museum/kiosk.json).
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
     /// Print a mesh file's validation report.
     Info {
         file: PathBuf,
@@ -199,7 +210,22 @@ pub fn parse_units(s: &Option<String>) -> Result<Option<Units>, CliError> {
 pub fn run(cli: Cli) -> Result<(), CliError> {
     let collection = files::collection_dir(cli.collection.as_deref());
     match cli.command {
-        None => run_museum(collection),
+        None => run_museum(collection, cli.kiosk),
+        Some(Command::KioskPin { config }) => {
+            let path = config.unwrap_or_else(files::kiosk_config);
+            let mut line = String::new();
+            std::io::stdin()
+                .read_line(&mut line)
+                .map_err(|e| CliError::Message(format!("the PIN could not be read: {e}")))?;
+            let lock = hakka_museum::kiosk::PinLock::new(&line, files::random_salt())
+                .map_err(|e| CliError::Message(e.to_string()))?;
+            files::write_atomic(&path, lock.to_json().as_bytes())?;
+            eprintln!(
+                "the curator PIN is set ({} holds only its hash)",
+                path.display()
+            );
+            Ok(())
+        }
         Some(Command::Generate(g)) => generate::run(g),
         Some(Command::Collection(c)) => collection::run(c, Some(collection.as_path())),
         Some(Command::Info { file, json, units }) => {
@@ -636,16 +662,34 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
 }
 
 #[cfg(feature = "app")]
-fn run_museum(collection: PathBuf) -> Result<(), CliError> {
+fn run_museum(collection: PathBuf, kiosk: bool) -> Result<(), CliError> {
+    let pin = if kiosk {
+        let path = files::kiosk_config();
+        match std::fs::read_to_string(&path) {
+            Ok(text) => Some(
+                hakka_museum::kiosk::PinLock::from_json(&text)
+                    .map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?,
+            ),
+            Err(_) => {
+                return Err(CliError::Message(format!(
+                    "kiosk mode needs a curator PIN: run `hakka-museum kiosk-pin` first (it writes {})",
+                    path.display()
+                )));
+            }
+        }
+    } else {
+        None
+    };
     hakka_museum::app::run(hakka_museum::app::MuseumOptions {
         collection,
+        kiosk: pin,
         ..Default::default()
     });
     Ok(())
 }
 
 #[cfg(not(feature = "app"))]
-fn run_museum(_collection: PathBuf) -> Result<(), CliError> {
+fn run_museum(_collection: PathBuf, _kiosk: bool) -> Result<(), CliError> {
     Err(CliError::Message("this build has no museum app (built without the 'app' feature); see --help for the commands".into()))
 }
 
@@ -714,6 +758,7 @@ fn run_shot(
         }),
         start_exhibit,
         start_try_on,
+        kiosk: None,
     };
     hakka_museum::app::run(opts);
     if !out.exists() {

@@ -48,6 +48,7 @@ fn a_file_read_published_removed_undone_and_hidden() {
             shot: None,
             start_exhibit: None,
             start_try_on: None,
+            kiosk: None,
         });
     museum_plugins(&mut app);
     app.update();

@@ -15,6 +15,7 @@ fn headless(collection: &Path) -> App {
             shot: None,
             start_exhibit: None,
             start_try_on: None,
+            kiosk: None,
         });
     museum_plugins(&mut app);
     app

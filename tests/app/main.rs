@@ -3,5 +3,6 @@
 
 mod curator;
 mod exhibits;
+mod kiosk;
 mod shot;
 mod try_on;

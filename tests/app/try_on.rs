@@ -20,6 +20,7 @@ fn headless() -> App {
             shot: None,
             start_exhibit: None,
             start_try_on: None,
+            kiosk: None,
         });
     museum_plugins(&mut app);
     app

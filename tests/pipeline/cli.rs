@@ -453,3 +453,48 @@ fn scan_a_cardigan_record_it_and_fuse_the_recording() {
         "{msg}"
     );
 }
+
+/// The kiosk PIN: read from standard input, only its salted hash written; a malformed PIN and
+/// kiosk mode without a PIN are refused in one line.
+#[test]
+fn the_kiosk_pin_is_kept_only_as_a_hash() {
+    use std::io::Write;
+    let config = tmp("kiosk/kiosk.json");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hakka-museum"))
+        .args(["kiosk-pin", "--config", config.to_str().unwrap()])
+        .stdin(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(b"80512\n").unwrap();
+    assert!(child.wait_with_output().unwrap().status.success());
+    let text = std::fs::read_to_string(&config).unwrap();
+    assert!(!text.contains("80512"));
+    let lock = hakka_museum::kiosk::PinLock::from_json(&text).unwrap();
+    assert!(lock.opens("80512") && !lock.opens("80513"));
+
+    let mut bad = Command::new(env!("CARGO_BIN_EXE_hakka-museum"))
+        .args(["kiosk-pin", "--config", config.to_str().unwrap()])
+        .stdin(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    bad.stdin.take().unwrap().write_all(b"12ab\n").unwrap();
+    let out = bad.wait_with_output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("4 to 12 digits"));
+    // The earlier PIN is untouched.
+    assert_eq!(std::fs::read_to_string(&config).unwrap(), text);
+
+    let none = Command::new(env!("CARGO_BIN_EXE_hakka-museum"))
+        .arg("--kiosk")
+        .env("HAKKA_KIOSK_CONFIG", tmp("kiosk/missing.json"))
+        .output()
+        .unwrap();
+    assert!(!none.status.success());
+    let msg = String::from_utf8_lossy(&none.stderr);
+    assert!(
+        msg.contains("kiosk-pin") || msg.contains("no museum app"),
+        "{msg}"
+    );
+}

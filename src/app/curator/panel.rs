@@ -56,13 +56,40 @@ impl Form {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn draw_desk(
     mut contexts: EguiContexts,
     mut form: ResMut<Form>,
     desk: Res<Desk>,
     mut actions: MessageWriter<CuratorAction>,
+    options: Res<crate::app::MuseumOptions>,
+    mut lock: ResMut<crate::app::kiosk::CuratorLock>,
+    mut pin: Local<(String, bool)>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
+    if !lock.open(&options) {
+        // Kiosk mode: a small lock, nothing of the desk until the PIN is given.
+        egui::Window::new("策展 · Curator")
+            .anchor(egui::Align2::RIGHT_BOTTOM, [-12.0, -40.0])
+            .default_open(false)
+            .resizable(false)
+            .show(ctx, |ui| {
+                ui.label("PIN:");
+                let field = ui.add(egui::TextEdit::singleline(&mut pin.0).password(true));
+                let go = ui.button("开锁 Unlock").clicked()
+                    || (field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)));
+                if go {
+                    let ok = options.kiosk.as_ref().is_some_and(|l| l.opens(&pin.0));
+                    lock.unlocked = ok;
+                    pin.1 = !ok;
+                    pin.0.clear();
+                }
+                if pin.1 {
+                    ui.colored_label(egui::Color32::from_rgb(160, 30, 20), "wrong PIN");
+                }
+            });
+        return Ok(());
+    }
     egui::Window::new("策展台 · Curator's desk")
         .anchor(egui::Align2::RIGHT_BOTTOM, [-12.0, -40.0])
         .default_width(380.0)

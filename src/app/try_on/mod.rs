@@ -25,7 +25,7 @@ pub(super) fn plugin(app: &mut App) {
         .add_systems(Startup, (spawn_booths, start_demo).chain())
         .add_systems(
             Update,
-            (start_dressing, follow_dressing, turn_avatars)
+            (clear_booths, start_dressing, follow_dressing, turn_avatars)
                 .chain()
                 .in_set(super::MuseumSystems::Move),
         );
@@ -216,6 +216,35 @@ fn exhibit_garment(options: &MuseumOptions, id: &str) -> Result<TriMesh, String>
         return Ok(mesh);
     }
     Ok(mesh.submesh(&faces))
+}
+
+/// When the visitors have gone (the kiosk's attract loop), every booth is emptied.
+fn clear_booths(
+    mut commands: Commands,
+    mut reset: MessageReader<super::kiosk::ResetVisitors>,
+    mut booths: Query<(Entity, &mut BoothState, Option<&Children>)>,
+    shown: Query<(), Or<(With<AvatarMesh>, With<GarmentMesh>)>>,
+) {
+    if reset.read().count() == 0 {
+        return;
+    }
+    for (e, mut state, children) in &mut booths {
+        for c in children.into_iter().flatten() {
+            if shown.contains(*c) {
+                commands.entity(*c).despawn();
+            }
+        }
+        commands.entity(e).remove::<(
+            Dressing,
+            Analysed,
+            SizeChecked,
+            Positioned,
+            Sewn,
+            Recovered,
+            Dressed,
+        )>();
+        *state = BoothState::default();
+    }
 }
 
 /// Starts (or restarts) a booth's job for each request.
