@@ -9,6 +9,7 @@ pub mod exhibits;
 mod hall;
 pub mod kiosk;
 mod labels;
+pub mod scanner;
 mod shot;
 pub mod try_on;
 
@@ -66,6 +67,7 @@ pub fn museum_plugins(app: &mut App) {
     exhibits::plugin(app);
     try_on::plugin(app);
     curator::plugin(app);
+    scanner::plugin(app);
     app.init_resource::<camera::CameraMode>();
     kiosk::plugin(app);
 }
@@ -101,6 +103,7 @@ pub fn run(options: MuseumOptions) {
     labels::plugin(&mut app);
     try_on::panel_plugin(&mut app);
     curator::panel_plugin(&mut app);
+    scanner::panel_plugin(&mut app);
     if options.shot.is_some() {
         shot::plugin(&mut app);
     }

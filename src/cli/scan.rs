@@ -20,7 +20,7 @@ pub struct ScanArgs {
     pub json: bool,
 }
 
-fn reader(root: PathBuf) -> Box<dyn Fn(&str) -> Result<Vec<u8>, String>> {
+fn reader(root: PathBuf) -> Box<dyn Fn(&str) -> Result<Vec<u8>, String> + Send> {
     Box::new(move |name: &str| std::fs::read(root.join(name)).map_err(|e| e.to_string()))
 }
 

@@ -221,7 +221,7 @@ pub struct ScanJob {
     done: bool,
     buf: Vec<f32>,
     /// Called with each frame as captured (e.g. to record it to disk).
-    pub on_frame: Option<Box<dyn FnMut(&Captured)>>,
+    pub on_frame: Option<Box<dyn FnMut(&Captured) + Send>>,
 }
 
 impl ScanJob {

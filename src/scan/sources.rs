@@ -30,14 +30,14 @@ pub struct Captured {
     pub name: String,
 }
 
-pub trait FrameSource {
+pub trait FrameSource: Send {
     /// The next frame, `None` at the end.
     fn next_frame(&mut self) -> Option<Result<Captured, SourceError>>;
     /// Frames still to come, if known.
     fn remaining(&self) -> Option<usize>;
 }
 
-type Reader = Box<dyn Fn(&str) -> Result<Vec<u8>, String>>;
+type Reader = Box<dyn Fn(&str) -> Result<Vec<u8>, String> + Send>;
 
 /// TUM RGB-D: `depth.txt` lines `timestamp filename`, `#` comments; depth 5000 per metre.
 pub struct TumSource {

@@ -4,5 +4,6 @@
 mod curator;
 mod exhibits;
 mod kiosk;
+mod scanner;
 mod shot;
 mod try_on;

@@ -1,0 +1,292 @@
+//! The scanner desk: a turntable in the hall where a curator scans a garment — a collection
+//! cardigan on the simulated rig (no hardware needed) or a recorded sequence — and watches the
+//! coarse cloud grow frame by frame while the table turns (seed 000 Table 1's real-time mode),
+//! then the fused mesh on the table (its offline mode), and sends it to the curator's desk to be
+//! examined, described and published. The scan job (`scan::pipeline::ScanJob`) runs on its own
+//! thread (`job::Background`), a frame a unit.
+
+mod panel;
+
+use super::MuseumOptions;
+use super::convert::to_bevy_mesh;
+use super::curator::CuratorAction;
+use crate::geom::TriMesh;
+use crate::geom::io::{Format, ImportOptions, import};
+use crate::job::{Background, Progress, Update};
+use crate::scan::pipeline::{ScanError, ScanJob, ScanParams, ScanResult};
+use crate::scan::sim::{SimParams, SimRig, stand_on_table};
+use bevy::asset::RenderAssetUsages;
+use bevy::mesh::PrimitiveTopology;
+use bevy::prelude::*;
+use std::path::PathBuf;
+
+pub(super) fn plugin(app: &mut App) {
+    app.add_message::<ScannerAction>()
+        .init_resource::<ScannerDesk>()
+        .add_systems(Startup, spawn_turntable)
+        .add_systems(
+            Update,
+            (apply_actions, follow_scan)
+                .chain()
+                .in_set(super::MuseumSystems::Move),
+        );
+}
+
+pub(super) fn panel_plugin(app: &mut App) {
+    panel::plugin(app);
+}
+
+/// Where the scanner's turntable stands in the hall.
+pub const TURNTABLE_AT: Vec3 = Vec3::new(3.3, 0.0, 0.0);
+/// The table top's height (m).
+const TABLE_TOP: f32 = 0.25;
+
+#[derive(Message, Debug, Clone)]
+pub enum ScannerAction {
+    /// Scan a collection cardigan on the simulated turntable, in this many frames.
+    ScanExhibit { id: String, frames: usize },
+    /// Fuse a recording (Redwood layout: depth/*.png and trajectory.log).
+    ScanRecording { dir: PathBuf },
+    /// Hand the last scan to the curator's desk.
+    SendToDesk,
+}
+
+#[derive(Resource, Default)]
+pub struct ScannerDesk {
+    job: Option<Background<Result<ScanResult, ScanError>, Vec<Vec3>>>,
+    pub progress: Option<Progress>,
+    /// Points of the coarse cloud shown so far.
+    pub cloud_points: usize,
+    pub result: Option<Result<ScanResult, String>>,
+    pub notice: Option<String>,
+}
+
+impl ScannerDesk {
+    pub fn busy(&self) -> bool {
+        self.job.is_some()
+    }
+}
+
+/// The table, and the cloud and scan shown on it.
+#[derive(Component)]
+struct Turntable;
+#[derive(Component)]
+struct CloudView;
+#[derive(Component)]
+struct ScanView;
+
+fn spawn_turntable(
+    mut commands: Commands,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    commands
+        .spawn((
+            Name::new("scanner turntable"),
+            Turntable,
+            Transform::from_translation(TURNTABLE_AT),
+            Visibility::default(),
+        ))
+        .with_child((
+            Mesh3d(meshes.add(Cylinder::new(0.4, TABLE_TOP))),
+            MeshMaterial3d(materials.add(StandardMaterial {
+                base_color: Color::srgb(0.25, 0.25, 0.28),
+                metallic: 0.4,
+                perceptual_roughness: 0.4,
+                ..default()
+            })),
+            Transform::from_xyz(0.0, TABLE_TOP * 0.5, 0.0),
+        ));
+}
+
+/// The cardigan of an exhibit, alone.
+fn exhibit_cardigan(options: &MuseumOptions, id: &str) -> Result<TriMesh, String> {
+    if !crate::collection::manifest::valid_id(id) {
+        return Err(format!("“{id}” is not an exhibit of this collection"));
+    }
+    let bytes = std::fs::read(options.collection.join(id).join("garment.glb"))
+        .map_err(|e| format!("the cardigan of {id} could not be read ({e})"))?;
+    let (mesh, _) = import(&bytes, Format::Glb, &ImportOptions::default(), &|_| None)
+        .map_err(|e| format!("the cardigan of {id} could not be read: {e}"))?;
+    let faces: Vec<u32> = mesh
+        .groups
+        .iter()
+        .filter(|g| !matches!(g.name.as_str(), "body" | "mannequin"))
+        .flat_map(|g| g.faces.iter().copied())
+        .collect();
+    Ok(if faces.is_empty() {
+        mesh
+    } else {
+        mesh.submesh(&faces)
+    })
+}
+
+fn recording(dir: &std::path::Path) -> Result<Box<dyn crate::scan::sources::FrameSource>, String> {
+    let root = dir.to_path_buf();
+    let k = std::fs::read_to_string(dir.join("camera.json"))
+        .ok()
+        .and_then(|t| crate::scan::depth::Intrinsics::from_open3d_json(&t).ok())
+        .unwrap_or(crate::scan::depth::Intrinsics::PRIMESENSE);
+    let mut names: Vec<String> = std::fs::read_dir(dir.join("depth"))
+        .map_err(|e| format!("{}: no depth/ folder of frames ({e})", dir.display()))?
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".png"))
+        .map(|n| format!("depth/{n}"))
+        .collect();
+    names.sort();
+    let read =
+        Box::new(move |name: &str| std::fs::read(root.join(name)).map_err(|e| e.to_string()));
+    crate::scan::sources::RedwoodSource::new(read, names, k)
+        .map(|s| Box::new(s) as Box<dyn crate::scan::sources::FrameSource>)
+        .map_err(|e| e.to_string())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn apply_actions(
+    mut commands: Commands,
+    mut actions: MessageReader<ScannerAction>,
+    options: Res<MuseumOptions>,
+    mut desk: ResMut<ScannerDesk>,
+    shown: Query<Entity, Or<(With<CloudView>, With<ScanView>)>>,
+    mut curator: MessageWriter<CuratorAction>,
+) {
+    for a in actions.read() {
+        let (source, mut params): (Box<dyn crate::scan::sources::FrameSource>, ScanParams) = match a
+        {
+            ScannerAction::SendToDesk => {
+                match &desk.result {
+                    Some(Ok(r)) => {
+                        let path = std::env::temp_dir()
+                            .join(format!("hakka-scan-{}.glb", std::process::id()));
+                        let glb =
+                            crate::geom::io::export(&r.mesh, Format::Glb, [0.75, 0.72, 0.66, 1.0]);
+                        desk.notice = Some(match std::fs::write(&path, glb) {
+                            Ok(()) => {
+                                curator.write(CuratorAction::Read(path));
+                                "sent to the curator's desk".into()
+                            }
+                            Err(e) => format!("the scan could not be handed over: {e}"),
+                        });
+                    }
+                    _ => desk.notice = Some("scan something first".into()),
+                }
+                continue;
+            }
+            ScannerAction::ScanExhibit { id, frames } => match exhibit_cardigan(&options, id) {
+                Ok(m) => {
+                    let m = stand_on_table(&m);
+                    let mut sp = SimParams::aimed_at(&m);
+                    sp.frames = (*frames).clamp(4, 360);
+                    (Box::new(SimRig::new(&m, sp)), ScanParams::default())
+                }
+                Err(why) => {
+                    desk.result = Some(Err(why));
+                    continue;
+                }
+            },
+            ScannerAction::ScanRecording { dir } => match recording(dir) {
+                Ok(s) => (s, ScanParams::default()),
+                Err(why) => {
+                    desk.result = Some(Err(why));
+                    continue;
+                }
+            },
+        };
+        if matches!(a, ScannerAction::ScanRecording { .. }) {
+            // Recordings have no table to cut away.
+            if let Some(s) = params.segment.as_mut() {
+                s.above_table = None;
+            }
+        }
+        for e in &shown {
+            commands.entity(e).despawn();
+        }
+        desk.result = None;
+        desk.progress = None;
+        desk.cloud_points = 0;
+        desk.notice = None;
+        let job = ScanJob::new(source, params);
+        desk.job = Some(Background::start(job, |j: &ScanJob| {
+            // Every fourth point of the coarse cloud is plenty to watch it grow.
+            j.cloud().iter().step_by(4).copied().collect::<Vec<Vec3>>()
+        }));
+    }
+}
+
+fn follow_scan(
+    mut commands: Commands,
+    mut desk: ResMut<ScannerDesk>,
+    table: Query<Entity, With<Turntable>>,
+    clouds: Query<(Entity, &Mesh3d), With<CloudView>>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    let Some(job) = desk.job.as_ref() else {
+        return;
+    };
+    let updates = job.poll();
+    let Ok(table) = table.single() else {
+        return;
+    };
+    for u in updates {
+        match u {
+            Update::Working(p, cloud) => {
+                desk.progress = Some(p);
+                desk.cloud_points = cloud.len();
+                let mut m = Mesh::new(PrimitiveTopology::PointList, RenderAssetUsages::default());
+                m.insert_attribute(
+                    Mesh::ATTRIBUTE_POSITION,
+                    cloud.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+                );
+                match clouds.iter().next() {
+                    Some((_, h)) => {
+                        if let Some(mut old) = meshes.get_mut(&h.0) {
+                            *old = m;
+                        }
+                    }
+                    None => {
+                        let mesh = meshes.add(m);
+                        let mat = materials.add(StandardMaterial {
+                            base_color: Color::srgb(0.2, 0.9, 1.0),
+                            unlit: true,
+                            ..default()
+                        });
+                        commands.entity(table).with_child((
+                            CloudView,
+                            Mesh3d(mesh),
+                            MeshMaterial3d(mat),
+                            Transform::from_xyz(0.0, TABLE_TOP, 0.0),
+                        ));
+                    }
+                }
+            }
+            Update::Done(r) => {
+                desk.progress = None;
+                match r {
+                    Ok(res) => {
+                        for (e, _) in &clouds {
+                            commands.entity(e).despawn();
+                        }
+                        let mat = materials.add(StandardMaterial {
+                            base_color: Color::srgb(0.78, 0.74, 0.68),
+                            double_sided: true,
+                            cull_mode: None,
+                            ..default()
+                        });
+                        commands.entity(table).with_child((
+                            ScanView,
+                            Mesh3d(meshes.add(to_bevy_mesh(&res.mesh))),
+                            MeshMaterial3d(mat),
+                            Transform::from_xyz(0.0, TABLE_TOP, 0.0),
+                        ));
+                        desk.result = Some(Ok(res));
+                    }
+                    Err(e) => desk.result = Some(Err(e.to_string())),
+                }
+                desk.job = None;
+                return;
+            }
+        }
+    }
+}

@@ -1,0 +1,89 @@
+//! The scanner desk, headless: a collection cardigan scanned on the simulated turntable while
+//! the app runs, the live cloud growing frame by frame, the fused mesh on the table, then handed
+//! to the curator's desk, which examines it.
+
+use bevy::prelude::*;
+use hakka_museum::app::curator::Desk;
+use hakka_museum::app::scanner::{ScannerAction, ScannerDesk};
+use hakka_museum::app::{MuseumOptions, museum_plugins};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+#[test]
+fn a_cardigan_scanned_and_sent_to_the_curator() {
+    let collection = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection");
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, AssetPlugin::default()))
+        .init_asset::<Mesh>()
+        .init_asset::<StandardMaterial>()
+        .insert_resource(MuseumOptions {
+            collection: collection.clone(),
+            shot: None,
+            start_exhibit: None,
+            start_try_on: None,
+            kiosk: None,
+        });
+    museum_plugins(&mut app);
+    app.update();
+    let id = std::fs::read_dir(&collection)
+        .unwrap()
+        .flatten()
+        .next()
+        .unwrap()
+        .file_name()
+        .to_string_lossy()
+        .to_string();
+    app.world_mut()
+        .write_message(ScannerAction::ScanExhibit { id, frames: 12 });
+    let start = Instant::now();
+    let mut growth = Vec::new();
+    let mut slowest = Duration::ZERO;
+    loop {
+        let t = Instant::now();
+        app.update();
+        slowest = slowest.max(t.elapsed());
+        let desk = app.world().resource::<ScannerDesk>();
+        if growth.last() != Some(&desk.cloud_points) && desk.cloud_points > 0 {
+            growth.push(desk.cloud_points);
+        }
+        if let Some(r) = &desk.result {
+            let r = r.as_ref().expect("the scan succeeds");
+            println!(
+                "{} triangles, cloud grew {growth:?}, slowest frame {slowest:?}",
+                r.triangles
+            );
+            assert!(r.triangles > 5_000);
+            assert_eq!(r.frames.len(), 12);
+            break;
+        }
+        assert!(start.elapsed() < Duration::from_secs(120));
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(
+        growth.len() >= 3,
+        "the cloud grows frame by frame: {growth:?}"
+    );
+    assert!(growth.windows(2).all(|w| w[1] > w[0]));
+    assert!(slowest < Duration::from_millis(250), "{slowest:?}");
+    app.world_mut().write_message(ScannerAction::SendToDesk);
+    let start = Instant::now();
+    loop {
+        app.update();
+        if let Some(x) = &app.world().resource::<Desk>().examined {
+            let x = x.as_ref().expect("the desk reads the scan");
+            println!("{:?}", x.report);
+            assert!(x.report[0].contains("triangles"));
+            break;
+        }
+        assert!(start.elapsed() < Duration::from_secs(60));
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    // An unknown exhibit: said in words.
+    app.world_mut().write_message(ScannerAction::ScanExhibit {
+        id: "../../etc".into(),
+        frames: 12,
+    });
+    app.update();
+    let desk = app.world().resource::<ScannerDesk>();
+    assert!(matches!(&desk.result, Some(Err(why)) if why.contains("not an exhibit")));
+}
