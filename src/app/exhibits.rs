@@ -50,6 +50,11 @@ pub struct Exhibit {
     pub height: f32,
 }
 
+/// An exhibit's cardigan without its mannequin, in the exhibit's frame less the plinth (as the
+/// file has it), for the measuring tools.
+#[derive(Component, Debug, Clone)]
+pub struct ExhibitGarment(pub TriMesh);
+
 /// Exhibits that could not be shown, with the reason in words.
 #[derive(Resource, Default, Debug)]
 pub struct SkippedExhibits(pub Vec<(String, String)>);
@@ -155,6 +160,17 @@ fn spawn_exhibits(
         };
         let height = mesh.bounding_box().max.y;
         let parts = split_exhibit(&mesh, &ex.exhibit);
+        let cloth_faces: Vec<u32> = mesh
+            .groups
+            .iter()
+            .filter(|g| !matches!(g.name.as_str(), "body" | "mannequin"))
+            .flat_map(|g| g.faces.iter().copied())
+            .collect();
+        let garment = if cloth_faces.is_empty() {
+            mesh.clone()
+        } else {
+            mesh.submesh(&cloth_faces)
+        };
         commands
             .spawn((
                 Name::new(ex.exhibit.id.clone()),
@@ -163,6 +179,7 @@ fn spawn_exhibits(
                     slot,
                     height: height + PLINTH_HEIGHT,
                 },
+                ExhibitGarment(garment),
                 exhibit_transform(slot, shown.len()),
                 Visibility::default(),
             ))

@@ -9,6 +9,7 @@ pub mod exhibits;
 mod hall;
 pub mod kiosk;
 mod labels;
+mod measure_tools;
 pub mod scanner;
 mod shot;
 pub mod try_on;
@@ -104,6 +105,7 @@ pub fn run(options: MuseumOptions) {
     try_on::panel_plugin(&mut app);
     curator::panel_plugin(&mut app);
     scanner::panel_plugin(&mut app);
+    measure_tools::plugin(&mut app);
     if options.shot.is_some() {
         shot::plugin(&mut app);
     }

@@ -13,6 +13,7 @@ pub mod laplacian;
 pub mod marching;
 pub mod mesh;
 pub mod primitives;
+pub mod ray;
 pub mod sdf;
 pub mod slice;
 pub mod smooth;
