@@ -87,15 +87,30 @@ pub enum RenderError {
 /// Renders an SVG drawing (charts, pattern sheets) to PNG bytes at `scale` pixels per SVG unit,
 /// its text set in `CJK_FONT`.
 pub fn svg_to_png(svg: &str, scale: f32) -> Result<Vec<u8>, RenderError> {
-    render_svg(svg, |_, _| scale)
+    encode(render_svg(svg, |_, _| scale)?)
 }
 
 /// As `svg_to_png`, scaled so the longer side is `max_side` pixels (or less).
 pub fn svg_to_png_fit(svg: &str, max_side: f32) -> Result<Vec<u8>, RenderError> {
-    render_svg(svg, |w, h| (max_side / w.max(h)).min(4.0))
+    encode(render_svg(svg, |w, h| (max_side / w.max(h)).min(4.0))?)
 }
 
-fn render_svg(svg: &str, scale_for: impl Fn(f32, f32) -> f32) -> Result<Vec<u8>, RenderError> {
+/// As `svg_to_png_fit`, as (width, height, premultiplied RGBA pixels) for a texture.
+pub fn svg_to_rgba_fit(svg: &str, max_side: f32) -> Result<(u32, u32, Vec<u8>), RenderError> {
+    let p = render_svg(svg, |w, h| (max_side / w.max(h)).min(4.0))?;
+    Ok((p.width(), p.height(), p.take()))
+}
+
+fn encode(pixmap: resvg::tiny_skia::Pixmap) -> Result<Vec<u8>, RenderError> {
+    pixmap
+        .encode_png()
+        .map_err(|e| RenderError::Encode(e.to_string()))
+}
+
+fn render_svg(
+    svg: &str,
+    scale_for: impl Fn(f32, f32) -> f32,
+) -> Result<resvg::tiny_skia::Pixmap, RenderError> {
     let mut opt = resvg::usvg::Options {
         font_family: "Noto Sans CJK SC".into(),
         ..Default::default()
@@ -120,7 +135,5 @@ fn render_svg(svg: &str, scale_for: impl Fn(f32, f32) -> f32) -> Result<Vec<u8>,
         resvg::tiny_skia::Transform::from_scale(scale, scale),
         &mut pixmap.as_mut(),
     );
-    pixmap
-        .encode_png()
-        .map_err(|e| RenderError::Encode(e.to_string()))
+    Ok(pixmap)
 }

@@ -10,6 +10,7 @@ mod hall;
 pub mod kiosk;
 mod labels;
 mod measure_tools;
+mod pattern_view;
 pub mod scanner;
 mod shot;
 pub mod try_on;
@@ -106,6 +107,7 @@ pub fn run(options: MuseumOptions) {
     curator::panel_plugin(&mut app);
     scanner::panel_plugin(&mut app);
     measure_tools::plugin(&mut app);
+    pattern_view::plugin(&mut app);
     if options.shot.is_some() {
         shot::plugin(&mut app);
     }
