@@ -101,6 +101,8 @@ pub struct ScanResult {
     pub cloud: Vec<Vec3>,
     pub frames: Vec<FrameReport>,
     pub blocks: usize,
+    /// Points in the coarse cloud.
+    pub points: usize,
     pub triangles: usize,
     pub vertices: usize,
     pub watertight: bool,
@@ -112,8 +114,12 @@ pub struct Timings {
     pub filter: f64,
     pub segment: f64,
     pub register: f64,
-    pub fuse: f64,
+    /// Fusion of every frame into the volume.
+    pub fusion: f64,
     pub mesh: f64,
+    /// The median frame's processing (filter, segment, back-project, register, fuse).
+    pub per_frame_median: f64,
+    pub total: f64,
 }
 
 /// Keeps only the object's pixels (others set to 0); returns how many are kept. Seed 002's
@@ -218,6 +224,7 @@ pub struct ScanJob {
     model: (Vec<Vec3>, Vec<Vec3>),
     reports: Vec<FrameReport>,
     timings: Timings,
+    frame_ms: Vec<f64>,
     done: bool,
     buf: Vec<f32>,
     /// Called with each frame as captured (e.g. to record it to disk).
@@ -233,6 +240,7 @@ impl ScanJob {
             model: (Vec::new(), Vec::new()),
             reports: Vec::new(),
             timings: Timings::default(),
+            frame_ms: Vec::new(),
             done: false,
             buf: Vec::new(),
             on_frame: None,
@@ -245,6 +253,13 @@ impl ScanJob {
     }
 
     fn frame(&mut self, c: Captured) -> Result<(), ScanError> {
+        let start = std::time::Instant::now();
+        let r = self.frame_inner(c);
+        self.frame_ms.push(ms(start));
+        r
+    }
+
+    fn frame_inner(&mut self, c: Captured) -> Result<(), ScanError> {
         let f: &DepthFrame = &c.frame;
         let k = f.intrinsics;
         // A source without poses (a single TUM frame) is fused where its first frame stands.
@@ -347,7 +362,7 @@ impl ScanJob {
             },
             &pose,
         );
-        self.timings.fuse += ms(t);
+        self.timings.fusion += ms(t);
         self.reports.push(report);
         Ok(())
     }
@@ -369,7 +384,15 @@ impl ScanJob {
             cloud: self.model.0.clone(),
             frames: self.reports.clone(),
             blocks: self.volume.block_count(),
-            timings_ms: self.timings.clone(),
+            points: self.model.0.len(),
+            timings_ms: {
+                let mut t = self.timings.clone();
+                let mut f = self.frame_ms.clone();
+                f.sort_by(f64::total_cmp);
+                t.per_frame_median = f.get(f.len() / 2).copied().unwrap_or(0.0);
+                t.total = self.frame_ms.iter().sum::<f64>() + t.mesh;
+                t
+            },
         })
     }
 }

@@ -234,6 +234,18 @@ mod fusion {
         let mut sorted = d.clone();
         sorted.sort_by(f32::total_cmp);
         let p95 = sorted[sorted.len() * 95 / 100];
+        // Truth to scan: the body's vertices the camera could see (above the feet, which stand
+        // on the table) against the scan.
+        let scan_bvh = Bvh::new(&r.mesh);
+        let back: Vec<f32> = body
+            .positions
+            .iter()
+            .filter(|p| p.y > 0.05)
+            .map(|&p| scan_bvh.closest(p).map(|c| c.2).unwrap_or(f32::MAX))
+            .collect();
+        let back_mean = back.iter().sum::<f32>() / back.len() as f32;
+        println!("truth to scan: mean {:.2} mm", back_mean * 1e3);
+        assert!(back_mean < 0.005, "truth to scan {back_mean}");
         println!(
             "body: {} triangles, mean distance {:.2} mm, p95 {:.2} mm, {:?}",
             r.triangles,
@@ -241,7 +253,7 @@ mod fusion {
             p95 * 1e3,
             r.timings_ms
         );
-        assert!(mean < 0.003, "mean {mean}");
+        assert!(mean < 0.002, "scan to truth {mean}");
         assert!(p95 < 0.008, "p95 {p95}");
     }
 
