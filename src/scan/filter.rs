@@ -45,35 +45,53 @@ pub fn bilateral(frame: &DepthFrame, p: &Bilateral) -> Vec<f32> {
         .map(|d| (-((d * d) as f64) / (2.0 * p.sigma_depth * p.sigma_depth)).exp())
         .collect();
     let src = &frame.depth;
-    let mut out = vec![0.0f32; src.len()];
-    for y in 0..h {
-        for x in 0..w {
-            let c = src[(y * w + x) as usize];
-            if c == 0 {
-                continue;
+    // Offsets into the image for pixels far enough from the border to skip the bounds checks.
+    let flat: Vec<(isize, f64)> = taps
+        .iter()
+        .map(|&(dx, dy, ws)| ((dy * w + dx) as isize, ws))
+        .collect();
+    let rows: Vec<i32> = (0..h).collect();
+    // Rows are independent: shared among the cores, joined in order.
+    crate::par::map_chunks(&rows, |chunk| {
+        let mut out = vec![0.0f32; chunk.len() * w as usize];
+        for (k, &y) in chunk.iter().enumerate() {
+            for x in 0..w {
+                let at = (y * w + x) as usize;
+                let c = src[at];
+                if c == 0 {
+                    continue;
+                }
+                let (mut sum, mut norm) = (0.0f64, 0.0f64);
+                let mut add = |n: u16, ws: f64| {
+                    if n == 0 {
+                        return;
+                    }
+                    let diff = (n as i32 - c as i32).unsigned_abs() as usize;
+                    if diff > cut {
+                        return;
+                    }
+                    let wgt = ws * range[diff];
+                    sum += wgt * n as f64;
+                    norm += wgt;
+                };
+                if x >= r && y >= r && x < w - r && y < h - r {
+                    for &(off, ws) in &flat {
+                        add(src[(at as isize + off) as usize], ws);
+                    }
+                } else {
+                    for &(dx, dy, ws) in &taps {
+                        let (xx, yy) = (x + dx, y + dy);
+                        if xx < 0 || yy < 0 || xx >= w || yy >= h {
+                            continue;
+                        }
+                        add(src[(yy * w + xx) as usize], ws);
+                    }
+                }
+                out[k * w as usize + x as usize] = (sum / norm) as f32;
             }
-            let (mut sum, mut norm) = (0.0f64, 0.0f64);
-            for &(dx, dy, ws) in &taps {
-                let (xx, yy) = (x + dx, y + dy);
-                if xx < 0 || yy < 0 || xx >= w || yy >= h {
-                    continue;
-                }
-                let n = src[(yy * w + xx) as usize];
-                if n == 0 {
-                    continue;
-                }
-                let diff = (n as i32 - c as i32).unsigned_abs() as usize;
-                if diff > cut {
-                    continue;
-                }
-                let wgt = ws * range[diff];
-                sum += wgt * n as f64;
-                norm += wgt;
-            }
-            out[(y * w + x) as usize] = (sum / norm) as f32;
         }
-    }
-    out
+        out
+    })
 }
 
 #[cfg(test)]
