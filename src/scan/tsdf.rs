@@ -169,22 +169,27 @@ impl Tsdf {
         touched.sort_unstable();
         // Each thread updates a run of blocks of its own (split off the block array).
         let to_camera = camera_to_world.inverse().as_mat4();
+        // One step along x in the camera's frame: rows of voxels are walked by adding it.
+        let step_x = to_camera.x_axis * p.voxel;
         let update = |key: IVec3, b: &mut Block| {
             let base = key * BLOCK;
             let mut n = 0;
             for lz in 0..BLOCK {
                 for ly in 0..BLOCK {
-                    for lx in 0..BLOCK {
-                        let g = (base + IVec3::new(lx, ly, lz)).as_vec3() * p.voxel;
-                        let c = to_camera * g.extend(1.0);
-                        let zc = c.z;
+                    let g = (base + IVec3::new(0, ly, lz)).as_vec3() * p.voxel;
+                    let mut c = to_camera * g.extend(1.0);
+                    for _ in 0..BLOCK {
+                        let here = c;
+                        c += step_x;
+                        let zc = here.z;
                         let cell = n;
                         n += 1;
                         if zc <= 0.0 {
                             continue;
                         }
-                        let uf = (fx * c.x / zc + cx).round();
-                        let vf = (fy * c.y / zc + cy).round();
+                        // The nearest pixel (rounding half up; negatives are off the image).
+                        let uf = fx * here.x / zc + cx + 0.5;
+                        let vf = fy * here.y / zc + cy + 0.5;
                         if uf < 0.0 || vf < 0.0 || uf >= w as f32 || vf >= h as f32 {
                             continue;
                         }
