@@ -131,6 +131,10 @@ pub enum Command {
         /// Keep every frame in DIR as it comes (Redwood layout: redwood:DIR reads it back).
         #[arg(long)]
         record: Option<PathBuf>,
+        /// Continue the scan recorded in --record DIR: its frames are fused again and the table
+        /// goes on from the next angle.
+        #[arg(long)]
+        resume: bool,
         /// The coarse point cloud (PLY).
         #[arg(long)]
         cloud: Option<PathBuf>,
@@ -491,6 +495,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             register,
             rig,
             record,
+            resume,
             cloud,
             out,
             json,
@@ -501,6 +506,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             register,
             rig,
             record,
+            resume,
             cloud,
             out,
             json,

@@ -15,6 +15,7 @@ pub struct ScanArgs {
     pub register: bool,
     pub rig: Option<String>,
     pub record: Option<PathBuf>,
+    pub resume: bool,
     pub cloud: Option<PathBuf>,
     pub out: PathBuf,
     pub json: bool,
@@ -39,6 +40,42 @@ fn intrinsics_for(dir: &Path) -> Result<Intrinsics, CliError> {
     Ok(Intrinsics::PRIMESENSE)
 }
 
+/// One source after another (a resumed scan: the recorded frames, then the live ones).
+struct Chain(Box<dyn FrameSource>, Box<dyn FrameSource>);
+impl FrameSource for Chain {
+    fn next_frame(
+        &mut self,
+    ) -> Option<
+        Result<hakka_museum::scan::sources::Captured, hakka_museum::scan::sources::SourceError>,
+    > {
+        self.0.next_frame().or_else(|| self.1.next_frame())
+    }
+    fn remaining(&self) -> Option<usize> {
+        Some(self.0.remaining()? + self.1.remaining()?)
+    }
+}
+
+/// The frames a recording folder holds (depth PNGs with a pose each), in order.
+fn recorded(dir: &Path) -> Vec<String> {
+    let poses = std::fs::read_to_string(dir.join("trajectory.log"))
+        .ok()
+        .and_then(|t| hakka_museum::scan::sources::parse_trajectory(&t).ok())
+        .map_or(0, |p| p.len());
+    let mut names: Vec<String> = std::fs::read_dir(dir.join("depth"))
+        .map(|d| {
+            d.flatten()
+                .map(|e| e.file_name().to_string_lossy().to_string())
+                .filter(|n| n.ends_with(".png"))
+                .map(|n| format!("depth/{n}"))
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    // A frame written without its pose (the scan stopped between the two) is taken again.
+    names.truncate(poses);
+    names
+}
+
 /// At most `n` frames of a source.
 struct Limit(Box<dyn FrameSource>, usize);
 impl FrameSource for Limit {
@@ -60,7 +97,12 @@ impl FrameSource for Limit {
 
 /// The turntable on `port`, driven a step before each frame.
 #[cfg(feature = "rig")]
-fn driven(port: &str, camera: SimRig, frames: usize) -> Result<Box<dyn FrameSource>, CliError> {
+fn driven(
+    port: &str,
+    camera: SimRig,
+    frames: usize,
+    from: usize,
+) -> Result<Box<dyn FrameSource>, CliError> {
     use hakka_museum::scan::rig::{Rig, RigTiming};
     let serial = serialport::new(port, 115_200)
         .timeout(std::time::Duration::from_millis(20))
@@ -71,13 +113,13 @@ fn driven(port: &str, camera: SimRig, frames: usize) -> Result<Box<dyn FrameSour
             ))
         })?;
     let rig = Rig::start(Box::new(serial), RigTiming::default());
-    Ok(Box::new(hakka_museum::scan::turntable::DrivenScan::new(
-        rig, camera, frames,
-    )))
+    Ok(Box::new(
+        hakka_museum::scan::turntable::DrivenScan::new(rig, camera, frames).starting_at(from),
+    ))
 }
 
 #[cfg(not(feature = "rig"))]
-fn driven(_: &str, _: SimRig, _: usize) -> Result<Box<dyn FrameSource>, CliError> {
+fn driven(_: &str, _: SimRig, _: usize, _: usize) -> Result<Box<dyn FrameSource>, CliError> {
     Err(CliError::Message(
         "--rig: this build has no serial port support; build with --features rig".into(),
     ))
@@ -99,6 +141,7 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
         params.filter = None;
         params.segment = None;
     }
+    let mut resumed_from = 0usize;
     let source: Box<dyn FrameSource> = match kind {
         "sim" => {
             let (mesh, _) = files::load_mesh(&path, &ImportOptions::default())?;
@@ -106,9 +149,34 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
             let mut sp = SimParams::aimed_at(&mesh);
             sp.frames = a.frames.unwrap_or(36).max(1);
             let camera = SimRig::new(&mesh, sp);
-            match &a.rig {
-                Some(port) => driven(port, camera, sp.frames)?,
-                None => Box::new(camera),
+            // A resumed scan re-reads what is on disk and goes on from the next angle.
+            let taken = match (&a.record, a.resume) {
+                (Some(dir), true) => recorded(dir),
+                (None, true) => {
+                    return Err(CliError::Message(
+                        "--resume continues the scan recorded in --record DIR; give that folder"
+                            .into(),
+                    ));
+                }
+                _ => Vec::new(),
+            };
+            let k = taken.len().min(sp.frames);
+            resumed_from = k;
+            let live: Box<dyn FrameSource> = match &a.rig {
+                Some(port) => driven(port, camera, sp.frames, k)?,
+                None => Box::new(camera.starting_at(k)),
+            };
+            match (&a.record, k) {
+                (Some(dir), k) if k > 0 => {
+                    let old = RedwoodSource::new(
+                        reader(dir.clone()),
+                        taken[..k].to_vec(),
+                        intrinsics_for(dir)?,
+                    )
+                    .map_err(|e| CliError::Message(format!("{}: {e}", dir.display())))?;
+                    Box::new(Chain(Box::new(old), live))
+                }
+                _ => live,
             }
         }
         "redwood" | "tum" if a.rig.is_some() => {
@@ -164,8 +232,24 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
         std::fs::create_dir_all(dir.join("depth"))
             .map_err(|e| CliError::Message(format!("{}: {e}", dir.display())))?;
         let mut k = 0usize;
-        let mut log = String::new();
+        // Resuming: the frames on disk come first through the job and are kept as they are.
+        let mut log = if resumed_from > 0 {
+            std::fs::read_to_string(dir.join("trajectory.log"))
+                .map(|t| {
+                    t.lines()
+                        .take(5 * resumed_from)
+                        .map(|l| format!("{l}\n"))
+                        .collect()
+                })
+                .unwrap_or_default()
+        } else {
+            String::new()
+        };
         job.on_frame = Some(Box::new(move |c| {
+            if k < resumed_from {
+                k += 1;
+                return;
+            }
             let name = dir.join(format!("depth/{k:05}.png"));
             let _ = files::write_atomic(&name, &c.frame.to_png());
             if let Some(p) = &c.pose {

@@ -88,6 +88,12 @@ impl SimRig {
         }
     }
 
+    /// Starts the revolution at frame `k` (a resumed scan: frames before it were taken).
+    pub fn starting_at(mut self, k: usize) -> SimRig {
+        self.next = k.min(self.params.frames);
+        self
+    }
+
     /// The camera's pose in the table's frame (camera to table) when the table has turned by
     /// `angle_deg`: turning the table one way is the camera orbiting the other way.
     pub fn camera_pose(&self, angle_deg: f64) -> DMat4 {

@@ -20,6 +20,8 @@ pub struct DrivenScan {
     pub step_timeout: Duration,
     angle: Option<f64>,
     homed: bool,
+    /// Frames already taken before this run (a resumed scan): the table turns past them first.
+    skip: usize,
 }
 
 impl DrivenScan {
@@ -33,7 +35,16 @@ impl DrivenScan {
             step_timeout: Duration::from_secs(30),
             angle: None,
             homed: false,
+            skip: 0,
         }
+    }
+
+    /// Resumes a scan whose first `k` frames were taken: after homing, the table turns to the
+    /// angle of frame `k` before the first frame of this run.
+    pub fn starting_at(mut self, k: usize) -> DrivenScan {
+        self.skip = k.min(self.frames);
+        self.next = self.skip;
+        self
     }
 
     /// Waits until `cmd` is done, following the angle; a fault or a stop is the scan's end.
@@ -94,6 +105,16 @@ impl FrameSource for DrivenScan {
                 return Some(Err(e));
             }
             self.homed = true;
+            if self.skip > 0 {
+                let to = 360.0 * self.skip as f64 / self.frames as f64;
+                if let Err(e) = self.command(RigCommand::Turn {
+                    degrees: to,
+                    speed: self.speed,
+                }) {
+                    self.next = self.frames;
+                    return Some(Err(e));
+                }
+            }
         } else {
             let step = 360.0 / self.frames as f64;
             if let Err(e) = self.command(RigCommand::Turn {

@@ -331,4 +331,56 @@ fn a_scan_driven_through_the_rig_and_one_that_loses_it() {
         !dir.join("lost.glb").exists(),
         "no half scan written as a result"
     );
+
+    // The table plugged back in: the scan resumes from the next angle, the frames on disk
+    // fused again, the new ones recorded after them.
+    let (path, received, _keep) = simulated_grbl(Fail::None);
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_hakka-museum"))
+        .args([
+            "scan",
+            "--source",
+            &format!("sim:{}", first.display()),
+            "--rig",
+            &path,
+        ])
+        .args([
+            "--frames",
+            "6",
+            "--record",
+            rec.to_str().unwrap(),
+            "--resume",
+            "--json",
+        ])
+        .args(["--out", dir.join("resumed.glb").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let names: Vec<String> = r["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["name"].as_str().unwrap().to_string())
+        .collect();
+    println!("resumed after {kept}: {names:?}");
+    assert_eq!(names.len(), 6);
+    let recorded = std::fs::read_to_string(rec.join("trajectory.log")).unwrap();
+    assert_eq!(
+        recorded.lines().count() / 5,
+        6,
+        "the recording now holds the whole turn"
+    );
+    let from = names.iter().filter(|n| n.starts_with("depth/")).count();
+    assert!((1..6).contains(&from), "{names:?}");
+    assert_eq!(names[from], format!("rig {:.2}°", 60.0 * from as f64));
+    let got = String::from_utf8_lossy(&received.lock().unwrap()).to_string();
+    assert!(
+        got.contains(&format!("G91 G1 X{:.3}", 60.0 * from as f64)),
+        "{got}"
+    );
+    assert_eq!(std::fs::read_dir(rec.join("depth")).unwrap().count(), 6);
 }
