@@ -55,6 +55,33 @@ pub struct Exhibit {
 #[derive(Component, Debug, Clone)]
 pub struct ExhibitGarment(pub TriMesh);
 
+/// An exhibit GLB's cardigan: every face group but the mannequin's (all of it if it has no groups).
+pub fn without_mannequin(mesh: &TriMesh) -> TriMesh {
+    let faces: Vec<u32> = mesh
+        .groups
+        .iter()
+        .filter(|g| !matches!(g.name.as_str(), "body" | "mannequin"))
+        .flat_map(|g| g.faces.iter().copied())
+        .collect();
+    if faces.is_empty() {
+        mesh.clone()
+    } else {
+        mesh.submesh(&faces)
+    }
+}
+
+/// The cardigan of exhibit `id` of the collection, read from its folder.
+pub fn exhibit_cardigan(options: &MuseumOptions, id: &str) -> Result<TriMesh, String> {
+    if !crate::collection::manifest::valid_id(id) {
+        return Err(format!("“{id}” is not an exhibit of this collection"));
+    }
+    let bytes = std::fs::read(options.collection.join(id).join("garment.glb"))
+        .map_err(|e| format!("the cardigan of {id} could not be read ({e})"))?;
+    let (mesh, _) = import(&bytes, Format::Glb, &ImportOptions::default(), &|_| None)
+        .map_err(|e| format!("the cardigan of {id} could not be read: {e}"))?;
+    Ok(without_mannequin(&mesh))
+}
+
 /// Exhibits that could not be shown, with the reason in words.
 #[derive(Resource, Default, Debug)]
 pub struct SkippedExhibits(pub Vec<(String, String)>);
@@ -160,17 +187,7 @@ fn spawn_exhibits(
         };
         let height = mesh.bounding_box().max.y;
         let parts = split_exhibit(&mesh, &ex.exhibit);
-        let cloth_faces: Vec<u32> = mesh
-            .groups
-            .iter()
-            .filter(|g| !matches!(g.name.as_str(), "body" | "mannequin"))
-            .flat_map(|g| g.faces.iter().copied())
-            .collect();
-        let garment = if cloth_faces.is_empty() {
-            mesh.clone()
-        } else {
-            mesh.submesh(&cloth_faces)
-        };
+        let garment = without_mannequin(&mesh);
         commands
             .spawn((
                 Name::new(ex.exhibit.id.clone()),

@@ -10,18 +10,6 @@ use hakka_museum::collection::{Exhibit as Record, Text};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        if e.path().is_dir() {
-            copy_dir(&e.path(), &to.join(e.file_name()));
-        } else {
-            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
-        }
-    }
-}
-
 fn shown(app: &mut App) -> usize {
     let world = app.world_mut();
     world.query::<&Exhibit>().iter(world).count()
@@ -38,19 +26,8 @@ fn a_file_read_published_removed_undone_and_hidden() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let dir = std::env::temp_dir().join(format!("hm-desk-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    copy_dir(&root.join("assets/collection"), &dir);
-    let mut app = App::new();
-    app.add_plugins((MinimalPlugins, AssetPlugin::default()))
-        .init_asset::<Mesh>()
-        .init_asset::<StandardMaterial>()
-        .insert_resource(MuseumOptions {
-            collection: dir.clone(),
-            shot: None,
-            start_exhibit: None,
-            start_try_on: None,
-            kiosk: None,
-        });
-    museum_plugins(&mut app);
+    crate::common::copy_dir(&root.join("assets/collection"), &dir);
+    let mut app = crate::common::headless(&dir, None);
     app.update();
     let before = shown(&mut app);
     assert!(before >= 2);

@@ -5,40 +5,12 @@ use hakka_museum::app::exhibits::{Exhibit, SkippedExhibits};
 use hakka_museum::app::{MuseumOptions, museum_plugins};
 use std::path::{Path, PathBuf};
 
-fn headless(collection: &Path) -> App {
-    let mut app = App::new();
-    app.add_plugins((MinimalPlugins, AssetPlugin::default()))
-        .init_asset::<Mesh>()
-        .init_asset::<StandardMaterial>()
-        .insert_resource(MuseumOptions {
-            collection: collection.to_path_buf(),
-            shot: None,
-            start_exhibit: None,
-            start_try_on: None,
-            kiosk: None,
-        });
-    museum_plugins(&mut app);
-    app
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        if e.path().is_dir() {
-            copy_dir(&e.path(), &to.join(e.file_name()));
-        } else {
-            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
-        }
-    }
-}
-
 #[test]
 fn an_exhibit_entity_per_entry_and_broken_entries_skipped() {
     let builtin = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection");
     let dir = std::env::temp_dir().join(format!("hm-app-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    copy_dir(&builtin, &dir);
+    crate::common::copy_dir(&builtin, &dir);
     let entries = std::fs::read_dir(&dir).unwrap().count();
     // One broken garment file (a GLB header and nothing else) and one unreadable manifest.
     let first = std::fs::read_dir(&dir)
@@ -55,7 +27,7 @@ fn an_exhibit_entity_per_entry_and_broken_entries_skipped() {
     std::fs::create_dir_all(dir.join("zz-unreadable")).unwrap();
     std::fs::write(dir.join("zz-unreadable/exhibit.ron"), "not ron").unwrap();
 
-    let mut app = headless(&dir);
+    let mut app = crate::common::headless(&dir, None);
     app.update();
     let world = app.world_mut();
     let shown = world.query::<&Exhibit>().iter(world).count();
@@ -73,7 +45,7 @@ fn an_exhibit_entity_per_entry_and_broken_entries_skipped() {
 
 #[test]
 fn a_missing_collection_is_a_notice_not_a_crash() {
-    let mut app = headless(Path::new("/nonexistent/collection"));
+    let mut app = crate::common::headless(Path::new("/nonexistent/collection"), None);
     app.update();
     let world = app.world_mut();
     assert_eq!(world.query::<&Exhibit>().iter(world).count(), 0);

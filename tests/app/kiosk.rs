@@ -12,18 +12,8 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 fn app(kiosk: bool) -> App {
-    let mut app = App::new();
-    app.add_plugins((MinimalPlugins, AssetPlugin::default()))
-        .init_asset::<Mesh>()
-        .init_asset::<StandardMaterial>()
-        .insert_resource(MuseumOptions {
-            collection: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection"),
-            shot: None,
-            start_exhibit: None,
-            start_try_on: None,
-            kiosk: kiosk.then(|| hakka_museum::kiosk::PinLock::new("2468", [3; 16]).unwrap()),
-        });
-    museum_plugins(&mut app);
+    let lock = kiosk.then(|| hakka_museum::kiosk::PinLock::new("2468", [3; 16]).unwrap());
+    let mut app = crate::common::headless(&crate::common::builtin(), lock);
     app.update();
     app.world_mut().resource_mut::<Attendance>().idle_after = 0.3;
     app

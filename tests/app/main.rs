@@ -1,6 +1,7 @@
 //! App integration tests: headless `App`s with `MinimalPlugins` and the plugins under test, and
 //! a real rendered frame through lavapipe under Xvfb.
 
+mod common;
 mod curator;
 mod exhibits;
 mod kiosk;

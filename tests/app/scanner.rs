@@ -12,18 +12,7 @@ use std::time::{Duration, Instant};
 #[test]
 fn a_cardigan_scanned_and_sent_to_the_curator() {
     let collection = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection");
-    let mut app = App::new();
-    app.add_plugins((MinimalPlugins, AssetPlugin::default()))
-        .init_asset::<Mesh>()
-        .init_asset::<StandardMaterial>()
-        .insert_resource(MuseumOptions {
-            collection: collection.clone(),
-            shot: None,
-            start_exhibit: None,
-            start_try_on: None,
-            kiosk: None,
-        });
-    museum_plugins(&mut app);
+    let mut app = crate::common::headless(&collection, None);
     app.update();
     let id = std::fs::read_dir(&collection)
         .unwrap()

@@ -10,25 +10,9 @@ use hakka_museum::fit::try_on::AvatarSpec;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-fn headless() -> App {
-    let mut app = App::new();
-    app.add_plugins((MinimalPlugins, AssetPlugin::default()))
-        .init_asset::<Mesh>()
-        .init_asset::<StandardMaterial>()
-        .insert_resource(MuseumOptions {
-            collection: PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection"),
-            shot: None,
-            start_exhibit: None,
-            start_try_on: None,
-            kiosk: None,
-        });
-    museum_plugins(&mut app);
-    app
-}
-
 #[test]
 fn two_booths_dress_their_visitors_while_the_hall_runs() {
-    let mut app = headless();
+    let mut app = crate::common::headless(&crate::common::builtin(), None);
     app.update();
     let ids: Vec<String> =
         std::fs::read_dir(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection"))

@@ -10,8 +10,7 @@ mod panel;
 use super::MuseumOptions;
 use super::convert::to_bevy_mesh;
 use super::curator::CuratorAction;
-use crate::geom::TriMesh;
-use crate::geom::io::{Format, ImportOptions, import};
+use crate::geom::io::Format;
 use crate::job::{Background, Progress, Update};
 use crate::scan::pipeline::{ScanError, ScanJob, ScanParams, ScanResult};
 use crate::scan::sim::{SimParams, SimRig, stand_on_table};
@@ -99,28 +98,6 @@ fn spawn_turntable(
         ));
 }
 
-/// The cardigan of an exhibit, alone.
-fn exhibit_cardigan(options: &MuseumOptions, id: &str) -> Result<TriMesh, String> {
-    if !crate::collection::manifest::valid_id(id) {
-        return Err(format!("“{id}” is not an exhibit of this collection"));
-    }
-    let bytes = std::fs::read(options.collection.join(id).join("garment.glb"))
-        .map_err(|e| format!("the cardigan of {id} could not be read ({e})"))?;
-    let (mesh, _) = import(&bytes, Format::Glb, &ImportOptions::default(), &|_| None)
-        .map_err(|e| format!("the cardigan of {id} could not be read: {e}"))?;
-    let faces: Vec<u32> = mesh
-        .groups
-        .iter()
-        .filter(|g| !matches!(g.name.as_str(), "body" | "mannequin"))
-        .flat_map(|g| g.faces.iter().copied())
-        .collect();
-    Ok(if faces.is_empty() {
-        mesh
-    } else {
-        mesh.submesh(&faces)
-    })
-}
-
 fn recording(dir: &std::path::Path) -> Result<Box<dyn crate::scan::sources::FrameSource>, String> {
     let root = dir.to_path_buf();
     let k = std::fs::read_to_string(dir.join("camera.json"))
@@ -173,18 +150,20 @@ fn apply_actions(
                 }
                 continue;
             }
-            ScannerAction::ScanExhibit { id, frames } => match exhibit_cardigan(&options, id) {
-                Ok(m) => {
-                    let m = stand_on_table(&m);
-                    let mut sp = SimParams::aimed_at(&m);
-                    sp.frames = (*frames).clamp(4, 360);
-                    (Box::new(SimRig::new(&m, sp)), ScanParams::default())
+            ScannerAction::ScanExhibit { id, frames } => {
+                match super::exhibits::exhibit_cardigan(&options, id) {
+                    Ok(m) => {
+                        let m = stand_on_table(&m);
+                        let mut sp = SimParams::aimed_at(&m);
+                        sp.frames = (*frames).clamp(4, 360);
+                        (Box::new(SimRig::new(&m, sp)), ScanParams::default())
+                    }
+                    Err(why) => {
+                        desk.result = Some(Err(why));
+                        continue;
+                    }
                 }
-                Err(why) => {
-                    desk.result = Some(Err(why));
-                    continue;
-                }
-            },
+            }
             ScannerAction::ScanRecording { dir } => match recording(dir) {
                 Ok(s) => (s, ScanParams::default()),
                 Err(why) => {

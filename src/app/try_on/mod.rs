@@ -16,7 +16,6 @@ use crate::collection::builtin::MANNEQUIN_RGBA;
 use crate::fit::redress::{Dressed as DressedGarment, RedressParams, STAGES_DOING, STAGES_DONE};
 use crate::fit::try_on::{AvatarSpec, TryOn, TryOnError};
 use crate::geom::TriMesh;
-use crate::geom::io::{Format, ImportOptions, import};
 use crate::job::{Background, Progress, Update};
 use bevy::prelude::*;
 
@@ -196,28 +195,6 @@ fn start_demo(
     }
 }
 
-/// The cardigan of an exhibit's GLB (its mannequin left out).
-fn exhibit_garment(options: &MuseumOptions, id: &str) -> Result<TriMesh, String> {
-    if !crate::collection::manifest::valid_id(id) {
-        return Err(format!("“{id}” is not an exhibit of this collection"));
-    }
-    let path = options.collection.join(id).join("garment.glb");
-    let bytes = std::fs::read(&path)
-        .map_err(|e| format!("the cardigan of {id} could not be read ({e})"))?;
-    let (mesh, _) = import(&bytes, Format::Glb, &ImportOptions::default(), &|_| None)
-        .map_err(|e| format!("the cardigan of {id} could not be read: {e}"))?;
-    let faces: Vec<u32> = mesh
-        .groups
-        .iter()
-        .filter(|g| !matches!(g.name.as_str(), "body" | "mannequin"))
-        .flat_map(|g| g.faces.iter().copied())
-        .collect();
-    if faces.is_empty() {
-        return Ok(mesh);
-    }
-    Ok(mesh.submesh(&faces))
-}
-
 /// When the visitors have gone (the kiosk's attract loop), every booth is emptied.
 fn clear_booths(
     mut commands: Commands,
@@ -229,22 +206,34 @@ fn clear_booths(
         return;
     }
     for (e, mut state, children) in &mut booths {
-        for c in children.into_iter().flatten() {
-            if shown.contains(*c) {
-                commands.entity(*c).despawn();
-            }
-        }
-        commands.entity(e).remove::<(
-            Dressing,
-            Analysed,
-            SizeChecked,
-            Positioned,
-            Sewn,
-            Recovered,
-            Dressed,
-        )>();
-        *state = BoothState::default();
+        empty_booth(&mut commands, e, &mut state, children, &shown);
     }
+}
+
+/// A booth as no visitor has used it: its avatar and garment gone, its job dropped (which
+/// stops it), its stages and result cleared.
+fn empty_booth(
+    commands: &mut Commands,
+    e: Entity,
+    state: &mut BoothState,
+    children: Option<&Children>,
+    shown: &Query<(), Or<(With<AvatarMesh>, With<GarmentMesh>)>>,
+) {
+    for c in children.into_iter().flatten() {
+        if shown.contains(*c) {
+            commands.entity(*c).despawn();
+        }
+    }
+    commands.entity(e).remove::<(
+        Dressing,
+        Analysed,
+        SizeChecked,
+        Positioned,
+        Sewn,
+        Recovered,
+        Dressed,
+    )>();
+    *state = BoothState::default();
 }
 
 /// Starts (or restarts) a booth's job for each request.
@@ -268,22 +257,8 @@ fn start_dressing(
         booth.avatar = req.avatar;
         booth.garment = Some(req.garment.clone());
         // A new visitor: the last avatar and garment go.
-        for c in children.into_iter().flatten() {
-            if shown.contains(*c) {
-                commands.entity(*c).despawn();
-            }
-        }
-        commands.entity(e).remove::<(
-            Dressing,
-            Analysed,
-            SizeChecked,
-            Positioned,
-            Sewn,
-            Recovered,
-            Dressed,
-        )>();
-        *state = BoothState::default();
-        let garment = match exhibit_garment(&options, &req.garment) {
+        empty_booth(&mut commands, e, &mut state, children, &shown);
+        let garment = match super::exhibits::exhibit_cardigan(&options, &req.garment) {
             Ok(g) => g,
             Err(why) => {
                 state.result = Some(Err(why));
