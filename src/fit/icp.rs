@@ -88,6 +88,8 @@ pub struct Icp {
     partners: Vec<u32>,
     /// Each source point's nearest target points, kept while they still answer exactly.
     tracks: Vec<Track>,
+    /// How many points needed a tree search at the last pairing.
+    searched: usize,
 }
 
 /// Candidates per source point: the K nearest target points to where the point was (`at`),
@@ -149,6 +151,7 @@ impl Icp {
             done: 0,
             partners: vec![u32::MAX; source.len()],
             tracks: vec![Track::EMPTY; source.len()],
+            searched: source.len(),
         })
     }
 
@@ -191,8 +194,15 @@ impl Icp {
             .copied()
             .zip(self.tracks.iter_mut())
             .collect();
-        // Tracked points cost a few distances each: threads pay only for large clouds.
-        let found = crate::par::map_chunks_mut(&mut work, 8192, |chunk| {
+        // Tracked points cost a few distances each, searched ones a tree walk: threads pay
+        // while many points were still searched last time (early iterations), not after.
+        let per_thread = if self.searched > 1024 {
+            1024
+        } else {
+            usize::MAX
+        };
+        let searched = std::sync::atomic::AtomicUsize::new(0);
+        let found = crate::par::map_chunks_mut(&mut work, per_thread, |chunk| {
             let mut knn = Vec::with_capacity(TRACK_K);
             chunk
                 .iter_mut()
@@ -204,6 +214,9 @@ impl Icp {
                         .map(|&i| (i, tree.point(i).distance_squared(m)))
                         .min_by(|a, b| a.1.total_cmp(&b.1));
                     let exact = best.filter(|b| b.1.sqrt() + moved < track.reach);
+                    if exact.is_none() {
+                        searched.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    }
                     let (i, d2) = match exact {
                         Some(b) => b,
                         None if m.distance(track.last) >= SETTLING => {
@@ -234,6 +247,7 @@ impl Icp {
                 })
                 .collect::<Vec<_>>()
         });
+        self.searched = searched.into_inner();
         found
             .into_iter()
             .filter(|f| f.1 != u32::MAX && f.2 <= max * max)
