@@ -6,6 +6,7 @@ pub mod chart;
 pub mod girth;
 pub mod measure;
 pub mod parametric;
+pub mod resize;
 pub mod segment;
 pub mod sizes;
 

@@ -1,5 +1,6 @@
 //! A visitor's try-on: an avatar made to the visitor's size (a size of the ANSUR II table, or
-//! their own height, chest, waist and hip on top of it), then the garment redressed onto it —
+//! their own height, chest, waist and hip on top of it) — a real body resized to it when one is
+//! given, else the parametric mannequin — then the garment redressed onto it —
 //! one job, so the museum runs both off its frame and shows each stage as it lands.
 
 use super::redress::{Dressed, RedressError, RedressJob, RedressParams};
@@ -58,6 +59,8 @@ pub enum TryOnError {
 
 pub struct TryOn {
     spec: AvatarSpec,
+    /// A real body to resize to the visitor (a MakeHuman mesh); `None` for the parametric one.
+    base: Option<TriMesh>,
     garment: Option<TriMesh>,
     params: RedressParams,
     avatar: Option<TriMesh>,
@@ -68,11 +71,19 @@ impl TryOn {
     pub fn new(spec: AvatarSpec, garment: TriMesh, params: RedressParams) -> TryOn {
         TryOn {
             spec,
+            base: None,
             garment: Some(garment),
             params,
             avatar: None,
             redress: None,
         }
+    }
+
+    /// The avatar made from a real body resized to the visitor (`body::resize`) instead of the
+    /// parametric mannequin.
+    pub fn with_base(mut self, body: TriMesh) -> TryOn {
+        self.base = Some(body);
+        self
     }
 
     /// The avatar, once made (the first unit of work).
@@ -100,9 +111,22 @@ impl Job for TryOn {
                     stage: "making the avatar",
                 });
             }
-            match generate_body(self.spec.params()) {
-                Ok(b) => self.avatar = Some(b.mesh),
-                Err(e) => return Step::Done(Err(TryOnError::Avatar(e.to_string()))),
+            let p = self.spec.params();
+            let made = match self.base.take() {
+                Some(base) => {
+                    let t = crate::body::resize::Targets {
+                        stature: Some(p.stature as f64),
+                        chest: Some(p.chest_girth as f64),
+                        waist: Some(p.waist_girth as f64),
+                        hip: Some(p.hip_girth as f64),
+                    };
+                    crate::body::resize::resize_body(&base, &t).map_err(|e| e.to_string())
+                }
+                None => generate_body(p).map(|b| b.mesh).map_err(|e| e.to_string()),
+            };
+            match made {
+                Ok(m) => self.avatar = Some(m),
+                Err(e) => return Step::Done(Err(TryOnError::Avatar(e))),
             }
             let garment = self.garment.take().unwrap_or_default();
             let body = self.avatar.clone().unwrap_or_default();

@@ -5,9 +5,8 @@
 use bevy::prelude::*;
 use hakka_museum::app::curator::{CuratorAction, Desk};
 use hakka_museum::app::exhibits::Exhibit;
-use hakka_museum::app::{MuseumOptions, museum_plugins};
 use hakka_museum::collection::{Exhibit as Record, Text};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 fn shown(app: &mut App) -> usize {

@@ -2,7 +2,6 @@
 
 use bevy::prelude::*;
 use hakka_museum::app::exhibits::{Exhibit, SkippedExhibits};
-use hakka_museum::app::{MuseumOptions, museum_plugins};
 use std::path::{Path, PathBuf};
 
 #[test]

@@ -3,12 +3,11 @@
 //! mode nothing starts by itself.
 
 use bevy::prelude::*;
+use hakka_museum::app::MuseumOptions;
 use hakka_museum::app::camera::CameraMode;
 use hakka_museum::app::exhibits::Exhibit;
 use hakka_museum::app::kiosk::{Attendance, CuratorLock};
 use hakka_museum::app::try_on::BoothState;
-use hakka_museum::app::{MuseumOptions, museum_plugins};
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 fn app(kiosk: bool) -> App {

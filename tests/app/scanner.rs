@@ -5,7 +5,6 @@
 use bevy::prelude::*;
 use hakka_museum::app::curator::Desk;
 use hakka_museum::app::scanner::{ScannerAction, ScannerDesk};
-use hakka_museum::app::{MuseumOptions, museum_plugins};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 

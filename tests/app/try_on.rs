@@ -4,7 +4,6 @@
 
 use bevy::prelude::*;
 use hakka_museum::app::try_on::{Booth, BoothState, Dressed, Positioned, TryOnRequest};
-use hakka_museum::app::{MuseumOptions, museum_plugins};
 use hakka_museum::body::{Sex, Size};
 use hakka_museum::fit::try_on::AvatarSpec;
 use std::path::PathBuf;

@@ -183,3 +183,39 @@ fn a_body_lying_down_or_in_t_pose_is_refused_in_words() {
         }
     }
 }
+
+/// A real MakeHuman body made to another size: its stature and girths come out as asked, and a
+/// cardigan dresses onto it clear of the skin.
+#[test]
+fn a_makehuman_avatar_made_to_a_visitors_size() {
+    use hakka_museum::body::resize::{Targets, resize_body};
+    let base = makehuman("hm08_female_young");
+    let l = BodyParams::size(Sex::Female, Size::L);
+    let t = Targets {
+        stature: Some(1.70),
+        chest: Some(l.chest_girth as f64),
+        waist: Some(l.waist_girth as f64),
+        hip: Some(l.hip_girth as f64),
+    };
+    let avatar = resize_body(&base, &t).unwrap();
+    let m = hakka_museum::body::measure::measure_body(&avatar)
+        .unwrap()
+        .measurements;
+    for (key, want) in [
+        ("stature_m", 1.70),
+        ("chest_girth_m", l.chest_girth as f64),
+        ("waist_girth_m", l.waist_girth as f64),
+        ("hip_girth_m", l.hip_girth as f64),
+    ] {
+        println!("{key}: {:.4} for {want:.4}", m[key]);
+        assert!((m[key] - want).abs() < 0.005, "{key}: {} vs {want}", m[key]);
+    }
+    let s = BodyShape::new(BodyParams::size(Sex::Female, Size::M)).unwrap();
+    let garment = generate_cardigan(&s, &CardiganStyle::default(), 0.0)
+        .unwrap()
+        .mesh;
+    let dressed = RedressJob::new(avatar.clone(), garment, RedressParams::default())
+        .run()
+        .unwrap();
+    check_clear("resized hm08 woman", &avatar, &dressed.mesh);
+}

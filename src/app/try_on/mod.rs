@@ -1,5 +1,5 @@
 //! The try-on booths at the hall's centre: a visitor picks an avatar (a size from ANSUR II, or
-//! their own height, chest, waist and hip) and a cardigan of the collection, and watches it
+//! their own height, chest, waist and hip: a MakeHuman body resized to it) and a cardigan of the collection, and watches it
 //! dressed: the avatar appears, the cardigan moves onto its shoulders, the seams close and the
 //! cloth settles clear of the skin, then the fit verdict and the gap map (tight red to loose
 //! blue). The work is `fit::try_on::TryOn`, stepped a unit at a time on its own thread
@@ -21,7 +21,7 @@ use bevy::prelude::*;
 
 pub(super) fn plugin(app: &mut App) {
     app.add_message::<TryOnRequest>()
-        .add_systems(Startup, (spawn_booths, start_demo).chain())
+        .add_systems(Startup, (load_avatars, spawn_booths, start_demo).chain())
         .add_systems(
             Update,
             (clear_booths, start_dressing, follow_dressing, turn_avatars)
@@ -124,6 +124,45 @@ pub fn gap_colour(gap: f32) -> [f32; 4] {
         .iter()
         .find(|b| gap < b.0)
         .map_or(GAP_BANDS[4].1, |b| b.1)
+}
+
+/// The real bodies avatars are made from (MakeHuman, CC0, in `assets/avatars/`), if present;
+/// without them the parametric mannequin stands in.
+#[derive(Resource, Default)]
+pub struct AvatarBases {
+    pub female: Option<TriMesh>,
+    pub male: Option<TriMesh>,
+}
+
+fn load_avatars(mut commands: Commands, options: Res<MuseumOptions>) {
+    let dirs = [
+        options.collection.parent().map(|p| p.join("avatars")),
+        Some(std::path::PathBuf::from("assets/avatars")),
+    ];
+    let load = |name: &str| {
+        dirs.iter().flatten().find_map(|d| {
+            let bytes = std::fs::read(d.join(name)).ok()?;
+            crate::geom::io::import(
+                &bytes,
+                crate::geom::io::Format::Obj,
+                &crate::geom::io::ImportOptions::default(),
+                &|_| None,
+            )
+            .ok()
+            // Feet on the platform, centred on it (MakeHuman's origin is at the hips).
+            .map(|(m, _)| crate::scan::sim::stand_on_table(&m))
+        })
+    };
+    let bases = AvatarBases {
+        female: load("hm08_female_young.obj"),
+        male: load("hm08_male_young.obj"),
+    };
+    if bases.female.is_none() || bases.male.is_none() {
+        warn!(
+            "the MakeHuman avatars are missing from assets/avatars; the booths use the mannequin"
+        );
+    }
+    commands.insert_resource(bases);
 }
 
 /// Booth `i`'s place at the hall's centre.
@@ -245,6 +284,7 @@ fn start_dressing(
     mut booths: Query<(Entity, &mut Booth, &mut BoothState, Option<&Children>)>,
     shown: Query<(), Or<(With<AvatarMesh>, With<GarmentMesh>)>>,
     exhibits: Query<&super::exhibits::Exhibit>,
+    bases: Option<Res<AvatarBases>>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {
@@ -288,7 +328,14 @@ fn start_dressing(
             })),
             Transform::from_xyz(0.0, PLATFORM, 0.0),
         ));
-        let job = TryOn::new(req.avatar, garment, RedressParams::default());
+        let mut job = TryOn::new(req.avatar, garment, RedressParams::default());
+        let base = bases.as_ref().and_then(|b| match req.avatar.sex {
+            crate::body::Sex::Female => b.female.clone(),
+            crate::body::Sex::Male => b.male.clone(),
+        });
+        if let Some(base) = base {
+            job = job.with_base(base);
+        }
         let mut sent_avatar = false;
         let bg = Background::start(job, move |j: &TryOn| {
             let avatar = match (sent_avatar, j.avatar()) {
