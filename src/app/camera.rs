@@ -145,7 +145,19 @@ fn walk(
                 PLINTH_CLEARANCE,
             )
         })
-        .chain(column_centres().map(|c| (c, 0.45)));
+        .chain(column_centres().map(|c| (c, 0.45)))
+        // The booths' platforms and the scanner's turntable.
+        .chain((0..super::try_on::BOOTHS).map(|i| {
+            let t = super::try_on::booth_transform(i).translation;
+            (Vec2::new(t.x, t.z), 0.85)
+        }))
+        .chain(std::iter::once((
+            Vec2::new(
+                super::scanner::TURNTABLE_AT.x,
+                super::scanner::TURNTABLE_AT.z,
+            ),
+            0.7,
+        )));
     for (c, clearance) in obstacles {
         let d = Vec2::new(next.x, next.z) - c;
         if d.length() < clearance {
