@@ -534,14 +534,7 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
             );
         }
         if wanted("depth_to_pointcloud") {
-            let t = &cams["frames"][0]["T_world_camera"];
-            let m = |r: usize, c: usize| t[r][c].as_f64().unwrap_or(0.0);
-            let pose = glam::DMat4::from_cols_array_2d(&[
-                [m(0, 0), m(1, 0), m(2, 0), m(3, 0)],
-                [m(0, 1), m(1, 1), m(2, 1), m(3, 1)],
-                [m(0, 2), m(1, 2), m(2, 2), m(3, 2)],
-                [m(0, 3), m(1, 3), m(2, 3), m(3, 3)],
-            ]);
+            let pose = pose_of(&cams["frames"][0]["T_world_camera"]);
             let (times, pts) = time(|| frame.to_points(&pose, 3.0));
             let c = pts.iter().map(|p| p.as_dvec3()).sum::<glam::DVec3>() / pts.len().max(1) as f64;
             let summary =
@@ -570,14 +563,7 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
                 })?;
                 let frame = DepthFrame::from_png(&bytes, g("depth_scale"), k)
                     .map_err(|e| CliError::Message(format!("{}: {e}", png.display())))?;
-                let t = &f["T_world_camera"];
-                let m = |r: usize, c: usize| t[r][c].as_f64().unwrap_or(0.0);
-                let pose = glam::DMat4::from_cols_array_2d(&[
-                    [m(0, 0), m(1, 0), m(2, 0), m(3, 0)],
-                    [m(0, 1), m(1, 1), m(2, 1), m(3, 1)],
-                    [m(0, 2), m(1, 2), m(2, 2), m(3, 2)],
-                    [m(0, 3), m(1, 3), m(2, 3), m(3, 3)],
-                ]);
+                let pose = pose_of(&f["T_world_camera"]);
                 frames.push((frame, pose));
             }
             let params = TsdfParams {
@@ -685,6 +671,17 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// A 4×4 pose written row by row in JSON (the harness's `T_world_camera`).
+fn pose_of(t: &Value) -> glam::DMat4 {
+    let m = |r: usize, c: usize| t[r][c].as_f64().unwrap_or(0.0);
+    glam::DMat4::from_cols_array_2d(&[
+        [m(0, 0), m(1, 0), m(2, 0), m(3, 0)],
+        [m(0, 1), m(1, 1), m(2, 1), m(3, 1)],
+        [m(0, 2), m(1, 2), m(2, 2), m(3, 2)],
+        [m(0, 3), m(1, 3), m(2, 3), m(3, 3)],
+    ])
 }
 
 /// The default cardigan (short, stand collar) cut for the female M mannequin.

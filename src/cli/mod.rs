@@ -109,41 +109,7 @@ pub enum Command {
         #[arg(long)]
         pattern: Option<PathBuf>,
     },
-    /// Scan: frames from the simulated turntable (sim:MESH) or a recording (tum:DIR,
-    /// redwood:DIR) filtered, segmented, fused and meshed.
-    Scan {
-        /// sim:MESH, tum:DIR or redwood:DIR.
-        #[arg(long)]
-        source: String,
-        /// Frames in one turn of the simulated table (default 36), or at most N of a recording.
-        #[arg(long)]
-        frames: Option<usize>,
-        /// No filtering or segmentation: plain back-projection of every pixel.
-        #[arg(long)]
-        raw: bool,
-        /// Refine each frame's pose by ICP against the model so far.
-        #[arg(long)]
-        register: bool,
-        /// Drive the turntable through the grbl controller on this serial port (with sim:, the
-        /// simulated camera follows the angle the controller reports).
-        #[arg(long)]
-        rig: Option<String>,
-        /// Keep every frame in DIR as it comes (Redwood layout: redwood:DIR reads it back).
-        #[arg(long)]
-        record: Option<PathBuf>,
-        /// Continue the scan recorded in --record DIR: its frames are fused again and the table
-        /// goes on from the next angle.
-        #[arg(long)]
-        resume: bool,
-        /// The coarse point cloud (PLY).
-        #[arg(long)]
-        cloud: Option<PathBuf>,
-        /// The fused mesh (GLB, OBJ or PLY, metres).
-        #[arg(long)]
-        out: PathBuf,
-        #[arg(long)]
-        json: bool,
-    },
+    Scan(scan::ScanArgs),
     /// Slice a mesh with N evenly spaced horizontal planes into loops.
     Slice {
         mesh: PathBuf,
@@ -488,29 +454,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             );
             Ok(())
         }
-        Some(Command::Scan {
-            source,
-            frames,
-            raw,
-            register,
-            rig,
-            record,
-            resume,
-            cloud,
-            out,
-            json,
-        }) => scan::run(scan::ScanArgs {
-            source,
-            frames,
-            raw,
-            register,
-            rig,
-            record,
-            resume,
-            cloud,
-            out,
-            json,
-        }),
+        Some(Command::Scan(args)) => scan::run(args),
         Some(Command::Decompose {
             garment,
             out,

@@ -2,42 +2,47 @@
 
 use super::{CliError, files};
 use hakka_museum::geom::io::{self, Format, ImportOptions};
-use hakka_museum::scan::depth::Intrinsics;
 use hakka_museum::scan::pipeline::{ScanJob, ScanParams};
+use hakka_museum::scan::recording;
 use hakka_museum::scan::sim::{SimParams, SimRig, stand_on_table};
-use hakka_museum::scan::sources::{FrameSource, RedwoodSource, TumSource, trajectory_entry};
-use std::path::{Path, PathBuf};
+use hakka_museum::scan::sources::{FrameSource, SourceError, TumSource, trajectory_entry};
+use std::path::PathBuf;
 
+/// Scan: frames from the simulated turntable (sim:MESH) or a recording (tum:DIR, redwood:DIR)
+/// filtered, segmented, fused and meshed.
+#[derive(clap::Args, Debug)]
 pub struct ScanArgs {
+    /// sim:MESH, tum:DIR or redwood:DIR.
+    #[arg(long)]
     pub source: String,
+    /// Frames in one turn of the simulated table (default 36), or at most N of a recording.
+    #[arg(long)]
     pub frames: Option<usize>,
+    /// No filtering or segmentation: plain back-projection of every pixel.
+    #[arg(long)]
     pub raw: bool,
+    /// Refine each frame's pose by ICP against the model so far.
+    #[arg(long)]
     pub register: bool,
+    /// Drive the turntable through the grbl controller on this serial port (with sim:, the
+    /// simulated camera follows the angle the controller reports).
+    #[arg(long)]
     pub rig: Option<String>,
+    /// Keep every frame in DIR as it comes (Redwood layout: redwood:DIR reads it back).
+    #[arg(long)]
     pub record: Option<PathBuf>,
+    /// Continue the scan recorded in --record DIR: its frames are fused again and the table
+    /// goes on from the next angle.
+    #[arg(long)]
     pub resume: bool,
+    /// The coarse point cloud (PLY).
+    #[arg(long)]
     pub cloud: Option<PathBuf>,
+    /// The fused mesh (GLB, OBJ or PLY, metres).
+    #[arg(long)]
     pub out: PathBuf,
+    #[arg(long)]
     pub json: bool,
-}
-
-fn reader(root: PathBuf) -> Box<dyn Fn(&str) -> Result<Vec<u8>, String> + Send> {
-    Box::new(move |name: &str| std::fs::read(root.join(name)).map_err(|e| e.to_string()))
-}
-
-/// The camera of a recording: `camera.json` (Open3D intrinsics) in the folder or beside it,
-/// else a PrimeSense's.
-fn intrinsics_for(dir: &Path) -> Result<Intrinsics, CliError> {
-    for p in [
-        dir.join("camera.json"),
-        dir.join("../camera_primesense.json"),
-    ] {
-        if let Ok(text) = std::fs::read_to_string(&p) {
-            return Intrinsics::from_open3d_json(&text)
-                .map_err(|e| CliError::Message(format!("{}: {e}", p.display())));
-        }
-    }
-    Ok(Intrinsics::PRIMESENSE)
 }
 
 /// One source after another (a resumed scan: the recorded frames, then the live ones).
@@ -53,27 +58,6 @@ impl FrameSource for Chain {
     fn remaining(&self) -> Option<usize> {
         Some(self.0.remaining()? + self.1.remaining()?)
     }
-}
-
-/// The frames a recording folder holds (depth PNGs with a pose each), in order.
-fn recorded(dir: &Path) -> Vec<String> {
-    let poses = std::fs::read_to_string(dir.join("trajectory.log"))
-        .ok()
-        .and_then(|t| hakka_museum::scan::sources::parse_trajectory(&t).ok())
-        .map_or(0, |p| p.len());
-    let mut names: Vec<String> = std::fs::read_dir(dir.join("depth"))
-        .map(|d| {
-            d.flatten()
-                .map(|e| e.file_name().to_string_lossy().to_string())
-                .filter(|n| n.ends_with(".png"))
-                .map(|n| format!("depth/{n}"))
-                .collect()
-        })
-        .unwrap_or_default();
-    names.sort();
-    // A frame written without its pose (the scan stopped between the two) is taken again.
-    names.truncate(poses);
-    names
 }
 
 /// At most `n` frames of a source.
@@ -151,7 +135,7 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
             let camera = SimRig::new(&mesh, sp);
             // A resumed scan re-reads what is on disk and goes on from the next angle.
             let taken = match (&a.record, a.resume) {
-                (Some(dir), true) => recorded(dir),
+                (Some(dir), true) => recording::posed_frames(dir),
                 (None, true) => {
                     return Err(CliError::Message(
                         "--resume continues the scan recorded in --record DIR; give that folder"
@@ -168,12 +152,8 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
             };
             match (&a.record, k) {
                 (Some(dir), k) if k > 0 => {
-                    let old = RedwoodSource::new(
-                        reader(dir.clone()),
-                        taken[..k].to_vec(),
-                        intrinsics_for(dir)?,
-                    )
-                    .map_err(|e| CliError::Message(format!("{}: {e}", dir.display())))?;
+                    let old = recording::open(dir, Some(taken[..k].to_vec()))
+                        .map_err(|e| CliError::Message(format!("{}: {e}", dir.display())))?;
                     Box::new(Chain(Box::new(old), live))
                 }
                 _ => live,
@@ -185,34 +165,16 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
             ));
         }
         "redwood" | "tum" => {
-            let k = intrinsics_for(&path)?;
+            let in_words = |e: SourceError| CliError::Message(format!("{}: {e}", path.display()));
             // Recordings have no table to cut away.
             if let Some(s) = params.segment.as_mut() {
                 s.above_table = None;
             }
             let src: Box<dyn FrameSource> = if kind == "tum" {
-                Box::new(
-                    TumSource::new(reader(path.clone()), k)
-                        .map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?,
-                )
+                let k = recording::camera(&path).map_err(in_words)?;
+                Box::new(TumSource::new(recording::reader(&path), k).map_err(in_words)?)
             } else {
-                let mut names: Vec<String> = std::fs::read_dir(path.join("depth"))
-                    .map_err(|e| {
-                        CliError::Message(format!(
-                            "{}: no depth/ folder of PNG frames ({e})",
-                            path.display()
-                        ))
-                    })?
-                    .flatten()
-                    .map(|e| e.file_name().to_string_lossy().to_string())
-                    .filter(|n| n.ends_with(".png"))
-                    .map(|n| format!("depth/{n}"))
-                    .collect();
-                names.sort();
-                Box::new(
-                    RedwoodSource::new(reader(path.clone()), names, k)
-                        .map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?,
-                )
+                Box::new(recording::open(&path, None).map_err(in_words)?)
             };
             match a.frames {
                 Some(n) => Box::new(Limit(src, n)),
@@ -256,10 +218,13 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
                 log += &trajectory_entry(k, p);
                 let _ = files::write_atomic(&dir.join("trajectory.log"), log.as_bytes());
             }
-            let _ = files::write_atomic(
-                &dir.join("camera.json"),
-                c.frame.intrinsics.to_open3d_json().as_bytes(),
-            );
+            if k == resumed_from {
+                // The camera, once: it is the same for every frame of a scan.
+                let _ = files::write_atomic(
+                    &dir.join("camera.json"),
+                    c.frame.intrinsics.to_open3d_json().as_bytes(),
+                );
+            }
             k += 1;
         }));
     }
@@ -283,11 +248,7 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
             a.out.display(),
             r.frames.len(),
             r.triangles,
-            if r.watertight {
-                "closed"
-            } else {
-                "open where the scan saw nothing"
-            },
+            r.surface_in_words(),
             r.cloud.len()
         );
     }

@@ -84,8 +84,6 @@ pub struct Icp {
     params: IcpParams,
     transform: Rigid,
     done: usize,
-    /// Each source point's partner at the last pairing (`u32::MAX`: none), the next search's hint.
-    partners: Vec<u32>,
     /// Each source point's nearest target points, kept while they still answer exactly.
     tracks: Vec<Track>,
     /// How many points needed a tree search at the last pairing.
@@ -149,7 +147,6 @@ impl Icp {
             params,
             transform: Rigid::IDENTITY,
             done: 0,
-            partners: vec![u32::MAX; source.len()],
             tracks: vec![Track::EMPTY; source.len()],
             searched: source.len(),
         })
@@ -159,10 +156,10 @@ impl Icp {
         self.transform
     }
 
-    /// Pairs (moved source point, target index, squared distance) at the current transform, and
-    /// each source point's partner. Last pairing's partners bound the searches: the points moved
-    /// little, so the old partner is near and most of the tree is never visited.
-    fn pairs(&self) -> (Vec<(Vec3, u32, f32)>, Vec<u32>) {
+    /// Pairs (moved source point, target index, squared distance) at the current transform, by
+    /// a full search bounded by each point's last partner (the final evaluation, and the check
+    /// of the tracked pairs).
+    fn pairs(&self) -> Vec<(Vec3, u32, f32)> {
         let idx: Vec<u32> = (0..self.source.len() as u32).collect();
         // (moved point, partner, squared distance) per source point, in parallel chunks.
         let found = crate::par::map_chunks(&idx, |chunk| {
@@ -170,7 +167,7 @@ impl Icp {
                 .iter()
                 .map(|&k| {
                     let m = self.transform.apply(self.source[k as usize]);
-                    let hint = self.partners[k as usize];
+                    let hint = self.tracks[k as usize].partner;
                     let hint = (hint != u32::MAX).then_some(hint);
                     match self.tree.nearest_from(m, self.params.max_distance, hint) {
                         Some((i, d2)) => (m, i, d2),
@@ -179,9 +176,7 @@ impl Icp {
                 })
                 .collect()
         });
-        let partners = found.iter().map(|f| f.1).collect();
-        let pairs = found.into_iter().filter(|f| f.1 != u32::MAX).collect();
-        (pairs, partners)
+        found.into_iter().filter(|f| f.1 != u32::MAX).collect()
     }
 
     /// As [`Icp::pairs`], answered from each point's candidates where they are still exact
@@ -270,7 +265,7 @@ impl Icp {
     }
 
     pub fn evaluate(&self) -> IcpResult {
-        let (pairs, _) = self.pairs();
+        let pairs = self.pairs();
         let n = pairs.len();
         let sum: f64 = pairs.iter().map(|p| p.2 as f64).sum();
         IcpResult {
@@ -565,7 +560,7 @@ mod tests {
                 translation: DVec3::new(0.002 * angle, 0.0, -0.001 * angle),
             };
             let tracked = icp.tracked_pairs();
-            let (full, _) = icp.pairs();
+            let full = icp.pairs();
             assert_eq!(tracked.len(), full.len(), "step {step}");
             for (a, b) in tracked.iter().zip(&full) {
                 assert_eq!(a.1, b.1, "step {step}");

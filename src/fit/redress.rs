@@ -492,29 +492,17 @@ impl RedressJob {
             *p += d;
         }
         // Exactly closed: every vertex sewn to others (one to many included) at their centre.
-        let mut root: std::collections::HashMap<u32, u32> = Default::default();
-        fn find(root: &mut std::collections::HashMap<u32, u32>, v: u32) -> u32 {
-            let r = *root.entry(v).or_insert(v);
-            if r == v {
-                return v;
-            }
-            let top = find(root, r);
-            root.insert(v, top);
-            top
-        }
+        let mut sets = crate::geom::mesh::UnionFind::new(n);
         for &(a, b) in &self.seam_pairs {
-            let (ra, rb) = (find(&mut root, a), find(&mut root, b));
-            if ra != rb {
-                root.insert(ra.max(rb), ra.min(rb));
-            }
+            sets.union(a as usize, b as usize);
         }
-        let mut groups: std::collections::BTreeMap<u32, Vec<u32>> = Default::default();
-        // Sorted, so the centres (float sums) do not depend on the map's order.
-        let mut members: Vec<u32> = root.keys().copied().collect();
+        // Ascending, so the centres (float sums) do not depend on any map's order.
+        let mut members: Vec<u32> = self.seam_pairs.iter().flat_map(|&(a, b)| [a, b]).collect();
         members.sort_unstable();
+        members.dedup();
+        let mut groups: std::collections::BTreeMap<usize, Vec<u32>> = Default::default();
         for v in members {
-            let r = find(&mut root, v);
-            groups.entry(r).or_default().push(v);
+            groups.entry(sets.find(v as usize)).or_default().push(v);
         }
         for g in groups.values() {
             let c = g

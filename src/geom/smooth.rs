@@ -46,18 +46,19 @@ pub fn smooth(mesh: &TriMesh, params: &SmoothParams, fixed: &[bool]) -> Vec<Vec3
     let mut l = Csr::mesh_pattern(n, &mesh.triangles, 1);
     let mut cur: Vec<DVec3> = mesh.positions.iter().map(|p| p.as_dvec3()).collect();
     let mut next = cur.clone();
-    let mut f32s: Vec<Vec3> = mesh.positions.clone();
+    // The mesh at the current positions, for cotangent weights and normals.
+    let mut work = mesh.clone();
     let held = |v: usize| fixed.get(v).copied().unwrap_or(false);
     for _ in 0..params.iterations {
         for step in std::iter::once(params.lambda).chain(params.mu) {
             // Cotangent weights come per triangle from the current positions; the others per
             // edge, as the neighbours are visited.
             let normals = (params.weights == Weights::Cotangent).then(|| {
-                for (d, s) in f32s.iter_mut().zip(&cur) {
+                for (d, s) in work.positions.iter_mut().zip(&cur) {
                     *d = s.as_vec3();
                 }
-                fill(&mut l, &f32s, &mesh.triangles, params.weights);
-                TriMesh::new(f32s.clone(), mesh.triangles.clone()).compute_vertex_normals()
+                fill(&mut l, &work.positions, &work.triangles, params.weights);
+                work.compute_vertex_normals()
             });
             for r in 0..n {
                 next[r] = cur[r];

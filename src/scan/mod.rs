@@ -5,6 +5,7 @@ pub mod depth;
 pub mod filter;
 pub mod grbl;
 pub mod pipeline;
+pub mod recording;
 pub mod rig;
 pub mod sim;
 pub mod sources;

@@ -109,6 +109,17 @@ pub struct ScanResult {
     pub timings_ms: Timings,
 }
 
+impl ScanResult {
+    /// Whether the mesh closed, in words.
+    pub fn surface_in_words(&self) -> &'static str {
+        if self.watertight {
+            "closed"
+        } else {
+            "open where the scan saw nothing"
+        }
+    }
+}
+
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct Timings {
     pub filter: f64,
@@ -226,7 +237,6 @@ pub struct ScanJob {
     timings: Timings,
     frame_ms: Vec<f64>,
     done: bool,
-    buf: Vec<f32>,
     /// Called with each frame as captured (e.g. to record it to disk).
     pub on_frame: Option<Box<dyn FnMut(&Captured) + Send>>,
 }
@@ -242,7 +252,6 @@ impl ScanJob {
             timings: Timings::default(),
             frame_ms: Vec::new(),
             done: false,
-            buf: Vec::new(),
             on_frame: None,
         }
     }
@@ -278,7 +287,10 @@ impl ScanJob {
                 };
                 bilateral(f, &scaled).into_iter().map(|d| d * s).collect()
             }
-            None => DepthMetres::of(f, &mut self.buf).metres.to_vec(),
+            None => {
+                let s = 1.0 / f.scale as f32;
+                f.depth.iter().map(|&d| d as f32 * s).collect()
+            }
         };
         self.timings.filter += ms(t);
         let t = std::time::Instant::now();
@@ -288,7 +300,7 @@ impl ScanJob {
             object = segment(&mut metres, &k, s);
             if let Some(above) = s.above_table {
                 // The table top in the model's frame is y = 0.
-                let (w, _) = (k.width as usize, k.height as usize);
+                let w = k.width as usize;
                 for (i, d) in metres.iter_mut().enumerate() {
                     if *d <= 0.0 {
                         continue;
@@ -376,15 +388,16 @@ impl ScanJob {
             return Err(ScanError::Empty(self.params.tsdf.depth_trunc));
         }
         let rep = crate::geom::validate::validate(&mesh);
+        let cloud = std::mem::take(&mut self.model.0);
         Ok(ScanResult {
             triangles: mesh.triangle_count(),
             vertices: mesh.vertex_count(),
             watertight: rep.watertight,
             mesh,
-            cloud: self.model.0.clone(),
-            frames: self.reports.clone(),
+            points: cloud.len(),
+            cloud,
+            frames: std::mem::take(&mut self.reports),
             blocks: self.volume.block_count(),
-            points: self.model.0.len(),
             timings_ms: {
                 let mut t = self.timings.clone();
                 let mut f = self.frame_ms.clone();

@@ -7,8 +7,8 @@ use hakka_museum::scan::filter::{Bilateral, bilateral};
 use hakka_museum::scan::sources::{FrameSource, RedwoodSource, TumSource};
 use std::path::PathBuf;
 
-fn reader(root: PathBuf) -> Box<dyn Fn(&str) -> Result<Vec<u8>, String> + Send> {
-    Box::new(move |name: &str| std::fs::read(root.join(name)).map_err(|e| e.to_string()))
+fn reader(root: PathBuf) -> hakka_museum::scan::recording::FileReader {
+    hakka_museum::scan::recording::reader(&root)
 }
 
 #[test]

@@ -98,27 +98,6 @@ fn spawn_turntable(
         ));
 }
 
-fn recording(dir: &std::path::Path) -> Result<Box<dyn crate::scan::sources::FrameSource>, String> {
-    let root = dir.to_path_buf();
-    let k = std::fs::read_to_string(dir.join("camera.json"))
-        .ok()
-        .and_then(|t| crate::scan::depth::Intrinsics::from_open3d_json(&t).ok())
-        .unwrap_or(crate::scan::depth::Intrinsics::PRIMESENSE);
-    let mut names: Vec<String> = std::fs::read_dir(dir.join("depth"))
-        .map_err(|e| format!("{}: no depth/ folder of frames ({e})", dir.display()))?
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().to_string())
-        .filter(|n| n.ends_with(".png"))
-        .map(|n| format!("depth/{n}"))
-        .collect();
-    names.sort();
-    let read =
-        Box::new(move |name: &str| std::fs::read(root.join(name)).map_err(|e| e.to_string()));
-    crate::scan::sources::RedwoodSource::new(read, names, k)
-        .map(|s| Box::new(s) as Box<dyn crate::scan::sources::FrameSource>)
-        .map_err(|e| e.to_string())
-}
-
 #[allow(clippy::too_many_arguments)]
 fn apply_actions(
     mut commands: Commands,

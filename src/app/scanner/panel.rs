@@ -111,11 +111,7 @@ fn draw_scanner(
                         "{} frames → {} triangles, {}",
                         r.frames.len(),
                         r.triangles,
-                        if r.watertight {
-                            "closed"
-                        } else {
-                            "open where the scan saw nothing"
-                        }
+                        r.surface_in_words()
                     ));
                     if ui.button("送策展台 Send to the curator's desk").clicked() {
                         actions.write(ScannerAction::SendToDesk);

@@ -1,0 +1,70 @@
+//! A recording folder on disk, in the Redwood layout `scan --record` writes and `redwood:DIR`
+//! reads: `depth/NNNNN.png`, `trajectory.log` (one pose a frame), `camera.json` (Open3D
+//! intrinsics; for Open3D's own test data, `../camera_primesense.json`). The scanner's one door
+//! to the file system, as `collection::store` is the collection's: the command line and the
+//! scanner desk open recordings the same way.
+
+use super::depth::Intrinsics;
+use super::sources::{RedwoodSource, SourceError, parse_trajectory};
+use std::path::Path;
+
+/// Reads a recording's files by name (relative to its folder).
+pub type FileReader = Box<dyn Fn(&str) -> Result<Vec<u8>, String> + Send>;
+
+pub fn reader(dir: &Path) -> FileReader {
+    let root = dir.to_path_buf();
+    Box::new(move |name: &str| std::fs::read(root.join(name)).map_err(|e| e.to_string()))
+}
+
+/// The recording's camera: `camera.json` in the folder or beside it, else a PrimeSense's.
+pub fn camera(dir: &Path) -> Result<Intrinsics, SourceError> {
+    for p in [
+        dir.join("camera.json"),
+        dir.join("../camera_primesense.json"),
+    ] {
+        if let Ok(text) = std::fs::read_to_string(&p) {
+            return Intrinsics::from_open3d_json(&text).map_err(|e| SourceError::Listing {
+                file: p.display().to_string(),
+                why: e.to_string(),
+            });
+        }
+    }
+    Ok(Intrinsics::PRIMESENSE)
+}
+
+/// The depth frames (`depth/*.png`, in name order).
+pub fn frames(dir: &Path) -> Result<Vec<String>, SourceError> {
+    let mut names: Vec<String> = std::fs::read_dir(dir.join("depth"))
+        .map_err(|e| SourceError::Missing {
+            file: format!("{}/depth", dir.display()),
+            why: format!("no folder of PNG frames ({e})"),
+        })?
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".png"))
+        .map(|n| format!("depth/{n}"))
+        .collect();
+    names.sort();
+    Ok(names)
+}
+
+/// The frames that were taken whole: each with its pose in `trajectory.log` (a frame written
+/// without its pose, when a scan stopped between the two, is taken again on resuming).
+pub fn posed_frames(dir: &Path) -> Vec<String> {
+    let poses = std::fs::read_to_string(dir.join("trajectory.log"))
+        .ok()
+        .and_then(|t| parse_trajectory(&t).ok())
+        .map_or(0, |p| p.len());
+    let mut names = frames(dir).unwrap_or_default();
+    names.truncate(poses);
+    names
+}
+
+/// The recording as a frame source: `names` of its frames (all of them when `None`).
+pub fn open(dir: &Path, names: Option<Vec<String>>) -> Result<RedwoodSource, SourceError> {
+    let names = match names {
+        Some(n) => n,
+        None => frames(dir)?,
+    };
+    RedwoodSource::new(reader(dir), names, camera(dir)?)
+}
