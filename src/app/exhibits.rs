@@ -70,16 +70,23 @@ pub fn without_mannequin(mesh: &TriMesh) -> TriMesh {
     }
 }
 
-/// The cardigan of exhibit `id` of the collection, read from its folder.
-pub fn exhibit_cardigan(options: &MuseumOptions, id: &str) -> Result<TriMesh, String> {
-    if !crate::collection::manifest::valid_id(id) {
-        return Err(format!("“{id}” is not an exhibit of this collection"));
-    }
-    let bytes = std::fs::read(options.collection.join(id).join("garment.glb"))
-        .map_err(|e| format!("the cardigan of {id} could not be read ({e})"))?;
-    let (mesh, _) = import(&bytes, Format::Glb, &ImportOptions::default(), &|_| None)
-        .map_err(|e| format!("the cardigan of {id} could not be read: {e}"))?;
-    Ok(without_mannequin(&mesh))
+/// The exhibit `id` in the hall and its cardigan (as loaded with it, not read again).
+pub fn find_cardigan<'a>(
+    exhibits: &'a Query<(&Exhibit, &ExhibitGarment)>,
+    id: &str,
+) -> Result<(&'a Exhibit, &'a TriMesh), String> {
+    exhibits
+        .iter()
+        .find(|(x, _)| x.manifest.id == id)
+        .map(|(x, g)| (x, &g.0))
+        .ok_or_else(|| format!("“{id}” is not an exhibit in the hall"))
+}
+
+/// The colour of an exhibit's cloth (linear RGBA), from its style; Hakka blue when it has none.
+pub fn cloth_rgba(manifest: &Manifest) -> [f32; 4] {
+    manifest
+        .style
+        .map_or([0.035, 0.085, 0.24, 1.0], |s| s.colour.rgba())
 }
 
 /// Exhibits that could not be shown, with the reason in words.
@@ -106,7 +113,7 @@ fn linear(c: [f32; 4]) -> Color {
 /// Splits an exhibit GLB into (mannequin, cloth, trim) meshes by face group.
 fn split_exhibit(mesh: &TriMesh, manifest: &Manifest) -> Vec<(TriMesh, Color)> {
     let style = manifest.style;
-    let cloth = style.map_or([0.035, 0.085, 0.24, 1.0], |s| s.colour.rgba());
+    let cloth = cloth_rgba(manifest);
     let trim = style.map_or(cloth, |s| {
         if s.edging {
             s.colour.edging_rgba()

@@ -84,7 +84,7 @@ fn a_file_read_published_removed_undone_and_hidden() {
         measurements: Default::default(),
         hidden: false,
     };
-    act(&mut app, CuratorAction::Publish(Box::new(record)));
+    act(&mut app, CuratorAction::Publish(Box::new(record.clone())));
     assert_eq!(
         shown(&mut app),
         before + 1,
@@ -92,6 +92,25 @@ fn a_file_read_published_removed_undone_and_hidden() {
         app.world().resource::<Desk>().notice
     );
     assert!(dir.join("shirt-from-makehuman/garment.glb").exists());
+    // The same id published again replaces it, and undo gives the first back.
+    let first_record = std::fs::read(dir.join("shirt-from-makehuman/exhibit.ron")).unwrap();
+    let mut again = record.clone();
+    again.title = Text::new("衬衫二", "The shirt again");
+    act(&mut app, CuratorAction::Publish(Box::new(again)));
+    assert!(
+        app.world()
+            .resource::<Desk>()
+            .notice
+            .as_deref()
+            .unwrap()
+            .contains("replaced")
+    );
+    act(&mut app, CuratorAction::Undo);
+    assert_eq!(
+        std::fs::read(dir.join("shirt-from-makehuman/exhibit.ron")).unwrap(),
+        first_record
+    );
+    assert_eq!(shown(&mut app), before + 1);
 
     act(
         &mut app,
@@ -121,6 +140,10 @@ fn a_file_read_published_removed_undone_and_hidden() {
     );
     act(&mut app, CuratorAction::Undo);
     assert_eq!(shown(&mut app), before + 1);
+    // Undoing the publication withdraws the new exhibit.
+    act(&mut app, CuratorAction::Undo);
+    assert_eq!(shown(&mut app), before);
+    assert!(!dir.join("shirt-from-makehuman").exists());
     // Nothing left to undo: said, nothing changes.
     act(&mut app, CuratorAction::Undo);
     assert_eq!(

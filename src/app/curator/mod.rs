@@ -64,11 +64,12 @@ pub struct Examined {
     pub measurements: crate::collection::Measurements,
 }
 
-/// What can be undone: the exhibit as it was, with its garment.
+/// What can be undone: an exhibit put back as it was (with its garment), or a new one taken
+/// away again.
 #[derive(Clone, Debug)]
-struct Undo {
-    exhibit: Exhibit,
-    glb: Vec<u8>,
+enum Undo {
+    Restore { exhibit: Exhibit, glb: Vec<u8> },
+    Withdraw { id: String },
 }
 
 #[derive(Resource, Default)]
@@ -219,9 +220,28 @@ fn apply_actions(
             CuratorAction::Publish(mut exhibit) => match &desk.examined {
                 Some(Ok(x)) => {
                     let glb = exhibit_from_mesh(&x.mesh, &mut exhibit);
+                    // Publishing over an exhibit of the same id keeps the old one for undo.
+                    let before = current(dir, &exhibit.id).ok();
                     write_exhibit(dir, &exhibit, &glb)
-                        .map(|_| format!("published “{}” as {}", exhibit.title.en, exhibit.id))
                         .map_err(|e| e.to_string())
+                        .map(|_| match before {
+                            Some((old, old_glb)) => {
+                                desk.undo.push(Undo::Restore {
+                                    exhibit: old,
+                                    glb: old_glb,
+                                });
+                                format!(
+                                    "replaced {} with “{}” (undo puts the earlier one back)",
+                                    exhibit.id, exhibit.title.en
+                                )
+                            }
+                            None => {
+                                desk.undo.push(Undo::Withdraw {
+                                    id: exhibit.id.clone(),
+                                });
+                                format!("published “{}” as {}", exhibit.title.en, exhibit.id)
+                            }
+                        })
                 }
                 _ => Err("read a garment file first".into()),
             },
@@ -229,17 +249,20 @@ fn apply_actions(
                 let mut changed = ex.clone();
                 changed.hidden = hidden;
                 write_exhibit(dir, &changed, &glb).map_err(|e| e.to_string())?;
-                desk.undo.push(Undo { exhibit: ex, glb });
+                desk.undo.push(Undo::Restore { exhibit: ex, glb });
                 Ok(format!("{} {id}", if hidden { "hid" } else { "showed" }))
             }),
             CuratorAction::Remove { id } => current(dir, &id).and_then(|(ex, glb)| {
                 remove_exhibit(dir, &id).map_err(|e| e.to_string())?;
-                desk.undo.push(Undo { exhibit: ex, glb });
+                desk.undo.push(Undo::Restore { exhibit: ex, glb });
                 Ok(format!("removed {id} (undo puts it back)"))
             }),
             CuratorAction::Undo => match desk.undo.pop() {
-                Some(u) => write_exhibit(dir, &u.exhibit, &u.glb)
-                    .map(|_| format!("put back {}", u.exhibit.id))
+                Some(Undo::Restore { exhibit, glb }) => write_exhibit(dir, &exhibit, &glb)
+                    .map(|_| format!("put back {}", exhibit.id))
+                    .map_err(|e| e.to_string()),
+                Some(Undo::Withdraw { id }) => remove_exhibit(dir, &id)
+                    .map(|_| format!("withdrew {id}"))
                     .map_err(|e| e.to_string()),
                 None => Err("nothing to undo".into()),
             },

@@ -7,9 +7,9 @@
 
 mod panel;
 
-use super::MuseumOptions;
 use super::convert::to_bevy_mesh;
 use super::curator::CuratorAction;
+use super::exhibits::{Exhibit, ExhibitGarment};
 use crate::geom::io::Format;
 use crate::job::{Background, Progress, Update};
 use crate::scan::pipeline::{ScanError, ScanJob, ScanParams, ScanResult};
@@ -102,7 +102,7 @@ fn spawn_turntable(
 fn apply_actions(
     mut commands: Commands,
     mut actions: MessageReader<ScannerAction>,
-    options: Res<MuseumOptions>,
+    exhibits: Query<(&Exhibit, &ExhibitGarment)>,
     mut desk: ResMut<ScannerDesk>,
     shown: Query<Entity, Or<(With<CloudView>, With<ScanView>)>>,
     mut curator: MessageWriter<CuratorAction>,
@@ -130,9 +130,9 @@ fn apply_actions(
                 continue;
             }
             ScannerAction::ScanExhibit { id, frames } => {
-                match super::exhibits::exhibit_cardigan(&options, id) {
-                    Ok(m) => {
-                        let m = stand_on_table(&m);
+                match super::exhibits::find_cardigan(&exhibits, id) {
+                    Ok((_, m)) => {
+                        let m = stand_on_table(m);
                         let mut sp = SimParams::aimed_at(&m);
                         sp.frames = (*frames).clamp(4, 360);
                         (Box::new(SimRig::new(&m, sp)), ScanParams::default())
@@ -143,10 +143,10 @@ fn apply_actions(
                     }
                 }
             }
-            ScannerAction::ScanRecording { dir } => match recording(dir) {
-                Ok(s) => (s, ScanParams::default()),
+            ScannerAction::ScanRecording { dir } => match crate::scan::recording::open(dir, None) {
+                Ok(s) => (Box::new(s), ScanParams::default()),
                 Err(why) => {
-                    desk.result = Some(Err(why));
+                    desk.result = Some(Err(format!("{}: {why}", dir.display())));
                     continue;
                 }
             },

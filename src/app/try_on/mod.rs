@@ -68,6 +68,8 @@ pub struct BoothState {
     pub result: Option<Result<DressedGarment, String>>,
     /// Stages reached so far, in order (the marker components, as names).
     pub stages: Vec<&'static str>,
+    /// Whether the garment shows the gap map now.
+    painted_gap_map: bool,
 }
 
 /// The stage markers of the redress, as components on the booth.
@@ -280,10 +282,9 @@ fn empty_booth(
 fn start_dressing(
     mut commands: Commands,
     mut requests: MessageReader<TryOnRequest>,
-    options: Res<MuseumOptions>,
     mut booths: Query<(Entity, &mut Booth, &mut BoothState, Option<&Children>)>,
     shown: Query<(), Or<(With<AvatarMesh>, With<GarmentMesh>)>>,
-    exhibits: Query<&super::exhibits::Exhibit>,
+    exhibits: Query<(&super::exhibits::Exhibit, &super::exhibits::ExhibitGarment)>,
     bases: Option<Res<AvatarBases>>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
@@ -298,19 +299,15 @@ fn start_dressing(
         booth.garment = Some(req.garment.clone());
         // A new visitor: the last avatar and garment go.
         empty_booth(&mut commands, e, &mut state, children, &shown);
-        let garment = match super::exhibits::exhibit_cardigan(&options, &req.garment) {
-            Ok(g) => g,
+        let (ex, garment) = match super::exhibits::find_cardigan(&exhibits, &req.garment) {
+            Ok((ex, g)) => (ex, g.clone()),
             Err(why) => {
                 state.result = Some(Err(why));
                 continue;
             }
         };
         // The cardigan appears where it was made, and is seen moving onto the avatar.
-        let cloth = exhibits
-            .iter()
-            .find(|x| x.manifest.id == req.garment)
-            .and_then(|x| x.manifest.style)
-            .map_or([0.035, 0.085, 0.24, 1.0], |s| s.colour.rgba());
+        let cloth = super::exhibits::cloth_rgba(&ex.manifest);
         let mut shown_mesh = to_bevy_mesh(&garment);
         shown_mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, vec![cloth; garment.positions.len()]);
         commands.entity(e).with_child((
@@ -438,6 +435,7 @@ fn follow_dressing(
                                     mark_stage(&mut commands, e, done);
                                 }
                             }
+                            state.painted_gap_map = booth.gap_map;
                             state.result = Some(Ok(dressed));
                         }
                         Err(err) => state.result = Some(Err(err.to_string())),
@@ -460,44 +458,55 @@ fn show_garment(
     g: &GarmentMesh,
     meshes: &mut Assets<Mesh>,
 ) {
-    let triangles = &g.triangles;
-    let Some(mut mesh) = meshes.get_mut(&handle.0) else {
-        return;
-    };
-    let tri = TriMesh::new(positions.to_vec(), triangles.to_vec());
-    let fresh = to_bevy_mesh(&tri);
-    if let Some(p) = fresh.attribute(Mesh::ATTRIBUTE_POSITION) {
-        mesh.insert_attribute(Mesh::ATTRIBUTE_POSITION, p.clone());
+    let normals = TriMesh::new(positions.to_vec(), g.triangles.clone()).compute_vertex_normals();
+    if let Some(mut mesh) = meshes.get_mut(&handle.0) {
+        mesh.insert_attribute(
+            Mesh::ATTRIBUTE_POSITION,
+            positions.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+        );
+        mesh.insert_attribute(
+            Mesh::ATTRIBUTE_NORMAL,
+            normals.iter().map(|n| n.to_array()).collect::<Vec<_>>(),
+        );
     }
-    if let Some(n) = fresh.attribute(Mesh::ATTRIBUTE_NORMAL) {
-        mesh.insert_attribute(Mesh::ATTRIBUTE_NORMAL, n.clone());
-    }
+    paint_garment(gap, gap_map, positions.len(), handle, g, meshes);
+}
+
+/// The garment's vertex colours: the gap map's bands, or the cloth's colour.
+fn paint_garment(
+    gap: Option<&[f32]>,
+    gap_map: bool,
+    vertices: usize,
+    handle: &Mesh3d,
+    g: &GarmentMesh,
+    meshes: &mut Assets<Mesh>,
+) {
     let colours: Vec<[f32; 4]> = match (gap, gap_map) {
         (Some(gap), true) => gap.iter().map(|&d| gap_colour(d)).collect(),
-        _ => vec![g.cloth; positions.len()],
+        _ => vec![g.cloth; vertices],
     };
-    mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, colours);
+    if let Some(mut mesh) = meshes.get_mut(&handle.0) {
+        mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, colours);
+    }
 }
 
 /// The panel's turn and gap-map switch, applied.
 fn turn_avatars(
-    mut booths: Query<(Entity, &Booth, &BoothState, &mut Transform), Changed<Booth>>,
+    mut booths: Query<(Entity, &Booth, &mut BoothState, &mut Transform), Changed<Booth>>,
     garments: Query<(&ChildOf, &Mesh3d, &GarmentMesh)>,
     mut meshes: ResMut<Assets<Mesh>>,
 ) {
-    for (e, b, state, mut t) in &mut booths {
+    for (e, b, mut state, mut t) in &mut booths {
         t.rotation = Quat::from_rotation_y(b.turn);
+        // Turning leaves the colours be; only the switch repaints.
+        if state.painted_gap_map == b.gap_map {
+            continue;
+        }
         if let (Some(Ok(d)), Some((_, h, g))) =
             (&state.result, garments.iter().find(|g| g.0.parent() == e))
         {
-            show_garment(
-                &d.mesh.positions,
-                Some(&d.gap),
-                b.gap_map,
-                h,
-                g,
-                &mut meshes,
-            );
+            paint_garment(Some(&d.gap), b.gap_map, d.gap.len(), h, g, &mut meshes);
+            state.painted_gap_map = b.gap_map;
         }
     }
 }
