@@ -5,6 +5,7 @@ pub mod arm;
 pub mod chart;
 pub mod girth;
 pub mod measure;
+pub mod morph;
 pub mod parametric;
 pub mod resize;
 pub mod segment;

@@ -2,7 +2,7 @@
 //! feet, then widened or narrowed level by level about the torso's axis so that its chest, waist
 //! and hip girths — measured as a tape takes them, by `body::measure` — are the visitor's. The
 //! scale runs piecewise linearly between the three levels, easing back to 1 at the knees and the
-//! neck, so the face, hands and feet keep their size. Two passes take the girths to the
+//! neck, so the face, hands and feet keep their size. A few passes take the girths to the
 //! millimetre (the tape girth of a scaled loop scales with it; the levels move a little).
 
 use super::measure::{MeasureError, measure_body};
@@ -27,7 +27,7 @@ pub fn resize_body(body: &TriMesh, targets: &Targets) -> Result<TriMesh, Measure
             p.y = f.floor_y + (p.y - f.floor_y) * k;
         }
     }
-    for _ in 0..2 {
+    for _ in 0..5 {
         let meas = measure_body(&m)?;
         let level = |k: &str| meas.landmarks.get(k).map(|l| l.position[1]);
         let ratio = |want: Option<f64>, key: &str| -> f32 {
@@ -48,6 +48,9 @@ pub fn resize_body(body: &TriMesh, targets: &Targets) -> Result<TriMesh, Measure
             ratio(targets.waist, "waist_girth_m"),
             ratio(targets.chest, "chest_girth_m"),
         );
+        if [rh, rw, rc].iter().all(|r| (r - 1.0).abs() < 5e-4) {
+            break;
+        }
         // (height, scale) knots, bottom to top.
         let knots = [
             (knee_y, 1.0),

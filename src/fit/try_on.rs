@@ -1,9 +1,11 @@
 //! A visitor's try-on: an avatar made to the visitor's size (a size of the ANSUR II table, or
-//! their own height, chest, waist and hip on top of it) — a real body resized to it when one is
-//! given, else the parametric mannequin — then the garment redressed onto it —
+//! their own height, chest, waist and hip on top of it) — MakeHuman's body morphed to it when the
+//! macro model is given, a real body resized to it when one is, else the parametric mannequin —
+//! then the garment redressed onto it —
 //! one job, so the museum runs both off its frame and shows each stage as it lands.
 
 use super::redress::{Dressed, RedressError, RedressJob, RedressParams};
+use crate::body::morph::MacroModel;
 use crate::body::{BodyParams, Sex, Size, generate_body};
 use crate::geom::mesh::TriMesh;
 use crate::job::{Budget, Job, Progress, Step};
@@ -61,6 +63,8 @@ pub struct TryOn {
     spec: AvatarSpec,
     /// A real body to resize to the visitor (a MakeHuman mesh); `None` for the parametric one.
     base: Option<TriMesh>,
+    /// MakeHuman's macro model, morphed to the visitor; before `base` and the mannequin.
+    model: Option<std::sync::Arc<MacroModel>>,
     garment: Option<TriMesh>,
     params: RedressParams,
     avatar: Option<TriMesh>,
@@ -72,6 +76,7 @@ impl TryOn {
         TryOn {
             spec,
             base: None,
+            model: None,
             garment: Some(garment),
             params,
             avatar: None,
@@ -83,6 +88,13 @@ impl TryOn {
     /// parametric mannequin.
     pub fn with_base(mut self, body: TriMesh) -> TryOn {
         self.base = Some(body);
+        self
+    }
+
+    /// The avatar morphed from MakeHuman's base body by its macro and measure targets, solved to
+    /// the visitor's measurements (`body::morph`).
+    pub fn with_model(mut self, model: std::sync::Arc<MacroModel>) -> TryOn {
+        self.model = Some(model);
         self
     }
 
@@ -112,17 +124,21 @@ impl Job for TryOn {
                 });
             }
             let p = self.spec.params();
-            let made = match self.base.take() {
-                Some(base) => {
-                    let t = crate::body::resize::Targets {
-                        stature: Some(p.stature as f64),
-                        chest: Some(p.chest_girth as f64),
-                        waist: Some(p.waist_girth as f64),
-                        hip: Some(p.hip_girth as f64),
-                    };
+            let t = crate::body::resize::Targets {
+                stature: Some(p.stature as f64),
+                chest: Some(p.chest_girth as f64),
+                waist: Some(p.waist_girth as f64),
+                hip: Some(p.hip_girth as f64),
+            };
+            let made = match (self.model.take(), self.base.take()) {
+                (Some(model), _) => model
+                    .fit(self.spec.sex, &t)
+                    .map(|f| f.mesh)
+                    .map_err(|e| e.to_string()),
+                (None, Some(base)) => {
                     crate::body::resize::resize_body(&base, &t).map_err(|e| e.to_string())
                 }
-                None => generate_body(p).map(|b| b.mesh).map_err(|e| e.to_string()),
+                (None, None) => generate_body(p).map(|b| b.mesh).map_err(|e| e.to_string()),
             };
             match made {
                 Ok(m) => self.avatar = Some(m),

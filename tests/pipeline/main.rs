@@ -8,6 +8,7 @@ mod data;
 mod decompose;
 mod io;
 mod measure;
+mod morph;
 mod redress;
 #[cfg(feature = "rig")]
 mod rig;

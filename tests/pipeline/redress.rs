@@ -184,20 +184,28 @@ fn a_body_lying_down_or_in_t_pose_is_refused_in_words() {
     }
 }
 
-/// A real MakeHuman body made to another size: its stature and girths come out as asked, and a
-/// cardigan dresses onto it clear of the skin.
+/// A visitor's avatar as the booths make it (MakeHuman's body morphed to a woman of 1.70 m with
+/// size L's girths): its stature and girths come out as asked, and a cardigan made for M dresses
+/// onto it clear of the skin.
 #[test]
 fn a_makehuman_avatar_made_to_a_visitors_size() {
-    use hakka_museum::body::resize::{Targets, resize_body};
-    let base = makehuman("hm08_female_young");
+    use hakka_museum::body::morph::MacroModel;
+    use hakka_museum::fit::try_on::{AvatarSpec, TryOn};
+    use hakka_museum::job::Job;
     let l = BodyParams::size(Sex::Female, Size::L);
-    let t = Targets {
+    let spec = AvatarSpec {
         stature: Some(1.70),
-        chest: Some(l.chest_girth as f64),
-        waist: Some(l.waist_girth as f64),
-        hip: Some(l.hip_girth as f64),
+        ..AvatarSpec::of_size(Sex::Female, Size::L)
     };
-    let avatar = resize_body(&base, &t).unwrap();
+    let s = BodyShape::new(BodyParams::size(Sex::Female, Size::M)).unwrap();
+    let garment = generate_cardigan(&s, &CardiganStyle::default(), 0.0)
+        .unwrap()
+        .mesh;
+    let model = MacroModel::load(&MacroModel::default_dir()).unwrap();
+    let (avatar, dressed) = TryOn::new(spec, garment, RedressParams::default())
+        .with_model(std::sync::Arc::new(model))
+        .run()
+        .unwrap();
     let m = hakka_museum::body::measure::measure_body(&avatar)
         .unwrap()
         .measurements;
@@ -210,12 +218,5 @@ fn a_makehuman_avatar_made_to_a_visitors_size() {
         println!("{key}: {:.4} for {want:.4}", m[key]);
         assert!((m[key] - want).abs() < 0.005, "{key}: {} vs {want}", m[key]);
     }
-    let s = BodyShape::new(BodyParams::size(Sex::Female, Size::M)).unwrap();
-    let garment = generate_cardigan(&s, &CardiganStyle::default(), 0.0)
-        .unwrap()
-        .mesh;
-    let dressed = RedressJob::new(avatar.clone(), garment, RedressParams::default())
-        .run()
-        .unwrap();
-    check_clear("resized hm08 woman", &avatar, &dressed.mesh);
+    check_clear("morphed hm08 woman", &avatar, &dressed.mesh);
 }

@@ -1,5 +1,6 @@
 //! The try-on booths at the hall's centre: a visitor picks an avatar (a size from ANSUR II, or
-//! their own height, chest, waist and hip: a MakeHuman body resized to it) and a cardigan of the collection, and watches it
+//! their own height, chest, waist and hip: MakeHuman's body morphed to it by its macro and
+//! measure targets, `body::morph`) and a cardigan of the collection, and watches it
 //! dressed: the avatar appears, the cardigan moves onto its shoulders, the seams close and the
 //! cloth settles clear of the skin, then the fit verdict and the gap map (tight red to loose
 //! blue). The work is `fit::try_on::TryOn`, stepped a unit at a time on its own thread
@@ -128,43 +129,37 @@ pub fn gap_colour(gap: f32) -> [f32; 4] {
         .map_or(GAP_BANDS[4].1, |b| b.1)
 }
 
-/// The real bodies avatars are made from (MakeHuman, CC0, in `assets/avatars/`), if present;
-/// without them the parametric mannequin stands in.
+/// MakeHuman's macro model the avatars are morphed from (CC0, in `assets/avatars/`), if present;
+/// without it the parametric mannequin stands in.
 #[derive(Resource, Default)]
-pub struct AvatarBases {
-    pub female: Option<TriMesh>,
-    pub male: Option<TriMesh>,
-}
+pub struct AvatarModel(pub Option<std::sync::Arc<crate::body::morph::MacroModel>>);
 
 fn load_avatars(mut commands: Commands, options: Res<MuseumOptions>) {
+    use crate::body::morph::MacroModel;
     let dirs = [
         options.collection.parent().map(|p| p.join("avatars")),
         Some(std::path::PathBuf::from("assets/avatars")),
+        Some(MacroModel::default_dir()),
     ];
-    let load = |name: &str| {
-        dirs.iter().flatten().find_map(|d| {
-            let bytes = std::fs::read(d.join(name)).ok()?;
-            crate::geom::io::import(
-                &bytes,
-                crate::geom::io::Format::Obj,
-                &crate::geom::io::ImportOptions::default(),
-                &|_| None,
-            )
-            .ok()
-            // Feet on the platform, centred on it (MakeHuman's origin is at the hips).
-            .map(|(m, _)| crate::scan::sim::stand_on_table(&m))
-        })
-    };
-    let bases = AvatarBases {
-        female: load("hm08_female_young.obj"),
-        male: load("hm08_male_young.obj"),
-    };
-    if bases.female.is_none() || bases.male.is_none() {
+    let mut why = None;
+    let model = dirs
+        .iter()
+        .flatten()
+        .filter(|d| d.join("hm08_base_body.obj").exists())
+        .find_map(|d| match MacroModel::load(d) {
+            Ok(m) => Some(std::sync::Arc::new(m)),
+            Err(e) => {
+                why = Some(e.to_string());
+                None
+            }
+        });
+    if model.is_none() {
         warn!(
-            "the MakeHuman avatars are missing from assets/avatars; the booths use the mannequin"
+            "{}; the booths use the mannequin",
+            why.unwrap_or_else(|| "the MakeHuman avatars are missing from assets/avatars".into())
         );
     }
-    commands.insert_resource(bases);
+    commands.insert_resource(AvatarModel(model));
 }
 
 /// Booth `i`'s place at the hall's centre.
@@ -285,7 +280,7 @@ fn start_dressing(
     mut booths: Query<(Entity, &mut Booth, &mut BoothState, Option<&Children>)>,
     shown: Query<(), Or<(With<AvatarMesh>, With<GarmentMesh>)>>,
     exhibits: Query<(&super::exhibits::Exhibit, &super::exhibits::ExhibitGarment)>,
-    bases: Option<Res<AvatarBases>>,
+    model: Option<Res<AvatarModel>>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {
@@ -326,12 +321,8 @@ fn start_dressing(
             Transform::from_xyz(0.0, PLATFORM, 0.0),
         ));
         let mut job = TryOn::new(req.avatar, garment, RedressParams::default());
-        let base = bases.as_ref().and_then(|b| match req.avatar.sex {
-            crate::body::Sex::Female => b.female.clone(),
-            crate::body::Sex::Male => b.male.clone(),
-        });
-        if let Some(base) = base {
-            job = job.with_base(base);
+        if let Some(m) = model.as_ref().and_then(|m| m.0.clone()) {
+            job = job.with_model(m);
         }
         let mut sent_avatar = false;
         let bg = Background::start(job, move |j: &TryOn| {
