@@ -84,6 +84,10 @@ pub enum Command {
         body: PathBuf,
         #[arg(long)]
         garment: PathBuf,
+        /// A garment worn beneath (a shirt under the cardigan): dressed first, then the garment
+        /// over it, clear of both the skin and this layer.
+        #[arg(long)]
+        under: Option<PathBuf>,
         /// Clearance every garment vertex keeps from the skin, in millimetres.
         #[arg(long, default_value_t = 3.0)]
         skin_offset_mm: f32,
@@ -374,6 +378,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Dress {
             body,
             garment,
+            under,
             skin_offset_mm,
             out,
             report,
@@ -390,7 +395,26 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                 skin_offset: skin_offset_mm / 1000.0,
                 ..Default::default()
             };
-            let mut job = hakka_museum::fit::redress::RedressJob::new(b, g, params);
+            // The layer beneath first; then the body lifted over it is what the garment meets.
+            let (obstacle, inner) = match &under {
+                Some(path) => {
+                    let (u, _) = files::load_mesh(path, &ImportOptions::default())?;
+                    let mut job = hakka_museum::fit::redress::RedressJob::new(b.clone(), u, params);
+                    let inner = run_with_bar(&mut job).map_err(|e| {
+                        CliError::Message(format!(
+                            "{} (under) on {}: {e}",
+                            path.display(),
+                            body.display()
+                        ))
+                    })?;
+                    (
+                        hakka_museum::fit::layer::layered_body(&b, &inner.mesh),
+                        Some(inner),
+                    )
+                }
+                None => (b.clone(), None),
+            };
+            let mut job = hakka_museum::fit::redress::RedressJob::new(obstacle, g, params);
             let dressed = run_with_bar(&mut job);
             let dressed = dressed.map_err(|e| {
                 CliError::Message(format!("{} on {}: {e}", garment.display(), body.display()))
@@ -427,15 +451,43 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             } else {
                 Vec::new()
             };
-            let glb = hakka_museum::geom::io::write_glb(&[hakka_museum::geom::io::GlbPart {
+            let mut parts = vec![hakka_museum::geom::io::GlbPart {
                 name: "garment",
                 mesh: &mesh,
                 base_colour: [0.12, 0.23, 0.42, 1.0],
                 double_sided: true,
                 group_colours: &colours,
-            }]);
+            }];
+            // The layer beneath as one face group "under", so it is known again on import.
+            let under_mesh = inner.as_ref().map(|i| {
+                let mut m = i.mesh.clone();
+                m.groups = vec![hakka_museum::geom::FaceGroup {
+                    name: "under".into(),
+                    faces: (0..m.triangles.len() as u32).collect(),
+                }];
+                m
+            });
+            if let Some(under_mesh) = &under_mesh {
+                parts.push(hakka_museum::geom::io::GlbPart {
+                    name: "under",
+                    mesh: under_mesh,
+                    base_colour: [0.85, 0.82, 0.74, 1.0],
+                    double_sided: true,
+                    group_colours: &[],
+                });
+            }
+            let glb = hakka_museum::geom::io::write_glb(&parts);
             files::write_atomic(&out, &glb)?;
-            let json = serde_json::to_string_pretty(&dressed.report).expect("plain JSON");
+            let mut value = serde_json::to_value(&dressed.report).expect("plain JSON");
+            if let Some(inner) = &inner {
+                // The garment's clearances above are to the layer beneath; the layer's own to
+                // the skin, and a check through both garments that none of it lies under.
+                let under_count =
+                    hakka_museum::fit::layer::vertices_under_layer(&b, &inner.mesh, &dressed.mesh);
+                value["under"] = serde_json::to_value(&inner.report).expect("plain JSON");
+                value["vertices_under_the_layer_beneath"] = under_count.into();
+            }
+            let json = serde_json::to_string_pretty(&value).expect("plain JSON");
             match &report {
                 Some(path) => files::write_atomic(path, json.as_bytes())?,
                 None => println!("{json}"),

@@ -3,5 +3,6 @@
 //! their size, then the redress).
 
 pub mod icp;
+pub mod layer;
 pub mod redress;
 pub mod try_on;

@@ -190,6 +190,54 @@ pub fn signed_distances(mesh: &TriMesh, queries: &[Vec3]) -> Vec<f32> {
 }
 
 impl Bvh {
+    /// How many triangles the segment from `a` to `b` passes through (ends excluded; through a
+    /// shared edge, both triangles): for an open sheet, whether it lies between the two points.
+    pub fn segment_crossings(&self, a: Vec3, b: Vec3) -> usize {
+        let d = b - a;
+        if self.nodes.is_empty() || d.length_squared() == 0.0 {
+            return 0;
+        }
+        // The slab test of the segment against a box, t in [0, 1]; an axis the segment runs
+        // parallel to only asks whether it lies between the slab's planes.
+        let meets = |n: &Node| {
+            let (mut enter, mut leave) = (0.0f32, 1.0f32);
+            for i in 0..3 {
+                if d[i] == 0.0 {
+                    if a[i] < n.min[i] || a[i] > n.max[i] {
+                        return false;
+                    }
+                    continue;
+                }
+                let (t0, t1) = ((n.min[i] - a[i]) / d[i], (n.max[i] - a[i]) / d[i]);
+                enter = enter.max(t0.min(t1));
+                leave = leave.min(t0.max(t1));
+            }
+            enter <= leave
+        };
+        let mut hits = 0;
+        let mut stack: Vec<u32> = vec![0];
+        while let Some(i) = stack.pop() {
+            let node = self.nodes[i as usize];
+            if !meets(&node) {
+                continue;
+            }
+            if node.count > 0 {
+                for &f in &self.order[node.start as usize..(node.start + node.count) as usize] {
+                    let [p, q, r] = self.mesh.corners(f as usize);
+                    if super::ray::ray_triangle(a, d, p, q, r)
+                        .is_some_and(|t| t > 1e-6 && t < 1.0 - 1e-6)
+                    {
+                        hits += 1;
+                    }
+                }
+            } else {
+                stack.push(i + 1);
+                stack.push(node.right);
+            }
+        }
+        hits
+    }
+
     /// Unsigned distances from every query to the mesh, the queries shared among the cores.
     pub fn distances(&self, queries: &[Vec3]) -> Vec<f32> {
         crate::par::map_chunks(queries, |chunk| {
@@ -241,5 +289,39 @@ mod tests {
             "inside is negative: {}",
             d[1]
         );
+    }
+
+    /// A segment from a cylinder's axis outwards crosses its wall once, one across it twice, one
+    /// along the axis never; the same as brute force over every triangle.
+    #[test]
+    fn segments_cross_a_cylinder_wall_as_geometry_says() {
+        let c = cylinder(0.1, 1.0, 64, 20);
+        let bvh = Bvh::new(&c);
+        let mid = c.bounding_box().center().y;
+        let brute = |a: Vec3, b: Vec3| {
+            (0..c.triangles.len())
+                .filter(|&f| {
+                    let [p, q, r] = c.corners(f);
+                    crate::geom::ray::ray_triangle(a, b - a, p, q, r)
+                        .is_some_and(|t| t > 1e-6 && t < 1.0 - 1e-6)
+                })
+                .count()
+        };
+        for k in 0..16 {
+            let th = 0.37 + k as f32 * 0.41;
+            let dir = Vec3::new(th.cos(), 0.013 * k as f32, th.sin());
+            // Off the rings of vertices: a segment through an edge meets both its triangles.
+            let centre = Vec3::new(0.0, mid + 0.013, 0.0);
+            for (a, b, want) in [
+                (centre, centre + dir * 0.3, 1),
+                (centre - dir * 0.3, centre + dir * 0.3, 2),
+                (centre, centre + dir * 0.05, 0),
+            ] {
+                assert_eq!(bvh.segment_crossings(a, b), want, "{k}");
+                assert_eq!(brute(a, b), want, "{k}");
+            }
+        }
+        let along = bvh.segment_crossings(Vec3::new(0.0, 0.2, 0.0), Vec3::new(0.0, 0.8, 0.0));
+        assert_eq!(along, 0);
     }
 }

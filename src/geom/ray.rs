@@ -10,29 +10,37 @@ pub fn first_hit(mesh: &TriMesh, origin: Vec3, dir: Vec3) -> Option<(f32, u32, V
     let mut best: Option<(f32, u32)> = None;
     for (f, t) in mesh.triangles.iter().enumerate() {
         let [a, b, c] = t.map(|v| mesh.positions[v as usize]);
-        let (e1, e2) = (b - a, c - a);
-        let p = dir.cross(e2);
-        let det = e1.dot(p);
-        if det.abs() < 1e-12 {
-            continue;
-        }
-        let inv = 1.0 / det;
-        let s = origin - a;
-        let u = s.dot(p) * inv;
-        if !(0.0..=1.0).contains(&u) {
-            continue;
-        }
-        let q = s.cross(e1);
-        let v = dir.dot(q) * inv;
-        if v < 0.0 || u + v > 1.0 {
-            continue;
-        }
-        let t = e2.dot(q) * inv;
-        if t > 1e-6 && best.is_none_or(|b| t < b.0) {
+        if let Some(t) = ray_triangle(origin, dir, a, b, c)
+            && t > 1e-6
+            && best.is_none_or(|b| t < b.0)
+        {
             best = Some((t, f as u32));
         }
     }
     best.map(|(t, f)| (t, f, origin + dir * t))
+}
+
+/// Where the line `origin + t·dir` meets triangle (a, b, c), as t (either sign; Möller–Trumbore);
+/// `None` when it misses or runs parallel.
+pub fn ray_triangle(origin: Vec3, dir: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<f32> {
+    let (e1, e2) = (b - a, c - a);
+    let p = dir.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = origin - a;
+    let u = s.dot(p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(e1);
+    let v = dir.dot(q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    Some(e2.dot(q) * inv)
 }
 
 #[cfg(test)]

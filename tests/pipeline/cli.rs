@@ -386,6 +386,62 @@ fn dress_writes_the_garment_with_a_gap_map_and_its_report() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("between 0 and 50 mm"));
 }
 
+/// `dress --under`: the MakeHuman shirt beneath, a cardigan over it, both in the GLB, and the
+/// report says the cardigan lies nowhere under the shirt.
+#[test]
+fn dress_a_cardigan_over_a_shirt() {
+    let data = crate::data::shared_data();
+    let body = data.join("bodies/makehuman_hm08/derived/hm08_male_young.obj");
+    let shirt =
+        data.join("garments/makehuman/fitted/male_casualsuit03__top__on_hm08_male_young.obj");
+    let (garment, out, report) = (
+        tmp("under-cardigan.glb"),
+        tmp("layered.glb"),
+        tmp("layered.json"),
+    );
+    assert!(
+        hm(&[
+            "generate",
+            "cardigan",
+            "--size",
+            "M",
+            "--out",
+            garment.to_str().unwrap()
+        ])
+        .status
+        .success()
+    );
+    let run = hm(&[
+        "dress",
+        "--body",
+        body.to_str().unwrap(),
+        "--under",
+        shirt.to_str().unwrap(),
+        "--garment",
+        garment.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    println!("{r}");
+    assert_eq!(r["penetrating_vertices_after"], 0);
+    assert_eq!(r["under"]["penetrating_vertices_after"], 0);
+    assert_eq!(r["vertices_under_the_layer_beneath"], 0);
+    let info = hm(&["info", out.to_str().unwrap(), "--json"]);
+    let text = String::from_utf8_lossy(&info.stdout);
+    assert!(
+        text.contains("\"under\"") && text.contains("\"sleeve_left\""),
+        "{text}"
+    );
+}
+
 /// A scan on the simulated turntable, recorded as it goes, then the recording fused again: the
 /// same frames give the same number of points, and the mesh sits where the object stood.
 #[test]

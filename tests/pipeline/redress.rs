@@ -130,6 +130,60 @@ fn the_makehuman_shirt_on_the_heavy_man() {
     );
 }
 
+/// A cardigan dressed over the MakeHuman shirt (itself dressed first on the young man): the
+/// cardigan clear of the skin and nowhere under the shirt, by segments cast through both garments.
+#[test]
+fn a_cardigan_over_the_makehuman_shirt() {
+    use hakka_museum::fit::layer::{layered_body, vertices_under_layer};
+    let path = shared_data()
+        .join("garments/makehuman/fitted/male_casualsuit03__top__on_hm08_male_young.obj");
+    let shirt = import(
+        &std::fs::read(path).unwrap(),
+        Format::Obj,
+        &ImportOptions::default(),
+        &|_| None,
+    )
+    .unwrap()
+    .0;
+    let body = makehuman("hm08_male_young");
+    let inner = RedressJob::new(body.clone(), shirt, RedressParams::default())
+        .run()
+        .unwrap();
+    let m = BodyShape::new(BodyParams::size(Sex::Female, Size::M)).unwrap();
+    let cardigan = generate_cardigan(&m, &CardiganStyle::default(), 0.0)
+        .unwrap()
+        .mesh;
+    let plain = RedressJob::new(body.clone(), cardigan.clone(), RedressParams::default())
+        .run()
+        .unwrap();
+    let before = vertices_under_layer(&body, &inner.mesh, &plain.mesh);
+    let layered = layered_body(&body, &inner.mesh);
+    let outer = RedressJob::new(layered, cardigan, RedressParams::default())
+        .run()
+        .unwrap();
+    let under = vertices_under_layer(&body, &inner.mesh, &outer.mesh);
+    let gaps = hakka_museum::geom::bvh::Bvh::new(&inner.mesh).distances(&outer.mesh.positions);
+    let mut sorted = gaps.clone();
+    sorted.sort_by(f32::total_cmp);
+    println!(
+        "cardigan over shirt: {before} vertices under the shirt dressed alone, {under} dressed over it; gap to the shirt min {:.1} mm, p1 {:.1} mm; area {:+.2} %",
+        sorted[0] * 1e3,
+        sorted[sorted.len() / 100] * 1e3,
+        outer.report.area_change_pct
+    );
+    check_clear("cardigan over shirt", &body, &outer.mesh);
+    assert!(
+        before > 0,
+        "dressed alone, the cardigan should cut through the shirt somewhere"
+    );
+    assert_eq!(under, 0, "cardigan vertices under the shirt");
+    assert!(
+        sorted[sorted.len() / 100] >= 0.0025,
+        "99 % at 2.5 mm from the shirt or more"
+    );
+    assert!(outer.report.area_change_pct.abs() < 2.0);
+}
+
 /// One unit a step gives the same garment as one unlimited step, bit for bit.
 #[test]
 fn stepping_in_units_gives_the_same_garment() {
