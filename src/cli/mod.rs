@@ -88,6 +88,10 @@ pub enum Command {
         /// over it, clear of both the skin and this layer.
         #[arg(long)]
         under: Option<PathBuf>,
+        /// The body the garment was fitted on, of the same mesh as --body (two MakeHuman bodies):
+        /// the garment is carried over keeping its style (seed 000 §3.2) instead of placed afresh.
+        #[arg(long)]
+        from: Option<PathBuf>,
         /// Clearance every garment vertex keeps from the skin, in millimetres.
         #[arg(long, default_value_t = 3.0)]
         skin_offset_mm: f32,
@@ -379,6 +383,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             body,
             garment,
             under,
+            from,
             skin_offset_mm,
             out,
             report,
@@ -413,6 +418,25 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                     )
                 }
                 None => (b.clone(), None),
+            };
+            let (g, params) = match &from {
+                Some(path) => {
+                    let (source, _) = files::load_mesh(path, &ImportOptions::default())?;
+                    let carried =
+                        hakka_museum::fit::transfer::transfer(&source, &b, &g).map_err(|e| {
+                            CliError::Message(format!(
+                                "{} to {}: {e}",
+                                path.display(),
+                                body.display()
+                            ))
+                        })?;
+                    let params = hakka_museum::fit::redress::RedressParams {
+                        keep_placement: true,
+                        ..params
+                    };
+                    (carried, params)
+                }
+                None => (g, params),
             };
             let mut job = hakka_museum::fit::redress::RedressJob::new(obstacle, g, params);
             let dressed = run_with_bar(&mut job);
@@ -479,6 +503,9 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             let glb = hakka_museum::geom::io::write_glb(&parts);
             files::write_atomic(&out, &glb)?;
             let mut value = serde_json::to_value(&dressed.report).expect("plain JSON");
+            if let Some(path) = &from {
+                value["carried_from"] = path.display().to_string().into();
+            }
             if let Some(inner) = &inner {
                 // The garment's clearances above are to the layer beneath; the layer's own to
                 // the skin, and a check through both garments that none of it lies under.

@@ -5,4 +5,5 @@
 pub mod icp;
 pub mod layer;
 pub mod redress;
+pub mod transfer;
 pub mod try_on;

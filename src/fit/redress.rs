@@ -35,6 +35,9 @@ pub struct RedressParams {
     pub rings: usize,
     pub icp_iterations: usize,
     pub recovery_rounds: usize,
+    /// The garment already lies where it belongs on this body (carried over by
+    /// `fit::transfer`): no placement, ICP or settling, straight on to sewing and recovery.
+    pub keep_placement: bool,
 }
 
 impl Default for RedressParams {
@@ -44,6 +47,7 @@ impl Default for RedressParams {
             rings: 3,
             icp_iterations: 10,
             recovery_rounds: 6,
+            keep_placement: false,
         }
     }
 }
@@ -240,6 +244,11 @@ impl RedressJob {
                 self.sizing = Some(self.size());
                 self.times.sizing += ms(t);
                 self.stage = Stage::Position;
+            }
+            Stage::Position if self.params.keep_placement => {
+                self.before = counts(&self.probe(), self.params.skin_offset);
+                self.times.position += ms(t);
+                self.stage = Stage::Sew;
             }
             Stage::Position => {
                 if self.icp.is_none() {

@@ -442,6 +442,64 @@ fn dress_a_cardigan_over_a_shirt() {
     );
 }
 
+/// `dress --from`: the shirt fitted on the young man carried to the heavy one (the same mesh),
+/// cleared of the skin; bodies of different meshes are refused in words.
+#[test]
+fn dress_carries_a_garment_between_bodies_of_one_mesh() {
+    let data = crate::data::shared_data();
+    let young = data.join("bodies/makehuman_hm08/derived/hm08_male_young.obj");
+    let heavy = data.join("bodies/makehuman_hm08/derived/hm08_male_young_heavy.obj");
+    let shirt =
+        data.join("garments/makehuman/fitted/male_casualsuit03__top__on_hm08_male_young.obj");
+    let (out, report) = (tmp("carried.glb"), tmp("carried.json"));
+    let run = hm(&[
+        "dress",
+        "--body",
+        heavy.to_str().unwrap(),
+        "--from",
+        young.to_str().unwrap(),
+        "--garment",
+        shirt.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    assert_eq!(r["penetrating_vertices_after"], 0);
+    assert!(
+        r["carried_from"]
+            .as_str()
+            .unwrap()
+            .ends_with("hm08_male_young.obj")
+    );
+    let mannequin = tmp("carried-mannequin.obj");
+    assert!(
+        hm(&["generate", "body", "--out", mannequin.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let bad = hm(&[
+        "dress",
+        "--body",
+        mannequin.to_str().unwrap(),
+        "--from",
+        young.to_str().unwrap(),
+        "--garment",
+        shirt.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!bad.status.success());
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("not the same mesh"), "{err}");
+}
+
 /// A scan on the simulated turntable, recorded as it goes, then the recording fused again: the
 /// same frames give the same number of points, and the mesh sits where the object stood.
 #[test]

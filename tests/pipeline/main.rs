@@ -13,3 +13,4 @@ mod redress;
 #[cfg(feature = "rig")]
 mod rig;
 mod scan;
+mod transfer;
