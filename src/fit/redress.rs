@@ -112,6 +112,10 @@ pub struct FitReport {
     pub max_seam_gap_mm: f64,
     pub sewing_pairs: usize,
     pub recovery_rounds: usize,
+    /// Garment edges the skin passes through at the end although both their ends are outside
+    /// (a bony part poking between vertices, a chord across an elbow): what the vertex counts
+    /// cannot see. Not yet repaired (seed 001's triangle subdivision is still to come).
+    pub edges_through_skin_after: usize,
     pub timings_ms: StageTimes,
 }
 
@@ -547,6 +551,30 @@ impl RedressJob {
         })
     }
 
+    /// How many garment edges the skin passes through (both ends may be outside), in parallel.
+    fn edges_through_skin(&self) -> usize {
+        let (bvh, _) = self.near.as_ref().expect("analysed");
+        let mut edges: Vec<crate::geom::mesh::EdgeKey> = self
+            .garment
+            .triangles
+            .iter()
+            .flat_map(|t| (0..3).map(move |k| crate::geom::mesh::edge_key(t[k], t[(k + 1) % 3])))
+            .collect();
+        edges.sort_unstable();
+        edges.dedup();
+        let pos = &self.garment.positions;
+        crate::par::map_chunks(&edges, |chunk| {
+            vec![
+                chunk
+                    .iter()
+                    .filter(|&&(a, b)| bvh.segment_crossings(pos[a as usize], pos[b as usize]) > 0)
+                    .count(),
+            ]
+        })
+        .into_iter()
+        .sum()
+    }
+
     /// Pushes every vertex nearer than the offset out to it and lets its ring neighbourhood
     /// follow; returns how many vertices were pushed.
     fn recover_round(&mut self) -> usize {
@@ -621,6 +649,7 @@ impl RedressJob {
                 max_seam_gap_mm: self.seam_gap_mm(),
                 sewing_pairs: self.seam_pairs.len(),
                 recovery_rounds: self.round,
+                edges_through_skin_after: self.edges_through_skin(),
                 timings_ms: self.times.clone(),
             },
             mesh,

@@ -39,6 +39,29 @@ fn check_clear(
         .count();
     let share = clear as f64 / dressed.positions.len() as f64;
     assert!(share >= 0.99, "{name}: only {share:.4} at 2.5 mm or more");
+    let mut edges = std::collections::HashSet::new();
+    for t in &dressed.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            edges.insert((a.min(b), a.max(b)));
+        }
+    }
+    let crossing = edges
+        .iter()
+        .filter(|&&(a, b)| {
+            bvh.segment_crossings(dressed.positions[a as usize], dressed.positions[b as usize]) > 0
+        })
+        .count();
+    println!(
+        "{name}: {crossing} of {} garment edges pass through the skin",
+        edges.len()
+    );
+    // On MakeHuman bodies 15–26 long sleeve edges still cut across an elbow between two clear
+    // ends (FitReport::edges_through_skin_after); never more than one in a thousand.
+    assert!(
+        crossing < edges.len() / 1000,
+        "{name}: {crossing} edges through the skin"
+    );
 }
 
 /// A cardigan made for size M, dressed onto S, L and XL mannequins and the three MakeHuman
