@@ -87,19 +87,9 @@ fn driven(
     frames: usize,
     from: usize,
 ) -> Result<Box<dyn FrameSource>, CliError> {
-    use hakka_museum::scan::rig::{Rig, RigTiming};
-    let serial = serialport::new(port, 115_200)
-        .timeout(std::time::Duration::from_millis(20))
-        .open()
-        .map_err(|e| {
-            CliError::Message(format!(
-                "--rig {port}: the turntable's port could not be opened ({e}); check the cable and the port's name"
-            ))
-        })?;
-    let rig = Rig::start(Box::new(serial), RigTiming::default());
-    Ok(Box::new(
-        hakka_museum::scan::turntable::DrivenScan::new(rig, camera, frames).starting_at(from),
-    ))
+    hakka_museum::scan::turntable::open_driven(port, camera, frames, from)
+        .map(|d| Box::new(d) as Box<dyn FrameSource>)
+        .map_err(|e| CliError::Message(format!("--rig {port}: {e}")))
 }
 
 #[cfg(not(feature = "rig"))]

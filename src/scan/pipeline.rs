@@ -120,6 +120,73 @@ impl ScanResult {
     }
 }
 
+/// What the depth camera sees, for the scanner desk's live depth display (seed 000 §4.1): every
+/// `stride`-th pixel of the last frame as RGBA — the object (what segmentation kept) coloured by
+/// its depth, near warm to far cool; what segmentation cut away (floor, wall, table) in grey; no
+/// measurement black.
+#[derive(Clone, Debug)]
+pub struct DepthView {
+    pub width: usize,
+    pub height: usize,
+    pub rgba: Vec<u8>,
+    /// The frame's name and how many of its pixels were kept as the object.
+    pub frame: String,
+    pub object_pixels: usize,
+    /// The object's nearest and farthest depth (m).
+    pub near: f32,
+    pub far: f32,
+}
+
+/// The colour of depth `t` (0 near … 1 far) on the display's ramp: red, yellow, green, blue.
+pub fn depth_colour(t: f32) -> [u8; 3] {
+    const RAMP: [[f32; 3]; 4] = [
+        [0.90, 0.20, 0.10],
+        [0.95, 0.80, 0.20],
+        [0.25, 0.75, 0.35],
+        [0.15, 0.35, 0.85],
+    ];
+    let x = t.clamp(0.0, 1.0) * 3.0;
+    let i = (x.floor() as usize).min(2);
+    let f = x - i as f32;
+    std::array::from_fn(|c| ((RAMP[i][c] * (1.0 - f) + RAMP[i + 1][c] * f) * 255.0).round() as u8)
+}
+
+/// The depth display of `raw` given the depths segmentation `kept` (m, 0 where cut away).
+pub fn depth_view(raw: &DepthFrame, kept: &[f32], stride: usize, name: &str) -> DepthView {
+    let stride = stride.max(1);
+    let (w, h) = (raw.width as usize, raw.height as usize);
+    let (vw, vh) = (w.div_ceil(stride), h.div_ceil(stride));
+    let object: Vec<f32> = kept.iter().copied().filter(|&d| d > 0.0).collect();
+    let near = object.iter().copied().fold(f32::INFINITY, f32::min);
+    let far = object.iter().copied().fold(0.0f32, f32::max);
+    let span = (far - near).max(1e-3);
+    let background_far = raw.depth.iter().copied().max().unwrap_or(1).max(1) as f32;
+    let mut rgba = Vec::with_capacity(vw * vh * 4);
+    for v in (0..h).step_by(stride) {
+        for u in (0..w).step_by(stride) {
+            let i = v * w + u;
+            let rgb = if kept[i] > 0.0 {
+                depth_colour((kept[i] - near) / span)
+            } else if raw.depth[i] > 0 {
+                let g = (150.0 - 90.0 * raw.depth[i] as f32 / background_far) as u8;
+                [g, g, g]
+            } else {
+                [0, 0, 0]
+            };
+            rgba.extend_from_slice(&[rgb[0], rgb[1], rgb[2], 255]);
+        }
+    }
+    DepthView {
+        width: vw,
+        height: vh,
+        rgba,
+        frame: name.to_string(),
+        object_pixels: object.len(),
+        near: if object.is_empty() { 0.0 } else { near },
+        far,
+    }
+}
+
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct Timings {
     pub filter: f64,
@@ -237,6 +304,7 @@ pub struct ScanJob {
     timings: Timings,
     frame_ms: Vec<f64>,
     done: bool,
+    view: Option<DepthView>,
     /// Called with each frame as captured (e.g. to record it to disk).
     pub on_frame: Option<Box<dyn FnMut(&Captured) + Send>>,
 }
@@ -252,6 +320,7 @@ impl ScanJob {
             timings: Timings::default(),
             frame_ms: Vec::new(),
             done: false,
+            view: None,
             on_frame: None,
         }
     }
@@ -259,6 +328,11 @@ impl ScanJob {
     /// The coarse cloud so far (the live view while the table turns).
     pub fn cloud(&self) -> &[Vec3] {
         &self.model.0
+    }
+
+    /// The last frame as the depth display shows it (every fourth pixel).
+    pub fn depth_view(&self) -> Option<&DepthView> {
+        self.view.as_ref()
     }
 
     fn frame(&mut self, c: Captured) -> Result<(), ScanError> {
@@ -322,6 +396,7 @@ impl ScanJob {
         self.timings.segment += ms(t);
         let t = std::time::Instant::now();
         let mut pose = pose;
+        self.view = Some(depth_view(f, &metres, 4, &c.name));
         let (pts, nrm) = points_and_normals(&metres, &k, &pose, self.params.cloud_stride);
         let mut report = FrameReport {
             name: c.name.clone(),

@@ -9,6 +9,36 @@ use super::sim::SimRig;
 use super::sources::{Captured, FrameSource, SourceError};
 use std::time::{Duration, Instant};
 
+/// Opens the turntable's controller on serial `port` (115200 baud, grbl) and drives a scan of
+/// `frames` steps with `camera` following the table, resuming after frame `from`. The error is
+/// a sentence for the person at the rig.
+#[cfg(feature = "rig")]
+pub fn open_driven(
+    port: &str,
+    camera: SimRig,
+    frames: usize,
+    from: usize,
+) -> Result<DrivenScan, String> {
+    let serial = serialport::new(port, 115_200)
+        .timeout(Duration::from_millis(20))
+        .open()
+        .map_err(|e| {
+            format!(
+                "the turntable's port {port} could not be opened ({e}); check the cable and the port's name"
+            )
+        })?;
+    let rig = Rig::start(Box::new(serial), super::rig::RigTiming::default());
+    Ok(DrivenScan::new(rig, camera, frames).starting_at(from))
+}
+
+/// The serial ports this machine has, by name (for choosing the turntable's).
+#[cfg(feature = "rig")]
+pub fn serial_ports() -> Vec<String> {
+    serialport::available_ports()
+        .map(|ports| ports.into_iter().map(|p| p.port_name).collect())
+        .unwrap_or_default()
+}
+
 pub struct DrivenScan {
     rig: Rig,
     camera: SimRig,

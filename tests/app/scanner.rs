@@ -42,6 +42,14 @@ fn a_cardigan_scanned_and_sent_to_the_curator() {
             );
             assert!(r.triangles > 5_000);
             assert_eq!(r.frames.len(), 12);
+            let v = desk
+                .depth
+                .as_ref()
+                .expect("the depth display shows the last frame");
+            assert!(
+                v.object_pixels > 1000 && v.near > 0.3 && v.far > v.near,
+                "{v:?}"
+            );
             break;
         }
         assert!(start.elapsed() < Duration::from_secs(120));
@@ -66,6 +74,62 @@ fn a_cardigan_scanned_and_sent_to_the_curator() {
         assert!(start.elapsed() < Duration::from_secs(60));
         std::thread::sleep(Duration::from_millis(5));
     }
+    // The point-cloud settings reach the next scan: voxels twice as large, a quarter the
+    // triangles or so.
+    let first = app
+        .world()
+        .resource::<ScannerDesk>()
+        .result
+        .as_ref()
+        .unwrap()
+        .as_ref()
+        .unwrap()
+        .triangles;
+    let mut coarse = app.world().resource::<ScannerDesk>().settings;
+    coarse.tsdf.voxel *= 2.0;
+    coarse.tsdf.trunc *= 2.0;
+    app.world_mut()
+        .write_message(ScannerAction::Settings(coarse));
+    app.update();
+    let id = app.world().resource::<ScannerDesk>().settings.tsdf.voxel;
+    assert!((id - coarse.tsdf.voxel).abs() < 1e-9);
+    let exhibit = std::fs::read_dir(&collection)
+        .unwrap()
+        .flatten()
+        .next()
+        .unwrap()
+        .file_name()
+        .to_string_lossy()
+        .to_string();
+    app.world_mut().write_message(ScannerAction::ScanExhibit {
+        id: exhibit.clone(),
+        frames: 12,
+    });
+    let start = Instant::now();
+    let second = loop {
+        app.update();
+        if let Some(r) = &app.world().resource::<ScannerDesk>().result {
+            break r.as_ref().expect("the coarse scan succeeds").triangles;
+        }
+        assert!(start.elapsed() < Duration::from_secs(120));
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    println!("5 mm voxels: {first} triangles; 10 mm: {second}");
+    assert!(second * 2 < first, "{second} vs {first}");
+    // A turntable port that is not there: said in words, the desk free again.
+    app.world_mut().write_message(ScannerAction::ScanOnRig {
+        id: exhibit,
+        frames: 12,
+        port: "/dev/no-such-turntable".into(),
+    });
+    app.update();
+    let desk = app.world().resource::<ScannerDesk>();
+    assert!(
+        matches!(&desk.result, Some(Err(why)) if why.contains("could not be opened")),
+        "{:?}",
+        desk.result.as_ref().map(|r| r.as_ref().err())
+    );
+    assert!(!desk.busy());
     // An unknown exhibit: said in words.
     app.world_mut().write_message(ScannerAction::ScanExhibit {
         id: "../../etc".into(),

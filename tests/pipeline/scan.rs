@@ -180,6 +180,53 @@ mod fusion {
         assert!(mean > 1.3 && mean < 1.9, "mean |Δ| {mean} mm");
     }
 
+    /// The desk's live depth display of one frame of the drum: the kept pixels coloured (as many,
+    /// at one in sixteen, as segmentation kept), the table cut away in grey, nothing black where
+    /// the camera measured; the nearest depth the drum's front, d − r.
+    #[test]
+    fn the_depth_display_shows_the_drum_in_colour_and_the_table_in_grey() {
+        use hakka_museum::job::{Budget, Step};
+        use hakka_museum::scan::pipeline::depth_colour;
+        let drum = drum();
+        let sp = SimParams::aimed_at(&drum);
+        let d = sp.distance as f32;
+        let mut job = ScanJob::new(Box::new(SimRig::new(&drum, sp)), ScanParams::default());
+        assert!(matches!(job.step(&mut Budget::units(1)), Step::Working(_)));
+        let v = job.depth_view().expect("a frame was taken").clone();
+        assert_eq!((v.width, v.height), (160, 120));
+        let px = |i: usize| [v.rgba[4 * i], v.rgba[4 * i + 1], v.rgba[4 * i + 2]];
+        let n = v.width * v.height;
+        let grey = (0..n)
+            .filter(|&i| {
+                let c = px(i);
+                c[0] == c[1] && c[1] == c[2] && c[0] > 0
+            })
+            .count();
+        let coloured = (0..n)
+            .filter(|&i| {
+                let c = px(i);
+                !(c[0] == c[1] && c[1] == c[2])
+            })
+            .count();
+        println!(
+            "{} kept, {coloured} coloured of {n} shown, {grey} grey; near {:.3} m for {:.3}",
+            v.object_pixels,
+            v.near,
+            d - 0.15
+        );
+        let ratio = (coloured * 16) as f64 / v.object_pixels as f64;
+        assert!((ratio - 1.0).abs() < 0.1, "{ratio}");
+        assert!(grey > 100, "the table shows grey");
+        assert!(
+            (v.near - (d - 0.15)).abs() < 0.01,
+            "{} vs {}",
+            v.near,
+            d - 0.15
+        );
+        // The ramp's ends: near red, far blue.
+        assert!(depth_colour(0.0)[0] > 200 && depth_colour(1.0)[2] > 200);
+    }
+
     /// A real scan on the simulated rig (noise, dropouts, wobble, the table): the drum's radius
     /// comes back within 1.5 mm, the body's surface within 3 mm on average of the original.
     #[test]

@@ -12,7 +12,7 @@ use super::curator::CuratorAction;
 use super::exhibits::{Exhibit, ExhibitGarment};
 use crate::geom::io::Format;
 use crate::job::{Background, Progress, Update};
-use crate::scan::pipeline::{ScanError, ScanJob, ScanParams, ScanResult};
+use crate::scan::pipeline::{DepthView, ScanError, ScanJob, ScanParams, ScanResult};
 use crate::scan::sim::{SimParams, SimRig, stand_on_table};
 use bevy::asset::RenderAssetUsages;
 use bevy::mesh::PrimitiveTopology;
@@ -44,18 +44,35 @@ const TABLE_TOP: f32 = 0.25;
 pub enum ScannerAction {
     /// Scan a collection cardigan on the simulated turntable, in this many frames.
     ScanExhibit { id: String, frames: usize },
+    /// Scan a collection cardigan with the live turntable on serial `port` turning it (the
+    /// simulated camera following the angle the controller reports).
+    ScanOnRig {
+        id: String,
+        frames: usize,
+        port: String,
+    },
     /// Fuse a recording (Redwood layout: depth/*.png and trajectory.log).
     ScanRecording { dir: PathBuf },
+    /// The point-cloud settings (filter, segmentation, fusion) the next scans use.
+    Settings(ScanParams),
     /// Hand the last scan to the curator's desk.
     SendToDesk,
 }
 
+/// What the desk sees of a running scan after each frame: every fourth point of the coarse
+/// cloud and the camera's depth display.
+type Look = (Vec<Vec3>, Option<DepthView>);
+
 #[derive(Resource, Default)]
 pub struct ScannerDesk {
-    job: Option<Background<Result<ScanResult, ScanError>, Vec<Vec3>>>,
+    job: Option<Background<Result<ScanResult, ScanError>, Look>>,
     pub progress: Option<Progress>,
     /// Points of the coarse cloud shown so far.
     pub cloud_points: usize,
+    /// The depth camera's last frame as the live display shows it.
+    pub depth: Option<DepthView>,
+    /// The point-cloud settings scans use (seed 000's point-cloud optimisation panel).
+    pub settings: ScanParams,
     pub result: Option<Result<ScanResult, String>>,
     pub notice: Option<String>,
 }
@@ -129,13 +146,17 @@ fn apply_actions(
                 }
                 continue;
             }
+            ScannerAction::Settings(p) => {
+                desk.settings = *p;
+                continue;
+            }
             ScannerAction::ScanExhibit { id, frames } => {
                 match super::exhibits::find_cardigan(&exhibits, id) {
                     Ok((_, m)) => {
                         let m = stand_on_table(m);
                         let mut sp = SimParams::aimed_at(&m);
                         sp.frames = (*frames).clamp(4, 360);
-                        (Box::new(SimRig::new(&m, sp)), ScanParams::default())
+                        (Box::new(SimRig::new(&m, sp)), desk.settings)
                     }
                     Err(why) => {
                         desk.result = Some(Err(why));
@@ -143,8 +164,17 @@ fn apply_actions(
                     }
                 }
             }
+            ScannerAction::ScanOnRig { id, frames, port } => {
+                match on_rig(&exhibits, id, *frames, port) {
+                    Ok(source) => (source, desk.settings),
+                    Err(why) => {
+                        desk.result = Some(Err(why));
+                        continue;
+                    }
+                }
+            }
             ScannerAction::ScanRecording { dir } => match crate::scan::recording::open(dir, None) {
-                Ok(s) => (Box::new(s), ScanParams::default()),
+                Ok(s) => (Box::new(s), desk.settings),
                 Err(why) => {
                     desk.result = Some(Err(format!("{}: {why}", dir.display())));
                     continue;
@@ -163,13 +193,47 @@ fn apply_actions(
         desk.result = None;
         desk.progress = None;
         desk.cloud_points = 0;
+        desk.depth = None;
         desk.notice = None;
         let job = ScanJob::new(source, params);
         desk.job = Some(Background::start(job, |j: &ScanJob| {
             // Every fourth point of the coarse cloud is plenty to watch it grow.
-            j.cloud().iter().step_by(4).copied().collect::<Vec<Vec3>>()
+            (
+                j.cloud().iter().step_by(4).copied().collect::<Vec<Vec3>>(),
+                j.depth_view().cloned(),
+            )
         }));
     }
+}
+
+/// A collection cardigan on the live turntable at `port`.
+#[cfg(feature = "rig")]
+fn on_rig(
+    exhibits: &Query<(&Exhibit, &ExhibitGarment)>,
+    id: &str,
+    frames: usize,
+    port: &str,
+) -> Result<Box<dyn crate::scan::sources::FrameSource>, String> {
+    let (_, m) = super::exhibits::find_cardigan(exhibits, id)?;
+    let m = stand_on_table(m);
+    let mut sp = SimParams::aimed_at(&m);
+    let frames = frames.clamp(4, 360);
+    sp.frames = frames;
+    let camera = SimRig::new(&m, sp);
+    crate::scan::turntable::open_driven(port, camera, frames, 0)
+        .map(|d| Box::new(d) as Box<dyn crate::scan::sources::FrameSource>)
+}
+
+#[cfg(not(feature = "rig"))]
+fn on_rig(
+    _: &Query<(&Exhibit, &ExhibitGarment)>,
+    _: &str,
+    _: usize,
+    port: &str,
+) -> Result<Box<dyn crate::scan::sources::FrameSource>, String> {
+    Err(format!(
+        "this build of the museum cannot drive a turntable (on {port}); build it with the rig feature"
+    ))
 }
 
 fn follow_scan(
@@ -189,9 +253,12 @@ fn follow_scan(
     };
     for u in updates {
         match u {
-            Update::Working(p, cloud) => {
+            Update::Working(p, (cloud, depth)) => {
                 desk.progress = Some(p);
                 desk.cloud_points = cloud.len();
+                if depth.is_some() {
+                    desk.depth = depth;
+                }
                 let mut m = Mesh::new(PrimitiveTopology::PointList, RenderAssetUsages::default());
                 m.insert_attribute(
                     Mesh::ATTRIBUTE_POSITION,

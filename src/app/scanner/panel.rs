@@ -1,4 +1,7 @@
-//! The scanner desk's panel (egui): what to scan, the table turning, the result, hand-over.
+//! The scanner desk's panel (egui), seed 000 §4.1's control platform: what to scan and on which
+//! turntable (the simulated one, or the live rig on a serial port: the motor panel), the
+//! point-cloud settings (filter, segmentation, fusion: the optimisation panel), the depth camera's
+//! live display and the cloud growing while the table turns, the result, hand-over.
 
 use super::{ScannerAction, ScannerDesk};
 use crate::app::MuseumOptions;
@@ -11,12 +14,17 @@ pub(super) fn plugin(app: &mut App) {
     app.add_systems(EguiPrimaryContextPass, draw_scanner);
 }
 
-/// The panel's choices between frames: exhibit, frames, recording folder.
+/// The panel's choices between frames: exhibit, frames, recording folder, the rig's port, the
+/// settings being edited, and the depth display's texture (with the frame it shows).
 #[derive(Default)]
 struct Choice {
     exhibit: Option<String>,
     frames: usize,
     folder: String,
+    port: String,
+    ports: Vec<String>,
+    settings: Option<crate::scan::pipeline::ScanParams>,
+    depth: Option<(String, egui::TextureHandle)>,
 }
 
 fn draw_scanner(
@@ -32,7 +40,8 @@ fn draw_scanner(
     if !lock.open(&options) {
         return Ok(());
     }
-    let ctx = contexts.ctx_mut()?;
+    let ctx = contexts.ctx_mut()?.clone();
+    let ctx = &ctx;
     if choice.frames == 0 {
         choice.frames = 36;
     }
@@ -78,6 +87,7 @@ fn draw_scanner(
                     });
                 }
             }
+            rig_controls(ui, &mut choice, free, &mut actions);
             ui.separator();
             ui.label("录制 a recording (depth/*.png + trajectory.log):");
             ui.horizontal(|ui| {
@@ -95,6 +105,26 @@ fn draw_scanner(
                 }
             });
             ui.separator();
+            settings(ui, &mut choice, &desk, free, &mut actions);
+            ui.separator();
+            if let Some(v) = &desk.depth {
+                let stale = choice.depth.as_ref().is_none_or(|(f, _)| f != &v.frame);
+                if stale {
+                    let image = egui::ColorImage::from_rgba_unmultiplied(
+                        [v.width, v.height],
+                        &v.rgba,
+                    );
+                    let tex = ctx.load_texture("scanner-depth", image, egui::TextureOptions::NEAREST);
+                    choice.depth = Some((v.frame.clone(), tex));
+                }
+                if let Some((_, tex)) = &choice.depth {
+                    ui.label(format!(
+                        "深度 depth camera, {}: object {:.2}–{:.2} m (red near, blue far; grey cut away)",
+                        v.frame, v.near, v.far
+                    ));
+                    ui.image((tex.id(), egui::vec2(v.width as f32 * 1.5, v.height as f32 * 1.5)));
+                }
+            }
             if let Some(p) = &desk.progress {
                 ui.add(
                     egui::ProgressBar::new(p.done as f32 / p.total.max(1) as f32)
@@ -127,4 +157,121 @@ fn draw_scanner(
             }
         });
     Ok(())
+}
+
+/// The motor panel: the live turntable's serial port and a scan with it turning the table.
+fn rig_controls(
+    ui: &mut egui::Ui,
+    choice: &mut Choice,
+    free: bool,
+    actions: &mut MessageWriter<ScannerAction>,
+) {
+    ui.collapsing("转台电机 · Turntable motor (live rig)", |ui| {
+        ui.horizontal(|ui| {
+            ui.label("port");
+            ui.text_edit_singleline(&mut choice.port);
+            if cfg!(feature = "rig") && ui.button("⟳").on_hover_text("list ports").clicked() {
+                #[cfg(feature = "rig")]
+                {
+                    choice.ports = crate::scan::turntable::serial_ports();
+                }
+            }
+        });
+        if !choice.ports.is_empty() {
+            ui.horizontal_wrapped(|ui| {
+                for p in choice.ports.clone() {
+                    if ui.selectable_label(choice.port == p, &p).clicked() {
+                        choice.port = p;
+                    }
+                }
+            });
+        }
+        let ready = free && choice.exhibit.is_some() && !choice.port.trim().is_empty();
+        if ui
+            .add_enabled(
+                ready,
+                egui::Button::new("在转台上扫描 Scan on the turntable"),
+            )
+            .on_hover_text("homes the table, then turns it a step before each frame")
+            .clicked()
+        {
+            if let Some(id) = choice.exhibit.clone() {
+                actions.write(ScannerAction::ScanOnRig {
+                    id,
+                    frames: choice.frames,
+                    port: choice.port.trim().to_string(),
+                });
+            }
+        }
+        if !cfg!(feature = "rig") {
+            ui.label(
+                egui::RichText::new("this build has no serial port support (the rig feature)")
+                    .italics(),
+            );
+        }
+    });
+}
+
+/// The point-cloud optimisation panel: what each frame goes through before fusion.
+fn settings(
+    ui: &mut egui::Ui,
+    choice: &mut Choice,
+    desk: &ScannerDesk,
+    free: bool,
+    actions: &mut MessageWriter<ScannerAction>,
+) {
+    use crate::scan::filter::Bilateral;
+    use crate::scan::pipeline::{ScanParams, Segmentation};
+    ui.collapsing("点云优化 · Point-cloud settings", |ui| {
+        let p = choice.settings.get_or_insert(desk.settings);
+        let mut filtered = p.filter.is_some();
+        ui.checkbox(&mut filtered, "双边滤波 bilateral filter");
+        match (filtered, p.filter.as_mut()) {
+            (true, Some(b)) => {
+                ui.add(egui::Slider::new(&mut b.sigma_space, 1.0..=8.0).text("σ space (px)"));
+                ui.add(egui::Slider::new(&mut b.sigma_depth, 1.0..=30.0).text("σ depth (mm)"));
+            }
+            (true, None) => p.filter = Some(Bilateral::default()),
+            (false, _) => p.filter = None,
+        }
+        let mut segmented = p.segment.is_some();
+        ui.checkbox(&mut segmented, "分割 segment the object");
+        match (segmented, p.segment.as_mut()) {
+            (true, Some(s)) => {
+                ui.add(egui::Slider::new(&mut s.window, 0.1..=2.0).text("depth window T (m)"));
+                let mut cut = s.above_table.map(|h| h * 1000.0);
+                if let Some(h) = cut.as_mut() {
+                    ui.add(egui::Slider::new(h, 0.0..=30.0).text("table cut (mm)"));
+                }
+                s.above_table = cut.map(|h| h / 1000.0);
+            }
+            (true, None) => p.segment = Some(Segmentation::default()),
+            (false, _) => p.segment = None,
+        }
+        let mut voxel_mm = p.tsdf.voxel * 1000.0;
+        ui.add(egui::Slider::new(&mut voxel_mm, 2.0..=15.0).text("voxel (mm)"));
+        if (voxel_mm / 1000.0 - p.tsdf.voxel).abs() > 1e-6 {
+            // The truncation stays the same number of voxels.
+            let k = p.tsdf.trunc / p.tsdf.voxel;
+            p.tsdf.voxel = voxel_mm / 1000.0;
+            p.tsdf.trunc = k * p.tsdf.voxel;
+        }
+        ui.add(
+            egui::Slider::new(&mut p.max_hole_edges, 0..=1000)
+                .text("close holes up to (rim edges)"),
+        );
+        ui.checkbox(&mut p.register, "ICP 配准 refine each frame by ICP");
+        let edited = *p;
+        ui.horizontal(|ui| {
+            if ui
+                .add_enabled(free, egui::Button::new("应用 Apply"))
+                .clicked()
+            {
+                actions.write(ScannerAction::Settings(edited));
+            }
+            if ui.button("默认 Defaults").clicked() {
+                choice.settings = Some(ScanParams::default());
+            }
+        });
+    });
 }
