@@ -30,23 +30,31 @@ pub fn bilateral(frame: &DepthFrame, p: &Bilateral) -> Vec<f32> {
     let (w, h) = (frame.width as i32, frame.height as i32);
     let r = p.radius.max(0);
     // The disc's offsets with their spatial weights.
-    let mut taps: Vec<(i32, i32, f64)> = Vec::new();
+    let mut taps: Vec<(i32, i32, f32)> = Vec::new();
     for dy in -r..=r {
         for dx in -r..=r {
             let d2 = (dx * dx + dy * dy) as f64;
             if d2 <= (r * r) as f64 {
-                taps.push((dx, dy, (-d2 / (2.0 * p.sigma_space * p.sigma_space)).exp()));
+                taps.push((
+                    dx,
+                    dy,
+                    (-d2 / (2.0 * p.sigma_space * p.sigma_space)).exp() as f32,
+                ));
             }
         }
     }
-    // Depth weights by raw difference, tabulated (differences beyond 6σ weigh nothing).
+    // Depth weights by raw difference, tabulated; differences beyond 6σ weigh nothing: every
+    // larger difference is clamped to the table's last entry, 0. An empty neighbour (0) differs
+    // from any real depth by more than that, so it lends nothing without a test of its own.
     let cut = (6.0 * p.sigma_depth).ceil() as usize;
-    let range: Vec<f64> = (0..=cut)
-        .map(|d| (-((d * d) as f64) / (2.0 * p.sigma_depth * p.sigma_depth)).exp())
+    let mut range: Vec<f32> = (0..=cut)
+        .map(|d| (-((d * d) as f64) / (2.0 * p.sigma_depth * p.sigma_depth)).exp() as f32)
         .collect();
+    range.push(0.0);
+    let last = cut as u32 + 1;
     let src = &frame.depth;
     // Offsets into the image for pixels far enough from the border to skip the bounds checks.
-    let flat: Vec<(isize, f64)> = taps
+    let flat: Vec<(isize, f32)> = taps
         .iter()
         .map(|&(dx, dy, ws)| ((dy * w + dx) as isize, ws))
         .collect();
@@ -61,22 +69,15 @@ pub fn bilateral(frame: &DepthFrame, p: &Bilateral) -> Vec<f32> {
                 if c == 0 {
                     continue;
                 }
-                let (mut sum, mut norm) = (0.0f64, 0.0f64);
-                let mut add = |n: u16, ws: f64| {
-                    if n == 0 {
-                        return;
-                    }
-                    let diff = (n as i32 - c as i32).unsigned_abs() as usize;
-                    if diff > cut {
-                        return;
-                    }
-                    let wgt = ws * range[diff];
-                    sum += wgt * n as f64;
-                    norm += wgt;
-                };
-                if x >= r && y >= r && x < w - r && y < h - r {
+                let (mut sum, mut norm) = (0.0f32, 0.0f32);
+                let interior = x >= r && y >= r && x < w - r && y < h - r;
+                if interior && c as u32 > last {
                     for &(off, ws) in &flat {
-                        add(src[(at as isize + off) as usize], ws);
+                        let n = src[(at as isize + off) as usize];
+                        let d = (n as i32 - c as i32).unsigned_abs().min(last);
+                        let wgt = ws * range[d as usize];
+                        sum += wgt * n as f32;
+                        norm += wgt;
                     }
                 } else {
                     for &(dx, dy, ws) in &taps {
@@ -84,10 +85,17 @@ pub fn bilateral(frame: &DepthFrame, p: &Bilateral) -> Vec<f32> {
                         if xx < 0 || yy < 0 || xx >= w || yy >= h {
                             continue;
                         }
-                        add(src[(yy * w + xx) as usize], ws);
+                        let n = src[(yy * w + xx) as usize];
+                        if n == 0 {
+                            continue;
+                        }
+                        let d = (n as i32 - c as i32).unsigned_abs().min(last);
+                        let wgt = ws * range[d as usize];
+                        sum += wgt * n as f32;
+                        norm += wgt;
                     }
                 }
-                out[k * w as usize + x as usize] = (sum / norm) as f32;
+                out[k * w as usize + x as usize] = sum / norm;
             }
         }
         out
