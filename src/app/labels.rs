@@ -54,7 +54,8 @@ fn draw_labels(
         }
         let anchor = t.translation() + Vec3::Y * (ex.height + 0.15);
         let dist = cam_t.translation().distance(anchor);
-        if dist > 14.0 {
+        // Far away, or behind an avatar in a booth: no card floating over what hides it.
+        if dist > 14.0 || super::try_on::booth_hides(cam_t.translation(), anchor) {
             continue;
         }
         let Ok(screen) = cam.world_to_viewport(cam_t, anchor) else {

@@ -112,3 +112,22 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
         _ => panic!("refused in words"),
     }
 }
+
+/// Labels behind a booth's avatar are hidden: a sight line through a booth is blocked, one over
+/// its top or beside it is not.
+#[test]
+fn an_avatar_hides_what_lies_behind_it() {
+    use hakka_museum::app::try_on::{booth_hides, booth_transform};
+    let c = booth_transform(0).translation;
+    let out = c.normalize_or_zero() * 4.0;
+    let eye = Vec3::new(out.x, 1.6, out.z);
+    let beyond = Vec3::new(-out.x, 1.4, -out.z);
+    assert!(booth_hides(eye, beyond), "straight through booth 0");
+    assert!(
+        !booth_hides(eye + Vec3::Y * 2.0, beyond + Vec3::Y * 2.0),
+        "over the top"
+    );
+    let side = Vec3::new(-c.z, 0.0, c.x).normalize() * 3.0;
+    assert!(!booth_hides(eye + side, beyond + side), "beside it");
+    assert!(!booth_hides(eye, eye.lerp(c, 0.5)), "short of it");
+}

@@ -162,6 +162,37 @@ fn load_avatars(mut commands: Commands, options: Res<MuseumOptions>) {
     commands.insert_resource(AvatarModel(model));
 }
 
+/// Whether the sight line from `eye` to `target` passes through a booth's occupant (the avatar
+/// and its garment: a vertical cylinder of 0.45 m radius, 2.1 m tall, on each platform), so
+/// that what lies beyond (an exhibit's label) is hidden from the visitor.
+pub fn booth_hides(eye: Vec3, target: Vec3) -> bool {
+    const RADIUS: f32 = 0.45;
+    const TOP: f32 = 2.1;
+    (0..BOOTHS).any(|i| {
+        let c = booth_transform(i).translation;
+        // The segment in the ground plane against the circle, then the heights there.
+        let (a, b) = (eye.xz() - c.xz(), target.xz() - c.xz());
+        let d = b - a;
+        let (qa, qb, qc) = (d.dot(d), 2.0 * a.dot(d), a.dot(a) - RADIUS * RADIUS);
+        let disc = qb * qb - 4.0 * qa * qc;
+        if qa < 1e-12 || disc < 0.0 {
+            return false;
+        }
+        let sq = disc.sqrt();
+        let (t0, t1) = ((-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa));
+        let (t0, t1) = (t0.max(0.0), t1.min(1.0));
+        if t0 > t1 {
+            return false;
+        }
+        // Within the cylinder's span of the segment, any height between floor and top.
+        let (y0, y1) = (
+            eye.y + (target.y - eye.y) * t0,
+            eye.y + (target.y - eye.y) * t1,
+        );
+        y0.min(y1) <= TOP && y0.max(y1) >= 0.0
+    })
+}
+
 /// Booth `i`'s place at the hall's centre.
 pub fn booth_transform(i: usize) -> Transform {
     let a = std::f32::consts::TAU * i as f32 / BOOTHS as f32 + std::f32::consts::FRAC_PI_2;
