@@ -181,6 +181,8 @@ pub struct RedressJob {
     /// The body's closest-point tree and inside test, built once.
     near: Option<(Bvh, InsideTest)>,
     round: usize,
+    /// The last recovery round's probe when that round moved nothing (the report's, then).
+    final_probe: Option<Vec<(bool, Option<(Vec3, u32, f32)>)>>,
     before: (usize, usize),
     area_before: f64,
     times: StageTimes,
@@ -203,6 +205,7 @@ impl RedressJob {
             seam_pairs: Vec::new(),
             near: None,
             round: 0,
+            final_probe: None,
             before: (0, 0),
             times: StageTimes::default(),
             result: None,
@@ -605,6 +608,8 @@ impl RedressJob {
         }
         let pushed = push.iter().filter(|p| p.is_some()).count();
         if pushed == 0 {
+            // Nothing moves: this probe is the finished garment's.
+            self.final_probe = Some(probe);
             return 0;
         }
         let moves = spread(g, &push, self.params.rings);
@@ -618,7 +623,7 @@ impl RedressJob {
         let t = &mut self.times;
         t.total =
             t.human + t.decomposition + t.seams + t.sizing + t.position + t.sewing + t.recover;
-        let probe = self.probe();
+        let probe = self.final_probe.take().unwrap_or_else(|| self.probe());
         let gap: Vec<f32> = probe
             .iter()
             .map(|&(is_in, c)| {
