@@ -97,6 +97,7 @@ fn walk(
     motion: Res<AccumulatedMouseMotion>,
     time: Res<Time>,
     exhibits: Query<&GlobalTransform, With<Exhibit>>,
+    booths: Query<&GlobalTransform, With<super::try_on::Booth>>,
     mut camera: Single<&mut Transform, With<VisitorCamera>>,
 ) {
     let CameraMode::Walk {
@@ -147,8 +148,8 @@ fn walk(
         })
         .chain(column_centres().map(|c| (c, 0.45)))
         // The booths' platforms and the scanner's turntable.
-        .chain((0..super::try_on::BOOTHS).map(|i| {
-            let t = super::try_on::booth_transform(i).translation;
+        .chain(booths.iter().map(|b| {
+            let t = b.translation();
             (Vec2::new(t.x, t.z), 0.85)
         }))
         .chain(std::iter::once((

@@ -41,6 +41,7 @@ fn draw_labels(
     skipped: Res<SkippedExhibits>,
     camera: Single<(&Camera, &GlobalTransform), With<VisitorCamera>>,
     exhibits: Query<(Entity, &GlobalTransform, &Exhibit)>,
+    booths: Query<&GlobalTransform, With<super::try_on::Booth>>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
     let (cam, cam_t) = *camera;
@@ -55,7 +56,13 @@ fn draw_labels(
         let anchor = t.translation() + Vec3::Y * (ex.height + 0.15);
         let dist = cam_t.translation().distance(anchor);
         // Far away, or behind an avatar in a booth: no card floating over what hides it.
-        if dist > 14.0 || super::try_on::booth_hides(cam_t.translation(), anchor) {
+        if dist > 14.0
+            || super::try_on::booth_hides(
+                cam_t.translation(),
+                anchor,
+                booths.iter().map(|b| b.translation()),
+            )
+        {
             continue;
         }
         let Ok(screen) = cam.world_to_viewport(cam_t, anchor) else {

@@ -33,6 +33,8 @@ pub struct MuseumOptions {
     pub start_try_on: Option<String>,
     /// Kiosk mode, with the curator PIN's lock: full screen, the desk locked, the attract loop.
     pub kiosk: Option<crate::kiosk::PinLock>,
+    /// How many try-on booths stand at the hall's centre.
+    pub booths: usize,
 }
 
 impl Default for MuseumOptions {
@@ -43,6 +45,7 @@ impl Default for MuseumOptions {
             start_exhibit: None,
             start_try_on: None,
             kiosk: None,
+            booths: try_on::BOOTHS,
         }
     }
 }

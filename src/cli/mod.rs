@@ -788,6 +788,7 @@ fn run_shot(
         start_exhibit,
         start_try_on,
         kiosk: None,
+        ..Default::default()
     };
     hakka_museum::app::run(opts);
     if !out.exists() {

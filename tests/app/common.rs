@@ -6,6 +6,15 @@ use std::path::{Path, PathBuf};
 
 /// The museum's plugins under `MinimalPlugins`, with no window or renderer, on `collection`.
 pub fn headless(collection: &Path, kiosk: Option<hakka_museum::kiosk::PinLock>) -> App {
+    headless_with_booths(collection, kiosk, 2)
+}
+
+/// As `headless`, with `booths` try-on booths.
+pub fn headless_with_booths(
+    collection: &Path,
+    kiosk: Option<hakka_museum::kiosk::PinLock>,
+    booths: usize,
+) -> App {
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, AssetPlugin::default()))
         .init_asset::<Mesh>()
@@ -16,6 +25,7 @@ pub fn headless(collection: &Path, kiosk: Option<hakka_museum::kiosk::PinLock>) 
             start_exhibit: None,
             start_try_on: None,
             kiosk,
+            booths,
         });
     museum_plugins(&mut app);
     app

@@ -113,12 +113,84 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
     }
 }
 
+/// Four booths dressing at once: what the frame pays for them on the main thread (the systems'
+/// own measure, `PipelineFrameTime`) stays a few milliseconds; the p99 and worst are printed.
+#[test]
+fn four_try_ons_at_once_keep_the_frame_light() {
+    use hakka_museum::app::try_on::PipelineFrameTime;
+    let mut app = crate::common::headless_with_booths(&crate::common::builtin(), None, 4);
+    app.update();
+    let ids: Vec<String> =
+        std::fs::read_dir(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection"))
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().to_string())
+            .collect();
+    let people = [
+        AvatarSpec::of_size(Sex::Female, Size::S),
+        AvatarSpec::of_size(Sex::Female, Size::XL),
+        AvatarSpec::of_size(Sex::Male, Size::M),
+        AvatarSpec::of_size(Sex::Male, Size::L),
+    ];
+    for (i, avatar) in people.into_iter().enumerate() {
+        app.world_mut().write_message(TryOnRequest {
+            booth: i,
+            avatar,
+            garment: ids[i % ids.len()].clone(),
+        });
+    }
+    let start = Instant::now();
+    let mut spent = Vec::new();
+    loop {
+        app.update();
+        spent.push(app.world().resource::<PipelineFrameTime>().0);
+        let world = app.world_mut();
+        let mut q = world.query::<(&Booth, &BoothState)>();
+        let mut done = 0;
+        for (b, s) in q.iter(world) {
+            match &s.result {
+                Some(Ok(d)) => {
+                    assert_eq!(d.report.penetrating_vertices_after, 0, "booth {}", b.index);
+                    done += 1;
+                }
+                Some(Err(e)) => panic!("booth {}: {e}", b.index),
+                None => {}
+            }
+        }
+        if done == 4 {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(180),
+            "the booths did not finish"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    spent.sort();
+    let p99 = spent[spent.len() * 99 / 100];
+    let worst = *spent.last().unwrap();
+    println!(
+        "four booths dressed in {:?} over {} frames: pipeline systems p99 {p99:?}, worst {worst:?}",
+        start.elapsed(),
+        spent.len()
+    );
+    // Generous, so a loaded CI machine cannot fail it; the figure above is the measure.
+    assert!(p99 < Duration::from_millis(25), "p99 {p99:?}");
+}
+
 /// Labels behind a booth's avatar are hidden: a sight line through a booth is blocked, one over
 /// its top or beside it is not.
 #[test]
 fn an_avatar_hides_what_lies_behind_it() {
-    use hakka_museum::app::try_on::{booth_hides, booth_transform};
-    let c = booth_transform(0).translation;
+    use hakka_museum::app::try_on::booth_transform;
+    let booth_hides = |a: Vec3, b: Vec3| {
+        hakka_museum::app::try_on::booth_hides(
+            a,
+            b,
+            (0..2).map(|i| booth_transform(i, 2).translation),
+        )
+    };
+    let c = booth_transform(0, 2).translation;
     let out = c.normalize_or_zero() * 4.0;
     let eye = Vec3::new(out.x, 1.6, out.z);
     let beyond = Vec3::new(-out.x, 1.4, -out.z);

@@ -22,6 +22,8 @@ use bevy::prelude::*;
 
 pub(super) fn plugin(app: &mut App) {
     app.add_message::<TryOnRequest>()
+        .init_resource::<PipelineFrameTime>()
+        .add_systems(First, reset_pipeline_time)
         .add_systems(Startup, (load_avatars, spawn_booths, start_demo).chain())
         .add_systems(
             Update,
@@ -36,8 +38,26 @@ pub(super) fn panel_plugin(app: &mut App) {
     panel::plugin(app);
 }
 
-/// How many booths stand at the centre.
+/// How many booths stand at the centre unless `MuseumOptions::booths` says otherwise.
 pub const BOOTHS: usize = 2;
+
+/// Time spent this frame in the try-on systems on the main thread (the dressing itself runs on
+/// background threads): what a frame pays for the booths, measured by the systems themselves.
+#[derive(Resource, Default, Debug, Clone, Copy)]
+pub struct PipelineFrameTime(pub std::time::Duration);
+
+fn reset_pipeline_time(mut t: ResMut<PipelineFrameTime>) {
+    t.0 = std::time::Duration::ZERO;
+}
+
+/// Adds the time from its making to its drop to the frame's pipeline time.
+struct Spent<'a>(std::time::Instant, &'a mut std::time::Duration);
+
+impl Drop for Spent<'_> {
+    fn drop(&mut self) {
+        *self.1 += self.0.elapsed();
+    }
+}
 /// Where the booths stand: on a circle of this radius round the hall's centre (m).
 const BOOTH_RING: f32 = 1.4;
 /// The booth platform's height (m).
@@ -163,13 +183,12 @@ fn load_avatars(mut commands: Commands, options: Res<MuseumOptions>) {
 }
 
 /// Whether the sight line from `eye` to `target` passes through a booth's occupant (the avatar
-/// and its garment: a vertical cylinder of 0.45 m radius, 2.1 m tall, on each platform), so
-/// that what lies beyond (an exhibit's label) is hidden from the visitor.
-pub fn booth_hides(eye: Vec3, target: Vec3) -> bool {
+/// and its garment: a vertical cylinder of 0.45 m radius, 2.1 m tall, on each platform at
+/// `booths`), so that what lies beyond (an exhibit's label) is hidden from the visitor.
+pub fn booth_hides(eye: Vec3, target: Vec3, mut booths: impl Iterator<Item = Vec3>) -> bool {
     const RADIUS: f32 = 0.45;
     const TOP: f32 = 2.1;
-    (0..BOOTHS).any(|i| {
-        let c = booth_transform(i).translation;
+    booths.any(|c| {
         // The segment in the ground plane against the circle, then the heights there.
         let (a, b) = (eye.xz() - c.xz(), target.xz() - c.xz());
         let d = b - a;
@@ -193,9 +212,9 @@ pub fn booth_hides(eye: Vec3, target: Vec3) -> bool {
     })
 }
 
-/// Booth `i`'s place at the hall's centre.
-pub fn booth_transform(i: usize) -> Transform {
-    let a = std::f32::consts::TAU * i as f32 / BOOTHS as f32 + std::f32::consts::FRAC_PI_2;
+/// Booth `i` of `n`'s place at the hall's centre.
+pub fn booth_transform(i: usize, n: usize) -> Transform {
+    let a = std::f32::consts::TAU * i as f32 / n.max(1) as f32 + std::f32::consts::FRAC_PI_2;
     Transform::from_xyz(BOOTH_RING * a.cos(), 0.0, BOOTH_RING * a.sin())
 }
 
@@ -203,6 +222,7 @@ fn spawn_booths(
     mut commands: Commands,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
+    options: Res<MuseumOptions>,
 ) {
     let platform = meshes.add(Cylinder::new(0.6, PLATFORM));
     let wood = materials.add(StandardMaterial {
@@ -210,7 +230,7 @@ fn spawn_booths(
         perceptual_roughness: 0.5,
         ..default()
     });
-    for i in 0..BOOTHS {
+    for i in 0..options.booths {
         commands
             .spawn((
                 Name::new(format!("try-on booth {}", i + 1)),
@@ -222,7 +242,7 @@ fn spawn_booths(
                     gap_map: false,
                 },
                 BoothState::default(),
-                booth_transform(i),
+                booth_transform(i, options.booths),
                 Visibility::default(),
             ))
             .with_child((
@@ -253,7 +273,7 @@ fn start_demo(
         b.gap_map = true;
     }
     if let Some(mode) = mode.as_mut() {
-        let at = booth_transform(0).translation;
+        let at = booth_transform(0, options.booths).translation;
         **mode = super::camera::CameraMode::Walk {
             position: at + Vec3::new(0.0, 1.25, 2.1),
             yaw: 0.0,
@@ -268,7 +288,9 @@ fn clear_booths(
     mut reset: MessageReader<super::kiosk::ResetVisitors>,
     mut booths: Query<(Entity, &mut BoothState, Option<&Children>)>,
     shown: Query<(), Or<(With<AvatarMesh>, With<GarmentMesh>)>>,
+    mut spent: ResMut<PipelineFrameTime>,
 ) {
+    let _spent = Spent(std::time::Instant::now(), &mut spent.0);
     if reset.read().count() == 0 {
         return;
     }
@@ -314,7 +336,9 @@ fn start_dressing(
     model: Option<Res<AvatarModel>>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
+    mut spent: ResMut<PipelineFrameTime>,
 ) {
+    let _spent = Spent(std::time::Instant::now(), &mut spent.0);
     for req in requests.read() {
         let Some((e, mut booth, mut state, children)) =
             booths.iter_mut().find(|b| b.1.index == req.booth)
@@ -397,7 +421,9 @@ fn follow_dressing(
     garments: Query<(&ChildOf, &Mesh3d, &GarmentMesh)>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
+    mut spent: ResMut<PipelineFrameTime>,
 ) {
+    let _spent = Spent(std::time::Instant::now(), &mut spent.0);
     // Booths are few; each finds its garment among the garment meshes.
     for (e, booth, mut state, mut dressing) in &mut booths {
         for update in dressing.job.poll() {
@@ -517,7 +543,9 @@ fn turn_avatars(
     mut booths: Query<(Entity, &Booth, &mut BoothState, &mut Transform), Changed<Booth>>,
     garments: Query<(&ChildOf, &Mesh3d, &GarmentMesh)>,
     mut meshes: ResMut<Assets<Mesh>>,
+    mut spent: ResMut<PipelineFrameTime>,
 ) {
+    let _spent = Spent(std::time::Instant::now(), &mut spent.0);
     for (e, b, mut state, mut t) in &mut booths {
         t.rotation = Quat::from_rotation_y(b.turn);
         // Turning leaves the colours be; only the switch repaints.

@@ -27,7 +27,7 @@ impl Default for PanelState {
         PanelState {
             open: true,
             booth: 0,
-            own: vec![None; super::BOOTHS],
+            own: Vec::new(),
         }
     }
 }
@@ -48,6 +48,10 @@ fn draw_panel(
     mut requests: MessageWriter<TryOnRequest>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
+    let count = booths.iter().count();
+    if state.own.len() < count {
+        state.own.resize(count, None);
+    }
     let mut list: Vec<&Exhibit> = exhibits.iter().collect();
     list.sort_by_key(|e| e.slot);
     let mut open = state.open;
@@ -59,7 +63,7 @@ fn draw_panel(
         .open(&mut open)
         .show(ctx, |ui| {
             ui.horizontal(|ui| {
-                for i in 0..super::BOOTHS {
+                for i in 0..count {
                     ui.selectable_value(&mut state.booth, i, format!("展台 Booth {}", i + 1));
                 }
             });
