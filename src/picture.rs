@@ -21,8 +21,8 @@ pub enum PictureError {
     Decode(String),
 }
 
-/// Decodes an 8-bit RGB(A) PNG and measures it.
-pub fn picture_stats(bytes: &[u8]) -> Result<PictureStats, PictureError> {
+/// An 8-bit RGB(A) PNG decoded: width, height, channels, samples.
+fn decode(bytes: &[u8]) -> Result<(u32, u32, usize, Vec<u8>), PictureError> {
     let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
     decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
     let mut reader = decoder
@@ -40,6 +40,34 @@ pub fn picture_stats(bytes: &[u8]) -> Result<PictureStats, PictureError> {
     if channels < 3 || px == 0 {
         return Err(PictureError::Decode("expected a colour image".into()));
     }
+    buf.truncate(px * channels);
+    Ok((info.width, info.height, channels, buf))
+}
+
+/// The mean absolute difference of two pictures' RGB values (0–255): two views of the museum
+/// differ by tens; the same frame twice by nothing. Pictures of different sizes differ wholly.
+pub fn mean_difference(a: &[u8], b: &[u8]) -> Result<f64, PictureError> {
+    let (wa, ha, ca, pa) = decode(a)?;
+    let (wb, hb, cb, pb) = decode(b)?;
+    if (wa, ha) != (wb, hb) {
+        return Ok(255.0);
+    }
+    let total: u64 = pa
+        .chunks_exact(ca)
+        .zip(pb.chunks_exact(cb))
+        .map(|(x, y)| {
+            (0..3)
+                .map(|k| (x[k] as i32 - y[k] as i32).unsigned_abs() as u64)
+                .sum::<u64>()
+        })
+        .sum();
+    Ok(total as f64 / (3.0 * (wa * ha) as f64))
+}
+
+/// Decodes an 8-bit RGB(A) PNG and measures it.
+pub fn picture_stats(bytes: &[u8]) -> Result<PictureStats, PictureError> {
+    let (width, height, channels, buf) = decode(bytes)?;
+    let px = (width * height) as usize;
     let (mut sum, mut sum2) = (0f64, 0f64);
     let (mut blue, mut black, mut grey) = (0usize, 0usize, 0usize);
     for p in buf[..px * channels].chunks_exact(channels) {
@@ -61,8 +89,8 @@ pub fn picture_stats(bytes: &[u8]) -> Result<PictureStats, PictureError> {
     let n = px as f64;
     let mean = sum / n;
     Ok(PictureStats {
-        width: info.width,
-        height: info.height,
+        width,
+        height,
         luminance_std: (sum2 / n - mean * mean).max(0.0).sqrt(),
         blue_cloth: blue as f64 / n,
         black_cloth: black as f64 / n,
@@ -136,4 +164,35 @@ fn render_svg(
         &mut pixmap.as_mut(),
     );
     Ok(pixmap)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn png_of(w: u32, h: u32, rgb: &[u8]) -> Vec<u8> {
+        let mut out = Vec::new();
+        let mut e = png::Encoder::new(&mut out, w, h);
+        e.set_color(png::ColorType::Rgb);
+        e.set_depth(png::BitDepth::Eight);
+        e.write_header().unwrap().write_image_data(rgb).unwrap();
+        out
+    }
+
+    /// Black against half white differs by half the range; a picture from itself by nothing;
+    /// pictures of different sizes wholly.
+    #[test]
+    fn pictures_differ_as_their_pixels_do() {
+        let black = png_of(4, 2, &[0; 24]);
+        let mut half = vec![0u8; 24];
+        half[..12].fill(255);
+        let half = png_of(4, 2, &half);
+        assert!((mean_difference(&black, &half).unwrap() - 127.5).abs() < 1e-9);
+        assert_eq!(mean_difference(&half, &half).unwrap(), 0.0);
+        assert_eq!(
+            mean_difference(&black, &png_of(2, 2, &[0; 12])).unwrap(),
+            255.0
+        );
+        assert!(mean_difference(&black, b"not a png").is_err());
+    }
 }

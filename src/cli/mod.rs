@@ -139,6 +139,9 @@ pub enum Command {
         /// blue, black or grey: the share of such pixels must be at least 0.2 %.
         #[arg(long)]
         expect_colour: Option<String>,
+        /// Another picture this one must differ from (another view, not the same frame again).
+        #[arg(long)]
+        differs_from: Option<PathBuf>,
     },
     /// Render one frame of the museum to a PNG, with no GPU or display needed (lavapipe + Xvfb).
     Shot {
@@ -646,6 +649,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::CheckPicture {
             file,
             expect_colour,
+            differs_from,
         }) => {
             let bytes = std::fs::read(&file).map_err(|source| CliError::Io {
                 path: file.clone(),
@@ -678,6 +682,25 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
                     file.display(),
                     share * 100.0
                 )));
+            }
+            if let Some(other) = &differs_from {
+                let theirs = std::fs::read(other).map_err(|source| CliError::Io {
+                    path: other.clone(),
+                    source,
+                })?;
+                let d = hakka_museum::picture::mean_difference(&bytes, &theirs)
+                    .map_err(|e| CliError::Message(format!("{}: {e}", other.display())))?;
+                println!(
+                    "{{\"mean_difference_from\":{:?},\"value\":{d:.2}}}",
+                    other.display().to_string()
+                );
+                if d < 4.0 {
+                    return Err(CliError::Message(format!(
+                        "{} is the same picture as {} (mean difference {d:.2} of 255)",
+                        file.display(),
+                        other.display()
+                    )));
+                }
             }
             Ok(())
         }
