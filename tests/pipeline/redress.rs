@@ -17,6 +17,21 @@ fn makehuman(name: &str) -> hakka_museum::geom::TriMesh {
         .0
 }
 
+/// A MakeHuman suit's top as fitted to the young man (in `../shared/data`), in metres.
+fn fitted_top(suit: &str) -> hakka_museum::geom::TriMesh {
+    let path = shared_data().join(format!(
+        "garments/makehuman/fitted/{suit}__top__on_hm08_male_young.obj"
+    ));
+    import(
+        &std::fs::read(path).unwrap(),
+        Format::Obj,
+        &ImportOptions::default(),
+        &|_| None,
+    )
+    .unwrap()
+    .0
+}
+
 /// Checks a dressed garment independently of the job: no vertex inside the body by ray
 /// parity, 99 % of vertices at least the skin offset − 0.5 mm from the skin (BVH distance).
 fn check_clear(
@@ -126,16 +141,7 @@ fn a_cardigan_made_for_m_dressed_on_every_body() {
 /// body as shipped) dressed onto the heavy one: nothing inside.
 #[test]
 fn the_makehuman_shirt_on_the_heavy_man() {
-    let path = shared_data()
-        .join("garments/makehuman/fitted/male_casualsuit06__top__on_hm08_male_young.obj");
-    let shirt = import(
-        &std::fs::read(path).unwrap(),
-        Format::Obj,
-        &ImportOptions::default(),
-        &|_| None,
-    )
-    .unwrap()
-    .0;
+    let shirt = fitted_top("male_casualsuit06");
     let body = makehuman("hm08_male_young_heavy");
     let dressed = RedressJob::new(body.clone(), shirt, RedressParams::default())
         .run()
@@ -158,16 +164,7 @@ fn the_makehuman_shirt_on_the_heavy_man() {
 #[test]
 fn a_cardigan_over_the_makehuman_shirt() {
     use hakka_museum::fit::layer::{layered_body, vertices_under_layer};
-    let path = shared_data()
-        .join("garments/makehuman/fitted/male_casualsuit03__top__on_hm08_male_young.obj");
-    let shirt = import(
-        &std::fs::read(path).unwrap(),
-        Format::Obj,
-        &ImportOptions::default(),
-        &|_| None,
-    )
-    .unwrap()
-    .0;
+    let shirt = fitted_top("male_casualsuit03");
     let body = makehuman("hm08_male_young");
     let inner = RedressJob::new(body.clone(), shirt, RedressParams::default())
         .run()
