@@ -446,35 +446,35 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             let dressed = dressed.map_err(|e| {
                 CliError::Message(format!("{} on {}: {e}", garment.display(), body.display()))
             })?;
-            // The gap map: five bands of clearance as face groups, each its own colour.
-            let bands: [(&str, f32, [f32; 4]); 5] = [
-                ("gap_under_5mm", 0.005, [0.80, 0.10, 0.08, 1.0]),
-                ("gap_5_to_15mm", 0.015, [0.90, 0.55, 0.10, 1.0]),
-                ("gap_15_to_30mm", 0.030, [0.85, 0.85, 0.25, 1.0]),
-                ("gap_30_to_60mm", 0.060, [0.35, 0.70, 0.40, 1.0]),
-                ("gap_over_60mm", f32::INFINITY, [0.15, 0.35, 0.80, 1.0]),
-            ];
+            // The gap map: five bands of clearance as face groups, each its own colour, and the
+            // legend picture beside the output.
+            use hakka_museum::fit::gap::{GAP_BANDS, area_shares, band_of, legend_svg};
             let mut mesh = dressed.mesh.clone();
             if gap_map {
-                mesh.groups = bands
+                let band_of_face: Vec<usize> = mesh
+                    .triangles
+                    .iter()
+                    .map(|t| band_of(t.iter().map(|&v| dressed.gap[v as usize]).sum::<f32>() / 3.0))
+                    .collect();
+                mesh.groups = GAP_BANDS
                     .iter()
                     .enumerate()
-                    .map(|(i, (name, hi, _))| hakka_museum::geom::FaceGroup {
-                        name: name.to_string(),
+                    .map(|(i, b)| hakka_museum::geom::FaceGroup {
+                        name: b.group.to_string(),
                         faces: (0..mesh.triangles.len() as u32)
-                            .filter(|&f| {
-                                let t = mesh.triangles[f as usize];
-                                let gap =
-                                    t.iter().map(|&v| dressed.gap[v as usize]).sum::<f32>() / 3.0;
-                                let lo = if i == 0 { f32::MIN } else { bands[i - 1].1 };
-                                gap >= lo && gap < *hi
-                            })
+                            .filter(|&f| band_of_face[f as usize] == i)
                             .collect(),
                     })
                     .collect();
+                let legend = out.with_extension("legend.png");
+                let svg = legend_svg(&area_shares(&dressed.mesh, &dressed.gap));
+                let png = hakka_museum::picture::svg_to_png(&svg, 2.0)
+                    .map_err(|e| CliError::Message(format!("the gap map's legend: {e}")))?;
+                files::write_atomic(&legend, &png)?;
+                eprintln!("gap map legend: {}", legend.display());
             }
             let colours: Vec<(&str, [f32; 4])> = if gap_map {
-                bands.iter().map(|(n, _, c)| (*n, *c)).collect()
+                GAP_BANDS.iter().map(|b| (b.group, b.colour)).collect()
             } else {
                 Vec::new()
             };

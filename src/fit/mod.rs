@@ -2,6 +2,7 @@
 //! job (sizing, positioning, sewing, penetration recovery), and a visitor's try-on (an avatar to
 //! their size, then the redress).
 
+pub mod gap;
 pub mod icp;
 pub mod layer;
 pub mod redress;

@@ -365,6 +365,10 @@ fn dress_writes_the_garment_with_a_gap_map_and_its_report() {
     }
     assert_eq!(r["penetrating_vertices_after"], 0);
     assert!(r["clearance_mm"]["min"].as_f64().unwrap() >= 2.5);
+    // The legend beside it: a real picture, not blank.
+    let legend = std::fs::read(out.with_extension("legend.png")).expect("the gap map's legend");
+    let s = hakka_museum::picture::picture_stats(&legend).unwrap();
+    assert!(s.luminance_std > 8.0 && s.width > 200, "{s:?}");
     let info = hm(&["info", out.to_str().unwrap(), "--json"]);
     let text = String::from_utf8_lossy(&info.stdout);
     assert!(

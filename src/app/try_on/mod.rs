@@ -132,21 +132,9 @@ struct GarmentMesh {
     cloth: [f32; 4],
 }
 
-/// The gap map's bands (m) and colours: CLO's tight red to loose blue.
-pub const GAP_BANDS: [(f32, [f32; 4], &str); 5] = [
-    (0.005, [0.80, 0.10, 0.08, 1.0], "< 5 mm"),
-    (0.015, [0.90, 0.55, 0.10, 1.0], "5–15 mm"),
-    (0.030, [0.85, 0.85, 0.25, 1.0], "15–30 mm"),
-    (0.060, [0.35, 0.70, 0.40, 1.0], "30–60 mm"),
-    (f32::INFINITY, [0.15, 0.35, 0.80, 1.0], "> 60 mm"),
-];
-
-/// The colour of a clearance (m) on the gap map.
+/// The colour of a clearance (m) on the gap map (`fit::gap`'s bands).
 pub fn gap_colour(gap: f32) -> [f32; 4] {
-    GAP_BANDS
-        .iter()
-        .find(|b| gap < b.0)
-        .map_or(GAP_BANDS[4].1, |b| b.1)
+    crate::fit::gap::GAP_BANDS[crate::fit::gap::band_of(gap)].colour
 }
 
 /// MakeHuman's macro model the avatars are morphed from (CC0, in `assets/avatars/`), if present;

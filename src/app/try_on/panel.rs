@@ -1,9 +1,10 @@
 //! The booths' panel (egui): choose an avatar and a cardigan, start, watch the stages, read the
 //! fit and switch the gap map; one tab per booth.
 
-use super::{Booth, BoothState, GAP_BANDS, TryOnRequest};
+use super::{Booth, BoothState, TryOnRequest};
 use crate::app::exhibits::Exhibit;
 use crate::body::{Sex, Size};
+use crate::fit::gap::{GAP_BANDS, srgb8};
 use crate::fit::redress::Verdict;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
@@ -185,12 +186,10 @@ fn draw_panel(
                     }
                     if gap {
                         ui.horizontal_wrapped(|ui| {
-                            for (_, c, name) in GAP_BANDS {
-                                let col = egui::Color32::from_rgb(
-                                    (c[0] * 255.0) as u8,
-                                    (c[1] * 255.0) as u8,
-                                    (c[2] * 255.0) as u8,
-                                );
+                            for band in GAP_BANDS {
+                                let [r, g, b] = srgb8(band.colour);
+                                let col = egui::Color32::from_rgb(r, g, b);
+                                let name = band.label;
                                 ui.label(egui::RichText::new("■").color(col));
                                 ui.label(name);
                             }
