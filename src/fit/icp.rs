@@ -103,6 +103,8 @@ struct Track {
     reach: f32,
     n: u8,
     ids: [u32; TRACK_K],
+    /// Each candidate's distance from `at`, ascending.
+    dist: [f32; TRACK_K],
 }
 
 const TRACK_K: usize = 12;
@@ -118,6 +120,7 @@ impl Track {
         reach: 0.0,
         n: 0,
         ids: [0; TRACK_K],
+        dist: [0.0; TRACK_K],
     };
 }
 
@@ -204,10 +207,24 @@ impl Icp {
                 .map(|(p, track)| {
                     let m = transform.apply(*p);
                     let moved = m.distance(track.at);
-                    let best = track.ids[..track.n as usize]
+                    // Candidates in order of their distance from `at`: one there at r is at
+                    // least r − moved from here, so none after it can beat the best so far.
+                    let mut best: Option<(u32, f32)> = None;
+                    for (&i, &r) in track.ids[..track.n as usize]
                         .iter()
-                        .map(|&i| (i, tree.point(i).distance_squared(m)))
-                        .min_by(|a, b| a.1.total_cmp(&b.1));
+                        .zip(&track.dist[..track.n as usize])
+                    {
+                        if let Some(b) = best {
+                            let lower = r - moved;
+                            if lower > 0.0 && lower * lower >= b.1 {
+                                break;
+                            }
+                        }
+                        let d2 = tree.point(i).distance_squared(m);
+                        if best.is_none_or(|b| d2 < b.1) {
+                            best = Some((i, d2));
+                        }
+                    }
                     let exact = best.filter(|b| b.1.sqrt() + moved < track.reach);
                     if exact.is_none() {
                         searched.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -224,8 +241,11 @@ impl Icp {
                             tree.nearest_k(m, TRACK_K, &mut knn);
                             track.at = m;
                             track.n = knn.len() as u8;
-                            for (slot, e) in track.ids.iter_mut().zip(&knn) {
+                            for ((slot, dist), e) in
+                                track.ids.iter_mut().zip(track.dist.iter_mut()).zip(&knn)
+                            {
                                 *slot = e.0;
+                                *dist = e.1.sqrt();
                             }
                             // Fewer points than K: every point is a candidate.
                             track.reach = if knn.len() < TRACK_K {
