@@ -192,7 +192,7 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
         "signed_distance_subset",
     ];
     if distance_ops.iter().any(|op| wanted(op)) {
-        use hakka_museum::geom::bvh::{Bvh, signed_distances};
+        use hakka_museum::geom::bvh::Bvh;
         let (body, _) = files::load_mesh(&dir.join("body_20k.obj"), &ImportOptions::default())?;
         let stride = meta["signed_distance"]["subset_stride"]
             .as_u64()
@@ -230,9 +230,14 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
                    "median_m": round6(median), "max_m": round6(s[n - 1]),
                    "mean_m": round6(s.iter().sum::<f64>() / n as f64)})
         };
-        let what = json!({"mesh": "body_20k.obj", "what": "geom::bvh (median-split AABB tree, 4 triangles a leaf, built before timing); sign by ray parity"});
+        let what = json!({"mesh": "body_20k.obj", "what": "geom::bvh (median-split AABB tree, 4 triangles a leaf, built before timing); sign by the closest feature's pseudonormal"});
         if wanted("sdf_bvh_build") {
-            let (times, _) = time(|| Bvh::new(&body).closest(glam::Vec3::ZERO).map(|c| c.2));
+            // What signed distance needs: the tree and the edge and corner pseudonormals.
+            let (times, _) = time(|| {
+                hakka_museum::geom::bvh::SignedBvh::new(&body)
+                    .signed(glam::Vec3::ZERO)
+                    .map(|c| c.2)
+            });
             let summary = json!({"triangles": body.triangles.len()});
             println!(
                 "{}",
@@ -273,9 +278,10 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
             if !wanted(op) {
                 continue;
             }
-            // The structures are rebuilt inside the timing here (the BVH and the parity grid):
-            // the build is a few milliseconds; see sdf_bvh_build.
-            let (times, d) = time(|| signed_distances(&body, queries));
+            // As the peers: the structure (BVH and pseudonormals) built once before timing; its
+            // build is timed as sdf_bvh_build.
+            let sdf = hakka_museum::geom::bvh::SignedBvh::new(&body);
+            let (times, d) = time(|| sdf.distances(queries));
             println!(
                 "{}",
                 line(
@@ -284,7 +290,7 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
                     "query_points",
                     &times,
                     stats(&d),
-                    json!({"mesh": "body_20k.obj", "what": "geom::bvh::signed_distances: BVH closest point, sign by ray parity, structures built inside the timing"})
+                    json!({"mesh": "body_20k.obj", "what": "geom::bvh::signed_distances: BVH closest point, sign by the closest feature's pseudonormal, built before timing"})
                 )
             );
         }

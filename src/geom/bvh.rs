@@ -1,8 +1,8 @@
 //! A bounding-volume hierarchy over a mesh's triangles for closest-point queries (garment to
-//! body distances, penetration, gap maps); signed distance takes its sign from ray parity
-//! (`geom::inside`), negative inside.
+//! body distances, penetration, gap maps); signed distance (`SignedBvh`) takes its sign from
+//! the closest feature's pseudonormal, negative inside (`geom::inside`'s ray parity is the
+//! independent check).
 
-use super::inside::InsideTest;
 use super::mesh::TriMesh;
 use glam::Vec3;
 
@@ -26,37 +26,54 @@ pub struct Bvh {
 
 const LEAF: usize = 4;
 
+/// Where on a triangle a closest point lies: at a corner, on an edge (corner k to k + 1), or
+/// inside the face.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Feature {
+    Corner(u8),
+    Edge(u8),
+    Face,
+}
+
 /// The closest point to `p` on triangle (a, b, c) (Ericson, Real-Time Collision Detection 5.1.5).
 pub fn closest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
+    closest_feature_on_triangle(p, a, b, c).0
+}
+
+/// As [`closest_on_triangle`], with the feature the point lies on.
+pub fn closest_feature_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> (Vec3, Feature) {
     let (ab, ac, ap) = (b - a, c - a, p - a);
     let (d1, d2) = (ab.dot(ap), ac.dot(ap));
     if d1 <= 0.0 && d2 <= 0.0 {
-        return a;
+        return (a, Feature::Corner(0));
     }
     let bp = p - b;
     let (d3, d4) = (ab.dot(bp), ac.dot(bp));
     if d3 >= 0.0 && d4 <= d3 {
-        return b;
+        return (b, Feature::Corner(1));
     }
     let vc = d1 * d4 - d3 * d2;
     if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return a + ab * (d1 / (d1 - d3));
+        return (a + ab * (d1 / (d1 - d3)), Feature::Edge(0));
     }
     let cp = p - c;
     let (d5, d6) = (ab.dot(cp), ac.dot(cp));
     if d6 >= 0.0 && d5 <= d6 {
-        return c;
+        return (c, Feature::Corner(2));
     }
     let vb = d5 * d2 - d1 * d6;
     if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return a + ac * (d2 / (d2 - d6));
+        return (a + ac * (d2 / (d2 - d6)), Feature::Edge(2));
     }
     let va = d3 * d6 - d5 * d4;
     if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+        return (
+            b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))),
+            Feature::Edge(1),
+        );
     }
     let denom = 1.0 / (va + vb + vc);
-    a + ab * (vb * denom) + ac * (vc * denom)
+    (a + ab * (vb * denom) + ac * (vc * denom), Feature::Face)
 }
 
 fn box_distance2(p: Vec3, min: Vec3, max: Vec3) -> f32 {
@@ -173,20 +190,88 @@ fn build(mesh: &TriMesh, centres: &[Vec3], order: &mut [u32], start: usize, node
     build(mesh, centres, right, start + mid, nodes);
 }
 
-/// Signed distances from `queries` to a closed `mesh`: negative inside (by ray parity), the
-/// queries shared among the cores.
+/// Signed distances from `queries` to a closed `mesh`: negative inside, the sign from the
+/// angle-weighted pseudonormal of the closest feature (`SignedBvh`), the queries shared among
+/// the cores.
 pub fn signed_distances(mesh: &TriMesh, queries: &[Vec3]) -> Vec<f32> {
-    let bvh = Bvh::new(mesh);
-    let inside = InsideTest::new(mesh);
-    crate::par::map_chunks(queries, |chunk| {
-        chunk
-            .iter()
-            .map(|&q| {
-                let d = bvh.closest(q).map_or(f32::INFINITY, |c| c.2);
-                if inside.is_inside(q) { -d } else { d }
-            })
-            .collect()
-    })
+    SignedBvh::new(mesh).distances(queries)
+}
+
+/// Signed distance to a closed, consistently wound mesh by the closest point's pseudonormal
+/// (Bærentzen & Aanæs 2005): the face's normal inside a face, the sum of the two faces' normals
+/// on an edge, the angle-weighted sum of the faces' normals at a corner; the query is outside
+/// where it lies on the pseudonormal's side. Exact for a closed manifold, with no ray cast; on
+/// an open or badly wound mesh (a raw scan) prefer `geom::inside`'s ray parity.
+pub struct SignedBvh {
+    bvh: Bvh,
+    /// Per triangle, the pseudonormals of its three edges (corner k to k + 1).
+    edge: Vec<[Vec3; 3]>,
+    vertex: Vec<Vec3>,
+}
+
+impl SignedBvh {
+    pub fn new(mesh: &TriMesh) -> SignedBvh {
+        let faces: Vec<Vec3> = (0..mesh.triangles.len())
+            .map(|f| mesh.face_normal(f))
+            .collect();
+        let mut vertex = vec![Vec3::ZERO; mesh.positions.len()];
+        // Every (edge, triangle side) sorted by edge, so each edge's sides sit together: cheaper
+        // than a hash map for the ~3 sides a triangle brings.
+        let mut sides: Vec<(super::mesh::EdgeKey, u32)> =
+            Vec::with_capacity(mesh.triangles.len() * 3);
+        for (f, t) in mesh.triangles.iter().enumerate() {
+            let p = t.map(|v| mesh.positions[v as usize]);
+            for k in 0..3 {
+                let (e1, e2) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+                let angle = e1.angle_between(e2);
+                if angle.is_finite() {
+                    vertex[t[k] as usize] += faces[f] * angle;
+                }
+                sides.push((
+                    super::mesh::edge_key(t[k], t[(k + 1) % 3]),
+                    (3 * f + k) as u32,
+                ));
+            }
+        }
+        sides.sort_unstable();
+        let mut edge = vec![[Vec3::ZERO; 3]; mesh.triangles.len()];
+        for run in sides.chunk_by(|a, b| a.0 == b.0) {
+            let n: Vec3 = run.iter().map(|&(_, s)| faces[s as usize / 3]).sum();
+            for &(_, s) in run {
+                edge[s as usize / 3][s as usize % 3] = n;
+            }
+        }
+        SignedBvh {
+            bvh: Bvh::new(mesh),
+            edge,
+            vertex,
+        }
+    }
+
+    /// Signed distances from every query, the queries shared among the cores.
+    pub fn distances(&self, queries: &[Vec3]) -> Vec<f32> {
+        crate::par::map_chunks(queries, |chunk| {
+            chunk
+                .iter()
+                .map(|&q| self.signed(q).map_or(f32::INFINITY, |c| c.2))
+                .collect()
+        })
+    }
+
+    /// The closest point, its triangle and the signed distance (negative inside).
+    pub fn signed(&self, q: Vec3) -> Option<(Vec3, u32, f32)> {
+        let (c, f, d) = self.bvh.closest(q)?;
+        let t = self.bvh.mesh.triangles[f as usize];
+        let [a, b, cc] = self.bvh.mesh.corners(f as usize);
+        let (_, feature) = closest_feature_on_triangle(q, a, b, cc);
+        let n = match feature {
+            Feature::Face => (b - a).cross(cc - a),
+            Feature::Edge(k) => self.edge[f as usize][k as usize],
+            Feature::Corner(k) => self.vertex[t[k as usize] as usize],
+        };
+        let outside = (q - c).dot(n) >= 0.0;
+        Some((c, f, if outside { d } else { -d }))
+    }
 }
 
 impl Bvh {
@@ -289,6 +374,32 @@ mod tests {
             "inside is negative: {}",
             d[1]
         );
+    }
+
+    /// The pseudonormal's sign agrees with ray parity (an independent inside test) for points
+    /// near and far, inside and out, of a closed cylinder: on faces, edges and corners.
+    #[test]
+    fn pseudonormal_signs_agree_with_ray_parity() {
+        use crate::geom::inside::InsideTest;
+        let c = cylinder(0.1, 1.0, 24, 6);
+        let sdf = SignedBvh::new(&c);
+        let parity = InsideTest::new(&c);
+        let mut s = 9u64;
+        let mut rnd = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut inside = 0;
+        for _ in 0..3000 {
+            let q = Vec3::new(rnd() * 0.3 - 0.15, rnd() * 1.2 - 0.1, rnd() * 0.3 - 0.15);
+            let (_, _, d) = sdf.signed(q).unwrap();
+            let want = parity.is_inside(q);
+            assert_eq!(d < 0.0, want, "{q:?}: {d}");
+            inside += want as usize;
+        }
+        assert!(inside > 500, "{inside} inside");
     }
 
     /// A segment from a cylinder's axis outwards crosses its wall once, one across it twice, one

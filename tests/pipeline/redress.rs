@@ -294,3 +294,51 @@ fn a_makehuman_avatar_made_to_a_visitors_size() {
     }
     check_clear("morphed hm08 woman", &avatar, &dressed.mesh);
 }
+
+/// Signed distance's sign (the closest feature's pseudonormal) against ray parity, an
+/// independent inside test, on the mannequin and the MakeHuman bodies: points 5 mm inside and
+/// outside every tenth vertex, and points spread through the body's box.
+#[test]
+fn signed_distance_signs_agree_with_ray_parity_on_real_bodies() {
+    use hakka_museum::geom::bvh::signed_distances;
+    let mut bodies = vec![(
+        "female M mannequin".to_string(),
+        generate_body(BodyParams::size(Sex::Female, Size::M))
+            .unwrap()
+            .mesh,
+    )];
+    for n in ["hm08_female_young", "hm08_male_young_heavy"] {
+        bodies.push((n.to_string(), makehuman(n)));
+    }
+    for (name, body) in bodies {
+        let normals = body.compute_vertex_normals();
+        let mut q: Vec<glam::Vec3> = Vec::new();
+        for (p, n) in body.positions.iter().zip(&normals).step_by(10) {
+            q.push(*p + *n * 0.005);
+            q.push(*p - *n * 0.005);
+        }
+        let bb = body.bounding_box();
+        let mut s = 5u64;
+        let mut rnd = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for _ in 0..3000 {
+            q.push(bb.min + bb.size() * glam::Vec3::new(rnd(), rnd(), rnd()));
+        }
+        let d = signed_distances(&body, &q);
+        let parity = InsideTest::new(&body);
+        let differ = q
+            .iter()
+            .zip(&d)
+            .filter(|(p, d)| (**d < 0.0) != parity.is_inside(**p))
+            .count();
+        println!(
+            "{name}: {differ} of {} signs differ from ray parity",
+            q.len()
+        );
+        assert!(differ * 1000 <= q.len(), "{name}: {differ} of {}", q.len());
+    }
+}
