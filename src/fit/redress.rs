@@ -18,8 +18,7 @@
 
 use super::icp::{Icp, IcpParams, Method};
 use crate::body::measure::{BodyMeasurement, measure_body};
-use crate::geom::bvh::Bvh;
-use crate::geom::inside::InsideTest;
+use crate::geom::bvh::SignedBvh;
 use crate::geom::laplacian::Harmonic;
 use crate::geom::mesh::TriMesh;
 use crate::geom::slice::{Plane, slice};
@@ -179,7 +178,7 @@ pub struct RedressJob {
     /// Sewing pairs as garment vertices (the two sides of a seam between separate pieces).
     seam_pairs: Vec<(u32, u32)>,
     /// The body's closest-point tree and inside test, built once.
-    near: Option<(Bvh, InsideTest)>,
+    near: Option<SignedBvh>,
     round: usize,
     /// The last recovery round's probe when that round moved nothing (the report's, then).
     final_probe: Option<Vec<(bool, Option<(Vec3, u32, f32)>)>>,
@@ -238,7 +237,7 @@ impl RedressJob {
                     return Err(RedressError::Empty);
                 }
                 self.measurement = Some(measure_body(&self.body)?);
-                self.near = Some((Bvh::new(&self.body), InsideTest::new(&self.body)));
+                self.near = Some(SignedBvh::new(&self.body));
                 self.times.human += ms(t);
                 let d = crate::garment::decompose::decompose_with(&self.garment, false)?;
                 self.seam_pairs = sewing_pairs(&self.garment, &d);
@@ -450,7 +449,7 @@ impl RedressJob {
         if probe.iter().any(|p| p.0) {
             return counts(&probe, self.params.skin_offset);
         }
-        let (bvh, _) = self.near.as_ref().expect("analysed");
+        let bvh = self.near.as_ref().expect("analysed").tree();
         let mut moved = false;
         for _ in 0..6 {
             // Each chunk's minimum bounds its later queries.
@@ -546,17 +545,20 @@ impl RedressJob {
     /// For every garment vertex: inside the body?, and its closest point on the skin (point,
     /// face, distance), in parallel.
     fn probe(&self) -> Vec<(bool, Option<(Vec3, u32, f32)>)> {
-        let (bvh, inside) = self.near.as_ref().expect("analysed");
+        let sdf = self.near.as_ref().expect("analysed");
         crate::par::map_chunks(&self.garment.positions, |c| {
             c.iter()
-                .map(|&p| (inside.is_inside(p), bvh.closest(p)))
+                .map(|&p| match sdf.signed(p) {
+                    Some((q, f, d)) => (d < 0.0, Some((q, f, d.abs()))),
+                    None => (false, None),
+                })
                 .collect()
         })
     }
 
     /// How many garment edges the skin passes through (both ends may be outside), in parallel.
     fn edges_through_skin(&self) -> usize {
-        let (bvh, _) = self.near.as_ref().expect("analysed");
+        let bvh = self.near.as_ref().expect("analysed").tree();
         let mut edges: Vec<crate::geom::mesh::EdgeKey> = self
             .garment
             .triangles

@@ -248,6 +248,11 @@ impl SignedBvh {
         }
     }
 
+    /// The tree underneath, for unsigned queries.
+    pub fn tree(&self) -> &Bvh {
+        &self.bvh
+    }
+
     /// Signed distances from every query, the queries shared among the cores.
     pub fn distances(&self, queries: &[Vec3]) -> Vec<f32> {
         crate::par::map_chunks(queries, |chunk| {
