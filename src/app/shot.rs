@@ -23,6 +23,11 @@ fn take_shot(
     dressed: Query<(), With<super::try_on::Dressed>>,
 ) {
     let Some(shot) = &options.shot else { return };
+    if time.elapsed_secs() > TIME_LIMIT_S {
+        error!("the frame could not be captured within {TIME_LIMIT_S} s");
+        exit.write(AppExit::error());
+        return;
+    }
     // A try-on view waits for the garment to be dressed before it settles.
     if options.start_try_on.is_some() && dressed.is_empty() {
         return;
@@ -38,9 +43,5 @@ fn take_shot(
                     exit.write(AppExit::Success);
                 },
             );
-    }
-    if time.elapsed_secs() > TIME_LIMIT_S {
-        error!("the frame could not be captured within {TIME_LIMIT_S} s");
-        exit.write(AppExit::error());
     }
 }
