@@ -1,6 +1,6 @@
 //! A visitor's try-on: an avatar made to the visitor's size (a size of the ANSUR II table, or
 //! their own height, chest, waist and hip on top of it) — MakeHuman's body morphed to it when the
-//! macro model is given, a real body resized to it when one is, else the parametric mannequin —
+//! macro model is given, else the parametric mannequin —
 //! then the garment redressed onto it —
 //! one job, so the museum runs both off its frame and shows each stage as it lands.
 
@@ -61,9 +61,7 @@ pub enum TryOnError {
 
 pub struct TryOn {
     spec: AvatarSpec,
-    /// A real body to resize to the visitor (a MakeHuman mesh); `None` for the parametric one.
-    base: Option<TriMesh>,
-    /// MakeHuman's macro model, morphed to the visitor; before `base` and the mannequin.
+    /// MakeHuman's macro model, morphed to the visitor; `None` for the parametric mannequin.
     model: Option<std::sync::Arc<MacroModel>>,
     garment: Option<TriMesh>,
     params: RedressParams,
@@ -75,20 +73,12 @@ impl TryOn {
     pub fn new(spec: AvatarSpec, garment: TriMesh, params: RedressParams) -> TryOn {
         TryOn {
             spec,
-            base: None,
             model: None,
             garment: Some(garment),
             params,
             avatar: None,
             redress: None,
         }
-    }
-
-    /// The avatar made from a real body resized to the visitor (`body::resize`) instead of the
-    /// parametric mannequin.
-    pub fn with_base(mut self, body: TriMesh) -> TryOn {
-        self.base = Some(body);
-        self
     }
 
     /// The avatar morphed from MakeHuman's base body by its macro and measure targets, solved to
@@ -130,15 +120,12 @@ impl Job for TryOn {
                 waist: Some(p.waist_girth as f64),
                 hip: Some(p.hip_girth as f64),
             };
-            let made = match (self.model.take(), self.base.take()) {
-                (Some(model), _) => model
+            let made = match self.model.take() {
+                Some(model) => model
                     .fit(self.spec.sex, &t)
                     .map(|f| f.mesh)
                     .map_err(|e| e.to_string()),
-                (None, Some(base)) => {
-                    crate::body::resize::resize_body(&base, &t).map_err(|e| e.to_string())
-                }
-                (None, None) => generate_body(p).map(|b| b.mesh).map_err(|e| e.to_string()),
+                None => generate_body(p).map(|b| b.mesh).map_err(|e| e.to_string()),
             };
             match made {
                 Ok(m) => self.avatar = Some(m),
