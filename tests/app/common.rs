@@ -36,6 +36,15 @@ pub fn builtin() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection")
 }
 
+/// The ids (folder names) of the built-in collection's exhibits.
+pub fn builtin_ids() -> Vec<String> {
+    std::fs::read_dir(builtin())
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .collect()
+}
+
 /// A copy of `from` at `to` (folders and files).
 pub fn copy_dir(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();

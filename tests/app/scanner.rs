@@ -5,24 +5,17 @@
 use bevy::prelude::*;
 use hakka_museum::app::curator::Desk;
 use hakka_museum::app::scanner::{ScannerAction, ScannerDesk};
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 #[test]
 fn a_cardigan_scanned_and_sent_to_the_curator() {
-    let collection = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection");
-    let mut app = crate::common::headless(&collection, None);
+    let mut app = crate::common::headless(&crate::common::builtin(), None);
     app.update();
-    let id = std::fs::read_dir(&collection)
-        .unwrap()
-        .flatten()
-        .next()
-        .unwrap()
-        .file_name()
-        .to_string_lossy()
-        .to_string();
-    app.world_mut()
-        .write_message(ScannerAction::ScanExhibit { id, frames: 12 });
+    let id = crate::common::builtin_ids().remove(0);
+    app.world_mut().write_message(ScannerAction::ScanExhibit {
+        id: id.clone(),
+        frames: 12,
+    });
     let start = Instant::now();
     let mut growth = Vec::new();
     let mut slowest = Duration::ZERO;
@@ -91,18 +84,10 @@ fn a_cardigan_scanned_and_sent_to_the_curator() {
     app.world_mut()
         .write_message(ScannerAction::Settings(coarse));
     app.update();
-    let id = app.world().resource::<ScannerDesk>().settings.tsdf.voxel;
-    assert!((id - coarse.tsdf.voxel).abs() < 1e-9);
-    let exhibit = std::fs::read_dir(&collection)
-        .unwrap()
-        .flatten()
-        .next()
-        .unwrap()
-        .file_name()
-        .to_string_lossy()
-        .to_string();
+    let voxel = app.world().resource::<ScannerDesk>().settings.tsdf.voxel;
+    assert!((voxel - coarse.tsdf.voxel).abs() < 1e-9);
     app.world_mut().write_message(ScannerAction::ScanExhibit {
-        id: exhibit.clone(),
+        id: id.clone(),
         frames: 12,
     });
     let start = Instant::now();
@@ -118,7 +103,7 @@ fn a_cardigan_scanned_and_sent_to_the_curator() {
     assert!(second * 2 < first, "{second} vs {first}");
     // A turntable port that is not there: said in words, the desk free again.
     app.world_mut().write_message(ScannerAction::ScanOnRig {
-        id: exhibit,
+        id: id.clone(),
         frames: 12,
         port: "/dev/no-such-turntable".into(),
     });

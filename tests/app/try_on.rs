@@ -6,19 +6,13 @@ use bevy::prelude::*;
 use hakka_museum::app::try_on::{Booth, BoothState, Dressed, Positioned, TryOnRequest};
 use hakka_museum::body::{Sex, Size};
 use hakka_museum::fit::try_on::AvatarSpec;
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 #[test]
 fn two_booths_dress_their_visitors_while_the_hall_runs() {
     let mut app = crate::common::headless(&crate::common::builtin(), None);
     app.update();
-    let ids: Vec<String> =
-        std::fs::read_dir(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection"))
-            .unwrap()
-            .flatten()
-            .map(|e| e.file_name().to_string_lossy().to_string())
-            .collect();
+    let ids = crate::common::builtin_ids();
     assert!(ids.len() >= 2);
     app.world_mut().write_message(TryOnRequest {
         booth: 0,
@@ -120,12 +114,7 @@ fn four_try_ons_at_once_keep_the_frame_light() {
     use hakka_museum::app::try_on::PipelineFrameTime;
     let mut app = crate::common::headless_with_booths(&crate::common::builtin(), None, 4);
     app.update();
-    let ids: Vec<String> =
-        std::fs::read_dir(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection"))
-            .unwrap()
-            .flatten()
-            .map(|e| e.file_name().to_string_lossy().to_string())
-            .collect();
+    let ids = crate::common::builtin_ids();
     let people = [
         AvatarSpec::of_size(Sex::Female, Size::S),
         AvatarSpec::of_size(Sex::Female, Size::XL),

@@ -13,3 +13,17 @@ pub fn shared_data() -> PathBuf {
     );
     root
 }
+
+/// The `v` lines of an OBJ in file order and in the file's units (for data keyed by vertex index,
+/// which the importer's welding would reorder).
+pub fn obj_v_lines(path: &std::path::Path) -> Vec<[f64; 3]> {
+    std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|s| s.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect()
+}

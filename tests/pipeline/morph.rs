@@ -11,14 +11,9 @@ use crate::data::shared_data;
 
 /// The `v` lines of an OBJ in file order, decimetres to metres.
 fn obj_vertices(path: &Path) -> Vec<[f64; 3]> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .filter_map(|l| l.strip_prefix("v "))
-        .map(|l| {
-            let v: Vec<f64> = l.split_whitespace().map(|s| s.parse().unwrap()).collect();
-            [v[0] * 0.1, v[1] * 0.1, v[2] * 0.1]
-        })
+    crate::data::obj_v_lines(path)
+        .into_iter()
+        .map(|v| v.map(|c| c * 0.1))
         .collect()
 }
 

@@ -22,14 +22,9 @@ use crate::data::shared_data;
 /// phenotype's targets over all their vertices (helpers included: the `.mhclo` rule needs them).
 fn full_morph(p: &Phenotype) -> Vec<Vec3> {
     let base = shared_data().join("bodies/makehuman_hm08/base.obj");
-    let mut v: Vec<Vec3> = std::fs::read_to_string(base)
-        .unwrap()
-        .lines()
-        .filter_map(|l| l.strip_prefix("v "))
-        .map(|l| {
-            let c: Vec<f32> = l.split_whitespace().map(|s| s.parse().unwrap()).collect();
-            Vec3::new(c[0], c[1], c[2])
-        })
+    let mut v: Vec<Vec3> = crate::data::obj_v_lines(&base)
+        .into_iter()
+        .map(|c| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32))
         .collect();
     let dir = MacroModel::default_dir();
     for (name, w) in p.target_weights() {
