@@ -76,6 +76,32 @@ pub fn closest_feature_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> (Vec3,
     (a + ab * (vb * denom) + ac * (vc * denom), Feature::Face)
 }
 
+/// The nodes still to visit in a depth-first walk, on the call's own stack: a query is made
+/// for every garment vertex or edge, too often to allocate for. A median split halves the
+/// triangles at each level, so a walk holds at most depth + 1 ≤ 33 nodes for any mesh that fits
+/// in memory.
+struct NodeStack {
+    nodes: [u32; 64],
+    len: usize,
+}
+
+impl NodeStack {
+    fn root() -> NodeStack {
+        NodeStack {
+            nodes: [0; 64],
+            len: 1,
+        }
+    }
+    fn push(&mut self, n: u32) {
+        self.nodes[self.len] = n;
+        self.len += 1;
+    }
+    fn pop(&mut self) -> Option<u32> {
+        self.len = self.len.checked_sub(1)?;
+        Some(self.nodes[self.len])
+    }
+}
+
 fn box_distance2(p: Vec3, min: Vec3, max: Vec3) -> f32 {
     let d = (min - p).max(p - max).max(Vec3::ZERO);
     d.length_squared()
@@ -112,8 +138,7 @@ impl Bvh {
             return None;
         }
         let mut best = (Vec3::ZERO, u32::MAX, max * max);
-        let mut stack: Vec<u32> = Vec::with_capacity(64);
-        stack.push(0);
+        let mut stack = NodeStack::root();
         while let Some(i) = stack.pop() {
             let node = self.nodes[i as usize];
             if box_distance2(p, node.min, node.max) >= best.2 {
@@ -305,7 +330,7 @@ impl Bvh {
             enter <= leave
         };
         let mut hits = 0;
-        let mut stack: Vec<u32> = vec![0];
+        let mut stack = NodeStack::root();
         while let Some(i) = stack.pop() {
             let node = self.nodes[i as usize];
             if !meets(&node) {
