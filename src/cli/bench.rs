@@ -35,7 +35,7 @@ fn line(op: &str, n_in: usize, unit: &str, times: &[f64], summary: Value, params
         "op": op, "peer": "ours", "n_in": n_in, "median_s": sorted[sorted.len() / 2],
         "result_summary": summary, "schema": "peerbench.v1", "n_in_unit": unit, "times_s": times,
         "min_s": sorted[0], "repeats": REPEATS, "warmup": WARMUP, "params": params,
-        "peer_version": env!("CARGO_PKG_VERSION"), "threads": 1,
+        "peer_version": env!("CARGO_PKG_VERSION"), "threads": hakka_museum::par::threads(),
     })
     .to_string()
 }

@@ -103,8 +103,11 @@ struct Track {
     reach: f32,
     n: u8,
     ids: [u32; TRACK_K],
-    /// Each candidate's distance from `at`, ascending.
-    dist: [f32; TRACK_K],
+    /// The candidates' positions, one array per coordinate (their distances are computed four
+    /// at a time, with no lookups); slots past `n` at infinity.
+    x: [f32; TRACK_K],
+    y: [f32; TRACK_K],
+    z: [f32; TRACK_K],
 }
 
 const TRACK_K: usize = 12;
@@ -113,6 +116,50 @@ const TRACK_K: usize = 12;
 const SETTLING: f32 = 0.002;
 
 impl Track {
+    /// Each candidate's squared distance from `m`.
+    fn distances(&self, m: Vec3) -> [f32; TRACK_K] {
+        let mut d2 = [0.0f32; TRACK_K];
+        for j in 0..TRACK_K {
+            let (dx, dy, dz) = (self.x[j] - m.x, self.y[j] - m.y, self.z[j] - m.z);
+            d2[j] = dx * dx + dy * dy + dz * dz;
+        }
+        d2
+    }
+
+    /// The nearest target point to `m` (index, squared distance) when the candidates answer it
+    /// exactly.
+    fn exact(&self, m: Vec3) -> Option<(u32, f32)> {
+        if self.n == 0 {
+            return None;
+        }
+        let moved = m.distance(self.at);
+        let d2 = self.distances(m);
+        let min = d2.iter().fold(f32::INFINITY, |a, &b| a.min(b));
+        // The first candidate at that distance (the nearest to `at` among ties).
+        let j = d2.iter().position(|&d| d == min)?;
+        (min.sqrt() + moved < self.reach).then_some((self.ids[j], min))
+    }
+
+    /// Takes the k nearest target points to `m` (ascending) as the candidates.
+    fn reset(&mut self, m: Vec3, knn: &[(u32, f32)], tree: &KdTree) {
+        self.at = m;
+        self.n = knn.len() as u8;
+        for j in 0..TRACK_K {
+            let (id, p) = match knn.get(j) {
+                Some(e) => (e.0, tree.point(e.0)),
+                None => (0, Vec3::INFINITY),
+            };
+            self.ids[j] = id;
+            (self.x[j], self.y[j], self.z[j]) = (p.x, p.y, p.z);
+        }
+        // Fewer points than K: every point is a candidate.
+        self.reach = if knn.len() < TRACK_K {
+            f32::INFINITY
+        } else {
+            knn[TRACK_K - 1].1.sqrt()
+        };
+    }
+
     const EMPTY: Track = Track {
         at: Vec3::ZERO,
         last: Vec3::INFINITY,
@@ -120,7 +167,9 @@ impl Track {
         reach: 0.0,
         n: 0,
         ids: [0; TRACK_K],
-        dist: [0.0; TRACK_K],
+        x: [f32::INFINITY; TRACK_K],
+        y: [f32::INFINITY; TRACK_K],
+        z: [f32::INFINITY; TRACK_K],
     };
 }
 
@@ -162,6 +211,7 @@ impl Icp {
     /// Pairs (moved source point, target index, squared distance) at the current transform, by
     /// a full search bounded by each point's last partner (the final evaluation, and the check
     /// of the tracked pairs).
+    #[cfg(test)]
     fn pairs(&self) -> Vec<(Vec3, u32, f32)> {
         let idx: Vec<u32> = (0..self.source.len() as u32).collect();
         // (moved point, partner, squared distance) per source point, in parallel chunks.
@@ -206,26 +256,7 @@ impl Icp {
                 .iter_mut()
                 .map(|(p, track)| {
                     let m = transform.apply(*p);
-                    let moved = m.distance(track.at);
-                    // Candidates in order of their distance from `at`: one there at r is at
-                    // least r − moved from here, so none after it can beat the best so far.
-                    let mut best: Option<(u32, f32)> = None;
-                    for (&i, &r) in track.ids[..track.n as usize]
-                        .iter()
-                        .zip(&track.dist[..track.n as usize])
-                    {
-                        if let Some(b) = best {
-                            let lower = r - moved;
-                            if lower > 0.0 && lower * lower >= b.1 {
-                                break;
-                            }
-                        }
-                        let d2 = tree.point(i).distance_squared(m);
-                        if best.is_none_or(|b| d2 < b.1) {
-                            best = Some((i, d2));
-                        }
-                    }
-                    let exact = best.filter(|b| b.1.sqrt() + moved < track.reach);
+                    let exact = track.exact(m);
                     if exact.is_none() {
                         searched.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                     }
@@ -238,21 +269,16 @@ impl Icp {
                                 .unwrap_or((u32::MAX, f32::INFINITY))
                         }
                         None => {
-                            tree.nearest_k(m, TRACK_K, &mut knn);
-                            track.at = m;
-                            track.n = knn.len() as u8;
-                            for ((slot, dist), e) in
-                                track.ids.iter_mut().zip(track.dist.iter_mut()).zip(&knn)
-                            {
-                                *slot = e.0;
-                                *dist = e.1.sqrt();
-                            }
-                            // Fewer points than K: every point is a candidate.
-                            track.reach = if knn.len() < TRACK_K {
-                                f32::INFINITY
+                            // The old candidates, all still within their farthest's
+                            // distance, bound the search.
+                            let bound = if track.n as usize == TRACK_K {
+                                let d2 = track.distances(m);
+                                d2.iter().fold(0.0f32, |a, &b| a.max(b)).next_up()
                             } else {
-                                knn[TRACK_K - 1].1.sqrt()
+                                f32::INFINITY
                             };
+                            tree.nearest_k_within(m, TRACK_K, bound, &mut knn);
+                            track.reset(m, &knn, tree);
                             knn.first().copied().unwrap_or((u32::MAX, f32::INFINITY))
                         }
                     };
@@ -284,8 +310,32 @@ impl Icp {
         }
     }
 
+    /// The pairs at the current transform, from the tracks where they answer exactly, else by
+    /// a search (the same pairs as [`Icp::pairs`]).
+    fn final_pairs(&self) -> Vec<(Vec3, u32, f32)> {
+        let max = self.params.max_distance;
+        let work: Vec<(Vec3, &Track)> = self.source.iter().copied().zip(&self.tracks).collect();
+        let found = crate::par::map_chunks(&work, |chunk| {
+            chunk
+                .iter()
+                .map(|&(p, track)| {
+                    let m = self.transform.apply(p);
+                    let found = track.exact(m).or_else(|| {
+                        let hint = (track.partner != u32::MAX).then_some(track.partner);
+                        self.tree.nearest_from(m, max, hint)
+                    });
+                    match found {
+                        Some((i, d2)) if d2 <= max * max => (m, i, d2),
+                        _ => (m, u32::MAX, f32::INFINITY),
+                    }
+                })
+                .collect()
+        });
+        found.into_iter().filter(|f| f.1 != u32::MAX).collect()
+    }
+
     pub fn evaluate(&self) -> IcpResult {
-        let pairs = self.pairs();
+        let pairs = self.final_pairs();
         let n = pairs.len();
         let sum: f64 = pairs.iter().map(|p| p.2 as f64).sum();
         IcpResult {
@@ -579,12 +629,16 @@ mod tests {
                 rotation: DMat3::from_rotation_y(angle),
                 translation: DVec3::new(0.002 * angle, 0.0, -0.001 * angle),
             };
+            // The final evaluation's pairs (tracks read, not moved on), then the iteration's.
+            let last = icp.final_pairs();
             let tracked = icp.tracked_pairs();
             let full = icp.pairs();
             assert_eq!(tracked.len(), full.len(), "step {step}");
-            for (a, b) in tracked.iter().zip(&full) {
+            assert_eq!(last.len(), full.len(), "step {step}");
+            for ((a, b), c) in tracked.iter().zip(&full).zip(&last) {
                 assert_eq!(a.1, b.1, "step {step}");
                 assert_eq!(a.2, b.2);
+                assert_eq!((c.1, c.2), (b.1, b.2), "step {step}");
             }
         }
     }

@@ -1,22 +1,34 @@
 //! A static 3D kd-tree over points for nearest-neighbour queries (ICP correspondences, closest
 //! vertex lookups): built once by median splits, points copied into tree order so a leaf's
-//! bucket is one contiguous run, queried without allocation. A query may start from a hint (a
-//! point known to be near, such as last iteration's partner), which bounds the search from the
-//! first node on.
+//! bucket is one contiguous run, queried without allocation. Every node keeps the tight box of
+//! its points: points on a surface fill only a thin slab of a split cell, so a query off the
+//! surface (a sleeve 2 cm from an arm) skips the cells whose points all lie beyond its best. A
+//! query may start from a hint (a point known to be near, such as last iteration's partner),
+//! which bounds the search from the first node on.
 
 use glam::Vec3;
 
-/// Points per leaf: a bucket scanned straight through beats descending to single points.
-const LEAF: usize = 32;
+/// Points per leaf.
+const LEAF: usize = 16;
 
 #[derive(Clone, Copy)]
 struct Node {
-    /// Leaf: the bucket `lo..hi` of the tree-ordered points. Inner: children `lo` and `hi`.
+    /// The tight box of the node's points.
+    min: Vec3,
+    max: Vec3,
+    /// Leaf (`leaf`): the bucket `lo..hi` of the tree-ordered points. Inner: children `lo`
+    /// and `hi`.
     lo: u32,
     hi: u32,
-    /// Split axis; 3 marks a leaf.
-    axis: u8,
-    split: f32,
+    leaf: bool,
+}
+
+impl Node {
+    /// Squared distance from `q` to the node's box (0 inside).
+    fn dist2(&self, q: Vec3) -> f32 {
+        let d = (self.min - q).max(q - self.max).max(Vec3::ZERO);
+        d.length_squared()
+    }
 }
 
 pub struct KdTree {
@@ -28,10 +40,56 @@ pub struct KdTree {
     points: Vec<Vec3>,
 }
 
+/// What a search gathers: the bound it may prune by, and each point nearer than that bound.
+trait Gather {
+    fn bound(&self) -> f32;
+    fn offer(&mut self, id: u32, d2: f32);
+}
+
+/// The nearest point so far (index, squared distance).
+impl Gather for (u32, f32) {
+    fn bound(&self) -> f32 {
+        self.1
+    }
+    fn offer(&mut self, id: u32, d2: f32) {
+        *self = (id, d2);
+    }
+}
+
+/// The `k` nearest so far, ascending; `bound` the k-th distance once there are `k`.
+struct Nearest<'a> {
+    k: usize,
+    out: &'a mut Vec<(u32, f32)>,
+    bound: f32,
+}
+
+impl Gather for Nearest<'_> {
+    fn bound(&self) -> f32 {
+        self.bound
+    }
+    fn offer(&mut self, id: u32, d2: f32) {
+        // Insertion into the short sorted list, shifting the farther ones up.
+        let out = &mut *self.out;
+        if out.len() == self.k {
+            out.pop();
+        }
+        let mut i = out.len();
+        out.push((id, d2));
+        while i > 0 && out[i - 1].1 > d2 {
+            out[i] = out[i - 1];
+            i -= 1;
+        }
+        out[i] = (id, d2);
+        if out.len() == self.k {
+            self.bound = out[self.k - 1].1;
+        }
+    }
+}
+
 impl KdTree {
     pub fn new(points: &[Vec3]) -> KdTree {
         let mut order: Vec<u32> = (0..points.len() as u32).collect();
-        let mut nodes = Vec::with_capacity(2 * points.len() / LEAF + 1);
+        let mut nodes = Vec::with_capacity(4 * points.len() / LEAF + 1);
         if !points.is_empty() {
             build(points, &mut order, 0, &mut nodes);
         }
@@ -74,95 +132,63 @@ impl KdTree {
                 best = (h, d2);
             }
         }
-        // Depth-first, nearer child first; a far child is entered only when its cell (the
-        // per-axis offsets to the splits crossed so far) is nearer than the best point.
-        self.search(0, q, &mut [0.0; 3], 0.0, &mut best);
+        if self.nodes[0].dist2(q) < best.1 {
+            self.search(0, q, &mut best);
+        }
         (best.0 != u32::MAX).then_some(best)
     }
 
     /// The `k` nearest points to `q` (index, squared distance), nearest first, into `out`.
     /// Every point nearer than the last one returned is among them.
     pub fn nearest_k(&self, q: Vec3, k: usize, out: &mut Vec<(u32, f32)>) {
+        self.nearest_k_within(q, k, f32::INFINITY, out);
+    }
+
+    /// As [`KdTree::nearest_k`], among the points nearer than `bound2` (squared): with a bound
+    /// known to hold `k` points (the distance to the farthest of `k` points thought to be
+    /// near, nudged up), the same answer as without, found sooner.
+    pub fn nearest_k_within(&self, q: Vec3, k: usize, bound2: f32, out: &mut Vec<(u32, f32)>) {
         out.clear();
-        if self.nodes.is_empty() || k == 0 {
+        if self.nodes.is_empty() || k == 0 || self.nodes[0].dist2(q) >= bound2 {
             return;
         }
-        self.search_k(0, q, &mut [0.0; 3], 0.0, k, out);
+        let mut gather = Nearest {
+            k,
+            out,
+            bound: bound2,
+        };
+        self.search(0, q, &mut gather);
     }
 
-    fn search_k(
-        &self,
-        n: u32,
-        q: Vec3,
-        off: &mut [f32; 3],
-        cell2: f32,
-        k: usize,
-        out: &mut Vec<(u32, f32)>,
-    ) {
-        let node = self.nodes[n as usize];
-        let bound = |out: &Vec<(u32, f32)>| {
-            if out.len() < k {
-                f32::INFINITY
-            } else {
-                out[k - 1].1
-            }
-        };
-        if node.axis == 3 {
-            let (lo, hi) = (node.lo as usize, node.hi as usize);
-            for (i, p) in self.sorted[lo..hi].iter().enumerate() {
-                let d2 = p.distance_squared(q);
-                if d2 < bound(out) {
-                    // Insertion into the short sorted list.
-                    let at = out.partition_point(|e| e.1 <= d2);
-                    out.insert(at, (self.ids[lo + i], d2));
-                    out.truncate(k);
-                }
-            }
-            return;
-        }
-        let a = node.axis as usize;
-        let diff = q[a] - node.split;
-        let (near, far) = if diff < 0.0 {
-            (node.lo, node.hi)
-        } else {
-            (node.hi, node.lo)
-        };
-        self.search_k(near, q, off, cell2, k, out);
-        let old = off[a];
-        let far2 = cell2 - old * old + diff * diff;
-        if far2 < bound(out) {
-            off[a] = diff;
-            self.search_k(far, q, off, far2, k, out);
-            off[a] = old;
-        }
-    }
-
-    fn search(&self, n: u32, q: Vec3, off: &mut [f32; 3], cell2: f32, best: &mut (u32, f32)) {
-        let node = self.nodes[n as usize];
-        if node.axis == 3 {
+    /// Depth-first, the nearer child's box first; a box is entered only while it is nearer
+    /// than the bound (the caller has checked node `n`'s own).
+    fn search(&self, n: u32, q: Vec3, gather: &mut impl Gather) {
+        let node = &self.nodes[n as usize];
+        if node.leaf {
             let (lo, hi) = (node.lo as usize, node.hi as usize);
             for (k, p) in self.sorted[lo..hi].iter().enumerate() {
                 let d2 = p.distance_squared(q);
-                if d2 < best.1 {
-                    *best = (self.ids[lo + k], d2);
+                if d2 < gather.bound() {
+                    gather.offer(self.ids[lo + k], d2);
                 }
             }
             return;
         }
-        let a = node.axis as usize;
-        let diff = q[a] - node.split;
-        let (near, far) = if diff < 0.0 {
-            (node.lo, node.hi)
+        let (a, b) = (node.lo, node.hi);
+        let (da, db) = (
+            self.nodes[a as usize].dist2(q),
+            self.nodes[b as usize].dist2(q),
+        );
+        let ((near, dn), (far, df)) = if da <= db {
+            ((a, da), (b, db))
         } else {
-            (node.hi, node.lo)
+            ((b, db), (a, da))
         };
-        self.search(near, q, off, cell2, best);
-        let old = off[a];
-        let far2 = cell2 - old * old + diff * diff;
-        if far2 < best.1 {
-            off[a] = diff;
-            self.search(far, q, off, far2, best);
-            off[a] = old;
+        if dn < gather.bound() {
+            self.search(near, q, gather);
+        }
+        if df < gather.bound() {
+            self.search(far, q, gather);
         }
     }
 }
@@ -171,20 +197,21 @@ impl KdTree {
 /// node index.
 fn build(points: &[Vec3], order: &mut [u32], start: usize, nodes: &mut Vec<Node>) -> u32 {
     let me = nodes.len() as u32;
-    if order.len() <= LEAF {
-        nodes.push(Node {
-            lo: start as u32,
-            hi: (start + order.len()) as u32,
-            axis: 3,
-            split: 0.0,
-        });
-        return me;
-    }
-    // Split on the widest axis of this cell.
     let (lo, hi) = order.iter().fold((Vec3::MAX, Vec3::MIN), |(a, b), &i| {
         let p = points[i as usize];
         (a.min(p), b.max(p))
     });
+    nodes.push(Node {
+        min: lo,
+        max: hi,
+        lo: start as u32,
+        hi: (start + order.len()) as u32,
+        leaf: true,
+    });
+    if order.len() <= LEAF {
+        return me;
+    }
+    // Split at the median of the box's widest axis.
     let ext = hi - lo;
     let a = if ext.x >= ext.y && ext.x >= ext.z {
         0
@@ -197,18 +224,13 @@ fn build(points: &[Vec3], order: &mut [u32], start: usize, nodes: &mut Vec<Node>
     order.select_nth_unstable_by(mid, |&i, &j| {
         points[i as usize][a].total_cmp(&points[j as usize][a])
     });
-    let split = points[order[mid] as usize][a];
-    nodes.push(Node {
-        lo: 0,
-        hi: 0,
-        axis: a as u8,
-        split,
-    });
     let (left, right) = order.split_at_mut(mid);
     let l = build(points, left, start, nodes);
     let r = build(points, right, start + mid, nodes);
-    nodes[me as usize].lo = l;
-    nodes[me as usize].hi = r;
+    let node = &mut nodes[me as usize];
+    node.lo = l;
+    node.hi = r;
+    node.leaf = false;
     me
 }
 
@@ -254,6 +276,17 @@ mod tests {
             all.sort_by(f32::total_cmp);
             let got: Vec<f32> = out.iter().map(|e| e.1).collect();
             assert_eq!(got, all[..10].to_vec());
+            // Bounded by the farthest of any ten points: the same ten.
+            let mut within = Vec::new();
+            let bound = (0..10)
+                .map(|j| pts[j * 97].distance_squared(q))
+                .fold(0.0f32, f32::max)
+                .next_up();
+            tree.nearest_k_within(q, 10, bound, &mut within);
+            assert_eq!(within, out);
+            // A bound holding fewer than ten: exactly those inside it.
+            tree.nearest_k_within(q, 10, all[4], &mut within);
+            assert_eq!(within.len(), 4);
         }
         // Duplicates and a cloud smaller than a leaf.
         let dup = vec![Vec3::ONE; 40];
