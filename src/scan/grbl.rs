@@ -261,6 +261,9 @@ pub fn alarm_text(n: u8) -> &'static str {
 }
 
 /// A relative turn of the table by `degrees` at `deg_per_min`.
+/// A zero dwell: grbl answers it once all motion queued before it has finished.
+pub const SYNC: &str = "G4 P0";
+
 pub fn turn(degrees: f64, deg_per_min: f64) -> String {
     format!("G91 G1 X{degrees:.3} F{deg_per_min:.0}")
 }

@@ -64,7 +64,7 @@ pub enum RigEvent {
     },
     /// The table's angle (degrees) from a status report.
     Angle(f64),
-    /// A command was carried out (the table is idle again after it).
+    /// A command was carried out (for a turn: the motion has finished).
     Done(RigCommand),
     Fault(RigFault),
     Stopped {
@@ -118,11 +118,17 @@ impl Drop for Rig {
     }
 }
 
-fn gcode(cmd: &RigCommand) -> Option<String> {
+/// The lines for a command. A turn is followed by a zero dwell: grbl answers `G4` only once
+/// every motion before it has finished, so that `ok` (not the first Idle status, which grbl may
+/// report before the move has begun) says the table has arrived. `$H` is answered when homing
+/// is over.
+fn gcode(cmd: &RigCommand) -> Vec<String> {
     match cmd {
-        RigCommand::Home => Some("$H".into()),
-        RigCommand::Turn { degrees, speed } => Some(grbl::turn(*degrees, *speed)),
-        RigCommand::Stop => None,
+        RigCommand::Home => vec!["$H".into()],
+        RigCommand::Turn { degrees, speed } => {
+            vec![grbl::turn(*degrees, *speed), grbl::SYNC.into()]
+        }
+        RigCommand::Stop => Vec::new(),
     }
 }
 
@@ -134,9 +140,9 @@ fn drive(
 ) {
     let mut reader = LineReader::default();
     let mut sender = Sender::default();
-    let mut queue: std::collections::VecDeque<RigCommand> = Default::default();
-    let mut waiting: std::collections::VecDeque<RigCommand> = Default::default();
-    let mut moving: Option<RigCommand> = None;
+    // Lines to send and lines sent, each with the command it completes (on its last line).
+    let mut queue: std::collections::VecDeque<(String, Option<RigCommand>)> = Default::default();
+    let mut waiting: std::collections::VecDeque<Option<RigCommand>> = Default::default();
     let mut last_angle = None;
     let mut last_reply = Instant::now();
     let mut last_poll = Instant::now() - timing.poll;
@@ -157,18 +163,23 @@ fn drive(
                 let _ = events.send(RigEvent::Stopped { last_angle });
                 return;
             }
-            Ok(c) => queue.push_back(c),
+            Ok(c) => {
+                let lines = gcode(&c);
+                let last = lines.len().saturating_sub(1);
+                for (i, line) in lines.into_iter().enumerate() {
+                    queue.push_back((line, (i == last).then(|| c.clone())));
+                }
+            }
             Err(TryRecvError::Empty) => {}
         }
         // Send what fits in grbl's buffer.
-        while let Some(c) = queue.front() {
-            let Some(line) = gcode(c) else { break };
-            match sender.try_send(&line) {
+        while let Some((line, _)) = queue.front() {
+            match sender.try_send(line) {
                 Ok(Some(bytes)) => {
                     if let Err(e) = send(&mut port, &bytes) {
                         return fault(&mut port, RigFault::Lost(e.to_string()), last_angle);
                     }
-                    waiting.push_back(queue.pop_front().expect("front"));
+                    waiting.push_back(queue.pop_front().expect("front").1);
                 }
                 _ => break,
             }
@@ -193,8 +204,8 @@ fn drive(
                     match grbl::parse_line(&line) {
                         Response::Ok => {
                             sender.answered();
-                            if let Some(c) = waiting.pop_front() {
-                                moving = Some(c);
+                            if let Some(Some(c)) = waiting.pop_front() {
+                                let _ = events.send(RigEvent::Done(c));
                             }
                         }
                         Response::Error(code) => {
@@ -215,11 +226,6 @@ fn drive(
                             }
                             if st.state == MachineState::Alarm {
                                 return fault(&mut port, RigFault::Alarm { code: 0 }, last_angle);
-                            }
-                            if st.state == MachineState::Idle && waiting.is_empty() {
-                                if let Some(c) = moving.take() {
-                                    let _ = events.send(RigEvent::Done(c));
-                                }
                             }
                         }
                         Response::Feedback(_) | Response::Other(_) => {}

@@ -77,9 +77,11 @@ impl DrivenScan {
         self
     }
 
-    /// Waits until `cmd` is done, following the angle; a fault or a stop is the scan's end.
+    /// Waits until `cmd` is done and the table has reported its angle since (the reports
+    /// before may be from the last moment of the move); a fault or a stop is the scan's end.
     fn wait_done(&mut self, cmd: &RigCommand) -> Result<(), SourceError> {
         let start = Instant::now();
+        let mut done = false;
         loop {
             let left = self.step_timeout.saturating_sub(start.elapsed());
             if left.is_zero() {
@@ -93,8 +95,13 @@ impl DrivenScan {
                 .events
                 .recv_timeout(left.min(Duration::from_millis(200)))
             {
-                Ok(RigEvent::Angle(a)) => self.angle = Some(a),
-                Ok(RigEvent::Done(c)) if &c == cmd => return Ok(()),
+                Ok(RigEvent::Angle(a)) => {
+                    self.angle = Some(a);
+                    if done {
+                        return Ok(());
+                    }
+                }
+                Ok(RigEvent::Done(c)) if &c == cmd => done = true,
                 Ok(RigEvent::Fault(f)) => return Err(SourceError::Rig(f.advice())),
                 Ok(RigEvent::Stopped { .. }) => {
                     return Err(SourceError::Rig(

@@ -15,9 +15,78 @@ enum Fail {
     AlarmOnTurn,
 }
 
-/// A grbl controller in a thread on the pty's master side: banner, `ok` per line, status reports
-/// with the table moving 100°/s towards its target, and the faults of `fail`. Records what it
-/// received.
+/// What the simulated controller's table is doing.
+struct Table {
+    angle: f64,
+    target: f64,
+    /// A move planned but not begun: grbl answers `ok` for a motion line when it is planned,
+    /// and its status says Idle until the motion starts.
+    starts_at: Option<Instant>,
+    last: Instant,
+    /// A `G4` or `$H` waiting for the table to arrive, and the lines received behind it.
+    synchronising: bool,
+    held: std::collections::VecDeque<String>,
+    turns: usize,
+}
+
+/// How long a planned move waits before it starts.
+const START_DELAY: Duration = Duration::from_millis(80);
+
+impl Table {
+    fn advance(&mut self) {
+        let now = Instant::now();
+        let dt = now.duration_since(self.last).as_secs_f64();
+        self.last = now;
+        if self.starts_at.is_some_and(|t| now >= t) {
+            self.starts_at = None;
+        }
+        if self.starts_at.is_none() {
+            let step = 100.0 * dt;
+            self.angle = if (self.target - self.angle).abs() <= step {
+                self.target
+            } else {
+                self.angle + step * (self.target - self.angle).signum()
+            };
+        }
+    }
+    fn arrived(&self) -> bool {
+        self.starts_at.is_none() && self.angle == self.target
+    }
+    /// One G-code line; returns the reply (None while it waits behind a sync).
+    fn line(&mut self, l: String, fail: Fail) -> Option<&'static [u8]> {
+        if self.synchronising {
+            self.held.push_back(l);
+            return None;
+        }
+        if l == "$H" {
+            self.target = 0.0;
+            self.synchronising = true;
+            None
+        } else if l == "G4 P0" {
+            self.synchronising = true;
+            None
+        } else if let Some(x) = l.strip_prefix("G91 G1 X") {
+            self.turns += 1;
+            match fail {
+                Fail::RefuseTurns => Some(b"error:9\r\n"),
+                Fail::AlarmOnTurn => Some(b"ALARM:1\r\n"),
+                _ => {
+                    let d: f64 = x.split_whitespace().next().unwrap().parse().unwrap();
+                    self.target += d;
+                    self.starts_at = Some(Instant::now() + START_DELAY);
+                    Some(b"ok\r\n")
+                }
+            }
+        } else {
+            Some(b"error:20\r\n")
+        }
+    }
+}
+
+/// A grbl controller in a thread on the pty's master side: banner, `ok` per line (a motion
+/// line's when it is planned, a `G4`'s and `$H`'s when the table has arrived), status reports
+/// with the table moving 100°/s towards its target once a move has started, and the faults of
+/// `fail`. Records what it received.
 fn simulated_grbl(fail: Fail) -> (String, Arc<Mutex<Vec<u8>>>, std::fs::File) {
     let (mut master, mut slave) = (0, 0);
     let mut name = [0 as libc::c_char; 128];
@@ -49,10 +118,16 @@ fn simulated_grbl(fail: Fail) -> (String, Arc<Mutex<Vec<u8>>>, std::fs::File) {
         let mut m = unsafe { std::fs::File::from_raw_fd(master) };
         let mut w = m.try_clone().unwrap();
         let _ = w.write_all(b"\r\nGrbl 1.1h ['$' for help]\r\n");
-        let (mut angle, mut target) = (0.0f64, 0.0f64);
-        let mut last = Instant::now();
+        let mut table = Table {
+            angle: 0.0,
+            target: 0.0,
+            starts_at: None,
+            last: Instant::now(),
+            synchronising: false,
+            held: Default::default(),
+            turns: 0,
+        };
         let mut line = Vec::new();
-        let mut turns = 0;
         let mut buf = [0u8; 64];
         loop {
             let n = match m.read(&mut buf) {
@@ -60,25 +135,37 @@ fn simulated_grbl(fail: Fail) -> (String, Arc<Mutex<Vec<u8>>>, std::fs::File) {
                 Ok(n) => n,
             };
             rec.lock().unwrap().extend_from_slice(&buf[..n]);
-            let dt = last.elapsed().as_secs_f64();
-            last = Instant::now();
-            let step = 100.0 * dt;
-            angle = if (target - angle).abs() <= step {
-                target
-            } else {
-                angle + step * (target - angle).signum()
-            };
-            if fail == Fail::SilentAfterFirstTurn && turns >= 1 {
+            table.advance();
+            if fail == Fail::SilentAfterFirstTurn && table.turns >= 1 {
                 continue;
+            }
+            // A sync done: its `ok`, then the lines held behind it.
+            while table.synchronising && table.arrived() {
+                table.synchronising = false;
+                let _ = w.write_all(b"ok\r\n");
+                while !table.synchronising
+                    && let Some(l) = table.held.pop_front()
+                {
+                    if let Some(reply) = table.line(l, fail) {
+                        let _ = w.write_all(reply);
+                    }
+                }
             }
             for &b in &buf[..n] {
                 match b {
                     b'?' => {
-                        let state = if angle == target { "Idle" } else { "Run" };
+                        let state = if table.angle == table.target {
+                            "Idle"
+                        } else {
+                            "Run"
+                        };
                         // A little noise on the line, as cheap cables give.
                         let _ = w.write_all(
-                            format!("<{state}|MPos:{angle:.3},0.000,0.000|FS:360,0>\r\n\x00")
-                                .as_bytes(),
+                            format!(
+                                "<{state}|MPos:{:.3},0.000,0.000|FS:360,0>\r\n\x00",
+                                table.angle
+                            )
+                            .as_bytes(),
                         );
                     }
                     b'!' | b'~' => {}
@@ -88,27 +175,8 @@ fn simulated_grbl(fail: Fail) -> (String, Arc<Mutex<Vec<u8>>>, std::fs::File) {
                     b'\n' => {
                         let l = String::from_utf8_lossy(&line).to_string();
                         line.clear();
-                        if l == "$H" {
-                            target = 0.0;
-                            let _ = w.write_all(b"ok\r\n");
-                        } else if let Some(x) = l.strip_prefix("G91 G1 X") {
-                            turns += 1;
-                            match fail {
-                                Fail::RefuseTurns => {
-                                    let _ = w.write_all(b"error:9\r\n");
-                                }
-                                Fail::AlarmOnTurn => {
-                                    let _ = w.write_all(b"ALARM:1\r\n");
-                                }
-                                _ => {
-                                    let d: f64 =
-                                        x.split_whitespace().next().unwrap().parse().unwrap();
-                                    target += d;
-                                    let _ = w.write_all(b"ok\r\n");
-                                }
-                            }
-                        } else {
-                            let _ = w.write_all(b"error:20\r\n");
+                        if let Some(reply) = table.line(l, fail) {
+                            let _ = w.write_all(reply);
                         }
                     }
                     b => line.push(b),
@@ -179,14 +247,25 @@ fn the_table_homes_and_turns_in_steps() {
         }
     });
     assert_eq!(last, Some(30.0), "{events:?}");
-    assert!(dones >= 1, "{events:?}");
+    assert_eq!(dones, 3, "{events:?}");
+    // A turn is done only once the table has arrived (a move starts a little after grbl
+    // accepts it, with the status still Idle): no angle reported after the k-th turn's Done
+    // is short of 10k degrees.
+    let mut done = 0;
+    for e in &events {
+        match e {
+            RigEvent::Done(RigCommand::Turn { .. }) => done += 1,
+            RigEvent::Angle(a) => assert!(*a >= 10.0 * done as f64, "{events:?}"),
+            _ => {}
+        }
+    }
     assert!(
         !events.iter().any(|e| matches!(e, RigEvent::Fault(_))),
         "{events:?}"
     );
     let got = String::from_utf8_lossy(&received.lock().unwrap()).to_string();
     assert!(
-        got.contains("$H\n") && got.matches("G91 G1 X10.000 F600\n").count() == 3,
+        got.contains("$H\n") && got.matches("G91 G1 X10.000 F600\nG4 P0\n").count() == 3,
         "{got}"
     );
 }
