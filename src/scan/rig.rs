@@ -149,18 +149,21 @@ fn drive(
     let mut buf = [0u8; 256];
     let send =
         |port: &mut Box<dyn Port>, bytes: &[u8]| port.write_all(bytes).and_then(|_| port.flush());
-    let fault = |port: &mut Box<dyn Port>, f: RigFault, last: Option<f64>| {
-        // Hold the motor, then reset: the table must not keep turning unattended.
-        let _ = send(port, &[FEED_HOLD]);
-        let _ = send(port, &[SOFT_RESET]);
-        let _ = events.send(RigEvent::Fault(f));
-        let _ = events.send(RigEvent::Stopped { last_angle: last });
-    };
+    let fault =
+        |port: &mut Box<dyn Port>, reader: &mut LineReader, f: RigFault, last: Option<f64>| {
+            // Hold the motor, then reset: the table must not keep turning unattended. A
+            // controller that still answers is let come to rest first (a reset while it moves
+            // loses its position); one that does not is reset at once.
+            let answering = matches!(f, RigFault::Refused { .. } | RigFault::Alarm { .. });
+            let last = halt(port, reader, answering).or(last);
+            let _ = events.send(RigEvent::Fault(f));
+            let _ = events.send(RigEvent::Stopped { last_angle: last });
+        };
     loop {
         match commands.try_recv() {
             Ok(RigCommand::Stop) | Err(TryRecvError::Disconnected) => {
-                let _ = send(&mut port, &[FEED_HOLD]);
-                let _ = events.send(RigEvent::Stopped { last_angle });
+                let at = halt(&mut port, &mut reader, true).or(last_angle);
+                let _ = events.send(RigEvent::Stopped { last_angle: at });
                 return;
             }
             Ok(c) => {
@@ -177,7 +180,12 @@ fn drive(
             match sender.try_send(line) {
                 Ok(Some(bytes)) => {
                     if let Err(e) = send(&mut port, &bytes) {
-                        return fault(&mut port, RigFault::Lost(e.to_string()), last_angle);
+                        return fault(
+                            &mut port,
+                            &mut reader,
+                            RigFault::Lost(e.to_string()),
+                            last_angle,
+                        );
                     }
                     waiting.push_back(queue.pop_front().expect("front").1);
                 }
@@ -186,7 +194,12 @@ fn drive(
         }
         if last_poll.elapsed() >= timing.poll {
             if let Err(e) = send(&mut port, &[STATUS_QUERY]) {
-                return fault(&mut port, RigFault::Lost(e.to_string()), last_angle);
+                return fault(
+                    &mut port,
+                    &mut reader,
+                    RigFault::Lost(e.to_string()),
+                    last_angle,
+                );
             }
             last_poll = Instant::now();
         }
@@ -194,6 +207,7 @@ fn drive(
             Ok(0) => {
                 return fault(
                     &mut port,
+                    &mut reader,
                     RigFault::Lost("the port closed".into()),
                     last_angle,
                 );
@@ -210,10 +224,20 @@ fn drive(
                         }
                         Response::Error(code) => {
                             sender.answered();
-                            return fault(&mut port, RigFault::Refused { code }, last_angle);
+                            return fault(
+                                &mut port,
+                                &mut reader,
+                                RigFault::Refused { code },
+                                last_angle,
+                            );
                         }
                         Response::Alarm(code) => {
-                            return fault(&mut port, RigFault::Alarm { code }, last_angle);
+                            return fault(
+                                &mut port,
+                                &mut reader,
+                                RigFault::Alarm { code },
+                                last_angle,
+                            );
                         }
                         Response::Banner(version) => {
                             sender.reset();
@@ -225,7 +249,12 @@ fn drive(
                                 let _ = events.try_send(RigEvent::Angle(p[0]));
                             }
                             if st.state == MachineState::Alarm {
-                                return fault(&mut port, RigFault::Alarm { code: 0 }, last_angle);
+                                return fault(
+                                    &mut port,
+                                    &mut reader,
+                                    RigFault::Alarm { code: 0 },
+                                    last_angle,
+                                );
                             }
                         }
                         Response::Feedback(_) | Response::Other(_) => {}
@@ -237,11 +266,19 @@ fn drive(
                     e.kind(),
                     ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
                 ) => {}
-            Err(e) => return fault(&mut port, RigFault::Lost(e.to_string()), last_angle),
+            Err(e) => {
+                return fault(
+                    &mut port,
+                    &mut reader,
+                    RigFault::Lost(e.to_string()),
+                    last_angle,
+                );
+            }
         }
         if last_reply.elapsed() > timing.timeout {
             return fault(
                 &mut port,
+                &mut reader,
                 RigFault::NoReply {
                     seconds: last_reply.elapsed().as_secs_f64(),
                 },
@@ -249,4 +286,51 @@ fn drive(
             );
         }
     }
+}
+
+/// Feed hold, then (when the controller answers) its status polled until the hold is complete
+/// or the table idle, for at most a second, then a soft reset, which flushes what was queued
+/// and, after a completed hold, keeps the position. The angle at rest, if reported.
+fn halt(port: &mut Box<dyn Port>, reader: &mut LineReader, wait: bool) -> Option<f64> {
+    fn send(port: &mut Box<dyn Port>, bytes: &[u8]) -> std::io::Result<()> {
+        port.write_all(bytes).and_then(|_| port.flush())
+    }
+    let _ = send(port, &[FEED_HOLD]);
+    let mut at = None;
+    let start = Instant::now();
+    let mut buf = [0u8; 256];
+    'rest: while wait && start.elapsed() < Duration::from_secs(1) {
+        if send(port, &[STATUS_QUERY]).is_err() {
+            break;
+        }
+        let asked = Instant::now();
+        while asked.elapsed() < Duration::from_millis(50) {
+            let n = match port.read(&mut buf) {
+                Ok(0) => break 'rest,
+                Ok(n) => n,
+                Err(e)
+                    if matches!(
+                        e.kind(),
+                        ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
+                    ) =>
+                {
+                    continue;
+                }
+                Err(_) => break 'rest,
+            };
+            for line in reader.push(&buf[..n]) {
+                if let Response::Status(st) = grbl::parse_line(&line) {
+                    if let Some(p) = st.mpos.or(st.wpos) {
+                        at = Some(p[0]);
+                    }
+                    let held = st.state == MachineState::Hold && st.substate == Some(0);
+                    if held || matches!(st.state, MachineState::Idle | MachineState::Alarm) {
+                        break 'rest;
+                    }
+                }
+            }
+        }
+    }
+    let _ = send(port, &[SOFT_RESET]);
+    at
 }

@@ -19,6 +19,13 @@ pub fn open_driven(
     frames: usize,
     from: usize,
 ) -> Result<DrivenScan, String> {
+    Ok(DrivenScan::new(connect(port)?, camera, frames).starting_at(from))
+}
+
+/// The driver started on the turntable's controller at serial `port` (115200 baud, grbl); the
+/// error is a sentence for the person at the rig.
+#[cfg(feature = "rig")]
+pub fn connect(port: &str) -> Result<Rig, String> {
     let serial = serialport::new(port, 115_200)
         .timeout(Duration::from_millis(20))
         .open()
@@ -27,8 +34,10 @@ pub fn open_driven(
                 "the turntable's port {port} could not be opened ({e}); check the cable and the port's name"
             )
         })?;
-    let rig = Rig::start(Box::new(serial), super::rig::RigTiming::default());
-    Ok(DrivenScan::new(rig, camera, frames).starting_at(from))
+    Ok(Rig::start(
+        Box::new(serial),
+        super::rig::RigTiming::default(),
+    ))
 }
 
 /// The serial ports this machine has, by name (for choosing the turntable's).

@@ -4,6 +4,9 @@
 mod common;
 mod curator;
 mod exhibits;
+#[cfg(feature = "rig")]
+#[path = "../support/grbl.rs"]
+mod grbl_sim;
 mod kiosk;
 mod scanner;
 mod shot;

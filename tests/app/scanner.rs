@@ -124,3 +124,133 @@ fn a_cardigan_scanned_and_sent_to_the_curator() {
     let desk = app.world().resource::<ScannerDesk>();
     assert!(matches!(&desk.result, Some(Err(why)) if why.contains("not an exhibit")));
 }
+
+/// The motor panel on a simulated grbl controller behind a pseudo-terminal: connected, turned,
+/// homed, stopped mid-turn; an alarm and a missing port said in words.
+#[cfg(feature = "rig")]
+#[test]
+fn the_motor_panel_turns_homes_and_stops_the_table() {
+    use crate::grbl_sim::{Fail, simulated_grbl};
+    use hakka_museum::app::scanner::{MotorAction, MotorState};
+    let mut app = crate::common::headless(&crate::common::builtin(), None);
+    app.update();
+    let act = |app: &mut App, a: MotorAction| {
+        app.world_mut().write_message(ScannerAction::Motor(a));
+        app.update();
+    };
+    // Runs the app until `done` holds of the motor's state and angle.
+    let until = |app: &mut App, what: &str, done: &dyn Fn(&MotorState, Option<f64>) -> bool| {
+        let start = Instant::now();
+        loop {
+            app.update();
+            let m = &app.world().resource::<ScannerDesk>().motor;
+            if done(&m.state, m.angle) {
+                return;
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(10),
+                "{what}: {:?} at {:?}",
+                m.state,
+                m.angle
+            );
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    };
+    let ready = |s: &MotorState| matches!(s, MotorState::Ready { .. });
+
+    let (port, received, _keep) = simulated_grbl(Fail::None);
+    act(&mut app, MotorAction::Connect { port: port.clone() });
+    until(
+        &mut app,
+        "connect",
+        &|s, _| matches!(s, MotorState::Ready { version, .. } if version == "1.1h"),
+    );
+    act(
+        &mut app,
+        MotorAction::Turn {
+            degrees: 30.0,
+            speed: 1800.0,
+        },
+    );
+    assert!(matches!(
+        app.world().resource::<ScannerDesk>().motor.state,
+        MotorState::Moving { .. }
+    ));
+    until(&mut app, "turn", &|s, a| ready(s) && a == Some(30.0));
+    act(&mut app, MotorAction::Home);
+    until(&mut app, "home", &|s, a| ready(s) && a == Some(0.0));
+    // Stopped a little way into a long turn: held at once, the port let go.
+    act(
+        &mut app,
+        MotorAction::Turn {
+            degrees: 90.0,
+            speed: 1800.0,
+        },
+    );
+    until(&mut app, "start", &|_, a| a.is_some_and(|a| a > 5.0));
+    act(&mut app, MotorAction::Stop);
+    until(
+        &mut app,
+        "stop",
+        &|s, _| matches!(s, MotorState::Stopped { why } if why.starts_with("Stopped at")),
+    );
+    let m = &app.world().resource::<ScannerDesk>().motor;
+    assert!(!m.connected());
+    let held = m.angle.expect("the angle at rest");
+    assert!(held > 5.0 && held < 90.0, "{held}");
+    assert!(
+        matches!(&m.state, MotorState::Stopped { why } if why.contains(&format!("{held:.1}°"))),
+        "{:?}",
+        m.state
+    );
+    // Feed hold, and the reset that flushes the rest of the turn only once the hold is
+    // complete (a reset in motion would lose the position: the controller's alarm 3).
+    let got = String::from_utf8_lossy(&received.lock().unwrap()).to_string();
+    assert!(
+        got.contains("G91 G1 X30.000 F1800\nG4 P0\n") && got.contains("$H\n"),
+        "{got}"
+    );
+    let hold = got.rfind('!').expect("a feed hold");
+    let reset = got.rfind('\u{18}').expect("a soft reset");
+    assert!(hold < reset, "{got:?}");
+
+    // An alarm on the turn: the panel says what happened and what to do.
+    let (port, _received, _keep2) = simulated_grbl(Fail::AlarmOnTurn);
+    act(&mut app, MotorAction::Connect { port });
+    until(&mut app, "connect again", &|s, _| ready(s));
+    act(
+        &mut app,
+        MotorAction::Turn {
+            degrees: 10.0,
+            speed: 600.0,
+        },
+    );
+    until(
+        &mut app,
+        "alarm",
+        &|s, _| matches!(s, MotorState::Stopped { why } if why.contains("alarm") && why.contains("home it")),
+    );
+    // A port that is not there.
+    act(
+        &mut app,
+        MotorAction::Connect {
+            port: "/dev/no-such-turntable".into(),
+        },
+    );
+    let m = &app.world().resource::<ScannerDesk>().motor;
+    assert!(
+        matches!(&m.state, MotorState::Stopped { why } if why.contains("could not be opened")),
+        "{:?}",
+        m.state
+    );
+    // Turning with nothing connected is refused in words.
+    act(
+        &mut app,
+        MotorAction::Turn {
+            degrees: 10.0,
+            speed: 600.0,
+        },
+    );
+    let m = &app.world().resource::<ScannerDesk>().motor;
+    assert!(matches!(&m.state, MotorState::Stopped { why } if why.contains("not connected")));
+}

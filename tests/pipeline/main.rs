@@ -6,6 +6,9 @@ mod cli;
 mod collection;
 mod data;
 mod decompose;
+#[cfg(feature = "rig")]
+#[path = "../support/grbl.rs"]
+mod grbl_sim;
 mod io;
 mod measure;
 mod morph;

@@ -5,7 +5,10 @@
 //! examined, described and published. The scan job (`scan::pipeline::ScanJob`) runs on its own
 //! thread (`job::Background`), a frame a unit.
 
+mod motor;
 mod panel;
+
+pub use motor::{MotorAction, MotorDesk, MotorState};
 
 use super::convert::to_bevy_mesh;
 use super::curator::CuratorAction;
@@ -25,7 +28,7 @@ pub(super) fn plugin(app: &mut App) {
         .add_systems(Startup, spawn_turntable)
         .add_systems(
             Update,
-            (apply_actions, follow_scan)
+            (apply_actions, follow_scan, motor::follow_motor)
                 .chain()
                 .in_set(super::MuseumSystems::Move),
         );
@@ -57,6 +60,8 @@ pub enum ScannerAction {
     Settings(ScanParams),
     /// Hand the last scan to the curator's desk.
     SendToDesk,
+    /// The motor panel: connect, home, turn, stop the live turntable.
+    Motor(MotorAction),
 }
 
 /// What the desk sees of a running scan after each frame: every fourth point of the coarse
@@ -75,6 +80,10 @@ pub struct ScannerDesk {
     pub settings: ScanParams,
     pub result: Option<Result<ScanResult, String>>,
     pub notice: Option<String>,
+    /// The live turntable under the motor panel's hand.
+    pub motor: motor::MotorDesk,
+    /// Whether the running scan drives the live turntable.
+    on_rig: bool,
 }
 
 impl ScannerDesk {
@@ -150,6 +159,16 @@ fn apply_actions(
                 desk.settings = *p;
                 continue;
             }
+            ScannerAction::Motor(m) => {
+                // The table is the scan's while one runs on it.
+                if desk.busy() && desk.on_rig {
+                    desk.notice =
+                        Some("the turntable is scanning; wait for the scan to end".into());
+                } else {
+                    desk.motor.apply(m);
+                }
+                continue;
+            }
             ScannerAction::ScanExhibit { id, frames } => {
                 match super::exhibits::find_cardigan(&exhibits, id) {
                     Ok((_, m)) => {
@@ -165,6 +184,8 @@ fn apply_actions(
                 }
             }
             ScannerAction::ScanOnRig { id, frames, port } => {
+                // The scan opens the port itself.
+                desk.motor.disconnect();
                 match on_rig(&exhibits, id, *frames, port) {
                     Ok(source) => (source, desk.settings),
                     Err(why) => {
@@ -195,6 +216,7 @@ fn apply_actions(
         desk.cloud_points = 0;
         desk.depth = None;
         desk.notice = None;
+        desk.on_rig = matches!(a, ScannerAction::ScanOnRig { .. });
         let job = ScanJob::new(source, params);
         desk.job = Some(Background::start(job, |j: &ScanJob| {
             // Every fourth point of the coarse cloud is plenty to watch it grow.

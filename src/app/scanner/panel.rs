@@ -3,7 +3,7 @@
 //! point-cloud settings (filter, segmentation, fusion: the optimisation panel), the depth camera's
 //! live display and the cloud growing while the table turns, the result, hand-over.
 
-use super::{ScannerAction, ScannerDesk};
+use super::{MotorAction, MotorState, ScannerAction, ScannerDesk};
 use crate::app::MuseumOptions;
 use crate::app::exhibits::Exhibit;
 use crate::app::kiosk::CuratorLock;
@@ -23,6 +23,9 @@ struct Choice {
     folder: String,
     port: String,
     ports: Vec<String>,
+    /// The motor panel's step (degrees) and speed (degrees a minute).
+    turn_by: f64,
+    speed: f64,
     settings: Option<crate::scan::pipeline::ScanParams>,
     depth: Option<(String, egui::TextureHandle)>,
 }
@@ -44,6 +47,8 @@ fn draw_scanner(
     let ctx = &ctx;
     if choice.frames == 0 {
         choice.frames = 36;
+        choice.turn_by = 10.0;
+        choice.speed = 1800.0;
     }
     let mut list: Vec<&Exhibit> = exhibits.iter().collect();
     list.sort_by_key(|e| e.slot);
@@ -87,7 +92,7 @@ fn draw_scanner(
                     });
                 }
             }
-            rig_controls(ui, &mut choice, free, &mut actions);
+            rig_controls(ui, &mut choice, free, &desk, &mut actions);
             ui.separator();
             ui.label("录制 a recording (depth/*.png + trajectory.log):");
             ui.horizontal(|ui| {
@@ -164,6 +169,7 @@ fn rig_controls(
     ui: &mut egui::Ui,
     choice: &mut Choice,
     free: bool,
+    desk: &ScannerDesk,
     actions: &mut MessageWriter<ScannerAction>,
 ) {
     ui.collapsing("转台电机 · Turntable motor (live rig)", |ui| {
@@ -186,7 +192,75 @@ fn rig_controls(
                 }
             });
         }
-        let ready = free && choice.exhibit.is_some() && !choice.port.trim().is_empty();
+        let port = choice.port.trim().to_string();
+        let motor = &desk.motor;
+        ui.horizontal(|ui| {
+            if motor.connected() {
+                if ui.button("断开 Disconnect").clicked() {
+                    actions.write(ScannerAction::Motor(MotorAction::Disconnect));
+                }
+            } else if ui
+                .add_enabled(free && !port.is_empty(), egui::Button::new("连接 Connect"))
+                .clicked()
+            {
+                actions.write(ScannerAction::Motor(MotorAction::Connect {
+                    port: port.clone(),
+                }));
+            }
+            ui.label(motor.state.describe());
+        });
+        if let Some(a) = motor.angle {
+            ui.label(format!("角度 angle {a:.2}°"));
+        }
+        let ready = matches!(motor.state, MotorState::Ready { .. });
+        let moving = matches!(motor.state, MotorState::Moving { .. });
+        ui.horizontal(|ui| {
+            ui.label("速度 speed");
+            ui.add(
+                egui::DragValue::new(&mut choice.speed)
+                    .range(60.0..=7200.0)
+                    .speed(30.0)
+                    .suffix(" °/min"),
+            );
+        });
+        ui.horizontal(|ui| {
+            ui.add(
+                egui::DragValue::new(&mut choice.turn_by)
+                    .range(-360.0..=360.0)
+                    .speed(1.0)
+                    .suffix("°"),
+            );
+            if ui
+                .add_enabled(ready, egui::Button::new("转动 Rotate by"))
+                .clicked()
+            {
+                actions.write(ScannerAction::Motor(MotorAction::Turn {
+                    degrees: choice.turn_by,
+                    speed: choice.speed,
+                }));
+            }
+            if ui
+                .add_enabled(ready, egui::Button::new("归零 Home"))
+                .clicked()
+            {
+                actions.write(ScannerAction::Motor(MotorAction::Home));
+            }
+            if ui
+                .add_enabled(
+                    ready || moving,
+                    egui::Button::new(
+                        egui::RichText::new("停止 Stop")
+                            .color(egui::Color32::from_rgb(170, 20, 20)),
+                    ),
+                )
+                .on_hover_text("feed hold: the table stops at once")
+                .clicked()
+            {
+                actions.write(ScannerAction::Motor(MotorAction::Stop));
+            }
+        });
+        ui.separator();
+        let ready = free && choice.exhibit.is_some() && !port.is_empty();
         if ui
             .add_enabled(
                 ready,
@@ -199,7 +273,7 @@ fn rig_controls(
                 actions.write(ScannerAction::ScanOnRig {
                     id,
                     frames: choice.frames,
-                    port: choice.port.trim().to_string(),
+                    port,
                 });
             }
         }
