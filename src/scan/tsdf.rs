@@ -287,6 +287,36 @@ impl Tsdf {
     }
 }
 
+/// A closed loop that passes a vertex more than once (a rim pinched where two holes touch)
+/// split there into loops that pass each vertex once, every edge in exactly one of them. A fan
+/// over the pinched loop would give the spokes to the pinch vertex twice: edges of four
+/// triangles.
+fn simple_loops(rim: &[u32]) -> Vec<Vec<u32>> {
+    let mut out = Vec::new();
+    let mut stack: Vec<u32> = Vec::with_capacity(rim.len());
+    let mut at: std::collections::HashMap<u32, usize> = Default::default();
+    for &v in rim {
+        match at.get(&v) {
+            Some(&i) => {
+                // The edges from v round to here close a loop of their own.
+                let sub: Vec<u32> = stack.drain(i + 1..).collect();
+                for u in &sub {
+                    at.remove(u);
+                }
+                let mut l = vec![v];
+                l.extend(sub);
+                out.push(l);
+            }
+            None => {
+                at.insert(v, stack.len());
+                stack.push(v);
+            }
+        }
+    }
+    out.push(stack);
+    out
+}
+
 /// The scan's mesh made ready for use: only the largest connected piece, and every hole whose
 /// rim has at most `max_hole_edges` edges closed by a fan around its centre.
 pub fn clean(mesh: &TriMesh, max_hole_edges: usize) -> TriMesh {
@@ -296,6 +326,23 @@ pub fn clean(mesh: &TriMesh, max_hole_edges: usize) -> TriMesh {
     };
     let mut m = mesh.submesh(largest);
     m.groups.clear();
+    // Where marching cubes gave an edge more than two triangles (the two cubes beside an
+    // ambiguous face both laying a triangle in it), those triangles go: the hole they leave
+    // is small and closed below with the others.
+    let adj = m.edge_adjacency();
+    let mut drop = vec![false; m.triangles.len()];
+    for faces in adj.faces_of_edge.values().filter(|f| f.len() > 2) {
+        for &f in faces {
+            drop[f as usize] = true;
+        }
+    }
+    if drop.iter().any(|&d| d) {
+        let keep: Vec<u32> = (0..m.triangles.len() as u32)
+            .filter(|&f| !drop[f as usize])
+            .collect();
+        m = m.submesh(&keep);
+        m.groups.clear();
+    }
     // Directed boundary edges, to tell closed rims from open chains at pinched vertices.
     let adj = m.edge_adjacency();
     let mut rim_edges = std::collections::HashSet::new();
@@ -307,7 +354,7 @@ pub fn clean(mesh: &TriMesh, max_hole_edges: usize) -> TriMesh {
             }
         }
     }
-    for rim in m.boundary_loops() {
+    for rim in m.boundary_loops().iter().flat_map(|rim| simple_loops(rim)) {
         let n = rim.len();
         if n < 3 || n > max_hole_edges {
             continue;
@@ -330,4 +377,32 @@ pub fn clean(mesh: &TriMesh, max_hole_edges: usize) -> TriMesh {
     }
     m.normals = None;
     m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A figure-eight rim splits into its two simple loops, each edge kept once.
+    #[test]
+    fn pinched_rims_split_into_simple_loops() {
+        let rim = [0u32, 1, 2, 3, 4, 2, 5, 6];
+        let loops = simple_loops(&rim);
+        let edges = |l: &[u32]| -> Vec<(u32, u32)> {
+            (0..l.len()).map(|i| (l[i], l[(i + 1) % l.len()])).collect()
+        };
+        let mut got: Vec<(u32, u32)> = loops.iter().flat_map(|l| edges(l)).collect();
+        let mut want = edges(&rim);
+        got.sort();
+        want.sort();
+        assert_eq!(got, want);
+        for l in &loops {
+            let mut seen = l.clone();
+            seen.sort();
+            seen.dedup();
+            assert_eq!(seen.len(), l.len(), "{l:?} passes a vertex twice");
+        }
+        assert_eq!(loops, vec![vec![2, 3, 4], vec![0, 1, 2, 5, 6]]);
+        assert_eq!(simple_loops(&[7, 8, 9]), vec![vec![7, 8, 9]]);
+    }
 }

@@ -255,6 +255,8 @@ mod fusion {
         );
         assert!((mean - 0.15).abs() < 0.0015, "radius {mean}");
         assert!(spread < 0.006, "{spread}");
+        let v = hakka_museum::geom::validate::validate(m);
+        assert_eq!(v.non_manifold_edges, 0, "{:?}", v.non_manifold_examples);
         // No table in the result: nothing more than a voxel below its top.
         assert!(m.bounding_box().min.y > -0.0051, "{:?}", m.bounding_box());
         assert_eq!(r.frames.len(), 36);
@@ -302,6 +304,47 @@ mod fusion {
         );
         assert!(mean < 0.002, "scan to truth {mean}");
         assert!(p95 < 0.008, "p95 {p95}");
+        // Ready for decomposition: no edge of more than two triangles.
+        let v = hakka_museum::geom::validate::validate(&r.mesh);
+        assert_eq!(v.non_manifold_edges, 0, "{:?}", v.non_manifold_examples);
+    }
+
+    /// A collection cardigan (thin cloth: both faces of a sleeve within one truncation band)
+    /// scanned on the simulated rig comes out with no edge of more than two triangles.
+    #[test]
+    fn a_scanned_cardigan_is_manifold() {
+        let glb = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets/collection/black-mid-stand/garment.glb");
+        let (m, _) = hakka_museum::geom::io::import(
+            &std::fs::read(glb).unwrap(),
+            hakka_museum::geom::io::Format::Glb,
+            &Default::default(),
+            &|_| None,
+        )
+        .unwrap();
+        let m = stand_on_table(&m);
+        let rig = SimRig::new(&m, SimParams::aimed_at(&m));
+        let r = ScanJob::new(Box::new(rig), ScanParams::default())
+            .run()
+            .unwrap();
+        let v = hakka_museum::geom::validate::validate(&r.mesh);
+        assert_eq!(v.non_manifold_edges, 0, "{:?}", v.non_manifold_examples);
+        // And so it is read back from the file a curator would import.
+        let glb = hakka_museum::geom::io::export(
+            &r.mesh,
+            hakka_museum::geom::io::Format::Glb,
+            [0.8, 0.8, 0.8, 1.0],
+        );
+        let (back, _) = hakka_museum::geom::io::import(
+            &glb,
+            hakka_museum::geom::io::Format::Glb,
+            &Default::default(),
+            &|_| None,
+        )
+        .unwrap();
+        let v = hakka_museum::geom::validate::validate(&back);
+        assert_eq!(v.non_manifold_edges, 0, "{:?}", v.non_manifold_examples);
+        assert_eq!(back.triangles.len(), r.mesh.triangles.len());
     }
 
     /// Seed 002's segmentation keeps the object and drops the wall behind and the floor in
