@@ -12,7 +12,7 @@ use std::path::PathBuf;
 /// filtered, segmented, fused and meshed.
 #[derive(clap::Args, Debug)]
 pub struct ScanArgs {
-    /// sim:MESH, tum:DIR or redwood:DIR.
+    /// sim:MESH, tum:DIR (depth.txt, poses from groundtruth.txt when there is one) or redwood:DIR (depth/*.png, trajectory.log).
     #[arg(long)]
     pub source: String,
     /// Frames in one turn of the simulated table (default 36), or at most N of a recording.

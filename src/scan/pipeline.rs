@@ -72,7 +72,7 @@ pub enum ScanError {
     #[error(transparent)]
     Source(#[from] SourceError),
     #[error(
-        "frame {0} has no camera pose and no table angle, so its place in the model is unknown; scan on the turntable or give the recording's trajectory"
+        "frame {0} has no camera pose and no table angle, so its place in the model is unknown; scan on the turntable, or give the recording its poses (trajectory.log beside Redwood frames, groundtruth.txt beside TUM ones)"
     )]
     NoPose(String),
     #[error(

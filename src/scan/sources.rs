@@ -39,12 +39,57 @@ pub trait FrameSource: Send {
 
 type Reader = Box<dyn Fn(&str) -> Result<Vec<u8>, String> + Send>;
 
-/// TUM RGB-D: `depth.txt` lines `timestamp filename`, `#` comments; depth 5000 per metre.
+/// TUM RGB-D: `depth.txt` lines `timestamp filename`, `#` comments; depth 5000 per metre. The
+/// camera's poses, when the sequence has them, come from `groundtruth.txt` (lines `timestamp tx
+/// ty tz qx qy qz qw`, the camera's optical centre in the world), each depth frame taking the
+/// pose nearest in time within [`TUM_MAX_DIFFERENCE`] (as the benchmark's `associate.py`).
 pub struct TumSource {
     entries: Vec<(f64, String)>,
+    /// (timestamp, camera to world), in time order; empty without `groundtruth.txt`.
+    poses: Vec<(f64, DMat4)>,
     next: usize,
     read: Reader,
     intrinsics: Intrinsics,
+}
+
+/// How far (s) a groundtruth pose may be from a depth frame's time to be its pose.
+pub const TUM_MAX_DIFFERENCE: f64 = 0.02;
+
+/// Parses a TUM `groundtruth.txt` into (timestamp, camera to world), sorted by time.
+pub fn parse_tum_groundtruth(text: &str) -> Result<Vec<(f64, DMat4)>, String> {
+    let mut out = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let v: Vec<f64> = line
+            .split_whitespace()
+            .map(|x| x.parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("line {} is not eight numbers", n + 1))?;
+        let [t, tx, ty, tz, qx, qy, qz, qw] = v[..] else {
+            return Err(format!(
+                "line {} has {} numbers; a pose is 'timestamp tx ty tz qx qy qz qw'",
+                n + 1,
+                v.len()
+            ));
+        };
+        let q = glam::DQuat::from_xyzw(qx, qy, qz, qw);
+        let len = q.length();
+        if !v.iter().all(|x| x.is_finite()) || !(0.5..=2.0).contains(&len) {
+            return Err(format!(
+                "line {}: the rotation is not a unit quaternion (length {len:.3})",
+                n + 1
+            ));
+        }
+        out.push((
+            t,
+            DMat4::from_rotation_translation(q / len, glam::DVec3::new(tx, ty, tz)),
+        ));
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(out)
 }
 
 impl TumSource {
@@ -73,12 +118,38 @@ impl TumSource {
             })?;
             entries.push((t, f.to_string()));
         }
+        // Poses are optional (a single frame needs none); a file that is there must be sound.
+        let poses = match read("groundtruth.txt") {
+            Ok(bytes) => {
+                parse_tum_groundtruth(&String::from_utf8_lossy(&bytes)).map_err(|why| {
+                    SourceError::Listing {
+                        file: "groundtruth.txt".into(),
+                        why,
+                    }
+                })?
+            }
+            Err(_) => Vec::new(),
+        };
         Ok(TumSource {
             entries,
+            poses,
             next: 0,
             read,
             intrinsics,
         })
+    }
+
+    /// The groundtruth pose nearest in time to `t`, within [`TUM_MAX_DIFFERENCE`].
+    fn pose_at(&self, t: f64) -> Option<DMat4> {
+        let i = self.poses.partition_point(|p| p.0 < t);
+        [i.checked_sub(1), Some(i)]
+            .into_iter()
+            .flatten()
+            .filter_map(|j| self.poses.get(j))
+            .map(|p| ((p.0 - t).abs(), p.1))
+            .filter(|p| p.0 <= TUM_MAX_DIFFERENCE)
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|p| p.1)
     }
 }
 
@@ -99,9 +170,19 @@ impl FrameSource for TumSource {
                     }
                 })?;
             frame.timestamp = t;
+            let pose = if self.poses.is_empty() {
+                None
+            } else {
+                Some(self.pose_at(t).ok_or_else(|| SourceError::Listing {
+                    file: "groundtruth.txt".into(),
+                    why: format!(
+                        "no pose within {TUM_MAX_DIFFERENCE} s of frame {file} (time {t:.6}); the groundtruth does not cover the sequence"
+                    ),
+                })?)
+            };
             Ok(Captured {
                 frame,
-                pose: None,
+                pose,
                 name: file,
             })
         })())

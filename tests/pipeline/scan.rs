@@ -309,6 +309,109 @@ mod fusion {
         assert_eq!(v.non_manifold_edges, 0, "{:?}", v.non_manifold_examples);
     }
 
+    /// A recording in the TUM RGB-D layout with its `groundtruth.txt` (written from a simulated
+    /// turntable scan: 16-bit PNGs at 5000 per metre, poses as quaternions 5 ms after each
+    /// frame, with a wrong pose 12 ms before each to be passed over) fuses into the body; a
+    /// groundtruth that stops short is refused in words.
+    #[test]
+    fn a_tum_sequence_is_fused_with_its_groundtruth_poses() {
+        use hakka_museum::scan::sources::TumSource;
+        let params = hakka_museum::body::BodyParams::size(
+            hakka_museum::body::Sex::Female,
+            hakka_museum::body::Size::M,
+        );
+        let shape = hakka_museum::body::BodyShape::new(params).unwrap();
+        let body = stand_on_table(&hakka_museum::body::parametric::mesh_of_shape(&shape));
+        let mut sp = SimParams::aimed_at(&body);
+        sp.frames = 18;
+        let mut rig = SimRig::new(&body, sp);
+        let dir = std::env::temp_dir().join(format!("hm-tum-seq-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("depth")).unwrap();
+        let (mut listing, mut truth) = (String::from("# depth maps\n"), String::new());
+        let mut k = 0;
+        let mut intrinsics = None;
+        while let Some(c) = rig.next_frame() {
+            let c = c.unwrap();
+            let t = 1305031102.0 + k as f64 / 30.0;
+            let mut f = c.frame;
+            // Millimetres to TUM's 5000 per metre.
+            f.depth.iter_mut().for_each(|d| *d = d.saturating_mul(5));
+            f.scale = 5000.0;
+            let name = format!("depth/{t:.6}.png");
+            std::fs::write(dir.join(&name), f.to_png()).unwrap();
+            listing += &format!("{t:.6} {name}\n");
+            let pose = c.pose.expect("the simulated rig knows its pose");
+            let (_, q, tr) = pose.to_scale_rotation_translation();
+            truth += &format!(
+                "{:.4} 0 0 0 0 0 0 1\n{:.4} {} {} {} {} {} {} {}\n",
+                t - 0.012,
+                t + 0.005,
+                tr.x,
+                tr.y,
+                tr.z,
+                q.x,
+                q.y,
+                q.z,
+                q.w
+            );
+            intrinsics = Some(f.intrinsics);
+            k += 1;
+        }
+        std::fs::write(dir.join("depth.txt"), &listing).unwrap();
+        std::fs::write(
+            dir.join("groundtruth.txt"),
+            format!("# timestamp tx ty tz qx qy qz qw\n{truth}"),
+        )
+        .unwrap();
+        let k = intrinsics.unwrap();
+        let mut params = ScanParams::default();
+        // Recordings keep their table (as `scan tum:DIR` does).
+        if let Some(s) = params.segment.as_mut() {
+            s.above_table = None;
+        }
+        let src = TumSource::new(super::reader(dir.clone()), k).unwrap();
+        let r = ScanJob::new(Box::new(src), params).run().unwrap();
+        assert_eq!(r.frames.len(), 18);
+        let bvh = Bvh::new(&body);
+        let d: Vec<f32> = r
+            .mesh
+            .positions
+            .iter()
+            .filter(|p| p.y > 0.01)
+            .map(|&p| bvh.closest(p).map(|c| c.2).unwrap_or(f32::MAX))
+            .collect();
+        let mean = d.iter().sum::<f32>() / d.len() as f32;
+        println!(
+            "TUM sequence: {} triangles, scan to truth {:.2} mm",
+            r.triangles,
+            mean * 1e3
+        );
+        assert!(mean < 0.0025, "scan to truth {mean}");
+
+        // The groundtruth stops before the last frame: said, with the frame's name.
+        let short: String = truth
+            .lines()
+            .take(2 * 17)
+            .map(|l| format!("{l}\n"))
+            .collect();
+        std::fs::write(dir.join("groundtruth.txt"), short).unwrap();
+        let src = TumSource::new(super::reader(dir.clone()), k).unwrap();
+        let err = ScanJob::new(Box::new(src), params)
+            .run()
+            .err()
+            .expect("refused");
+        println!("{err}");
+        assert!(err.to_string().contains("no pose within"), "{err}");
+        // A broken line is refused when the sequence is opened.
+        std::fs::write(dir.join("groundtruth.txt"), "1305031102.0 1 2 3\n").unwrap();
+        let err = TumSource::new(super::reader(dir.clone()), k)
+            .err()
+            .expect("refused");
+        assert!(err.to_string().contains("4 numbers"), "{err}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     /// A collection cardigan (thin cloth: both faces of a sleeve within one truncation band)
     /// scanned on the simulated rig comes out with no edge of more than two triangles.
     #[test]
