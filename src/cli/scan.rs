@@ -5,7 +5,7 @@ use hakka_museum::geom::io::{self, Format, ImportOptions};
 use hakka_museum::scan::pipeline::{ScanJob, ScanParams};
 use hakka_museum::scan::recording;
 use hakka_museum::scan::sim::{SimParams, SimRig, stand_on_table};
-use hakka_museum::scan::sources::{FrameSource, SourceError, TumSource, trajectory_entry};
+use hakka_museum::scan::sources::{FrameSource, SourceError, TumSource};
 use std::path::PathBuf;
 
 /// Scan: frames from the simulated turntable (sim:MESH) or a recording (tum:DIR, redwood:DIR)
@@ -178,48 +178,36 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
         }
     };
     let mut job = ScanJob::new(source, params);
-    if let Some(dir) = a.record.clone() {
+    // A live scan keeps its frames even when not asked to: a table that stops answering must
+    // not cost the frames taken (they resume from there).
+    let record = a.record.clone().or_else(|| {
+        a.rig.as_ref().map(|_| {
+            let dir = a.out.with_extension("frames");
+            eprintln!(
+                "frames are kept in {} as they come (--record DIR to choose the folder)",
+                dir.display()
+            );
+            dir
+        })
+    });
+    if let Some(dir) = &record {
         // Every frame goes to disk as it comes, in the Redwood layout (`redwood:DIR` reads it
         // back), so a scan that stops keeps what it captured.
-        std::fs::create_dir_all(dir.join("depth"))
-            .map_err(|e| CliError::Message(format!("{}: {e}", dir.display())))?;
-        let mut k = 0usize;
-        // Resuming: the frames on disk come first through the job and are kept as they are.
-        let mut log = if resumed_from > 0 {
-            std::fs::read_to_string(dir.join("trajectory.log"))
-                .map(|t| {
-                    t.lines()
-                        .take(5 * resumed_from)
-                        .map(|l| format!("{l}\n"))
-                        .collect()
-                })
-                .unwrap_or_default()
-        } else {
-            String::new()
-        };
-        job.on_frame = Some(Box::new(move |c| {
-            if k < resumed_from {
-                k += 1;
-                return;
-            }
-            let name = dir.join(format!("depth/{k:05}.png"));
-            let _ = files::write_atomic(&name, &c.frame.to_png());
-            if let Some(p) = &c.pose {
-                log += &trajectory_entry(k, p);
-                let _ = files::write_atomic(&dir.join("trajectory.log"), log.as_bytes());
-            }
-            if k == resumed_from {
-                // The camera, once: it is the same for every frame of a scan.
-                let _ = files::write_atomic(
-                    &dir.join("camera.json"),
-                    c.frame.intrinsics.to_open3d_json().as_bytes(),
-                );
-            }
-            k += 1;
-        }));
+        let mut rec = recording::Recorder::new(dir, resumed_from).map_err(CliError::Message)?;
+        job.on_frame = Some(Box::new(move |c| rec.keep(c)));
     }
     let result = super::run_with_bar(&mut job);
-    let r = result.map_err(|e| CliError::Message(format!("{}: {e}", a.source)))?;
+    let r = result.map_err(|e| {
+        CliError::Message(match record.as_ref().filter(|_| a.rig.is_some()) {
+            Some(dir) => format!(
+                "{}: {e} The frames taken so far are in {}; `--record {} --resume` goes on from there.",
+                a.source,
+                dir.display(),
+                dir.display()
+            ),
+            None => format!("{}: {e}", a.source),
+        })
+    })?;
     if let Some(c) = &a.cloud {
         let cloud = hakka_museum::geom::TriMesh::new(r.cloud.clone(), Vec::new());
         files::write_atomic(c, &io::write_ply(&cloud))?;

@@ -5,8 +5,8 @@
 //! scanner desk open recordings the same way.
 
 use super::depth::Intrinsics;
-use super::sources::{RedwoodSource, SourceError, parse_trajectory};
-use std::path::Path;
+use super::sources::{Captured, RedwoodSource, SourceError, parse_trajectory, trajectory_entry};
+use std::path::{Path, PathBuf};
 
 /// Reads a recording's files by name (relative to its folder).
 pub type FileReader = Box<dyn Fn(&str) -> Result<Vec<u8>, String> + Send>;
@@ -67,4 +67,77 @@ pub fn open(dir: &Path, names: Option<Vec<String>>) -> Result<RedwoodSource, Sou
         None => frames(dir)?,
     };
     RedwoodSource::new(reader(dir), names, camera(dir)?)
+}
+
+/// Writes a scan's frames into a recording folder as they come (each file written whole to a
+/// temporary name, then renamed), so a scan that stops keeps what it captured and `redwood:DIR`
+/// or a resumed scan reads it back.
+pub struct Recorder {
+    dir: PathBuf,
+    /// Frames seen, and how many of the first were already on disk (a resumed scan's).
+    k: usize,
+    resumed_from: usize,
+    log: String,
+}
+
+impl Recorder {
+    /// Records into `dir` (made if missing); the first `resumed_from` frames that come are the
+    /// ones already there and are kept as they are.
+    pub fn new(dir: &Path, resumed_from: usize) -> Result<Recorder, String> {
+        std::fs::create_dir_all(dir.join("depth"))
+            .map_err(|e| format!("{}: {e}", dir.display()))?;
+        let log = if resumed_from > 0 {
+            std::fs::read_to_string(dir.join("trajectory.log"))
+                .map(|t| {
+                    t.lines()
+                        .take(5 * resumed_from)
+                        .map(|l| format!("{l}\n"))
+                        .collect()
+                })
+                .unwrap_or_default()
+        } else {
+            String::new()
+        };
+        Ok(Recorder {
+            dir: dir.to_path_buf(),
+            k: 0,
+            resumed_from,
+            log,
+        })
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Keeps one frame: its PNG, then its pose (a frame is whole once its pose is written).
+    pub fn keep(&mut self, c: &Captured) {
+        let k = self.k;
+        self.k += 1;
+        if k < self.resumed_from {
+            return;
+        }
+        let _ = write_whole(
+            &self.dir.join(format!("depth/{k:05}.png")),
+            &c.frame.to_png(),
+        );
+        if let Some(p) = &c.pose {
+            self.log += &trajectory_entry(k, p);
+            let _ = write_whole(&self.dir.join("trajectory.log"), self.log.as_bytes());
+        }
+        if k == self.resumed_from {
+            // The camera, once: it is the same for every frame of a scan.
+            let _ = write_whole(
+                &self.dir.join("camera.json"),
+                c.frame.intrinsics.to_open3d_json().as_bytes(),
+            );
+        }
+    }
+}
+
+/// `data` to a temporary file beside `path`, renamed over it.
+fn write_whole(path: &Path, data: &[u8]) -> std::io::Result<()> {
+    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
+    std::fs::write(&tmp, data)?;
+    std::fs::rename(&tmp, path)
 }

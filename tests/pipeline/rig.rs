@@ -201,8 +201,9 @@ fn a_scan_driven_through_the_rig_and_one_that_loses_it() {
     let got = String::from_utf8_lossy(&received.lock().unwrap()).to_string();
     assert_eq!(got.matches("G91 G1 X60.000").count(), 5, "{got}");
 
+    // Not asked to record: a live scan keeps its frames all the same, beside its output.
     let (path, _received, _keep) = simulated_grbl(Fail::SilentAfterFirstTurn);
-    let rec = dir.join("frames");
+    let rec = dir.join("lost.frames");
     let run = std::process::Command::new(env!("CARGO_BIN_EXE_hakka-museum"))
         .args([
             "scan",
@@ -211,15 +212,21 @@ fn a_scan_driven_through_the_rig_and_one_that_loses_it() {
             "--rig",
             &path,
         ])
-        .args(["--frames", "6", "--record", rec.to_str().unwrap()])
+        .args(["--frames", "6"])
         .args(["--out", dir.join("lost.glb").to_str().unwrap()])
         .output()
         .unwrap();
     assert!(!run.status.success());
     let msg = String::from_utf8_lossy(&run.stderr);
     println!("{msg}");
+    // A note of where the frames go, then the failure on one line: what happened, what to
+    // do, where the frames are and how to go on.
+    let lines: Vec<&str> = msg.trim().lines().collect();
+    assert_eq!(lines.len(), 2, "{msg}");
+    assert!(lines[0].contains(&rec.display().to_string()), "{msg}");
     assert!(
-        msg.contains("stopped answering") && msg.trim().lines().count() == 1,
+        lines[1].contains("stopped answering")
+            && lines[1].contains(&format!("--record {} --resume", rec.display())),
         "{msg}"
     );
     let kept = std::fs::read_dir(rec.join("depth")).unwrap().count();
