@@ -5,7 +5,7 @@ use hakka_museum::geom::io::{self, Format, ImportOptions};
 use hakka_museum::scan::pipeline::{ScanJob, ScanParams};
 use hakka_museum::scan::recording;
 use hakka_museum::scan::sim::{SimParams, SimRig, stand_on_table};
-use hakka_museum::scan::sources::{FrameSource, SourceError, TumSource};
+use hakka_museum::scan::sources::{Chain, FrameSource, SourceError, TumSource};
 use std::path::PathBuf;
 
 /// Scan: frames from the simulated turntable (sim:MESH) or a recording (tum:DIR, redwood:DIR)
@@ -43,21 +43,6 @@ pub struct ScanArgs {
     pub out: PathBuf,
     #[arg(long)]
     pub json: bool,
-}
-
-/// One source after another (a resumed scan: the recorded frames, then the live ones).
-struct Chain(Box<dyn FrameSource>, Box<dyn FrameSource>);
-impl FrameSource for Chain {
-    fn next_frame(
-        &mut self,
-    ) -> Option<
-        Result<hakka_museum::scan::sources::Captured, hakka_museum::scan::sources::SourceError>,
-    > {
-        self.0.next_frame().or_else(|| self.1.next_frame())
-    }
-    fn remaining(&self) -> Option<usize> {
-        Some(self.0.remaining()? + self.1.remaining()?)
-    }
 }
 
 /// At most `n` frames of a source.

@@ -37,6 +37,18 @@ pub trait FrameSource: Send {
     fn remaining(&self) -> Option<usize>;
 }
 
+/// One source after another (a resumed scan: the recorded frames, then the live ones).
+pub struct Chain(pub Box<dyn FrameSource>, pub Box<dyn FrameSource>);
+
+impl FrameSource for Chain {
+    fn next_frame(&mut self) -> Option<Result<Captured, SourceError>> {
+        self.0.next_frame().or_else(|| self.1.next_frame())
+    }
+    fn remaining(&self) -> Option<usize> {
+        Some(self.0.remaining()? + self.1.remaining()?)
+    }
+}
+
 type Reader = Box<dyn Fn(&str) -> Result<Vec<u8>, String> + Send>;
 
 /// TUM RGB-D: `depth.txt` lines `timestamp filename`, `#` comments; depth 5000 per metre. The

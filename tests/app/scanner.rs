@@ -53,7 +53,10 @@ fn a_cardigan_scanned_and_sent_to_the_curator() {
         "the cloud grows frame by frame: {growth:?}"
     );
     assert!(growth.windows(2).all(|w| w[1] > w[0]));
-    assert!(slowest < Duration::from_millis(250), "{slowest:?}");
+    // The scan runs beside the frames: no frame waits for it (a scan of 12 frames on the main
+    // thread would hold one frame for seconds). The bound is loose, as the machine may be busy
+    // with other tests; the frame time itself is measured by the booths' test and the bench.
+    assert!(slowest < Duration::from_millis(1500), "{slowest:?}");
     app.world_mut().write_message(ScannerAction::SendToDesk);
     let start = Instant::now();
     loop {
@@ -106,6 +109,7 @@ fn a_cardigan_scanned_and_sent_to_the_curator() {
         id: id.clone(),
         frames: 12,
         port: "/dev/no-such-turntable".into(),
+        resume: false,
     });
     app.update();
     let desk = app.world().resource::<ScannerDesk>();
@@ -253,4 +257,66 @@ fn the_motor_panel_turns_homes_and_stops_the_table() {
     );
     let m = &app.world().resource::<ScannerDesk>().motor;
     assert!(matches!(&m.state, MotorState::Stopped { why } if why.contains("not connected")));
+}
+
+/// A scan on the turntable whose controller goes quiet after the first turn: the desk says so,
+/// with where the frames are kept; plugged back in, "resume" fuses the frames on disk and the
+/// table goes on from the next angle.
+#[cfg(feature = "rig")]
+#[test]
+fn a_scan_on_the_turntable_stops_and_resumes_at_the_desk() {
+    use crate::grbl_sim::{Fail, simulated_grbl};
+    let mut app = crate::common::headless(&crate::common::builtin(), None);
+    let scans = std::env::temp_dir().join(format!("hm-desk-scans-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&scans);
+    app.world_mut().resource_mut::<ScannerDesk>().scans_dir = Some(scans.clone());
+    app.update();
+    let id = crate::common::builtin_ids().remove(0);
+    let run = |app: &mut App| {
+        let start = Instant::now();
+        loop {
+            app.update();
+            if let Some(r) = &app.world().resource::<ScannerDesk>().result {
+                return r.as_ref().map(|r| r.frames.len()).map_err(|e| e.clone());
+            }
+            assert!(start.elapsed() < Duration::from_secs(120));
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    };
+    let (port, _received, _keep) = simulated_grbl(Fail::SilentAfterFirstTurn);
+    app.world_mut().write_message(ScannerAction::ScanOnRig {
+        id: id.clone(),
+        frames: 6,
+        port,
+        resume: false,
+    });
+    let why = run(&mut app).expect_err("the table went quiet");
+    println!("{why}");
+    let dir = scans.join(&id);
+    assert!(
+        why.contains("stopped answering") && why.contains(&dir.display().to_string()),
+        "{why}"
+    );
+    let kept = hakka_museum::scan::recording::posed_frames(&dir).len();
+    assert!(kept >= 1, "the frames taken are kept");
+    let desk = app.world().resource::<ScannerDesk>();
+    assert_eq!(
+        desk.resumable.as_ref().map(|r| r.0.as_str()),
+        Some(id.as_str())
+    );
+
+    let (port, received, _keep2) = simulated_grbl(Fail::None);
+    app.world_mut().write_message(ScannerAction::ScanOnRig {
+        id: id.clone(),
+        frames: 6,
+        port,
+        resume: true,
+    });
+    assert_eq!(run(&mut app), Ok(6));
+    // The frames on disk came first; the table turned only for the rest.
+    let got = String::from_utf8_lossy(&received.lock().unwrap()).to_string();
+    assert_eq!(got.matches("G4 P0").count(), 6 - kept, "{got}");
+    assert_eq!(hakka_museum::scan::recording::posed_frames(&dir).len(), 6);
+    assert!(app.world().resource::<ScannerDesk>().resumable.is_none());
+    let _ = std::fs::remove_dir_all(&scans);
 }

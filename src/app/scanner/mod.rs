@@ -53,6 +53,8 @@ pub enum ScannerAction {
         id: String,
         frames: usize,
         port: String,
+        /// Go on from the frames a scan of this exhibit that stopped left on disk.
+        resume: bool,
     },
     /// Fuse a recording (Redwood layout: depth/*.png and trajectory.log).
     ScanRecording { dir: PathBuf },
@@ -84,6 +86,27 @@ pub struct ScannerDesk {
     pub motor: motor::MotorDesk,
     /// Whether the running scan drives the live turntable.
     on_rig: bool,
+    /// Where scans on the turntable keep their frames (a folder per exhibit): by default
+    /// `$XDG_DATA_HOME/hakka-museum/scans`, else `~/.local/share/hakka-museum/scans`.
+    pub scans_dir: Option<PathBuf>,
+    /// The recording of the scan on the turntable now running or last stopped.
+    pub recording: Option<PathBuf>,
+    /// A scan on the turntable that stopped and can go on: (exhibit, frames, port).
+    pub resumable: Option<(String, usize, String)>,
+}
+
+impl ScannerDesk {
+    /// The folder a scan of exhibit `id` on the turntable records into.
+    pub fn frames_dir(&self, id: &str) -> PathBuf {
+        let base = self.scans_dir.clone().unwrap_or_else(|| {
+            std::env::var_os("XDG_DATA_HOME")
+                .map(PathBuf::from)
+                .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local/share")))
+                .unwrap_or_else(std::env::temp_dir)
+                .join("hakka-museum/scans")
+        });
+        base.join(id)
+    }
 }
 
 impl ScannerDesk {
@@ -134,6 +157,7 @@ fn apply_actions(
     mut curator: MessageWriter<CuratorAction>,
 ) {
     for a in actions.read() {
+        let mut recorder: Option<crate::scan::recording::Recorder> = None;
         let (source, mut params): (Box<dyn crate::scan::sources::FrameSource>, ScanParams) = match a
         {
             ScannerAction::SendToDesk => {
@@ -183,11 +207,32 @@ fn apply_actions(
                     }
                 }
             }
-            ScannerAction::ScanOnRig { id, frames, port } => {
+            ScannerAction::ScanOnRig {
+                id,
+                frames,
+                port,
+                resume,
+            } => {
                 // The scan opens the port itself.
                 desk.motor.disconnect();
-                match on_rig(&exhibits, id, *frames, port) {
-                    Ok(source) => (source, desk.settings),
+                let dir = desk.frames_dir(id);
+                if !resume {
+                    // A new scan of this exhibit: the last one's frames give way.
+                    let _ = std::fs::remove_dir_all(&dir);
+                }
+                match on_rig(&exhibits, id, *frames, port, &dir) {
+                    Ok((source, k)) => match crate::scan::recording::Recorder::new(&dir, k) {
+                        Ok(rec) => {
+                            recorder = Some(rec);
+                            desk.recording = Some(dir);
+                            desk.resumable = None;
+                            (source, desk.settings)
+                        }
+                        Err(why) => {
+                            desk.result = Some(Err(why));
+                            continue;
+                        }
+                    },
                     Err(why) => {
                         desk.result = Some(Err(why));
                         continue;
@@ -217,7 +262,18 @@ fn apply_actions(
         desk.depth = None;
         desk.notice = None;
         desk.on_rig = matches!(a, ScannerAction::ScanOnRig { .. });
-        let job = ScanJob::new(source, params);
+        if let ScannerAction::ScanOnRig {
+            id, frames, port, ..
+        } = a
+        {
+            // Kept for a resume should the table stop mid-scan.
+            desk.resumable = Some((id.clone(), *frames, port.clone()));
+        }
+        let mut job = ScanJob::new(source, params);
+        if let Some(mut rec) = recorder {
+            // Every frame on disk as it comes: a table that stops costs none of them.
+            job.on_frame = Some(Box::new(move |c| rec.keep(c)));
+        }
         desk.job = Some(Background::start(job, |j: &ScanJob| {
             // Every fourth point of the coarse cloud is plenty to watch it grow.
             (
@@ -228,22 +284,23 @@ fn apply_actions(
     }
 }
 
-/// A collection cardigan on the live turntable at `port`.
+/// A collection cardigan on the live turntable at `port`, going on from the frames whole in
+/// `dir` (and how many those are).
 #[cfg(feature = "rig")]
 fn on_rig(
     exhibits: &Query<(&Exhibit, &ExhibitGarment)>,
     id: &str,
     frames: usize,
     port: &str,
-) -> Result<Box<dyn crate::scan::sources::FrameSource>, String> {
+    dir: &std::path::Path,
+) -> Result<(Box<dyn crate::scan::sources::FrameSource>, usize), String> {
     let (_, m) = super::exhibits::find_cardigan(exhibits, id)?;
     let m = stand_on_table(m);
     let mut sp = SimParams::aimed_at(&m);
     let frames = frames.clamp(4, 360);
     sp.frames = frames;
     let camera = SimRig::new(&m, sp);
-    crate::scan::turntable::open_driven(port, camera, frames, 0)
-        .map(|d| Box::new(d) as Box<dyn crate::scan::sources::FrameSource>)
+    crate::scan::turntable::open_resumed(port, camera, frames, dir)
 }
 
 #[cfg(not(feature = "rig"))]
@@ -252,7 +309,8 @@ fn on_rig(
     _: &str,
     _: usize,
     port: &str,
-) -> Result<Box<dyn crate::scan::sources::FrameSource>, String> {
+    _: &std::path::Path,
+) -> Result<(Box<dyn crate::scan::sources::FrameSource>, usize), String> {
     Err(format!(
         "this build of the museum cannot drive a turntable (on {port}); build it with the rig feature"
     ))
@@ -329,7 +387,19 @@ fn follow_scan(
                         ));
                         desk.result = Some(Ok(res));
                     }
-                    Err(e) => desk.result = Some(Err(e.to_string())),
+                    Err(e) => {
+                        let why = match (&desk.recording, desk.on_rig) {
+                            (Some(dir), true) => format!(
+                                "{e} The frames taken so far are kept in {}; resume goes on from there.",
+                                dir.display()
+                            ),
+                            _ => e.to_string(),
+                        };
+                        desk.result = Some(Err(why));
+                    }
+                }
+                if matches!(desk.result, Some(Ok(_))) {
+                    desk.resumable = None;
                 }
                 desk.job = None;
                 return;

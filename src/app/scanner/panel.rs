@@ -274,6 +274,23 @@ fn rig_controls(
                     id,
                     frames: choice.frames,
                     port,
+                    resume: false,
+                });
+            }
+        }
+        if let Some((id, frames, port)) = desk.resumable.clone().filter(|_| free) {
+            if ui
+                .button(format!("继续扫描 Resume the scan of {id}"))
+                .on_hover_text(
+                    "the frames on disk are fused again; the table goes on from the next angle",
+                )
+                .clicked()
+            {
+                actions.write(ScannerAction::ScanOnRig {
+                    id,
+                    frames,
+                    port,
+                    resume: true,
                 });
             }
         }
