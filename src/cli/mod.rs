@@ -524,12 +524,14 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             }
             let r = &dressed.report;
             eprintln!(
-                "{}: fit {:?} (shoulders ×{:.2}, {} ×{:.2}); {} vertices inside before, {} after; clearance min {:.1} mm",
+                "{}: fit {:?} (shoulders ×{:.2}, {:+.1} cm; {} ×{:.2}, {:+.1} cm); {} vertices inside before, {} after; clearance min {:.1} mm",
                 out.display(),
                 r.fit.verdict,
                 r.fit.shoulder_width_ratio,
+                r.fit.shoulder_ease_cm,
                 r.fit.girth_at,
                 r.fit.hip_girth_ratio,
+                r.fit.girth_ease_cm,
                 r.penetrating_vertices_before,
                 r.penetrating_vertices_after,
                 r.clearance_mm.min

@@ -66,6 +66,10 @@ pub struct Sizing {
     pub hip_girth_ratio: f64,
     /// Which garment loop the hip ratio used: "hip" or "chest".
     pub girth_at: &'static str,
+    /// The same in centimetres: garment minus body (the ease a tailor would name; a loose
+    /// cardigan's is its style, which the ratio rule calls too large).
+    pub shoulder_ease_cm: f64,
+    pub girth_ease_cm: f64,
 }
 
 #[derive(Clone, Debug, Default, Serialize)]
@@ -369,6 +373,12 @@ impl RedressJob {
             shoulder_width_ratio: sw,
             hip_girth_ratio: hg,
             girth_at: key,
+            shoulder_ease_cm: if body_sw > 0.0 {
+                (garment_sw - body_sw) * 100.0
+            } else {
+                0.0
+            },
+            girth_ease_cm: (garment_g - body_g) * 100.0,
         }
     }
 

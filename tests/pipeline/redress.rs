@@ -342,3 +342,70 @@ fn signed_distance_signs_agree_with_ray_parity_on_real_bodies() {
         assert!(differ * 1000 <= q.len(), "{name}: {differ} of {}", q.len());
     }
 }
+
+/// Sizing against a law it must obey: the M cardigan widened or narrowed about its own axis by
+/// s (heights unchanged) has its girth ratio scaled by s and its shoulder ratio nearly so, its
+/// ease in centimetres the garment's girth less the body's; and the verdict follows seed 001's
+/// bounds (shoulders within 5 %, girth within 3 %).
+#[test]
+fn sizing_follows_the_garment_s_width() {
+    use hakka_museum::fit::redress::Verdict;
+    let m = BodyShape::new(BodyParams::size(Sex::Female, Size::M)).unwrap();
+    let body = generate_body(BodyParams::size(Sex::Female, Size::M))
+        .unwrap()
+        .mesh;
+    let cardigan = generate_cardigan(&m, &CardiganStyle::default(), 0.0)
+        .unwrap()
+        .mesh;
+    let c = cardigan.bounding_box().center();
+    let fit = |s: f32| {
+        let mut g = cardigan.clone();
+        for p in &mut g.positions {
+            p.x = c.x + (p.x - c.x) * s;
+            p.z = c.z + (p.z - c.z) * s;
+        }
+        RedressJob::new(body.clone(), g, RedressParams::default())
+            .run()
+            .unwrap()
+            .report
+            .fit
+    };
+    let base = fit(1.0);
+    println!("{}", serde_json::to_string(&base).unwrap());
+    for s in [0.65f32, 0.75, 1.1] {
+        let f = fit(s);
+        println!("×{s}: {}", serde_json::to_string(&f).unwrap());
+        assert_eq!(f.girth_at, base.girth_at);
+        let girth = f.hip_girth_ratio / base.hip_girth_ratio;
+        assert!(
+            (girth - s as f64).abs() < 0.005 * s as f64,
+            "girth ×{girth} for ×{s}"
+        );
+        let shoulders = f.shoulder_width_ratio / base.shoulder_width_ratio;
+        assert!(
+            (shoulders - s as f64).abs() < 0.03,
+            "shoulders ×{shoulders} for ×{s}"
+        );
+        // Ease is garment minus body, so its change is the garment's own change.
+        let body_girth_cm = base.girth_ease_cm / (base.hip_girth_ratio - 1.0);
+        let garment_cm = base.hip_girth_ratio * body_girth_cm;
+        let want = base.girth_ease_cm + (s as f64 - 1.0) * garment_cm;
+        assert!(
+            (f.girth_ease_cm - want).abs() < 0.5,
+            "{} vs {want}",
+            f.girth_ease_cm
+        );
+        let expected = if f.shoulder_width_ratio < 0.95 || f.hip_girth_ratio < 0.97 {
+            Verdict::TooSmall
+        } else if f.shoulder_width_ratio > 1.05 || f.hip_girth_ratio > 1.03 {
+            Verdict::TooLarge
+        } else {
+            Verdict::Fits
+        };
+        assert_eq!(f.verdict, expected);
+    }
+    // The loose Hakka cut: some 20 cm or more of ease at the girth on the body it was made for.
+    assert!(base.girth_ease_cm > 15.0, "{}", base.girth_ease_cm);
+    assert_eq!(base.verdict, Verdict::TooLarge);
+    assert_eq!(fit(0.65).verdict, Verdict::TooSmall);
+}

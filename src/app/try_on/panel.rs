@@ -166,8 +166,12 @@ fn draw_panel(
                     let r = &d.report;
                     ui.label(egui::RichText::new(verdict_words(r.fit.verdict)).strong());
                     ui.label(format!(
-                        "肩宽 shoulders ×{:.2} · {} ×{:.2}",
-                        r.fit.shoulder_width_ratio, r.fit.girth_at, r.fit.hip_girth_ratio
+                        "松量 ease: 肩宽 shoulders {:+.0} cm · {} {:+.0} cm (×{:.2}, ×{:.2})",
+                        r.fit.shoulder_ease_cm,
+                        r.fit.girth_at,
+                        r.fit.girth_ease_cm,
+                        r.fit.shoulder_width_ratio,
+                        r.fit.hip_girth_ratio
                     ));
                     ui.label(format!(
                         "离皮肤最近 {:.1} mm · closest to the skin; 中位 {:.0} mm median",
