@@ -416,8 +416,11 @@ fn arap(mesh: &TriMesh, frames: &[[DVec2; 3]], uv: &mut [DVec2], iterations: usi
                 s[1][0] += w * du.y * dx.x;
                 s[1][1] += w * du.y * dx.y;
             }
-            let angle = (s[1][0] - s[0][1]).atan2(s[0][0] + s[1][1]);
-            let (sn, cs) = angle.sin_cos();
+            // The rotation nearest to S: angle atan2(b, a), so its cosine and sine are a and b
+            // over their length (no trigonometry needed).
+            let (a, b) = (s[0][0] + s[1][1], s[1][0] - s[0][1]);
+            let r = a.hypot(b);
+            let (cs, sn) = if r > 0.0 { (a / r, b / r) } else { (1.0, 0.0) };
             let rot = |d: DVec2| DVec2::new(cs * d.x - sn * d.y, sn * d.x + cs * d.y);
             for k in 0..3 {
                 let (i, j) = ((k + 1) % 3, (k + 2) % 3);
