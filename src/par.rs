@@ -19,9 +19,17 @@ pub fn threads() -> usize {
 
 /// `f` over `items` in chunks, in parallel; the chunks' outputs concatenated in order.
 pub fn map_chunks<T: Sync, R: Send>(items: &[T], f: impl Fn(&[T]) -> Vec<R> + Sync) -> Vec<R> {
-    let n = threads()
-        .min(items.len() / (MIN_PARALLEL / 2).max(1))
-        .max(1);
+    map_chunks_of(items, MIN_PARALLEL / 2, f)
+}
+
+/// As [`map_chunks`], a thread started only for every `per_thread` items (heavy items, such
+/// as an image's rows, want few per thread).
+pub fn map_chunks_of<T: Sync, R: Send>(
+    items: &[T],
+    per_thread: usize,
+    f: impl Fn(&[T]) -> Vec<R> + Sync,
+) -> Vec<R> {
+    let n = threads().min(items.len() / per_thread.max(1)).max(1);
     if n == 1 {
         return f(items);
     }

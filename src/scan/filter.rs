@@ -59,8 +59,9 @@ pub fn bilateral(frame: &DepthFrame, p: &Bilateral) -> Vec<f32> {
         .map(|&(dx, dy, ws)| ((dy * w + dx) as isize, ws))
         .collect();
     let rows: Vec<i32> = (0..h).collect();
-    // Rows are independent: shared among the cores, joined in order.
-    crate::par::map_chunks(&rows, |chunk| {
+    // Rows are independent: shared among the cores (a thread for every 32 rows or more: a
+    // row is some thirty thousand taps), joined in order.
+    crate::par::map_chunks_of(&rows, 32, |chunk| {
         let mut out = vec![0.0f32; chunk.len() * w as usize];
         for (k, &y) in chunk.iter().enumerate() {
             for x in 0..w {
