@@ -82,11 +82,14 @@ pub fn find_cardigan<'a>(
         .ok_or_else(|| format!("“{id}” is not an exhibit in the hall"))
 }
 
-/// The colour of an exhibit's cloth (linear RGBA), from its style; Hakka blue when it has none.
+/// The colour of an exhibit's cloth (linear RGBA): its style's, else its file's, else Hakka
+/// blue.
 pub fn cloth_rgba(manifest: &Manifest) -> [f32; 4] {
-    manifest
-        .style
-        .map_or([0.035, 0.085, 0.24, 1.0], |s| s.colour.rgba())
+    match (manifest.style, manifest.colour) {
+        (Some(s), _) => s.colour.rgba(),
+        (None, Some(c)) => c,
+        (None, None) => [0.035, 0.085, 0.24, 1.0],
+    }
 }
 
 /// Exhibits that could not be shown, with the reason in words.

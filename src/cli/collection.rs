@@ -124,6 +124,7 @@ pub fn run(cmd: CollectionCommand, global: Option<&Path>) -> Result<(), CliError
                 mannequin: None,
                 measurements: Default::default(),
                 hidden: false,
+                colour: report.base_colour,
             };
             let glb = exhibit_from_mesh(&mesh, &mut exhibit);
             let at = write_exhibit(&dir, &exhibit, &glb)

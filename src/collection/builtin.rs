@@ -174,6 +174,7 @@ pub fn build_exhibit(def: &BuiltinExhibit) -> Result<(Exhibit, Vec<u8>), BuildEr
             cuff_girth_m: cardigan.cuff_girth,
         },
         hidden: false,
+        colour: None,
     };
     Ok((exhibit, glb))
 }

@@ -12,7 +12,7 @@ pub fn exhibit_from_mesh(mesh: &TriMesh, exhibit: &mut Exhibit) -> Vec<u8> {
     write_glb(&[GlbPart {
         name: "cardigan",
         mesh,
-        base_colour: [0.12, 0.23, 0.42, 1.0],
+        base_colour: exhibit.colour.unwrap_or([0.12, 0.23, 0.42, 1.0]),
         double_sided: true,
         group_colours: &[],
     }])

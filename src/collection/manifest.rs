@@ -50,6 +50,10 @@ pub struct Exhibit {
     /// Hidden exhibits stay on disk but are not shown in the hall.
     #[serde(default)]
     pub hidden: bool,
+    /// The cloth's colour (linear RGBA) as its file gave it, for a piece not made here (one
+    /// with a style takes the style's).
+    #[serde(default)]
+    pub colour: Option<[f32; 4]>,
 }
 
 /// Whether `id` is a safe folder name.

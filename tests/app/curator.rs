@@ -83,6 +83,7 @@ fn a_file_read_published_removed_undone_and_hidden() {
         mannequin: None,
         measurements: Default::default(),
         hidden: false,
+        colour: None,
     };
     act(&mut app, CuratorAction::Publish(Box::new(record.clone())));
     assert_eq!(

@@ -164,6 +164,19 @@ fn a_kill_at_any_moment_of_an_import_leaves_only_whole_exhibits() {
     };
     // One exhibit imported whole first: it is being replaced in the killed runs.
     assert!(import("kept", "first").wait().unwrap().success());
+    // The file's own cloth colour comes with it, into the record and the exhibit's GLB.
+    let file_colour = hakka_museum::geom::io::import(
+        &std::fs::read(&garment).unwrap(),
+        hakka_museum::geom::io::Format::Glb,
+        &Default::default(),
+        &|_| None,
+    )
+    .unwrap()
+    .1
+    .base_colour;
+    assert!(file_colour.is_some());
+    let c = load_collection(&dir).unwrap();
+    assert_eq!(c.exhibits[0].exhibit.colour, file_colour);
     let mut seed = 0x2545_F491_4F6C_DD1Du64;
     let mut killed_mid = 0;
     for round in 0..24 {

@@ -43,6 +43,38 @@ fn glb_round_trip_is_equal() {
     assert!(n0.iter().zip(&n1).all(|(a, b)| a.distance(*b) < 1e-6));
 }
 
+/// A glTF's cloth colour is the base colour of the material over most faces; OBJ has none.
+#[test]
+fn the_cloth_colour_is_read_from_the_material_over_most_faces() {
+    let m = cardigan();
+    let small = TriMesh::new(
+        m.positions.clone(),
+        m.triangles[..m.triangles.len() / 10].to_vec(),
+    );
+    let (trim, cloth) = ([0.8, 0.1, 0.1, 1.0], [0.05, 0.3, 0.2, 1.0]);
+    let glb = write_glb(&[
+        GlbPart {
+            name: "trim",
+            mesh: &small,
+            base_colour: trim,
+            double_sided: true,
+            group_colours: &[],
+        },
+        GlbPart {
+            name: "cloth",
+            mesh: &m,
+            base_colour: cloth,
+            double_sided: true,
+            group_colours: &[],
+        },
+    ]);
+    let (_, r) = import(&glb, Format::Glb, &ImportOptions::default(), &no_files).unwrap();
+    assert_eq!(r.base_colour, Some(cloth));
+    let obj = export(&m, Format::Obj, cloth);
+    let (_, r) = import(&obj, Format::Obj, &ImportOptions::default(), &no_files).unwrap();
+    assert_eq!(r.base_colour, None);
+}
+
 #[test]
 fn obj_and_ply_round_trips_keep_topology() {
     let m = cardigan();
@@ -131,8 +163,10 @@ fn real_files_import_with_units_converted() {
     assert!(validate(&m).watertight);
     // A Khronos sample: binary GLB with a skin and embedded texture.
     let fox = std::fs::read(data.join("gltf/Fox/Fox.glb")).unwrap();
-    let (f, _) = import(&fox, Format::Glb, &ImportOptions::default(), &no_files).unwrap();
+    let (f, fr) = import(&fox, Format::Glb, &ImportOptions::default(), &no_files).unwrap();
     assert_eq!(f.triangles.len(), 576);
+    // Its colour is a texture: no plain colour is made up for it.
+    assert_eq!(fr.base_colour, None);
     // Buffers as base64 data URIs.
     let skin_dir = data.join("gltf/SimpleSkin");
     let gltf_path = std::fs::read_dir(&skin_dir)

@@ -62,6 +62,8 @@ pub struct Examined {
     /// Patches (name, share of the area) or why the garment could not be decomposed.
     pub patches: Result<Vec<(String, f64)>, String>,
     pub measurements: crate::collection::Measurements,
+    /// The cloth's colour as the file gave it (glTF), kept on publishing.
+    pub colour: Option<[f32; 4]>,
 }
 
 /// What can be undone: an exhibit put back as it was (with its garment), or a new one taken
@@ -181,6 +183,7 @@ pub fn examine(path: &std::path::Path) -> Result<Examined, String> {
         report,
         patches,
         measurements,
+        colour: imported.base_colour,
     })
 }
 
@@ -219,6 +222,7 @@ fn apply_actions(
             }
             CuratorAction::Publish(mut exhibit) => match &desk.examined {
                 Some(Ok(x)) => {
+                    exhibit.colour = exhibit.colour.or(x.colour);
                     let glb = exhibit_from_mesh(&x.mesh, &mut exhibit);
                     // Publishing over an exhibit of the same id keeps the old one for undo.
                     let before = current(dir, &exhibit.id).ok();

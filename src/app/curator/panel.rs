@@ -41,6 +41,7 @@ impl Form {
             mannequin: None,
             measurements: Default::default(),
             hidden: false,
+            colour: None,
         }
     }
 

@@ -22,7 +22,10 @@ pub(super) fn read_gltf(
     options: &ImportOptions,
     resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
     notes: &mut Vec<String>,
+    colour: &mut Option<[f32; 4]>,
 ) -> Result<TriMesh, IoError> {
+    // Faces per material with a plain base colour (no texture), to name the cloth's colour.
+    let mut by_material: HashMap<usize, (usize, [f32; 4])> = HashMap::new();
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| err(e.to_string()))?;
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for b in gltf.document.buffers() {
@@ -241,6 +244,14 @@ pub(super) fn read_gltf(
             if flip {
                 tris.iter_mut().for_each(|t| t.swap(1, 2));
             }
+            let material = prim.material();
+            if let Some(m) = material.index() {
+                let pbr = material.pbr_metallic_roughness();
+                if pbr.base_color_texture().is_none() {
+                    let e = by_material.entry(m).or_insert((0, pbr.base_color_factor()));
+                    e.0 += tris.len();
+                }
+            }
             let first = out.triangles.len() as u32;
             out.triangles
                 .extend(tris.into_iter().map(|t| t.map(|v| v + base)));
@@ -281,6 +292,11 @@ pub(super) fn read_gltf(
             "the glTF scene has no triangle meshes".into(),
         ));
     }
+    // The material over most faces, lowest index among equals.
+    *colour = by_material
+        .into_iter()
+        .max_by(|a, b| a.1.0.cmp(&b.1.0).then(b.0.cmp(&a.0)))
+        .map(|(_, (_, c))| c);
     Ok(out)
 }
 

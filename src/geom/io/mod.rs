@@ -134,6 +134,9 @@ pub struct ImportReport {
     pub groups: Vec<String>,
     /// Anything a curator should know (triangulated n-gons, merged UV seams, skipped primitives).
     pub notes: Vec<String>,
+    /// The base colour (linear RGBA) of the material over most faces, when a glTF gives one
+    /// plainly (not from a texture).
+    pub base_colour: Option<[f32; 4]>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -182,10 +185,13 @@ pub fn import(
         });
     }
     let mut notes = Vec::new();
+    let mut base_colour = None;
     let mut mesh = match format {
         Format::Obj => obj::read_obj(bytes, options, &mut notes)?,
         Format::Ply => ply::read_ply(bytes, options, &mut notes)?,
-        Format::Gltf | Format::Glb => glb::read_gltf(bytes, options, resolve, &mut notes)?,
+        Format::Gltf | Format::Glb => {
+            glb::read_gltf(bytes, options, resolve, &mut notes, &mut base_colour)?
+        }
     };
     if mesh.triangles.len() > options.max_triangles {
         return Err(IoError::TooManyTriangles {
@@ -225,6 +231,7 @@ pub fn import(
         triangles: mesh.triangles.len(),
         groups: mesh.groups.iter().map(|g| g.name.clone()).collect(),
         notes,
+        base_colour,
     };
     Ok((mesh, report))
 }
