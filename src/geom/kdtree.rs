@@ -6,16 +6,17 @@
 //! query may start from a hint (a point known to be near, such as last iteration's partner),
 //! which bounds the search from the first node on.
 
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 
 /// Points per leaf.
 const LEAF: usize = 16;
 
 #[derive(Clone, Copy)]
 struct Node {
-    /// The tight box of the node's points.
-    min: Vec3,
-    max: Vec3,
+    /// The tight box of the node's points (four-lane vectors: a box distance is a few
+    /// vector operations).
+    min: Vec3A,
+    max: Vec3A,
     /// Leaf (`leaf`): the bucket `lo..hi` of the tree-ordered points. Inner: children `lo`
     /// and `hi`.
     lo: u32,
@@ -25,8 +26,8 @@ struct Node {
 
 impl Node {
     /// Squared distance from `q` to the node's box (0 inside).
-    fn dist2(&self, q: Vec3) -> f32 {
-        let d = (self.min - q).max(q - self.max).max(Vec3::ZERO);
+    fn dist2(&self, q: Vec3A) -> f32 {
+        let d = (self.min - q).max(q - self.max).max(Vec3A::ZERO);
         d.length_squared()
     }
 }
@@ -34,7 +35,7 @@ impl Node {
 pub struct KdTree {
     nodes: Vec<Node>,
     /// Points in tree order and their original indices.
-    sorted: Vec<Vec3>,
+    sorted: Vec<Vec3A>,
     ids: Vec<u32>,
     /// Points in the caller's order.
     points: Vec<Vec3>,
@@ -95,7 +96,7 @@ impl KdTree {
         }
         KdTree {
             nodes,
-            sorted: order.iter().map(|&i| points[i as usize]).collect(),
+            sorted: order.iter().map(|&i| points[i as usize].into()).collect(),
             ids: order,
             points: points.to_vec(),
         }
@@ -132,6 +133,7 @@ impl KdTree {
                 best = (h, d2);
             }
         }
+        let q = Vec3A::from(q);
         if self.nodes[0].dist2(q) < best.1 {
             self.search(0, q, &mut best);
         }
@@ -149,6 +151,7 @@ impl KdTree {
     /// near, nudged up), the same answer as without, found sooner.
     pub fn nearest_k_within(&self, q: Vec3, k: usize, bound2: f32, out: &mut Vec<(u32, f32)>) {
         out.clear();
+        let q = Vec3A::from(q);
         if self.nodes.is_empty() || k == 0 || self.nodes[0].dist2(q) >= bound2 {
             return;
         }
@@ -162,7 +165,7 @@ impl KdTree {
 
     /// Depth-first, the nearer child's box first; a box is entered only while it is nearer
     /// than the bound (the caller has checked node `n`'s own).
-    fn search(&self, n: u32, q: Vec3, gather: &mut impl Gather) {
+    fn search(&self, n: u32, q: Vec3A, gather: &mut impl Gather) {
         let node = &self.nodes[n as usize];
         if node.leaf {
             let (lo, hi) = (node.lo as usize, node.hi as usize);
@@ -202,8 +205,8 @@ fn build(points: &[Vec3], order: &mut [u32], start: usize, nodes: &mut Vec<Node>
         (a.min(p), b.max(p))
     });
     nodes.push(Node {
-        min: lo,
-        max: hi,
+        min: lo.into(),
+        max: hi.into(),
         lo: start as u32,
         hi: (start + order.len()) as u32,
         leaf: true,
