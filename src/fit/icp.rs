@@ -118,12 +118,10 @@ const SETTLING: f32 = 0.002;
 impl Track {
     /// Each candidate's squared distance from `m`.
     fn distances(&self, m: Vec3) -> [f32; TRACK_K] {
-        let mut d2 = [0.0f32; TRACK_K];
-        for j in 0..TRACK_K {
+        std::array::from_fn(|j| {
             let (dx, dy, dz) = (self.x[j] - m.x, self.y[j] - m.y, self.z[j] - m.z);
-            d2[j] = dx * dx + dy * dy + dz * dz;
-        }
-        d2
+            dx * dx + dy * dy + dz * dz
+        })
     }
 
     /// The nearest target point to `m` (index, squared distance) when the candidates answer it
