@@ -53,10 +53,16 @@ pub fn bilateral(frame: &DepthFrame, p: &Bilateral) -> Vec<f32> {
     range.push(0.0);
     let last = cut as u32 + 1;
     let src = &frame.depth;
-    // Offsets into the image for pixels far enough from the border to skip the bounds checks.
-    let flat: Vec<(isize, f32)> = taps
-        .iter()
-        .map(|&(dx, dy, ws)| ((dy * w + dx) as isize, ws))
+    // For pixels far enough from the border, the disc as runs along its rows: each run a
+    // contiguous slice of the image walked beside its spatial weights.
+    let runs: Vec<(isize, Vec<f32>)> = (-r..=r)
+        .map(|dy| {
+            let row: Vec<&(i32, i32, f32)> = taps.iter().filter(|t| t.1 == dy).collect();
+            (
+                (dy * w + row[0].0) as isize,
+                row.iter().map(|t| t.2).collect(),
+            )
+        })
         .collect();
     let rows: Vec<i32> = (0..h).collect();
     // Rows are independent: shared among the cores (a thread for every 32 rows or more: a
@@ -73,12 +79,16 @@ pub fn bilateral(frame: &DepthFrame, p: &Bilateral) -> Vec<f32> {
                 let (mut sum, mut norm) = (0.0f32, 0.0f32);
                 let interior = x >= r && y >= r && x < w - r && y < h - r;
                 if interior && c as u32 > last {
-                    for &(off, ws) in &flat {
-                        let n = src[(at as isize + off) as usize];
-                        let d = (n as i32 - c as i32).unsigned_abs().min(last);
-                        let wgt = ws * range[d as usize];
-                        sum += wgt * n as f32;
-                        norm += wgt;
+                    // A difference past the table weighs nothing; an empty neighbour (0)
+                    // differs from this depth by more than that.
+                    for (off, ws) in &runs {
+                        let start = (at as isize + off) as usize;
+                        for (&n, &ws) in src[start..start + ws.len()].iter().zip(ws) {
+                            let d = (n as i32 - c as i32).unsigned_abs() as usize;
+                            let wgt = ws * range.get(d).copied().unwrap_or(0.0);
+                            sum += wgt * n as f32;
+                            norm += wgt;
+                        }
                     }
                 } else {
                     for &(dx, dy, ws) in &taps {
