@@ -304,6 +304,8 @@ pub struct ScanJob {
     timings: Timings,
     frame_ms: Vec<f64>,
     done: bool,
+    /// Whether to make the depth display of each frame (the desk's; not the command line's).
+    show_depth: bool,
     view: Option<DepthView>,
     /// Called with each frame as captured (e.g. to record it to disk).
     pub on_frame: Option<Box<dyn FnMut(&Captured) + Send>>,
@@ -320,6 +322,7 @@ impl ScanJob {
             timings: Timings::default(),
             frame_ms: Vec::new(),
             done: false,
+            show_depth: false,
             view: None,
             on_frame: None,
         }
@@ -330,7 +333,14 @@ impl ScanJob {
         &self.model.0
     }
 
-    /// The last frame as the depth display shows it (every fourth pixel).
+    /// Makes the depth display of each frame as it comes ([`ScanJob::depth_view`]).
+    pub fn showing_depth(mut self) -> ScanJob {
+        self.show_depth = true;
+        self
+    }
+
+    /// The last frame as the depth display shows it (every fourth pixel), when the job was
+    /// asked to show it.
     pub fn depth_view(&self) -> Option<&DepthView> {
         self.view.as_ref()
     }
@@ -396,7 +406,9 @@ impl ScanJob {
         self.timings.segment += ms(t);
         let t = std::time::Instant::now();
         let mut pose = pose;
-        self.view = Some(depth_view(f, &metres, 4, &c.name));
+        if self.show_depth {
+            self.view = Some(depth_view(f, &metres, 4, &c.name));
+        }
         let (pts, nrm) = points_and_normals(&metres, &k, &pose, self.params.cloud_stride);
         let mut report = FrameReport {
             name: c.name.clone(),

@@ -190,7 +190,15 @@ mod fusion {
         let drum = drum();
         let sp = SimParams::aimed_at(&drum);
         let d = sp.distance as f32;
-        let mut job = ScanJob::new(Box::new(SimRig::new(&drum, sp)), ScanParams::default());
+        // The command line's job makes no display; the desk's does.
+        let mut plain = ScanJob::new(Box::new(SimRig::new(&drum, sp)), ScanParams::default());
+        assert!(matches!(
+            plain.step(&mut Budget::units(1)),
+            Step::Working(_)
+        ));
+        assert!(plain.depth_view().is_none());
+        let mut job =
+            ScanJob::new(Box::new(SimRig::new(&drum, sp)), ScanParams::default()).showing_depth();
         assert!(matches!(job.step(&mut Budget::units(1)), Step::Working(_)));
         let v = job.depth_view().expect("a frame was taken").clone();
         assert_eq!((v.width, v.height), (160, 120));

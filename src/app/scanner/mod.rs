@@ -269,7 +269,7 @@ fn apply_actions(
             // Kept for a resume should the table stop mid-scan.
             desk.resumable = Some((id.clone(), *frames, port.clone()));
         }
-        let mut job = ScanJob::new(source, params);
+        let mut job = ScanJob::new(source, params).showing_depth();
         if let Some(mut rec) = recorder {
             // Every frame on disk as it comes: a table that stops costs none of them.
             job.on_frame = Some(Box::new(move |c| rec.keep(c)));
