@@ -134,10 +134,15 @@ impl Bvh {
     /// As [`Bvh::closest`], but only nearer than `max` (m): farther parts of the tree are never
     /// opened, so a query far from the mesh with a small bound is cheap.
     pub fn closest_within(&self, p: Vec3, max: f32) -> Option<(Vec3, u32, f32)> {
+        self.closest_feature(p, max).map(|(q, f, d, _)| (q, f, d))
+    }
+
+    /// As [`Bvh::closest_within`], with the feature of the triangle the point lies on.
+    fn closest_feature(&self, p: Vec3, max: f32) -> Option<(Vec3, u32, f32, Feature)> {
         if self.nodes.is_empty() {
             return None;
         }
-        let mut best = (Vec3::ZERO, u32::MAX, max * max);
+        let mut best = (Vec3::ZERO, u32::MAX, max * max, Feature::Face);
         let mut stack = NodeStack::root();
         while let Some(i) = stack.pop() {
             let node = self.nodes[i as usize];
@@ -147,10 +152,10 @@ impl Bvh {
             if node.count > 0 {
                 for &f in &self.order[node.start as usize..(node.start + node.count) as usize] {
                     let [a, b, c] = self.mesh.corners(f as usize);
-                    let q = closest_on_triangle(p, a, b, c);
+                    let (q, feature) = closest_feature_on_triangle(p, a, b, c);
                     let d2 = q.distance_squared(p);
                     if d2 < best.2 {
-                        best = (q, f, d2);
+                        best = (q, f, d2, feature);
                     }
                 }
             } else {
@@ -170,7 +175,7 @@ impl Bvh {
                 }
             }
         }
-        (best.1 != u32::MAX).then(|| (best.0, best.1, best.2.sqrt()))
+        (best.1 != u32::MAX).then(|| (best.0, best.1, best.2.sqrt(), best.3))
     }
 }
 
@@ -290,10 +295,9 @@ impl SignedBvh {
 
     /// The closest point, its triangle and the signed distance (negative inside).
     pub fn signed(&self, q: Vec3) -> Option<(Vec3, u32, f32)> {
-        let (c, f, d) = self.bvh.closest(q)?;
+        let (c, f, d, feature) = self.bvh.closest_feature(q, f32::INFINITY)?;
         let t = self.bvh.mesh.triangles[f as usize];
         let [a, b, cc] = self.bvh.mesh.corners(f as usize);
-        let (_, feature) = closest_feature_on_triangle(q, a, b, cc);
         let n = match feature {
             Feature::Face => (b - a).cross(cc - a),
             Feature::Edge(k) => self.edge[f as usize][k as usize],

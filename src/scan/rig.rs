@@ -132,6 +132,19 @@ fn gcode(cmd: &RigCommand) -> Vec<String> {
     }
 }
 
+/// Bytes out, flushed at once (grbl's real-time bytes must not wait in a buffer).
+fn send(port: &mut Box<dyn Port>, bytes: &[u8]) -> std::io::Result<()> {
+    port.write_all(bytes).and_then(|_| port.flush())
+}
+
+/// A read that found nothing yet (the port's timeout), not a fault.
+fn quiet(e: &std::io::Error) -> bool {
+    matches!(
+        e.kind(),
+        ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
+    )
+}
+
 fn drive(
     mut port: Box<dyn Port>,
     commands: Receiver<RigCommand>,
@@ -147,8 +160,6 @@ fn drive(
     let mut last_reply = Instant::now();
     let mut last_poll = Instant::now() - timing.poll;
     let mut buf = [0u8; 256];
-    let send =
-        |port: &mut Box<dyn Port>, bytes: &[u8]| port.write_all(bytes).and_then(|_| port.flush());
     let fault =
         |port: &mut Box<dyn Port>, reader: &mut LineReader, f: RigFault, last: Option<f64>| {
             // Hold the motor, then reset: the table must not keep turning unattended. A
@@ -261,11 +272,7 @@ fn drive(
                     }
                 }
             }
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
-                ) => {}
+            Err(e) if quiet(&e) => {}
             Err(e) => {
                 return fault(
                     &mut port,
@@ -292,9 +299,6 @@ fn drive(
 /// or the table idle, for at most a second, then a soft reset, which flushes what was queued
 /// and, after a completed hold, keeps the position. The angle at rest, if reported.
 fn halt(port: &mut Box<dyn Port>, reader: &mut LineReader, wait: bool) -> Option<f64> {
-    fn send(port: &mut Box<dyn Port>, bytes: &[u8]) -> std::io::Result<()> {
-        port.write_all(bytes).and_then(|_| port.flush())
-    }
     let _ = send(port, &[FEED_HOLD]);
     let mut at = None;
     let start = Instant::now();
@@ -308,14 +312,7 @@ fn halt(port: &mut Box<dyn Port>, reader: &mut LineReader, wait: bool) -> Option
             let n = match port.read(&mut buf) {
                 Ok(0) => break 'rest,
                 Ok(n) => n,
-                Err(e)
-                    if matches!(
-                        e.kind(),
-                        ErrorKind::TimedOut | ErrorKind::WouldBlock | ErrorKind::Interrupted
-                    ) =>
-                {
-                    continue;
-                }
+                Err(e) if quiet(&e) => continue,
                 Err(_) => break 'rest,
             };
             for line in reader.push(&buf[..n]) {

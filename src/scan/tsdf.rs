@@ -336,15 +336,17 @@ pub fn clean(mesh: &TriMesh, max_hole_edges: usize) -> TriMesh {
             drop[f as usize] = true;
         }
     }
-    if drop.iter().any(|&d| d) {
+    let adj = if drop.iter().any(|&d| d) {
         let keep: Vec<u32> = (0..m.triangles.len() as u32)
             .filter(|&f| !drop[f as usize])
             .collect();
         m = m.submesh(&keep);
         m.groups.clear();
-    }
+        m.edge_adjacency()
+    } else {
+        adj
+    };
     // Directed boundary edges, to tell closed rims from open chains at pinched vertices.
-    let adj = m.edge_adjacency();
     let mut rim_edges = std::collections::HashSet::new();
     for t in &m.triangles {
         for k in 0..3 {
