@@ -5,7 +5,7 @@ use hakka_museum::geom::io::{self, Format, ImportOptions};
 use hakka_museum::scan::pipeline::{ScanJob, ScanParams};
 use hakka_museum::scan::recording;
 use hakka_museum::scan::sim::{SimParams, SimRig, stand_on_table};
-use hakka_museum::scan::sources::{Chain, FrameSource, SourceError, TumSource};
+use hakka_museum::scan::sources::{FrameSource, SourceError, TumSource};
 use std::path::PathBuf;
 
 /// Scan: frames from the simulated turntable (sim:MESH) or a recording (tum:DIR, redwood:DIR)
@@ -109,30 +109,23 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
             sp.frames = a.frames.unwrap_or(36).max(1);
             let camera = SimRig::new(&mesh, sp);
             // A resumed scan re-reads what is on disk and goes on from the next angle.
-            let taken = match (&a.record, a.resume) {
-                (Some(dir), true) => recording::posed_frames(dir),
+            let from = match (&a.record, a.resume) {
+                (Some(dir), true) => Some(dir.as_path()),
                 (None, true) => {
                     return Err(CliError::Message(
                         "--resume continues the scan recorded in --record DIR; give that folder"
                             .into(),
                     ));
                 }
-                _ => Vec::new(),
+                _ => None,
             };
-            let k = taken.len().min(sp.frames);
+            let (source, k) = recording::resumed(from, sp.frames, |k| match &a.rig {
+                Some(port) => driven(port, camera, sp.frames, k).map_err(|e| e.to_string()),
+                None => Ok(Box::new(camera.starting_at(k))),
+            })
+            .map_err(CliError::Message)?;
             resumed_from = k;
-            let live: Box<dyn FrameSource> = match &a.rig {
-                Some(port) => driven(port, camera, sp.frames, k)?,
-                None => Box::new(camera.starting_at(k)),
-            };
-            match (&a.record, k) {
-                (Some(dir), k) if k > 0 => {
-                    let old = recording::open(dir, Some(taken[..k].to_vec()))
-                        .map_err(|e| CliError::Message(format!("{}: {e}", dir.display())))?;
-                    Box::new(Chain(Box::new(old), live))
-                }
-                _ => live,
-            }
+            source
         }
         "redwood" | "tum" if a.rig.is_some() => {
             return Err(CliError::Message(

@@ -69,6 +69,27 @@ pub fn open(dir: &Path, names: Option<Vec<String>>) -> Result<RedwoodSource, Sou
     RedwoodSource::new(reader(dir), names, camera(dir)?)
 }
 
+/// A scan going on from the frames already whole in the recording `dir` (`None`, or none
+/// there: from the start): those frames come first, then `live(k)`, the source for frames k
+/// onwards. Returns the source and k.
+pub fn resumed(
+    dir: Option<&Path>,
+    frames: usize,
+    live: impl FnOnce(usize) -> Result<Box<dyn super::sources::FrameSource>, String>,
+) -> Result<(Box<dyn super::sources::FrameSource>, usize), String> {
+    let taken = dir.map(posed_frames).unwrap_or_default();
+    let k = taken.len().min(frames);
+    let live = live(k)?;
+    match dir {
+        Some(dir) if k > 0 => {
+            let old = open(dir, Some(taken[..k].to_vec()))
+                .map_err(|e| format!("{}: {e}", dir.display()))?;
+            Ok((Box::new(super::sources::Chain(Box::new(old), live)), k))
+        }
+        _ => Ok((live, 0)),
+    }
+}
+
 /// Writes a scan's frames into a recording folder as they come (each file written whole to a
 /// temporary name, then renamed), so a scan that stops keeps what it captured and `redwood:DIR`
 /// or a resumed scan reads it back.

@@ -22,25 +22,19 @@ pub fn open_driven(
     Ok(DrivenScan::new(connect(port)?, camera, frames).starting_at(from))
 }
 
-/// As [`open_driven`], going on from the frames already whole in the recording `dir` (none:
-/// from the start): they come first, then the table turns to the next frame's angle. Returns
-/// the source and how many frames were on disk.
+/// As [`open_driven`], going on from the frames already whole in the recording `dir` (`None`:
+/// from the start; [`super::recording::resumed`]): they come first, then the table turns to the
+/// next frame's angle. Returns the source and how many frames were on disk.
 #[cfg(feature = "rig")]
 pub fn open_resumed(
     port: &str,
     camera: SimRig,
     frames: usize,
-    dir: &std::path::Path,
+    dir: Option<&std::path::Path>,
 ) -> Result<(Box<dyn FrameSource>, usize), String> {
-    let taken = super::recording::posed_frames(dir);
-    let k = taken.len().min(frames);
-    let live = Box::new(open_driven(port, camera, frames, k)?);
-    if k == 0 {
-        return Ok((live, 0));
-    }
-    let old = super::recording::open(dir, Some(taken[..k].to_vec()))
-        .map_err(|e| format!("{}: {e}", dir.display()))?;
-    Ok((Box::new(super::sources::Chain(Box::new(old), live)), k))
+    super::recording::resumed(dir, frames, |k| {
+        Ok(Box::new(open_driven(port, camera, frames, k)?) as Box<dyn FrameSource>)
+    })
 }
 
 /// The driver started on the turntable's controller at serial `port` (115200 baud, grbl); the

@@ -304,6 +304,18 @@ fn a_scan_on_the_turntable_stops_and_resumes_at_the_desk() {
         desk.resumable.as_ref().map(|r| r.0.as_str()),
         Some(id.as_str())
     );
+    // A new scan that cannot start (no such port) costs the kept frames nothing.
+    app.world_mut().write_message(ScannerAction::ScanOnRig {
+        id: id.clone(),
+        frames: 6,
+        port: "/dev/no-such-turntable".into(),
+        resume: false,
+    });
+    app.update();
+    assert_eq!(
+        hakka_museum::scan::recording::posed_frames(&dir).len(),
+        kept
+    );
 
     let (port, received, _keep2) = simulated_grbl(Fail::None);
     app.world_mut().write_message(ScannerAction::ScanOnRig {

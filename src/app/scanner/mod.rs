@@ -84,12 +84,11 @@ pub struct ScannerDesk {
     pub notice: Option<String>,
     /// The live turntable under the motor panel's hand.
     pub motor: motor::MotorDesk,
-    /// Whether the running scan drives the live turntable.
-    on_rig: bool,
     /// Where scans on the turntable keep their frames (a folder per exhibit): by default
     /// `$XDG_DATA_HOME/hakka-museum/scans`, else `~/.local/share/hakka-museum/scans`.
     pub scans_dir: Option<PathBuf>,
-    /// The recording of the scan on the turntable now running or last stopped.
+    /// The recording of the scan on the turntable now running or last stopped (`None` while
+    /// another kind of scan runs).
     pub recording: Option<PathBuf>,
     /// A scan on the turntable that stopped and can go on: (exhibit, frames, port).
     pub resumable: Option<(String, usize, String)>,
@@ -185,7 +184,7 @@ fn apply_actions(
             }
             ScannerAction::Motor(m) => {
                 // The table is the scan's while one runs on it.
-                if desk.busy() && desk.on_rig {
+                if desk.busy() && desk.recording.is_some() {
                     desk.notice =
                         Some("the turntable is scanning; wait for the scan to end".into());
                 } else {
@@ -216,23 +215,31 @@ fn apply_actions(
                 // The scan opens the port itself.
                 desk.motor.disconnect();
                 let dir = desk.frames_dir(id);
-                if !resume {
-                    // A new scan of this exhibit: the last one's frames give way.
-                    let _ = std::fs::remove_dir_all(&dir);
-                }
-                match on_rig(&exhibits, id, *frames, port, &dir) {
-                    Ok((source, k)) => match crate::scan::recording::Recorder::new(&dir, k) {
-                        Ok(rec) => {
-                            recorder = Some(rec);
-                            desk.recording = Some(dir);
-                            desk.resumable = None;
-                            (source, desk.settings)
+                match on_rig(
+                    &exhibits,
+                    id,
+                    *frames,
+                    port,
+                    resume.then_some(dir.as_path()),
+                ) {
+                    Ok((source, k)) => {
+                        if !resume {
+                            // A new scan of this exhibit, its table answering: the last one's
+                            // frames give way (not before, so a scan that cannot start loses
+                            // nothing).
+                            let _ = std::fs::remove_dir_all(&dir);
                         }
-                        Err(why) => {
-                            desk.result = Some(Err(why));
-                            continue;
+                        match crate::scan::recording::Recorder::new(&dir, k) {
+                            Ok(rec) => {
+                                recorder = Some(rec);
+                                (source, desk.settings)
+                            }
+                            Err(why) => {
+                                desk.result = Some(Err(why));
+                                continue;
+                            }
                         }
-                    },
+                    }
                     Err(why) => {
                         desk.result = Some(Err(why));
                         continue;
@@ -261,12 +268,13 @@ fn apply_actions(
         desk.cloud_points = 0;
         desk.depth = None;
         desk.notice = None;
-        desk.on_rig = matches!(a, ScannerAction::ScanOnRig { .. });
+        desk.recording = None;
         if let ScannerAction::ScanOnRig {
             id, frames, port, ..
         } = a
         {
             // Kept for a resume should the table stop mid-scan.
+            desk.recording = Some(desk.frames_dir(id));
             desk.resumable = Some((id.clone(), *frames, port.clone()));
         }
         let mut job = ScanJob::new(source, params).showing_depth();
@@ -285,14 +293,14 @@ fn apply_actions(
 }
 
 /// A collection cardigan on the live turntable at `port`, going on from the frames whole in
-/// `dir` (and how many those are).
+/// `dir` when resuming (and how many those are).
 #[cfg(feature = "rig")]
 fn on_rig(
     exhibits: &Query<(&Exhibit, &ExhibitGarment)>,
     id: &str,
     frames: usize,
     port: &str,
-    dir: &std::path::Path,
+    dir: Option<&std::path::Path>,
 ) -> Result<(Box<dyn crate::scan::sources::FrameSource>, usize), String> {
     let (_, m) = super::exhibits::find_cardigan(exhibits, id)?;
     let m = stand_on_table(m);
@@ -309,7 +317,7 @@ fn on_rig(
     _: &str,
     _: usize,
     port: &str,
-    _: &std::path::Path,
+    _: Option<&std::path::Path>,
 ) -> Result<(Box<dyn crate::scan::sources::FrameSource>, usize), String> {
     Err(format!(
         "this build of the museum cannot drive a turntable (on {port}); build it with the rig feature"
@@ -388,8 +396,8 @@ fn follow_scan(
                         desk.result = Some(Ok(res));
                     }
                     Err(e) => {
-                        let why = match (&desk.recording, desk.on_rig) {
-                            (Some(dir), true) => format!(
+                        let why = match &desk.recording {
+                            Some(dir) => format!(
                                 "{e} The frames taken so far are kept in {}; resume goes on from there.",
                                 dir.display()
                             ),

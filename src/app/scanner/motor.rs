@@ -47,6 +47,16 @@ pub enum MotorState {
 }
 
 impl MotorState {
+    /// The port of a connected table (empty when there is none).
+    fn port(&self) -> String {
+        match self {
+            MotorState::Connecting { port }
+            | MotorState::Ready { port, .. }
+            | MotorState::Moving { port, .. } => port.clone(),
+            _ => String::new(),
+        }
+    }
+
     /// One line for the panel.
     pub fn describe(&self) -> String {
         match self {
@@ -85,12 +95,7 @@ impl MotorDesk {
     }
 
     pub fn apply(&mut self, action: &MotorAction) {
-        let port = match &self.state {
-            MotorState::Connecting { port }
-            | MotorState::Ready { port, .. }
-            | MotorState::Moving { port, .. } => port.clone(),
-            _ => String::new(),
-        };
+        let port = self.state.port();
         let (command, what) = match action {
             MotorAction::Connect { port } => {
                 self.rig = None;
@@ -148,12 +153,7 @@ impl MotorDesk {
             Ok(r) => r.events.try_iter().collect(),
             Err(_) => Vec::new(),
         };
-        let port = match &self.state {
-            MotorState::Connecting { port }
-            | MotorState::Ready { port, .. }
-            | MotorState::Moving { port, .. } => port.clone(),
-            _ => String::new(),
-        };
+        let port = self.state.port();
         for e in events {
             match e {
                 RigEvent::Connected { version } => {
