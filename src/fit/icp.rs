@@ -250,14 +250,13 @@ impl Icp {
         let searched = std::sync::atomic::AtomicUsize::new(0);
         let found = crate::par::map_chunks_mut(&mut work, per_thread, |chunk| {
             let mut knn = Vec::with_capacity(TRACK_K);
-            chunk
+            let mut misses = 0;
+            let pairs = chunk
                 .iter_mut()
                 .map(|(p, track)| {
                     let m = transform.apply(*p);
                     let exact = track.exact(m);
-                    if exact.is_none() {
-                        searched.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    }
+                    misses += exact.is_none() as usize;
                     let (i, d2) = match exact {
                         Some(b) => b,
                         None if m.distance(track.last) >= SETTLING => {
@@ -284,7 +283,11 @@ impl Icp {
                     track.partner = i;
                     (m, i, d2)
                 })
-                .collect::<Vec<_>>()
+                .collect::<Vec<_>>();
+            // Counted once a chunk: one shared counter bumped per point would bounce between
+            // the cores.
+            searched.fetch_add(misses, std::sync::atomic::Ordering::Relaxed);
+            pairs
         });
         self.searched = searched.into_inner();
         found

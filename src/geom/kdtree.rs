@@ -21,21 +21,64 @@ struct Node {
     /// and `hi`.
     lo: u32,
     hi: u32,
+    /// Leaf: its block in `blocks`.
+    block: u32,
     leaf: bool,
 }
 
-impl Node {
-    /// Squared distance from `q` to the node's box (0 inside).
-    fn dist2(&self, q: Vec3A) -> f32 {
-        let d = (self.min - q).max(q - self.max).max(Vec3A::ZERO);
-        d.length_squared()
+/// A leaf's points by coordinate, padded with points at infinity (never nearer than any bound),
+/// so that its sixteen distances are a few vector operations.
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct Block {
+    x: [f32; LEAF],
+    y: [f32; LEAF],
+    z: [f32; LEAF],
+}
+
+/// Children per node of the tree that is searched: three levels of the binary tree collapsed
+/// into one, so that a node's eight boxes are tested at once and a query walks a third as many
+/// nodes.
+const WIDE: usize = 8;
+
+/// A node of the searched tree: its children's tight boxes by coordinate (empty slots an empty
+/// box, never nearer than any bound) and what each child is.
+#[derive(Clone, Copy)]
+#[repr(C, align(64))]
+struct Wide {
+    min: [[f32; WIDE]; 3],
+    max: [[f32; WIDE]; 3],
+    /// A wide node's index, or `LEAF_BIT | block`.
+    child: [u32; WIDE],
+}
+
+const LEAF_BIT: u32 = 1 << 31;
+
+impl Wide {
+    /// Squared distances from `q` to the eight boxes (0 inside), each summed as
+    /// (x² + y²) + z².
+    #[inline(always)]
+    fn dist2(&self, q: [f32; 3]) -> [f32; WIDE] {
+        let mut d2 = [0.0f32; WIDE];
+        for (a, &qa) in q.iter().enumerate() {
+            for k in 0..WIDE {
+                let d = (self.min[a][k] - qa).max(qa - self.max[a][k]).max(0.0);
+                d2[k] += d * d;
+            }
+        }
+        d2
     }
 }
 
 pub struct KdTree {
-    nodes: Vec<Node>,
-    /// Points in tree order and their original indices.
-    sorted: Vec<Vec3A>,
+    /// The searched tree (node 0 the root, when there are points) and the box of all points.
+    wide: Vec<Wide>,
+    root_min: Vec3A,
+    root_max: Vec3A,
+    /// Each leaf block's first point in tree order (its ids follow).
+    block_lo: Vec<u32>,
+    /// The leaves' points, a block each, and the original indices of the points in tree order.
+    blocks: Vec<Block>,
     ids: Vec<u32>,
     /// Points in the caller's order.
     points: Vec<Vec3>,
@@ -94,9 +137,35 @@ impl KdTree {
         if !points.is_empty() {
             build(points, &mut order, 0, &mut nodes);
         }
+        let mut blocks = Vec::new();
+        let mut block_lo = Vec::new();
+        for node in nodes.iter_mut().filter(|n| n.leaf) {
+            let mut b = Block {
+                x: [f32::INFINITY; LEAF],
+                y: [f32::INFINITY; LEAF],
+                z: [f32::INFINITY; LEAF],
+            };
+            for (k, &i) in order[node.lo as usize..node.hi as usize].iter().enumerate() {
+                let p = points[i as usize];
+                (b.x[k], b.y[k], b.z[k]) = (p.x, p.y, p.z);
+            }
+            node.block = blocks.len() as u32;
+            block_lo.push(node.lo);
+            blocks.push(b);
+        }
+        let mut wide = Vec::with_capacity(nodes.len() / 4 + 1);
+        if !nodes.is_empty() {
+            widen(&nodes, 0, &mut wide);
+        }
+        let (root_min, root_max) = nodes
+            .first()
+            .map_or((Vec3A::ZERO, Vec3A::ZERO), |n| (n.min, n.max));
         KdTree {
-            nodes,
-            sorted: order.iter().map(|&i| points[i as usize].into()).collect(),
+            wide,
+            root_min,
+            root_max,
+            block_lo,
+            blocks,
             ids: order,
             points: points.to_vec(),
         }
@@ -123,7 +192,7 @@ impl KdTree {
     /// index of a point thought to be near). The answer is the same with or without it, up to
     /// which of two equally near points is returned.
     pub fn nearest_from(&self, q: Vec3, max_dist: f32, hint: Option<u32>) -> Option<(u32, f32)> {
-        if self.nodes.is_empty() {
+        if self.wide.is_empty() {
             return None;
         }
         let mut best = (u32::MAX, max_dist * max_dist);
@@ -134,8 +203,8 @@ impl KdTree {
             }
         }
         let q = Vec3A::from(q);
-        if self.nodes[0].dist2(q) < best.1 {
-            self.search(0, q, &mut best);
+        if self.root_dist2(q) < best.1 {
+            self.search(q, &mut best);
         }
         (best.0 != u32::MAX).then_some(best)
     }
@@ -152,7 +221,7 @@ impl KdTree {
     pub fn nearest_k_within(&self, q: Vec3, k: usize, bound2: f32, out: &mut Vec<(u32, f32)>) {
         out.clear();
         let q = Vec3A::from(q);
-        if self.nodes.is_empty() || k == 0 || self.nodes[0].dist2(q) >= bound2 {
+        if self.wide.is_empty() || k == 0 || self.root_dist2(q) >= bound2 {
             return;
         }
         let mut gather = Nearest {
@@ -160,40 +229,164 @@ impl KdTree {
             out,
             bound: bound2,
         };
-        self.search(0, q, &mut gather);
+        self.search(q, &mut gather);
     }
 
-    /// Depth-first, the nearer child's box first; a box is entered only while it is nearer
-    /// than the bound (the caller has checked node `n`'s own).
-    fn search(&self, n: u32, q: Vec3A, gather: &mut impl Gather) {
-        let node = &self.nodes[n as usize];
-        if node.leaf {
-            let (lo, hi) = (node.lo as usize, node.hi as usize);
-            for (k, p) in self.sorted[lo..hi].iter().enumerate() {
-                let d2 = p.distance_squared(q);
-                if d2 < gather.bound() {
-                    gather.offer(self.ids[lo + k], d2);
-                }
+    /// Squared distance from `q` to the box of all points.
+    fn root_dist2(&self, q: Vec3A) -> f32 {
+        (self.root_min - q)
+            .max(q - self.root_max)
+            .max(Vec3A::ZERO)
+            .length_squared()
+    }
+
+    /// Depth-first, each node's children nearest box first; a box is entered only while it
+    /// is nearer than the bound (the caller has checked the root's). The one loop is compiled
+    /// for the widest vectors the processor has (a node's eight box distances and a leaf's
+    /// sixteen point distances are then one or two vector operations each); the answers are
+    /// the same bits on each.
+    fn search(&self, q: Vec3A, gather: &mut impl Gather) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the processor has the feature.
+                return unsafe { self.search_avx512(q, gather) };
             }
-            return;
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: as above.
+                return unsafe { self.search_avx2(q, gather) };
+            }
         }
-        let (a, b) = (node.lo, node.hi);
-        let (da, db) = (
-            self.nodes[a as usize].dist2(q),
-            self.nodes[b as usize].dist2(q),
-        );
-        let ((near, dn), (far, df)) = if da <= db {
-            ((a, da), (b, db))
-        } else {
-            ((b, db), (a, da))
-        };
-        if dn < gather.bound() {
-            self.search(near, q, gather);
-        }
-        if df < gather.bound() {
-            self.search(far, q, gather);
+        self.search_in(q, gather)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn search_avx512(&self, q: Vec3A, gather: &mut impl Gather) {
+        self.search_in(q, gather)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn search_avx2(&self, q: Vec3A, gather: &mut impl Gather) {
+        self.search_in(q, gather)
+    }
+
+    #[inline(always)]
+    fn search_in(&self, q: Vec3A, gather: &mut impl Gather) {
+        let qa = [q.x, q.y, q.z];
+        // Children still to look at with their box distances, the nearest on top: at most
+        // seven a level, of a tree of at most 2³² points (eleven levels).
+        let mut stack = [(0u32, 0.0f32); 96];
+        // The root wide node, its box already found nearer than the bound.
+        stack[0] = (0, 0.0);
+        let mut top = 1;
+        loop {
+            // The next child still nearer than the bound.
+            let c = loop {
+                if top == 0 {
+                    return;
+                }
+                top -= 1;
+                let (c, d) = stack[top];
+                if d < gather.bound() {
+                    break c;
+                }
+            };
+            if c & LEAF_BIT != 0 {
+                let block = (c & !LEAF_BIT) as usize;
+                let b = &self.blocks[block];
+                let mut d2 = [0.0f32; LEAF];
+                for k in 0..LEAF {
+                    let (dx, dy, dz) = (b.x[k] - q.x, b.y[k] - q.y, b.z[k] - q.z);
+                    d2[k] = dx * dx + dy * dy + dz * dz;
+                }
+                let bound = gather.bound();
+                let mut hits = 0u32;
+                for (k, &d) in d2.iter().enumerate() {
+                    hits |= ((d < bound) as u32) << k;
+                }
+                // In order, each against the bound as the ones before have left it.
+                let lo = self.block_lo[block] as usize;
+                while hits != 0 {
+                    let k = hits.trailing_zeros() as usize;
+                    hits &= hits - 1;
+                    if d2[k] < gather.bound() {
+                        gather.offer(self.ids[lo + k], d2[k]);
+                    }
+                }
+                continue;
+            }
+            let node = &self.wide[c as usize];
+            let d2 = node.dist2(qa);
+            let bound = gather.bound();
+            let mut hits = 0u32;
+            for (k, &d) in d2.iter().enumerate() {
+                hits |= ((d < bound) as u32) << k;
+            }
+            // The hits pushed farthest first, so the nearest is looked at next.
+            let base = top;
+            while hits != 0 {
+                let k = hits.trailing_zeros() as usize;
+                hits &= hits - 1;
+                let e = (node.child[k], d2[k]);
+                let mut i = top;
+                while i > base && stack[i - 1].1 < e.1 {
+                    stack[i] = stack[i - 1];
+                    i -= 1;
+                }
+                stack[i] = e;
+                top += 1;
+            }
         }
     }
+}
+
+/// The wide node for binary node `n`: its descendants three levels down (or leaves sooner),
+/// each a leaf block or a wide node of its own; returns the wide node's index.
+fn widen(nodes: &[Node], n: u32, wide: &mut Vec<Wide>) -> u32 {
+    let me = wide.len() as u32;
+    wide.push(Wide {
+        min: [[f32::INFINITY; WIDE]; 3],
+        max: [[f32::NEG_INFINITY; WIDE]; 3],
+        child: [0; WIDE],
+    });
+    // Expand inner nodes breadth-first while the children fit.
+    let mut kids = vec![n];
+    if !nodes[n as usize].leaf {
+        loop {
+            let inner = kids.iter().filter(|&&k| !nodes[k as usize].leaf).count();
+            if inner == 0 || kids.len() + inner > WIDE {
+                break;
+            }
+            kids = kids
+                .iter()
+                .flat_map(|&k| {
+                    let node = &nodes[k as usize];
+                    if node.leaf {
+                        vec![k]
+                    } else {
+                        vec![node.lo, node.hi]
+                    }
+                })
+                .collect();
+        }
+    }
+    for (slot, &k) in kids.iter().enumerate() {
+        let node = &nodes[k as usize];
+        let child = if node.leaf {
+            LEAF_BIT | node.block
+        } else {
+            widen(nodes, k, wide)
+        };
+        let w = &mut wide[me as usize];
+        for a in 0..3 {
+            w.min[a][slot] = node.min[a];
+            w.max[a][slot] = node.max[a];
+        }
+        w.child[slot] = child;
+    }
+    me
 }
 
 /// Builds the subtree over `order` (whose first point is `start` in tree order); returns its
@@ -209,6 +402,7 @@ fn build(points: &[Vec3], order: &mut [u32], start: usize, nodes: &mut Vec<Node>
         max: hi.into(),
         lo: start as u32,
         hi: (start + order.len()) as u32,
+        block: 0,
         leaf: true,
     });
     if order.len() <= LEAF {
@@ -260,6 +454,11 @@ mod tests {
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .unwrap();
             assert_eq!(tree.nearest(q, 10.0).unwrap().0, brute.0);
+            // The loop as compiled for the baseline processor (the search above runs the
+            // widest this one has): the same answer.
+            let mut plain = (u32::MAX, 100.0f32);
+            tree.search_in(q.into(), &mut plain);
+            assert_eq!(plain, tree.nearest(q, 10.0).unwrap());
             let limited = tree.nearest(q, 0.02);
             assert_eq!(limited.is_some(), brute.1 < 0.02 * 0.02);
             // Any hint, near or far or beyond the limit, gives the same distance.

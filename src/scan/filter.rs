@@ -175,6 +175,7 @@ mod vector {
         /// Filters `out.len()` interior pixels from `src[at]` on, as many as whole vectors
         /// cover; returns how many it did (the caller does the rest). `range` ends in 0 and
         /// every larger difference takes that last entry.
+        #[cfg_attr(not(target_arch = "x86_64"), allow(unused_variables))]
         pub fn span(
             self,
             src: &[u16],
