@@ -6,7 +6,7 @@
 
 use crate::geom::kdtree::KdTree;
 use crate::job::{Budget, Job, Progress, Step};
-use glam::{DMat3, DQuat, DVec3, Vec3};
+use glam::{DMat3, DQuat, DVec3, Vec3, Vec4};
 use serde::Serialize;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -103,23 +103,29 @@ struct Track {
     reach: f32,
     n: u8,
     ids: [u32; TRACK_K],
-    /// The candidates' positions, one array per coordinate (their distances are computed four
-    /// at a time, with no lookups); slots past `n` at infinity.
-    x: [f32; TRACK_K],
-    y: [f32; TRACK_K],
-    z: [f32; TRACK_K],
+    /// The candidates' positions by coordinate in lanes of four (their distances are a few
+    /// vector operations, with no lookups); slots past `n` at infinity.
+    x: [Vec4; LANES],
+    y: [Vec4; LANES],
+    z: [Vec4; LANES],
 }
 
 const TRACK_K: usize = 12;
+const LANES: usize = TRACK_K / 4;
 /// A point that moved less than this (m) in its last iteration is likely to stay near: its
 /// candidates are worth a k-nearest search. Faster movers get a plain nearest search.
 const SETTLING: f32 = 0.002;
 
 impl Track {
-    /// Each candidate's squared distance from `m`.
-    fn distances(&self, m: Vec3) -> [f32; TRACK_K] {
-        std::array::from_fn(|j| {
-            let (dx, dy, dz) = (self.x[j] - m.x, self.y[j] - m.y, self.z[j] - m.z);
+    /// Each candidate's squared distance from `m`, by lanes of four.
+    #[inline]
+    fn distances(&self, m: Vec3) -> [Vec4; LANES] {
+        std::array::from_fn(|l| {
+            let (dx, dy, dz) = (
+                self.x[l] - Vec4::splat(m.x),
+                self.y[l] - Vec4::splat(m.y),
+                self.z[l] - Vec4::splat(m.z),
+            );
             dx * dx + dy * dy + dz * dz
         })
     }
@@ -132,9 +138,15 @@ impl Track {
         }
         let moved = m.distance(self.at);
         let d2 = self.distances(m);
-        let min = d2.iter().fold(f32::INFINITY, |a, &b| a.min(b));
+        let min = d2[1..].iter().fold(d2[0], |a, &b| a.min(b)).min_element();
         // The first candidate at that distance (the nearest to `at` among ties).
-        let j = d2.iter().position(|&d| d == min)?;
+        let at = d2.iter().enumerate().fold(0u32, |a, (l, d)| {
+            a | d.cmpeq(Vec4::splat(min)).bitmask() << (4 * l)
+        });
+        if at == 0 {
+            return None;
+        }
+        let j = at.trailing_zeros() as usize;
         (min.sqrt() + moved < self.reach).then_some((self.ids[j], min))
     }
 
@@ -148,7 +160,8 @@ impl Track {
                 None => (0, Vec3::INFINITY),
             };
             self.ids[j] = id;
-            (self.x[j], self.y[j], self.z[j]) = (p.x, p.y, p.z);
+            let (l, k) = (j / 4, j % 4);
+            (self.x[l][k], self.y[l][k], self.z[l][k]) = (p.x, p.y, p.z);
         }
         // Fewer points than K: every point is a candidate.
         self.reach = if knn.len() < TRACK_K {
@@ -165,9 +178,9 @@ impl Track {
         reach: 0.0,
         n: 0,
         ids: [0; TRACK_K],
-        x: [f32::INFINITY; TRACK_K],
-        y: [f32::INFINITY; TRACK_K],
-        z: [f32::INFINITY; TRACK_K],
+        x: [Vec4::INFINITY; LANES],
+        y: [Vec4::INFINITY; LANES],
+        z: [Vec4::INFINITY; LANES],
     };
 }
 
@@ -270,7 +283,11 @@ impl Icp {
                             // distance, bound the search.
                             let bound = if track.n as usize == TRACK_K {
                                 let d2 = track.distances(m);
-                                d2.iter().fold(0.0f32, |a, &b| a.max(b)).next_up()
+                                d2[1..]
+                                    .iter()
+                                    .fold(d2[0], |a, &b| a.max(b))
+                                    .max_element()
+                                    .next_up()
                             } else {
                                 f32::INFINITY
                             };
