@@ -330,7 +330,7 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
             .collect();
         let params = json!({"mesh": "garment_20k.obj", "constraints": "garment_deform_constraints.json",
             "fixed": fixed.len(), "free": mesh.positions.len() - fixed.len(),
-            "what": "geom::laplacian: cotangent Laplacian on the mesh pattern; (−L_ff) d_f = L_fb d_b by faer sparse Cholesky"});
+            "what": "geom::laplacian: cotangent Laplacian on the mesh pattern; (−L_ff) d_f = L_fb d_b by faer sparse Cholesky (laplacian_factor: from L built, sliced and factored)"});
         if wanted("laplacian_build") {
             let (times, l) = time(|| cotan_laplacian(&mesh));
             let (mut diag, mut off) = (0.0, 0.0);
@@ -374,7 +374,9 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
             )
         };
         if wanted("laplacian_factor") {
-            let (times, h2) = time(|| Harmonic::new(&mesh, &fixed));
+            // As the peer: L built before (that is laplacian_build), then sliced and factored.
+            let l = cotan_laplacian(&mesh);
+            let (times, h2) = time(|| Harmonic::from_laplacian(&l, &fixed));
             let nnz = h2.map(|h| h.nnz).unwrap_or(0);
             println!(
                 "{}",

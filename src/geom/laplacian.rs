@@ -122,7 +122,19 @@ impl Harmonic {
         if let Some(&v) = fixed.iter().find(|&&v| v as usize >= n) {
             return Err(DeformError::BadIndex(v, n));
         }
-        let l = laplacian(mesh, weights);
+        Harmonic::from_laplacian(&laplacian(mesh, weights), fixed)
+    }
+
+    /// As [`Harmonic::new`] from a Laplacian already built (`laplacian`), for one mesh's
+    /// several constraint sets.
+    pub fn from_laplacian(l: &Csr, fixed: &[u32]) -> Result<Harmonic, DeformError> {
+        let n = l.start.len() - 1;
+        if fixed.is_empty() {
+            return Err(DeformError::NothingFixed);
+        }
+        if let Some(&v) = fixed.iter().find(|&&v| v as usize >= n) {
+            return Err(DeformError::BadIndex(v, n));
+        }
         let mut is_fixed = vec![false; n];
         for &v in fixed {
             is_fixed[v as usize] = true;

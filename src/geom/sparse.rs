@@ -38,15 +38,30 @@ pub struct Spd {
 }
 
 impl Spd {
+    /// Factors `a` (`n` × `n`, at most one entry per row and column, as `Csr::mesh_pattern`
+    /// and the slices of one make; symmetric, so its rows are its columns and faer reads them
+    /// as they are, with no triplets sorted); `None` if it is not positive definite.
     pub fn new(n: usize, a: &Csr) -> Option<Spd> {
-        use faer::sparse::{SparseColMat, Triplet};
-        let mut t = Vec::with_capacity(a.val.len());
-        for r in 0..n {
-            for k in a.start[r]..a.start[r + 1] {
-                t.push(Triplet::new(r, a.col[k] as usize, a.val[k]));
-            }
+        use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+        if a.start.len() != n + 1 || a.col.iter().any(|&c| c as usize >= n) {
+            return None;
         }
-        let m = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &t).ok()?;
+        debug_assert!(
+            {
+                let mut seen = vec![usize::MAX; n];
+                (0..n).all(|r| {
+                    (a.start[r]..a.start[r + 1]).all(|k| {
+                        let c = a.col[k] as usize;
+                        std::mem::replace(&mut seen[c], r) != r
+                    })
+                })
+            },
+            "a repeated entry in a row"
+        );
+        let rows: Vec<usize> = a.col.iter().map(|&c| c as usize).collect();
+        let symbolic =
+            SymbolicSparseColMat::<usize>::new_unsorted_checked(n, n, a.start.clone(), None, rows);
+        let m = SparseColMatRef::<usize, f64>::new(symbolic.as_ref(), &a.val);
         let llt = m.sp_cholesky(faer::Side::Lower).ok()?;
         Some(Spd { n, llt })
     }
