@@ -110,7 +110,8 @@ struct Track {
     z: [Vec4; LANES],
 }
 
-const TRACK_K: usize = 12;
+/// Eight: fewer instructions on the ICP bench than 4, 12 or 16 (callgrind), the same pairs.
+const TRACK_K: usize = 8;
 const LANES: usize = TRACK_K / 4;
 /// A point that moved less than this (m) in its last iteration is likely to stay near: its
 /// candidates are worth a k-nearest search. Faster movers get a plain nearest search.
