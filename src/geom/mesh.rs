@@ -184,27 +184,75 @@ impl TriMesh {
     /// winding). Boundary edges that do not close into a loop (at non-manifold vertices) are
     /// returned as the open chains they form.
     pub fn boundary_loops(&self) -> Vec<Vec<u32>> {
-        // Directed boundary half-edges: an edge used by exactly one face, in that face's direction.
-        let adj = self.edge_adjacency();
-        let mut next: HashMap<u32, Vec<u32>> = HashMap::new();
+        // Directed boundary half-edges: an edge used by exactly one face, in that face's
+        // direction. Found by bucketing the half-edges by their lower vertex and counting each
+        // upper vertex within its bucket (no map, no sort: this is asked many times while a
+        // garment is cut and flattened).
+        let mut half: Vec<(u32, u32)> = Vec::with_capacity(self.triangles.len() * 3);
         for t in &self.triangles {
             for k in 0..3 {
                 let (a, b) = (t[k], t[(k + 1) % 3]);
-                if a != b && adj.faces_of_edge[&edge_key(a, b)].len() == 1 {
-                    next.entry(a).or_default().push(b);
+                if a != b {
+                    half.push((a, b));
                 }
             }
         }
-        let mut starts: Vec<u32> = next.keys().copied().collect();
-        starts.sort_unstable();
+        let n = half.iter().map(|&(a, b)| a.max(b) as usize + 1).max().unwrap_or(0);
+        let mut at = vec![0u32; n + 1];
+        for &(a, b) in &half {
+            at[a.min(b) as usize + 1] += 1;
+        }
+        for v in 0..n {
+            at[v + 1] += at[v];
+        }
+        let mut fill = at.clone();
+        let mut bucket = vec![(0u32, 0u32); half.len()];
+        for (i, &(a, b)) in half.iter().enumerate() {
+            let f = &mut fill[a.min(b) as usize];
+            bucket[*f as usize] = (a.max(b), i as u32);
+            *f += 1;
+        }
+        let mut out: Vec<(u32, u32)> = Vec::new();
+        for v in 0..n {
+            let run = &bucket[at[v] as usize..at[v + 1] as usize];
+            for &(hi, i) in run {
+                if run.iter().filter(|e| e.0 == hi).count() == 1 {
+                    out.push((i, half[i as usize].0));
+                }
+            }
+        }
+        // By start vertex (then face order): each vertex's outgoing boundary half-edges, taken
+        // from the last, as a stack.
+        out.sort_unstable_by_key(|&(i, a)| (a, i));
+        let mut start: HashMap<u32, (usize, usize)> = HashMap::new();
+        let mut k = 0;
+        while k < out.len() {
+            let a = out[k].1;
+            let mut e = k + 1;
+            while e < out.len() && out[e].1 == a {
+                e += 1;
+            }
+            start.insert(a, (k, e));
+            k = e;
+        }
+        let mut pop = |v: u32| -> Option<u32> {
+            let r = start.get_mut(&v)?;
+            if r.1 == r.0 {
+                return None;
+            }
+            r.1 -= 1;
+            Some(half[out[r.1].0 as usize].1)
+        };
+        let mut starts: Vec<u32> = out.iter().map(|e| e.1).collect();
+        starts.dedup();
         let mut loops = Vec::new();
         for s in starts {
-            while let Some(first) = next.get_mut(&s).and_then(|v| v.pop()) {
+            while let Some(first) = pop(s) {
                 let mut chain = vec![s];
                 let mut cur = first;
                 while cur != s {
                     chain.push(cur);
-                    match next.get_mut(&cur).and_then(|v| v.pop()) {
+                    match pop(cur) {
                         Some(n) => cur = n,
                         None => break,
                     }
@@ -411,5 +459,70 @@ mod tests {
         let loops = c.boundary_loops();
         assert_eq!(loops.len(), 1);
         assert_eq!(loops[0].len(), 4);
+    }
+
+    /// The loops as the edge map gives them (the definition, kept here as the reference): the
+    /// same loops, from the same starts, in the same order, on a grid with two holes, a rim
+    /// pinched at a vertex (two triangles meeting at a corner only) and a degenerate face.
+    #[test]
+    fn boundary_loops_are_those_of_the_edge_map() {
+        fn by_map(m: &TriMesh) -> Vec<Vec<u32>> {
+            let adj = m.edge_adjacency();
+            let mut next: HashMap<u32, Vec<u32>> = HashMap::new();
+            for t in &m.triangles {
+                for k in 0..3 {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    if a != b && adj.faces_of_edge[&edge_key(a, b)].len() == 1 {
+                        next.entry(a).or_default().push(b);
+                    }
+                }
+            }
+            let mut starts: Vec<u32> = next.keys().copied().collect();
+            starts.sort_unstable();
+            let mut loops = Vec::new();
+            for s in starts {
+                while let Some(first) = next.get_mut(&s).and_then(|v| v.pop()) {
+                    let mut chain = vec![s];
+                    let mut cur = first;
+                    while cur != s {
+                        chain.push(cur);
+                        match next.get_mut(&cur).and_then(|v| v.pop()) {
+                            Some(n) => cur = n,
+                            None => break,
+                        }
+                    }
+                    loops.push(chain);
+                }
+            }
+            loops
+        }
+        let n = 9u32;
+        let mut m = TriMesh::default();
+        for y in 0..n {
+            for x in 0..n {
+                m.positions.push(Vec3::new(x as f32, y as f32, 0.0));
+            }
+        }
+        for y in 0..n - 1 {
+            for x in 0..n - 1 {
+                // Two holes: squares left out.
+                if (x, y) == (2, 2) || (x, y) == (5, 5) || (x, y) == (5, 6) {
+                    continue;
+                }
+                let v = y * n + x;
+                m.triangles.push([v, v + 1, v + n + 1]);
+                m.triangles.push([v, v + n + 1, v + n]);
+            }
+        }
+        // Pinched: a triangle hanging off the grid's corner by one vertex, and a degenerate one.
+        let c = m.positions.len() as u32;
+        m.positions.push(Vec3::new(-1.0, -1.0, 0.0));
+        m.positions.push(Vec3::new(-1.0, 0.0, 0.0));
+        m.triangles.push([0, c + 1, c]);
+        m.triangles.push([3, 3, 4]);
+        let want = by_map(&m);
+        assert!(want.len() >= 4, "{want:?}");
+        assert_eq!(m.boundary_loops(), want);
+        assert_eq!(cube().boundary_loops(), by_map(&cube()));
     }
 }
