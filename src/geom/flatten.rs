@@ -56,9 +56,12 @@ pub fn edge_deviation(mesh: &TriMesh, uv: &[Vec2]) -> f64 {
 }
 
 /// Local/global iterations after LSCM.
-const ARAP_ITERATIONS: usize = 30;
-/// Edge-length relaxation sweeps after ARAP.
-const RELAX_ITERATIONS: usize = 200;
+const ARAP_ITERATIONS: usize = 20;
+/// Edge-length relaxation sweeps after ARAP, each step over-relaxed by `RELAX_OVER`: on the
+/// bench's cardigan 20 ARAP iterations and 100 sweeps at 1.5 leave 0.857 % mean deviation,
+/// against 0.836 % from 30 and 200 at 1.0, in three fifths of the time.
+const RELAX_ITERATIONS: usize = 100;
+const RELAX_OVER: f64 = 1.5;
 /// Edges shorter than this (m) are merged away before flattening.
 const MIN_EDGE: f32 = 0.002;
 
@@ -469,7 +472,8 @@ fn arap(mesh: &TriMesh, frames: &[[DVec2; 3]], uv: &mut [DVec2], iterations: usi
 }
 
 /// Spring relaxation in the plane: each sweep moves both ends of every edge halfway towards its
-/// 3D length (averaged per vertex), so what ARAP left of the length error is spread thin.
+/// 3D length (averaged per vertex, the step stretched by `RELAX_OVER`), so what ARAP left of
+/// the length error is spread thin.
 fn relax_lengths(mesh: &TriMesh, uv: &mut [DVec2], iterations: usize) {
     let mut seen = std::collections::HashSet::with_capacity(mesh.triangles.len() * 2);
     let mut edges: Vec<(u32, u32, f64)> = Vec::with_capacity(mesh.triangles.len() * 3 / 2);
@@ -505,7 +509,7 @@ fn relax_lengths(mesh: &TriMesh, uv: &mut [DVec2], iterations: usize) {
         }
         for v in 0..n {
             if weight[v] > 0.0 {
-                uv[v] += delta[v] * (1.0 / weight[v]);
+                uv[v] += delta[v] * (RELAX_OVER / weight[v]);
             }
         }
     }
