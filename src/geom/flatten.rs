@@ -316,15 +316,25 @@ fn lscm(mesh: &TriMesh, frames: &[[DVec2; 3]], boundary: &[u32]) -> Vec<DVec2> {
                 }
             }),
         ];
+        // Where each corner's unknowns sit in each corner's rows: rows 2i and 2i + 1 share
+        // one pattern, unknowns (2j, 2j + 1) adjacent in it, so one search per pair of corners.
+        let at: [[usize; 3]; 3] = std::array::from_fn(|p| {
+            std::array::from_fn(|q| {
+                let r = 2 * t[p] as usize;
+                let row = &a.col[a.start[r]..a.start[r + 1]];
+                row.binary_search(&(2 * t[q])).expect("in the pattern")
+            })
+        });
         for row in rows {
-            for &(i, ci) in &row {
+            for (ki, &(i, ci)) in row.iter().enumerate() {
                 if value[i as usize].is_some() {
                     continue;
                 }
-                for &(j, cj) in &row {
+                let base = a.start[i as usize];
+                for (kj, &(j, cj)) in row.iter().enumerate() {
                     match value[j as usize] {
                         Some(x) => rhs[i as usize] -= ci * cj * x,
-                        None => a.add(i, j, ci * cj),
+                        None => a.val[base + at[ki / 2][kj / 2] + kj % 2] += ci * cj,
                     }
                 }
             }
