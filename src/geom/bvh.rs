@@ -20,8 +20,52 @@ struct Node {
 pub struct Bvh {
     /// Its own copy, so the structure can live beside the mesh it was built for.
     mesh: TriMesh,
+    /// The binary tree as built (segment queries walk it) and the same tree searched wide
+    /// for closest points (`geom::wide`; a leaf known by its binary node).
     nodes: Vec<Node>,
+    wide: Vec<super::wide::Wide>,
     order: Vec<u32>,
+}
+
+impl super::wide::Binary for [Node] {
+    fn bounds(&self, n: u32) -> ([f32; 3], [f32; 3]) {
+        let node = &self[n as usize];
+        (node.min.into(), node.max.into())
+    }
+    fn children(&self, n: u32) -> Option<(u32, u32)> {
+        let node = &self[n as usize];
+        (node.count == 0).then_some((n + 1, node.right))
+    }
+    fn leaf_id(&self, n: u32) -> u32 {
+        n
+    }
+}
+
+/// A closest-point search's view of the leaves: each triangle's closest point, the nearest
+/// kept (point, triangle, squared distance, feature).
+struct Closest<'a> {
+    bvh: &'a Bvh,
+    p: Vec3,
+    best: (Vec3, u32, f32, Feature),
+}
+
+impl super::wide::Visit for Closest<'_> {
+    #[inline(always)]
+    fn bound(&self) -> f32 {
+        self.best.2
+    }
+    #[inline(always)]
+    fn leaf(&mut self, n: u32) {
+        let node = &self.bvh.nodes[n as usize];
+        for &f in &self.bvh.order[node.start as usize..(node.start + node.count) as usize] {
+            let [a, b, c] = self.bvh.mesh.corners(f as usize);
+            let (q, feature) = closest_feature_on_triangle(self.p, a, b, c);
+            let d2 = q.distance_squared(self.p);
+            if d2 < self.best.2 {
+                self.best = (q, f, d2, feature);
+            }
+        }
+    }
 }
 
 const LEAF: usize = 4;
@@ -102,11 +146,6 @@ impl NodeStack {
     }
 }
 
-fn box_distance2(p: Vec3, min: Vec3, max: Vec3) -> f32 {
-    let d = (min - p).max(p - max).max(Vec3::ZERO);
-    d.length_squared()
-}
-
 impl Bvh {
     pub fn new(mesh: &TriMesh) -> Bvh {
         let n = mesh.triangles.len();
@@ -119,9 +158,11 @@ impl Bvh {
         let mut order: Vec<u32> = (0..n as u32).collect();
         let mut nodes = Vec::with_capacity(2 * n / LEAF + 1);
         build(mesh, &centres, &mut order, 0, &mut nodes);
+        let wide = super::wide::widen(nodes.as_slice(), 0);
         Bvh {
             mesh: mesh.clone(),
             nodes,
+            wide,
             order,
         }
     }
@@ -137,44 +178,44 @@ impl Bvh {
         self.closest_feature(p, max).map(|(q, f, d, _)| (q, f, d))
     }
 
-    /// As [`Bvh::closest_within`], with the feature of the triangle the point lies on.
+    /// As [`Bvh::closest_within`], with the feature of the triangle the point lies on. The
+    /// walk is compiled for the widest vectors the processor has (a node's eight box distances
+    /// at once); the same answer on each.
     fn closest_feature(&self, p: Vec3, max: f32) -> Option<(Vec3, u32, f32, Feature)> {
         if self.nodes.is_empty() {
             return None;
         }
-        let mut best = (Vec3::ZERO, u32::MAX, max * max, Feature::Face);
-        let mut stack = NodeStack::root();
-        while let Some(i) = stack.pop() {
-            let node = self.nodes[i as usize];
-            if box_distance2(p, node.min, node.max) >= best.2 {
-                continue;
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx512f")]
+            fn avx512(bvh: &Bvh, p: Vec3, max: f32) -> Option<(Vec3, u32, f32, Feature)> {
+                bvh.closest_in(p, max)
             }
-            if node.count > 0 {
-                for &f in &self.order[node.start as usize..(node.start + node.count) as usize] {
-                    let [a, b, c] = self.mesh.corners(f as usize);
-                    let (q, feature) = closest_feature_on_triangle(p, a, b, c);
-                    let d2 = q.distance_squared(p);
-                    if d2 < best.2 {
-                        best = (q, f, d2, feature);
-                    }
-                }
-            } else {
-                let (l, r) = (i + 1, node.right);
-                let (nl, nr) = (self.nodes[l as usize], self.nodes[r as usize]);
-                let (dl, dr) = (
-                    box_distance2(p, nl.min, nl.max),
-                    box_distance2(p, nr.min, nr.max),
-                );
-                // Nearer child last, so it is searched first.
-                if dl < dr {
-                    stack.push(r);
-                    stack.push(l);
-                } else {
-                    stack.push(l);
-                    stack.push(r);
-                }
+            #[target_feature(enable = "avx2")]
+            fn avx2(bvh: &Bvh, p: Vec3, max: f32) -> Option<(Vec3, u32, f32, Feature)> {
+                bvh.closest_in(p, max)
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the processor has the feature.
+                return unsafe { avx512(self, p, max) };
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: as above.
+                return unsafe { avx2(self, p, max) };
             }
         }
+        self.closest_in(p, max)
+    }
+
+    #[inline(always)]
+    fn closest_in(&self, p: Vec3, max: f32) -> Option<(Vec3, u32, f32, Feature)> {
+        let mut search = Closest {
+            bvh: self,
+            p,
+            best: (Vec3::ZERO, u32::MAX, max * max, Feature::Face),
+        };
+        super::wide::walk(&self.wide, p.to_array(), &mut search);
+        let best = search.best;
         (best.1 != u32::MAX).then(|| (best.0, best.1, best.2.sqrt(), best.3))
     }
 }

@@ -596,8 +596,21 @@ pub fn flatten(piece: &TriMesh) -> Result<Flattened, FlattenError> {
     };
     let frames = local_frames(&mesh);
     let mut uv = lscm(&mesh, &frames, boundary);
-    arap(&mesh, &frames, &mut uv, std::env::var("ARAPN").map(|s| s.parse().unwrap()).unwrap_or(ARAP_ITERATIONS));
-    relax_lengths(&mesh, &mut uv, std::env::var("RELAXN").map(|s| s.parse().unwrap()).unwrap_or(RELAX_ITERATIONS));
+    arap(
+        &mesh,
+        &frames,
+        &mut uv,
+        std::env::var("ARAPN")
+            .map(|s| s.parse().unwrap())
+            .unwrap_or(ARAP_ITERATIONS),
+    );
+    relax_lengths(
+        &mesh,
+        &mut uv,
+        std::env::var("RELAXN")
+            .map(|s| s.parse().unwrap())
+            .unwrap_or(RELAX_ITERATIONS),
+    );
     let uv: Vec<Vec2> = uv.iter().map(|p| p.as_vec2()).collect();
     let dev = edge_deviation(&mesh, &uv);
     Ok(Flattened {

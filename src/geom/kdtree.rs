@@ -36,43 +36,9 @@ struct Block {
     z: [f32; LEAF],
 }
 
-/// Children per node of the tree that is searched: three levels of the binary tree collapsed
-/// into one, so that a node's eight boxes are tested at once and a query walks a third as many
-/// nodes.
-const WIDE: usize = 8;
-
-/// A node of the searched tree: its children's tight boxes by coordinate (empty slots an empty
-/// box, never nearer than any bound) and what each child is.
-#[derive(Clone, Copy)]
-#[repr(C, align(64))]
-struct Wide {
-    min: [[f32; WIDE]; 3],
-    max: [[f32; WIDE]; 3],
-    /// A wide node's index, or `LEAF_BIT | block`.
-    child: [u32; WIDE],
-}
-
-const LEAF_BIT: u32 = 1 << 31;
-
-impl Wide {
-    /// Squared distances from `q` to the eight boxes (0 inside), each summed as
-    /// (x² + y²) + z².
-    #[inline(always)]
-    fn dist2(&self, q: [f32; 3]) -> [f32; WIDE] {
-        let mut d2 = [0.0f32; WIDE];
-        for (a, &qa) in q.iter().enumerate() {
-            for k in 0..WIDE {
-                let d = (self.min[a][k] - qa).max(qa - self.max[a][k]).max(0.0);
-                d2[k] += d * d;
-            }
-        }
-        d2
-    }
-}
-
 pub struct KdTree {
     /// The searched tree (node 0 the root, when there are points) and the box of all points.
-    wide: Vec<Wide>,
+    wide: Vec<super::wide::Wide>,
     root_min: Vec3A,
     root_max: Vec3A,
     /// Each leaf block's first point in tree order (its ids follow).
@@ -153,10 +119,11 @@ impl KdTree {
             block_lo.push(node.lo);
             blocks.push(b);
         }
-        let mut wide = Vec::with_capacity(nodes.len() / 4 + 1);
-        if !nodes.is_empty() {
-            widen(&nodes, 0, &mut wide);
-        }
+        let wide = if nodes.is_empty() {
+            Vec::new()
+        } else {
+            super::wide::widen(&Binary(&nodes), 0)
+        };
         let (root_min, root_max) = nodes
             .first()
             .map_or((Vec3A::ZERO, Vec3A::ZERO), |n| (n.min, n.max));
@@ -274,119 +241,71 @@ impl KdTree {
 
     #[inline(always)]
     fn search_in(&self, q: Vec3A, gather: &mut impl Gather) {
-        let qa = [q.x, q.y, q.z];
-        // Children still to look at with their box distances, the nearest on top: at most
-        // seven a level, of a tree of at most 2³² points (eleven levels).
-        let mut stack = [(0u32, 0.0f32); 96];
-        // The root wide node, its box already found nearer than the bound.
-        stack[0] = (0, 0.0);
-        let mut top = 1;
-        loop {
-            // The next child still nearer than the bound.
-            let c = loop {
-                if top == 0 {
-                    return;
-                }
-                top -= 1;
-                let (c, d) = stack[top];
-                if d < gather.bound() {
-                    break c;
-                }
-            };
-            if c & LEAF_BIT != 0 {
-                let block = (c & !LEAF_BIT) as usize;
-                let b = &self.blocks[block];
-                let mut d2 = [0.0f32; LEAF];
-                for k in 0..LEAF {
-                    let (dx, dy, dz) = (b.x[k] - q.x, b.y[k] - q.y, b.z[k] - q.z);
-                    d2[k] = dx * dx + dy * dy + dz * dz;
-                }
-                let bound = gather.bound();
-                let mut hits = 0u32;
-                for (k, &d) in d2.iter().enumerate() {
-                    hits |= ((d < bound) as u32) << k;
-                }
-                // In order, each against the bound as the ones before have left it.
-                let lo = self.block_lo[block] as usize;
-                while hits != 0 {
-                    let k = hits.trailing_zeros() as usize;
-                    hits &= hits - 1;
-                    if d2[k] < gather.bound() {
-                        gather.offer(self.ids[lo + k], d2[k]);
-                    }
-                }
-                continue;
-            }
-            let node = &self.wide[c as usize];
-            let d2 = node.dist2(qa);
-            let bound = gather.bound();
-            let mut hits = 0u32;
-            for (k, &d) in d2.iter().enumerate() {
-                hits |= ((d < bound) as u32) << k;
-            }
-            // The hits pushed farthest first, so the nearest is looked at next.
-            let base = top;
-            while hits != 0 {
-                let k = hits.trailing_zeros() as usize;
-                hits &= hits - 1;
-                let e = (node.child[k], d2[k]);
-                let mut i = top;
-                while i > base && stack[i - 1].1 < e.1 {
-                    stack[i] = stack[i - 1];
-                    i -= 1;
-                }
-                stack[i] = e;
-                top += 1;
-            }
-        }
+        super::wide::walk(
+            &self.wide,
+            [q.x, q.y, q.z],
+            &mut Leaves {
+                tree: self,
+                q,
+                gather,
+            },
+        );
     }
 }
 
-/// The wide node for binary node `n`: its descendants three levels down (or leaves sooner),
-/// each a leaf block or a wide node of its own; returns the wide node's index.
-fn widen(nodes: &[Node], n: u32, wide: &mut Vec<Wide>) -> u32 {
-    let me = wide.len() as u32;
-    wide.push(Wide {
-        min: [[f32::INFINITY; WIDE]; 3],
-        max: [[f32::NEG_INFINITY; WIDE]; 3],
-        child: [0; WIDE],
-    });
-    // Expand inner nodes breadth-first while the children fit.
-    let mut kids = vec![n];
-    if !nodes[n as usize].leaf {
-        loop {
-            let inner = kids.iter().filter(|&&k| !nodes[k as usize].leaf).count();
-            if inner == 0 || kids.len() + inner > WIDE {
-                break;
+/// The binary tree as built, for `wide::widen`.
+struct Binary<'a>(&'a [Node]);
+
+impl super::wide::Binary for Binary<'_> {
+    fn bounds(&self, n: u32) -> ([f32; 3], [f32; 3]) {
+        let node = &self.0[n as usize];
+        (node.min.into(), node.max.into())
+    }
+    fn children(&self, n: u32) -> Option<(u32, u32)> {
+        let node = &self.0[n as usize];
+        (!node.leaf).then_some((node.lo, node.hi))
+    }
+    fn leaf_id(&self, n: u32) -> u32 {
+        self.0[n as usize].block
+    }
+}
+
+/// A search's view of the leaves: each block's sixteen distances at once, the points nearer
+/// than the bound offered in order.
+struct Leaves<'a, G> {
+    tree: &'a KdTree,
+    q: Vec3A,
+    gather: &'a mut G,
+}
+
+impl<G: Gather> super::wide::Visit for Leaves<'_, G> {
+    #[inline(always)]
+    fn bound(&self) -> f32 {
+        self.gather.bound()
+    }
+    #[inline(always)]
+    fn leaf(&mut self, block: u32) {
+        let (b, q) = (&self.tree.blocks[block as usize], self.q);
+        let mut d2 = [0.0f32; LEAF];
+        for k in 0..LEAF {
+            let (dx, dy, dz) = (b.x[k] - q.x, b.y[k] - q.y, b.z[k] - q.z);
+            d2[k] = dx * dx + dy * dy + dz * dz;
+        }
+        let bound = self.gather.bound();
+        let mut hits = 0u32;
+        for (k, &d) in d2.iter().enumerate() {
+            hits |= ((d < bound) as u32) << k;
+        }
+        // In order, each against the bound as the ones before have left it.
+        let lo = self.tree.block_lo[block as usize] as usize;
+        while hits != 0 {
+            let k = hits.trailing_zeros() as usize;
+            hits &= hits - 1;
+            if d2[k] < self.gather.bound() {
+                self.gather.offer(self.tree.ids[lo + k], d2[k]);
             }
-            kids = kids
-                .iter()
-                .flat_map(|&k| {
-                    let node = &nodes[k as usize];
-                    if node.leaf {
-                        vec![k]
-                    } else {
-                        vec![node.lo, node.hi]
-                    }
-                })
-                .collect();
         }
     }
-    for (slot, &k) in kids.iter().enumerate() {
-        let node = &nodes[k as usize];
-        let child = if node.leaf {
-            LEAF_BIT | node.block
-        } else {
-            widen(nodes, k, wide)
-        };
-        let w = &mut wide[me as usize];
-        for a in 0..3 {
-            w.min[a][slot] = node.min[a];
-            w.max[a][slot] = node.max[a];
-        }
-        w.child[slot] = child;
-    }
-    me
 }
 
 /// Builds the subtree over `order` (whose first point is `start` in tree order); returns its

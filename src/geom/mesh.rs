@@ -197,7 +197,11 @@ impl TriMesh {
                 }
             }
         }
-        let n = half.iter().map(|&(a, b)| a.max(b) as usize + 1).max().unwrap_or(0);
+        let n = half
+            .iter()
+            .map(|&(a, b)| a.max(b) as usize + 1)
+            .max()
+            .unwrap_or(0);
         let mut at = vec![0u32; n + 1];
         for &(a, b) in &half {
             at[a.min(b) as usize + 1] += 1;

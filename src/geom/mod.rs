@@ -19,6 +19,7 @@ pub mod slice;
 pub mod smooth;
 pub mod sparse;
 pub mod validate;
+pub mod wide;
 
 pub use mesh::{Aabb, FaceGroup, TriMesh};
 pub use validate::{ValidMesh, ValidationError, ValidationReport, validate};
