@@ -436,6 +436,9 @@ mod tests {
                 .fold(f32::INFINITY, f32::min);
             let got = bvh.closest(q).unwrap().2;
             assert!((got - brute).abs() < 1e-6, "{got} vs {brute}");
+            // The walk as compiled for the baseline processor: the same answer.
+            let plain = bvh.closest_in(q, f32::INFINITY).unwrap();
+            assert_eq!(plain.2, got);
         }
         // Beside the wall at mid-height: the distance to a 64-gon of radius 0.1 along a face
         // normal is the gap to its apothem.
