@@ -66,10 +66,11 @@ impl Gather for (u32, f32) {
     }
 }
 
-/// The `k` nearest so far, ascending; `bound` the k-th distance once there are `k`.
+/// The `k` nearest so far, ascending, in the first `len` slots of a buffer of `k`; `bound` the
+/// k-th distance once there are `k`.
 struct Nearest<'a> {
-    k: usize,
-    out: &'a mut Vec<(u32, f32)>,
+    len: usize,
+    buf: &'a mut [(u32, f32)],
     bound: f32,
 }
 
@@ -78,20 +79,22 @@ impl Gather for Nearest<'_> {
         self.bound
     }
     fn offer(&mut self, id: u32, d2: f32) {
-        // Insertion into the short sorted list, shifting the farther ones up.
-        let out = &mut *self.out;
-        if out.len() == self.k {
-            out.pop();
-        }
-        let mut i = out.len();
-        out.push((id, d2));
-        while i > 0 && out[i - 1].1 > d2 {
-            out[i] = out[i - 1];
+        // Insertion into the short sorted list, shifting the farther ones up (a full list
+        // drops its farthest, which this one is nearer than).
+        let k = self.buf.len();
+        let mut i = if self.len == k {
+            k - 1
+        } else {
+            self.len += 1;
+            self.len - 1
+        };
+        while i > 0 && self.buf[i - 1].1 > d2 {
+            self.buf[i] = self.buf[i - 1];
             i -= 1;
         }
-        out[i] = (id, d2);
-        if out.len() == self.k {
-            self.bound = out[self.k - 1].1;
+        self.buf[i] = (id, d2);
+        if self.len == k {
+            self.bound = self.buf[k - 1].1;
         }
     }
 }
@@ -191,12 +194,23 @@ impl KdTree {
         if self.wide.is_empty() || k == 0 || self.root_dist2(q) >= bound2 {
             return;
         }
+        // A few on the stack (ICP asks for eight), more on the heap.
+        let mut small = [(0u32, 0.0f32); 16];
+        let mut large = Vec::new();
+        let buf = if k <= small.len() {
+            &mut small[..k]
+        } else {
+            large.resize(k, (0, 0.0));
+            &mut large[..]
+        };
         let mut gather = Nearest {
-            k,
-            out,
+            len: 0,
+            buf,
             bound: bound2,
         };
         self.search(q, &mut gather);
+        let len = gather.len;
+        out.extend_from_slice(&gather.buf[..len]);
     }
 
     /// Squared distance from `q` to the box of all points.
