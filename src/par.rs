@@ -73,6 +73,51 @@ pub fn map_chunks_mut<T: Send, R: Send>(
     })
 }
 
+/// `f` over each of `items`, few and unequal (a garment's patches), on up to [`threads`]
+/// threads: dealt out costliest first, each to the thread with the least cost so far, so one
+/// large item does not wait behind others; the results in the items' order.
+pub fn map_by_cost<T: Sync, R: Send>(
+    items: &[T],
+    cost: impl Fn(&T) -> f64,
+    f: impl Fn(&T) -> R + Sync,
+) -> Vec<R> {
+    let n = threads().min(items.len());
+    if n <= 1 {
+        return items.iter().map(f).collect();
+    }
+    let mut by_cost: Vec<(usize, f64)> = items.iter().map(&cost).enumerate().collect();
+    by_cost.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    let mut bins: Vec<(f64, Vec<usize>)> = vec![(0.0, Vec::new()); n];
+    for (i, c) in by_cost {
+        let bin = bins
+            .iter_mut()
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .expect("a bin");
+        bin.0 += c;
+        bin.1.push(i);
+    }
+    let f = &f;
+    let run = move |bin: &[usize]| -> Vec<(usize, R)> {
+        bin.iter().map(|&i| (i, f(&items[i]))).collect()
+    };
+    let done: Vec<(usize, R)> = std::thread::scope(|s| {
+        let handles: Vec<_> = bins[1..].iter().map(|b| s.spawn(|| run(&b.1))).collect();
+        let mut out = run(&bins[0].1);
+        for h in handles {
+            out.extend(h.join().expect("a worker thread panicked"));
+        }
+        out
+    });
+    let mut slots: Vec<Option<R>> = (0..items.len()).map(|_| None).collect();
+    for (i, r) in done {
+        slots[i] = Some(r);
+    }
+    slots
+        .into_iter()
+        .map(|r| r.expect("every item mapped"))
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
@@ -81,5 +126,14 @@ mod tests {
         let out = super::map_chunks(&v, |c| c.iter().map(|x| x * 2).collect());
         assert_eq!(out, v.iter().map(|x| x * 2).collect::<Vec<_>>());
         assert!(super::map_chunks(&v[..0], |c| c.to_vec()).is_empty());
+    }
+
+    /// Unequal items dealt out by cost come back in their own order, the same as serially.
+    #[test]
+    fn items_by_cost_come_back_in_order() {
+        let v: Vec<u64> = vec![900, 5, 300, 300, 1, 2000, 7];
+        let out = super::map_by_cost(&v, |&x| x as f64, |&x| x * 3 + 1);
+        assert_eq!(out, v.iter().map(|x| x * 3 + 1).collect::<Vec<_>>());
+        assert!(super::map_by_cost(&v[..0], |&x| x as f64, |&x| x).is_empty());
     }
 }

@@ -606,16 +606,19 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
     }
     let cut_ms = ms(t1);
     let t3 = std::time::Instant::now();
-    let mut patches: Vec<Patch> = patches
-        .into_iter()
-        .map(|(name, mesh)| {
-            if flatten {
-                flatten_patch(name, &mesh)
-            } else {
-                unflattened(name, mesh)
-            }
-        })
-        .collect();
+    // Patches are flattened independently: shared among the cores, largest first.
+    let mut patches: Vec<Patch> = if flatten {
+        crate::par::map_by_cost(
+            &patches,
+            |(_, mesh)| mesh.triangles.len() as f64,
+            |(name, mesh)| flatten_patch(name, mesh),
+        )
+    } else {
+        patches
+            .into_iter()
+            .map(|(name, mesh)| unflattened(name, mesh))
+            .collect()
+    };
     let flatten_ms = ms(t3);
     let t2 = std::time::Instant::now();
     let mut seams = find_seams(&mut patches);
@@ -1154,16 +1157,19 @@ fn decompose_trousers(
     }
     let cut_ms = ms(t1);
     let t3 = std::time::Instant::now();
-    let mut patches: Vec<Patch> = patches
-        .into_iter()
-        .map(|(name, mesh)| {
-            if flatten {
-                flatten_patch(name, &mesh)
-            } else {
-                unflattened(name, mesh)
-            }
-        })
-        .collect();
+    // Patches are flattened independently: shared among the cores, largest first.
+    let mut patches: Vec<Patch> = if flatten {
+        crate::par::map_by_cost(
+            &patches,
+            |(_, mesh)| mesh.triangles.len() as f64,
+            |(name, mesh)| flatten_patch(name, mesh),
+        )
+    } else {
+        patches
+            .into_iter()
+            .map(|(name, mesh)| unflattened(name, mesh))
+            .collect()
+    };
     let flatten_ms = ms(t3);
     let t2 = std::time::Instant::now();
     let seams = find_seams(&mut patches);
