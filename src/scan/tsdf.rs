@@ -120,10 +120,10 @@ impl Tsdf {
         let to_world = camera_to_world.as_mat4();
         let block_size = p.voxel * BLOCK as f32;
         // The blocks within the band around every measured point (neighbouring pixels mostly
-        // fall in the same blocks: the last key is remembered).
+        // fall in the same blocks: the last range of keys is remembered).
         let mut touched: Vec<u32> = Vec::new();
         let mut seen = vec![false; self.blocks.len()];
-        let mut last = IVec3::MAX;
+        let mut last = (IVec3::MAX, IVec3::MAX);
         let (fx, fy, cx, cy) = (k.fx as f32, k.fy as f32, k.cx as f32, k.cy as f32);
         for v in 0..h {
             for u in 0..w {
@@ -135,10 +135,10 @@ impl Tsdf {
                 let q = to_world.transform_point3(c);
                 let lo = ((q - p.trunc) / block_size).floor().as_ivec3();
                 let hi = ((q + p.trunc) / block_size).floor().as_ivec3();
-                if lo == hi && lo == last {
+                if (lo, hi) == last {
                     continue;
                 }
-                last = if lo == hi { lo } else { IVec3::MAX };
+                last = (lo, hi);
                 for bz in lo.z..=hi.z {
                     for by in lo.y..=hi.y {
                         for bx in lo.x..=hi.x {
@@ -171,44 +171,16 @@ impl Tsdf {
         let to_camera = camera_to_world.inverse().as_mat4();
         // One step along x in the camera's frame: rows of voxels are walked by adding it.
         let step_x = to_camera.x_axis * p.voxel;
-        let update = |key: IVec3, b: &mut Block| {
-            let base = key * BLOCK;
-            let mut n = 0;
-            for lz in 0..BLOCK {
-                for ly in 0..BLOCK {
-                    let g = (base + IVec3::new(0, ly, lz)).as_vec3() * p.voxel;
-                    let mut c = to_camera * g.extend(1.0);
-                    for _ in 0..BLOCK {
-                        let here = c;
-                        c += step_x;
-                        let zc = here.z;
-                        let cell = n;
-                        n += 1;
-                        if zc <= 0.0 {
-                            continue;
-                        }
-                        // The nearest pixel (rounding half up; negatives are off the image).
-                        let uf = fx * here.x / zc + cx + 0.5;
-                        let vf = fy * here.y / zc + cy + 0.5;
-                        if uf < 0.0 || vf < 0.0 || uf >= w as f32 || vf >= h as f32 {
-                            continue;
-                        }
-                        let d = depth.metres[vf as usize * w + uf as usize];
-                        if d <= 0.0 || d > p.depth_trunc || !d.is_finite() {
-                            continue;
-                        }
-                        let sdf = d - zc;
-                        if sdf < -p.trunc {
-                            continue;
-                        }
-                        let t = (sdf / p.trunc).min(1.0);
-                        let wt = b.weight[cell];
-                        b.tsdf[cell] = (b.tsdf[cell] * wt + t) / (wt + 1.0);
-                        b.weight[cell] = (wt + 1.0).min(p.max_weight);
-                    }
-                }
-            }
+        let view = View {
+            to_camera,
+            step_x,
+            depth: &depth.metres,
+            w,
+            h,
+            k: (fx, fy, cx, cy),
+            p,
         };
+        let update = |key: IVec3, b: &mut Block| view.update(key, b);
         let threads = crate::par::threads().min(touched.len() / 64).max(1);
         let keys = &self.keys;
         let per = touched.len().div_ceil(threads).max(1);
@@ -381,6 +353,182 @@ pub fn clean(mesh: &TriMesh, max_hole_edges: usize) -> TriMesh {
     m
 }
 
+/// What updating a block from one frame needs.
+struct View<'a> {
+    to_camera: glam::Mat4,
+    /// One voxel along x in the camera's frame.
+    step_x: glam::Vec4,
+    depth: &'a [f32],
+    w: usize,
+    h: usize,
+    k: (f32, f32, f32, f32),
+    p: TsdfParams,
+}
+
+impl View<'_> {
+    /// Every voxel of the block that sees a measurement within the band takes it into its
+    /// running average; with AVX2, a row of eight voxels as one vector (their depths gathered),
+    /// the same operations in the same order as voxel by voxel, so the same bits.
+    fn update(&self, key: IVec3, b: &mut Block) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has the feature.
+            return unsafe { self.update_avx2(key, b) };
+        }
+        self.update_in(key, b)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn update_avx2(&self, key: IVec3, b: &mut Block) {
+        use std::arch::x86_64::*;
+        const R: usize = BLOCK as usize;
+        let (fx, fy, cx, cy) = self.k;
+        let p = self.p;
+        assert!(self.depth.len() == self.w * self.h && self.depth.len() < i32::MAX as usize);
+        let splat = _mm256_set1_ps;
+        let (vfx, vfy, vcx, vcy, half) = (splat(fx), splat(fy), splat(cx), splat(cy), splat(0.5));
+        let (wf, hf, zero, one) = (
+            splat(self.w as f32),
+            splat(self.h as f32),
+            _mm256_setzero_ps(),
+            splat(1.0),
+        );
+        let (trunc, neg_trunc, depth_trunc, max_weight, inf) = (
+            splat(p.trunc),
+            splat(-p.trunc),
+            splat(p.depth_trunc),
+            splat(p.max_weight),
+            splat(f32::INFINITY),
+        );
+        let wi = _mm256_set1_epi32(self.w as i32);
+        let base = key * BLOCK;
+        for lz in 0..BLOCK {
+            for ly in 0..BLOCK {
+                let g = (base + IVec3::new(0, ly, lz)).as_vec3() * p.voxel;
+                let mut c = self.to_camera * g.extend(1.0);
+                let (mut xs, mut ys, mut zs) = ([0.0f32; R], [0.0f32; R], [0.0f32; R]);
+                for k in 0..R {
+                    (xs[k], ys[k], zs[k]) = (c.x, c.y, c.z);
+                    c += self.step_x;
+                }
+                let row = ((lz * BLOCK + ly) * BLOCK) as usize;
+                let ts: &mut [f32; R] = (&mut b.tsdf[row..row + R]).try_into().expect("a row");
+                let ws: &mut [f32; R] = (&mut b.weight[row..row + R]).try_into().expect("a row");
+                // SAFETY (loads and stores): eight floats from arrays of eight.
+                let (x, y, z) = unsafe {
+                    (
+                        _mm256_loadu_ps(xs.as_ptr()),
+                        _mm256_loadu_ps(ys.as_ptr()),
+                        _mm256_loadu_ps(zs.as_ptr()),
+                    )
+                };
+                let uf = _mm256_add_ps(
+                    _mm256_add_ps(_mm256_div_ps(_mm256_mul_ps(vfx, x), z), vcx),
+                    half,
+                );
+                let vf = _mm256_add_ps(
+                    _mm256_add_ps(_mm256_div_ps(_mm256_mul_ps(vfy, y), z), vcy),
+                    half,
+                );
+                let seen = _mm256_and_ps(
+                    _mm256_and_ps(
+                        _mm256_cmp_ps::<_CMP_GT_OQ>(z, zero),
+                        _mm256_and_ps(
+                            _mm256_cmp_ps::<_CMP_GE_OQ>(uf, zero),
+                            _mm256_cmp_ps::<_CMP_GE_OQ>(vf, zero),
+                        ),
+                    ),
+                    _mm256_and_ps(
+                        _mm256_cmp_ps::<_CMP_LT_OQ>(uf, wf),
+                        _mm256_cmp_ps::<_CMP_LT_OQ>(vf, hf),
+                    ),
+                );
+                let at = _mm256_add_epi32(
+                    _mm256_mullo_epi32(_mm256_cvttps_epi32(vf), wi),
+                    _mm256_cvttps_epi32(uf),
+                );
+                let at = _mm256_and_si256(at, _mm256_castps_si256(seen));
+                // SAFETY: only seen lanes are read, and a seen voxel's pixel lies in the image
+                // (0 ≤ u < w, 0 ≤ v < h: at < w·h, the slice's length, asserted above).
+                let d =
+                    unsafe { _mm256_mask_i32gather_ps::<4>(zero, self.depth.as_ptr(), at, seen) };
+                let sdf = _mm256_sub_ps(d, z);
+                let ok = _mm256_and_ps(
+                    _mm256_and_ps(seen, _mm256_cmp_ps::<_CMP_GT_OQ>(d, zero)),
+                    _mm256_and_ps(
+                        _mm256_and_ps(
+                            _mm256_cmp_ps::<_CMP_LE_OQ>(d, depth_trunc),
+                            _mm256_cmp_ps::<_CMP_LT_OQ>(d, inf),
+                        ),
+                        _mm256_cmp_ps::<_CMP_GE_OQ>(sdf, neg_trunc),
+                    ),
+                );
+                // f32::min: a NaN first operand gives the second, as minps does.
+                let t = _mm256_min_ps(_mm256_div_ps(sdf, trunc), one);
+                let (tv, wt) =
+                    unsafe { (_mm256_loadu_ps(ts.as_ptr()), _mm256_loadu_ps(ws.as_ptr())) };
+                let w1 = _mm256_add_ps(wt, one);
+                let nt = _mm256_div_ps(_mm256_add_ps(_mm256_mul_ps(tv, wt), t), w1);
+                let nw = _mm256_min_ps(w1, max_weight);
+                unsafe {
+                    _mm256_storeu_ps(ts.as_mut_ptr(), _mm256_blendv_ps(tv, nt, ok));
+                    _mm256_storeu_ps(ws.as_mut_ptr(), _mm256_blendv_ps(wt, nw, ok));
+                }
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn update_in(&self, key: IVec3, b: &mut Block) {
+        const R: usize = BLOCK as usize;
+        let (fx, fy, cx, cy) = self.k;
+        let p = self.p;
+        let (wf, hf) = (self.w as f32, self.h as f32);
+        assert!(self.depth.len() == self.w * self.h && self.depth.len() < i32::MAX as usize);
+        let base = key * BLOCK;
+        for lz in 0..BLOCK {
+            for ly in 0..BLOCK {
+                let g = (base + IVec3::new(0, ly, lz)).as_vec3() * p.voxel;
+                // The row's voxels in the camera's frame, one step along x after another.
+                let mut c = self.to_camera * g.extend(1.0);
+                let (mut xs, mut ys, mut zs) = ([0.0f32; R], [0.0f32; R], [0.0f32; R]);
+                for k in 0..R {
+                    (xs[k], ys[k], zs[k]) = (c.x, c.y, c.z);
+                    c += self.step_x;
+                }
+                let row = ((lz * BLOCK + ly) * BLOCK) as usize;
+                let ts: &mut [f32; R] = (&mut b.tsdf[row..row + R]).try_into().expect("a row");
+                let ws: &mut [f32; R] = (&mut b.weight[row..row + R]).try_into().expect("a row");
+                for k in 0..R {
+                    let zc = zs[k];
+                    // The nearest pixel (rounding half up; negatives are off the image).
+                    let uf = fx * xs[k] / zc + cx + 0.5;
+                    let vf = fy * ys[k] / zc + cy + 0.5;
+                    let seen = zc > 0.0 && uf >= 0.0 && vf >= 0.0 && uf < wf && vf < hf;
+                    let at = if seen {
+                        (vf as i32 * self.w as i32 + uf as i32) as usize
+                    } else {
+                        0
+                    };
+                    // SAFETY: a seen voxel's pixel lies in the image (0 ≤ u < w, 0 ≤ v < h,
+                    // so at < w·h, the slice's length, asserted above), and 0 is in it too.
+                    let d = unsafe { *self.depth.get_unchecked(at) };
+                    let sdf = d - zc;
+                    let ok =
+                        seen && d > 0.0 && d <= p.depth_trunc && d.is_finite() && sdf >= -p.trunc;
+                    let t = (sdf / p.trunc).min(1.0);
+                    let wt = ws[k];
+                    let nt = (ts[k] * wt + t) / (wt + 1.0);
+                    let nw = (wt + 1.0).min(p.max_weight);
+                    ts[k] = if ok { nt } else { ts[k] };
+                    ws[k] = if ok { nw } else { wt };
+                }
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -406,5 +554,81 @@ mod tests {
         }
         assert_eq!(loops, vec![vec![2, 3, 4], vec![0, 1, 2, 5, 6]]);
         assert_eq!(simple_loops(&[7, 8, 9]), vec![vec![7, 8, 9]]);
+    }
+
+    /// The vector update gives the voxel-by-voxel bits: a tilted, noisy plane with holes, NaNs
+    /// and depths past the limit, seen from a turned camera, fused over five updates of blocks
+    /// in front of, across and behind it.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_vector_update_gives_the_scalar_bits() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 here: only the scalar update runs");
+            return;
+        }
+        let (w, h) = (64usize, 48usize);
+        let mut s = 5u64;
+        let mut rnd = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let depth: Vec<f32> = (0..w * h)
+            .map(|i| match i % 37 {
+                0 => 0.0,
+                1 => f32::NAN,
+                2 => 9.0,
+                _ => 0.2 + 0.001 * (i % w) as f32 + 0.002 * rnd(),
+            })
+            .collect();
+        let to_camera = glam::Mat4::from_rotation_y(0.1);
+        let p = TsdfParams::default();
+        let view = View {
+            to_camera,
+            step_x: to_camera.x_axis * p.voxel,
+            depth: &depth,
+            w,
+            h,
+            k: (50.0, 50.0, 32.0, 24.0),
+            p,
+        };
+        let mut checked = 0;
+        for key in [
+            IVec3::new(-1, -1, 4),
+            IVec3::new(0, 0, 5),
+            IVec3::new(-2, 0, 5),
+            IVec3::new(0, -1, 6),
+        ] {
+            let (mut a, mut b) = (
+                Block {
+                    tsdf: [0.0; B3],
+                    weight: [0.0; B3],
+                },
+                Block {
+                    tsdf: [0.0; B3],
+                    weight: [0.0; B3],
+                },
+            );
+            for _ in 0..5 {
+                view.update_in(key, &mut a);
+                // SAFETY: the processor has AVX2 (checked above).
+                unsafe { view.update_avx2(key, &mut b) };
+            }
+            for c in 0..B3 {
+                assert_eq!(
+                    a.tsdf[c].to_bits(),
+                    b.tsdf[c].to_bits(),
+                    "block {key} voxel {c}"
+                );
+                assert_eq!(
+                    a.weight[c].to_bits(),
+                    b.weight[c].to_bits(),
+                    "block {key} voxel {c}"
+                );
+            }
+            checked += a.weight.iter().filter(|&&w| w > 0.0).count();
+        }
+        assert!(checked > 200, "only {checked} voxels updated");
     }
 }
