@@ -61,6 +61,13 @@ pub fn fill(l: &mut Csr, positions: &[Vec3], triangles: &[[u32; 3]], weights: We
         }
         return;
     }
+    // Each row's diagonal entry, found once; each edge's two entries found once a triangle
+    // (not once per value added).
+    let slot = |l: &Csr, r: u32, c: u32| -> usize {
+        let (a, b) = (l.start[r as usize], l.start[r as usize + 1]);
+        a + l.col[a..b].binary_search(&c).expect("in the pattern")
+    };
+    let diag: Vec<usize> = (0..l.start.len() as u32 - 1).map(|r| slot(l, r, r)).collect();
     for t in triangles {
         let p = t.map(|v| positions[v as usize].as_dvec3());
         for k in 0..3 {
@@ -73,10 +80,11 @@ pub fn fill(l: &mut Csr, positions: &[Vec3], triangles: &[[u32; 3]], weights: We
             }
             let w = 0.5 * e1.dot(e2) / cross;
             let (i, j) = (t[(k + 1) % 3], t[(k + 2) % 3]);
-            l.add(i, j, w);
-            l.add(j, i, w);
-            l.add(i, i, -w);
-            l.add(j, j, -w);
+            let (ij, ji) = (slot(l, i, j), slot(l, j, i));
+            l.val[ij] += w;
+            l.val[ji] += w;
+            l.val[diag[i as usize]] -= w;
+            l.val[diag[j as usize]] -= w;
         }
     }
 }
