@@ -606,19 +606,7 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
     }
     let cut_ms = ms(t1);
     let t3 = std::time::Instant::now();
-    // Patches are flattened independently: shared among the cores, largest first.
-    let mut patches: Vec<Patch> = if flatten {
-        crate::par::map_by_cost(
-            &patches,
-            |(_, mesh)| mesh.triangles.len() as f64,
-            |(name, mesh)| flatten_patch(name, mesh),
-        )
-    } else {
-        patches
-            .into_iter()
-            .map(|(name, mesh)| unflattened(name, mesh))
-            .collect()
-    };
+    let mut patches = unroll(patches, flatten);
     let flatten_ms = ms(t3);
     let t2 = std::time::Instant::now();
     let mut seams = find_seams(&mut patches);
@@ -962,6 +950,23 @@ fn unflattened(name: &'static str, mesh: TriMesh) -> Patch {
     }
 }
 
+/// The cut patches as `Patch`es, flattened when asked: independently, so shared among the
+/// cores, largest first.
+fn unroll(patches: Vec<(&'static str, TriMesh)>, flatten: bool) -> Vec<Patch> {
+    if flatten {
+        crate::par::map_by_cost(
+            &patches,
+            |(_, mesh)| mesh.triangles.len() as f64,
+            |(name, mesh)| flatten_patch(name, mesh),
+        )
+    } else {
+        patches
+            .into_iter()
+            .map(|(name, mesh)| unflattened(name, mesh))
+            .collect()
+    }
+}
+
 /// Flattens each piece of a patch, stands it upright (the garment's up along +v) and lays the
 /// pieces side by side; the patch's texture chart is that layout scaled into the unit square.
 fn flatten_patch(name: &'static str, mesh: &TriMesh) -> Patch {
@@ -1157,19 +1162,7 @@ fn decompose_trousers(
     }
     let cut_ms = ms(t1);
     let t3 = std::time::Instant::now();
-    // Patches are flattened independently: shared among the cores, largest first.
-    let mut patches: Vec<Patch> = if flatten {
-        crate::par::map_by_cost(
-            &patches,
-            |(_, mesh)| mesh.triangles.len() as f64,
-            |(name, mesh)| flatten_patch(name, mesh),
-        )
-    } else {
-        patches
-            .into_iter()
-            .map(|(name, mesh)| unflattened(name, mesh))
-            .collect()
-    };
+    let mut patches = unroll(patches, flatten);
     let flatten_ms = ms(t3);
     let t2 = std::time::Instant::now();
     let seams = find_seams(&mut patches);

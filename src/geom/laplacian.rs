@@ -67,7 +67,9 @@ pub fn fill(l: &mut Csr, positions: &[Vec3], triangles: &[[u32; 3]], weights: We
         let (a, b) = (l.start[r as usize], l.start[r as usize + 1]);
         a + l.col[a..b].binary_search(&c).expect("in the pattern")
     };
-    let diag: Vec<usize> = (0..l.start.len() as u32 - 1).map(|r| slot(l, r, r)).collect();
+    let diag: Vec<usize> = (0..l.start.len() as u32 - 1)
+        .map(|r| slot(l, r, r))
+        .collect();
     for t in triangles {
         let p = t.map(|v| positions[v as usize].as_dvec3());
         for k in 0..3 {

@@ -16,6 +16,8 @@ use std::hash::{BuildHasherDefault, Hasher};
 /// Voxels along a block's side.
 pub const BLOCK: i32 = 8;
 const B3: usize = (BLOCK * BLOCK * BLOCK) as usize;
+/// Voxels in a block's row.
+const ROW: usize = BLOCK as usize;
 
 #[derive(Clone, Copy, Debug)]
 pub struct TsdfParams {
@@ -378,11 +380,40 @@ impl View<'_> {
         self.update_in(key, b)
     }
 
+    /// Row (ly, lz) of the block at voxel `base`: its voxels in the camera's frame, one step
+    /// along x after another (x, y, z), and its running averages and weights.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn row<'b>(
+        &self,
+        base: IVec3,
+        ly: i32,
+        lz: i32,
+        b: &'b mut Block,
+    ) -> (
+        [f32; ROW],
+        [f32; ROW],
+        [f32; ROW],
+        &'b mut [f32; ROW],
+        &'b mut [f32; ROW],
+    ) {
+        let g = (base + IVec3::new(0, ly, lz)).as_vec3() * self.p.voxel;
+        let mut c = self.to_camera * g.extend(1.0);
+        let (mut xs, mut ys, mut zs) = ([0.0f32; ROW], [0.0f32; ROW], [0.0f32; ROW]);
+        for k in 0..ROW {
+            (xs[k], ys[k], zs[k]) = (c.x, c.y, c.z);
+            c += self.step_x;
+        }
+        let row = ((lz * BLOCK + ly) * BLOCK) as usize;
+        let ts = (&mut b.tsdf[row..row + ROW]).try_into().expect("a row");
+        let ws = (&mut b.weight[row..row + ROW]).try_into().expect("a row");
+        (xs, ys, zs, ts, ws)
+    }
+
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn update_avx2(&self, key: IVec3, b: &mut Block) {
         use std::arch::x86_64::*;
-        const R: usize = BLOCK as usize;
         let (fx, fy, cx, cy) = self.k;
         let p = self.p;
         assert!(self.depth.len() == self.w * self.h && self.depth.len() < i32::MAX as usize);
@@ -405,16 +436,7 @@ impl View<'_> {
         let base = key * BLOCK;
         for lz in 0..BLOCK {
             for ly in 0..BLOCK {
-                let g = (base + IVec3::new(0, ly, lz)).as_vec3() * p.voxel;
-                let mut c = self.to_camera * g.extend(1.0);
-                let (mut xs, mut ys, mut zs) = ([0.0f32; R], [0.0f32; R], [0.0f32; R]);
-                for k in 0..R {
-                    (xs[k], ys[k], zs[k]) = (c.x, c.y, c.z);
-                    c += self.step_x;
-                }
-                let row = ((lz * BLOCK + ly) * BLOCK) as usize;
-                let ts: &mut [f32; R] = (&mut b.tsdf[row..row + R]).try_into().expect("a row");
-                let ws: &mut [f32; R] = (&mut b.weight[row..row + R]).try_into().expect("a row");
+                let (xs, ys, zs, ts, ws) = self.row(base, ly, lz, b);
                 // SAFETY (loads and stores): eight floats from arrays of eight.
                 let (x, y, z) = unsafe {
                     (
@@ -481,7 +503,6 @@ impl View<'_> {
 
     #[inline(always)]
     fn update_in(&self, key: IVec3, b: &mut Block) {
-        const R: usize = BLOCK as usize;
         let (fx, fy, cx, cy) = self.k;
         let p = self.p;
         let (wf, hf) = (self.w as f32, self.h as f32);
@@ -489,18 +510,8 @@ impl View<'_> {
         let base = key * BLOCK;
         for lz in 0..BLOCK {
             for ly in 0..BLOCK {
-                let g = (base + IVec3::new(0, ly, lz)).as_vec3() * p.voxel;
-                // The row's voxels in the camera's frame, one step along x after another.
-                let mut c = self.to_camera * g.extend(1.0);
-                let (mut xs, mut ys, mut zs) = ([0.0f32; R], [0.0f32; R], [0.0f32; R]);
-                for k in 0..R {
-                    (xs[k], ys[k], zs[k]) = (c.x, c.y, c.z);
-                    c += self.step_x;
-                }
-                let row = ((lz * BLOCK + ly) * BLOCK) as usize;
-                let ts: &mut [f32; R] = (&mut b.tsdf[row..row + R]).try_into().expect("a row");
-                let ws: &mut [f32; R] = (&mut b.weight[row..row + R]).try_into().expect("a row");
-                for k in 0..R {
+                let (xs, ys, zs, ts, ws) = self.row(base, ly, lz, b);
+                for k in 0..ROW {
                     let zc = zs[k];
                     // The nearest pixel (rounding half up; negatives are off the image).
                     let uf = fx * xs[k] / zc + cx + 0.5;
