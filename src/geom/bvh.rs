@@ -286,10 +286,10 @@ impl SignedBvh {
             .map(|f| mesh.face_normal(f))
             .collect();
         let mut vertex = vec![Vec3::ZERO; mesh.positions.len()];
-        // Every (edge, triangle side) sorted by edge, so each edge's sides sit together: cheaper
-        // than a hash map for the ~3 sides a triangle brings.
-        let mut sides: Vec<(super::mesh::EdgeKey, u32)> =
-            Vec::with_capacity(mesh.triangles.len() * 3);
+        // Every triangle side bucketed by its edge's lower vertex, in side order, so each
+        // edge's sides are found within a short bucket (no map, no sort).
+        let nv = mesh.positions.len();
+        let mut at = vec![0u32; nv + 1];
         for (f, t) in mesh.triangles.iter().enumerate() {
             let p = t.map(|v| mesh.positions[v as usize]);
             for k in 0..3 {
@@ -298,18 +298,45 @@ impl SignedBvh {
                 if angle.is_finite() {
                     vertex[t[k] as usize] += faces[f] * angle;
                 }
-                sides.push((
-                    super::mesh::edge_key(t[k], t[(k + 1) % 3]),
-                    (3 * f + k) as u32,
-                ));
+                at[t[k].min(t[(k + 1) % 3]) as usize + 1] += 1;
             }
         }
-        sides.sort_unstable();
+        for v in 0..nv {
+            at[v + 1] += at[v];
+        }
+        let mut fill = at.clone();
+        let mut bucket = vec![(0u32, 0u32); mesh.triangles.len() * 3];
+        for (f, t) in mesh.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let slot = &mut fill[a.min(b) as usize];
+                bucket[*slot as usize] = (a.max(b), (3 * f + k) as u32);
+                *slot += 1;
+            }
+        }
         let mut edge = vec![[Vec3::ZERO; 3]; mesh.triangles.len()];
-        for run in sides.chunk_by(|a, b| a.0 == b.0) {
-            let n: Vec3 = run.iter().map(|&(_, s)| faces[s as usize / 3]).sum();
-            for &(_, s) in run {
-                edge[s as usize / 3][s as usize % 3] = n;
+        let mut done: Vec<bool> = Vec::new();
+        for v in 0..nv {
+            let run = &bucket[at[v] as usize..at[v + 1] as usize];
+            done.clear();
+            done.resize(run.len(), false);
+            for i in 0..run.len() {
+                if done[i] {
+                    continue;
+                }
+                // The edge's sides, summed in side order.
+                let hi = run[i].0;
+                let n: Vec3 = run[i..]
+                    .iter()
+                    .filter(|e| e.0 == hi)
+                    .map(|&(_, s)| faces[s as usize / 3])
+                    .sum();
+                for (j, &(h, s)) in run.iter().enumerate().skip(i) {
+                    if h == hi {
+                        done[j] = true;
+                        edge[s as usize / 3][s as usize % 3] = n;
+                    }
+                }
             }
         }
         SignedBvh {

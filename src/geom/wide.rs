@@ -65,21 +65,33 @@ fn widen_node(tree: &(impl Binary + ?Sized), n: u32, wide: &mut Vec<Wide>) -> u3
         child: [0; WIDE],
     });
     // Inner nodes expanded breadth-first while the children fit.
-    let mut kids = vec![n];
+    let (mut kids, mut len) = ([n; WIDE], 1);
     loop {
-        let inner = kids.iter().filter(|&&k| tree.children(k).is_some()).count();
-        if inner == 0 || kids.len() + inner > WIDE {
+        let inner = kids[..len]
+            .iter()
+            .filter(|&&k| tree.children(k).is_some())
+            .count();
+        if inner == 0 || len + inner > WIDE {
             break;
         }
-        kids = kids
-            .iter()
-            .flat_map(|&k| match tree.children(k) {
-                Some((a, b)) => vec![a, b],
-                None => vec![k],
-            })
-            .collect();
+        let mut next = [0u32; WIDE];
+        let mut m = 0;
+        for &k in &kids[..len] {
+            match tree.children(k) {
+                Some((a, b)) => {
+                    next[m] = a;
+                    next[m + 1] = b;
+                    m += 2;
+                }
+                None => {
+                    next[m] = k;
+                    m += 1;
+                }
+            }
+        }
+        (kids, len) = (next, m);
     }
-    for (slot, &k) in kids.iter().enumerate() {
+    for (slot, &k) in kids[..len].iter().enumerate() {
         let child = match tree.children(k) {
             None => {
                 let id = tree.leaf_id(k);
