@@ -79,6 +79,9 @@ pub enum ScanError {
         "no frame saw anything to scan (is the object on the table and within {0:.1} m of the camera?)"
     )]
     Empty(f32),
+    /// The frame hook refused a frame (it could not be recorded), in its own words.
+    #[error("{0}")]
+    Kept(String),
 }
 
 /// What happened to one frame.
@@ -307,8 +310,8 @@ pub struct ScanJob {
     /// Whether to make the depth display of each frame (the desk's; not the command line's).
     show_depth: bool,
     view: Option<DepthView>,
-    /// Called with each frame as captured (e.g. to record it to disk).
-    pub on_frame: Option<Box<dyn FnMut(&Captured) + Send>>,
+    /// Called with each frame as captured (e.g. to record it to disk); an error stops the scan.
+    pub on_frame: Option<Box<dyn FnMut(&Captured) -> Result<(), String> + Send>>,
 }
 
 impl ScanJob {
@@ -526,8 +529,10 @@ impl Job for ScanJob {
                 None => self.done = true,
                 Some(Err(e)) => return Step::Done(Err(e.into())),
                 Some(Ok(c)) => {
-                    if let Some(f) = self.on_frame.as_mut() {
-                        f(&c);
+                    if let Some(f) = self.on_frame.as_mut()
+                        && let Err(why) = f(&c)
+                    {
+                        return Step::Done(Err(ScanError::Kept(why)));
                     }
                     if let Err(e) = self.frame(c) {
                         return Step::Done(Err(e));

@@ -131,28 +131,40 @@ impl Recorder {
         &self.dir
     }
 
-    /// Keeps one frame: its PNG, then its pose (a frame is whole once its pose is written).
-    pub fn keep(&mut self, c: &Captured) {
+    /// Keeps one frame: its PNG, then its pose (a frame is whole once its pose is written). A
+    /// frame that cannot be written is said in a sentence (the scan stops there rather than
+    /// go on as if it were kept; the frames before it stay whole on disk).
+    pub fn keep(&mut self, c: &Captured) -> Result<(), String> {
         let k = self.k;
         self.k += 1;
         if k < self.resumed_from {
-            return;
+            return Ok(());
         }
-        let _ = write_whole(
-            &self.dir.join(format!("depth/{k:05}.png")),
-            &c.frame.to_png(),
-        );
-        if let Some(p) = &c.pose {
-            self.log += &trajectory_entry(k, p);
-            let _ = write_whole(&self.dir.join("trajectory.log"), self.log.as_bytes());
-        }
-        if k == self.resumed_from {
-            // The camera, once: it is the same for every frame of a scan.
-            let _ = write_whole(
-                &self.dir.join("camera.json"),
-                c.frame.intrinsics.to_open3d_json().as_bytes(),
-            );
-        }
+        let kept = (|| {
+            write_whole(
+                &self.dir.join(format!("depth/{k:05}.png")),
+                &c.frame.to_png(),
+            )?;
+            if let Some(p) = &c.pose {
+                self.log += &trajectory_entry(k, p);
+                write_whole(&self.dir.join("trajectory.log"), self.log.as_bytes())?;
+            }
+            if k == self.resumed_from {
+                // The camera, once: it is the same for every frame of a scan.
+                write_whole(
+                    &self.dir.join("camera.json"),
+                    c.frame.intrinsics.to_open3d_json().as_bytes(),
+                )?;
+            }
+            Ok::<(), std::io::Error>(())
+        })();
+        kept.map_err(|e| {
+            format!(
+                "frame {} could not be kept in {} ({e}); the scan stopped there: make room or choose another folder, then resume",
+                k + 1,
+                self.dir.display()
+            )
+        })
     }
 }
 

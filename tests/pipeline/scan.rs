@@ -183,6 +183,39 @@ mod fusion {
     /// The desk's live depth display of one frame of the drum: the kept pixels coloured (as many,
     /// at one in sixteen, as segmentation kept), the table cut away in grey, nothing black where
     /// the camera measured; the nearest depth the drum's front, d − r.
+    /// A recording that cannot be written stops the scan with a sentence naming the frame and
+    /// the folder, instead of going on as if its frames were kept; the frames before it stay.
+    #[test]
+    fn a_recording_that_cannot_be_written_stops_the_scan_in_words() {
+        use hakka_museum::scan::recording::Recorder;
+        let drum = drum();
+        let mut sp = SimParams::aimed_at(&drum);
+        sp.frames = 6;
+        let dir = std::env::temp_dir().join(format!("hm-rec-full-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut rec = Recorder::new(&dir, 0).unwrap();
+        let mut job = ScanJob::new(Box::new(SimRig::new(&drum, sp)), ScanParams::default());
+        let depth = dir.join("depth");
+        let mut seen = 0;
+        job.on_frame = Some(Box::new(move |c| {
+            seen += 1;
+            if seen == 3 {
+                // The folder's frames become unwritable: a file where the depth folder was.
+                std::fs::rename(&depth, depth.with_extension("kept")).unwrap();
+                std::fs::write(&depth, b"not a folder").unwrap();
+            }
+            rec.keep(c)
+        }));
+        let err = job.run().unwrap_err().to_string();
+        assert!(
+            err.contains("frame 3 could not be kept") && err.contains(&dir.display().to_string()),
+            "{err}"
+        );
+        let kept = std::fs::read_dir(dir.join("depth.kept")).unwrap().count();
+        assert_eq!(kept, 2, "the two frames before it stay");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     #[test]
     fn the_depth_display_shows_the_drum_in_colour_and_the_table_in_grey() {
         use hakka_museum::job::{Budget, Step};
