@@ -38,6 +38,7 @@ pub enum MotorState {
     },
     Moving {
         port: String,
+        version: String,
         what: String,
     },
     /// The driver stopped after a fault (its one sentence) or a stop.
@@ -53,6 +54,16 @@ impl MotorState {
             MotorState::Connecting { port }
             | MotorState::Ready { port, .. }
             | MotorState::Moving { port, .. } => port.clone(),
+            _ => String::new(),
+        }
+    }
+
+    /// The controller's grbl version, once its banner came (empty before).
+    fn version(&self) -> String {
+        match self {
+            MotorState::Ready { version, .. } | MotorState::Moving { version, .. } => {
+                version.clone()
+            }
             _ => String::new(),
         }
     }
@@ -77,8 +88,6 @@ pub struct MotorDesk {
     pub state: MotorState,
     /// The table's angle from the controller's last status report (degrees).
     pub angle: Option<f64>,
-    /// The controller's grbl version from its banner.
-    version: String,
 }
 
 impl MotorDesk {
@@ -134,7 +143,14 @@ impl MotorDesk {
             .is_ok_and(|r| r.commands.try_send(command.clone()).is_ok());
         match sent {
             true if command == RigCommand::Stop => {}
-            true => self.state = MotorState::Moving { port, what },
+            true => {
+                let version = self.state.version();
+                self.state = MotorState::Moving {
+                    port,
+                    version,
+                    what,
+                }
+            }
             false => {
                 self.rig = None;
                 self.state = MotorState::Stopped {
@@ -157,7 +173,6 @@ impl MotorDesk {
         for e in events {
             match e {
                 RigEvent::Connected { version } => {
-                    self.version = version.clone();
                     self.state = MotorState::Ready {
                         port: port.clone(),
                         version,
@@ -165,10 +180,10 @@ impl MotorDesk {
                 }
                 RigEvent::Angle(a) => self.angle = Some(a),
                 RigEvent::Done(_) => {
-                    if let MotorState::Moving { .. } = self.state {
+                    if let MotorState::Moving { version, .. } = &self.state {
                         self.state = MotorState::Ready {
                             port: port.clone(),
-                            version: self.version.clone(),
+                            version: version.clone(),
                         };
                     }
                 }
