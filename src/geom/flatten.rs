@@ -1,11 +1,13 @@
-//! Flattening a patch to the plane: least-squares conformal maps (LSCM) for a start, then
-//! as-rigid-as-possible (ARAP, local/global) iterations, which keep edge lengths; the quality is
-//! the mean absolute relative edge-length change |L' − L| / L (seed 000 Table 4 reports 2–4 %).
+//! Flattening a patch to the plane: the faces unfolded one by one for a start, then
+//! as-rigid-as-possible (ARAP, local/global) rounds and edge-length (spring) rounds, both sped up
+//! by Anderson acceleration; the quality is the mean absolute relative edge-length change
+//! |L' − L| / L (seed 000 Table 4 reports 2–4 %).
 //!
 //! A patch must be one piece; a piece with several boundary loops (a sleeve is a tube) is first
 //! cut open along the shortest path of edges between its loops, as a tailor cuts a sleeve along
-//! its underarm. The linear systems are factored once by sparse Cholesky (faer) and solved for
-//! every iteration's right-hand sides (conjugate gradients if a factorisation fails).
+//! its underarm. Both kinds of round share one linear system, factored once by sparse Cholesky
+//! (faer) and solved for every round's right-hand sides (conjugate gradients if a factorisation
+//! fails).
 
 use super::mesh::{TriMesh, edge_key};
 use super::sparse::{Csr, Spd, cg};
@@ -55,13 +57,9 @@ pub fn edge_deviation(mesh: &TriMesh, uv: &[Vec2]) -> f64 {
     sum / seen.len().max(1) as f64
 }
 
-/// Local/global iterations after LSCM.
-const ARAP_ITERATIONS: usize = 20;
-/// Edge-length relaxation sweeps after ARAP, each step over-relaxed by `RELAX_OVER`: on the
-/// bench's cardigan 20 ARAP iterations and 100 sweeps at 1.5 leave 0.857 % mean deviation,
-/// against 0.836 % from 30 and 200 at 1.0, in three fifths of the time.
-const RELAX_ITERATIONS: usize = 100;
-const RELAX_OVER: f64 = 1.5;
+/// Most ARAP rounds, then spring rounds (each stops early once converged).
+const ARAP_ITERATIONS: usize = 10;
+const SPRING_ITERATIONS: usize = 10;
 /// Edges shorter than this (m) are merged away before flattening.
 const MIN_EDGE: f32 = 0.002;
 
@@ -259,270 +257,456 @@ fn split_along_path(mesh: &mut TriMesh, path: &[u32]) -> Vec<(u32, u32)> {
     pairs
 }
 
-/// LSCM with two boundary vertices pinned far apart (at their true distance). Unknowns
-/// interleaved (u, v) per vertex; pinned ones become identity rows.
-fn lscm(mesh: &TriMesh, frames: &[[DVec2; 3]], boundary: &[u32]) -> Vec<DVec2> {
+/// For each face and each of its edges (corner k to corner k + 1), the face across that edge, or
+/// `u32::MAX` on a boundary (or where more than two faces share the edge). Half-edges bucketed by
+/// their lower vertex, as in `TriMesh::boundary_loops`.
+fn face_neighbours(mesh: &TriMesh) -> Vec<[u32; 3]> {
     let n = mesh.positions.len();
-    // The two boundary vertices farthest apart (approximately: from the first, the farthest,
-    // then the farthest from that).
-    let far = |from: u32| {
-        *boundary
-            .iter()
-            .max_by(|&&a, &&b| {
-                let p = mesh.positions[from as usize];
-                mesh.positions[a as usize]
-                    .distance(p)
-                    .total_cmp(&mesh.positions[b as usize].distance(p))
-            })
-            .expect("a boundary")
-    };
-    let p0 = far(boundary[0]);
-    let p1 = far(p0);
-    let d = mesh.positions[p0 as usize].distance(mesh.positions[p1 as usize]) as f64;
-    let mut value = vec![None; 2 * n];
-    value[2 * p0 as usize] = Some(0.0);
-    value[2 * p0 as usize + 1] = Some(0.0);
-    value[2 * p1 as usize] = Some(d);
-    value[2 * p1 as usize + 1] = Some(0.0);
-    let m = 2 * n;
-    let mut a = Csr::mesh_pattern(n, &mesh.triangles, 2);
-    let mut rhs = vec![0.0; m];
-    for (t, q) in mesh.triangles.iter().zip(frames) {
-        let area = 0.5 * (q[1].perp_dot(q[2])).abs();
-        if area < 1e-16 {
+    let mut at = vec![0u32; n + 1];
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            at[t[k].min(t[(k + 1) % 3]) as usize + 1] += 1;
+        }
+    }
+    for v in 0..n {
+        at[v + 1] += at[v];
+    }
+    let mut fill = at.clone();
+    // (upper vertex, half-edge = 3 f + k)
+    let mut bucket = vec![(0u32, 0u32); 3 * mesh.triangles.len()];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let slot = &mut fill[a.min(b) as usize];
+            bucket[*slot as usize] = (a.max(b), (3 * f + k) as u32);
+            *slot += 1;
+        }
+    }
+    let mut out = vec![[u32::MAX; 3]; mesh.triangles.len()];
+    for v in 0..n {
+        let run = &bucket[at[v] as usize..at[v + 1] as usize];
+        for (i, &(hi, h)) in run.iter().enumerate() {
+            let mut twin = None;
+            let mut count = 0;
+            for (j, &(hj, g)) in run.iter().enumerate() {
+                if hj == hi && j != i {
+                    twin = Some(g);
+                    count += 1;
+                }
+            }
+            if count == 1
+                && let Some(g) = twin
+            {
+                out[h as usize / 3][h as usize % 3] = g / 3;
+            }
+        }
+    }
+    out
+}
+
+/// A rotation per face (as cos, sin) that lays each face's own frame consistently beside its
+/// neighbours: faces unfolded one by one across their edges, breadth first from a middle face,
+/// each turned so the edge it shares with the face it was reached from points the same way in
+/// both. Exact for a developable patch; on a curved one the mismatch where the unfolding meets
+/// itself is the curvature enclosed, which the global step spreads and ARAP removes.
+fn unfold_rotations(mesh: &TriMesh, frames: &[[DVec2; 3]], nb: &[[u32; 3]]) -> Vec<DVec2> {
+    let nf = mesh.triangles.len();
+    // Start from the face farthest from the boundary (by face steps), so the unfolding's paths
+    // are short.
+    let mut depth = vec![u32::MAX; nf];
+    let mut queue: Vec<u32> = (0..nf as u32)
+        .filter(|&f| nb[f as usize].contains(&u32::MAX))
+        .collect();
+    for &f in &queue {
+        depth[f as usize] = 0;
+    }
+    let mut head = 0;
+    while head < queue.len() {
+        let f = queue[head] as usize;
+        head += 1;
+        for &g in &nb[f] {
+            if g != u32::MAX && depth[g as usize] == u32::MAX {
+                depth[g as usize] = depth[f] + 1;
+                queue.push(g);
+            }
+        }
+    }
+    let seed = queue.last().copied().unwrap_or(0);
+    let mut rot = vec![DVec2::ZERO; nf];
+    let mut order = Vec::with_capacity(nf);
+    // Unreached faces (other pieces, faces behind non-manifold edges) keep no rotation: each
+    // becomes a seed of its own.
+    for start in std::iter::once(seed).chain(0..nf as u32) {
+        if rot[start as usize] != DVec2::ZERO {
             continue;
         }
-        let s = 1.0 / (2.0 * area).sqrt();
-        // W_j = (q_{j+2} − q_{j+1}) / sqrt(2A), as (a_j, b_j); two residual rows over (u_j, v_j):
-        // Σ a u − b v and Σ b u + a v.
-        let w: [DVec2; 3] = std::array::from_fn(|j| (q[(j + 2) % 3] - q[(j + 1) % 3]) * s);
-        let rows: [[(u32, f64); 6]; 2] = [
-            std::array::from_fn(|k| {
-                let j = k / 2;
-                let v = 2 * t[j];
-                if k % 2 == 0 {
-                    (v, w[j].x)
-                } else {
-                    (v + 1, -w[j].y)
-                }
-            }),
-            std::array::from_fn(|k| {
-                let j = k / 2;
-                let v = 2 * t[j];
-                if k % 2 == 0 {
-                    (v, w[j].y)
-                } else {
-                    (v + 1, w[j].x)
-                }
-            }),
-        ];
-        // Where each corner's unknowns sit in each corner's rows: rows 2i and 2i + 1 share
-        // one pattern, unknowns (2j, 2j + 1) adjacent in it, so one search per pair of corners.
-        let at: [[usize; 3]; 3] = std::array::from_fn(|p| {
-            std::array::from_fn(|q| {
-                let r = 2 * t[p] as usize;
-                let row = &a.col[a.start[r]..a.start[r + 1]];
-                row.binary_search(&(2 * t[q])).expect("in the pattern")
-            })
-        });
-        for row in rows {
-            for (ki, &(i, ci)) in row.iter().enumerate() {
-                if value[i as usize].is_some() {
+        rot[start as usize] = DVec2::X;
+        order.clear();
+        order.push(start);
+        let mut head = 0;
+        while head < order.len() {
+            let f = order[head] as usize;
+            head += 1;
+            let t = mesh.triangles[f];
+            for k in 0..3 {
+                let g = nb[f][k];
+                if g == u32::MAX || rot[g as usize] != DVec2::ZERO {
                     continue;
                 }
-                let base = a.start[i as usize];
-                for (kj, &(j, cj)) in row.iter().enumerate() {
-                    match value[j as usize] {
-                        Some(x) => rhs[i as usize] -= ci * cj * x,
-                        None => a.val[base + at[ki / 2][kj / 2] + kj % 2] += ci * cj,
-                    }
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let ef = frames[f][(k + 1) % 3] - frames[f][k];
+                let u = mesh.triangles[g as usize];
+                let (Some(ia), Some(ib)) = (
+                    u.iter().position(|&v| v == a),
+                    u.iter().position(|&v| v == b),
+                ) else {
+                    continue;
+                };
+                let eg = frames[g as usize][ib] - frames[g as usize][ia];
+                let (lf, lg) = (ef.length(), eg.length());
+                if lf < 1e-12 || lg < 1e-12 {
+                    continue;
                 }
+                // rot_g = rot_f · (ef / |ef|) · conj(eg / |eg|), as complex numbers.
+                let r = rot[f].rotate(ef / lf).rotate(DVec2::new(eg.x, -eg.y) / lg);
+                rot[g as usize] = r.normalize_or(DVec2::X);
+                order.push(g);
             }
         }
     }
-    for (i, v) in value.iter().enumerate() {
-        if let Some(x) = v {
-            a.add(i as u32, i as u32, 1.0);
-            rhs[i] = *x;
-        }
-    }
-    // Start from the projection onto the best-fit plane: a good guess if CG is needed.
-    let mut x = vec![0.0; m];
-    let (u0, v0) = best_plane(mesh);
-    let origin = mesh.positions[p0 as usize].as_dvec3();
-    for v in 0..n {
-        let dv = mesh.positions[v].as_dvec3() - origin;
-        x[2 * v] = value[2 * v].unwrap_or(dv.dot(u0));
-        x[2 * v + 1] = value[2 * v + 1].unwrap_or(dv.dot(v0));
-    }
-    match Spd::new(m, &a) {
-        Some(f) => {
-            x.copy_from_slice(&rhs);
-            f.solve(&mut [&mut x]);
-        }
-        None => {
-            cg(&a, &rhs, &mut x, 1e-9, 4 * m + 100);
-        }
-    }
-    (0..n).map(|v| DVec2::new(x[2 * v], x[2 * v + 1])).collect()
+    rot
 }
 
-/// Two axes of the plane best fitting the mesh (area-weighted normal's complement).
-fn best_plane(mesh: &TriMesh) -> (DVec3, DVec3) {
-    let mut n = DVec3::ZERO;
-    for f in 0..mesh.triangles.len() {
-        let [a, b, c] = mesh.corners(f).map(|p| p.as_dvec3());
-        n += (b - a).cross(c - a);
-    }
-    let n = n.normalize_or(DVec3::Z);
-    let u = if n.x.abs() < 0.9 { DVec3::X } else { DVec3::Y };
-    let u = (u - n * u.dot(n)).normalize();
-    (u, n.cross(u))
+/// The plane solver of one disk-shaped patch: every edge weighted by 1 / L² (so each counts by
+/// its relative error, as the quality measure does), the weighted graph Laplacian with vertex 0
+/// pinned at the origin factored once, and two local/global iterations sharing it:
+///
+/// - ARAP: each face's rotation nearest its current map (local), then the positions that best
+///   follow the rotated faces (global);
+/// - springs: each edge's direction kept and its length set to the 3D one (local), then the
+///   positions that best take those edge vectors (global), which lowers Σ (L' − L)² / L² at
+///   every step.
+///
+/// Both are fixed-point maps x ↦ G(x) and both are sped up by Anderson acceleration with a
+/// guard: an accelerated point whose energy is not lower is replaced by the plain step.
+struct Plane<'a> {
+    mesh: &'a TriMesh,
+    frames: &'a [[DVec2; 3]],
+    /// Per face, the weight 1 / L² of its edge opposite each corner.
+    weights: Vec<[f64; 3]>,
+    /// Unique edges (a, b, 3D length, weight: 1 / L² per face using the edge).
+    edges: Vec<(u32, u32, f64, f64)>,
+    laplacian: Csr,
+    factored: Option<Spd>,
 }
 
-/// ARAP local/global iterations from `uv`.
-fn arap(mesh: &TriMesh, frames: &[[DVec2; 3]], uv: &mut [DVec2], iterations: usize) {
-    let n = mesh.positions.len();
-    // Cotangent weights per triangle edge (opposite corner k: edge (k+1, k+2)).
-    let cots: Vec<[f64; 3]> = frames
-        .iter()
-        .map(|q| {
-            std::array::from_fn(|k| {
-                let (a, b, c) = (q[k], q[(k + 1) % 3], q[(k + 2) % 3]);
-                let (e1, e2) = (b - a, c - a);
-                let cross = e1.perp_dot(e2).abs().max(1e-14);
-                e1.dot(e2) / cross
+impl<'a> Plane<'a> {
+    fn new(mesh: &'a TriMesh, frames: &'a [[DVec2; 3]], neighbours: &[[u32; 3]]) -> Plane<'a> {
+        let n = mesh.positions.len();
+        let weights: Vec<[f64; 3]> = frames
+            .iter()
+            .map(|q| {
+                std::array::from_fn(|k| {
+                    1.0 / (q[(k + 2) % 3] - q[(k + 1) % 3])
+                        .length_squared()
+                        .max(1e-12)
+                })
             })
-        })
-        .collect();
-    // The Laplacian with vertex 0 pinned (its row and column become the identity).
-    let pin = 0u32;
-    let mut l = Csr::mesh_pattern(n, &mesh.triangles, 1);
-    for (t, c) in mesh.triangles.iter().zip(&cots) {
-        for k in 0..3 {
-            let (i, j) = (t[(k + 1) % 3], t[(k + 2) % 3]);
-            let w = c[k];
-            for (r, s, v) in [(i, i, w), (j, j, w), (i, j, -w), (j, i, -w)] {
-                if r != pin && s != pin {
-                    l.add(r, s, v);
+            .collect();
+        let mut edges = Vec::with_capacity(mesh.triangles.len() * 3 / 2 + 16);
+        for (f, (t, nb)) in mesh.triangles.iter().zip(neighbours).enumerate() {
+            for k in 0..3 {
+                let g = nb[k];
+                if g != u32::MAX && (g as usize) < f {
+                    continue;
+                }
+                let faces = if g == u32::MAX { 1.0 } else { 2.0 };
+                // Edge (k, k + 1) is opposite corner k + 2.
+                let w = weights[f][(k + 2) % 3];
+                let l = (frames[f][(k + 1) % 3] - frames[f][k]).length();
+                edges.push((t[k], t[(k + 1) % 3], l, faces * w));
+            }
+        }
+        let pin = 0u32;
+        let mut laplacian = Csr::mesh_pattern(n, &mesh.triangles, 1);
+        for &(i, j, _, w) in &edges {
+            for (r, c, v) in [(i, i, w), (j, j, w), (i, j, -w), (j, i, -w)] {
+                if r != pin && c != pin {
+                    laplacian.add(r, c, v);
+                }
+            }
+        }
+        laplacian.add(pin, pin, 1.0);
+        let factored = Spd::new(n, &laplacian);
+        Plane {
+            mesh,
+            frames,
+            weights,
+            edges,
+            laplacian,
+            factored,
+        }
+    }
+
+    /// The positions best following the right-hand sides (`uv` is the guess for the fallback).
+    fn global(&self, bx: &mut [f64], by: &mut [f64], uv: &mut [DVec2]) {
+        bx[0] = 0.0;
+        by[0] = 0.0;
+        match &self.factored {
+            Some(f) => {
+                let (mut xs, mut ys) = (bx.to_vec(), by.to_vec());
+                f.solve(&mut [&mut xs, &mut ys]);
+                for (p, (x, y)) in uv.iter_mut().zip(xs.into_iter().zip(ys)) {
+                    *p = DVec2::new(x, y);
+                }
+            }
+            None => {
+                let n = uv.len();
+                let mut xs: Vec<f64> = uv.iter().map(|p| p.x).collect();
+                let mut ys: Vec<f64> = uv.iter().map(|p| p.y).collect();
+                cg(&self.laplacian, bx, &mut xs, 1e-9, 2 * n + 50);
+                cg(&self.laplacian, by, &mut ys, 1e-9, 2 * n + 50);
+                for (p, (x, y)) in uv.iter_mut().zip(xs.into_iter().zip(ys)) {
+                    *p = DVec2::new(x, y);
                 }
             }
         }
     }
-    l.add(pin, pin, 1.0);
-    let factored = Spd::new(n, &l);
-    let mut xs = vec![0.0; n];
-    let mut ys = vec![0.0; n];
-    for _ in 0..iterations {
-        // Local: the rotation closest to each triangle's map.
-        let mut bx = vec![0.0; n];
-        let mut by = vec![0.0; n];
-        for ((t, q), c) in mesh.triangles.iter().zip(frames).zip(&cots) {
-            let mut s = [[0.0f64; 2]; 2];
+
+    /// ARAP's global step from the faces' rotations (cos, sin).
+    fn arap_global(&self, rot: &[DVec2], uv: &mut [DVec2]) {
+        let n = uv.len();
+        let (mut bx, mut by) = (vec![0.0; n], vec![0.0; n]);
+        for (((t, q), w), r) in self
+            .mesh
+            .triangles
+            .iter()
+            .zip(self.frames)
+            .zip(&self.weights)
+            .zip(rot)
+        {
+            for k in 0..3 {
+                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                let e = r.rotate(q[i] - q[j]) * w[k];
+                bx[t[i] as usize] += e.x;
+                by[t[i] as usize] += e.y;
+                bx[t[j] as usize] -= e.x;
+                by[t[j] as usize] -= e.y;
+            }
+        }
+        self.global(&mut bx, &mut by, uv);
+    }
+
+    /// ARAP's local step: each face's rotation nearest its map in `uv`; returns the energy.
+    fn arap_local(&self, uv: &[DVec2], rot: &mut [DVec2]) -> f64 {
+        let mut energy = 0.0;
+        for (((t, q), w), r) in self
+            .mesh
+            .triangles
+            .iter()
+            .zip(self.frames)
+            .zip(&self.weights)
+            .zip(rot)
+        {
+            let (mut a, mut b, mut sq) = (0.0, 0.0, 0.0);
             for k in 0..3 {
                 let (i, j) = ((k + 1) % 3, (k + 2) % 3);
                 let du = uv[t[i] as usize] - uv[t[j] as usize];
                 let dx = q[i] - q[j];
-                let w = c[k];
-                s[0][0] += w * du.x * dx.x;
-                s[0][1] += w * du.x * dx.y;
-                s[1][0] += w * du.y * dx.x;
-                s[1][1] += w * du.y * dx.y;
+                // S = Σ w du dxᵀ; the nearest rotation has angle atan2(S10 − S01, S00 + S11).
+                a += w[k] * du.dot(dx);
+                b += w[k] * dx.perp_dot(du);
+                sq += w[k] * (du.length_squared() + dx.length_squared());
             }
-            // The rotation nearest to S: angle atan2(b, a), so its cosine and sine are a and b
-            // over their length (no trigonometry needed).
-            let (a, b) = (s[0][0] + s[1][1], s[1][0] - s[0][1]);
-            let r = a.hypot(b);
-            let (cs, sn) = if r > 0.0 { (a / r, b / r) } else { (1.0, 0.0) };
-            let rot = |d: DVec2| DVec2::new(cs * d.x - sn * d.y, sn * d.x + cs * d.y);
-            for k in 0..3 {
-                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-                let r = rot(q[i] - q[j]) * c[k];
-                bx[t[i] as usize] += r.x;
-                by[t[i] as usize] += r.y;
-                bx[t[j] as usize] -= r.x;
-                by[t[j] as usize] -= r.y;
+            let len = a.hypot(b);
+            *r = if len > 0.0 {
+                DVec2::new(a, b) / len
+            } else {
+                DVec2::X
+            };
+            energy += sq - 2.0 * len;
+        }
+        energy
+    }
+
+    /// The springs' local step: each edge at its 3D length along its plane direction, as the
+    /// global step's right-hand sides; returns the energy Σ w (L' − L)².
+    fn spring_local(&self, uv: &[DVec2], bx: &mut [f64], by: &mut [f64]) -> f64 {
+        bx.iter_mut().for_each(|x| *x = 0.0);
+        by.iter_mut().for_each(|x| *x = 0.0);
+        let mut energy = 0.0;
+        for &(i, j, l, w) in &self.edges {
+            let d = uv[i as usize] - uv[j as usize];
+            let len = d.length();
+            energy += w * (len - l) * (len - l);
+            let e = if len > 1e-15 {
+                d * (w * l / len)
+            } else {
+                DVec2::ZERO
+            };
+            bx[i as usize] += e.x;
+            by[i as usize] += e.y;
+            bx[j as usize] -= e.x;
+            by[j as usize] -= e.y;
+        }
+        energy
+    }
+
+    /// ARAP from the faces' rotations `rot`, then the springs: at most `arap` and `springs`
+    /// rounds, each stopping early once its energy falls by less than a millionth.
+    fn solve(&self, mut rot: Vec<DVec2>, arap: usize, springs: usize) -> Vec<DVec2> {
+        let n = self.mesh.positions.len();
+        let mut uv = vec![DVec2::ZERO; n];
+        self.arap_global(&rot, &mut uv);
+        // ARAP.
+        let mut acc = Anderson::new(ANDERSON_DEPTH);
+        let mut last = f64::INFINITY;
+        let mut plain = uv.clone();
+        let mut next = uv.clone();
+        for _ in 0..arap {
+            let mut e = self.arap_local(&uv, &mut rot);
+            if e > last {
+                // The accelerated point is worse: back to the plain step it came from.
+                uv.copy_from_slice(&plain);
+                acc.reset();
+                e = self.arap_local(&uv, &mut rot);
             }
-        }
-        bx[pin as usize] = uv[pin as usize].x;
-        by[pin as usize] = uv[pin as usize].y;
-        for v in 0..n {
-            xs[v] = uv[v].x;
-            ys[v] = uv[v].y;
-        }
-        // The pinned vertex's neighbours see it as a known value.
-        let pinned = uv[pin as usize];
-        for (t, c) in mesh.triangles.iter().zip(&cots) {
-            for k in 0..3 {
-                let (i, j) = (t[(k + 1) % 3], t[(k + 2) % 3]);
-                if i == pin && j != pin {
-                    bx[j as usize] += c[k] * pinned.x;
-                    by[j as usize] += c[k] * pinned.y;
-                } else if j == pin && i != pin {
-                    bx[i as usize] += c[k] * pinned.x;
-                    by[i as usize] += c[k] * pinned.y;
-                }
+            if last.is_finite() && last - e <= 1e-6 * last {
+                break;
             }
+            last = e;
+            self.arap_global(&rot, &mut next);
+            plain.copy_from_slice(&next);
+            let x = acc.step_into(&uv, &next);
+            uv = x;
         }
-        match &factored {
-            Some(f) => {
-                xs.copy_from_slice(&bx);
-                ys.copy_from_slice(&by);
-                f.solve(&mut [&mut xs, &mut ys]);
+        // Springs.
+        let mut acc = Anderson::new(ANDERSON_DEPTH);
+        let mut last = f64::INFINITY;
+        let (mut bx, mut by) = (vec![0.0; n], vec![0.0; n]);
+        for _ in 0..springs {
+            let mut e = self.spring_local(&uv, &mut bx, &mut by);
+            if e > last {
+                uv.copy_from_slice(&plain);
+                acc.reset();
+                e = self.spring_local(&uv, &mut bx, &mut by);
             }
-            None => {
-                cg(&l, &bx, &mut xs, 1e-7, 2 * n + 50);
-                cg(&l, &by, &mut ys, 1e-7, 2 * n + 50);
+            if last.is_finite() && last - e <= 1e-6 * last {
+                break;
             }
+            last = e;
+            self.global(&mut bx, &mut by, &mut next);
+            plain.copy_from_slice(&next);
+            uv = acc.step_into(&uv, &next);
         }
-        for v in 0..n {
-            uv[v] = DVec2::new(xs[v], ys[v]);
-        }
+        uv
     }
 }
 
-/// Spring relaxation in the plane: each sweep moves both ends of every edge halfway towards its
-/// 3D length (averaged per vertex, the step stretched by `RELAX_OVER`), so what ARAP left of
-/// the length error is spread thin.
-fn relax_lengths(mesh: &TriMesh, uv: &mut [DVec2], iterations: usize) {
-    let mut seen = std::collections::HashSet::with_capacity(mesh.triangles.len() * 2);
-    let mut edges: Vec<(u32, u32, f64)> = Vec::with_capacity(mesh.triangles.len() * 3 / 2);
-    for t in &mesh.triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            if seen.insert(edge_key(a, b)) {
-                let l = mesh.positions[a as usize].distance(mesh.positions[b as usize]) as f64;
-                edges.push((a, b, l));
-            }
+/// Depth of the Anderson acceleration's history.
+const ANDERSON_DEPTH: usize = 5;
+
+/// Anderson acceleration of a fixed-point iteration x ↦ G(x): the next point is G(x) corrected
+/// by the combination of the last few steps that best cancels the residual G(x) − x.
+struct Anderson {
+    depth: usize,
+    last: Option<(Vec<DVec2>, Vec<DVec2>)>,
+    /// Differences of successive residuals and of successive images, newest last.
+    df: Vec<Vec<DVec2>>,
+    dg: Vec<Vec<DVec2>>,
+}
+
+impl Anderson {
+    fn new(depth: usize) -> Anderson {
+        Anderson {
+            depth,
+            last: None,
+            df: Vec::new(),
+            dg: Vec::new(),
         }
     }
-    let n = uv.len();
-    // Weighted by 1/L², so short edges count by their relative error, as the quality does.
-    let mut weight = vec![0.0f64; n];
-    for &(a, b, l) in &edges {
-        let w = 1.0 / (l * l).max(1e-12);
-        weight[a as usize] += w;
-        weight[b as usize] += w;
+
+    fn reset(&mut self) {
+        self.last = None;
+        self.df.clear();
+        self.dg.clear();
     }
-    let mut delta = vec![DVec2::ZERO; n];
-    for _ in 0..iterations {
-        delta.iter_mut().for_each(|d| *d = DVec2::ZERO);
-        for &(a, b, l) in &edges {
-            let d = uv[b as usize] - uv[a as usize];
-            let len = d.length();
-            if len < 1e-12 {
-                continue;
+
+    /// The next point from the current one `x` and its image `g`.
+    fn step_into(&mut self, x: &[DVec2], g: &[DVec2]) -> Vec<DVec2> {
+        let f: Vec<DVec2> = g.iter().zip(x).map(|(g, x)| *g - *x).collect();
+        if let Some((f0, g0)) = self.last.take() {
+            if self.df.len() == self.depth {
+                self.df.remove(0);
+                self.dg.remove(0);
             }
-            let c = d * (0.5 * (len - l) / len / (l * l).max(1e-12));
-            delta[a as usize] += c;
-            delta[b as usize] -= c;
+            self.df
+                .push(f.iter().zip(&f0).map(|(a, b)| *a - *b).collect());
+            self.dg
+                .push(g.iter().zip(&g0).map(|(a, b)| *a - *b).collect());
         }
-        for v in 0..n {
-            if weight[v] > 0.0 {
-                uv[v] += delta[v] * (RELAX_OVER / weight[v]);
+        self.last = Some((f.clone(), g.to_vec()));
+        let m = self.df.len();
+        if m == 0 {
+            return g.to_vec();
+        }
+        let dot = |a: &[DVec2], b: &[DVec2]| a.iter().zip(b).map(|(a, b)| a.dot(*b)).sum::<f64>();
+        // Normal equations of min |f − ΔF γ|, with a little Tikhonov for nearly dependent steps.
+        let mut gram = vec![0.0; m * m];
+        let mut rhs = vec![0.0; m];
+        for i in 0..m {
+            for j in 0..=i {
+                let d = dot(&self.df[i], &self.df[j]);
+                gram[i * m + j] = d;
+                gram[j * m + i] = d;
             }
+            rhs[i] = dot(&self.df[i], &f);
+        }
+        let trace: f64 = (0..m).map(|i| gram[i * m + i]).sum();
+        for i in 0..m {
+            gram[i * m + i] += 1e-10 * trace.max(1e-300);
+        }
+        let Some(gamma) = solve_small(&mut gram, &mut rhs, m) else {
+            self.reset();
+            return g.to_vec();
+        };
+        let mut out = g.to_vec();
+        for (gj, dgj) in gamma.iter().zip(&self.dg) {
+            for (o, d) in out.iter_mut().zip(dgj) {
+                *o -= *d * *gj;
+            }
+        }
+        out
+    }
+}
+
+/// Gaussian elimination with partial pivoting of a small dense system (row-major `a`, m × m).
+fn solve_small(a: &mut [f64], b: &mut [f64], m: usize) -> Option<Vec<f64>> {
+    for c in 0..m {
+        let p = (c..m).max_by(|&i, &j| a[i * m + c].abs().total_cmp(&a[j * m + c].abs()))?;
+        if !(a[p * m + c].abs() > 0.0) || !a[p * m + c].is_finite() {
+            return None;
+        }
+        if p != c {
+            for k in 0..m {
+                a.swap(p * m + k, c * m + k);
+            }
+            b.swap(p, c);
+        }
+        for r in c + 1..m {
+            let f = a[r * m + c] / a[c * m + c];
+            for k in c..m {
+                a[r * m + k] -= f * a[c * m + k];
+            }
+            b[r] -= f * b[c];
         }
     }
+    let mut x = vec![0.0; m];
+    for c in (0..m).rev() {
+        let s: f64 = (c + 1..m).map(|k| a[c * m + k] * x[k]).sum();
+        x[c] = (b[c] - s) / a[c * m + c];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
 /// Merges the ends of edges shorter than `min_len` (the slivers a cut leaves where it passes
@@ -590,27 +774,14 @@ pub fn flatten(piece: &TriMesh) -> Result<Flattened, FlattenError> {
     }
     let cleaned = collapse_short_edges(piece, MIN_EDGE);
     let (mesh, cut_pairs) = cut_to_disk(&cleaned);
-    let loops = mesh.boundary_loops();
-    let Some(boundary) = loops.iter().max_by_key(|l| l.len()) else {
+    if mesh.boundary_loops().is_empty() {
         return Err(FlattenError::Closed);
-    };
+    }
     let frames = local_frames(&mesh);
-    let mut uv = lscm(&mesh, &frames, boundary);
-    arap(
-        &mesh,
-        &frames,
-        &mut uv,
-        std::env::var("ARAPN")
-            .map(|s| s.parse().unwrap())
-            .unwrap_or(ARAP_ITERATIONS),
-    );
-    relax_lengths(
-        &mesh,
-        &mut uv,
-        std::env::var("RELAXN")
-            .map(|s| s.parse().unwrap())
-            .unwrap_or(RELAX_ITERATIONS),
-    );
+    let neighbours = face_neighbours(&mesh);
+    let rot = unfold_rotations(&mesh, &frames, &neighbours);
+    let plane = Plane::new(&mesh, &frames, &neighbours);
+    let uv = plane.solve(rot, ARAP_ITERATIONS, SPRING_ITERATIONS);
     let uv: Vec<Vec2> = uv.iter().map(|p| p.as_vec2()).collect();
     let dev = edge_deviation(&mesh, &uv);
     Ok(Flattened {
