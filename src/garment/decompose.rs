@@ -980,8 +980,14 @@ fn flatten_patch(name: &'static str, mesh: &TriMesh) -> Patch {
     for comp in mesh.connected_components() {
         let piece = keep_faces(mesh, &comp);
         let base = out.positions.len() as u32;
-        let (pm, mut uv, pairs, dev) = match flatten(&piece) {
-            Ok(f) => (f.mesh, f.uv, f.cut_pairs, f.mean_abs_edge_deviation),
+        let (pm, mut uv, pairs, dev, n_edges) = match flatten(&piece) {
+            Ok(f) => (
+                f.mesh,
+                f.uv,
+                f.cut_pairs,
+                f.mean_abs_edge_deviation,
+                f.edges,
+            ),
             // A closed scrap: keep it, projected (it counts with its distortion).
             Err(_) => {
                 let uv: Vec<Vec2> = piece
@@ -989,8 +995,8 @@ fn flatten_patch(name: &'static str, mesh: &TriMesh) -> Patch {
                     .iter()
                     .map(|p| Vec2::new(p.x, p.y))
                     .collect();
-                let d = crate::geom::flatten::edge_deviation(&piece, &uv);
-                (piece.clone(), uv, Vec::new(), d)
+                let (d, e) = crate::geom::flatten::edge_deviation_and_count(&piece, &uv);
+                (piece.clone(), uv, Vec::new(), d, e)
             }
         };
         // Upright: the garment's y increases along +v (area-weighted gradient of y).
@@ -1026,15 +1032,6 @@ fn flatten_patch(name: &'static str, mesh: &TriMesh) -> Patch {
             *p = *p - lo + Vec2::new(x_at, 0.0);
         }
         x_at += (hi - lo).x + 0.02;
-        let n_edges = {
-            let mut e = std::collections::HashSet::new();
-            for t in &pm.triangles {
-                for k in 0..3 {
-                    e.insert(crate::geom::mesh::edge_key(t[k], t[(k + 1) % 3]));
-                }
-            }
-            e.len()
-        };
         dev_sum += dev * n_edges as f64;
         edges += n_edges;
         cut_pairs.extend(pairs.iter().map(|&(a, b)| (a + base, b + base)));

@@ -34,27 +34,42 @@ pub struct Flattened {
     /// Vertices of `mesh` that were one vertex before the cut to a disk: (a, b) pairs.
     pub cut_pairs: Vec<(u32, u32)>,
     pub mean_abs_edge_deviation: f64,
+    /// Edges counted in `mean_abs_edge_deviation`.
+    pub edges: usize,
 }
 
-/// Mean of |L' − L| / L over the edges of `mesh`, `L'` measured in `uv`.
+/// Mean of |L' − L| / L over the edges of `mesh`, `L'` measured in `uv` (an edge of more than
+/// two faces counted once per face).
 pub fn edge_deviation(mesh: &TriMesh, uv: &[Vec2]) -> f64 {
-    let mut seen = HashMap::with_capacity(mesh.triangles.len() * 2);
-    let mut sum = 0.0;
-    for t in &mesh.triangles {
+    edge_deviation_and_count(mesh, uv).0
+}
+
+/// `edge_deviation` and the number of edges it was taken over.
+pub fn edge_deviation_and_count(mesh: &TriMesh, uv: &[Vec2]) -> (f64, usize) {
+    let (sum, count) = edge_deviation_sum(mesh, &face_neighbours(mesh), uv);
+    (sum / count.max(1) as f64, count)
+}
+
+/// Σ |L' − L| / L over the edges (each once: from the lower-numbered of its two faces) and the
+/// number of edges; edges shorter than 1e-12 m count but add nothing.
+fn edge_deviation_sum(mesh: &TriMesh, neighbours: &[[u32; 3]], uv: &[Vec2]) -> (f64, usize) {
+    let (mut sum, mut count) = (0.0, 0usize);
+    for (f, (t, nb)) in mesh.triangles.iter().zip(neighbours).enumerate() {
         for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            if seen.insert(edge_key(a, b), ()).is_some() {
+            if nb[k] != u32::MAX && (nb[k] as usize) < f {
                 continue;
             }
-            let l = mesh.positions[a as usize].distance(mesh.positions[b as usize]) as f64;
+            count += 1;
+            let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+            let l = mesh.positions[a].distance(mesh.positions[b]) as f64;
             if l <= 1e-12 {
                 continue;
             }
-            let l2 = uv[a as usize].distance(uv[b as usize]) as f64;
+            let l2 = uv[a].distance(uv[b]) as f64;
             sum += (l2 - l).abs() / l;
         }
     }
-    sum / seen.len().max(1) as f64
+    (sum, count)
 }
 
 /// Most ARAP rounds, then spring rounds (each stops early once converged).
@@ -79,27 +94,30 @@ fn local_frames(mesh: &TriMesh) -> Vec<[DVec2; 3]> {
 }
 
 /// Cuts a piece with several boundary loops open along shortest edge paths from its first loop
-/// to each other loop, so it becomes a disk. Returns the cut mesh and the vertex pairs the cut
-/// made (original vertex, its copy).
-fn cut_to_disk(mesh: &TriMesh) -> (TriMesh, Vec<(u32, u32)>) {
+/// to each other loop, so it becomes a disk. Returns the cut mesh, the vertex pairs the cut
+/// made (original vertex, its copy) and the cut mesh's boundary loops.
+fn cut_to_disk(mesh: &TriMesh) -> (TriMesh, Vec<(u32, u32)>, Vec<Vec<u32>>) {
     let mut out = mesh.clone();
     let mut pairs = Vec::new();
+    let mut loops = out.boundary_loops();
     for _ in 0..8 {
-        let loops = out.boundary_loops();
         if loops.len() <= 1 {
             break;
         }
-        let path = shortest_path_between(&out, &loops[0], &loops[1..].concat());
+        let path = shortest_path_between(&out, &loops);
         if path.len() < 2 {
             break;
         }
         pairs.extend(split_along_path(&mut out, &path));
+        loops = out.boundary_loops();
     }
-    (out, pairs)
+    (out, pairs, loops)
 }
 
-/// Dijkstra over edges from any vertex of `from` to the nearest vertex of `to`.
-fn shortest_path_between(mesh: &TriMesh, from: &[u32], to: &[u32]) -> Vec<u32> {
+/// Dijkstra over edges from any vertex of the first of the boundary `loops` to the nearest
+/// vertex of the others.
+fn shortest_path_between(mesh: &TriMesh, loops: &[Vec<u32>]) -> Vec<u32> {
+    let (from, to) = (&loops[0], loops[1..].concat());
     let n = mesh.positions.len();
     let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); n];
     for t in &mesh.triangles {
@@ -110,7 +128,7 @@ fn shortest_path_between(mesh: &TriMesh, from: &[u32], to: &[u32]) -> Vec<u32> {
         }
     }
     let mut target = vec![false; n];
-    for &v in to {
+    for &v in &to {
         target[v as usize] = true;
     }
     let mut dist = vec![f64::INFINITY; n];
@@ -136,10 +154,8 @@ fn shortest_path_between(mesh: &TriMesh, from: &[u32], to: &[u32]) -> Vec<u32> {
     // Paths may not run along a boundary (they would not open the piece): interior steps only,
     // except the first step off `from` and the last onto `to`.
     let mut on_boundary = vec![false; n];
-    for l in mesh.boundary_loops() {
-        for v in l {
-            on_boundary[v as usize] = true;
-        }
+    for &v in loops.iter().flatten() {
+        on_boundary[v as usize] = true;
     }
     while let Some(Item(d, v)) = heap.pop() {
         if d > dist[v as usize] {
@@ -448,35 +464,28 @@ impl<'a> Plane<'a> {
         }
     }
 
-    /// The positions best following the right-hand sides (`uv` is the guess for the fallback).
-    fn global(&self, bx: &mut [f64], by: &mut [f64], uv: &mut [DVec2]) {
-        bx[0] = 0.0;
-        by[0] = 0.0;
+    /// The positions best following right-hand sides held as the coordinates of `xy`, solved in
+    /// place.
+    fn global_xy(&self, xy: &mut [DVec2]) {
+        xy[0] = DVec2::ZERO;
         match &self.factored {
-            Some(f) => {
-                let (mut xs, mut ys) = (bx.to_vec(), by.to_vec());
-                f.solve(&mut [&mut xs, &mut ys]);
-                for (p, (x, y)) in uv.iter_mut().zip(xs.into_iter().zip(ys)) {
-                    *p = DVec2::new(x, y);
-                }
-            }
+            Some(f) => f.solve_xy(xy),
             None => {
-                let n = uv.len();
-                let mut xs: Vec<f64> = uv.iter().map(|p| p.x).collect();
-                let mut ys: Vec<f64> = uv.iter().map(|p| p.y).collect();
-                cg(&self.laplacian, bx, &mut xs, 1e-9, 2 * n + 50);
-                cg(&self.laplacian, by, &mut ys, 1e-9, 2 * n + 50);
-                for (p, (x, y)) in uv.iter_mut().zip(xs.into_iter().zip(ys)) {
+                let n = xy.len();
+                let (bx, by): (Vec<f64>, Vec<f64>) = xy.iter().map(|p| (p.x, p.y)).unzip();
+                let (mut xs, mut ys) = (vec![0.0; n], vec![0.0; n]);
+                cg(&self.laplacian, &bx, &mut xs, 1e-9, 2 * n + 50);
+                cg(&self.laplacian, &by, &mut ys, 1e-9, 2 * n + 50);
+                for (p, (x, y)) in xy.iter_mut().zip(xs.into_iter().zip(ys)) {
                     *p = DVec2::new(x, y);
                 }
             }
         }
     }
 
-    /// ARAP's global step from the faces' rotations (cos, sin).
-    fn arap_global(&self, rot: &[DVec2], uv: &mut [DVec2]) {
-        let n = uv.len();
-        let (mut bx, mut by) = (vec![0.0; n], vec![0.0; n]);
+    /// ARAP's global step from the faces' rotations (cos, sin), into `out`.
+    fn arap_global(&self, rot: &[DVec2], out: &mut [DVec2]) {
+        out.fill(DVec2::ZERO);
         for (((t, q), w), r) in self
             .mesh
             .triangles
@@ -488,13 +497,11 @@ impl<'a> Plane<'a> {
             for k in 0..3 {
                 let (i, j) = ((k + 1) % 3, (k + 2) % 3);
                 let e = r.rotate(q[i] - q[j]) * w[k];
-                bx[t[i] as usize] += e.x;
-                by[t[i] as usize] += e.y;
-                bx[t[j] as usize] -= e.x;
-                by[t[j] as usize] -= e.y;
+                out[t[i] as usize] += e;
+                out[t[j] as usize] -= e;
             }
         }
-        self.global(&mut bx, &mut by, uv);
+        self.global_xy(out);
     }
 
     /// ARAP's local step: each face's rotation nearest its map in `uv`; returns the energy.
@@ -518,7 +525,8 @@ impl<'a> Plane<'a> {
                 b += w[k] * dx.perp_dot(du);
                 sq += w[k] * (du.length_squared() + dx.length_squared());
             }
-            let len = a.hypot(b);
+            // Weighted sums of lengths in metres: far from overflow, so no `hypot`.
+            let len = (a * a + b * b).sqrt();
             *r = if len > 0.0 {
                 DVec2::new(a, b) / len
             } else {
@@ -530,10 +538,9 @@ impl<'a> Plane<'a> {
     }
 
     /// The springs' local step: each edge at its 3D length along its plane direction, as the
-    /// global step's right-hand sides; returns the energy Σ w (L' − L)².
-    fn spring_local(&self, uv: &[DVec2], bx: &mut [f64], by: &mut [f64]) -> f64 {
-        bx.iter_mut().for_each(|x| *x = 0.0);
-        by.iter_mut().for_each(|x| *x = 0.0);
+    /// global step's right-hand sides in `rhs`; returns the energy Σ w (L' − L)².
+    fn spring_local(&self, uv: &[DVec2], rhs: &mut [DVec2]) -> f64 {
+        rhs.fill(DVec2::ZERO);
         let mut energy = 0.0;
         for &(i, j, l, w) in &self.edges {
             let d = uv[i as usize] - uv[j as usize];
@@ -544,10 +551,8 @@ impl<'a> Plane<'a> {
             } else {
                 DVec2::ZERO
             };
-            bx[i as usize] += e.x;
-            by[i as usize] += e.y;
-            bx[j as usize] -= e.x;
-            by[j as usize] -= e.y;
+            rhs[i as usize] += e;
+            rhs[j as usize] -= e;
         }
         energy
     }
@@ -558,49 +563,57 @@ impl<'a> Plane<'a> {
         let n = self.mesh.positions.len();
         let mut uv = vec![DVec2::ZERO; n];
         self.arap_global(&rot, &mut uv);
-        // ARAP.
-        let mut acc = Anderson::new(ANDERSON_DEPTH);
-        let mut last = f64::INFINITY;
-        let mut plain = uv.clone();
-        let mut next = uv.clone();
-        for _ in 0..arap {
-            let mut e = self.arap_local(&uv, &mut rot);
-            if e > last {
-                // The accelerated point is worse: back to the plain step it came from.
-                uv.copy_from_slice(&plain);
-                acc.reset();
-                e = self.arap_local(&uv, &mut rot);
-            }
-            if last.is_finite() && last - e <= 1e-6 * last {
-                break;
-            }
-            last = e;
-            self.arap_global(&rot, &mut next);
-            plain.copy_from_slice(&next);
-            let x = acc.step_into(&uv, &next);
-            uv = x;
-        }
-        // Springs.
-        let mut acc = Anderson::new(ANDERSON_DEPTH);
-        let mut last = f64::INFINITY;
-        let (mut bx, mut by) = (vec![0.0; n], vec![0.0; n]);
-        for _ in 0..springs {
-            let mut e = self.spring_local(&uv, &mut bx, &mut by);
-            if e > last {
-                uv.copy_from_slice(&plain);
-                acc.reset();
-                e = self.spring_local(&uv, &mut bx, &mut by);
-            }
-            if last.is_finite() && last - e <= 1e-6 * last {
-                break;
-            }
-            last = e;
-            self.global(&mut bx, &mut by, &mut next);
-            plain.copy_from_slice(&next);
-            uv = acc.step_into(&uv, &next);
-        }
-        uv
+        let uv = accelerated(
+            uv,
+            arap,
+            &mut rot,
+            |rot, uv| self.arap_local(uv, rot),
+            |rot, out| self.arap_global(rot, out),
+        );
+        accelerated(
+            uv,
+            springs,
+            &mut vec![DVec2::ZERO; n],
+            |rhs, uv| self.spring_local(uv, rhs),
+            |rhs, out| {
+                out.copy_from_slice(rhs);
+                self.global_xy(out);
+            },
+        )
     }
+}
+
+/// A local/global iteration sped up by Anderson acceleration, with a guard: `local` takes a
+/// point, readies the global step in `state` and returns the point's energy; `global` writes
+/// the plain step's image. An accelerated point whose energy is not below the last one's is replaced by
+/// the plain step it came from (local/global steps never raise the energy). Stops after
+/// `rounds` or once the energy falls by less than a millionth; returns the last point whose
+/// energy was checked.
+fn accelerated<S>(
+    mut x: Vec<DVec2>,
+    rounds: usize,
+    state: &mut S,
+    local: impl Fn(&mut S, &[DVec2]) -> f64,
+    global: impl Fn(&S, &mut [DVec2]),
+) -> Vec<DVec2> {
+    let mut acc = Anderson::new(ANDERSON_DEPTH, x.len());
+    let mut plain = x.clone();
+    let mut last = f64::INFINITY;
+    for round in 0..=rounds {
+        let mut e = local(state, &x);
+        if e > last {
+            x.copy_from_slice(&plain);
+            acc.reset();
+            e = local(state, &x);
+        }
+        if round == rounds || (last.is_finite() && last - e <= 1e-6 * last) {
+            break;
+        }
+        last = e;
+        global(state, &mut plain);
+        acc.step(&mut x, &plain);
+    }
+    x
 }
 
 /// Depth of the Anderson acceleration's history.
@@ -610,74 +623,112 @@ const ANDERSON_DEPTH: usize = 5;
 /// by the combination of the last few steps that best cancels the residual G(x) − x.
 struct Anderson {
     depth: usize,
-    last: Option<(Vec<DVec2>, Vec<DVec2>)>,
-    /// Differences of successive residuals and of successive images, newest last.
+    /// The last residual and image (valid once `started`).
+    f: Vec<DVec2>,
+    g: Vec<DVec2>,
+    started: bool,
+    /// Differences of successive residuals and of successive images, oldest first, with the
+    /// residual differences' dot products (`depth` × `depth`, row-major, first `df.len()`).
     df: Vec<Vec<DVec2>>,
     dg: Vec<Vec<DVec2>>,
+    gram: Vec<f64>,
+    /// Buffers of dropped differences, kept for reuse.
+    spare: Vec<Vec<DVec2>>,
 }
 
 impl Anderson {
-    fn new(depth: usize) -> Anderson {
+    fn new(depth: usize, n: usize) -> Anderson {
         Anderson {
             depth,
-            last: None,
-            df: Vec::new(),
-            dg: Vec::new(),
+            f: vec![DVec2::ZERO; n],
+            g: vec![DVec2::ZERO; n],
+            started: false,
+            df: Vec::with_capacity(depth),
+            dg: Vec::with_capacity(depth),
+            gram: vec![0.0; depth * depth],
+            spare: Vec::new(),
         }
     }
 
     fn reset(&mut self) {
-        self.last = None;
-        self.df.clear();
-        self.dg.clear();
+        self.started = false;
+        self.spare.append(&mut self.df);
+        self.spare.append(&mut self.dg);
     }
 
-    /// The next point from the current one `x` and its image `g`.
-    fn step_into(&mut self, x: &[DVec2], g: &[DVec2]) -> Vec<DVec2> {
-        let f: Vec<DVec2> = g.iter().zip(x).map(|(g, x)| *g - *x).collect();
-        if let Some((f0, g0)) = self.last.take() {
-            if self.df.len() == self.depth {
-                self.df.remove(0);
-                self.dg.remove(0);
+    fn buffer(&mut self) -> Vec<DVec2> {
+        self.spare
+            .pop()
+            .unwrap_or_else(|| vec![DVec2::ZERO; self.f.len()])
+    }
+
+    /// Replaces the current point `x` by the next one, from its image `g`.
+    fn step(&mut self, x: &mut [DVec2], g: &[DVec2]) {
+        let d = self.depth;
+        if self.started {
+            if self.df.len() == d {
+                let old_f = self.df.remove(0);
+                let old_g = self.dg.remove(0);
+                self.spare.push(old_f);
+                self.spare.push(old_g);
+                for i in 1..d {
+                    for j in 1..d {
+                        self.gram[(i - 1) * d + j - 1] = self.gram[i * d + j];
+                    }
+                }
             }
-            self.df
-                .push(f.iter().zip(&f0).map(|(a, b)| *a - *b).collect());
-            self.dg
-                .push(g.iter().zip(&g0).map(|(a, b)| *a - *b).collect());
+            let (mut df, mut dg) = (self.buffer(), self.buffer());
+            for k in 0..x.len() {
+                let f = g[k] - x[k];
+                df[k] = f - self.f[k];
+                dg[k] = g[k] - self.g[k];
+            }
+            let m = self.df.len();
+            for (i, other) in self.df.iter().enumerate() {
+                let v = dot(&df, other);
+                self.gram[i * d + m] = v;
+                self.gram[m * d + i] = v;
+            }
+            self.gram[m * d + m] = dot(&df, &df);
+            self.df.push(df);
+            self.dg.push(dg);
         }
-        self.last = Some((f.clone(), g.to_vec()));
+        for k in 0..x.len() {
+            self.f[k] = g[k] - x[k];
+        }
+        self.g.copy_from_slice(g);
+        self.started = true;
         let m = self.df.len();
+        x.copy_from_slice(g);
         if m == 0 {
-            return g.to_vec();
+            return;
         }
-        let dot = |a: &[DVec2], b: &[DVec2]| a.iter().zip(b).map(|(a, b)| a.dot(*b)).sum::<f64>();
         // Normal equations of min |f − ΔF γ|, with a little Tikhonov for nearly dependent steps.
-        let mut gram = vec![0.0; m * m];
-        let mut rhs = vec![0.0; m];
+        let mut a = vec![0.0; m * m];
         for i in 0..m {
-            for j in 0..=i {
-                let d = dot(&self.df[i], &self.df[j]);
-                gram[i * m + j] = d;
-                gram[j * m + i] = d;
+            for j in 0..m {
+                a[i * m + j] = self.gram[i * d + j];
             }
-            rhs[i] = dot(&self.df[i], &f);
         }
-        let trace: f64 = (0..m).map(|i| gram[i * m + i]).sum();
+        let mut rhs: Vec<f64> = self.df.iter().map(|df| dot(df, &self.f)).collect();
+        let trace: f64 = (0..m).map(|i| a[i * m + i]).sum();
         for i in 0..m {
-            gram[i * m + i] += 1e-10 * trace.max(1e-300);
+            a[i * m + i] += 1e-10 * trace.max(1e-300);
         }
-        let Some(gamma) = solve_small(&mut gram, &mut rhs, m) else {
+        let Some(gamma) = solve_small(&mut a, &mut rhs, m) else {
             self.reset();
-            return g.to_vec();
+            return;
         };
-        let mut out = g.to_vec();
         for (gj, dgj) in gamma.iter().zip(&self.dg) {
-            for (o, d) in out.iter_mut().zip(dgj) {
+            for (o, d) in x.iter_mut().zip(dgj) {
                 *o -= *d * *gj;
             }
         }
-        out
     }
+}
+
+fn dot(a: &[DVec2], b: &[DVec2]) -> f64 {
+    a.iter().zip(b).map(|(a, b)| a.dot(*b)).sum()
 }
 
 /// Gaussian elimination with partial pivoting of a small dense system (row-major `a`, m × m).
@@ -715,12 +766,7 @@ fn solve_small(a: &mut [f64], b: &mut [f64], m: usize) -> Option<Vec<f64>> {
 /// groups kept.
 pub fn collapse_short_edges(mesh: &TriMesh, min_len: f32) -> TriMesh {
     let n = mesh.positions.len();
-    let mut boundary = vec![false; n];
-    for l in mesh.boundary_loops() {
-        for v in l {
-            boundary[v as usize] = true;
-        }
-    }
+    let boundary = mesh.boundary_vertices();
     let mut to: Vec<u32> = (0..n as u32).collect();
     let mut moved = vec![false; n];
     let mut pos = mesh.positions.clone();
@@ -773,8 +819,8 @@ pub fn flatten(piece: &TriMesh) -> Result<Flattened, FlattenError> {
         return Err(FlattenError::Pieces(pieces));
     }
     let cleaned = collapse_short_edges(piece, MIN_EDGE);
-    let (mesh, cut_pairs) = cut_to_disk(&cleaned);
-    if mesh.boundary_loops().is_empty() {
+    let (mesh, cut_pairs, loops) = cut_to_disk(&cleaned);
+    if loops.is_empty() {
         return Err(FlattenError::Closed);
     }
     let frames = local_frames(&mesh);
@@ -783,12 +829,13 @@ pub fn flatten(piece: &TriMesh) -> Result<Flattened, FlattenError> {
     let plane = Plane::new(&mesh, &frames, &neighbours);
     let uv = plane.solve(rot, ARAP_ITERATIONS, SPRING_ITERATIONS);
     let uv: Vec<Vec2> = uv.iter().map(|p| p.as_vec2()).collect();
-    let dev = edge_deviation(&mesh, &uv);
+    let (sum, edges) = edge_deviation_sum(&mesh, &neighbours, &uv);
     Ok(Flattened {
         mesh,
         uv,
         cut_pairs,
-        mean_abs_edge_deviation: dev,
+        mean_abs_edge_deviation: sum / edges.max(1) as f64,
+        edges,
     })
 }
 

@@ -180,14 +180,11 @@ impl TriMesh {
         EdgeAdjacency { faces_of_edge }
     }
 
-    /// Closed loops of boundary edges, each as vertex indices in order (following the faces'
-    /// winding). Boundary edges that do not close into a loop (at non-manifold vertices) are
-    /// returned as the open chains they form.
-    pub fn boundary_loops(&self) -> Vec<Vec<u32>> {
-        // Directed boundary half-edges: an edge used by exactly one face, in that face's
-        // direction. Found by bucketing the half-edges by their lower vertex and counting each
-        // upper vertex within its bucket (no map, no sort: this is asked many times while a
-        // garment is cut and flattened).
+    /// The boundary half-edges (of edges used by exactly one face), each as (its index in the
+    /// second list, its start vertex), and the list of all non-degenerate half-edges. Found by
+    /// bucketing the half-edges by their lower vertex and counting each upper vertex within its
+    /// bucket (no map, no sort: this is asked many times while a garment is cut and flattened).
+    fn boundary_half_edges(&self) -> (Vec<(u32, u32)>, Vec<(u32, u32)>) {
         let mut half: Vec<(u32, u32)> = Vec::with_capacity(self.triangles.len() * 3);
         for t in &self.triangles {
             for k in 0..3 {
@@ -216,19 +213,51 @@ impl TriMesh {
             bucket[*f as usize] = (a.max(b), i as u32);
             *f += 1;
         }
+        // Within a bucket, how often each upper vertex comes (counted, read, then cleared).
+        let mut times = vec![0u8; n];
         let mut out: Vec<(u32, u32)> = Vec::new();
         for v in 0..n {
             let run = &bucket[at[v] as usize..at[v + 1] as usize];
+            for &(hi, _) in run {
+                times[hi as usize] = times[hi as usize].saturating_add(1);
+            }
             for &(hi, i) in run {
-                if run.iter().filter(|e| e.0 == hi).count() == 1 {
+                if times[hi as usize] == 1 {
                     out.push((i, half[i as usize].0));
                 }
             }
+            for &(hi, _) in run {
+                times[hi as usize] = 0;
+            }
         }
+        (out, half)
+    }
+
+    /// Per vertex, whether it lies on a boundary edge (an edge of exactly one face).
+    pub fn boundary_vertices(&self) -> Vec<bool> {
+        let mut on = vec![false; self.positions.len()];
+        let (out, half) = self.boundary_half_edges();
+        for (i, _) in out {
+            let (a, b) = half[i as usize];
+            for v in [a, b] {
+                if let Some(x) = on.get_mut(v as usize) {
+                    *x = true;
+                }
+            }
+        }
+        on
+    }
+
+    /// Closed loops of boundary edges, each as vertex indices in order (following the faces'
+    /// winding). Boundary edges that do not close into a loop (at non-manifold vertices) are
+    /// returned as the open chains they form.
+    pub fn boundary_loops(&self) -> Vec<Vec<u32>> {
+        let (mut out, half) = self.boundary_half_edges();
         // By start vertex (then face order): each vertex's outgoing boundary half-edges, taken
         // from the last, as a stack.
         out.sort_unstable_by_key(|&(i, a)| (a, i));
-        let mut start: HashMap<u32, (usize, usize)> = HashMap::new();
+        let n = out.last().map_or(0, |e| e.1 as usize + 1);
+        let mut start = vec![(0usize, 0usize); n];
         let mut k = 0;
         while k < out.len() {
             let a = out[k].1;
@@ -236,11 +265,11 @@ impl TriMesh {
             while e < out.len() && out[e].1 == a {
                 e += 1;
             }
-            start.insert(a, (k, e));
+            start[a as usize] = (k, e);
             k = e;
         }
         let mut pop = |v: u32| -> Option<u32> {
-            let r = start.get_mut(&v)?;
+            let r = start.get_mut(v as usize)?;
             if r.1 == r.0 {
                 return None;
             }
@@ -278,16 +307,18 @@ impl TriMesh {
                 uf.union(b, c);
             }
         }
-        let mut by_root: HashMap<usize, Vec<u32>> = HashMap::new();
+        let mut slot = vec![u32::MAX; n];
+        let mut comps: Vec<Vec<u32>> = Vec::new();
         for (f, t) in self.triangles.iter().enumerate() {
             if (t[0] as usize) < n {
-                by_root
-                    .entry(uf.find(t[0] as usize))
-                    .or_default()
-                    .push(f as u32);
+                let r = uf.find(t[0] as usize);
+                if slot[r] == u32::MAX {
+                    slot[r] = comps.len() as u32;
+                    comps.push(Vec::new());
+                }
+                comps[slot[r] as usize].push(f as u32);
             }
         }
-        let mut comps: Vec<Vec<u32>> = by_root.into_values().collect();
         comps.sort_by_key(|c| std::cmp::Reverse(c.len()));
         comps
     }

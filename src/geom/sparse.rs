@@ -30,11 +30,24 @@ impl Csr {
     }
 }
 
-/// A symmetric positive definite matrix factored once (sparse Cholesky, faer), for solving
-/// many right-hand sides.
+/// A symmetric positive definite matrix factored once (sparse Cholesky, faer: AMD ordering,
+/// simplicial or supernodal as faer judges), for solving many right-hand sides.
 pub struct Spd {
     n: usize,
-    llt: faer::sparse::linalg::solvers::Llt<usize, f64>,
+    symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
+    values: Vec<f64>,
+    /// A simplicial factor's columns again, compact for `solve_xy`: each column's diagonal,
+    /// and its entries below the diagonal as (row, value) from `below[start[j]..start[j + 1]]`,
+    /// rows in the factor's (permuted) order, every one < n.
+    compact: Option<Compact>,
+}
+
+struct Compact {
+    diagonal: Vec<f64>,
+    start: Vec<u32>,
+    below: Vec<(u32, f64)>,
+    /// Original index of each permuted row.
+    perm: Vec<u32>,
 }
 
 impl Spd {
@@ -42,6 +55,8 @@ impl Spd {
     /// and the slices of one make; symmetric, so its rows are its columns and faer reads them
     /// as they are, with no triplets sorted); `None` if it is not positive definite.
     pub fn new(n: usize, a: &Csr) -> Option<Spd> {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::sparse::linalg::cholesky::{SymmetricOrdering, factorize_symbolic_cholesky};
         use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
         if a.start.len() != n + 1 || a.col.iter().any(|&c| c as usize >= n) {
             return None;
@@ -59,21 +74,131 @@ impl Spd {
             "a repeated entry in a row"
         );
         let rows: Vec<usize> = a.col.iter().map(|&c| c as usize).collect();
-        let symbolic =
+        let pattern =
             SymbolicSparseColMat::<usize>::new_unsorted_checked(n, n, a.start.clone(), None, rows);
-        let m = SparseColMatRef::<usize, f64>::new(symbolic.as_ref(), &a.val);
-        let llt = m.sp_cholesky(faer::Side::Lower).ok()?;
-        Some(Spd { n, llt })
+        let m = SparseColMatRef::<usize, f64>::new(pattern.as_ref(), &a.val);
+        let symbolic = factorize_symbolic_cholesky(
+            pattern.as_ref(),
+            faer::Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .ok()?;
+        let mut values = vec![0.0; symbolic.len_val()];
+        let par = faer::get_global_parallelism();
+        let mut mem = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        )
+        .ok()?;
+        symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                m,
+                faer::Side::Lower,
+                Default::default(),
+                par,
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .ok()?;
+        let compact = match symbolic.raw() {
+            faer::sparse::linalg::cholesky::SymbolicCholeskyRaw::Simplicial(s)
+                if values.len() < u32::MAX as usize =>
+            {
+                let (ptr, row) = (s.col_ptr(), s.row_idx());
+                let mut start = Vec::with_capacity(n + 1);
+                let mut below = Vec::with_capacity(values.len().saturating_sub(n));
+                let mut diagonal = Vec::with_capacity(n);
+                for j in 0..n {
+                    start.push(below.len() as u32);
+                    // Each column's diagonal comes first (faer's simplicial layout).
+                    debug_assert_eq!(row[ptr[j]], j);
+                    diagonal.push(values[ptr[j]]);
+                    for p in ptr[j] + 1..ptr[j + 1] {
+                        // `solve_xy` indexes by these rows unchecked.
+                        assert!(row[p] < n);
+                        below.push((row[p] as u32, values[p]));
+                    }
+                }
+                start.push(below.len() as u32);
+                let perm = match symbolic.perm() {
+                    Some(p) => p.arrays().0.iter().map(|&i| i as u32).collect(),
+                    None => (0..n as u32).collect(),
+                };
+                Some(Compact {
+                    diagonal,
+                    start,
+                    below,
+                    perm,
+                })
+            }
+            _ => None,
+        };
+        Some(Spd {
+            n,
+            symbolic,
+            values,
+            compact,
+        })
     }
+
     /// Solves in place for each column.
     pub fn solve(&self, cols: &mut [&mut Vec<f64>]) {
-        use faer::prelude::Solve;
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::sparse::linalg::cholesky::LltRef;
         let mut rhs = faer::Mat::<f64>::from_fn(self.n, cols.len(), |i, j| cols[j][i]);
-        self.llt.solve_in_place(rhs.as_mut());
+        let par = faer::get_global_parallelism();
+        let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(cols.len(), par));
+        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            faer::Conj::No,
+            rhs.as_mut(),
+            par,
+            MemStack::new(&mut mem),
+        );
         for (j, c) in cols.iter_mut().enumerate() {
             for (i, v) in c.iter_mut().enumerate() {
                 *v = rhs[(i, j)];
             }
+        }
+    }
+
+    /// Solves in place for two right-hand sides held as the coordinates of `xy`: with a
+    /// simplicial factor, one pass over L for both (each entry read once); otherwise as two
+    /// columns.
+    pub fn solve_xy(&self, xy: &mut [glam::DVec2]) {
+        use glam::DVec2;
+        assert_eq!(xy.len(), self.n);
+        let Some(c) = &self.compact else {
+            let mut xs: Vec<f64> = xy.iter().map(|p| p.x).collect();
+            let mut ys: Vec<f64> = xy.iter().map(|p| p.y).collect();
+            self.solve(&mut [&mut xs, &mut ys]);
+            for (p, (x, y)) in xy.iter_mut().zip(xs.into_iter().zip(ys)) {
+                *p = DVec2::new(x, y);
+            }
+            return;
+        };
+        let mut y: Vec<DVec2> = c.perm.iter().map(|&i| xy[i as usize]).collect();
+        let n = self.n;
+        // L y' = y, column by column.
+        for j in 0..n {
+            let yj = y[j] / c.diagonal[j];
+            y[j] = yj;
+            for &(i, l) in &c.below[c.start[j] as usize..c.start[j + 1] as usize] {
+                // SAFETY: every row in `below` is < n (asserted when it was made).
+                unsafe { *y.get_unchecked_mut(i as usize) -= yj * l };
+            }
+        }
+        // Lᵀ x = y'.
+        for j in (0..n).rev() {
+            let mut sum = y[j];
+            for &(i, l) in &c.below[c.start[j] as usize..c.start[j + 1] as usize] {
+                // SAFETY: every row in `below` is < n (asserted when it was made).
+                sum -= unsafe { *y.get_unchecked(i as usize) } * l;
+            }
+            y[j] = sum / c.diagonal[j];
+        }
+        for (&i, v) in c.perm.iter().zip(y) {
+            xy[i as usize] = v;
         }
     }
 }
@@ -189,5 +314,62 @@ impl Csr {
         let row = &self.col[self.start[r as usize]..self.start[r as usize + 1]];
         let k = row.binary_search(&c).expect("in the pattern");
         self.val[self.start[r as usize] + k] += v;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec2;
+
+    /// A grid's graph Laplacian plus a little of the identity (SPD, AMD reorders it): the pair
+    /// solve gives what the column solve gives, and both satisfy A x = b.
+    #[test]
+    fn the_pair_solve_matches_the_column_solve_and_the_system() {
+        let (w, h) = (23usize, 17usize);
+        let id = |i: usize, j: usize| (j * w + i) as u32;
+        let mut tris = Vec::new();
+        for j in 0..h - 1 {
+            for i in 0..w - 1 {
+                tris.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                tris.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        let n = w * h;
+        let mut a = Csr::mesh_pattern(n, &tris, 1);
+        for t in &tris {
+            for k in 0..3 {
+                let (i, j) = (t[k], t[(k + 1) % 3]);
+                let wgt = 1.0 + ((i * 7 + j * 3) % 5) as f64;
+                a.add(i, i, wgt);
+                a.add(j, j, wgt);
+                a.add(i, j, -wgt);
+                a.add(j, i, -wgt);
+            }
+        }
+        for v in 0..n as u32 {
+            a.add(v, v, 0.01);
+        }
+        let f = Spd::new(n, &a).expect("positive definite");
+        let b: Vec<DVec2> = (0..n)
+            .map(|v| DVec2::new((v as f64 * 0.37).sin(), (v as f64 * 0.11).cos() - 0.5))
+            .collect();
+        let mut xy = b.clone();
+        f.solve_xy(&mut xy);
+        let mut xs: Vec<f64> = b.iter().map(|p| p.x).collect();
+        let mut ys: Vec<f64> = b.iter().map(|p| p.y).collect();
+        f.solve(&mut [&mut xs, &mut ys]);
+        let mut ax = vec![0.0; n];
+        let mut ay = vec![0.0; n];
+        a.mul(&xy.iter().map(|p| p.x).collect::<Vec<_>>(), &mut ax);
+        a.mul(&xy.iter().map(|p| p.y).collect::<Vec<_>>(), &mut ay);
+        for v in 0..n {
+            assert!((xy[v].x - xs[v]).abs() < 1e-9 * (1.0 + xs[v].abs()), "{v}");
+            assert!((xy[v].y - ys[v]).abs() < 1e-9 * (1.0 + ys[v].abs()), "{v}");
+            assert!(
+                (ax[v] - b[v].x).abs() < 1e-9 && (ay[v] - b[v].y).abs() < 1e-9,
+                "{v}"
+            );
+        }
     }
 }
