@@ -15,13 +15,14 @@
 //! front into left and right at the centre front. Small holes (a scan's) are closed on a copy
 //! while the landmarks are found; the cuts then run on the garment as it is.
 
+use crate::geom::FastMap;
 use crate::geom::clip::keep_faces;
 use crate::geom::cut::split_along_masked;
 use crate::geom::mesh::TriMesh;
 use crate::geom::slice::{Plane, SliceLoop, slice, slice_horizontal};
 use glam::{DVec2, Vec3};
 use serde::Serialize;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 
 /// The patches of a top, in this order.
 /// The patches of trousers: each leg's front and back with its half of the seat.
@@ -654,7 +655,7 @@ fn place_scraps(mesh: &TriMesh, part: &mut [u8]) {
     };
     const CELL: f32 = 0.03;
     let cell = |p: Vec3| (p / CELL).floor().as_ivec3();
-    let mut grid: HashMap<glam::IVec3, Vec<u32>> = HashMap::new();
+    let mut grid: FastMap<glam::IVec3, Vec<u32>> = FastMap::default();
     let mut scraps = Vec::new();
     for c in &comps {
         if c.len() <= limit {
@@ -762,22 +763,33 @@ fn pair_by_fraction(ma: &TriMesh, a: &[u32], mb: &TriMesh, b: &[u32]) -> Vec<(u3
 /// to many where the counts differ).
 fn find_seams(patches: &mut [Patch]) -> Vec<Seam> {
     let mut loops: Vec<Vec<Vec<u32>>> = patches.iter().map(|p| p.mesh.boundary_loops()).collect();
-    let mut at: HashMap<[u32; 3], Vec<(usize, u32)>> = HashMap::new();
+    // The rim vertices at each point (by its coordinates' bits), and for each patch's rim
+    // vertex the point it is at (an index into `at`), so pairing two patches hashes nothing.
+    let mut point: FastMap<[u32; 3], u32> = FastMap::default();
+    let mut at: Vec<Vec<(usize, u32)>> = Vec::new();
+    let mut point_of: Vec<Vec<u32>> = Vec::with_capacity(patches.len());
     for (i, ls) in loops.iter().enumerate() {
-        for l in ls {
-            for &v in l {
-                at.entry(bits(patches[i].mesh.positions[v as usize]))
-                    .or_default()
-                    .push((i, v));
-            }
+        let mesh = &patches[i].mesh;
+        let mut of = vec![u32::MAX; mesh.positions.len()];
+        for &v in ls.iter().flatten() {
+            let k = *point
+                .entry(bits(mesh.positions[v as usize]))
+                .or_insert_with(|| {
+                    at.push(Vec::new());
+                    at.len() as u32 - 1
+                });
+            at[k as usize].push((i, v));
+            of[v as usize] = k;
         }
+        point_of.push(of);
     }
     let mut seams = Vec::new();
     for i in 0..patches.len() {
         for j in i + 1..patches.len() {
             let (mi, mj) = (&patches[i].mesh, &patches[j].mesh);
+            let of = &point_of[i];
             let twin = |v: u32| -> Option<u32> {
-                at.get(&bits(mi.positions[v as usize]))?
+                at.get(*of.get(v as usize)? as usize)?
                     .iter()
                     .find(|(p, _)| *p == j)
                     .map(|&(_, w)| w)
@@ -813,12 +825,16 @@ fn find_seams(patches: &mut [Patch]) -> Vec<Seam> {
             };
             let neck = {
                 let (mc, mb) = (&patches[ci].mesh, &patches[bi].mesh);
+                let rim: Vec<Vec3> = loops[ci]
+                    .iter()
+                    .flatten()
+                    .map(|&w| mc.positions[w as usize])
+                    .collect();
+                let rim = crate::geom::kdtree::KdTree::new(&rim);
                 let near_collar = |v: u32| {
                     let p = mb.positions[v as usize];
-                    loops[ci]
-                        .iter()
-                        .flatten()
-                        .any(|&w| mc.positions[w as usize].distance(p) < COLLAR_REACH)
+                    rim.nearest(p, COLLAR_REACH)
+                        .is_some_and(|(_, d2)| d2 < COLLAR_REACH * COLLAR_REACH)
                 };
                 let Some(neck) = loops[bi]
                     .iter()

@@ -78,14 +78,24 @@ pub fn split_along_masked(
     let mut triangles: Vec<[u32; 3]> = Vec::with_capacity(mesh.triangles.len() + 64);
     let mut face_of: Vec<u32> = Vec::with_capacity(mesh.triangles.len() + 64);
     let mut sides: Vec<bool> = Vec::with_capacity(mesh.triangles.len() + 64);
+    // Where each source face's output faces start (they come in source order).
+    let mut first: Vec<u32> = Vec::with_capacity(mesh.triangles.len() + 1);
     for (f, t) in mesh.triangles.iter().enumerate() {
-        let cuts: Vec<usize> = (0..3).filter(|&k| is_cut(t[k], t[(k + 1) % 3])).collect();
+        first.push(triangles.len() as u32);
+        let mut cuts = [0usize; 3];
+        let mut n_cuts = 0;
+        for k in 0..3 {
+            if is_cut(t[k], t[(k + 1) % 3]) {
+                cuts[n_cuts] = k;
+                n_cuts += 1;
+            }
+        }
         let mut emit = |tri: [u32; 3], positive: bool| {
             triangles.push(tri);
             face_of.push(f as u32);
             sides.push(positive);
         };
-        match cuts.len() {
+        match n_cuts {
             2 => {
                 let odd = (0..3)
                     .find(|&i| pos(t[i]) != pos(t[(i + 1) % 3]) && pos(t[i]) != pos(t[(i + 2) % 3]))
@@ -108,10 +118,7 @@ pub fn split_along_masked(
             _ => emit(*t, pos(t[0])),
         }
     }
-    let mut new_faces: Vec<Vec<u32>> = vec![Vec::new(); mesh.triangles.len()];
-    for (i, &f) in face_of.iter().enumerate() {
-        new_faces[f as usize].push(i as u32);
-    }
+    first.push(triangles.len() as u32);
     out.triangles = triangles;
     out.groups = mesh
         .groups
@@ -121,7 +128,7 @@ pub fn split_along_masked(
             faces: g
                 .faces
                 .iter()
-                .flat_map(|&f| new_faces[f as usize].iter().copied())
+                .flat_map(|&f| first[f as usize]..first[f as usize + 1])
                 .collect(),
         })
         .collect();

@@ -73,8 +73,8 @@ fn edge_deviation_sum(mesh: &TriMesh, neighbours: &[[u32; 3]], uv: &[Vec2]) -> (
 }
 
 /// Most ARAP rounds, then spring rounds (each stops early once converged).
-const ARAP_ITERATIONS: usize = 10;
-const SPRING_ITERATIONS: usize = 10;
+const ARAP_ITERATIONS: usize = 6;
+const SPRING_ITERATIONS: usize = 6;
 /// Edges shorter than this (m) are merged away before flattening.
 const MIN_EDGE: f32 = 0.002;
 

@@ -22,4 +22,10 @@ pub mod validate;
 pub mod wide;
 
 pub use mesh::{Aabb, FaceGroup, TriMesh};
+
+/// Hash maps and sets for the hot loops (keys are vertex indices, edges, coordinate bits):
+/// foldhash's fast hasher with a fixed seed, so the same iteration order every run, rather
+/// than SipHash.
+pub type FastMap<K, V> = std::collections::HashMap<K, V, foldhash::fast::FixedState>;
+pub type FastSet<K> = std::collections::HashSet<K, foldhash::fast::FixedState>;
 pub use validate::{ValidMesh, ValidationError, ValidationReport, validate};
