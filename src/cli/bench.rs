@@ -623,10 +623,17 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
             }
         }
     }
-    if wanted("decompose") {
-        // No peer decomposes garments; ours on our own cardigan (the harness's jacket holds its
-        // sleeves out level, which decomposition refuses).
-        let garment = cardigan_for_m()?;
+    // No peer decomposes garments; ours on our own cardigan (the harness's jacket holds its
+    // sleeves out level, which decomposition refuses): the bench's 25k-triangle one, and the
+    // same cardigan sampled coarser to the 15k triangles the decomposition target is set for.
+    for (op, step) in [("decompose", None), ("decompose_15k", Some(0.0165f32))] {
+        if !wanted(op) {
+            continue;
+        }
+        let garment = match step {
+            None => cardigan_for_m()?,
+            Some(step) => cardigan_for_m_at(step)?,
+        };
         let (times, d) = time(|| hakka_museum::garment::decompose::decompose(&garment));
         let d = d.map_err(|e| CliError::Message(e.to_string()))?;
         let summary = json!({
@@ -637,12 +644,12 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
         println!(
             "{}",
             line(
-                "decompose",
+                op,
                 garment.triangles.len(),
                 "triangles",
                 &times,
                 summary,
-                json!({"what": "garment::decompose::decompose of the generated female M short cardigan with a stand collar: landmarks, cuts, seams, flattening"}),
+                json!({"what": format!("garment::decompose::decompose of the generated female M short cardigan with a stand collar{}: landmarks, cuts, seams, flattening", step.map_or(String::new(), |s| format!(" sampled every {:.1} mm", s * 1000.0)))}),
             )
         );
     }
@@ -694,13 +701,19 @@ fn pose_of(t: &Value) -> glam::DMat4 {
 
 /// The default cardigan (short, stand collar) cut for the female M mannequin.
 fn cardigan_for_m() -> Result<hakka_museum::geom::TriMesh, CliError> {
+    cardigan_for_m_at(hakka_museum::garment::cardigan::GRID_STEP)
+}
+
+/// As `cardigan_for_m`, the surface sampled every `step` (m).
+fn cardigan_for_m_at(step: f32) -> Result<hakka_museum::geom::TriMesh, CliError> {
     use hakka_museum::body::{BodyParams, BodyShape, Sex, Size};
     let shape = BodyShape::new(BodyParams::size(Sex::Female, Size::M))
         .map_err(|e| CliError::Message(e.to_string()))?;
-    Ok(hakka_museum::garment::generate_cardigan(
+    Ok(hakka_museum::garment::generate_cardigan_at(
         &shape,
         &hakka_museum::garment::CardiganStyle::default(),
         0.0,
+        step,
     )
     .map_err(|e| CliError::Message(e.to_string()))?
     .mesh)

@@ -117,7 +117,8 @@ pub const FLAT_COLLAR_WIDTH: f32 = 0.04;
 const PLACKET_GAP: f32 = 0.005;
 /// Sleeve radii (m) at the shoulder, elbow and cuff: wide sleeves.
 const SLEEVE_RADII: [f32; 3] = [0.10, 0.088, 0.082];
-const GRID_STEP: f32 = 0.0125;
+/// Spacing (m) of the grid the cardigan's surface is sampled on.
+pub const GRID_STEP: f32 = 0.0125;
 
 #[derive(Debug, thiserror::Error)]
 pub enum CardiganError {
@@ -437,6 +438,17 @@ pub fn generate_cardigan(
     style: &CardiganStyle,
     extra_ease: f32,
 ) -> Result<GeneratedCardigan, CardiganError> {
+    generate_cardigan_at(body, style, extra_ease, GRID_STEP)
+}
+
+/// As [`generate_cardigan`], the surface sampled every `grid_step` (m) instead of every
+/// `GRID_STEP`: coarser for a lighter mesh (16 mm gives about 15k triangles for the M mannequin).
+pub fn generate_cardigan_at(
+    body: &BodyShape,
+    style: &CardiganStyle,
+    extra_ease: f32,
+    grid_step: f32,
+) -> Result<GeneratedCardigan, CardiganError> {
     let shell = Shell::new(body, style, extra_ease);
     let f = |p: Vec3| shell.value(p);
     let l = body.levels;
@@ -448,7 +460,7 @@ pub fn generate_cardigan(
     let depth = shell.loft.half_depth.eval(shell.hem) + 0.12;
     let min = Vec3::new(-reach, shell.hem - 0.03, -depth);
     let max = Vec3::new(reach, l.neck + 0.03, depth);
-    let grid = Grid::sample(min, max, GRID_STEP, f);
+    let grid = Grid::sample(min, max, grid_step, f);
     let mut raw = marching_cubes(&grid, |p| project_to_surface(&f, p, 4));
     relax_on_surface(&mut raw, &f, 2);
     let opened = split_along(

@@ -4,6 +4,9 @@
 pub mod cardigan;
 pub mod fit_to_mesh;
 
-pub use cardigan::{CardiganStyle, Collar, Colour, GeneratedCardigan, Length, generate_cardigan};
+pub use cardigan::{
+    CardiganStyle, Collar, Colour, GeneratedCardigan, Length, generate_cardigan,
+    generate_cardigan_at,
+};
 pub mod decompose;
 pub mod pattern;

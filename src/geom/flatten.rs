@@ -454,6 +454,7 @@ impl<'a> Plane<'a> {
         }
         laplacian.add(pin, pin, 1.0);
         let factored = Spd::new(n, &laplacian);
+
         Plane {
             mesh,
             frames,
@@ -616,8 +617,9 @@ fn accelerated<S>(
     x
 }
 
-/// Depth of the Anderson acceleration's history.
+/// Depth of the Anderson acceleration's history (at most `MAX_DEPTH`).
 const ANDERSON_DEPTH: usize = 5;
+const MAX_DEPTH: usize = 8;
 
 /// Anderson acceleration of a fixed-point iteration x ↦ G(x): the next point is G(x) corrected
 /// by the combination of the last few steps that best cancels the residual G(x) − x.
@@ -638,6 +640,7 @@ struct Anderson {
 
 impl Anderson {
     fn new(depth: usize, n: usize) -> Anderson {
+        let depth = depth.clamp(1, MAX_DEPTH);
         Anderson {
             depth,
             f: vec![DVec2::ZERO; n],
@@ -665,6 +668,7 @@ impl Anderson {
     /// Replaces the current point `x` by the next one, from its image `g`.
     fn step(&mut self, x: &mut [DVec2], g: &[DVec2]) {
         let d = self.depth;
+        let n = x.len();
         if self.started {
             if self.df.len() == d {
                 let old_f = self.df.remove(0);
@@ -677,31 +681,45 @@ impl Anderson {
                     }
                 }
             }
+            // The new differences, the residual and image kept, in one pass.
             let (mut df, mut dg) = (self.buffer(), self.buffer());
-            for k in 0..x.len() {
+            for k in 0..n {
                 let f = g[k] - x[k];
                 df[k] = f - self.f[k];
                 dg[k] = g[k] - self.g[k];
+                self.f[k] = f;
+                self.g[k] = g[k];
             }
-            let m = self.df.len();
-            for (i, other) in self.df.iter().enumerate() {
-                let v = dot(&df, other);
-                self.gram[i * d + m] = v;
-                self.gram[m * d + i] = v;
-            }
-            self.gram[m * d + m] = dot(&df, &df);
             self.df.push(df);
             self.dg.push(dg);
+        } else {
+            for k in 0..n {
+                self.f[k] = g[k] - x[k];
+            }
+            self.g.copy_from_slice(g);
         }
-        for k in 0..x.len() {
-            self.f[k] = g[k] - x[k];
-        }
-        self.g.copy_from_slice(g);
         self.started = true;
         let m = self.df.len();
         x.copy_from_slice(g);
         if m == 0 {
             return;
+        }
+        // The newest difference's dot products with every difference, and every difference's
+        // with the residual, in one pass.
+        let mut rhs = [0.0f64; MAX_DEPTH];
+        let mut row = [0.0f64; MAX_DEPTH];
+        let last = &self.df[m - 1];
+        for k in 0..n {
+            let (new, f) = (last[k], self.f[k]);
+            for i in 0..m {
+                let di = self.df[i][k];
+                row[i] += new.dot(di);
+                rhs[i] += di.dot(f);
+            }
+        }
+        for i in 0..m {
+            self.gram[(m - 1) * d + i] = row[i];
+            self.gram[i * d + m - 1] = row[i];
         }
         // Normal equations of min |f − ΔF γ|, with a little Tikhonov for nearly dependent steps.
         let mut a = vec![0.0; m * m];
@@ -710,7 +728,7 @@ impl Anderson {
                 a[i * m + j] = self.gram[i * d + j];
             }
         }
-        let mut rhs: Vec<f64> = self.df.iter().map(|df| dot(df, &self.f)).collect();
+        let mut rhs = rhs[..m].to_vec();
         let trace: f64 = (0..m).map(|i| a[i * m + i]).sum();
         for i in 0..m {
             a[i * m + i] += 1e-10 * trace.max(1e-300);
@@ -725,10 +743,6 @@ impl Anderson {
             }
         }
     }
-}
-
-fn dot(a: &[DVec2], b: &[DVec2]) -> f64 {
-    a.iter().zip(b).map(|(a, b)| a.dot(*b)).sum()
 }
 
 /// Gaussian elimination with partial pivoting of a small dense system (row-major `a`, m × m).

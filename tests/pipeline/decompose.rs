@@ -4,7 +4,9 @@
 use crate::data::shared_data;
 use hakka_museum::body::{BodyParams, BodyShape, Sex, Size};
 use hakka_museum::garment::decompose::{PATCH_NAMES, decompose};
-use hakka_museum::garment::{CardiganStyle, Collar, Colour, Length, generate_cardigan};
+use hakka_museum::garment::{
+    CardiganStyle, Collar, Colour, Length, generate_cardigan, generate_cardigan_at,
+};
 use hakka_museum::geom::TriMesh;
 use hakka_museum::geom::io::{Format, ImportOptions, import};
 
@@ -46,93 +48,108 @@ fn generated_cardigans_decompose_into_their_own_patches() {
         let shape = BodyShape::new(BodyParams::size(sex, size)).unwrap();
         for style in styles() {
             let c = generate_cardigan(&shape, &style, 0.0).unwrap();
-            let d =
-                decompose(&c.mesh).unwrap_or_else(|e| panic!("{sex:?} {size:?} {style:?}: {e}"));
-            let cloth_area: f64 = c.mesh.area() - group_area(&c.mesh, "buttons");
-            let mut total = 0.0;
-            for name in PATCH_NAMES {
-                let Some(p) = d.patch(name) else {
-                    assert!(
-                        name == "collar" && style.collar == Collar::None,
-                        "{style:?}: no {name}"
-                    );
-                    continue;
-                };
-                let area = p.mesh.area();
-                total += area;
-                // Overlap: the patch's area in the generator's group of that name, against both
-                // the patch and the group.
-                let inside = group_area(&p.mesh, name);
-                let key = group_area(&c.mesh, name);
-                let report = format!(
-                    "{sex:?} {size:?} {:?}/{:?} {name}: {:.4} m², {:.1} % in the key's group, {:.1} % of the key's group",
-                    style.length,
-                    style.collar,
-                    area,
-                    100.0 * inside / area,
-                    100.0 * inside / key
-                );
-                println!("{report}");
-                assert!(inside / area >= 0.95 && inside / key >= 0.95, "{report}");
-            }
-            assert!(
-                (total - cloth_area).abs() / cloth_area < 0.005,
-                "{total} vs {cloth_area}"
-            );
-            assert!(
-                d.mean_abs_edge_deviation() < 0.01,
-                "{}",
-                d.mean_abs_edge_deviation()
-            );
-            assert_eq!(
-                d.trims.triangles.len(),
-                c.mesh.group("buttons").unwrap().faces.len()
-            );
-            println!(
-                "  patches {total:.4} vs cloth {cloth_area:.4}; flattening {:.3} % ({:?}); {:?}",
-                100.0 * d.mean_abs_edge_deviation(),
-                d.patches
-                    .iter()
-                    .map(|p| (p.name, (p.edge_deviation * 1e4).round() / 100.0))
-                    .collect::<Vec<_>>(),
-                d.timings_ms
-            );
-            for s in &d.seams {
-                println!(
-                    "  seam {}–{}: {} pairs {:.4} / {:.4} m {}",
-                    s.a,
-                    s.b,
-                    s.pairs.len(),
-                    s.length_a,
-                    s.length_b,
-                    if s.one_to_many { "one-to-many" } else { "" }
-                );
-                assert!(s.line_a.len() == s.line_b.len() || s.one_to_many);
-                let rel = (s.length_a - s.length_b).abs() / s.length_a.max(s.length_b);
-                assert!(rel < 0.01, "{}–{}: {rel}", s.a, s.b);
-            }
-            // Every pair of neighbouring patches is joined by a seam.
-            for (a, b) in [
-                ("front_left", "back"),
-                ("front_right", "back"),
-                ("front_left", "front_right"),
-                ("sleeve_left", "back"),
-                ("sleeve_left", "front_left"),
-                ("sleeve_right", "back"),
-                ("sleeve_right", "front_right"),
-            ] {
-                assert!(
-                    d.seams
-                        .iter()
-                        .any(|s| (s.a, s.b) == (a, b) || (s.a, s.b) == (b, a)),
-                    "no seam {a}–{b}"
-                );
-            }
-            // Sleeves are tubes: each is cut open along its underarm, recorded as its own seam.
-            for sl in ["sleeve_left", "sleeve_right"] {
-                assert!(d.seams.iter().any(|s| s.a == sl && s.b == sl));
-            }
+            check_generated(&format!("{sex:?} {size:?}"), &style, &c.mesh);
         }
+    }
+}
+
+/// The cardigan sampled coarser, as the 15k-triangle decomposition benchmark has it.
+#[test]
+fn a_coarser_cardigan_decomposes_as_well() {
+    let shape = BodyShape::new(BodyParams::size(Sex::Female, Size::M)).unwrap();
+    let style = CardiganStyle::default();
+    let c = generate_cardigan_at(&shape, &style, 0.0, 0.0165).unwrap();
+    let n = c.mesh.triangles.len();
+    assert!((14_000..16_000).contains(&n), "{n} triangles");
+    check_generated("Female M at 16.5 mm", &style, &c.mesh);
+}
+
+/// The done-means of a generated cardigan's decomposition against its own groups.
+fn check_generated(label: &str, style: &CardiganStyle, mesh: &TriMesh) {
+    let d = decompose(mesh).unwrap_or_else(|e| panic!("{label} {style:?}: {e}"));
+    let cloth_area: f64 = mesh.area() - group_area(mesh, "buttons");
+    let mut total = 0.0;
+    for name in PATCH_NAMES {
+        let Some(p) = d.patch(name) else {
+            assert!(
+                name == "collar" && style.collar == Collar::None,
+                "{style:?}: no {name}"
+            );
+            continue;
+        };
+        let area = p.mesh.area();
+        total += area;
+        // Overlap: the patch's area in the generator's group of that name, against both
+        // the patch and the group.
+        let inside = group_area(&p.mesh, name);
+        let key = group_area(mesh, name);
+        let report = format!(
+            "{label} {:?}/{:?} {name}: {:.4} m², {:.1} % in the key's group, {:.1} % of the key's group",
+            style.length,
+            style.collar,
+            area,
+            100.0 * inside / area,
+            100.0 * inside / key
+        );
+        println!("{report}");
+        assert!(inside / area >= 0.95 && inside / key >= 0.95, "{report}");
+    }
+    assert!(
+        (total - cloth_area).abs() / cloth_area < 0.005,
+        "{total} vs {cloth_area}"
+    );
+    assert!(
+        d.mean_abs_edge_deviation() < 0.01,
+        "{}",
+        d.mean_abs_edge_deviation()
+    );
+    assert_eq!(
+        d.trims.triangles.len(),
+        mesh.group("buttons").unwrap().faces.len()
+    );
+    println!(
+        "  patches {total:.4} vs cloth {cloth_area:.4}; flattening {:.3} % ({:?}); {:?}",
+        100.0 * d.mean_abs_edge_deviation(),
+        d.patches
+            .iter()
+            .map(|p| (p.name, (p.edge_deviation * 1e4).round() / 100.0))
+            .collect::<Vec<_>>(),
+        d.timings_ms
+    );
+    for s in &d.seams {
+        println!(
+            "  seam {}–{}: {} pairs {:.4} / {:.4} m {}",
+            s.a,
+            s.b,
+            s.pairs.len(),
+            s.length_a,
+            s.length_b,
+            if s.one_to_many { "one-to-many" } else { "" }
+        );
+        assert!(s.line_a.len() == s.line_b.len() || s.one_to_many);
+        let rel = (s.length_a - s.length_b).abs() / s.length_a.max(s.length_b);
+        assert!(rel < 0.01, "{}–{}: {rel}", s.a, s.b);
+    }
+    // Every pair of neighbouring patches is joined by a seam.
+    for (a, b) in [
+        ("front_left", "back"),
+        ("front_right", "back"),
+        ("front_left", "front_right"),
+        ("sleeve_left", "back"),
+        ("sleeve_left", "front_left"),
+        ("sleeve_right", "back"),
+        ("sleeve_right", "front_right"),
+    ] {
+        assert!(
+            d.seams
+                .iter()
+                .any(|s| (s.a, s.b) == (a, b) || (s.a, s.b) == (b, a)),
+            "no seam {a}–{b}"
+        );
+    }
+    // Sleeves are tubes: each is cut open along its underarm, recorded as its own seam.
+    for sl in ["sleeve_left", "sleeve_right"] {
+        assert!(d.seams.iter().any(|s| s.a == sl && s.b == sl));
     }
 }
 
