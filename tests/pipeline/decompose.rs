@@ -93,6 +93,20 @@ fn check_generated(label: &str, style: &CardiganStyle, mesh: &TriMesh) {
         );
         println!("{report}");
         assert!(inside / area >= 0.95 && inside / key >= 0.95, "{report}");
+        // The pattern piece lies flat without folding over itself: the area of its triangles
+        // turned the other way is slivers' worth at most (2.4e-5 at worst now; flattening by
+        // springs alone, without ARAP rounds first, folds 1.9e-4).
+        let (mut forward, mut back) = (0.0f64, 0.0f64);
+        for t in &p.mesh.triangles {
+            let [a, b, c] = t.map(|v| p.flat[v as usize]);
+            let s = (b - a).perp_dot(c - a) as f64;
+            if s > 0.0 { forward += s } else { back -= s }
+        }
+        let folded = forward.min(back) / (forward + back);
+        assert!(
+            folded < 1e-4,
+            "{label} {name}: {folded:.2e} of the piece folded over"
+        );
     }
     assert!(
         (total - cloth_area).abs() / cloth_area < 0.005,
