@@ -986,7 +986,7 @@ fn unroll(patches: Vec<(&'static str, TriMesh)>, flatten: bool) -> Vec<Patch> {
 /// Flattens each piece of a patch, stands it upright (the garment's up along +v) and lays the
 /// pieces side by side; the patch's texture chart is that layout scaled into the unit square.
 fn flatten_patch(name: &'static str, mesh: &TriMesh) -> Patch {
-    use crate::geom::flatten::flatten;
+    use crate::geom::flatten::flatten_connected;
     use glam::Vec2;
     let mut out = TriMesh::default();
     let mut flat: Vec<Vec2> = Vec::new();
@@ -996,7 +996,7 @@ fn flatten_patch(name: &'static str, mesh: &TriMesh) -> Patch {
     for comp in mesh.connected_components() {
         let piece = keep_faces(mesh, &comp);
         let base = out.positions.len() as u32;
-        let (pm, mut uv, pairs, dev, n_edges) = match flatten(&piece) {
+        let (pm, mut uv, pairs, dev, n_edges) = match flatten_connected(&piece) {
             Ok(f) => (
                 f.mesh,
                 f.uv,

@@ -96,8 +96,7 @@ fn local_frames(mesh: &TriMesh) -> Vec<[DVec2; 3]> {
 /// Cuts a piece with several boundary loops open along shortest edge paths from its first loop
 /// to each other loop, so it becomes a disk. Returns the cut mesh, the vertex pairs the cut
 /// made (original vertex, its copy) and the cut mesh's boundary loops.
-fn cut_to_disk(mesh: &TriMesh) -> (TriMesh, Vec<(u32, u32)>, Vec<Vec<u32>>) {
-    let mut out = mesh.clone();
+fn cut_to_disk(mut out: TriMesh) -> (TriMesh, Vec<(u32, u32)>, Vec<Vec<u32>>) {
     let mut pairs = Vec::new();
     let mut loops = out.boundary_loops();
     for _ in 0..8 {
@@ -779,6 +778,18 @@ fn solve_small(a: &mut [f64], b: &mut [f64], m: usize) -> Option<Vec<f64>> {
 /// stay exactly as they are; each vertex moves at most once. Faces left degenerate are dropped,
 /// groups kept.
 pub fn collapse_short_edges(mesh: &TriMesh, min_len: f32) -> TriMesh {
+    collapsed(mesh, min_len).unwrap_or_else(|| mesh.clone())
+}
+
+/// `collapse_short_edges`, or `None` when no edge is that short (nothing to copy).
+fn collapsed(mesh: &TriMesh, min_len: f32) -> Option<TriMesh> {
+    let short = |t: &[u32; 3], k: usize| {
+        let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+        mesh.positions[a].distance(mesh.positions[b]) < min_len
+    };
+    if !mesh.triangles.iter().any(|t| (0..3).any(|k| short(t, k))) {
+        return None;
+    }
     let n = mesh.positions.len();
     let boundary = mesh.boundary_vertices();
     let mut to: Vec<u32> = (0..n as u32).collect();
@@ -808,7 +819,7 @@ pub fn collapse_short_edges(mesh: &TriMesh, min_len: f32) -> TriMesh {
         }
     }
     if !moved.iter().any(|&m| m) {
-        return mesh.clone();
+        return None;
     }
     let mut out = mesh.clone();
     out.positions = pos;
@@ -820,7 +831,7 @@ pub fn collapse_short_edges(mesh: &TriMesh, min_len: f32) -> TriMesh {
             keep_faces.push(f as u32);
         }
     }
-    crate::geom::clip::keep_faces(&out, &keep_faces)
+    Some(crate::geom::clip::keep_faces(&out, &keep_faces))
 }
 
 /// Flattens one piece (cutting it to a disk first if it has several boundary loops).
@@ -832,8 +843,17 @@ pub fn flatten(piece: &TriMesh) -> Result<Flattened, FlattenError> {
     if pieces != 1 {
         return Err(FlattenError::Pieces(pieces));
     }
-    let cleaned = collapse_short_edges(piece, MIN_EDGE);
-    let (mesh, cut_pairs, loops) = cut_to_disk(&cleaned);
+    flatten_connected(piece)
+}
+
+/// As [`flatten`], for a piece already known to be one connected piece (one of
+/// `TriMesh::connected_components`, as `keep_faces` makes it).
+pub fn flatten_connected(piece: &TriMesh) -> Result<Flattened, FlattenError> {
+    if piece.triangles.is_empty() {
+        return Err(FlattenError::Empty(0));
+    }
+    let cleaned = collapsed(piece, MIN_EDGE).unwrap_or_else(|| piece.clone());
+    let (mesh, cut_pairs, loops) = cut_to_disk(cleaned);
     if loops.is_empty() {
         return Err(FlattenError::Closed);
     }

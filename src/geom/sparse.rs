@@ -37,15 +37,16 @@ pub struct Spd {
     symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
     values: Vec<f64>,
     /// A simplicial factor's columns again, compact for `solve_xy`: each column's diagonal,
-    /// and its entries below the diagonal as (row, value) from `below[start[j]..start[j + 1]]`,
-    /// rows in the factor's (permuted) order, every one < n.
+    /// and its entries below the diagonal, rows in `rows` and values in `below`, both at
+    /// `start[j]..start[j + 1]`; rows in the factor's (permuted) order, every one < n.
     compact: Option<Compact>,
 }
 
 struct Compact {
     diagonal: Vec<f64>,
     start: Vec<u32>,
-    below: Vec<(u32, f64)>,
+    rows: Vec<u32>,
+    below: Vec<f64>,
     /// Original index of each permuted row.
     perm: Vec<u32>,
 }
@@ -107,6 +108,7 @@ impl Spd {
             {
                 let (ptr, row) = (s.col_ptr(), s.row_idx());
                 let mut start = Vec::with_capacity(n + 1);
+                let mut rows = Vec::with_capacity(values.len().saturating_sub(n));
                 let mut below = Vec::with_capacity(values.len().saturating_sub(n));
                 let mut diagonal = Vec::with_capacity(n);
                 for j in 0..n {
@@ -117,7 +119,8 @@ impl Spd {
                     for p in ptr[j] + 1..ptr[j + 1] {
                         // `solve_xy` indexes by these rows unchecked.
                         assert!(row[p] < n);
-                        below.push((row[p] as u32, values[p]));
+                        rows.push(row[p] as u32);
+                        below.push(values[p]);
                     }
                 }
                 start.push(below.len() as u32);
@@ -128,6 +131,7 @@ impl Spd {
                 Some(Compact {
                     diagonal,
                     start,
+                    rows,
                     below,
                     perm,
                 })
@@ -183,16 +187,18 @@ impl Spd {
         for j in 0..n {
             let yj = y[j] / c.diagonal[j];
             y[j] = yj;
-            for &(i, l) in &c.below[c.start[j] as usize..c.start[j + 1] as usize] {
-                // SAFETY: every row in `below` is < n (asserted when it was made).
+            let span = c.start[j] as usize..c.start[j + 1] as usize;
+            for (&i, &l) in c.rows[span.clone()].iter().zip(&c.below[span]) {
+                // SAFETY: every row in `rows` is < n (asserted when it was made).
                 unsafe { *y.get_unchecked_mut(i as usize) -= yj * l };
             }
         }
         // Lᵀ x = y'.
         for j in (0..n).rev() {
             let mut sum = y[j];
-            for &(i, l) in &c.below[c.start[j] as usize..c.start[j + 1] as usize] {
-                // SAFETY: every row in `below` is < n (asserted when it was made).
+            let span = c.start[j] as usize..c.start[j + 1] as usize;
+            for (&i, &l) in c.rows[span.clone()].iter().zip(&c.below[span]) {
+                // SAFETY: every row in `rows` is < n (asserted when it was made).
                 sum -= unsafe { *y.get_unchecked(i as usize) } * l;
             }
             y[j] = sum / c.diagonal[j];
