@@ -917,6 +917,58 @@ mod tests {
         assert!((height - h).abs() / h < 2e-3, "{height}");
     }
 
+    /// The start alone (faces unfolded, one global step, no rounds) already lays a developable
+    /// strip flat with its lengths; on a curved piece (a cap of a sphere) it cannot, and the
+    /// rounds lower the deviation.
+    #[test]
+    fn unfolding_is_exact_on_a_developable_strip_and_the_rounds_improve_a_curved_cap() {
+        let strip = |bend: f32| {
+            let (nu, nv) = (20, 10);
+            let mut pos = Vec::new();
+            for j in 0..=nv {
+                for i in 0..=nu {
+                    let (u, v) = (i as f32 / nu as f32 - 0.5, j as f32 / nv as f32 - 0.5);
+                    // bend 0: a cylinder (developable); otherwise a sphere's cap.
+                    let th = 1.2 * u;
+                    let ph = 1.2 * v * bend;
+                    let r = 0.2;
+                    pos.push(if bend == 0.0 {
+                        Vec3::new(r * th.sin(), 0.3 * v, r * th.cos())
+                    } else {
+                        Vec3::new(
+                            r * th.sin() * ph.cos(),
+                            r * ph.sin(),
+                            r * th.cos() * ph.cos(),
+                        )
+                    });
+                }
+            }
+            let id = |i: usize, j: usize| (j * (nu + 1) + i) as u32;
+            let mut tris = Vec::new();
+            for j in 0..nv {
+                for i in 0..nu {
+                    tris.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                    tris.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+                }
+            }
+            TriMesh::new(pos, tris)
+        };
+        let deviation = |mesh: &TriMesh, rounds: usize| {
+            let frames = local_frames(mesh);
+            let nb = face_neighbours(mesh);
+            let rot = unfold_rotations(mesh, &frames, &nb);
+            let uv = Plane::new(mesh, &frames, &nb).solve(rot, rounds, rounds);
+            let uv: Vec<Vec2> = uv.iter().map(|p| p.as_vec2()).collect();
+            edge_deviation(mesh, &uv)
+        };
+        let flat = strip(0.0);
+        assert!(deviation(&flat, 0) < 1e-5, "{}", deviation(&flat, 0));
+        let cap = strip(1.0);
+        let (start, rounds) = (deviation(&cap, 0), deviation(&cap, 6));
+        assert!(start > 1e-3, "{start}");
+        assert!(rounds < 0.6 * start, "{start} -> {rounds}");
+    }
+
     /// A whole open tube (a sleeve) is cut along a line between its two rims, then unrolled.
     #[test]
     fn a_tube_is_cut_open_and_unrolled() {
