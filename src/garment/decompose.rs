@@ -448,7 +448,7 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
             && cb.max.x <= bb.max.x + 0.05
             && cb.min.y >= bb.min.y - 0.05
             && cb.max.y <= bb.max.y + 0.15;
-        let closed = sub.edge_adjacency().boundary_edges().next().is_none();
+        let closed = sub.is_closed();
         if !inside_top {
             other_faces.extend_from_slice(c);
         } else if !closed

@@ -442,16 +442,7 @@ impl<'a> Plane<'a> {
                 edges.push((t[k], t[(k + 1) % 3], l, faces * w));
             }
         }
-        let pin = 0u32;
-        let mut laplacian = Csr::mesh_pattern(n, &mesh.triangles, 1);
-        for &(i, j, _, w) in &edges {
-            for (r, c, v) in [(i, i, w), (j, j, w), (i, j, -w), (j, i, -w)] {
-                if r != pin && c != pin {
-                    laplacian.add(r, c, v);
-                }
-            }
-        }
-        laplacian.add(pin, pin, 1.0);
+        let laplacian = edge_laplacian(n, &edges, 0);
         let factored = Spd::new(n, &laplacian);
 
         Plane {
@@ -580,6 +571,80 @@ impl<'a> Plane<'a> {
                 self.global_xy(out);
             },
         )
+    }
+}
+
+/// The graph Laplacian of weighted `edges` (a, b, _, weight) over `n` vertices with vertex `pin`
+/// held (its row and column the identity's), assembled straight from the edges: each row its
+/// diagonal first, then one entry per neighbour (the weights of an edge listed twice, as a
+/// non-manifold one is, summed).
+fn edge_laplacian(n: usize, edges: &[(u32, u32, f64, f64)], pin: u32) -> Csr {
+    let pin = pin as usize;
+    let mut count = vec![1usize; n];
+    for &(i, j, _, _) in edges {
+        let (i, j) = (i as usize, j as usize);
+        if i != j && i != pin && j != pin {
+            count[i] += 1;
+            count[j] += 1;
+        }
+    }
+    let mut start = Vec::with_capacity(n + 1);
+    let mut total = 0;
+    for c in &count {
+        start.push(total);
+        total += c;
+    }
+    start.push(total);
+    let mut col = vec![0u32; total];
+    let mut val = vec![0.0f64; total];
+    let mut fill: Vec<usize> = start[..n].iter().map(|&s| s + 1).collect();
+    for r in 0..n {
+        col[start[r]] = r as u32;
+    }
+    for &(i, j, _, w) in edges {
+        let (i, j) = (i as usize, j as usize);
+        if i == j {
+            continue;
+        }
+        for (r, c) in [(i, j), (j, i)] {
+            if r == pin {
+                continue;
+            }
+            val[start[r]] += w;
+            if c != pin {
+                col[fill[r]] = c as u32;
+                val[fill[r]] = -w;
+                fill[r] += 1;
+            }
+        }
+    }
+    val[start[pin]] = 1.0;
+    // Repeated neighbours merged, each row compacted in place.
+    let mut at = vec![usize::MAX; n];
+    let mut out_start = Vec::with_capacity(n + 1);
+    let mut k = 0;
+    for r in 0..n {
+        out_start.push(k);
+        let row_begin = k;
+        for e in start[r]..start[r + 1] {
+            let c = col[e] as usize;
+            if at[c] != usize::MAX && at[c] >= row_begin {
+                val[at[c]] += val[e];
+            } else {
+                at[c] = k;
+                col[k] = col[e];
+                val[k] = val[e];
+                k += 1;
+            }
+        }
+    }
+    out_start.push(k);
+    col.truncate(k);
+    val.truncate(k);
+    Csr {
+        start: out_start,
+        col,
+        val,
     }
 }
 
@@ -967,6 +1032,60 @@ mod tests {
         let (start, rounds) = (deviation(&cap, 0), deviation(&cap, 6));
         assert!(start > 1e-3, "{start}");
         assert!(rounds < 0.6 * start, "{start} -> {rounds}");
+    }
+
+    /// The Laplacian assembled from edges is the one the mesh's own pattern gets entry by entry,
+    /// an edge listed twice counting twice and the pinned vertex's row and column the identity's.
+    #[test]
+    fn the_edge_laplacian_matches_entry_by_entry_assembly() {
+        let m = crate::geom::primitives::cylinder(0.1, 0.2, 7, 3);
+        let n = m.positions.len();
+        let mut edges = Vec::new();
+        for t in &m.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                if a < b {
+                    edges.push((a, b, 0.0, 1.0 + (a * 3 + b) as f64 * 0.01));
+                }
+            }
+        }
+        edges.push(edges[5]);
+        let pin = 2u32;
+        let fast = edge_laplacian(n, &edges, pin);
+        let mut slow = Csr::mesh_pattern(n, &m.triangles, 1);
+        for &(i, j, _, w) in &edges {
+            for (r, c, v) in [(i, i, w), (j, j, w), (i, j, -w), (j, i, -w)] {
+                if r != pin && c != pin {
+                    slow.add(r, c, v);
+                }
+            }
+        }
+        slow.add(pin, pin, 1.0);
+        let dense = |a: &Csr| {
+            let mut d = vec![0.0; n * n];
+            for r in 0..n {
+                for k in a.start[r]..a.start[r + 1] {
+                    d[r * n + a.col[k] as usize] += a.val[k];
+                }
+            }
+            d
+        };
+        let (f, s) = (dense(&fast), dense(&slow));
+        for k in 0..n * n {
+            assert!(
+                (f[k] - s[k]).abs() < 1e-12,
+                "entry {k}: {} vs {}",
+                f[k],
+                s[k]
+            );
+        }
+        // At most one entry per row and column, as the factorisation needs.
+        for r in 0..n {
+            let mut cols: Vec<u32> = fast.col[fast.start[r]..fast.start[r + 1]].to_vec();
+            cols.sort_unstable();
+            cols.dedup();
+            assert_eq!(cols.len(), fast.start[r + 1] - fast.start[r]);
+        }
     }
 
     /// A whole open tube (a sleeve) is cut along a line between its two rims, then unrolled.

@@ -233,6 +233,11 @@ impl TriMesh {
         (out, half)
     }
 
+    /// Whether no edge is used by exactly one face (a closed surface, or no faces).
+    pub fn is_closed(&self) -> bool {
+        self.boundary_half_edges().0.is_empty()
+    }
+
     /// Per vertex, whether it lies on a boundary edge (an edge of exactly one face).
     pub fn boundary_vertices(&self) -> Vec<bool> {
         let mut on = vec![false; self.positions.len()];
@@ -483,6 +488,8 @@ mod tests {
         assert!((c.area() - 6.0).abs() < 1e-9);
         assert!((c.signed_volume() - 1.0).abs() < 1e-9);
         assert!(c.boundary_loops().is_empty());
+        assert!(c.is_closed());
+        assert!(c.boundary_vertices().iter().all(|&b| !b));
         assert_eq!(c.connected_components().len(), 1);
         assert_eq!(c.edge_adjacency().faces_of_edge.len(), 18);
     }
@@ -494,6 +501,13 @@ mod tests {
         let loops = c.boundary_loops();
         assert_eq!(loops.len(), 1);
         assert_eq!(loops[0].len(), 4);
+        assert!(!c.is_closed());
+        let on: Vec<u32> = (0..8)
+            .filter(|&v| c.boundary_vertices()[v as usize])
+            .collect();
+        let mut rim = loops[0].clone();
+        rim.sort_unstable();
+        assert_eq!(on, rim);
     }
 
     /// The loops as the edge map gives them (the definition, kept here as the reference): the
