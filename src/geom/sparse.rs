@@ -38,8 +38,9 @@ pub struct Spd {
     values: Vec<f64>,
     /// A simplicial factor's columns again, compact for `solve_xy`: each column's diagonal,
     /// and its entries below the diagonal, rows in `rows` and values in `below`, both at
-    /// `start[j]..start[j + 1]`; rows in the factor's (permuted) order, every one < n.
-    compact: Option<Compact>,
+    /// `start[j]..start[j + 1]`; rows in the factor's (permuted) order, every one < n. Made
+    /// when first needed (the harmonic deformation solves by columns and never needs it).
+    compact: std::sync::OnceLock<Option<Compact>>,
 }
 
 struct Compact {
@@ -102,48 +103,57 @@ impl Spd {
                 Default::default(),
             )
             .ok()?;
-        let compact = match symbolic.raw() {
-            faer::sparse::linalg::cholesky::SymbolicCholeskyRaw::Simplicial(s)
-                if values.len() < u32::MAX as usize =>
-            {
-                let (ptr, row) = (s.col_ptr(), s.row_idx());
-                let mut start = Vec::with_capacity(n + 1);
-                let mut rows = Vec::with_capacity(values.len().saturating_sub(n));
-                let mut below = Vec::with_capacity(values.len().saturating_sub(n));
-                let mut diagonal = Vec::with_capacity(n);
-                for j in 0..n {
-                    start.push(below.len() as u32);
-                    // Each column's diagonal comes first (faer's simplicial layout).
-                    debug_assert_eq!(row[ptr[j]], j);
-                    diagonal.push(values[ptr[j]]);
-                    for p in ptr[j] + 1..ptr[j + 1] {
-                        // `solve_xy` indexes by these rows unchecked.
-                        assert!(row[p] < n);
-                        rows.push(row[p] as u32);
-                        below.push(values[p]);
-                    }
-                }
-                start.push(below.len() as u32);
-                let perm = match symbolic.perm() {
-                    Some(p) => p.arrays().0.iter().map(|&i| i as u32).collect(),
-                    None => (0..n as u32).collect(),
-                };
-                Some(Compact {
-                    diagonal,
-                    start,
-                    rows,
-                    below,
-                    perm,
-                })
-            }
-            _ => None,
-        };
         Some(Spd {
             n,
             symbolic,
             values,
-            compact,
+            compact: std::sync::OnceLock::new(),
         })
+    }
+
+    /// The compact copy of a simplicial factor, made on the first pair solve.
+    fn compact(&self) -> Option<&Compact> {
+        self.compact
+            .get_or_init(|| {
+                let (n, symbolic, values) = (self.n, &self.symbolic, &self.values);
+                match symbolic.raw() {
+                    faer::sparse::linalg::cholesky::SymbolicCholeskyRaw::Simplicial(s)
+                        if values.len() < u32::MAX as usize =>
+                    {
+                        let (ptr, row) = (s.col_ptr(), s.row_idx());
+                        let mut start = Vec::with_capacity(n + 1);
+                        let mut rows = Vec::with_capacity(values.len().saturating_sub(n));
+                        let mut below = Vec::with_capacity(values.len().saturating_sub(n));
+                        let mut diagonal = Vec::with_capacity(n);
+                        for j in 0..n {
+                            start.push(below.len() as u32);
+                            // Each column's diagonal comes first (faer's simplicial layout).
+                            debug_assert_eq!(row[ptr[j]], j);
+                            diagonal.push(values[ptr[j]]);
+                            for p in ptr[j] + 1..ptr[j + 1] {
+                                // `solve_xy` indexes by these rows unchecked.
+                                assert!(row[p] < n);
+                                rows.push(row[p] as u32);
+                                below.push(values[p]);
+                            }
+                        }
+                        start.push(below.len() as u32);
+                        let perm = match symbolic.perm() {
+                            Some(p) => p.arrays().0.iter().map(|&i| i as u32).collect(),
+                            None => (0..n as u32).collect(),
+                        };
+                        Some(Compact {
+                            diagonal,
+                            start,
+                            rows,
+                            below,
+                            perm,
+                        })
+                    }
+                    _ => None,
+                }
+            })
+            .as_ref()
     }
 
     /// Solves in place for each column.
@@ -172,7 +182,7 @@ impl Spd {
     pub fn solve_xy(&self, xy: &mut [glam::DVec2]) {
         use glam::DVec2;
         assert_eq!(xy.len(), self.n);
-        let Some(c) = &self.compact else {
+        let Some(c) = self.compact() else {
             let mut xs: Vec<f64> = xy.iter().map(|p| p.x).collect();
             let mut ys: Vec<f64> = xy.iter().map(|p| p.y).collect();
             self.solve(&mut [&mut xs, &mut ys]);
