@@ -485,9 +485,9 @@ impl<'a> Plane<'a> {
             .zip(&self.weights)
             .zip(rot)
         {
-            for k in 0..3 {
+            for (k, &wk) in w.iter().enumerate() {
                 let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-                let e = r.rotate(q[i] - q[j]) * w[k];
+                let e = r.rotate(q[i] - q[j]) * wk;
                 out[t[i] as usize] += e;
                 out[t[j] as usize] -= e;
             }
@@ -507,14 +507,14 @@ impl<'a> Plane<'a> {
             .zip(rot)
         {
             let (mut a, mut b, mut sq) = (0.0, 0.0, 0.0);
-            for k in 0..3 {
+            for (k, &wk) in w.iter().enumerate() {
                 let (i, j) = ((k + 1) % 3, (k + 2) % 3);
                 let du = uv[t[i] as usize] - uv[t[j] as usize];
                 let dx = q[i] - q[j];
                 // S = Σ w du dxᵀ; the nearest rotation has angle atan2(S10 − S01, S00 + S11).
-                a += w[k] * du.dot(dx);
-                b += w[k] * dx.perp_dot(du);
-                sq += w[k] * (du.length_squared() + dx.length_squared());
+                a += wk * du.dot(dx);
+                b += wk * dx.perp_dot(du);
+                sq += wk * (du.length_squared() + dx.length_squared());
             }
             // Weighted sums of lengths in metres: far from overflow, so no `hypot`.
             let len = (a * a + b * b).sqrt();
@@ -773,17 +773,16 @@ impl Anderson {
         let mut rhs = [0.0f64; MAX_DEPTH];
         let mut row = [0.0f64; MAX_DEPTH];
         let last = &self.df[m - 1];
-        for k in 0..n {
-            let (new, f) = (last[k], self.f[k]);
-            for i in 0..m {
-                let di = self.df[i][k];
-                row[i] += new.dot(di);
-                rhs[i] += di.dot(f);
+        for (k, (&new, &f)) in last.iter().zip(&self.f).enumerate() {
+            for ((r, b), df) in row.iter_mut().zip(rhs.iter_mut()).zip(&self.df) {
+                let di = df[k];
+                *r += new.dot(di);
+                *b += di.dot(f);
             }
         }
-        for i in 0..m {
-            self.gram[(m - 1) * d + i] = row[i];
-            self.gram[i * d + m - 1] = row[i];
+        for (i, &r) in row[..m].iter().enumerate() {
+            self.gram[(m - 1) * d + i] = r;
+            self.gram[i * d + m - 1] = r;
         }
         // Normal equations of min |f − ΔF γ|, with a little Tikhonov for nearly dependent steps.
         let mut a = vec![0.0; m * m];
@@ -813,7 +812,8 @@ impl Anderson {
 fn solve_small(a: &mut [f64], b: &mut [f64], m: usize) -> Option<Vec<f64>> {
     for c in 0..m {
         let p = (c..m).max_by(|&i, &j| a[i * m + c].abs().total_cmp(&a[j * m + c].abs()))?;
-        if !(a[p * m + c].abs() > 0.0) || !a[p * m + c].is_finite() {
+        let pivot = a[p * m + c];
+        if pivot == 0.0 || !pivot.is_finite() {
             return None;
         }
         if p != c {

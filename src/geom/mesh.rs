@@ -62,6 +62,9 @@ impl Aabb {
 /// An undirected edge as (smaller index, larger index).
 pub type EdgeKey = (u32, u32);
 
+/// A directed edge (from, to).
+type HalfEdge = (u32, u32);
+
 pub fn edge_key(a: u32, b: u32) -> EdgeKey {
     if a < b { (a, b) } else { (b, a) }
 }
@@ -184,8 +187,8 @@ impl TriMesh {
     /// second list, its start vertex), and the list of all non-degenerate half-edges. Found by
     /// bucketing the half-edges by their lower vertex and counting each upper vertex within its
     /// bucket (no map, no sort: this is asked many times while a garment is cut and flattened).
-    fn boundary_half_edges(&self) -> (Vec<(u32, u32)>, Vec<(u32, u32)>) {
-        let mut half: Vec<(u32, u32)> = Vec::with_capacity(self.triangles.len() * 3);
+    fn boundary_half_edges(&self) -> (Vec<(u32, u32)>, Vec<HalfEdge>) {
+        let mut half: Vec<HalfEdge> = Vec::with_capacity(self.triangles.len() * 3);
         for t in &self.triangles {
             for k in 0..3 {
                 let (a, b) = (t[k], t[(k + 1) % 3]);
