@@ -10,7 +10,7 @@
 //! fails).
 
 use super::mesh::{TriMesh, edge_key};
-use super::sparse::{Csr, Spd, cg};
+use super::sparse::{Csr, PairSolver, cg};
 use glam::{DVec2, DVec3, Vec2};
 use std::collections::{BinaryHeap, HashMap};
 
@@ -412,7 +412,7 @@ struct Plane<'a> {
     /// Unique edges (a, b, 3D length, weight: 1 / L² per face using the edge).
     edges: Vec<(u32, u32, f64, f64)>,
     laplacian: Csr,
-    factored: Option<Spd>,
+    factored: Option<PairSolver>,
 }
 
 impl<'a> Plane<'a> {
@@ -443,7 +443,7 @@ impl<'a> Plane<'a> {
             }
         }
         let laplacian = edge_laplacian(n, &edges, 0);
-        let factored = Spd::new(n, &laplacian);
+        let factored = PairSolver::new(n, &laplacian);
 
         Plane {
             mesh,

@@ -1,6 +1,7 @@
 //! Sparse symmetric systems on meshes: a compressed-row matrix on a mesh's own vertex-to-vertex
 //! pattern (assembled without sorting), faer's sparse Cholesky factored once for many
-//! right-hand sides, and conjugate gradients as a fallback.
+//! right-hand sides, our own L D Lᵀ for pairs of right-hand sides (a flattening's two plane
+//! coordinates), and conjugate gradients as a fallback.
 
 /// A symmetric sparse matrix in compressed rows.
 pub struct Csr {
@@ -36,20 +37,6 @@ pub struct Spd {
     n: usize,
     symbolic: faer::sparse::linalg::cholesky::SymbolicCholesky<usize>,
     values: Vec<f64>,
-    /// A simplicial factor's columns again, compact for `solve_xy`: each column's diagonal,
-    /// and its entries below the diagonal, rows in `rows` and values in `below`, both at
-    /// `start[j]..start[j + 1]`; rows in the factor's (permuted) order, every one < n. Made
-    /// when first needed (the harmonic deformation solves by columns and never needs it).
-    compact: std::sync::OnceLock<Option<Compact>>,
-}
-
-struct Compact {
-    diagonal: Vec<f64>,
-    start: Vec<u32>,
-    rows: Vec<u32>,
-    below: Vec<f64>,
-    /// Original index of each permuted row.
-    perm: Vec<u32>,
 }
 
 impl Spd {
@@ -107,53 +94,12 @@ impl Spd {
             n,
             symbolic,
             values,
-            compact: std::sync::OnceLock::new(),
         })
     }
 
-    /// The compact copy of a simplicial factor, made on the first pair solve.
-    fn compact(&self) -> Option<&Compact> {
-        self.compact
-            .get_or_init(|| {
-                let (n, symbolic, values) = (self.n, &self.symbolic, &self.values);
-                match symbolic.raw() {
-                    faer::sparse::linalg::cholesky::SymbolicCholeskyRaw::Simplicial(s)
-                        if values.len() < u32::MAX as usize =>
-                    {
-                        let (ptr, row) = (s.col_ptr(), s.row_idx());
-                        let mut start = Vec::with_capacity(n + 1);
-                        let mut rows = Vec::with_capacity(values.len().saturating_sub(n));
-                        let mut below = Vec::with_capacity(values.len().saturating_sub(n));
-                        let mut diagonal = Vec::with_capacity(n);
-                        for j in 0..n {
-                            start.push(below.len() as u32);
-                            // Each column's diagonal comes first (faer's simplicial layout).
-                            debug_assert_eq!(row[ptr[j]], j);
-                            diagonal.push(values[ptr[j]]);
-                            for p in ptr[j] + 1..ptr[j + 1] {
-                                // `solve_xy` indexes by these rows unchecked.
-                                assert!(row[p] < n);
-                                rows.push(row[p] as u32);
-                                below.push(values[p]);
-                            }
-                        }
-                        start.push(below.len() as u32);
-                        let perm = match symbolic.perm() {
-                            Some(p) => p.arrays().0.iter().map(|&i| i as u32).collect(),
-                            None => (0..n as u32).collect(),
-                        };
-                        Some(Compact {
-                            diagonal,
-                            start,
-                            rows,
-                            below,
-                            perm,
-                        })
-                    }
-                    _ => None,
-                }
-            })
-            .as_ref()
+    /// Entries of L, the diagonal included.
+    pub fn fill(&self) -> usize {
+        self.values.len()
     }
 
     /// Solves in place for each column.
@@ -175,45 +121,188 @@ impl Spd {
             }
         }
     }
+}
 
-    /// Solves in place for two right-hand sides held as the coordinates of `xy`: with a
-    /// simplicial factor, one pass over L for both (each entry read once); otherwise as two
-    /// columns.
-    pub fn solve_xy(&self, xy: &mut [glam::DVec2]) {
-        use glam::DVec2;
-        assert_eq!(xy.len(), self.n);
-        let Some(c) = self.compact() else {
-            let mut xs: Vec<f64> = xy.iter().map(|p| p.x).collect();
-            let mut ys: Vec<f64> = xy.iter().map(|p| p.y).collect();
-            self.solve(&mut [&mut xs, &mut ys]);
-            for (p, (x, y)) in xy.iter_mut().zip(xs.into_iter().zip(ys)) {
-                *p = DVec2::new(x, y);
+/// A symmetric positive definite matrix factored once as P A Pᵀ = L D Lᵀ (faer's minimum degree
+/// ordering P, then an up-looking simplicial factorisation straight into compact columns), for
+/// solving pairs of right-hand sides (the two plane coordinates of a flattening) in one pass over
+/// L. Lighter than `Spd` when only pairs are solved: no copies of the permuted matrix, no second
+/// layout of the factor.
+pub struct PairSolver {
+    /// `perm[k]`: the original unknown eliminated k-th.
+    perm: Vec<u32>,
+    /// Column j of the unit lower triangular L: rows `rows[start[j]..start[j + 1]]` (all > j and
+    /// < n, in the permuted order), values `vals[…]`; D's diagonal in `d`.
+    start: Vec<u32>,
+    rows: Vec<u32>,
+    vals: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl PairSolver {
+    /// Factors `a` (`n` × `n`, symmetric, at most one entry per row and column); `None` if it is
+    /// not positive definite or too large for 32-bit indices.
+    pub fn new(n: usize, a: &Csr) -> Option<PairSolver> {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        if a.start.len() != n + 1
+            || a.col.iter().any(|&c| c as usize >= n)
+            || a.col.len() >= u32::MAX as usize
+        {
+            return None;
+        }
+        // The ordering.
+        let rows: Vec<usize> = a.col.iter().map(|&c| c as usize).collect();
+        let pattern = faer::sparse::SymbolicSparseColMat::<usize>::new_unsorted_checked(
+            n,
+            n,
+            a.start.clone(),
+            None,
+            rows,
+        );
+        let (mut fwd, mut inv) = (vec![0usize; n], vec![0usize; n]);
+        let mut mem =
+            MemBuffer::try_new(faer::sparse::linalg::amd::order_maybe_unsorted_scratch::<
+                usize,
+            >(n, a.col.len()))
+            .ok()?;
+        faer::sparse::linalg::amd::order_maybe_unsorted(
+            &mut fwd,
+            &mut inv,
+            pattern.as_ref(),
+            Default::default(),
+            MemStack::new(&mut mem),
+        )
+        .ok()?;
+        // Symbolic: the elimination tree and each column's count (row k of the permuted matrix
+        // reaches up the tree from each of its entries left of the diagonal).
+        const NONE: u32 = u32::MAX;
+        let mut parent = vec![NONE; n];
+        let mut flag = vec![NONE; n];
+        let mut count = vec![0u32; n];
+        for k in 0..n {
+            flag[k] = k as u32;
+            let r = fwd[k];
+            for &c in &a.col[a.start[r]..a.start[r + 1]] {
+                let mut i = inv[c as usize];
+                if i >= k {
+                    continue;
+                }
+                while flag[i] != k as u32 {
+                    if parent[i] == NONE {
+                        parent[i] = k as u32;
+                    }
+                    count[i] += 1;
+                    flag[i] = k as u32;
+                    i = parent[i] as usize;
+                }
             }
-            return;
-        };
-        let mut y: Vec<DVec2> = c.perm.iter().map(|&i| xy[i as usize]).collect();
-        let n = self.n;
-        // L y' = y, column by column.
+        }
+        let mut start = Vec::with_capacity(n + 1);
+        let mut total = 0u64;
+        for &c in &count {
+            start.push(total as u32);
+            total += c as u64;
+        }
+        if total >= u32::MAX as u64 {
+            return None;
+        }
+        start.push(total as u32);
+        // Numeric, row by row (up-looking): row k of L from a sparse triangular solve over the
+        // pattern the tree gives.
+        let mut rows = vec![0u32; total as usize];
+        let mut vals = vec![0.0f64; total as usize];
+        let mut d = vec![0.0f64; n];
+        let mut y = vec![0.0f64; n];
+        let mut filled = vec![0u32; n];
+        let mut pattern = vec![0u32; n];
+        flag.fill(NONE);
+        for k in 0..n {
+            let mut top = n;
+            flag[k] = k as u32;
+            let r = fwd[k];
+            for e in a.start[r]..a.start[r + 1] {
+                let mut i = inv[a.col[e] as usize];
+                if i > k {
+                    continue;
+                }
+                y[i] += a.val[e];
+                let mut len = 0;
+                while flag[i] != k as u32 {
+                    pattern[len] = i as u32;
+                    len += 1;
+                    flag[i] = k as u32;
+                    i = parent[i] as usize;
+                }
+                while len > 0 {
+                    len -= 1;
+                    top -= 1;
+                    pattern[top] = pattern[len];
+                }
+            }
+            // The pivot before elimination: the diagonal entry (its rounding is the yardstick
+            // for a pivot that has cancelled to nothing, as a singular matrix's last one does).
+            let akk = y[k];
+            let mut dk = akk;
+            y[k] = 0.0;
+            for &i in &pattern[top..n] {
+                let i = i as usize;
+                let yi = y[i];
+                y[i] = 0.0;
+                let (p0, p1) = (start[i] as usize, (start[i] + filled[i]) as usize);
+                for (&row, &l) in rows[p0..p1].iter().zip(&vals[p0..p1]) {
+                    // SAFETY: the rows written so far are earlier k, all < n = y.len().
+                    unsafe { *y.get_unchecked_mut(row as usize) -= l * yi };
+                }
+                let l = yi / d[i];
+                dk -= l * yi;
+                rows[p1] = k as u32;
+                vals[p1] = l;
+                filled[i] += 1;
+            }
+            if !(dk > 1e-13 * akk.abs() && dk.is_finite()) {
+                return None;
+            }
+            d[k] = dk;
+        }
+        Some(PairSolver {
+            perm: fwd.iter().map(|&v| v as u32).collect(),
+            start,
+            rows,
+            vals,
+            d,
+        })
+    }
+
+    /// Entries of L below its diagonal.
+    pub fn fill(&self) -> usize {
+        self.vals.len()
+    }
+
+    /// Solves A x = b in place for the two right-hand sides held as the coordinates of `xy`.
+    pub fn solve_xy(&self, xy: &mut [glam::DVec2]) {
+        let n = self.d.len();
+        assert_eq!(xy.len(), n);
+        let mut y: Vec<glam::DVec2> = self.perm.iter().map(|&i| xy[i as usize]).collect();
+        // L y' = y.
         for j in 0..n {
-            let yj = y[j] / c.diagonal[j];
-            y[j] = yj;
-            let span = c.start[j] as usize..c.start[j + 1] as usize;
-            for (&i, &l) in c.rows[span.clone()].iter().zip(&c.below[span]) {
-                // SAFETY: every row in `rows` is < n (asserted when it was made).
+            let yj = y[j];
+            let span = self.start[j] as usize..self.start[j + 1] as usize;
+            for (&i, &l) in self.rows[span.clone()].iter().zip(&self.vals[span]) {
+                // SAFETY: every row of L is < n: rows are written only as k < n in `new`.
                 unsafe { *y.get_unchecked_mut(i as usize) -= yj * l };
             }
         }
-        // Lᵀ x = y'.
+        // D y'' = y', Lᵀ x = y''.
         for j in (0..n).rev() {
-            let mut sum = y[j];
-            let span = c.start[j] as usize..c.start[j + 1] as usize;
-            for (&i, &l) in c.rows[span.clone()].iter().zip(&c.below[span]) {
-                // SAFETY: every row in `rows` is < n (asserted when it was made).
+            let mut sum = y[j] / self.d[j];
+            let span = self.start[j] as usize..self.start[j + 1] as usize;
+            for (&i, &l) in self.rows[span.clone()].iter().zip(&self.vals[span]) {
+                // SAFETY: as above.
                 sum -= unsafe { *y.get_unchecked(i as usize) } * l;
             }
-            y[j] = sum / c.diagonal[j];
+            y[j] = sum;
         }
-        for (&i, v) in c.perm.iter().zip(y) {
+        for (&i, v) in self.perm.iter().zip(y) {
             xy[i as usize] = v;
         }
     }
@@ -339,7 +428,8 @@ mod tests {
     use glam::DVec2;
 
     /// A grid's graph Laplacian plus a little of the identity (SPD, AMD reorders it): the pair
-    /// solve gives what the column solve gives, and both satisfy A x = b.
+    /// solver's L D Lᵀ gives what faer's column solve gives, and satisfies A x = b; without the
+    /// identity (singular) it is refused.
     #[test]
     fn the_pair_solve_matches_the_column_solve_and_the_system() {
         let (w, h) = (23usize, 17usize);
@@ -370,8 +460,9 @@ mod tests {
         let b: Vec<DVec2> = (0..n)
             .map(|v| DVec2::new((v as f64 * 0.37).sin(), (v as f64 * 0.11).cos() - 0.5))
             .collect();
+        let pair = PairSolver::new(n, &a).expect("positive definite");
         let mut xy = b.clone();
-        f.solve_xy(&mut xy);
+        pair.solve_xy(&mut xy);
         let mut xs: Vec<f64> = b.iter().map(|p| p.x).collect();
         let mut ys: Vec<f64> = b.iter().map(|p| p.y).collect();
         f.solve(&mut [&mut xs, &mut ys]);
@@ -387,5 +478,12 @@ mod tests {
                 "{v}"
             );
         }
+        // The same fill as faer's factor with the same ordering, less the diagonal.
+        assert_eq!(pair.fill() + n, f.fill());
+        // Without the identity the Laplacian is singular (constants in its null space): refused.
+        for v in 0..n as u32 {
+            a.add(v, v, -0.01);
+        }
+        assert!(PairSolver::new(n, &a).is_none());
     }
 }
