@@ -46,7 +46,7 @@ pub fn edge_deviation(mesh: &TriMesh, uv: &[Vec2]) -> f64 {
 
 /// `edge_deviation` and the number of edges it was taken over.
 pub fn edge_deviation_and_count(mesh: &TriMesh, uv: &[Vec2]) -> (f64, usize) {
-    let (sum, count) = edge_deviation_sum(mesh, &face_neighbours(mesh), uv);
+    let (sum, count) = edge_deviation_sum(mesh, &mesh.face_neighbours(), uv);
     (sum / count.max(1) as f64, count)
 }
 
@@ -272,53 +272,6 @@ fn split_along_path(mesh: &mut TriMesh, path: &[u32]) -> Vec<(u32, u32)> {
     pairs
 }
 
-/// For each face and each of its edges (corner k to corner k + 1), the face across that edge, or
-/// `u32::MAX` on a boundary (or where more than two faces share the edge). Half-edges bucketed by
-/// their lower vertex, as in `TriMesh::boundary_loops`.
-fn face_neighbours(mesh: &TriMesh) -> Vec<[u32; 3]> {
-    let n = mesh.positions.len();
-    let mut at = vec![0u32; n + 1];
-    for t in &mesh.triangles {
-        for k in 0..3 {
-            at[t[k].min(t[(k + 1) % 3]) as usize + 1] += 1;
-        }
-    }
-    for v in 0..n {
-        at[v + 1] += at[v];
-    }
-    let mut fill = at.clone();
-    // (upper vertex, half-edge = 3 f + k)
-    let mut bucket = vec![(0u32, 0u32); 3 * mesh.triangles.len()];
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            let slot = &mut fill[a.min(b) as usize];
-            bucket[*slot as usize] = (a.max(b), (3 * f + k) as u32);
-            *slot += 1;
-        }
-    }
-    let mut out = vec![[u32::MAX; 3]; mesh.triangles.len()];
-    for v in 0..n {
-        let run = &bucket[at[v] as usize..at[v + 1] as usize];
-        for (i, &(hi, h)) in run.iter().enumerate() {
-            let mut twin = None;
-            let mut count = 0;
-            for (j, &(hj, g)) in run.iter().enumerate() {
-                if hj == hi && j != i {
-                    twin = Some(g);
-                    count += 1;
-                }
-            }
-            if count == 1
-                && let Some(g) = twin
-            {
-                out[h as usize / 3][h as usize % 3] = g / 3;
-            }
-        }
-    }
-    out
-}
-
 /// A rotation per face (as cos, sin) that lays each face's own frame consistently beside its
 /// neighbours: faces unfolded one by one across their edges, breadth first from a middle face,
 /// each turned so the edge it shares with the face it was reached from points the same way in
@@ -474,17 +427,20 @@ impl<'a> Plane<'a> {
         }
     }
 
-    /// ARAP's global step from the faces' rotations (cos, sin), into `out`.
-    fn arap_global(&self, rot: &[DVec2], out: &mut [DVec2]) {
-        out.fill(DVec2::ZERO);
-        for (((t, q), w), r) in self
-            .mesh
+    /// Each face's corners, its own frame and its edges' weights.
+    fn faces(&self) -> impl Iterator<Item = (&[u32; 3], &[DVec2; 3], &[f64; 3])> {
+        self.mesh
             .triangles
             .iter()
             .zip(self.frames)
             .zip(&self.weights)
-            .zip(rot)
-        {
+            .map(|((t, q), w)| (t, q, w))
+    }
+
+    /// ARAP's global step from the faces' rotations (cos, sin), into `out`.
+    fn arap_global(&self, rot: &[DVec2], out: &mut [DVec2]) {
+        out.fill(DVec2::ZERO);
+        for ((t, q, w), r) in self.faces().zip(rot) {
             for (k, &wk) in w.iter().enumerate() {
                 let (i, j) = ((k + 1) % 3, (k + 2) % 3);
                 let e = r.rotate(q[i] - q[j]) * wk;
@@ -498,14 +454,7 @@ impl<'a> Plane<'a> {
     /// ARAP's local step: each face's rotation nearest its map in `uv`; returns the energy.
     fn arap_local(&self, uv: &[DVec2], rot: &mut [DVec2]) -> f64 {
         let mut energy = 0.0;
-        for (((t, q), w), r) in self
-            .mesh
-            .triangles
-            .iter()
-            .zip(self.frames)
-            .zip(&self.weights)
-            .zip(rot)
-        {
+        for ((t, q, w), r) in self.faces().zip(rot) {
             let (mut a, mut b, mut sq) = (0.0, 0.0, 0.0);
             for (k, &wk) in w.iter().enumerate() {
                 let (i, j) = ((k + 1) % 3, (k + 2) % 3);
@@ -923,7 +872,7 @@ pub fn flatten_connected(piece: &TriMesh) -> Result<Flattened, FlattenError> {
         return Err(FlattenError::Closed);
     }
     let frames = local_frames(&mesh);
-    let neighbours = face_neighbours(&mesh);
+    let neighbours = mesh.face_neighbours();
     let rot = unfold_rotations(&mesh, &frames, &neighbours);
     let plane = Plane::new(&mesh, &frames, &neighbours);
     let uv = plane.solve(rot, ARAP_ITERATIONS, SPRING_ITERATIONS);
@@ -1020,7 +969,7 @@ mod tests {
         };
         let deviation = |mesh: &TriMesh, rounds: usize| {
             let frames = local_frames(mesh);
-            let nb = face_neighbours(mesh);
+            let nb = mesh.face_neighbours();
             let rot = unfold_rotations(mesh, &frames, &nb);
             let uv = Plane::new(mesh, &frames, &nb).solve(rot, rounds, rounds);
             let uv: Vec<Vec2> = uv.iter().map(|p| p.as_vec2()).collect();

@@ -236,6 +236,53 @@ impl TriMesh {
         (out, half)
     }
 
+    /// For each face and each of its edges (corner k to corner k + 1), the face across that
+    /// edge, or `u32::MAX` on a boundary (or where more than two faces share the edge).
+    /// Half-edges bucketed by their lower vertex, as for the boundary.
+    pub fn face_neighbours(&self) -> Vec<[u32; 3]> {
+        let n = self.positions.len();
+        let mut at = vec![0u32; n + 1];
+        for t in &self.triangles {
+            for k in 0..3 {
+                at[t[k].min(t[(k + 1) % 3]) as usize + 1] += 1;
+            }
+        }
+        for v in 0..n {
+            at[v + 1] += at[v];
+        }
+        let mut fill = at.clone();
+        // (upper vertex, half-edge = 3 f + k)
+        let mut bucket = vec![(0u32, 0u32); 3 * self.triangles.len()];
+        for (f, t) in self.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let slot = &mut fill[a.min(b) as usize];
+                bucket[*slot as usize] = (a.max(b), (3 * f + k) as u32);
+                *slot += 1;
+            }
+        }
+        let mut out = vec![[u32::MAX; 3]; self.triangles.len()];
+        for v in 0..n {
+            let run = &bucket[at[v] as usize..at[v + 1] as usize];
+            for (i, &(hi, h)) in run.iter().enumerate() {
+                let mut twin = None;
+                let mut count = 0;
+                for (j, &(hj, g)) in run.iter().enumerate() {
+                    if hj == hi && j != i {
+                        twin = Some(g);
+                        count += 1;
+                    }
+                }
+                if count == 1
+                    && let Some(g) = twin
+                {
+                    out[h as usize / 3][h as usize % 3] = g / 3;
+                }
+            }
+        }
+        out
+    }
+
     /// Whether no edge is used by exactly one face (a closed surface, or no faces).
     pub fn is_closed(&self) -> bool {
         self.boundary_half_edges().0.is_empty()
@@ -505,6 +552,22 @@ mod tests {
         assert_eq!(loops.len(), 1);
         assert_eq!(loops[0].len(), 4);
         assert!(!c.is_closed());
+        // Faces across edges: each pair of twins names the other; the rim's edges none.
+        let nb = c.face_neighbours();
+        let mut rim = 0;
+        for (f, t) in c.triangles.iter().enumerate() {
+            for k in 0..3 {
+                match nb[f][k] {
+                    u32::MAX => rim += 1,
+                    g => {
+                        let u = c.triangles[g as usize];
+                        let back = (0..3).find(|&j| nb[g as usize][j] == f as u32).unwrap();
+                        assert_eq!((u[back], u[(back + 1) % 3]), (t[(k + 1) % 3], t[k]));
+                    }
+                }
+            }
+        }
+        assert_eq!(rim, 4);
         let on: Vec<u32> = (0..8)
             .filter(|&v| c.boundary_vertices()[v as usize])
             .collect();
