@@ -537,13 +537,8 @@ mod tests {
         let mut p = Vec::new();
         let mut n = Vec::new();
         // Jittered samples: a regular grid lets point-to-point ICP lock one grid step off.
-        let mut s = 987654321u64;
-        let mut rnd = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::testing::Xorshift(987654321u64);
+        let mut rnd = move || rng.unit();
         for _ in 0..3600 {
             {
                 let (x, z) = (-0.3 + 0.6 * rnd(), -0.3 + 0.6 * rnd());

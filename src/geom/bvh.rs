@@ -446,13 +446,8 @@ mod tests {
     fn closest_points_match_brute_force_and_a_cylinder() {
         let c = cylinder(0.1, 1.0, 64, 20);
         let bvh = Bvh::new(&c);
-        let mut s = 42u64;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::testing::Xorshift(42u64);
+        let mut rnd = || rng.unit();
         for _ in 0..300 {
             let q = Vec3::new(rnd() * 0.6 - 0.3, rnd() * 1.4 - 0.2, rnd() * 0.6 - 0.3);
             let brute = (0..c.triangles.len())
@@ -489,13 +484,8 @@ mod tests {
         let c = cylinder(0.1, 1.0, 24, 6);
         let sdf = SignedBvh::new(&c);
         let parity = InsideTest::new(&c);
-        let mut s = 9u64;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::testing::Xorshift(9u64);
+        let mut rnd = || rng.unit();
         let mut inside = 0;
         for _ in 0..3000 {
             let q = Vec3::new(rnd() * 0.3 - 0.15, rnd() * 1.2 - 0.1, rnd() * 0.3 - 0.15);

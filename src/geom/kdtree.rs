@@ -371,13 +371,8 @@ mod tests {
     /// Against brute force on a random cloud, with and without a distance limit.
     #[test]
     fn nearest_matches_brute_force() {
-        let mut s = 12345u64;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::testing::Xorshift(12345u64);
+        let mut rnd = || rng.unit();
         let pts: Vec<Vec3> = (0..2000).map(|_| Vec3::new(rnd(), rnd(), rnd())).collect();
         let tree = KdTree::new(&pts);
         for _ in 0..500 {

@@ -137,12 +137,9 @@ mod tests {
     fn noise_goes_and_the_shape_stays() {
         let clean = sphere(40, 80);
         let mut m = clean.clone();
-        let mut s = 42u64;
+        let mut rng = crate::testing::Xorshift(42);
         for p in m.positions.iter_mut() {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            let r = 1.0 + 0.02 * ((s >> 40) as f32 / (1u64 << 24) as f32 - 0.5);
+            let r = 1.0 + 0.02 * (rng.unit() - 0.5);
             *p = p.normalize() * r;
         }
         let noise = |ps: &[Vec3], reference: &[Vec3]| {

@@ -397,14 +397,9 @@ mod tests {
     #[test]
     fn noise_on_a_flat_surface_is_smoothed() {
         let (w, h) = (64u32, 48u32);
-        let mut s = 7u64;
+        let mut rng = crate::testing::Xorshift(7);
         let d: Vec<u16> = (0..w * h)
-            .map(|_| {
-                s ^= s << 13;
-                s ^= s >> 7;
-                s ^= s << 17;
-                1500 + (s % 5) as u16 - 2
-            })
+            .map(|_| 1500 + (rng.next_u64() % 5) as u16 - 2)
             .collect();
         let f = bilateral(&frame(d.clone(), w, h), &Bilateral::default());
         let sd = |v: &[f64]| {
@@ -422,13 +417,8 @@ mod tests {
     #[test]
     fn vector_kernels_give_the_scalar_bits() {
         let (w, h) = (101u32, 37u32);
-        let mut s = 11u64;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            s
-        };
+        let mut rng = crate::testing::Xorshift(11u64);
+        let mut rnd = || rng.next_u64();
         let d: Vec<u16> = (0..w * h)
             .map(|i| {
                 let v = rnd();

@@ -578,13 +578,8 @@ mod tests {
             return;
         }
         let (w, h) = (64usize, 48usize);
-        let mut s = 5u64;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::testing::Xorshift(5u64);
+        let mut rnd = || rng.unit();
         let depth: Vec<f32> = (0..w * h)
             .map(|i| match i % 37 {
                 0 => 0.0,

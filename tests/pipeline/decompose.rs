@@ -220,13 +220,8 @@ fn noise_and_holes_still_give_the_six_patches() {
     let shape = BodyShape::new(BodyParams::size(Sex::Female, Size::L)).unwrap();
     let c = generate_cardigan(&shape, &styles()[0], 0.0).unwrap();
     let mut m = c.mesh.clone();
-    let mut state = 0x9E37_79B9_7F4A_7C15u64;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = crate::rng::Xorshift(0x9E37_79B9_7F4A_7C15);
+    let mut next = || rng.unit_f64();
     for p in m.positions.iter_mut() {
         // Box–Muller, σ = 2 mm.
         let g = |u1: f64, u2: f64| {

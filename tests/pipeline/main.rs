@@ -15,5 +15,7 @@ mod morph;
 mod redress;
 #[cfg(feature = "rig")]
 mod rig;
+#[path = "../support/rng.rs"]
+mod rng;
 mod scan;
 mod transfer;

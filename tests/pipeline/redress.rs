@@ -318,13 +318,8 @@ fn signed_distance_signs_agree_with_ray_parity_on_real_bodies() {
             q.push(*p - *n * 0.005);
         }
         let bb = body.bounding_box();
-        let mut s = 5u64;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut rng = crate::rng::Xorshift(5);
+        let mut rnd = || rng.unit();
         for _ in 0..3000 {
             q.push(bb.min + bb.size() * glam::Vec3::new(rnd(), rnd(), rnd()));
         }
