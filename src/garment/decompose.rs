@@ -136,7 +136,7 @@ fn ms(t: std::time::Instant) -> f64 {
 
 /// A slice chain as a polygon in (x, z), open chains closed by their chord.
 struct Chain {
-    poly: Vec<DVec2>,
+    points: Vec<crate::geom::slice::LoopPoint>,
     perimeter: f64,
     x_range: (f64, f64),
     z_range: (f64, f64),
@@ -144,21 +144,29 @@ struct Chain {
 }
 
 impl Chain {
-    fn new(l: &SliceLoop) -> Chain {
-        let poly = l.project(&Plane::horizontal(0.0));
-        let xs = poly.iter().map(|p| p.x);
-        let zs = poly.iter().map(|p| p.y);
-        let range = |it: &mut dyn Iterator<Item = f64>| {
-            it.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)))
-        };
-        let c = poly.iter().copied().sum::<DVec2>() / poly.len().max(1) as f64;
-        Chain {
-            perimeter: l.perimeter(),
-            x_range: range(&mut xs.into_iter()),
-            z_range: range(&mut zs.into_iter()),
-            centroid: c,
-            poly,
+    fn new(l: SliceLoop) -> Chain {
+        let perimeter = l.perimeter();
+        let (mut x_range, mut z_range) = ((f64::MAX, f64::MIN), (f64::MAX, f64::MIN));
+        let mut sum = DVec2::ZERO;
+        for p in l.positions() {
+            let q = DVec2::new(p.x as f64, p.z as f64);
+            x_range = (x_range.0.min(q.x), x_range.1.max(q.x));
+            z_range = (z_range.0.min(q.y), z_range.1.max(q.y));
+            sum += q;
         }
+        Chain {
+            perimeter,
+            x_range,
+            z_range,
+            centroid: sum / l.points.len().max(1) as f64,
+            points: l.points,
+        }
+    }
+    /// The points in (x, z).
+    fn poly(&self) -> impl Iterator<Item = DVec2> + '_ {
+        self.points
+            .iter()
+            .map(|p| DVec2::new(p.position.x as f64, p.position.z as f64))
     }
     fn spans(&self, x: f64) -> bool {
         self.x_range.0 <= x && x <= self.x_range.1
@@ -229,7 +237,7 @@ fn levels_of(mesh: &TriMesh, x0: f64) -> Vec<Level> {
         .zip(&heights)
         .map(|(loops, &y)| {
             let chains: Vec<Chain> = join_chains(loops, 0.02)
-                .iter()
+                .into_iter()
                 .filter(|l| l.points.len() >= 3)
                 .map(Chain::new)
                 .collect();
@@ -264,10 +272,11 @@ fn levels_of(mesh: &TriMesh, x0: f64) -> Vec<Level> {
 
 /// Closes boundary loops shorter than `max_perimeter` with a fan round their centre (on a copy,
 /// for finding landmarks on a scan with holes).
-fn close_small_holes(mesh: &TriMesh, max_perimeter: f32) -> TriMesh {
-    let mut out = TriMesh::new(mesh.positions.clone(), mesh.triangles.clone());
-    for lp in mesh.boundary_loops() {
-        let pts: Vec<Vec3> = lp.iter().map(|&v| mesh.positions[v as usize]).collect();
+fn close_small_holes(mesh: TriMesh, max_perimeter: f32) -> TriMesh {
+    let loops = mesh.boundary_loops();
+    let mut out = TriMesh::new(mesh.positions, mesh.triangles);
+    for lp in loops {
+        let pts: Vec<Vec3> = lp.iter().map(|&v| out.positions[v as usize]).collect();
         let per: f32 = (0..pts.len())
             .map(|i| pts[i].distance(pts[(i + 1) % pts.len()]))
             .sum();
@@ -313,17 +322,13 @@ fn find_sleeve(
     let sl = &lv.chains[lv.sleeves[side].expect("free")];
     let to = &lv.chains[lv.torso.expect("free")];
     let inner = sl
-        .poly
-        .iter()
+        .poly()
         .min_by(|a, b| ((a.x - x0) * sign).total_cmp(&((b.x - x0) * sign)))
-        .copied()
         .expect("a chain has points");
     let outer_torso = to
-        .poly
-        .iter()
+        .poly()
         .filter(|p| (p.x - x0) * sign > 0.0)
         .min_by(|a, b| a.distance(inner).total_cmp(&b.distance(inner)))
-        .copied()
         .unwrap_or(inner);
     let mid = (inner + outer_torso) * 0.5;
     let armpit = Vec3::new(mid.x as f32, lv.y, mid.y as f32);
@@ -338,17 +343,20 @@ fn find_sleeve(
         .unwrap_or(armpit + Vec3::Y * 0.15);
     // The armhole: the shortest ring round the sleeve cut by a plane through the armpit.
     let reach = 0.45f32;
-    let near: Vec<[u32; 3]> = work
-        .triangles
+    let close: Vec<bool> = work
+        .positions
         .iter()
-        .copied()
-        .filter(|t| {
-            t.iter().all(|&v| {
-                let p = work.positions[v as usize];
-                p.distance(armpit) < reach && (p.x - armpit.x) * sign as f32 > -0.08
-            })
+        .map(|p| p.distance(armpit) < reach && (p.x - armpit.x) * sign as f32 > -0.08)
+        .collect();
+    let near_faces: Vec<u32> = (0..work.triangles.len() as u32)
+        .filter(|&f| {
+            work.triangles[f as usize]
+                .iter()
+                .all(|&v| close[v as usize])
         })
         .collect();
+    // On its own (a fraction of the garment's vertices), as 25 planes slice it.
+    let near = work.submesh(&near_faces);
     let mut best: Option<(f64, Vec3, Vec3, f32)> = None;
     for step in 0..=24 {
         let phi = (-75.0f32 + 5.0 * step as f32).to_radians();
@@ -357,7 +365,7 @@ fn find_sleeve(
             origin: armpit,
             normal,
         };
-        for l in join_chains(slice(&work.positions, &near, &plane), 0.02) {
+        for l in join_chains(slice(&near.positions, &near.triangles, &plane), 0.02) {
             // A ring round a sleeve: closed, and at least as long as a wrist is round.
             if !l.closed || l.points.len() < 6 || l.perimeter() < 0.15 {
                 continue;
@@ -465,10 +473,15 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
             cloth_faces.extend_from_slice(c);
         }
     }
-    cloth_faces.sort_unstable();
-    let cloth = keep_faces(garment, &cloth_faces);
+    // The cloth is the top itself unless loose scraps join it.
+    let cloth = if cloth_faces.len() == main_faces.len() {
+        top.clone()
+    } else {
+        cloth_faces.sort_unstable();
+        keep_faces(garment, &cloth_faces)
+    };
     // Landmarks on a copy with its small holes closed.
-    let work = close_small_holes(&top, 0.12);
+    let work = close_small_holes(top, 0.12);
     let levels = levels_of(&work, x0);
     if is_trousers(&levels) {
         return decompose_trousers(

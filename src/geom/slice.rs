@@ -213,11 +213,14 @@ fn chain(segments: &[Segment], point: impl Fn((u32, u32)) -> LoopPoint) -> Vec<S
     let order = (0..n)
         .filter(|&i| !has_pred[i])
         .chain((0..n).filter(|&i| has_pred[i]));
+    // Points gathered in one buffer, each loop's copied out at its size.
+    let mut pts = Vec::new();
     for s in order {
         if used[s] {
             continue;
         }
-        let mut pts = vec![point(segments[s].0)];
+        pts.clear();
+        pts.push(point(segments[s].0));
         let mut cur = s;
         let mut closed = false;
         loop {
@@ -239,7 +242,7 @@ fn chain(segments: &[Segment], point: impl Fn((u32, u32)) -> LoopPoint) -> Vec<S
             cur = nx as usize;
         }
         loops.push(SliceLoop {
-            points: pts,
+            points: pts.clone(),
             closed,
         });
     }
@@ -258,38 +261,116 @@ pub fn horizontal_segments(
     horizontal_segments_of(&d, triangles, heights)
 }
 
+/// Sorted heights, answering how many lie at or below a value (`partition_point(|h| h <= x)`)
+/// from a guess at even spacing, walked to the exact place: a binary search's unpredictable
+/// branches cost more than the rest of slicing a triangle.
+struct Sorted<'a> {
+    h: &'a [f32],
+    base: f32,
+    per_step: f32,
+}
+
+impl<'a> Sorted<'a> {
+    fn new(h: &'a [f32]) -> Sorted<'a> {
+        let (base, span) = match (h.first(), h.last()) {
+            (Some(&a), Some(&b)) => (a, b - a),
+            _ => (0.0, 0.0),
+        };
+        let per_step = if h.len() > 1 && span > 0.0 && span.is_finite() {
+            (h.len() - 1) as f32 / span
+        } else {
+            0.0
+        };
+        Sorted { h, base, per_step }
+    }
+
+    #[inline]
+    fn count(&self, x: f32) -> usize {
+        let h = self.h;
+        let n = h.len();
+        if n == 0 || !(x >= h[0]) {
+            return 0;
+        }
+        if x >= h[n - 1] {
+            return n;
+        }
+        // h[0] <= x < h[n - 1]: the answer is in 1..n.
+        let guess = ((x - self.base) * self.per_step) as usize + 1;
+        let mut i = guess.clamp(1, n - 1);
+        for _ in 0..4 {
+            if h[i - 1] > x {
+                i -= 1;
+            } else if h[i] <= x {
+                i += 1;
+            } else {
+                return i;
+            }
+        }
+        if h[i - 1] <= x && x < h[i] {
+            i
+        } else {
+            h.partition_point(|&v| v <= x)
+        }
+    }
+}
+
 fn horizontal_segments_of(d: &[f32], triangles: &[[u32; 3]], heights: &[f32]) -> Vec<Vec<Segment>> {
     if !heights.windows(2).all(|w| w[0] <= w[1]) {
         // Unsorted heights: slice them in order, hand the results back in the caller's order.
         let mut order: Vec<usize> = (0..heights.len()).collect();
         order.sort_by(|&a, &b| heights[a].total_cmp(&heights[b]));
         let sorted: Vec<f32> = order.iter().map(|&i| heights[i]).collect();
-        let mut by_sorted = horizontal_segments_of(d, triangles, &sorted).into_iter();
+        let mut by_sorted = segments_at_sorted(d, triangles, &sorted).into_iter();
         let mut out = vec![Vec::new(); heights.len()];
         for &i in &order {
             out[i] = by_sorted.next().unwrap_or_default();
         }
         return out;
     }
-    // A guess at each plane's share, so the vectors rarely grow.
-    let guess = (triangles.len() * 2 / heights.len().max(1)).max(16);
-    let mut per_plane: Vec<Vec<Segment>> = (0..heights.len())
-        .map(|_| Vec::with_capacity(guess))
-        .collect();
+    segments_at_sorted(d, triangles, heights)
+}
+
+/// `horizontal_segments_of` for `heights` in order (NaNs, if any, last).
+fn segments_at_sorted(d: &[f32], triangles: &[[u32; 3]], heights: &[f32]) -> Vec<Vec<Segment>> {
+    // Each triangle's runs of planes and their segments, then every plane's vector made at its
+    // exact size (growing them as segments come costs more than the segments).
     let n = d.len();
+    let mut runs: Vec<(u32, u32, Segment)> = Vec::with_capacity(triangles.len() * 2);
+    let mut count = vec![0i64; heights.len() + 1];
+    let at_or_below = Sorted::new(heights);
     for t in triangles {
         if t.iter().any(|&v| v as usize >= n) {
             continue;
         }
-        let ys = t.map(|v| d[v as usize]);
-        let (lo, hi) = (ys[0].min(ys[1]).min(ys[2]), ys[0].max(ys[1]).max(ys[2]));
-        // Planes h with lo < h <= hi cross the triangle (a vertex at h counts as above).
-        let first = heights.partition_point(|&h| h <= lo);
-        let last = heights.partition_point(|&h| h <= hi);
-        for k in first..last {
-            if let Some(seg) = segment_of(t, d, heights[k]) {
-                per_plane[k].push(seg);
+        let mut ys = t.map(|v| d[v as usize]);
+        ys.sort_unstable_by(f32::total_cmp);
+        let [lo, mid, hi] = ys;
+        // Planes h with lo < h <= hi cross the triangle (a vertex at h counts as above). Those
+        // with h <= mid have the two upper corners above, the rest only the top one: the same
+        // segment all through each run, found once (at the run's top, which it contains).
+        let first = at_or_below.count(lo);
+        let split = at_or_below.count(mid);
+        let last = at_or_below.count(hi);
+        for (run, level) in [(first..split, mid), (split..last, hi)] {
+            if run.is_empty() {
+                continue;
             }
+            if let Some(seg) = segment_of(t, d, level) {
+                count[run.start] += 1;
+                count[run.end] -= 1;
+                runs.push((run.start as u32, run.end as u32, seg));
+            }
+        }
+    }
+    let mut per_plane: Vec<Vec<Segment>> = Vec::with_capacity(heights.len());
+    let mut open = 0i64;
+    for c in &count[..heights.len()] {
+        open += c;
+        per_plane.push(Vec::with_capacity(open as usize));
+    }
+    for &(start, end, seg) in &runs {
+        for plane in &mut per_plane[start as usize..end as usize] {
+            plane.push(seg);
         }
     }
     per_plane
@@ -398,6 +479,23 @@ mod tests {
         let c = cylinder(0.1, 1.0, 16, 4);
         let r = slice_horizontal(&c.positions, &c.triangles, &[0.9, 0.1, 2.0, 0.5]);
         assert_eq!(r.iter().map(Vec::len).collect::<Vec<_>>(), vec![1, 1, 0, 1]);
+    }
+
+    #[test]
+    fn counting_heights_at_or_below_matches_a_binary_search() {
+        let even: Vec<f32> = (0..50).map(|k| 0.1 + 0.02 * k as f32).collect();
+        let uneven: Vec<f32> = vec![-1.0, -1.0, -0.5, 0.0, 0.0, 0.0, 0.01, 0.3, 2.0, 2.0, 9.0];
+        let one = vec![0.5f32];
+        for h in [&even[..], &uneven[..], &one[..], &[]] {
+            let s = Sorted::new(h);
+            let mut xs: Vec<f32> = h.to_vec();
+            xs.extend((0..400).map(|k| -2.0 + 0.03 * k as f32));
+            xs.extend([f32::NAN, f32::INFINITY, f32::NEG_INFINITY]);
+            xs.extend(h.iter().map(|v| v.next_up()));
+            for x in xs {
+                assert_eq!(s.count(x), h.partition_point(|&v| v <= x), "{x} in {h:?}");
+            }
+        }
     }
 
     #[test]
