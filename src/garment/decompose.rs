@@ -15,11 +15,11 @@
 //! front into left and right at the centre front. Small holes (a scan's) are closed on a copy
 //! while the landmarks are found; the cuts then run on the garment as it is.
 
-use crate::geom::FastMap;
 use crate::geom::clip::keep_faces;
 use crate::geom::cut::split_along_masked;
 use crate::geom::mesh::TriMesh;
 use crate::geom::slice::{Plane, SliceLoop, slice, slice_horizontal};
+use crate::geom::{FastMap, FastSet};
 use glam::{DVec2, Vec3};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -668,15 +668,29 @@ fn place_scraps(mesh: &TriMesh, part: &mut [u8]) {
     };
     const CELL: f32 = 0.03;
     let cell = |p: Vec3| (p / CELL).floor().as_ivec3();
-    let mut grid: FastMap<glam::IVec3, Vec<u32>> = FastMap::default();
-    let mut scraps = Vec::new();
-    for c in &comps {
-        if c.len() <= limit {
-            scraps.extend_from_slice(c);
-        } else {
-            for &f in c {
-                grid.entry(cell(centre(f))).or_default().push(f);
+    let (scraps, kept): (Vec<&Vec<u32>>, Vec<&Vec<u32>>) =
+        comps.iter().partition(|c| c.len() <= limit);
+    let scraps: Vec<u32> = scraps.into_iter().flatten().copied().collect();
+    if scraps.is_empty() {
+        return;
+    }
+    // Only the cells a scrap searches are filled.
+    let homes: FastSet<glam::IVec3> = scraps.iter().map(|&f| cell(centre(f))).collect();
+    let mut wanted: FastSet<glam::IVec3> = FastSet::default();
+    for &c in &homes {
+        for dx in -2..=2 {
+            for dy in -2..=2 {
+                for dz in -2..=2 {
+                    wanted.insert(c + glam::IVec3::new(dx, dy, dz));
+                }
             }
+        }
+    }
+    let mut grid: FastMap<glam::IVec3, Vec<u32>> = FastMap::default();
+    for &f in kept.into_iter().flatten() {
+        let c = cell(centre(f));
+        if wanted.contains(&c) {
+            grid.entry(c).or_default().push(f);
         }
     }
     for f in scraps {
@@ -866,9 +880,9 @@ fn find_seams(patches: &mut [Patch]) -> Vec<Seam> {
             let mut end_vertex = [0u32; 2];
             for (k, &q) in ends.iter().enumerate() {
                 let p = &mut patches[ci];
-                end_vertex[k] = insert_on_boundary(&mut p.mesh, &mut p.flat, q);
+                end_vertex[k] = insert_on_boundary(&mut p.mesh, &mut p.flat, &loops[ci], q);
+                loops[ci] = p.mesh.boundary_loops();
             }
-            loops[ci] = patches[ci].mesh.boundary_loops();
             let (mc, mb) = (&patches[ci].mesh, &patches[bi].mesh);
             let Some(rim) = loops[ci]
                 .iter()
@@ -914,10 +928,20 @@ fn find_seams(patches: &mut [Patch]) -> Vec<Seam> {
 
 /// The boundary vertex of `mesh` at the point of its boundary nearest `q`: an existing vertex
 /// within 0.1 mm, else a new one splitting the boundary edge there (and its triangle).
-fn insert_on_boundary(mesh: &mut TriMesh, flat: &mut Vec<glam::Vec2>, q: Vec3) -> u32 {
-    let adjacency = mesh.edge_adjacency();
+fn insert_on_boundary(
+    mesh: &mut TriMesh,
+    flat: &mut Vec<glam::Vec2>,
+    rims: &[Vec<u32>],
+    q: Vec3,
+) -> u32 {
     let mut best: Option<(f32, (u32, u32), f32)> = None;
-    for (a, b) in adjacency.boundary_edges() {
+    let edges = rims
+        .iter()
+        .flat_map(|l| (0..l.len()).map(move |i| (l[i], l[(i + 1) % l.len()])));
+    for (a, b) in edges {
+        if a == b {
+            continue;
+        }
         let (pa, pb) = (mesh.positions[a as usize], mesh.positions[b as usize]);
         let ab = pb - pa;
         let t = ((q - pa).dot(ab) / ab.length_squared().max(1e-20)).clamp(0.0, 1.0);
@@ -948,14 +972,20 @@ fn insert_on_boundary(mesh: &mut TriMesh, flat: &mut Vec<glam::Vec2>, q: Vec3) -
         flat.push(u);
     }
     mesh.normals = None;
-    let f = adjacency.faces_of_edge[&(a.min(b), a.max(b))][0] as usize;
+    // The face on the rim edge (a rim runs with its face's winding).
+    let has = |tri: &[u32; 3], k: usize| {
+        let (x, y) = (tri[k], tri[(k + 1) % 3]);
+        (x == a && y == b) || (x == b && y == a)
+    };
+    let Some((f, k)) = mesh
+        .triangles
+        .iter()
+        .enumerate()
+        .find_map(|(f, tri)| (0..3).find(|&k| has(tri, k)).map(|k| (f, k)))
+    else {
+        return a;
+    };
     let tri = mesh.triangles[f];
-    let k = (0..3)
-        .find(|&k| {
-            let (x, y) = (tri[k], tri[(k + 1) % 3]);
-            (x == a && y == b) || (x == b && y == a)
-        })
-        .expect("the face has the edge");
     let (x, y, z) = (tri[k], tri[(k + 1) % 3], tri[(k + 2) % 3]);
     mesh.triangles[f] = [x, v, z];
     mesh.triangles.push([v, y, z]);
