@@ -620,10 +620,10 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
     }
     let cut_ms = ms(t1);
     let t3 = std::time::Instant::now();
-    let mut patches = unroll(patches, flatten);
+    let (mut patches, rims) = unroll(patches, flatten);
     let flatten_ms = ms(t3);
     let t2 = std::time::Instant::now();
-    let mut seams = find_seams(&mut patches);
+    let mut seams = find_seams(&mut patches, rims);
     for p in &patches {
         if !p.cut_pairs.is_empty() {
             let (line_a, line_b): (Vec<u32>, Vec<u32>) = p.cut_pairs.iter().copied().unzip();
@@ -788,8 +788,8 @@ fn pair_by_fraction(ma: &TriMesh, a: &[u32], mb: &TriMesh, b: &[u32]) -> Vec<(u3
 /// The twin seam lines between every two patches: where a cut parted them, their rims share
 /// points exactly (one to one); a separate collar is matched to the neckline within 2.5 mm (one
 /// to many where the counts differ).
-fn find_seams(patches: &mut [Patch]) -> Vec<Seam> {
-    let mut loops: Vec<Vec<Vec<u32>>> = patches.iter().map(|p| p.mesh.boundary_loops()).collect();
+/// The seams between `patches`, whose meshes have the boundary loops `loops`.
+fn find_seams(patches: &mut [Patch], mut loops: Vec<Vec<Vec<u32>>>) -> Vec<Seam> {
     // The rim vertices at each point (by its coordinates' bits), and for each patch's rim
     // vertex the point it is at (an index into `at`), so pairing two patches hashes nothing.
     let mut point: FastMap<[u32; 3], u32> = FastMap::default();
@@ -1011,41 +1011,52 @@ fn unflattened(name: &'static str, mesh: TriMesh) -> Patch {
 
 /// The cut patches as `Patch`es, flattened when asked: independently, so shared among the
 /// cores, largest first.
-fn unroll(patches: Vec<(&'static str, TriMesh)>, flatten: bool) -> Vec<Patch> {
+fn unroll(
+    patches: Vec<(&'static str, TriMesh)>,
+    flatten: bool,
+) -> (Vec<Patch>, Vec<Vec<Vec<u32>>>) {
     if flatten {
         crate::par::map_by_cost(
             &patches,
             |(_, mesh)| mesh.triangles.len() as f64,
             |(name, mesh)| flatten_patch(name, mesh),
         )
+        .into_iter()
+        .unzip()
     } else {
         patches
             .into_iter()
-            .map(|(name, mesh)| unflattened(name, mesh))
-            .collect()
+            .map(|(name, mesh)| {
+                let rims = mesh.boundary_loops();
+                (unflattened(name, mesh), rims)
+            })
+            .unzip()
     }
 }
 
 /// Flattens each piece of a patch, stands it upright (the garment's up along +v) and lays the
 /// pieces side by side; the patch's texture chart is that layout scaled into the unit square.
-fn flatten_patch(name: &'static str, mesh: &TriMesh) -> Patch {
+/// Returns the patch and its mesh's boundary loops.
+fn flatten_patch(name: &'static str, mesh: &TriMesh) -> (Patch, Vec<Vec<u32>>) {
     use crate::geom::flatten::flatten_connected;
     use glam::Vec2;
     let mut out = TriMesh::default();
     let mut flat: Vec<Vec2> = Vec::new();
     let mut cut_pairs = Vec::new();
+    let mut rims: Vec<Vec<u32>> = Vec::new();
     let (mut dev_sum, mut edges) = (0.0, 0usize);
     let mut x_at = 0.0f32;
     for comp in mesh.connected_components() {
         let piece = keep_faces(mesh, &comp);
         let base = out.positions.len() as u32;
-        let (pm, mut uv, pairs, dev, n_edges) = match flatten_connected(&piece) {
+        let (pm, mut uv, pairs, dev, n_edges, piece_rims) = match flatten_connected(&piece) {
             Ok(f) => (
                 f.mesh,
                 f.uv,
                 f.cut_pairs,
                 f.mean_abs_edge_deviation,
                 f.edges,
+                f.rims,
             ),
             // A closed scrap: keep it, projected (it counts with its distortion).
             Err(_) => {
@@ -1055,7 +1066,8 @@ fn flatten_patch(name: &'static str, mesh: &TriMesh) -> Patch {
                     .map(|p| Vec2::new(p.x, p.y))
                     .collect();
                 let (d, e) = crate::geom::flatten::edge_deviation_and_count(&piece, &uv);
-                (piece.clone(), uv, Vec::new(), d, e)
+                let rims = piece.boundary_loops();
+                (piece.clone(), uv, Vec::new(), d, e, rims)
             }
         };
         // Upright: the garment's y increases along +v (area-weighted gradient of y).
@@ -1094,6 +1106,12 @@ fn flatten_patch(name: &'static str, mesh: &TriMesh) -> Patch {
         dev_sum += dev * n_edges as f64;
         edges += n_edges;
         cut_pairs.extend(pairs.iter().map(|&(a, b)| (a + base, b + base)));
+        // The appended mesh's loops are the pieces' in turn, offset (as its own would come).
+        rims.extend(
+            piece_rims
+                .into_iter()
+                .map(|l| l.into_iter().map(|v| v + base).collect()),
+        );
         let mut pm = pm;
         pm.uvs = None;
         out.append(&pm);
@@ -1104,14 +1122,15 @@ fn flatten_patch(name: &'static str, mesh: &TriMesh) -> Patch {
         .fold((Vec2::MAX, Vec2::MIN), |(a, b), p| (a.min(*p), b.max(*p)));
     let span = (hi - lo).max_element().max(1e-9);
     out.uvs = Some(flat.iter().map(|p| (*p - lo) / span).collect());
-    Patch {
+    let patch = Patch {
         name,
         mesh: out,
         flat,
         edge_deviation: dev_sum / edges.max(1) as f64,
         edges,
         cut_pairs,
-    }
+    };
+    (patch, rims)
 }
 
 /// The middle of the garment's depth at each level: of the body loop, or (for trousers,
@@ -1218,10 +1237,10 @@ fn decompose_trousers(
     }
     let cut_ms = ms(t1);
     let t3 = std::time::Instant::now();
-    let mut patches = unroll(patches, flatten);
+    let (mut patches, rims) = unroll(patches, flatten);
     let flatten_ms = ms(t3);
     let t2 = std::time::Instant::now();
-    let seams = find_seams(&mut patches);
+    let seams = find_seams(&mut patches, rims);
     let seams_ms = ms(t2);
     trim_faces.sort_unstable();
     other_faces.sort_unstable();
@@ -1238,4 +1257,29 @@ fn decompose_trousers(
             flatten: flatten_ms,
         },
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::primitives::cylinder;
+
+    /// The rims a flattened patch hands on are its mesh's own boundary loops: here of a patch in
+    /// two pieces, an open tube (cut open on the way) and a cup (a disk already) beside it.
+    #[test]
+    fn a_flattened_patch_knows_its_rims() {
+        let mut mesh = cylinder(0.1, 0.3, 24, 6);
+        mesh.triangles.truncate(2 * 24 * 6);
+        let mut cup = cylinder(0.05, 0.1, 12, 3);
+        let top = cup.positions.len() as u32 - 1;
+        cup.triangles.retain(|t| !t.contains(&top));
+        for p in cup.positions.iter_mut() {
+            p.x += 0.5;
+        }
+        mesh.append(&cup);
+        let (patch, rims) = flatten_patch("sleeve_left", &mesh);
+        assert_eq!(rims.len(), 2, "each piece a disk of one rim");
+        assert_eq!(rims, patch.mesh.boundary_loops());
+        assert!(!patch.cut_pairs.is_empty(), "the tube was cut open");
+    }
 }

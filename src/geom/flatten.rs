@@ -36,6 +36,8 @@ pub struct Flattened {
     pub mean_abs_edge_deviation: f64,
     /// Edges counted in `mean_abs_edge_deviation`.
     pub edges: usize,
+    /// `mesh.boundary_loops()` (found on the way).
+    pub rims: Vec<Vec<u32>>,
 }
 
 /// Mean of |L' − L| / L over the edges of `mesh`, `L'` measured in `uv` (an edge of more than
@@ -95,10 +97,11 @@ fn local_frames(mesh: &TriMesh) -> Vec<[DVec2; 3]> {
 
 /// Cuts a piece with several boundary loops open along shortest edge paths from its first loop
 /// to each other loop, so it becomes a disk. Returns the cut mesh, the vertex pairs the cut
-/// made (original vertex, its copy) and the cut mesh's boundary loops.
-fn cut_to_disk(mut out: TriMesh) -> (TriMesh, Vec<(u32, u32)>, Vec<Vec<u32>>) {
+/// made (original vertex, its copy), the cut mesh's boundary loops and its faces' neighbours.
+#[allow(clippy::type_complexity)]
+fn cut_to_disk(mut out: TriMesh) -> (TriMesh, Vec<(u32, u32)>, Vec<Vec<u32>>, Vec<[u32; 3]>) {
     let mut pairs = Vec::new();
-    let mut loops = out.boundary_loops();
+    let (mut neighbours, mut loops) = out.face_neighbours_and_rims();
     for _ in 0..8 {
         if loops.len() <= 1 {
             break;
@@ -108,9 +111,9 @@ fn cut_to_disk(mut out: TriMesh) -> (TriMesh, Vec<(u32, u32)>, Vec<Vec<u32>>) {
             break;
         }
         pairs.extend(split_along_path(&mut out, &path));
-        loops = out.boundary_loops();
+        (neighbours, loops) = out.face_neighbours_and_rims();
     }
-    (out, pairs, loops)
+    (out, pairs, loops, neighbours)
 }
 
 /// Dijkstra over edges from any vertex of the first of the boundary `loops` to the nearest
@@ -805,7 +808,7 @@ fn collapsed(mesh: &TriMesh, min_len: f32) -> Option<TriMesh> {
         return None;
     }
     let n = mesh.positions.len();
-    let boundary = mesh.boundary_vertices();
+    let boundary = rim_ends_of_short_edges(mesh, min_len);
     let mut to: Vec<u32> = (0..n as u32).collect();
     let mut moved = vec![false; n];
     let mut pos = mesh.positions.clone();
@@ -848,6 +851,42 @@ fn collapsed(mesh: &TriMesh, min_len: f32) -> Option<TriMesh> {
     Some(crate::geom::clip::keep_faces(&out, &keep_faces))
 }
 
+/// Per vertex, whether it lies on a boundary edge (an edge of exactly one face), answered for
+/// the ends of edges shorter than `min_len` (the only ones `collapsed` asks about; the rest read
+/// false): from the edges at those vertices alone, not the whole mesh's.
+fn rim_ends_of_short_edges(mesh: &TriMesh, min_len: f32) -> Vec<bool> {
+    let n = mesh.positions.len();
+    let mut asked = vec![false; n];
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+            if mesh.positions[a].distance(mesh.positions[b]) < min_len {
+                asked[a] = true;
+                asked[b] = true;
+            }
+        }
+    }
+    let mut edges: Vec<(u32, u32)> = Vec::new();
+    for t in &mesh.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if a != b && (asked[a as usize] || asked[b as usize]) {
+                edges.push(crate::geom::mesh::edge_key(a, b));
+            }
+        }
+    }
+    edges.sort_unstable();
+    let mut on = vec![false; n];
+    for run in edges.chunk_by(|x, y| x == y) {
+        if run.len() == 1 {
+            let (a, b) = run[0];
+            on[a as usize] = true;
+            on[b as usize] = true;
+        }
+    }
+    on
+}
+
 /// Flattens one piece (cutting it to a disk first if it has several boundary loops).
 pub fn flatten(piece: &TriMesh) -> Result<Flattened, FlattenError> {
     if piece.triangles.is_empty() {
@@ -867,12 +906,11 @@ pub fn flatten_connected(piece: &TriMesh) -> Result<Flattened, FlattenError> {
         return Err(FlattenError::Empty(0));
     }
     let cleaned = collapsed(piece, MIN_EDGE).unwrap_or_else(|| piece.clone());
-    let (mesh, cut_pairs, loops) = cut_to_disk(cleaned);
+    let (mesh, cut_pairs, loops, neighbours) = cut_to_disk(cleaned);
     if loops.is_empty() {
         return Err(FlattenError::Closed);
     }
     let frames = local_frames(&mesh);
-    let neighbours = mesh.face_neighbours();
     let rot = unfold_rotations(&mesh, &frames, &neighbours);
     let plane = Plane::new(&mesh, &frames, &neighbours);
     let uv = plane.solve(rot, ARAP_ITERATIONS, SPRING_ITERATIONS);
@@ -884,6 +922,7 @@ pub fn flatten_connected(piece: &TriMesh) -> Result<Flattened, FlattenError> {
         cut_pairs,
         mean_abs_edge_deviation: sum / edges.max(1) as f64,
         edges,
+        rims: loops,
     })
 }
 

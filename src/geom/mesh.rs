@@ -240,6 +240,12 @@ impl TriMesh {
     /// edge, or `u32::MAX` on a boundary (or where more than two faces share the edge).
     /// Half-edges bucketed by their lower vertex, as for the boundary.
     pub fn face_neighbours(&self) -> Vec<[u32; 3]> {
+        self.neighbours_noting_rims(None)
+    }
+
+    /// `face_neighbours`, listing into `rim` each boundary half-edge (of an edge of exactly one
+    /// face, not degenerate) as (3 f + k, its start vertex).
+    fn neighbours_noting_rims(&self, mut rim: Option<&mut Vec<(u32, u32)>>) -> Vec<[u32; 3]> {
         let n = self.positions.len();
         let mut at = vec![0u32; n + 1];
         for t in &self.triangles {
@@ -277,6 +283,12 @@ impl TriMesh {
                     && let Some(g) = twin
                 {
                     out[h as usize / 3][h as usize % 3] = g / 3;
+                } else if count == 0
+                    && hi != v as u32
+                    && let Some(rim) = rim.as_deref_mut()
+                {
+                    let t = self.triangles[h as usize / 3];
+                    rim.push((h, t[h as usize % 3]));
                 }
             }
         }
@@ -307,48 +319,17 @@ impl TriMesh {
     /// winding). Boundary edges that do not close into a loop (at non-manifold vertices) are
     /// returned as the open chains they form.
     pub fn boundary_loops(&self) -> Vec<Vec<u32>> {
-        let (mut out, half) = self.boundary_half_edges();
-        // By start vertex (then face order): each vertex's outgoing boundary half-edges, taken
-        // from the last, as a stack.
-        out.sort_unstable_by_key(|&(i, a)| (a, i));
-        let n = out.last().map_or(0, |e| e.1 as usize + 1);
-        let mut start = vec![(0usize, 0usize); n];
-        let mut k = 0;
-        while k < out.len() {
-            let a = out[k].1;
-            let mut e = k + 1;
-            while e < out.len() && out[e].1 == a {
-                e += 1;
-            }
-            start[a as usize] = (k, e);
-            k = e;
-        }
-        let mut pop = |v: u32| -> Option<u32> {
-            let r = start.get_mut(v as usize)?;
-            if r.1 == r.0 {
-                return None;
-            }
-            r.1 -= 1;
-            Some(half[out[r.1].0 as usize].1)
-        };
-        let mut starts: Vec<u32> = out.iter().map(|e| e.1).collect();
-        starts.dedup();
-        let mut loops = Vec::new();
-        for s in starts {
-            while let Some(first) = pop(s) {
-                let mut chain = vec![s];
-                let mut cur = first;
-                while cur != s {
-                    chain.push(cur);
-                    match pop(cur) {
-                        Some(n) => cur = n,
-                        None => break,
-                    }
-                }
-                loops.push(chain);
-            }
-        }
-        loops
+        let (out, half) = self.boundary_half_edges();
+        chain_rims(out, |i| half[i as usize].1)
+    }
+
+    /// `face_neighbours` and `boundary_loops` together, from one bucketing of the half-edges.
+    pub fn face_neighbours_and_rims(&self) -> (Vec<[u32; 3]>, Vec<Vec<u32>>) {
+        let mut rim = Vec::new();
+        let nb = self.neighbours_noting_rims(Some(&mut rim));
+        let tris = &self.triangles;
+        let loops = chain_rims(rim, |h| tris[h as usize / 3][(h as usize % 3 + 1) % 3]);
+        (nb, loops)
     }
 
     /// Connected components of faces (sharing a vertex), each as a list of face indices.
@@ -506,6 +487,52 @@ impl UnionFind {
     }
 }
 
+/// Boundary half-edges, each as (an index `end` turns into its end vertex, its start vertex),
+/// chained into loops: see `TriMesh::boundary_loops`.
+fn chain_rims(mut out: Vec<(u32, u32)>, end: impl Fn(u32) -> u32) -> Vec<Vec<u32>> {
+    // By start vertex (then face order): each vertex's outgoing boundary half-edges, taken
+    // from the last, as a stack.
+    out.sort_unstable_by_key(|&(i, a)| (a, i));
+    let n = out.last().map_or(0, |e| e.1 as usize + 1);
+    let mut start = vec![(0usize, 0usize); n];
+    let mut k = 0;
+    while k < out.len() {
+        let a = out[k].1;
+        let mut e = k + 1;
+        while e < out.len() && out[e].1 == a {
+            e += 1;
+        }
+        start[a as usize] = (k, e);
+        k = e;
+    }
+    let mut pop = |v: u32| -> Option<u32> {
+        let r = start.get_mut(v as usize)?;
+        if r.1 == r.0 {
+            return None;
+        }
+        r.1 -= 1;
+        Some(end(out[r.1].0))
+    };
+    let mut starts: Vec<u32> = out.iter().map(|e| e.1).collect();
+    starts.dedup();
+    let mut loops = Vec::new();
+    for s in starts {
+        while let Some(first) = pop(s) {
+            let mut chain = vec![s];
+            let mut cur = first;
+            while cur != s {
+                chain.push(cur);
+                match pop(cur) {
+                    Some(n) => cur = n,
+                    None => break,
+                }
+            }
+            loops.push(chain);
+        }
+    }
+    loops
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -639,5 +666,13 @@ mod tests {
         assert!(want.len() >= 4, "{want:?}");
         assert_eq!(m.boundary_loops(), want);
         assert_eq!(cube().boundary_loops(), by_map(&cube()));
+        // Neighbours and rims from one bucketing: the same as each on its own.
+        let mut open = cube();
+        open.triangles.truncate(10);
+        for mesh in [&m, &cube(), &open] {
+            let (nb, rims) = mesh.face_neighbours_and_rims();
+            assert_eq!(nb, mesh.face_neighbours());
+            assert_eq!(rims, by_map(mesh));
+        }
     }
 }
