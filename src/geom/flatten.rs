@@ -121,14 +121,28 @@ fn cut_to_disk(mut out: TriMesh) -> (TriMesh, Vec<(u32, u32)>, Vec<Vec<u32>>, Ve
 fn shortest_path_between(mesh: &TriMesh, loops: &[Vec<u32>]) -> Vec<u32> {
     let (from, to) = (&loops[0], loops[1..].concat());
     let n = mesh.positions.len();
-    let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); n];
+    // Each vertex's neighbours (one per face edge, in face order), laid out in one array.
+    let mut at = vec![0u32; n + 1];
+    for t in &mesh.triangles {
+        for &v in t {
+            at[v as usize + 1] += 2;
+        }
+    }
+    for v in 0..n {
+        at[v + 1] += at[v];
+    }
+    let mut fill = at.clone();
+    let mut adjacent = vec![0u32; at[n] as usize];
     for t in &mesh.triangles {
         for k in 0..3 {
             let (a, b) = (t[k], t[(k + 1) % 3]);
-            nbrs[a as usize].push(b);
-            nbrs[b as usize].push(a);
+            for (from, to) in [(a, b), (b, a)] {
+                adjacent[fill[from as usize] as usize] = to;
+                fill[from as usize] += 1;
+            }
         }
     }
+    let nbrs = |v: u32| &adjacent[at[v as usize] as usize..at[v as usize + 1] as usize];
     let mut target = vec![false; n];
     for &v in &to {
         target[v as usize] = true;
@@ -176,7 +190,7 @@ fn shortest_path_between(mesh: &TriMesh, loops: &[Vec<u32>]) -> Vec<u32> {
         if on_boundary[v as usize] && d > 0.0 {
             continue;
         }
-        for &w in &nbrs[v as usize] {
+        for &w in nbrs(v) {
             if on_boundary[w as usize] && !target[w as usize] {
                 continue;
             }
@@ -285,9 +299,8 @@ fn unfold_rotations(mesh: &TriMesh, frames: &[[DVec2; 3]], nb: &[[u32; 3]]) -> V
     // Start from the face farthest from the boundary (by face steps), so the unfolding's paths
     // are short.
     let mut depth = vec![u32::MAX; nf];
-    let mut queue: Vec<u32> = (0..nf as u32)
-        .filter(|&f| nb[f as usize].contains(&u32::MAX))
-        .collect();
+    let mut queue: Vec<u32> = Vec::with_capacity(nf);
+    queue.extend((0..nf as u32).filter(|&f| nb[f as usize].contains(&u32::MAX)));
     for &f in &queue {
         depth[f as usize] = 0;
     }

@@ -368,6 +368,9 @@ impl TriMesh {
     pub fn submesh(&self, faces: &[u32]) -> TriMesh {
         let mut remap = vec![u32::MAX; self.positions.len()];
         let mut out = TriMesh::default();
+        out.triangles.reserve(faces.len());
+        // About half as many vertices as faces on a surface; more grow once.
+        out.positions.reserve(faces.len() / 2 + 16);
         let mut uvs = self.uvs.as_ref().map(|_| Vec::new());
         let mut normals = self.normals.as_ref().map(|_| Vec::new());
         for &f in faces {

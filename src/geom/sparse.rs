@@ -283,24 +283,28 @@ impl PairSolver {
         let n = self.d.len();
         assert_eq!(xy.len(), n);
         let mut y: Vec<glam::DVec2> = self.perm.iter().map(|&i| xy[i as usize]).collect();
-        // L y' = y.
-        for j in 0..n {
-            let yj = y[j];
-            let span = self.start[j] as usize..self.start[j + 1] as usize;
-            for (&i, &l) in self.rows[span.clone()].iter().zip(&self.vals[span]) {
-                // SAFETY: every row of L is < n: rows are written only as k < n in `new`.
-                unsafe { *y.get_unchecked_mut(i as usize) -= yj * l };
+        let (rows, vals) = (self.rows.as_ptr(), self.vals.as_ptr());
+        let yp = y.as_mut_ptr();
+        // SAFETY: every row of L is < n = y.len() (rows are written only as k < n in `new`), and
+        // `start` runs from 0 to rows.len() = vals.len() without decreasing.
+        unsafe {
+            // L y' = y.
+            for j in 0..n {
+                let yj = *yp.add(j);
+                let (a, b) = (self.start[j] as usize, self.start[j + 1] as usize);
+                for e in a..b {
+                    *yp.add(*rows.add(e) as usize) -= yj * *vals.add(e);
+                }
             }
-        }
-        // D y'' = y', Lᵀ x = y''.
-        for j in (0..n).rev() {
-            let mut sum = y[j] / self.d[j];
-            let span = self.start[j] as usize..self.start[j + 1] as usize;
-            for (&i, &l) in self.rows[span.clone()].iter().zip(&self.vals[span]) {
-                // SAFETY: as above.
-                sum -= unsafe { *y.get_unchecked(i as usize) } * l;
+            // D y'' = y', Lᵀ x = y''.
+            for j in (0..n).rev() {
+                let mut sum = *yp.add(j) / self.d[j];
+                let (a, b) = (self.start[j] as usize, self.start[j + 1] as usize);
+                for e in a..b {
+                    sum -= *yp.add(*rows.add(e) as usize) * *vals.add(e);
+                }
+                *yp.add(j) = sum;
             }
-            y[j] = sum;
         }
         for (&i, v) in self.perm.iter().zip(y) {
             xy[i as usize] = v;
