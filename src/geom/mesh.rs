@@ -268,28 +268,40 @@ impl TriMesh {
             }
         }
         let mut out = vec![[u32::MAX; 3]; self.triangles.len()];
+        // Within a bucket, how often each upper vertex comes and the first half-edge to it
+        // (counted, read, then cleared): a pair of half-edges to one vertex are twins.
+        let mut times = vec![0u8; n];
+        let mut first = vec![0u32; n];
         for v in 0..n {
             let run = &bucket[at[v] as usize..at[v + 1] as usize];
-            for (i, &(hi, h)) in run.iter().enumerate() {
-                let mut twin = None;
-                let mut count = 0;
-                for (j, &(hj, g)) in run.iter().enumerate() {
-                    if hj == hi && j != i {
-                        twin = Some(g);
-                        count += 1;
+            for &(hi, h) in run {
+                let c = &mut times[hi as usize];
+                if *c == 0 {
+                    first[hi as usize] = h;
+                }
+                *c = c.saturating_add(1);
+            }
+            for &(hi, h) in run {
+                match times[hi as usize] {
+                    1 if hi != v as u32 => {
+                        if let Some(rim) = rim.as_deref_mut() {
+                            let t = self.triangles[h as usize / 3];
+                            rim.push((h, t[h as usize % 3]));
+                        }
                     }
+                    2 => {
+                        let f = first[hi as usize];
+                        if f != h {
+                            // The later of the two: each names the other.
+                            out[h as usize / 3][h as usize % 3] = f / 3;
+                            out[f as usize / 3][f as usize % 3] = h / 3;
+                        }
+                    }
+                    _ => {}
                 }
-                if count == 1
-                    && let Some(g) = twin
-                {
-                    out[h as usize / 3][h as usize % 3] = g / 3;
-                } else if count == 0
-                    && hi != v as u32
-                    && let Some(rim) = rim.as_deref_mut()
-                {
-                    let t = self.triangles[h as usize / 3];
-                    rim.push((h, t[h as usize % 3]));
-                }
+            }
+            for &(hi, _) in run {
+                times[hi as usize] = 0;
             }
         }
         out
@@ -672,9 +684,33 @@ mod tests {
         // Neighbours and rims from one bucketing: the same as each on its own.
         let mut open = cube();
         open.triangles.truncate(10);
+        // The neighbours by the edge map: across an edge of exactly two faces, the other one.
+        let nb_by_map = |m: &TriMesh| -> Vec<[u32; 3]> {
+            let adj = m.edge_adjacency();
+            m.triangles
+                .iter()
+                .enumerate()
+                .map(|(f, t)| {
+                    std::array::from_fn(|k| {
+                        let (a, b) = (t[k], t[(k + 1) % 3]);
+                        match adj.faces_of_edge.get(&edge_key(a, b)).map(|v| v.as_slice()) {
+                            Some(&[g, h]) if a != b => {
+                                if g == f as u32 {
+                                    h
+                                } else {
+                                    g
+                                }
+                            }
+                            _ => u32::MAX,
+                        }
+                    })
+                })
+                .collect()
+        };
         for mesh in [&m, &cube(), &open] {
             let (nb, rims) = mesh.face_neighbours_and_rims();
             assert_eq!(nb, mesh.face_neighbours());
+            assert_eq!(nb, nb_by_map(mesh));
             assert_eq!(rims, by_map(mesh));
         }
     }
