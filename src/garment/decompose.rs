@@ -537,46 +537,69 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
         let [a, b, c] = mesh.corners(f);
         (a + b + c) / 3.0
     };
-    for (s, sl) in sleeves.iter().enumerate() {
-        let sign = if s == 0 { 1.0 } else { -1.0 };
-        let reach = 1.5 * sl.ring_radius + 0.02;
+    // Both armholes in one cut when their neighbourhoods lie apart (by more than an edge, so
+    // no edge joins them): each vertex near one armhole is cut by that armhole's plane.
+    let reach = |sl: &Sleeve| 1.5 * sl.ring_radius + 0.02;
+    let longest = cut
+        .triangles
+        .iter()
+        .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+        .map(|(a, b)| cut.positions[a as usize].distance(cut.positions[b as usize]))
+        .fold(0.0f32, f32::max);
+    let apart = sleeves[0].ring_centre.distance(sleeves[1].ring_centre)
+        > reach(&sleeves[0]) + reach(&sleeves[1]) + longest;
+    let rounds: &[&[usize]] = if apart { &[&[0, 1]] } else { &[&[0], &[1]] };
+    for &sides in rounds {
+        let side_of = |p: Vec3| {
+            sides
+                .iter()
+                .copied()
+                .find(|&s| p.distance(sleeves[s].ring_centre) < reach(&sleeves[s]))
+        };
         let mut mask = vertices_of(&cut, &part, BODY);
         for (m, p) in mask.iter_mut().zip(&cut.positions) {
-            *m &= p.distance(sl.ring_centre) < reach;
+            *m &= side_of(*p).is_some();
         }
-        let (next, _, src) =
-            split_along_masked(&cut, |p| (p - sl.armpit).dot(sl.normal), &mask, 0.0);
+        let plane = |p: Vec3| {
+            let sl = &sleeves[side_of(p).unwrap_or(sides[0])];
+            (p - sl.armpit).dot(sl.normal)
+        };
+        let (next, _, src) = split_along_masked(&cut, plane, &mask, 0.0);
         part = src.iter().map(|&f| part[f as usize]).collect();
         cut = next;
-        // The sleeve: the largest body piece beyond the armhole on its side (scraps of a torn
-        // scan are placed at the end).
-        let beyond =
-            |c: Vec3| (c - sl.armpit).dot(sl.normal) > 0.0 && (c.x - sl.armpit.x) * sign > 0.0;
         let comps = cut.connected_components();
-        let body_comps: Vec<&Vec<u32>> = comps
-            .iter()
-            .filter(|c| part[c[0] as usize] == BODY)
-            .collect();
-        let biggest = body_comps.iter().map(|c| c.len()).max().unwrap_or(0);
-        if let Some(sleeve) = body_comps
-            .iter()
-            .filter(|c| c.len() < biggest)
-            .filter(|c| {
-                let centre =
-                    c.iter().map(|&f| centre_of(&cut, f as usize)).sum::<Vec3>() / c.len() as f32;
-                beyond(centre)
-            })
-            .max_by_key(|c| c.len())
-        {
-            for &f in sleeve.iter() {
-                part[f as usize] = 3 + s as u8;
-            }
-        } else {
-            return Err(DecomposeError::NoSleeve(if s == 0 {
-                "left"
+        for &s in sides {
+            let sl = &sleeves[s];
+            let sign = if s == 0 { 1.0 } else { -1.0 };
+            // The sleeve: the largest body piece beyond the armhole on its side, other than the
+            // largest of all (scraps of a torn scan are placed at the end).
+            let beyond =
+                |c: Vec3| (c - sl.armpit).dot(sl.normal) > 0.0 && (c.x - sl.armpit.x) * sign > 0.0;
+            let body_comps: Vec<&Vec<u32>> = comps
+                .iter()
+                .filter(|c| part[c[0] as usize] == BODY)
+                .collect();
+            let biggest = body_comps.iter().map(|c| c.len()).max().unwrap_or(0);
+            if let Some(sleeve) = body_comps
+                .iter()
+                .filter(|c| c.len() < biggest)
+                .filter(|c| {
+                    let centre = c.iter().map(|&f| centre_of(&cut, f as usize)).sum::<Vec3>()
+                        / c.len() as f32;
+                    beyond(centre)
+                })
+                .max_by_key(|c| c.len())
+            {
+                for &f in sleeve.iter() {
+                    part[f as usize] = 3 + s as u8;
+                }
             } else {
-                "right"
-            }));
+                return Err(DecomposeError::NoSleeve(if s == 0 {
+                    "left"
+                } else {
+                    "right"
+                }));
+            }
         }
     }
     // Front from back, on the body only.
