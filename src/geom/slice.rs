@@ -288,7 +288,8 @@ impl<'a> Sorted<'a> {
     fn count(&self, x: f32) -> usize {
         let h = self.h;
         let n = h.len();
-        if n == 0 || !(x >= h[0]) {
+        // Below the first (or NaN): none.
+        if n == 0 || x.partial_cmp(&h[0]).is_none_or(|o| o.is_lt()) {
             return 0;
         }
         if x >= h[n - 1] {
@@ -485,7 +486,7 @@ mod tests {
     fn counting_heights_at_or_below_matches_a_binary_search() {
         let even: Vec<f32> = (0..50).map(|k| 0.1 + 0.02 * k as f32).collect();
         let uneven: Vec<f32> = vec![-1.0, -1.0, -0.5, 0.0, 0.0, 0.0, 0.01, 0.3, 2.0, 2.0, 9.0];
-        let one = vec![0.5f32];
+        let one = [0.5f32];
         for h in [&even[..], &uneven[..], &one[..], &[]] {
             let s = Sorted::new(h);
             let mut xs: Vec<f32> = h.to_vec();
