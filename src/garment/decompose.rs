@@ -518,90 +518,7 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
     let landmarks_ms = ms(t0);
     let t1 = std::time::Instant::now();
     // The cuts: each sleeve at its armhole, then front from back, then the front at its centre.
-    const BODY: u8 = u8::MAX;
-    const FRONT: u8 = u8::MAX - 1;
-    let mut cut = cloth;
-    let mut part: Vec<u8> = vec![BODY; cut.triangles.len()];
-    let vertices_of = |mesh: &TriMesh, part: &[u8], want: u8| -> Vec<bool> {
-        let mut m = vec![false; mesh.positions.len()];
-        for (f, t) in mesh.triangles.iter().enumerate() {
-            if part[f] == want {
-                for &v in t {
-                    m[v as usize] = true;
-                }
-            }
-        }
-        m
-    };
-    let centre_of = |mesh: &TriMesh, f: usize| {
-        let [a, b, c] = mesh.corners(f);
-        (a + b + c) / 3.0
-    };
-    // Both armholes in one cut when their neighbourhoods lie apart (by more than an edge, so
-    // no edge joins them): each vertex near one armhole is cut by that armhole's plane.
-    let reach = |sl: &Sleeve| 1.5 * sl.ring_radius + 0.02;
-    let longest = cut
-        .triangles
-        .iter()
-        .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
-        .map(|(a, b)| cut.positions[a as usize].distance(cut.positions[b as usize]))
-        .fold(0.0f32, f32::max);
-    let apart = sleeves[0].ring_centre.distance(sleeves[1].ring_centre)
-        > reach(&sleeves[0]) + reach(&sleeves[1]) + longest;
-    let rounds: &[&[usize]] = if apart { &[&[0, 1]] } else { &[&[0], &[1]] };
-    for &sides in rounds {
-        let side_of = |p: Vec3| {
-            sides
-                .iter()
-                .copied()
-                .find(|&s| p.distance(sleeves[s].ring_centre) < reach(&sleeves[s]))
-        };
-        let mut mask = vertices_of(&cut, &part, BODY);
-        for (m, p) in mask.iter_mut().zip(&cut.positions) {
-            *m &= side_of(*p).is_some();
-        }
-        let plane = |p: Vec3| {
-            let sl = &sleeves[side_of(p).unwrap_or(sides[0])];
-            (p - sl.armpit).dot(sl.normal)
-        };
-        let (next, _, src) = split_along_masked(&cut, plane, &mask, 0.0);
-        part = src.iter().map(|&f| part[f as usize]).collect();
-        cut = next;
-        let comps = cut.connected_components();
-        for &s in sides {
-            let sl = &sleeves[s];
-            let sign = if s == 0 { 1.0 } else { -1.0 };
-            // The sleeve: the largest body piece beyond the armhole on its side, other than the
-            // largest of all (scraps of a torn scan are placed at the end).
-            let beyond =
-                |c: Vec3| (c - sl.armpit).dot(sl.normal) > 0.0 && (c.x - sl.armpit.x) * sign > 0.0;
-            let body_comps: Vec<&Vec<u32>> = comps
-                .iter()
-                .filter(|c| part[c[0] as usize] == BODY)
-                .collect();
-            let biggest = body_comps.iter().map(|c| c.len()).max().unwrap_or(0);
-            if let Some(sleeve) = body_comps
-                .iter()
-                .filter(|c| c.len() < biggest)
-                .filter(|c| {
-                    let centre = c.iter().map(|&f| centre_of(&cut, f as usize)).sum::<Vec3>()
-                        / c.len() as f32;
-                    beyond(centre)
-                })
-                .max_by_key(|c| c.len())
-            {
-                for &f in sleeve.iter() {
-                    part[f as usize] = 3 + s as u8;
-                }
-            } else {
-                return Err(DecomposeError::NoSleeve(if s == 0 {
-                    "left"
-                } else {
-                    "right"
-                }));
-            }
-        }
-    }
+    let (mut cut, mut part) = cut_sleeves(cloth, &sleeves, None)?;
     // Front from back, on the body only.
     let mask = vertices_of(&cut, &part, BODY);
     let (next, _, src) = split_along_masked(&cut, |p| p.z - z_mid(p.y), &mask, 0.0);
@@ -678,6 +595,108 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
             flatten: flatten_ms,
         },
     })
+}
+
+/// Faces of the body not yet given to a patch, and of the front before it is parted.
+const BODY: u8 = u8::MAX;
+const FRONT: u8 = u8::MAX - 1;
+
+/// Per vertex of `mesh`, whether a face of part `want` uses it.
+fn vertices_of(mesh: &TriMesh, part: &[u8], want: u8) -> Vec<bool> {
+    let mut m = vec![false; mesh.positions.len()];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        if part[f] == want {
+            for &v in t {
+                m[v as usize] = true;
+            }
+        }
+    }
+    m
+}
+
+fn centre_of(mesh: &TriMesh, f: usize) -> Vec3 {
+    let [a, b, c] = mesh.corners(f);
+    (a + b + c) / 3.0
+}
+
+/// Cuts both sleeves off `cloth` at their armholes: the cut mesh and each face's part (3 + side
+/// for a sleeve, `BODY` for the rest). `together`: both in one split (`Some(true)`), one after
+/// the other (`Some(false)`), or (`None`) together when their neighbourhoods lie apart.
+fn cut_sleeves(
+    cloth: TriMesh,
+    sleeves: &[Sleeve; 2],
+    together: Option<bool>,
+) -> Result<(TriMesh, Vec<u8>), DecomposeError> {
+    let mut cut = cloth;
+    let mut part: Vec<u8> = vec![BODY; cut.triangles.len()];
+    // Both armholes in one cut when their neighbourhoods lie apart (by more than an edge, so
+    // no edge joins them): each vertex near one armhole is cut by that armhole's plane.
+    let reach = |sl: &Sleeve| 1.5 * sl.ring_radius + 0.02;
+    let longest = cut
+        .triangles
+        .iter()
+        .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+        .map(|(a, b)| cut.positions[a as usize].distance(cut.positions[b as usize]))
+        .fold(0.0f32, f32::max);
+    let apart = together.unwrap_or_else(|| {
+        sleeves[0].ring_centre.distance(sleeves[1].ring_centre)
+            > reach(&sleeves[0]) + reach(&sleeves[1]) + longest
+    });
+    let rounds: &[&[usize]] = if apart { &[&[0, 1]] } else { &[&[0], &[1]] };
+    for &sides in rounds {
+        let side_of = |p: Vec3| {
+            sides
+                .iter()
+                .copied()
+                .find(|&s| p.distance(sleeves[s].ring_centre) < reach(&sleeves[s]))
+        };
+        let mut mask = vertices_of(&cut, &part, BODY);
+        for (m, p) in mask.iter_mut().zip(&cut.positions) {
+            *m &= side_of(*p).is_some();
+        }
+        let plane = |p: Vec3| {
+            let sl = &sleeves[side_of(p).unwrap_or(sides[0])];
+            (p - sl.armpit).dot(sl.normal)
+        };
+        let (next, _, src) = split_along_masked(&cut, plane, &mask, 0.0);
+        part = src.iter().map(|&f| part[f as usize]).collect();
+        cut = next;
+        let comps = cut.connected_components();
+        for &s in sides {
+            let sl = &sleeves[s];
+            let sign = if s == 0 { 1.0 } else { -1.0 };
+            // The sleeve: the largest body piece beyond the armhole on its side, other than the
+            // largest of all (scraps of a torn scan are placed at the end).
+            let beyond =
+                |c: Vec3| (c - sl.armpit).dot(sl.normal) > 0.0 && (c.x - sl.armpit.x) * sign > 0.0;
+            let body_comps: Vec<&Vec<u32>> = comps
+                .iter()
+                .filter(|c| part[c[0] as usize] == BODY)
+                .collect();
+            let biggest = body_comps.iter().map(|c| c.len()).max().unwrap_or(0);
+            if let Some(sleeve) = body_comps
+                .iter()
+                .filter(|c| c.len() < biggest)
+                .filter(|c| {
+                    let centre = c.iter().map(|&f| centre_of(&cut, f as usize)).sum::<Vec3>()
+                        / c.len() as f32;
+                    beyond(centre)
+                })
+                .max_by_key(|c| c.len())
+            {
+                for &f in sleeve.iter() {
+                    part[f as usize] = 3 + s as u8;
+                }
+            } else {
+                return Err(DecomposeError::NoSleeve(if s == 0 {
+                    "left"
+                } else {
+                    "right"
+                }));
+            }
+        }
+    }
+    Ok((cut, part))
 }
 
 /// Scraps (pieces under 1 % of the faces, as a torn scan leaves) take the part of the nearest
@@ -1285,7 +1304,36 @@ fn decompose_trousers(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::body::{BodyParams, BodyShape, Sex, Size};
+    use crate::garment::{CardiganStyle, generate_cardigan_at};
     use crate::geom::primitives::cylinder;
+
+    /// Both armholes in one split give what one after the other gives: the same parts, and the
+    /// same faces corner for corner (only the new vertices are numbered differently).
+    #[test]
+    fn armholes_cut_together_as_one_after_the_other() {
+        let shape = BodyShape::new(BodyParams::size(Sex::Female, Size::M)).unwrap();
+        let garment = generate_cardigan_at(&shape, &CardiganStyle::default(), 0.0, 0.0165)
+            .unwrap()
+            .mesh;
+        // The cardigan's body is its largest piece (the collar and buttons are apart).
+        let top = keep_faces(&garment, &garment.connected_components()[0]);
+        let x0 = top.bounding_box().center().x as f64;
+        let work = close_small_holes(top.clone(), 0.12);
+        let levels = levels_of(&work, x0);
+        let sleeves = [0, 1].map(|s| find_sleeve(&work, &levels, x0, s).unwrap());
+        let (a, part_a) = cut_sleeves(top.clone(), &sleeves, Some(true)).unwrap();
+        let (b, part_b) = cut_sleeves(top, &sleeves, Some(false)).unwrap();
+        assert!(
+            part_a.contains(&3) && part_a.contains(&4),
+            "both sleeves found"
+        );
+        assert_eq!(part_a, part_b);
+        assert_eq!(a.triangles.len(), b.triangles.len());
+        for f in 0..a.triangles.len() {
+            assert_eq!(a.corners(f), b.corners(f), "face {f}");
+        }
+    }
 
     /// The rims a flattened patch hands on are its mesh's own boundary loops: here of a patch in
     /// two pieces, an open tube (cut open on the way) and a cup (a disk already) beside it.
