@@ -122,10 +122,17 @@ pub fn slice_with_distances(
     d: &[f32],
     level: f32,
 ) -> Vec<SliceLoop> {
-    let n = positions.len();
+    let n = positions.len().min(d.len());
+    // Each vertex's side once; most triangles have all three corners on one side and are passed
+    // over on three byte loads.
+    let above: Vec<bool> = d[..n].iter().map(|&x| x >= level).collect();
+    let crosses = |t: &[u32; 3]| match t.map(|v| above.get(v as usize)) {
+        [Some(a), Some(b), Some(c)] => !(a == b && b == c),
+        _ => false,
+    };
     let segments: Vec<Segment> = triangles
         .iter()
-        .filter(|t| t.iter().all(|&v| (v as usize) < n))
+        .filter(|t| crosses(t))
         .filter_map(|t| segment_of(t, d, level))
         .collect();
     chain(&segments, |e| crossing_point(positions, d, level, e))
