@@ -326,7 +326,11 @@ fn horizontal_segments_of(d: &[f32], triangles: &[[u32; 3]], heights: &[f32]) ->
     if !heights.windows(2).all(|w| w[0] <= w[1]) {
         // Unsorted heights: slice them in order, hand the results back in the caller's order.
         let mut order: Vec<usize> = (0..heights.len()).collect();
-        order.sort_by(|&a, &b| heights[a].total_cmp(&heights[b]));
+        // NaNs (which no plane can be at) last, whatever their sign bit.
+        order.sort_by(|&a, &b| {
+            let (x, y) = (heights[a], heights[b]);
+            x.is_nan().cmp(&y.is_nan()).then(x.total_cmp(&y))
+        });
         let sorted: Vec<f32> = order.iter().map(|&i| heights[i]).collect();
         let mut by_sorted = segments_at_sorted(d, triangles, &sorted).into_iter();
         let mut out = vec![Vec::new(); heights.len()];
@@ -487,6 +491,15 @@ mod tests {
         let c = cylinder(0.1, 1.0, 16, 4);
         let r = slice_horizontal(&c.positions, &c.triangles, &[0.9, 0.1, 2.0, 0.5]);
         assert_eq!(r.iter().map(Vec::len).collect::<Vec<_>>(), vec![1, 1, 0, 1]);
+        // A NaN height (of either sign) cuts nothing and spoils no other plane.
+        let nan = [0.9, -f32::NAN, 0.1, f32::NAN, 0.5];
+        let r = slice_horizontal(&c.positions, &c.triangles, &nan);
+        assert_eq!(
+            r.iter().map(Vec::len).collect::<Vec<_>>(),
+            vec![1, 0, 1, 0, 1]
+        );
+        let one = slice(&c.positions, &c.triangles, &Plane::horizontal(0.5));
+        assert!((r[4][0].perimeter() - one[0].perimeter()).abs() < 1e-9);
     }
 
     #[test]
