@@ -865,8 +865,8 @@ fn collapsed(mesh: &TriMesh, min_len: f32) -> Option<TriMesh> {
 }
 
 /// Per vertex, whether it lies on a boundary edge (an edge of exactly one face), answered for
-/// the ends of edges shorter than `min_len` (the only ones `collapsed` asks about; the rest read
-/// false): from the edges at those vertices alone, not the whole mesh's.
+/// the ends of edges shorter than `min_len` (the only ones `collapsed` asks about; others may
+/// read false): from the edges at those vertices alone, not the whole mesh's.
 fn rim_ends_of_short_edges(mesh: &TriMesh, min_len: f32) -> Vec<bool> {
     let n = mesh.positions.len();
     let mut asked = vec![false; n];
@@ -1108,6 +1108,63 @@ mod tests {
             "{}",
             f.mean_abs_edge_deviation
         );
+    }
+
+    /// A 1 cm grid with an interior vertex pulled within 1 mm of another and a vertex beside the
+    /// rim pulled within 1 mm of a rim vertex: both short edges go, the interior pair to its
+    /// middle, the other onto the rim, and the rim is exactly as it was. The rim test of the short
+    /// edges' ends agrees with the whole mesh's.
+    #[test]
+    fn short_edges_merge_inwards_and_leave_the_rim_as_it_was() {
+        let n = 7u32;
+        let mut m = TriMesh::default();
+        for y in 0..n {
+            for x in 0..n {
+                m.positions
+                    .push(Vec3::new(x as f32 * 0.01, y as f32 * 0.01, 0.0));
+            }
+        }
+        for y in 0..n - 1 {
+            for x in 0..n - 1 {
+                let v = y * n + x;
+                m.triangles.push([v, v + 1, v + n + 1]);
+                m.triangles.push([v, v + n + 1, v + n]);
+            }
+        }
+        let id = |x: u32, y: u32| (y * n + x) as usize;
+        m.positions[id(3, 3)] = m.positions[id(3, 4)] - Vec3::new(0.0, 0.001, 0.0);
+        m.positions[id(2, 1)] = m.positions[id(2, 0)] + Vec3::new(0.0, 0.001, 0.0);
+        let rim_points = |m: &TriMesh| {
+            let mut p: Vec<[u32; 3]> = m
+                .boundary_loops()
+                .concat()
+                .iter()
+                .map(|&v| m.positions[v as usize].to_array().map(f32::to_bits))
+                .collect();
+            p.sort_unstable();
+            p
+        };
+        let c = collapse_short_edges(&m, MIN_EDGE);
+        assert_eq!(
+            c.triangles.len(),
+            m.triangles.len() - 4,
+            "two edges, two faces each"
+        );
+        assert_eq!(rim_points(&c), rim_points(&m));
+        for t in &c.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+                assert!(c.positions[a].distance(c.positions[b]) >= MIN_EDGE);
+            }
+        }
+        let middle = (m.positions[id(3, 3)] + m.positions[id(3, 4)]) * 0.5;
+        assert!(c.positions.iter().any(|p| p.distance(middle) < 1e-7));
+        let asked = rim_ends_of_short_edges(&m, MIN_EDGE);
+        let whole = m.boundary_vertices();
+        for v in [id(3, 3), id(3, 4), id(2, 1), id(2, 0)] {
+            assert_eq!(asked[v], whole[v], "vertex {v}");
+        }
+        assert!(asked[id(2, 0)] && !asked[id(2, 1)]);
     }
 
     #[test]
