@@ -813,47 +813,44 @@ pub fn collapse_short_edges(mesh: &TriMesh, min_len: f32) -> TriMesh {
 
 /// `collapse_short_edges`, or `None` when no edge is that short (nothing to copy).
 fn collapsed(mesh: &TriMesh, min_len: f32) -> Option<TriMesh> {
-    let short = |t: &[u32; 3], k: usize| {
-        let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
-        mesh.positions[a].distance(mesh.positions[b]) < min_len
-    };
-    if !mesh.triangles.iter().any(|t| (0..3).any(|k| short(t, k))) {
+    let short = short_edges(mesh, min_len);
+    if short.is_empty() {
         return None;
     }
     let n = mesh.positions.len();
-    let boundary = rim_ends_of_short_edges(mesh, min_len);
+    let boundary = rim_ends(mesh, &short);
     let mut to: Vec<u32> = (0..n as u32).collect();
     let mut moved = vec![false; n];
     let mut pos = mesh.positions.clone();
-    for t in &mesh.triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
-            if moved[a] || moved[b] || to[a] != a as u32 || to[b] != b as u32 {
-                continue;
-            }
-            if pos[a].distance(pos[b]) >= min_len {
-                continue;
-            }
-            let (keep, go) = match (boundary[a], boundary[b]) {
-                (true, true) => continue,
-                (true, false) => (a, b),
-                (false, true) => (b, a),
-                (false, false) => {
-                    pos[a] = 0.5 * (pos[a] + pos[b]);
-                    (a, b)
-                }
-            };
-            to[go] = keep as u32;
-            moved[go] = true;
-            moved[keep] = true;
+    // In face order; an edge whose ends have not moved is as short as it was.
+    for &(a, b) in &short {
+        let (a, b) = (a as usize, b as usize);
+        if moved[a] || moved[b] || to[a] != a as u32 || to[b] != b as u32 {
+            continue;
         }
+        let (keep, go) = match (boundary[a], boundary[b]) {
+            (true, true) => continue,
+            (true, false) => (a, b),
+            (false, true) => (b, a),
+            (false, false) => {
+                pos[a] = 0.5 * (pos[a] + pos[b]);
+                (a, b)
+            }
+        };
+        to[go] = keep as u32;
+        moved[go] = true;
+        moved[keep] = true;
     }
     if !moved.iter().any(|&m| m) {
         return None;
     }
-    let mut out = mesh.clone();
-    out.positions = pos;
-    out.normals = None;
+    let mut out = TriMesh {
+        positions: pos,
+        triangles: mesh.triangles.clone(),
+        uvs: mesh.uvs.clone(),
+        normals: None,
+        groups: mesh.groups.clone(),
+    };
     let mut keep_faces = Vec::with_capacity(mesh.triangles.len());
     for (f, t) in out.triangles.iter_mut().enumerate() {
         *t = t.map(|v| to[v as usize]);
@@ -864,20 +861,29 @@ fn collapsed(mesh: &TriMesh, min_len: f32) -> Option<TriMesh> {
     Some(crate::geom::clip::keep_faces(&out, &keep_faces))
 }
 
-/// Per vertex, whether it lies on a boundary edge (an edge of exactly one face), answered for
-/// the ends of edges shorter than `min_len` (the only ones `collapsed` asks about; others may
-/// read false): from the edges at those vertices alone, not the whole mesh's.
-fn rim_ends_of_short_edges(mesh: &TriMesh, min_len: f32) -> Vec<bool> {
-    let n = mesh.positions.len();
-    let mut asked = vec![false; n];
+/// The face edges (a, b) shorter than `min_len`, in face order (an edge of two faces twice).
+fn short_edges(mesh: &TriMesh, min_len: f32) -> Vec<(u32, u32)> {
+    let mut out = Vec::new();
     for t in &mesh.triangles {
         for k in 0..3 {
-            let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
-            if mesh.positions[a].distance(mesh.positions[b]) < min_len {
-                asked[a] = true;
-                asked[b] = true;
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if mesh.positions[a as usize].distance(mesh.positions[b as usize]) < min_len {
+                out.push((a, b));
             }
         }
+    }
+    out
+}
+
+/// Per vertex, whether it lies on a boundary edge (an edge of exactly one face), answered for
+/// the ends of the `short` edges (the only ones `collapsed` asks about; others may read false):
+/// from the edges at those vertices alone, not the whole mesh's.
+fn rim_ends(mesh: &TriMesh, short: &[(u32, u32)]) -> Vec<bool> {
+    let n = mesh.positions.len();
+    let mut asked = vec![false; n];
+    for &(a, b) in short {
+        asked[a as usize] = true;
+        asked[b as usize] = true;
     }
     let mut edges: Vec<(u32, u32)> = Vec::new();
     for t in &mesh.triangles {
@@ -1159,7 +1165,7 @@ mod tests {
         }
         let middle = (m.positions[id(3, 3)] + m.positions[id(3, 4)]) * 0.5;
         assert!(c.positions.iter().any(|p| p.distance(middle) < 1e-7));
-        let asked = rim_ends_of_short_edges(&m, MIN_EDGE);
+        let asked = rim_ends(&m, &short_edges(&m, MIN_EDGE));
         let whole = m.boundary_vertices();
         for v in [id(3, 3), id(3, 4), id(2, 1), id(2, 0)] {
             assert_eq!(asked[v], whole[v], "vertex {v}");
