@@ -18,25 +18,29 @@ pub mod scan;
 
 pub use glam;
 
-/// What the unit tests share.
+/// What the unit tests share: the pipeline tests' seeded stream, and a mesh's rim as exact
+/// points.
 #[cfg(test)]
 pub(crate) mod testing {
-    /// Marsaglia's xorshift64: a seeded, repeatable stream for made-up test input.
-    pub struct Xorshift(pub u64);
+    pub use super::test_rng::Xorshift;
 
-    impl Xorshift {
-        pub fn next_u64(&mut self) -> u64 {
-            let mut s = self.0;
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            self.0 = s;
-            s
-        }
-
-        /// In [0, 1), from the top 24 bits.
-        pub fn unit(&mut self) -> f32 {
-            (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
-        }
+    /// The points of `m`'s boundary loops as their coordinates' bits, sorted: two meshes whose
+    /// rims coincide exactly give the same list.
+    pub fn rim_points(m: &crate::geom::TriMesh) -> Vec<[u32; 3]> {
+        let mut p: Vec<[u32; 3]> = m
+            .boundary_loops()
+            .concat()
+            .iter()
+            .map(|&v| m.positions[v as usize].to_array().map(f32::to_bits))
+            .collect();
+        p.sort_unstable();
+        p
     }
 }
+
+// The pipeline binary's own copy of the stream; the unit tests read it rather than keep a second
+// (`unit_f64` is the pipeline's alone).
+#[cfg(test)]
+#[allow(dead_code)]
+#[path = "../tests/support/rng.rs"]
+mod test_rng;

@@ -632,13 +632,13 @@ fn cut_sleeves(
     // Both armholes in one cut when their neighbourhoods lie apart (by more than an edge, so
     // no edge joins them): each vertex near one armhole is cut by that armhole's plane.
     let reach = |sl: &Sleeve| 1.5 * sl.ring_radius + 0.02;
-    let longest = cut
-        .triangles
-        .iter()
-        .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
-        .map(|(a, b)| cut.positions[a as usize].distance(cut.positions[b as usize]))
-        .fold(0.0f32, f32::max);
     let apart = together.unwrap_or_else(|| {
+        let longest = cut
+            .triangles
+            .iter()
+            .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+            .map(|(a, b)| cut.positions[a as usize].distance(cut.positions[b as usize]))
+            .fold(0.0f32, f32::max);
         sleeves[0].ring_centre.distance(sleeves[1].ring_centre)
             > reach(&sleeves[0]) + reach(&sleeves[1]) + longest
     });
@@ -704,10 +704,7 @@ fn cut_sleeves(
 fn place_scraps(mesh: &TriMesh, part: &mut [u8]) {
     let comps = mesh.connected_components();
     let limit = mesh.triangles.len() / 100;
-    let centre = |f: u32| {
-        let [a, b, c] = mesh.corners(f as usize);
-        (a + b + c) / 3.0
-    };
+    let centre = |f: u32| centre_of(mesh, f as usize);
     const CELL: f32 = 0.03;
     let cell = |p: Vec3| (p / CELL).floor().as_ivec3();
     let (scraps, kept): (Vec<&Vec<u32>>, Vec<&Vec<u32>>) =
@@ -829,8 +826,8 @@ fn pair_by_fraction(ma: &TriMesh, a: &[u32], mb: &TriMesh, b: &[u32]) -> Vec<(u3
 
 /// The twin seam lines between every two patches: where a cut parted them, their rims share
 /// points exactly (one to one); a separate collar is matched to the neckline within 2.5 mm (one
-/// to many where the counts differ).
-/// The seams between `patches`, whose meshes have the boundary loops `loops`.
+/// to many where the counts differ). `loops` are the patches' meshes' boundary loops (a collar's
+/// are found again once its neckline's ends are put on its rim).
 fn find_seams(patches: &mut [Patch], mut loops: Vec<Vec<Vec<u32>>>) -> Vec<Seam> {
     // The rim vertices at each point (by its coordinates' bits), and for each patch's rim
     // vertex the point it is at (an index into `at`), so pairing two patches hashes nothing.
@@ -968,8 +965,9 @@ fn find_seams(patches: &mut [Patch], mut loops: Vec<Vec<Vec<u32>>>) -> Vec<Seam>
     seams
 }
 
-/// The boundary vertex of `mesh` at the point of its boundary nearest `q`: an existing vertex
-/// within 0.1 mm, else a new one splitting the boundary edge there (and its triangle).
+/// The boundary vertex of `mesh` at the point of its boundary (`rims`, its boundary loops)
+/// nearest `q`: an existing vertex within 0.1 mm, else a new one splitting the boundary edge
+/// there (and its triangle).
 fn insert_on_boundary(
     mesh: &mut TriMesh,
     flat: &mut Vec<glam::Vec2>,
@@ -1109,7 +1107,7 @@ fn flatten_patch(name: &'static str, mesh: &TriMesh) -> (Patch, Vec<Vec<u32>>) {
                     .collect();
                 let (d, e) = crate::geom::flatten::edge_deviation_and_count(&piece, &uv);
                 let rims = piece.boundary_loops();
-                (piece.clone(), uv, Vec::new(), d, e, rims)
+                (piece, uv, Vec::new(), d, e, rims)
             }
         };
         // Upright: the garment's y increases along +v (area-weighted gradient of y).

@@ -286,10 +286,6 @@ impl SignedBvh {
             .map(|f| mesh.face_normal(f))
             .collect();
         let mut vertex = vec![Vec3::ZERO; mesh.positions.len()];
-        // Every triangle side bucketed by its edge's lower vertex, in side order, so each
-        // edge's sides are found within a short bucket (no map, no sort).
-        let nv = mesh.positions.len();
-        let mut at = vec![0u32; nv + 1];
         for (f, t) in mesh.triangles.iter().enumerate() {
             let p = t.map(|v| mesh.positions[v as usize]);
             for k in 0..3 {
@@ -298,26 +294,14 @@ impl SignedBvh {
                 if angle.is_finite() {
                     vertex[t[k] as usize] += faces[f] * angle;
                 }
-                at[t[k].min(t[(k + 1) % 3]) as usize + 1] += 1;
             }
         }
-        for v in 0..nv {
-            at[v + 1] += at[v];
-        }
-        let mut fill = at.clone();
-        let mut bucket = vec![(0u32, 0u32); mesh.triangles.len() * 3];
-        for (f, t) in mesh.triangles.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                let slot = &mut fill[a.min(b) as usize];
-                bucket[*slot as usize] = (a.max(b), (3 * f + k) as u32);
-                *slot += 1;
-            }
-        }
+        // Each edge's sides, found in its lower vertex's bucket.
+        let sides = super::mesh::SideBuckets::of(mesh);
         let mut edge = vec![[Vec3::ZERO; 3]; mesh.triangles.len()];
         let mut done: Vec<bool> = Vec::new();
-        for v in 0..nv {
-            let run = &bucket[at[v] as usize..at[v + 1] as usize];
+        for v in 0..sides.vertices() {
+            let run = sides.bucket(v);
             done.clear();
             done.resize(run.len(), false);
             for i in 0..run.len() {

@@ -301,16 +301,7 @@ mod tests {
         ] {
             let (lo, hi) = split_by_plane(&c, &plane);
             assert!((lo.area() + hi.area() - c.area()).abs() < 1e-9);
-            let rim = |m: &TriMesh| {
-                let mut v: Vec<[u32; 3]> = m
-                    .boundary_loops()
-                    .concat()
-                    .iter()
-                    .map(|&i| m.positions[i as usize].to_array().map(f32::to_bits))
-                    .collect();
-                v.sort_unstable();
-                v
-            };
+            let rim = crate::testing::rim_points;
             assert_eq!(rim(&lo), rim(&hi), "the rims coincide");
             assert_eq!(lo.boundary_loops().len(), 1);
             // A vertex on the plane counts as above: the cut passes just below it.
@@ -362,16 +353,7 @@ mod tests {
             assert_eq!(r.non_manifold_edges, 0);
             assert_eq!(r.inconsistent_winding_edges, 0);
             let (lo, hi) = (cut.submesh(&pieces[0]), cut.submesh(&pieces[1]));
-            let rim = |m: &TriMesh| {
-                let mut v: Vec<[u32; 3]> = m
-                    .boundary_loops()
-                    .concat()
-                    .iter()
-                    .map(|&i| m.positions[i as usize].to_array().map(f32::to_bits))
-                    .collect();
-                v.sort_unstable();
-                v
-            };
+            let rim = crate::testing::rim_points;
             assert_eq!(rim(&lo), rim(&hi), "y = {y}: the rims coincide");
             // The rim follows the drawn ring: within 2 % of an edge of its height.
             for p in lo.boundary_loops().concat() {

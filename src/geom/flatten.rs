@@ -5,9 +5,9 @@
 //!
 //! A patch must be one piece; a piece with several boundary loops (a sleeve is a tube) is first
 //! cut open along the shortest path of edges between its loops, as a tailor cuts a sleeve along
-//! its underarm. Both kinds of round share one linear system, factored once by sparse Cholesky
-//! (faer) and solved for every round's right-hand sides (conjugate gradients if a factorisation
-//! fails).
+//! its underarm. Both kinds of round share one linear system, factored once (faer's minimum
+//! degree ordering, our own L D Lᵀ: `sparse::PairSolver`) and solved for every round's
+//! right-hand sides (conjugate gradients if the factorisation fails).
 
 use super::mesh::{TriMesh, edge_key};
 use super::sparse::{Csr, PairSolver, cg};
@@ -615,10 +615,10 @@ fn edge_laplacian(n: usize, edges: &[(u32, u32, f64, f64)], pin: u32) -> Csr {
 
 /// A local/global iteration sped up by Anderson acceleration, with a guard: `local` takes a
 /// point, readies the global step in `state` and returns the point's energy; `global` writes
-/// the plain step's image. An accelerated point whose energy is not below the last one's is replaced by
-/// the plain step it came from (local/global steps never raise the energy). Stops after
-/// `rounds` or once the energy falls by less than a millionth; returns the last point whose
-/// energy was checked.
+/// the plain step's image. An accelerated point whose energy is not below the last one's is
+/// replaced by the plain step it came from (local/global steps never raise the energy). Stops
+/// after `rounds` or once the energy falls by less than a millionth; returns the last point
+/// whose energy was checked.
 fn accelerated<S>(
     mut x: Vec<DVec2>,
     rounds: usize,
@@ -1140,16 +1140,7 @@ mod tests {
         let id = |x: u32, y: u32| (y * n + x) as usize;
         m.positions[id(3, 3)] = m.positions[id(3, 4)] - Vec3::new(0.0, 0.001, 0.0);
         m.positions[id(2, 1)] = m.positions[id(2, 0)] + Vec3::new(0.0, 0.001, 0.0);
-        let rim_points = |m: &TriMesh| {
-            let mut p: Vec<[u32; 3]> = m
-                .boundary_loops()
-                .concat()
-                .iter()
-                .map(|&v| m.positions[v as usize].to_array().map(f32::to_bits))
-                .collect();
-            p.sort_unstable();
-            p
-        };
+        use crate::testing::rim_points;
         let c = collapse_short_edges(&m, MIN_EDGE);
         assert_eq!(
             c.triangles.len(),

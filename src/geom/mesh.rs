@@ -63,8 +63,6 @@ impl Aabb {
 pub type EdgeKey = (u32, u32);
 
 /// A directed edge (from, to).
-type HalfEdge = (u32, u32);
-
 pub fn edge_key(a: u32, b: u32) -> EdgeKey {
     if a < b { (a, b) } else { (b, a) }
 }
@@ -183,57 +181,38 @@ impl TriMesh {
         EdgeAdjacency { faces_of_edge }
     }
 
-    /// The boundary half-edges (of edges used by exactly one face), each as (its index in the
-    /// second list, its start vertex), and the list of all non-degenerate half-edges. Found by
-    /// bucketing the half-edges by their lower vertex and counting each upper vertex within its
-    /// bucket (no map, no sort: this is asked many times while a garment is cut and flattened).
-    fn boundary_half_edges(&self) -> (Vec<(u32, u32)>, Vec<HalfEdge>) {
-        let mut half: Vec<HalfEdge> = Vec::with_capacity(self.triangles.len() * 3);
-        for t in &self.triangles {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                if a != b {
-                    half.push((a, b));
-                }
-            }
-        }
-        let n = half
-            .iter()
-            .map(|&(a, b)| a.max(b) as usize + 1)
-            .max()
-            .unwrap_or(0);
-        let mut at = vec![0u32; n + 1];
-        for &(a, b) in &half {
-            at[a.min(b) as usize + 1] += 1;
-        }
-        for v in 0..n {
-            at[v + 1] += at[v];
-        }
-        let mut fill = at.clone();
-        let mut bucket = vec![(0u32, 0u32); half.len()];
-        for (i, &(a, b)) in half.iter().enumerate() {
-            let f = &mut fill[a.min(b) as usize];
-            bucket[*f as usize] = (a.max(b), i as u32);
-            *f += 1;
-        }
-        // Within a bucket, how often each upper vertex comes (counted, read, then cleared).
-        let mut times = vec![0u8; n];
+    /// The boundary sides (of edges used by exactly one face, not degenerate), each as
+    /// (3 f + k, its start vertex), found from the side buckets by counting each upper vertex
+    /// within its bucket (no map, no sort: this is asked many times while a garment is cut and
+    /// flattened).
+    fn rim_sides(&self) -> Vec<(u32, u32)> {
+        let sides = SideBuckets::of(self);
+        // How often each upper vertex comes in a bucket (counted, read, then cleared).
+        let mut times = vec![0u8; sides.vertices()];
         let mut out: Vec<(u32, u32)> = Vec::new();
-        for v in 0..n {
-            let run = &bucket[at[v] as usize..at[v + 1] as usize];
+        for v in 0..sides.vertices() {
+            let run = sides.bucket(v);
             for &(hi, _) in run {
                 times[hi as usize] = times[hi as usize].saturating_add(1);
             }
-            for &(hi, i) in run {
-                if times[hi as usize] == 1 {
-                    out.push((i, half[i as usize].0));
+            for &(hi, h) in run {
+                if times[hi as usize] == 1 && hi != v as u32 {
+                    out.push((h, self.side_start(h)));
                 }
             }
             for &(hi, _) in run {
                 times[hi as usize] = 0;
             }
         }
-        (out, half)
+        out
+    }
+
+    /// The start and end vertex of side `h` = 3 f + k (corner k to corner k + 1 of face f).
+    fn side_start(&self, h: u32) -> u32 {
+        self.triangles[h as usize / 3][h as usize % 3]
+    }
+    fn side_end(&self, h: u32) -> u32 {
+        self.triangles[h as usize / 3][(h as usize % 3 + 1) % 3]
     }
 
     /// For each face and each of its edges (corner k to corner k + 1), the face across that
@@ -246,34 +225,15 @@ impl TriMesh {
     /// `face_neighbours`, listing into `rim` each boundary half-edge (of an edge of exactly one
     /// face, not degenerate) as (3 f + k, its start vertex).
     fn neighbours_noting_rims(&self, mut rim: Option<&mut Vec<(u32, u32)>>) -> Vec<[u32; 3]> {
-        let n = self.positions.len();
-        let mut at = vec![0u32; n + 1];
-        for t in &self.triangles {
-            for k in 0..3 {
-                at[t[k].min(t[(k + 1) % 3]) as usize + 1] += 1;
-            }
-        }
-        for v in 0..n {
-            at[v + 1] += at[v];
-        }
-        let mut fill = at.clone();
-        // (upper vertex, half-edge = 3 f + k)
-        let mut bucket = vec![(0u32, 0u32); 3 * self.triangles.len()];
-        for (f, t) in self.triangles.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                let slot = &mut fill[a.min(b) as usize];
-                bucket[*slot as usize] = (a.max(b), (3 * f + k) as u32);
-                *slot += 1;
-            }
-        }
+        let sides = SideBuckets::of(self);
+        let n = sides.vertices();
         let mut out = vec![[u32::MAX; 3]; self.triangles.len()];
         // Within a bucket, how often each upper vertex comes and the first half-edge to it
         // (counted, read, then cleared): a pair of half-edges to one vertex are twins.
         let mut times = vec![0u8; n];
         let mut first = vec![0u32; n];
         for v in 0..n {
-            let run = &bucket[at[v] as usize..at[v + 1] as usize];
+            let run = sides.bucket(v);
             for &(hi, h) in run {
                 let c = &mut times[hi as usize];
                 if *c == 0 {
@@ -285,8 +245,7 @@ impl TriMesh {
                 match times[hi as usize] {
                     1 if hi != v as u32 => {
                         if let Some(rim) = rim.as_deref_mut() {
-                            let t = self.triangles[h as usize / 3];
-                            rim.push((h, t[h as usize % 3]));
+                            rim.push((h, self.side_start(h)));
                         }
                     }
                     2 => {
@@ -309,16 +268,14 @@ impl TriMesh {
 
     /// Whether no edge is used by exactly one face (a closed surface, or no faces).
     pub fn is_closed(&self) -> bool {
-        self.boundary_half_edges().0.is_empty()
+        self.rim_sides().is_empty()
     }
 
     /// Per vertex, whether it lies on a boundary edge (an edge of exactly one face).
     pub fn boundary_vertices(&self) -> Vec<bool> {
         let mut on = vec![false; self.positions.len()];
-        let (out, half) = self.boundary_half_edges();
-        for (i, _) in out {
-            let (a, b) = half[i as usize];
-            for v in [a, b] {
+        for (h, a) in self.rim_sides() {
+            for v in [a, self.side_end(h)] {
                 if let Some(x) = on.get_mut(v as usize) {
                     *x = true;
                 }
@@ -331,17 +288,14 @@ impl TriMesh {
     /// winding). Boundary edges that do not close into a loop (at non-manifold vertices) are
     /// returned as the open chains they form.
     pub fn boundary_loops(&self) -> Vec<Vec<u32>> {
-        let (out, half) = self.boundary_half_edges();
-        chain_rims(out, |i| half[i as usize].1)
+        chain_rims(self.rim_sides(), |h| self.side_end(h))
     }
 
     /// `face_neighbours` and `boundary_loops` together, from one bucketing of the half-edges.
     pub fn face_neighbours_and_rims(&self) -> (Vec<[u32; 3]>, Vec<Vec<u32>>) {
         let mut rim = Vec::new();
         let nb = self.neighbours_noting_rims(Some(&mut rim));
-        let tris = &self.triangles;
-        let loops = chain_rims(rim, |h| tris[h as usize / 3][(h as usize % 3 + 1) % 3]);
-        (nb, loops)
+        (nb, chain_rims(rim, |h| self.side_end(h)))
     }
 
     /// Connected components of faces (sharing a vertex), each as a list of face indices.
@@ -499,6 +453,58 @@ impl UnionFind {
         if ra != rb {
             self.parent[ra.max(rb)] = ra.min(rb);
         }
+    }
+}
+
+/// Every face side (side 3 f + k runs from corner k to corner k + 1 of face f) bucketed by its
+/// edge's lower vertex, in side order: the bucket of vertex v holds (the edge's upper vertex,
+/// the side) for each side of an edge whose lower vertex is v, so an edge's sides are found in
+/// a short bucket with no map and no sort.
+pub(crate) struct SideBuckets {
+    at: Vec<u32>,
+    sides: Vec<(u32, u32)>,
+}
+
+impl SideBuckets {
+    pub(crate) fn of(mesh: &TriMesh) -> SideBuckets {
+        // Sized for every index a face names, even past the positions.
+        let n = mesh
+            .triangles
+            .iter()
+            .flatten()
+            .map(|&v| v as usize + 1)
+            .max()
+            .unwrap_or(0)
+            .max(mesh.positions.len());
+        let mut at = vec![0u32; n + 1];
+        for t in &mesh.triangles {
+            for k in 0..3 {
+                at[t[k].min(t[(k + 1) % 3]) as usize + 1] += 1;
+            }
+        }
+        for v in 0..n {
+            at[v + 1] += at[v];
+        }
+        let mut fill = at.clone();
+        let mut sides = vec![(0u32, 0u32); 3 * mesh.triangles.len()];
+        for (f, t) in mesh.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let slot = &mut fill[a.min(b) as usize];
+                sides[*slot as usize] = (a.max(b), (3 * f + k) as u32);
+                *slot += 1;
+            }
+        }
+        SideBuckets { at, sides }
+    }
+
+    /// How many buckets (one per vertex).
+    pub(crate) fn vertices(&self) -> usize {
+        self.at.len() - 1
+    }
+
+    pub(crate) fn bucket(&self, v: usize) -> &[(u32, u32)] {
+        &self.sides[self.at[v] as usize..self.at[v + 1] as usize]
     }
 }
 

@@ -180,9 +180,6 @@ mod fusion {
         assert!(mean > 1.3 && mean < 1.9, "mean |Δ| {mean} mm");
     }
 
-    /// The desk's live depth display of one frame of the drum: the kept pixels coloured (as many,
-    /// at one in sixteen, as segmentation kept), the table cut away in grey, nothing black where
-    /// the camera measured; the nearest depth the drum's front, d − r.
     /// A recording that cannot be written stops the scan with a sentence naming the frame and
     /// the folder, instead of going on as if its frames were kept; the frames before it stay.
     #[test]
@@ -216,6 +213,9 @@ mod fusion {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
+    /// The desk's live depth display of one frame of the drum: the kept pixels coloured (as many,
+    /// at one in sixteen, as segmentation kept), the table cut away in grey, nothing black where
+    /// the camera measured; the nearest depth the drum's front, d − r.
     #[test]
     fn the_depth_display_shows_the_drum_in_colour_and_the_table_in_grey() {
         use hakka_museum::job::{Budget, Step};
