@@ -213,9 +213,11 @@ impl PairSolver {
         let mut vals = vec![0.0f64; total as usize];
         let mut d = vec![0.0f64; n];
         let mut y = vec![0.0f64; n];
-        let mut filled = vec![0u32; n];
+        // Where column i's next entry goes (from `start[i]`; it ends at `start[i + 1]`).
+        let mut next: Vec<usize> = start[..n].iter().map(|&s| s as usize).collect();
         let mut pattern = vec![0u32; n];
         flag.fill(NONE);
+        let (yp, rp, vp) = (y.as_mut_ptr(), rows.as_mut_ptr(), vals.as_mut_ptr());
         for k in 0..n {
             let mut top = n;
             flag[k] = k as u32;
@@ -246,18 +248,22 @@ impl PairSolver {
             y[k] = 0.0;
             for &i in &pattern[top..n] {
                 let i = i as usize;
-                let yi = y[i];
-                y[i] = 0.0;
-                let (p0, p1) = (start[i] as usize, (start[i] + filled[i]) as usize);
-                for (&row, &l) in rows[p0..p1].iter().zip(&vals[p0..p1]) {
-                    // SAFETY: the rows written so far are earlier k, all < n = y.len().
-                    unsafe { *y.get_unchecked_mut(row as usize) -= l * yi };
+                let (p0, p1) = (start[i] as usize, next[i]);
+                // SAFETY: i < k < n = y.len(); column i's entries so far are p0..p1, below
+                // start[i + 1] <= rows.len() = vals.len() (the symbolic pass counted exactly
+                // the pattern visited here), and the rows written are earlier k, all < n.
+                unsafe {
+                    let yi = *yp.add(i);
+                    *yp.add(i) = 0.0;
+                    for e in p0..p1 {
+                        *yp.add(*rp.add(e) as usize) -= *vp.add(e) * yi;
+                    }
+                    let l = yi / d[i];
+                    dk -= l * yi;
+                    *rp.add(p1) = k as u32;
+                    *vp.add(p1) = l;
                 }
-                let l = yi / d[i];
-                dk -= l * yi;
-                rows[p1] = k as u32;
-                vals[p1] = l;
-                filled[i] += 1;
+                next[i] = p1 + 1;
             }
             if !(dk > 1e-13 * akk.abs() && dk.is_finite()) {
                 return None;
