@@ -500,8 +500,8 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
         find_sleeve(&work, &levels, x0, 1)?,
     ];
     // The middle of the body's depth, level by level (front/back parting).
-    let mids = depth_middles(&levels, false);
-    let z_mid = |y: f32| interpolate(&mids, y);
+    let mids = Knots::new(depth_middles(&levels, false));
+    let z_mid = |y: f32| mids.at(y);
     let mut landmarks = BTreeMap::new();
     for (s, name) in [(0, "left"), (1, "right")] {
         let key = |what: &str| -> &'static str {
@@ -1189,15 +1189,63 @@ fn depth_middles(levels: &[Level], legs: bool) -> Vec<(f32, f32)> {
         .collect()
 }
 
-/// Linear interpolation in sorted (x, y) knots, constant beyond the ends.
-fn interpolate(knots: &[(f32, f32)], x: f32) -> f32 {
-    match knots.partition_point(|m| m.0 < x) {
-        0 => knots.first().map_or(0.0, |m| m.1),
-        i if i >= knots.len() => knots.last().map_or(0.0, |m| m.1),
-        i => {
-            let (a, b) = (knots[i - 1], knots[i]);
-            let t = (x - a.0) / (b.0 - a.0).max(1e-9);
-            a.1 + (b.1 - a.1) * t
+/// Linear interpolation in sorted (x, y) knots, constant beyond the ends. The knots are the
+/// levels' (nearly evenly spaced), so the pair round x is found from a guess at even spacing,
+/// walked to the exact place (a binary search per vertex cost more than the cut it served).
+struct Knots {
+    knots: Vec<(f32, f32)>,
+    base: f32,
+    per_step: f32,
+}
+
+impl Knots {
+    fn new(knots: Vec<(f32, f32)>) -> Knots {
+        let (base, span) = match (knots.first(), knots.last()) {
+            (Some(a), Some(b)) => (a.0, b.0 - a.0),
+            _ => (0.0, 0.0),
+        };
+        let per_step = if knots.len() > 1 && span > 0.0 && span.is_finite() {
+            (knots.len() - 1) as f32 / span
+        } else {
+            0.0
+        };
+        Knots {
+            knots,
+            base,
+            per_step,
+        }
+    }
+
+    fn at(&self, x: f32) -> f32 {
+        let k = &self.knots;
+        let n = k.len();
+        // The number of knots below x (as `partition_point(|m| m.0 < x)` counts them).
+        let i = if n == 0 || !(x > k[0].0) {
+            0
+        } else if x > k[n - 1].0 {
+            n
+        } else {
+            // k[0] < x <= k[n - 1]: the answer is in 1..n, and the walk stays there.
+            let guess = ((x - self.base) * self.per_step) as usize + 1;
+            let mut i = guess.clamp(1, n - 1);
+            loop {
+                if k[i - 1].0 >= x {
+                    i -= 1;
+                } else if k[i].0 < x {
+                    i += 1;
+                } else {
+                    break i;
+                }
+            }
+        };
+        match i {
+            0 => k.first().map_or(0.0, |m| m.1),
+            i if i >= n => k.last().map_or(0.0, |m| m.1),
+            i => {
+                let (a, b) = (k[i - 1], k[i]);
+                let t = (x - a.0) / (b.0 - a.0).max(1e-9);
+                a.1 + (b.1 - a.1) * t
+            }
         }
     }
 }
@@ -1243,8 +1291,8 @@ fn decompose_trousers(
     );
     let x_c = crotch.x;
     let _ = x0;
-    let mids = depth_middles(levels, true);
-    let z_mid = |y: f32| interpolate(&mids, y);
+    let mids = Knots::new(depth_middles(levels, true));
+    let z_mid = |y: f32| mids.at(y);
     let mut landmarks = BTreeMap::new();
     landmarks.insert("crotch", crotch);
     let landmarks_ms = ms(t0);
@@ -1305,6 +1353,49 @@ mod tests {
     use crate::body::{BodyParams, BodyShape, Sex, Size};
     use crate::garment::{CardiganStyle, generate_cardigan_at};
     use crate::geom::primitives::cylinder;
+
+    /// The knots' walk from an even-spacing guess lands where a binary search does: on even,
+    /// uneven and repeated knots, between, on and beyond them, and at NaN.
+    #[test]
+    fn knots_interpolate_as_a_binary_search_finds_them() {
+        let reference = |knots: &[(f32, f32)], x: f32| match knots.partition_point(|m| m.0 < x) {
+            0 => knots.first().map_or(0.0, |m| m.1),
+            i if i >= knots.len() => knots.last().map_or(0.0, |m| m.1),
+            i => {
+                let (a, b) = (knots[i - 1], knots[i]);
+                let t = (x - a.0) / (b.0 - a.0).max(1e-9);
+                a.1 + (b.1 - a.1) * t
+            }
+        };
+        let mut rng = crate::testing::Xorshift(7);
+        let even: Vec<(f32, f32)> = (0..50).map(|k| (0.1 + 0.02 * k as f32, k as f32)).collect();
+        let mut uneven: Vec<(f32, f32)> = Vec::new();
+        let mut x = -0.3f32;
+        for k in 0..60 {
+            // Gaps from nothing (repeated knots) to eight times the mean.
+            x += [0.0, 0.001, 0.01, 0.08][k % 4] * rng.unit();
+            uneven.push((x, (k as f32).sin()));
+        }
+        for knots in [
+            even,
+            uneven,
+            vec![(0.5, 2.0)],
+            vec![(0.5, 2.0), (0.5, 3.0)],
+            vec![],
+        ] {
+            let table = Knots::new(knots.clone());
+            let mut probes: Vec<f32> = knots.iter().map(|m| m.0).collect();
+            probes.extend((0..400).map(|_| -0.5 + 2.0 * rng.unit()));
+            probes.extend([f32::NAN, f32::INFINITY, f32::NEG_INFINITY]);
+            for x in probes {
+                let (got, want) = (table.at(x), reference(&knots, x));
+                assert!(
+                    got == want || (got.is_nan() && want.is_nan()),
+                    "{x}: {got} vs {want}"
+                );
+            }
+        }
+    }
 
     /// Both armholes in one split give what one after the other gives: the same parts, and the
     /// same faces corner for corner (only the new vertices are numbered differently).
