@@ -375,13 +375,22 @@ fn unfold_rotations(mesh: &TriMesh, frames: &[[DVec2; 3]], nb: &[[u32; 3]]) -> V
 /// guard: an accelerated point whose energy is not lower is replaced by the plain step.
 struct Plane<'a> {
     mesh: &'a TriMesh,
-    frames: &'a [[DVec2; 3]],
-    /// Per face, the weight 1 / L² of its edge opposite each corner.
-    weights: Vec<[f64; 3]>,
+    /// Per face, what the ARAP steps read of it, in one record.
+    faces: Vec<ArapFace>,
     /// Unique edges (a, b, 3D length, weight: 1 / L² per face using the edge).
     edges: Vec<(u32, u32, f64, f64)>,
     laplacian: Csr,
     factored: Option<PairSolver>,
+}
+
+/// One face as the ARAP steps read it: its corners, its edge opposite each corner in its own
+/// frame (corner k + 1 less corner k + 2) times that edge's weight, the weights, and the weighted
+/// sum of its edges' squared lengths (the energy's constant part).
+struct ArapFace {
+    t: [u32; 3],
+    edge: [DVec2; 3],
+    w: [f64; 3],
+    rest: f64,
 }
 
 impl<'a> Plane<'a> {
@@ -413,11 +422,29 @@ impl<'a> Plane<'a> {
         }
         let laplacian = edge_laplacian(n, &edges, 0);
         let factored = PairSolver::new(n, &laplacian);
+        let faces = mesh
+            .triangles
+            .iter()
+            .zip(frames)
+            .zip(&weights)
+            .map(|((&t, q), w)| {
+                // Edge k is q[k + 1] − q[k + 2], opposite corner k.
+                let edge = std::array::from_fn(|k| (q[(k + 1) % 3] - q[(k + 2) % 3]) * w[k]);
+                let rest = (0..3)
+                    .map(|k| w[k] * (q[(k + 1) % 3] - q[(k + 2) % 3]).length_squared())
+                    .sum();
+                ArapFace {
+                    t,
+                    edge,
+                    w: *w,
+                    rest,
+                }
+            })
+            .collect();
 
         Plane {
             mesh,
-            frames,
-            weights,
+            faces,
             edges,
             laplacian,
             factored,
@@ -443,25 +470,14 @@ impl<'a> Plane<'a> {
         }
     }
 
-    /// Each face's corners, its own frame and its edges' weights.
-    fn faces(&self) -> impl Iterator<Item = (&[u32; 3], &[DVec2; 3], &[f64; 3])> {
-        self.mesh
-            .triangles
-            .iter()
-            .zip(self.frames)
-            .zip(&self.weights)
-            .map(|((t, q), w)| (t, q, w))
-    }
-
     /// ARAP's global step from the faces' rotations (cos, sin), into `out`.
     fn arap_global(&self, rot: &[DVec2], out: &mut [DVec2]) {
         out.fill(DVec2::ZERO);
-        for ((t, q, w), r) in self.faces().zip(rot) {
-            for (k, &wk) in w.iter().enumerate() {
-                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-                let e = r.rotate(q[i] - q[j]) * wk;
-                out[t[i] as usize] += e;
-                out[t[j] as usize] -= e;
+        for (f, r) in self.faces.iter().zip(rot) {
+            for k in 0..3 {
+                let e = r.rotate(f.edge[k]);
+                out[f.t[(k + 1) % 3] as usize] += e;
+                out[f.t[(k + 2) % 3] as usize] -= e;
             }
         }
         self.global_xy(out);
@@ -470,16 +486,14 @@ impl<'a> Plane<'a> {
     /// ARAP's local step: each face's rotation nearest its map in `uv`; returns the energy.
     fn arap_local(&self, uv: &[DVec2], rot: &mut [DVec2]) -> f64 {
         let mut energy = 0.0;
-        for ((t, q, w), r) in self.faces().zip(rot) {
-            let (mut a, mut b, mut sq) = (0.0, 0.0, 0.0);
-            for (k, &wk) in w.iter().enumerate() {
-                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-                let du = uv[t[i] as usize] - uv[t[j] as usize];
-                let dx = q[i] - q[j];
+        for (f, r) in self.faces.iter().zip(rot) {
+            let (mut a, mut b, mut sq) = (0.0, 0.0, f.rest);
+            for k in 0..3 {
+                let du = uv[f.t[(k + 1) % 3] as usize] - uv[f.t[(k + 2) % 3] as usize];
                 // S = Σ w du dxᵀ; the nearest rotation has angle atan2(S10 − S01, S00 + S11).
-                a += wk * du.dot(dx);
-                b += wk * dx.perp_dot(du);
-                sq += wk * (du.length_squared() + dx.length_squared());
+                a += du.dot(f.edge[k]);
+                b += f.edge[k].perp_dot(du);
+                sq += f.w[k] * du.length_squared();
             }
             // Weighted sums of lengths in metres: far from overflow, so no `hypot`.
             let len = (a * a + b * b).sqrt();
