@@ -544,19 +544,19 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
             };
         }
     }
-    place_scraps(&cut, &mut part);
-    let mut patches = Vec::new();
-    for (i, name) in PATCH_NAMES[..5].iter().enumerate() {
-        let faces: Vec<u32> = (0..part.len() as u32)
-            .filter(|&f| part[f as usize] == i as u8)
-            .collect();
-        if !faces.is_empty() {
-            patches.push((*name, keep_faces(&cut, &faces)));
-        }
-    }
+    let comps = place_scraps(&cut, &mut part);
+    let mut patches = cut_patches(&cut, &part, &comps, &PATCH_NAMES[..5], flatten);
     if !collar_faces.is_empty() {
         collar_faces.sort_unstable();
-        patches.push(("collar", keep_faces(garment, &collar_faces)));
+        let collar = keep_faces(garment, &collar_faces);
+        patches.push((
+            "collar",
+            if flatten {
+                pieces_of(&collar)
+            } else {
+                vec![collar]
+            },
+        ));
     }
     let cut_ms = ms(t1);
     let t3 = std::time::Instant::now();
@@ -700,8 +700,8 @@ fn cut_sleeves(
 }
 
 /// Scraps (pieces under 1 % of the faces, as a torn scan leaves) take the part of the nearest
-/// face of a larger piece.
-fn place_scraps(mesh: &TriMesh, part: &mut [u8]) {
+/// face of a larger piece. Returns the mesh's connected pieces.
+fn place_scraps(mesh: &TriMesh, part: &mut [u8]) -> Vec<Vec<u32>> {
     let comps = mesh.connected_components();
     let limit = mesh.triangles.len() / 100;
     let centre = |f: u32| centre_of(mesh, f as usize);
@@ -711,7 +711,7 @@ fn place_scraps(mesh: &TriMesh, part: &mut [u8]) {
         comps.iter().partition(|c| c.len() <= limit);
     let scraps: Vec<u32> = scraps.into_iter().flatten().copied().collect();
     if scraps.is_empty() {
-        return;
+        return comps;
     }
     // Only the cells a scrap searches are filled.
     let homes: FastSet<glam::IVec3> = scraps.iter().map(|&f| cell(centre(f))).collect();
@@ -756,6 +756,76 @@ fn place_scraps(mesh: &TriMesh, part: &mut [u8]) {
             part[f as usize] = part[g as usize];
         }
     }
+    comps
+}
+
+/// The named patches of the cut mesh, part `i` named `names[i]`: each one mesh, or (to be
+/// flattened) its connected pieces, largest first, as `pieces_of` would give them from the
+/// patch's own mesh. `comps` are the cut mesh's connected pieces, so the pieces come from them
+/// without a mesh per patch in between.
+fn cut_patches(
+    cut: &TriMesh,
+    part: &[u8],
+    comps: &[Vec<u32>],
+    names: &[&'static str],
+    flatten: bool,
+) -> Vec<(&'static str, Vec<TriMesh>)> {
+    let mut out = Vec::new();
+    if !flatten {
+        for (i, name) in names.iter().enumerate() {
+            let faces: Vec<u32> = (0..part.len() as u32)
+                .filter(|&f| part[f as usize] == i as u8)
+                .collect();
+            if !faces.is_empty() {
+                out.push((*name, vec![keep_faces(cut, &faces)]));
+            }
+        }
+        return out;
+    }
+    let mut pieces: Vec<Vec<Vec<u32>>> = vec![Vec::new(); names.len()];
+    for c in comps {
+        let p = part[c[0] as usize];
+        if c.iter().all(|&f| part[f as usize] == p) {
+            if let Some(list) = pieces.get_mut(p as usize) {
+                list.push(c.clone());
+            }
+            continue;
+        }
+        // A piece the cuts did not part: each part's faces of it, in their own pieces.
+        for (q, list) in pieces.iter_mut().enumerate() {
+            let faces: Vec<u32> = c
+                .iter()
+                .copied()
+                .filter(|&f| part[f as usize] == q as u8)
+                .collect();
+            if !faces.is_empty() {
+                let sub = keep_faces(cut, &faces);
+                list.extend(
+                    sub.connected_components()
+                        .into_iter()
+                        .map(|local| local.iter().map(|&f| faces[f as usize]).collect()),
+                );
+            }
+        }
+    }
+    for (name, mut list) in names.iter().zip(pieces) {
+        if list.is_empty() {
+            continue;
+        }
+        // As a patch's own mesh orders them: by first face, then largest first.
+        list.sort_by_key(|c| c[0]);
+        list.sort_by_key(|c| std::cmp::Reverse(c.len()));
+        out.push((*name, list.iter().map(|c| keep_faces(cut, c)).collect()));
+    }
+    out
+}
+
+/// A mesh's connected pieces, largest first.
+fn pieces_of(mesh: &TriMesh) -> Vec<TriMesh> {
+    mesh.connected_components()
+        .iter()
+        .map(|c| keep_faces(mesh, c))
+        .collect()
 }
 
 fn bits(p: Vec3) -> [u32; 3] {
@@ -1049,23 +1119,24 @@ fn unflattened(name: &'static str, mesh: TriMesh) -> Patch {
     }
 }
 
-/// The cut patches as `Patch`es, flattened when asked: independently, so shared among the
-/// cores, largest first.
+/// The cut patches as `Patch`es, flattened when asked (each given as its pieces; otherwise as
+/// one mesh): independently, so shared among the cores, largest first.
 fn unroll(
-    patches: Vec<(&'static str, TriMesh)>,
+    patches: Vec<(&'static str, Vec<TriMesh>)>,
     flatten: bool,
 ) -> (Vec<Patch>, Vec<Vec<Vec<u32>>>) {
     if flatten {
         crate::par::map_by_cost(
             &patches,
-            |(_, mesh)| mesh.triangles.len() as f64,
-            |(name, mesh)| flatten_patch(name, mesh),
+            |(_, pieces)| pieces.iter().map(|p| p.triangles.len()).sum::<usize>() as f64,
+            |(name, pieces)| flatten_patch(name, pieces),
         )
         .into_iter()
         .unzip()
     } else {
         patches
             .into_iter()
+            .flat_map(|(name, meshes)| meshes.into_iter().map(move |mesh| (name, mesh)))
             .map(|(name, mesh)| {
                 let rims = mesh.boundary_loops();
                 (unflattened(name, mesh), rims)
@@ -1077,7 +1148,7 @@ fn unroll(
 /// Flattens each piece of a patch, stands it upright (the garment's up along +v) and lays the
 /// pieces side by side; the patch's texture chart is that layout scaled into the unit square.
 /// Returns the patch and its mesh's boundary loops.
-fn flatten_patch(name: &'static str, mesh: &TriMesh) -> (Patch, Vec<Vec<u32>>) {
+fn flatten_patch(name: &'static str, pieces: &[TriMesh]) -> (Patch, Vec<Vec<u32>>) {
     use crate::geom::flatten::flatten_connected;
     use glam::Vec2;
     let mut out = TriMesh::default();
@@ -1086,10 +1157,9 @@ fn flatten_patch(name: &'static str, mesh: &TriMesh) -> (Patch, Vec<Vec<u32>>) {
     let mut rims: Vec<Vec<u32>> = Vec::new();
     let (mut dev_sum, mut edges) = (0.0, 0usize);
     let mut x_at = 0.0f32;
-    for comp in mesh.connected_components() {
-        let piece = keep_faces(mesh, &comp);
+    for piece in pieces {
         let base = out.positions.len() as u32;
-        let (pm, mut uv, pairs, dev, n_edges, piece_rims) = match flatten_connected(&piece) {
+        let (pm, mut uv, pairs, dev, n_edges, piece_rims) = match flatten_connected(piece) {
             Ok(f) => (
                 f.mesh,
                 f.uv,
@@ -1105,9 +1175,9 @@ fn flatten_patch(name: &'static str, mesh: &TriMesh) -> (Patch, Vec<Vec<u32>>) {
                     .iter()
                     .map(|p| Vec2::new(p.x, p.y))
                     .collect();
-                let (d, e) = crate::geom::flatten::edge_deviation_and_count(&piece, &uv);
+                let (d, e) = crate::geom::flatten::edge_deviation_and_count(piece, &uv);
                 let rims = piece.boundary_loops();
-                (piece, uv, Vec::new(), d, e, rims)
+                (piece.clone(), uv, Vec::new(), d, e, rims)
             }
         };
         // Upright: the garment's y increases along +v (area-weighted gradient of y).
@@ -1313,16 +1383,8 @@ fn decompose_trousers(
             }
         })
         .collect();
-    place_scraps(&cut, &mut part);
-    let mut patches = Vec::new();
-    for (i, name) in TROUSER_PATCHES.iter().enumerate() {
-        let faces: Vec<u32> = (0..part.len() as u32)
-            .filter(|&f| part[f as usize] == i as u8)
-            .collect();
-        if !faces.is_empty() {
-            patches.push((*name, keep_faces(&cut, &faces)));
-        }
-    }
+    let comps = place_scraps(&cut, &mut part);
+    let patches = cut_patches(&cut, &part, &comps, &TROUSER_PATCHES, flatten);
     let cut_ms = ms(t1);
     let t3 = std::time::Instant::now();
     let (mut patches, rims) = unroll(patches, flatten);
@@ -1437,7 +1499,7 @@ mod tests {
             p.x += 0.5;
         }
         mesh.append(&cup);
-        let (patch, rims) = flatten_patch("sleeve_left", &mesh);
+        let (patch, rims) = flatten_patch("sleeve_left", &pieces_of(&mesh));
         assert_eq!(rims.len(), 2, "each piece a disk of one rim");
         assert_eq!(rims, patch.mesh.boundary_loops());
         assert!(!patch.cut_pairs.is_empty(), "the tube was cut open");
