@@ -15,7 +15,7 @@
 //! front into left and right at the centre front. Small holes (a scan's) are closed on a copy
 //! while the landmarks are found; the cuts then run on the garment as it is.
 
-use crate::geom::clip::keep_faces;
+use crate::geom::clip::{keep_faces, keep_faces_many};
 use crate::geom::cut::split_along_masked;
 use crate::geom::mesh::TriMesh;
 use crate::geom::slice::{Plane, SliceLoop, slice, slice_horizontal};
@@ -808,14 +808,21 @@ fn cut_patches(
             }
         }
     }
-    for (name, mut list) in names.iter().zip(pieces) {
-        if list.is_empty() {
-            continue;
-        }
-        // As a patch's own mesh orders them: by first face, then largest first.
+    // As a patch's own mesh orders them: by first face, then largest first; all the pieces'
+    // meshes made in one pass.
+    let mut counts = Vec::new();
+    let mut all = Vec::new();
+    for mut list in pieces {
         list.sort_by_key(|c| c[0]);
         list.sort_by_key(|c| std::cmp::Reverse(c.len()));
-        out.push((*name, list.iter().map(|c| keep_faces(cut, c)).collect()));
+        counts.push(list.len());
+        all.extend(list);
+    }
+    let mut meshes = keep_faces_many(cut, &all).into_iter();
+    for (name, count) in names.iter().zip(counts) {
+        if count > 0 {
+            out.push((*name, meshes.by_ref().take(count).collect()));
+        }
     }
     out
 }

@@ -120,6 +120,54 @@ pub fn largest_component(mesh: &TriMesh) -> TriMesh {
     keep_faces(mesh, best)
 }
 
+/// `keep_faces` for each of several face sets (disjoint, each in increasing order, as
+/// `connected_components` gives them): one pass over the groups for all of them instead of one
+/// per set.
+pub fn keep_faces_many(mesh: &TriMesh, sets: &[Vec<u32>]) -> Vec<TriMesh> {
+    let disjoint_sorted = {
+        let mut seen = vec![false; mesh.triangles.len()];
+        sets.iter().all(|s| {
+            s.windows(2).all(|w| w[0] < w[1])
+                && s.iter().all(|&f| {
+                    (f as usize) < seen.len() && !std::mem::replace(&mut seen[f as usize], true)
+                })
+        })
+    };
+    if !disjoint_sorted {
+        return sets.iter().map(|s| keep_faces(mesh, s)).collect();
+    }
+    // Each face's set and place in it.
+    const NONE: (u32, u32) = (u32::MAX, u32::MAX);
+    let mut owner = vec![NONE; mesh.triangles.len()];
+    for (k, s) in sets.iter().enumerate() {
+        for (i, &f) in s.iter().enumerate() {
+            owner[f as usize] = (k as u32, i as u32);
+        }
+    }
+    let mut out: Vec<TriMesh> = sets.iter().map(|s| mesh.submesh(s)).collect();
+    let mut groups: Vec<Vec<Vec<u32>>> = vec![vec![Vec::new(); mesh.groups.len()]; sets.len()];
+    for (gi, g) in mesh.groups.iter().enumerate() {
+        for &f in &g.faces {
+            if let Some(&(k, i)) = owner.get(f as usize).filter(|o| **o != NONE) {
+                groups[k as usize][gi].push(i);
+            }
+        }
+    }
+    for (m, gs) in out.iter_mut().zip(groups) {
+        m.groups = mesh
+            .groups
+            .iter()
+            .zip(gs)
+            .filter(|(_, faces)| !faces.is_empty())
+            .map(|(g, faces)| FaceGroup {
+                name: g.name.clone(),
+                faces,
+            })
+            .collect();
+    }
+    out
+}
+
 /// A submesh of `faces` with its groups carried over.
 pub fn keep_faces(mesh: &TriMesh, faces: &[u32]) -> TriMesh {
     let mut sorted = faces.to_vec();
@@ -137,7 +185,7 @@ pub fn keep_faces(mesh: &TriMesh, faces: &[u32]) -> TriMesh {
             faces: g
                 .faces
                 .iter()
-                .map(|&f| new_index[f as usize])
+                .filter_map(|&f| new_index.get(f as usize).copied())
                 .filter(|&f| f != u32::MAX)
                 .collect(),
         })
@@ -149,6 +197,54 @@ pub fn keep_faces(mesh: &TriMesh, faces: &[u32]) -> TriMesh {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Many sets at once give what one `keep_faces` each gives, groups included (a face in two
+    /// groups, a group wholly outside a set, a group naming a face past the end); sets that
+    /// overlap or are out of order take the one-by-one way and still agree.
+    #[test]
+    fn keeping_many_face_sets_at_once_is_keeping_each() {
+        let mut m = cylinder(0.1, 0.3, 10, 4);
+        let nf = m.triangles.len() as u32;
+        m.groups = vec![
+            FaceGroup {
+                name: "evens".into(),
+                faces: (0..nf).step_by(2).collect(),
+            },
+            FaceGroup {
+                name: "first".into(),
+                faces: (0..12).rev().collect(),
+            },
+            FaceGroup {
+                name: "stray".into(),
+                faces: vec![3, nf + 5],
+            },
+        ];
+        let same = |a: &TriMesh, b: &TriMesh| {
+            assert_eq!(a.positions, b.positions);
+            assert_eq!(a.triangles, b.triangles);
+            assert_eq!(a.uvs, b.uvs);
+            let names = |m: &TriMesh| -> Vec<(String, Vec<u32>)> {
+                m.groups
+                    .iter()
+                    .map(|g| (g.name.clone(), g.faces.clone()))
+                    .collect()
+            };
+            assert_eq!(names(a), names(b));
+        };
+        let disjoint = vec![
+            (0..nf / 3).collect::<Vec<u32>>(),
+            (nf / 3..nf).filter(|f| f % 3 != 0).collect(),
+            vec![nf / 3 + 3],
+        ];
+        let messy = vec![vec![5, 2, 9], vec![2, 3, 4]];
+        for sets in [disjoint, messy] {
+            let many = keep_faces_many(&m, &sets);
+            assert_eq!(many.len(), sets.len());
+            for (s, got) in sets.iter().zip(&many) {
+                same(got, &keep_faces(&m, s));
+            }
+        }
+    }
     use crate::geom::primitives::cylinder;
     use crate::geom::slice::{Plane, slice};
 
