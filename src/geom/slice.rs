@@ -135,11 +135,17 @@ pub fn slice_with_distances(
         .filter(|t| crosses(t))
         .filter_map(|t| segment_of(t, d, level))
         .collect();
-    chain(&segments, |e| crossing_point(positions, d, level, e))
+    let mut head = vec![NONE; head_size(&segments)];
+    chain(&segments, &mut head, |e| {
+        crossing_point(positions, d, level, e)
+    })
 }
 
 /// An edge where the surface goes up through the plane, and the edge where it comes down.
 type Segment = ((u32, u32), (u32, u32));
+
+/// No segment.
+const NONE: u32 = u32::MAX;
 
 /// The directed segment a triangle leaves on the level `d = level` (a vertex on the level counts
 /// as above), so loops wind consistently with the faces.
@@ -162,6 +168,15 @@ fn segment_of(t: &[u32; 3], d: &[f32], level: f32) -> Option<Segment> {
     Some((entry?, exit?))
 }
 
+/// The slots `chain` needs for these segments: one past the highest vertex an entry edge names.
+fn head_size(segments: &[Segment]) -> usize {
+    segments
+        .iter()
+        .map(|s| s.0.0 as usize + 1)
+        .max()
+        .unwrap_or(0)
+}
+
 fn crossing_point(positions: &[Vec3], d: &[f32], level: f32, e: (u32, u32)) -> LoopPoint {
     let (da, db) = (d[e.0 as usize] - level, d[e.1 as usize] - level);
     let t = (da / (da - db)).clamp(0.0, 1.0);
@@ -174,46 +189,44 @@ fn crossing_point(positions: &[Vec3], d: &[f32], level: f32, e: (u32, u32)) -> L
 }
 
 /// Chains directed segments into loops; chains that cannot close are returned open, from their
-/// true start (an edge no segment leads to). Segments are matched through a small open-addressing
-/// table of packed entry edges (this is the hot loop of a 200-plane slice).
-fn chain(segments: &[Segment], point: impl Fn((u32, u32)) -> LoopPoint) -> Vec<SliceLoop> {
-    let pack = |e: (u32, u32)| ((e.0 as u64) << 32) | e.1 as u64;
-    let cap = (segments.len() * 2).next_power_of_two().max(16);
-    let mask = cap - 1;
-    let slot_of = |k: u64| (k.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize & mask;
-    let mut keys = vec![u64::MAX; cap];
-    let mut vals = vec![0u32; cap];
-    for (i, s) in segments.iter().enumerate() {
-        let k = pack(s.0);
-        let mut j = slot_of(k);
-        while keys[j] != u64::MAX && keys[j] != k {
-            j = (j + 1) & mask;
-        }
-        if keys[j] == u64::MAX {
-            keys[j] = k;
-            vals[j] = i as u32;
-        }
-    }
-    let find = |k: u64| -> Option<u32> {
-        let mut j = slot_of(k);
-        loop {
-            if keys[j] == u64::MAX {
-                return None;
-            }
-            if keys[j] == k {
-                return Some(vals[j]);
-            }
-            j = (j + 1) & mask;
-        }
-    };
+/// true start (an edge no segment leads to). Segments are matched through `head`, one slot per
+/// vertex (all `NONE`, and left so; at least one past every vertex an edge names): the segments
+/// entering through an edge are listed at its lower-numbered vertex, so finding one reads a list
+/// of the few crossing edges there (this is the hot loop of a 200-plane slice).
+fn chain(
+    segments: &[Segment],
+    head: &mut [u32],
+    point: impl Fn((u32, u32)) -> LoopPoint,
+) -> Vec<SliceLoop> {
     let n = segments.len();
-    let mut next = vec![u32::MAX; n];
+    // Listed in reverse so each list runs in segment order: the first segment entering through
+    // an edge is the one found.
+    let mut link = vec![NONE; n];
+    for (i, s) in segments.iter().enumerate().rev() {
+        let a = s.0.0 as usize;
+        link[i] = head[a];
+        head[a] = i as u32;
+    }
+    let find = |e: (u32, u32)| -> Option<u32> {
+        let mut i = *head.get(e.0 as usize)?;
+        while i != NONE {
+            if segments[i as usize].0 == e {
+                return Some(i);
+            }
+            i = link[i as usize];
+        }
+        None
+    };
+    let mut next = vec![NONE; n];
     let mut has_pred = vec![false; n];
     for (i, s) in segments.iter().enumerate() {
-        if let Some(j) = find(pack(s.1)) {
+        if let Some(j) = find(s.1) {
             next[i] = j;
             has_pred[j as usize] = true;
         }
+    }
+    for s in segments {
+        head[s.0.0 as usize] = NONE;
     }
     let mut used = vec![false; n];
     let mut loops = Vec::new();
@@ -395,10 +408,12 @@ pub fn slice_horizontal(
     heights: &[f32],
 ) -> Vec<Vec<SliceLoop>> {
     let d: Vec<f32> = positions.iter().map(|p| p.y).collect();
-    horizontal_segments_of(&d, triangles, heights)
+    let planes = horizontal_segments_of(&d, triangles, heights);
+    let mut head = vec![NONE; planes.iter().map(|p| head_size(p)).max().unwrap_or(0)];
+    planes
         .into_iter()
         .zip(heights)
-        .map(|(segs, &h)| chain(&segs, |e| crossing_point(positions, &d, h, e)))
+        .map(|(segs, &h)| chain(&segs, &mut head, |e| crossing_point(positions, &d, h, e)))
         .collect()
 }
 
