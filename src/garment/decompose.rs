@@ -1297,7 +1297,7 @@ impl Knots {
         let k = &self.knots;
         let n = k.len();
         // The number of knots below x (as `partition_point(|m| m.0 < x)` counts them).
-        let i = if n == 0 || !(x > k[0].0) {
+        let i = if n == 0 || x.partial_cmp(&k[0].0).is_none_or(|o| o.is_le()) {
             0
         } else if x > k[n - 1].0 {
             n
