@@ -416,7 +416,7 @@ impl RedressJob {
         let m = self.measurement.as_ref()?;
         let f = m.frame;
         let reach = f.armpit_offset_x + 0.02;
-        let top = f.armpit_y + 0.5 * (m.landmarks["neck_back"].position[1] as f32 - f.armpit_y);
+        let top = f.armpit_y + 0.5 * (m.landmarks["neck_back"].position[1] - f.armpit_y);
         let in_yoke = |p: &Vec3| {
             p.y > f.armpit_y - 0.05 && p.y < top && (p.x - f.axis[0] as f32).abs() < reach
         };

@@ -199,7 +199,7 @@ pub fn validate(mesh: &TriMesh) -> ValidationReport {
                 *directed.entry((a, b)).or_default() += 1;
             }
         }
-        r.area_m2 += (area2.sqrt() * 0.5) as f64;
+        r.area_m2 += area2.sqrt() * 0.5;
     }
     let mut undirected: HashMap<(u32, u32), (u32, u32)> = HashMap::with_capacity(directed.len());
     for (&(a, b), &count) in &directed {

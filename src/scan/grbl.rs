@@ -131,10 +131,10 @@ pub fn parse_line(line: &str) -> Response {
     if let Some(n) = line.strip_prefix("ALARM:").and_then(|n| n.parse().ok()) {
         return Response::Alarm(n);
     }
-    if let Some(body) = line.strip_prefix('<').and_then(|l| l.strip_suffix('>')) {
-        if let Some(st) = parse_status(body) {
-            return Response::Status(st);
-        }
+    if let Some(body) = line.strip_prefix('<').and_then(|l| l.strip_suffix('>'))
+        && let Some(st) = parse_status(body)
+    {
+        return Response::Status(st);
     }
     if line.starts_with("Grbl ") {
         let version = line[5..]

@@ -177,7 +177,7 @@ impl SimRig {
                 d += sigma * self.gaussian();
             }
             let mm = (d * 1000.0).round();
-            if mm >= 1.0 && mm < 65535.0 {
+            if (1.0..65535.0).contains(&mm) {
                 depth[i] = mm as u16;
             }
         }

@@ -217,7 +217,7 @@ pub struct RedwoodSource {
 /// Parses a Redwood/Open3D `trajectory.log`.
 pub fn parse_trajectory(text: &str) -> Result<Vec<DMat4>, String> {
     let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
-    if lines.len() % 5 != 0 {
+    if !lines.len().is_multiple_of(5) {
         return Err(format!(
             "{} lines: a pose takes 5 (a header and 4 rows)",
             lines.len()

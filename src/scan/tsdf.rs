@@ -176,7 +176,7 @@ impl Tsdf {
         let view = View {
             to_camera,
             step_x,
-            depth: &depth.metres,
+            depth: depth.metres,
             w,
             h,
             k: (fx, fy, cx, cy),

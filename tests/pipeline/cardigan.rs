@@ -40,7 +40,7 @@ fn cardigans_stay_clear_of_their_bodies_with_every_group() {
         for style in styles() {
             let c = generate_cardigan(&body.shape, &style, 0.0).expect("cardigan");
             let m = &c.mesh;
-            let r = validate(&m);
+            let r = validate(m);
             println!(
                 "{sex:?} {size:?} {style:?}: {} triangles, {} boundary loops, {} components",
                 r.triangles, r.boundary_loops, r.components

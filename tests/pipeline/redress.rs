@@ -50,7 +50,7 @@ fn check_clear(
     let clear = dressed
         .positions
         .iter()
-        .filter(|&&p| bvh.closest(p).map_or(true, |c| c.2 >= 0.0025))
+        .filter(|&&p| bvh.closest(p).is_none_or(|c| c.2 >= 0.0025))
         .count();
     let share = clear as f64 / dressed.positions.len() as f64;
     assert!(share >= 0.99, "{name}: only {share:.4} at 2.5 mm or more");

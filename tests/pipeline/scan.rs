@@ -440,8 +440,7 @@ mod fusion {
         let src = TumSource::new(super::reader(dir.clone()), k).unwrap();
         let err = ScanJob::new(Box::new(src), params)
             .run()
-            .err()
-            .expect("refused");
+            .expect_err("refused");
         println!("{err}");
         assert!(err.to_string().contains("no pose within"), "{err}");
         // A broken line is refused when the sequence is opened.

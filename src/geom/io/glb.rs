@@ -345,7 +345,7 @@ pub fn write_glb(parts: &[GlbPart]) -> Vec<u8> {
     let mut materials = Vec::new();
     let mut nodes = Vec::new();
     let mut push_view = |bin: &mut Vec<u8>, data: &[u8], target: u32| -> usize {
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let offset = bin.len();
@@ -434,7 +434,7 @@ pub fn write_glb(parts: &[GlbPart]) -> Vec<u8> {
         meshes.push(json!({"name": part.name, "primitives": prims}));
         nodes.push(json!({"name": part.name, "mesh": meshes.len() - 1}));
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let mut doc = json!({
@@ -451,7 +451,7 @@ pub fn write_glb(parts: &[GlbPart]) -> Vec<u8> {
         doc["buffers"] = json!([{"byteLength": bin.len()}]);
     }
     let mut text = serde_json::to_vec(&doc).expect("JSON of plain values");
-    while text.len() % 4 != 0 {
+    while !text.len().is_multiple_of(4) {
         text.push(b' ');
     }
     let total = 12 + 8 + text.len() + if bin.is_empty() { 0 } else { 8 + bin.len() };

@@ -222,20 +222,20 @@ pub(super) fn read_ply(
                         for _ in 0..n {
                             list.push(cursor.scalar(*it)?);
                         }
-                        if is_face && (name == "vertex_indices" || name == "vertex_index") {
-                            if n >= 3 {
-                                polygons += (n > 3) as usize;
-                                for j in 1..n - 1 {
-                                    let tri = [list[0], list[j], list[j + 1]];
-                                    if tri.iter().any(|&v| {
-                                        v < 0.0 || v >= u32::MAX as f64 || v.fract() != 0.0
-                                    }) {
-                                        return Err(err(format!(
-                                            "face {item} has an invalid vertex index"
-                                        )));
-                                    }
-                                    mesh.triangles.push(tri.map(|v| v as u32));
+                        if is_face && (name == "vertex_indices" || name == "vertex_index") && n >= 3
+                        {
+                            polygons += (n > 3) as usize;
+                            for j in 1..n - 1 {
+                                let tri = [list[0], list[j], list[j + 1]];
+                                if tri
+                                    .iter()
+                                    .any(|&v| v < 0.0 || v >= u32::MAX as f64 || v.fract() != 0.0)
+                                {
+                                    return Err(err(format!(
+                                        "face {item} has an invalid vertex index"
+                                    )));
                                 }
+                                mesh.triangles.push(tri.map(|v| v as u32));
                             }
                         }
                     }
