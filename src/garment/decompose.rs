@@ -637,8 +637,9 @@ fn cut_sleeves(
             .triangles
             .iter()
             .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
-            .map(|(a, b)| cut.positions[a as usize].distance(cut.positions[b as usize]))
-            .fold(0.0f32, f32::max);
+            .map(|(a, b)| cut.positions[a as usize].distance_squared(cut.positions[b as usize]))
+            .fold(0.0f32, f32::max)
+            .sqrt();
         sleeves[0].ring_centre.distance(sleeves[1].ring_centre)
             > reach(&sleeves[0]) + reach(&sleeves[1]) + longest
     });
