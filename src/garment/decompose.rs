@@ -1268,61 +1268,32 @@ fn depth_middles(levels: &[Level], legs: bool) -> Vec<(f32, f32)> {
 }
 
 /// Linear interpolation in sorted (x, y) knots, constant beyond the ends. The knots are the
-/// levels' (nearly evenly spaced), so the pair round x is found from a guess at even spacing,
-/// walked to the exact place (a binary search per vertex cost more than the cut it served).
+/// levels' (nearly evenly spaced), so the pair round x is found as slicing finds its planes
+/// (`Spacing`), not by a binary search per vertex (which cost more than the cut it served).
 struct Knots {
-    knots: Vec<(f32, f32)>,
-    base: f32,
-    per_step: f32,
+    xs: Vec<f32>,
+    ys: Vec<f32>,
+    spacing: crate::geom::slice::Spacing,
 }
 
 impl Knots {
     fn new(knots: Vec<(f32, f32)>) -> Knots {
-        let (base, span) = match (knots.first(), knots.last()) {
-            (Some(a), Some(b)) => (a.0, b.0 - a.0),
-            _ => (0.0, 0.0),
-        };
-        let per_step = if knots.len() > 1 && span > 0.0 && span.is_finite() {
-            (knots.len() - 1) as f32 / span
-        } else {
-            0.0
-        };
+        let (xs, ys): (Vec<f32>, Vec<f32>) = knots.into_iter().unzip();
         Knots {
-            knots,
-            base,
-            per_step,
+            spacing: crate::geom::slice::Spacing::of(&xs),
+            xs,
+            ys,
         }
     }
 
     fn at(&self, x: f32) -> f32 {
-        let k = &self.knots;
-        let n = k.len();
-        // The number of knots below x (as `partition_point(|m| m.0 < x)` counts them).
-        let i = if n == 0 || x.partial_cmp(&k[0].0).is_none_or(|o| o.is_le()) {
-            0
-        } else if x > k[n - 1].0 {
-            n
-        } else {
-            // k[0] < x <= k[n - 1]: the answer is in 1..n, and the walk stays there.
-            let guess = ((x - self.base) * self.per_step) as usize + 1;
-            let mut i = guess.clamp(1, n - 1);
-            loop {
-                if k[i - 1].0 >= x {
-                    i -= 1;
-                } else if k[i].0 < x {
-                    i += 1;
-                } else {
-                    break i;
-                }
-            }
-        };
-        match i {
-            0 => k.first().map_or(0.0, |m| m.1),
-            i if i >= n => k.last().map_or(0.0, |m| m.1),
+        let (xs, ys) = (&self.xs, &self.ys);
+        match self.spacing.count_below(xs, x) {
+            0 => ys.first().copied().unwrap_or(0.0),
+            i if i >= xs.len() => ys.last().copied().unwrap_or(0.0),
             i => {
-                let (a, b) = (k[i - 1], k[i]);
-                let t = (x - a.0) / (b.0 - a.0).max(1e-9);
-                a.1 + (b.1 - a.1) * t
+                let t = (x - xs[i - 1]) / (xs[i] - xs[i - 1]).max(1e-9);
+                ys[i - 1] + (ys[i] - ys[i - 1]) * t
             }
         }
     }

@@ -281,17 +281,17 @@ pub fn horizontal_segments(
     horizontal_segments_of(&d, triangles, heights)
 }
 
-/// Sorted heights, answering how many lie at or below a value (`partition_point(|h| h <= x)`)
-/// from a guess at even spacing, walked to the exact place: a binary search's unpredictable
-/// branches cost more than the rest of slicing a triangle.
-struct Sorted<'a> {
-    h: &'a [f32],
+/// The spacing of sorted values (heights, knots), for answering how many of them lie at or below
+/// a value, or below it, from a guess at even spacing walked to the exact place: a binary
+/// search's unpredictable branches cost more than the rest of slicing a triangle. Values that
+/// are not evenly spaced are still answered exactly (after a few steps, by a binary search).
+pub(crate) struct Spacing {
     base: f32,
     per_step: f32,
 }
 
-impl<'a> Sorted<'a> {
-    fn new(h: &'a [f32]) -> Sorted<'a> {
+impl Spacing {
+    pub(crate) fn of(h: &[f32]) -> Spacing {
         let (base, span) = match (h.first(), h.last()) {
             (Some(&a), Some(&b)) => (a, b - a),
             _ => (0.0, 0.0),
@@ -301,36 +301,48 @@ impl<'a> Sorted<'a> {
         } else {
             0.0
         };
-        Sorted { h, base, per_step }
+        Spacing { base, per_step }
     }
 
+    /// `h.partition_point(|&v| v <= x)` for the `h` this spacing is of.
     #[inline]
-    fn count(&self, x: f32) -> usize {
-        let h = self.h;
+    pub(crate) fn count(&self, h: &[f32], x: f32) -> usize {
+        self.prefix(h, x, |v| v <= x)
+    }
+
+    /// `h.partition_point(|&v| v < x)` for the `h` this spacing is of.
+    #[inline]
+    pub(crate) fn count_below(&self, h: &[f32], x: f32) -> usize {
+        self.prefix(h, x, |v| v < x)
+    }
+
+    /// How many of `h` lead with `inside` true (a prefix, `h` being sorted).
+    #[inline]
+    fn prefix(&self, h: &[f32], x: f32, inside: impl Fn(f32) -> bool) -> usize {
         let n = h.len();
-        // Below the first (or NaN): none.
-        if n == 0 || x.partial_cmp(&h[0]).is_none_or(|o| o.is_lt()) {
+        // None inside (x below the first, or NaN), or all.
+        if n == 0 || !inside(h[0]) {
             return 0;
         }
-        if x >= h[n - 1] {
+        if inside(h[n - 1]) {
             return n;
         }
-        // h[0] <= x < h[n - 1]: the answer is in 1..n.
+        // The answer is in 1..n, and the walk stays there.
         let guess = ((x - self.base) * self.per_step) as usize + 1;
         let mut i = guess.clamp(1, n - 1);
         for _ in 0..4 {
-            if h[i - 1] > x {
+            if !inside(h[i - 1]) {
                 i -= 1;
-            } else if h[i] <= x {
+            } else if inside(h[i]) {
                 i += 1;
             } else {
                 return i;
             }
         }
-        if h[i - 1] <= x && x < h[i] {
+        if inside(h[i - 1]) && !inside(h[i]) {
             i
         } else {
-            h.partition_point(|&v| v <= x)
+            h.partition_point(|&v| inside(v))
         }
     }
 }
@@ -362,7 +374,7 @@ fn segments_at_sorted(d: &[f32], triangles: &[[u32; 3]], heights: &[f32]) -> Vec
     let n = d.len();
     let mut runs: Vec<(u32, u32, Segment)> = Vec::with_capacity(triangles.len() * 2);
     let mut count = vec![0i64; heights.len() + 1];
-    let at_or_below = Sorted::new(heights);
+    let spacing = Spacing::of(heights);
     for t in triangles {
         if t.iter().any(|&v| v as usize >= n) {
             continue;
@@ -373,9 +385,9 @@ fn segments_at_sorted(d: &[f32], triangles: &[[u32; 3]], heights: &[f32]) -> Vec
         // Planes h with lo < h <= hi cross the triangle (a vertex at h counts as above). Those
         // with h <= mid have the two upper corners above, the rest only the top one: the same
         // segment all through each run, found once (at the run's top, which it contains).
-        let first = at_or_below.count(lo);
-        let split = at_or_below.count(mid);
-        let last = at_or_below.count(hi);
+        let first = spacing.count(heights, lo);
+        let split = spacing.count(heights, mid);
+        let last = spacing.count(heights, hi);
         for (run, level) in [(first..split, mid), (split..last, hi)] {
             if run.is_empty() {
                 continue;
@@ -518,18 +530,27 @@ mod tests {
     }
 
     #[test]
-    fn counting_heights_at_or_below_matches_a_binary_search() {
+    fn counting_heights_at_or_below_and_below_matches_a_binary_search() {
         let even: Vec<f32> = (0..50).map(|k| 0.1 + 0.02 * k as f32).collect();
         let uneven: Vec<f32> = vec![-1.0, -1.0, -0.5, 0.0, 0.0, 0.0, 0.01, 0.3, 2.0, 2.0, 9.0];
         let one = [0.5f32];
         for h in [&even[..], &uneven[..], &one[..], &[]] {
-            let s = Sorted::new(h);
+            let s = Spacing::of(h);
             let mut xs: Vec<f32> = h.to_vec();
             xs.extend((0..400).map(|k| -2.0 + 0.03 * k as f32));
             xs.extend([f32::NAN, f32::INFINITY, f32::NEG_INFINITY]);
             xs.extend(h.iter().map(|v| v.next_up()));
             for x in xs {
-                assert_eq!(s.count(x), h.partition_point(|&v| v <= x), "{x} in {h:?}");
+                assert_eq!(
+                    s.count(h, x),
+                    h.partition_point(|&v| v <= x),
+                    "{x} in {h:?}"
+                );
+                assert_eq!(
+                    s.count_below(h, x),
+                    h.partition_point(|&v| v < x),
+                    "{x} in {h:?}"
+                );
             }
         }
     }
