@@ -84,16 +84,7 @@ pub fn clip(mesh: &TriMesh, g: impl Fn(Vec3) -> f32) -> TriMesh {
             }
         }
     }
-    out.groups = mesh
-        .groups
-        .iter()
-        .zip(group_faces)
-        .filter(|(_, f)| !f.is_empty())
-        .map(|(g, faces)| FaceGroup {
-            name: g.name.clone(),
-            faces,
-        })
-        .collect();
+    out.groups = carried_groups(mesh, group_faces);
     if out
         .uvs
         .as_ref()
@@ -120,31 +111,36 @@ pub fn largest_component(mesh: &TriMesh) -> TriMesh {
     keep_faces(mesh, best)
 }
 
+/// `mesh`'s groups with new face lists (one per group, in order), those left empty dropped.
+fn carried_groups(mesh: &TriMesh, faces: impl IntoIterator<Item = Vec<u32>>) -> Vec<FaceGroup> {
+    mesh.groups
+        .iter()
+        .zip(faces)
+        .filter(|(_, faces)| !faces.is_empty())
+        .map(|(g, faces)| FaceGroup {
+            name: g.name.clone(),
+            faces,
+        })
+        .collect()
+}
+
 /// `keep_faces` for each of several face sets (disjoint, each in increasing order, as
 /// `connected_components` gives them): one pass over the groups for all of them instead of one
-/// per set.
+/// per set. Other sets are kept one by one.
 pub fn keep_faces_many(mesh: &TriMesh, sets: &[Vec<u32>]) -> Vec<TriMesh> {
-    let disjoint_sorted = {
-        let mut seen = vec![false; mesh.triangles.len()];
-        sets.iter().all(|s| {
-            s.windows(2).all(|w| w[0] < w[1])
-                && s.iter().all(|&f| {
-                    (f as usize) < seen.len() && !std::mem::replace(&mut seen[f as usize], true)
-                })
-        })
-    };
-    if !disjoint_sorted {
-        return sets.iter().map(|s| keep_faces(mesh, s)).collect();
-    }
-    // Each face's set and place in it.
+    // Each face's set and place in it; a face named twice, out of order or past the end sends
+    // the sets the one-by-one way.
     const NONE: (u32, u32) = (u32::MAX, u32::MAX);
     let mut owner = vec![NONE; mesh.triangles.len()];
     for (k, s) in sets.iter().enumerate() {
         for (i, &f) in s.iter().enumerate() {
-            owner[f as usize] = (k as u32, i as u32);
+            let ordered = i == 0 || s[i - 1] < f;
+            match owner.get_mut(f as usize) {
+                Some(o) if *o == NONE && ordered => *o = (k as u32, i as u32),
+                _ => return sets.iter().map(|s| keep_faces(mesh, s)).collect(),
+            }
         }
     }
-    let mut out: Vec<TriMesh> = sets.iter().map(|s| mesh.submesh(s)).collect();
     let mut groups: Vec<Vec<Vec<u32>>> = vec![vec![Vec::new(); mesh.groups.len()]; sets.len()];
     for (gi, g) in mesh.groups.iter().enumerate() {
         for &f in &g.faces {
@@ -153,19 +149,14 @@ pub fn keep_faces_many(mesh: &TriMesh, sets: &[Vec<u32>]) -> Vec<TriMesh> {
             }
         }
     }
-    for (m, gs) in out.iter_mut().zip(groups) {
-        m.groups = mesh
-            .groups
-            .iter()
-            .zip(gs)
-            .filter(|(_, faces)| !faces.is_empty())
-            .map(|(g, faces)| FaceGroup {
-                name: g.name.clone(),
-                faces,
-            })
-            .collect();
-    }
-    out
+    sets.iter()
+        .zip(groups)
+        .map(|(s, faces)| {
+            let mut m = mesh.submesh(s);
+            m.groups = carried_groups(mesh, faces);
+            m
+        })
+        .collect()
 }
 
 /// A submesh of `faces` with its groups carried over.
@@ -177,20 +168,16 @@ pub fn keep_faces(mesh: &TriMesh, faces: &[u32]) -> TriMesh {
     for (i, &f) in sorted.iter().enumerate() {
         new_index[f as usize] = i as u32;
     }
-    out.groups = mesh
-        .groups
-        .iter()
-        .map(|g| FaceGroup {
-            name: g.name.clone(),
-            faces: g
-                .faces
+    out.groups = carried_groups(
+        mesh,
+        mesh.groups.iter().map(|g| {
+            g.faces
                 .iter()
                 .filter_map(|&f| new_index.get(f as usize).copied())
                 .filter(|&f| f != u32::MAX)
-                .collect(),
-        })
-        .filter(|g| !g.faces.is_empty())
-        .collect();
+                .collect()
+        }),
+    );
     out
 }
 
@@ -237,7 +224,8 @@ mod tests {
             vec![nf / 3 + 3],
         ];
         let messy = vec![vec![5, 2, 9], vec![2, 3, 4]];
-        for sets in [disjoint, messy] {
+        let overlapping = vec![vec![1, 2, 3], vec![3, 4]];
+        for sets in [disjoint, messy, overlapping] {
             let many = keep_faces_many(&m, &sets);
             assert_eq!(many.len(), sets.len());
             for (s, got) in sets.iter().zip(&many) {
