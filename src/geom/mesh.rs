@@ -62,7 +62,7 @@ impl Aabb {
 /// An undirected edge as (smaller index, larger index).
 pub type EdgeKey = (u32, u32);
 
-/// A directed edge (from, to).
+/// The key of the undirected edge between `a` and `b`: (smaller index, larger index).
 pub fn edge_key(a: u32, b: u32) -> EdgeKey {
     if a < b { (a, b) } else { (b, a) }
 }
@@ -182,28 +182,11 @@ impl TriMesh {
     }
 
     /// The boundary sides (of edges used by exactly one face, not degenerate), each as
-    /// (3 f + k, its start vertex), found from the side buckets by counting each upper vertex
-    /// within its bucket (no map, no sort: this is asked many times while a garment is cut and
-    /// flattened).
+    /// (3 f + k, its start vertex): see `walk_sides` (no map, no sort: this is asked many times
+    /// while a garment is cut and flattened).
     fn rim_sides(&self) -> Vec<(u32, u32)> {
-        let sides = SideBuckets::of(self);
-        // How often each upper vertex comes in a bucket (counted, read, then cleared).
-        let mut times = vec![0u8; sides.vertices()];
-        let mut out: Vec<(u32, u32)> = Vec::new();
-        for v in 0..sides.vertices() {
-            let run = sides.bucket(v);
-            for &(hi, _) in run {
-                times[hi as usize] = times[hi as usize].saturating_add(1);
-            }
-            for &(hi, h) in run {
-                if times[hi as usize] == 1 && hi != v as u32 {
-                    out.push((h, self.side_start(h)));
-                }
-            }
-            for &(hi, _) in run {
-                times[hi as usize] = 0;
-            }
-        }
+        let mut out = Vec::new();
+        self.walk_sides(None, Some(&mut out));
         out
     }
 
@@ -224,19 +207,30 @@ impl TriMesh {
 
     /// `face_neighbours`, listing into `rim` each boundary half-edge (of an edge of exactly one
     /// face, not degenerate) as (3 f + k, its start vertex).
-    fn neighbours_noting_rims(&self, mut rim: Option<&mut Vec<(u32, u32)>>) -> Vec<[u32; 3]> {
+    fn neighbours_noting_rims(&self, rim: Option<&mut Vec<(u32, u32)>>) -> Vec<[u32; 3]> {
+        let mut out = vec![[u32::MAX; 3]; self.triangles.len()];
+        self.walk_sides(Some(&mut out), rim);
+        out
+    }
+
+    /// One walk of the side buckets for the faces across edges (into `neighbours`, all
+    /// `u32::MAX` to begin with) and the boundary sides (into `rim`): within a bucket, how often
+    /// each upper vertex comes and the first side to it (counted, read, then cleared); a side
+    /// whose edge comes once is a boundary side, and a pair of sides of one edge are twins.
+    fn walk_sides(
+        &self,
+        mut neighbours: Option<&mut [[u32; 3]]>,
+        mut rim: Option<&mut Vec<(u32, u32)>>,
+    ) {
         let sides = SideBuckets::of(self);
         let n = sides.vertices();
-        let mut out = vec![[u32::MAX; 3]; self.triangles.len()];
-        // Within a bucket, how often each upper vertex comes and the first half-edge to it
-        // (counted, read, then cleared): a pair of half-edges to one vertex are twins.
         let mut times = vec![0u8; n];
-        let mut first = vec![0u32; n];
+        let mut first = vec![0u32; if neighbours.is_some() { n } else { 0 }];
         for v in 0..n {
             let run = sides.bucket(v);
             for &(hi, h) in run {
                 let c = &mut times[hi as usize];
-                if *c == 0 {
+                if *c == 0 && neighbours.is_some() {
                     first[hi as usize] = h;
                 }
                 *c = c.saturating_add(1);
@@ -249,11 +243,13 @@ impl TriMesh {
                         }
                     }
                     2 => {
-                        let f = first[hi as usize];
-                        if f != h {
-                            // The later of the two: each names the other.
-                            out[h as usize / 3][h as usize % 3] = f / 3;
-                            out[f as usize / 3][f as usize % 3] = h / 3;
+                        if let Some(out) = neighbours.as_deref_mut() {
+                            let f = first[hi as usize];
+                            if f != h {
+                                // The later of the two: each names the other.
+                                out[h as usize / 3][h as usize % 3] = f / 3;
+                                out[f as usize / 3][f as usize % 3] = h / 3;
+                            }
                         }
                     }
                     _ => {}
@@ -263,7 +259,6 @@ impl TriMesh {
                 times[hi as usize] = 0;
             }
         }
-        out
     }
 
     /// Whether no edge is used by exactly one face (a closed surface, or no faces).
