@@ -545,7 +545,7 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
         }
     }
     let comps = place_scraps(&cut, &mut part);
-    let mut patches = cut_patches(&cut, &part, &comps, &PATCH_NAMES[..5], flatten);
+    let mut patches = cut_patches(&cut, &part, comps, &PATCH_NAMES[..5], flatten);
     if !collar_faces.is_empty() {
         collar_faces.sort_unstable();
         let collar = keep_faces(garment, &collar_faces);
@@ -767,7 +767,7 @@ fn place_scraps(mesh: &TriMesh, part: &mut [u8]) -> Vec<Vec<u32>> {
 fn cut_patches(
     cut: &TriMesh,
     part: &[u8],
-    comps: &[Vec<u32>],
+    comps: Vec<Vec<u32>>,
     names: &[&'static str],
     flatten: bool,
 ) -> Vec<(&'static str, Vec<TriMesh>)> {
@@ -788,7 +788,7 @@ fn cut_patches(
         let p = part[c[0] as usize];
         if c.iter().all(|&f| part[f as usize] == p) {
             if let Some(list) = pieces.get_mut(p as usize) {
-                list.push(c.clone());
+                list.push(c);
             }
             continue;
         }
@@ -1079,18 +1079,8 @@ fn insert_on_boundary(
     if (1.0 - t) * len < 1e-4 {
         return b;
     }
-    let v = mesh.positions.len() as u32;
-    mesh.positions.push(pa.lerp(pb, t));
-    if let Some(uv) = mesh.uvs.as_mut() {
-        let u = uv[a as usize].lerp(uv[b as usize], t);
-        uv.push(u);
-    }
-    if flat.len() == v as usize {
-        let u = flat[a as usize].lerp(flat[b as usize], t);
-        flat.push(u);
-    }
-    mesh.normals = None;
-    // The face on the rim edge (a rim runs with its face's winding).
+    // The face on the rim edge (a rim runs with its face's winding), found before anything is
+    // added, so a rim that names no face leaves the mesh as it was.
     let has = |tri: &[u32; 3], k: usize| {
         let (x, y) = (tri[k], tri[(k + 1) % 3]);
         (x == a && y == b) || (x == b && y == a)
@@ -1103,6 +1093,17 @@ fn insert_on_boundary(
     else {
         return a;
     };
+    let v = mesh.positions.len() as u32;
+    mesh.positions.push(pa.lerp(pb, t));
+    if let Some(uv) = mesh.uvs.as_mut() {
+        let u = uv[a as usize].lerp(uv[b as usize], t);
+        uv.push(u);
+    }
+    if flat.len() == v as usize {
+        let u = flat[a as usize].lerp(flat[b as usize], t);
+        flat.push(u);
+    }
+    mesh.normals = None;
     let tri = mesh.triangles[f];
     let (x, y, z) = (tri[k], tri[(k + 1) % 3], tri[(k + 2) % 3]);
     mesh.triangles[f] = [x, v, z];
@@ -1144,8 +1145,10 @@ fn unroll(
     } else {
         patches
             .into_iter()
-            .flat_map(|(name, meshes)| meshes.into_iter().map(move |mesh| (name, mesh)))
-            .map(|(name, mesh)| {
+            .map(|(name, mut meshes)| {
+                // Unflattened, a patch comes as one mesh (`cut_patches`).
+                debug_assert_eq!(meshes.len(), 1, "{name}");
+                let mesh = meshes.swap_remove(0);
                 let rims = mesh.boundary_loops();
                 (unflattened(name, mesh), rims)
             })
@@ -1363,7 +1366,7 @@ fn decompose_trousers(
         })
         .collect();
     let comps = place_scraps(&cut, &mut part);
-    let patches = cut_patches(&cut, &part, &comps, &TROUSER_PATCHES, flatten);
+    let patches = cut_patches(&cut, &part, comps, &TROUSER_PATCHES, flatten);
     let cut_ms = ms(t1);
     let t3 = std::time::Instant::now();
     let (mut patches, rims) = unroll(patches, flatten);
