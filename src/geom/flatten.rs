@@ -9,10 +9,10 @@
 //! degree ordering, our own L D Lᵀ: `sparse::PairSolver`) and solved for every round's
 //! right-hand sides (conjugate gradients if the factorisation fails).
 
-use super::mesh::{TriMesh, edge_key};
+use super::mesh::TriMesh;
 use super::sparse::{Csr, PairSolver, cg};
 use glam::{DVec2, DVec3, Vec2};
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::BinaryHeap;
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum FlattenError {
@@ -208,24 +208,44 @@ fn shortest_path_between(mesh: &TriMesh, loops: &[Vec<u32>]) -> Vec<u32> {
 /// Splits the mesh along an edge path whose two ends lie on boundaries: every path vertex gets a
 /// copy used by the faces on one side of the path. Returns (vertex, copy) pairs.
 fn split_along_path(mesh: &mut TriMesh, path: &[u32]) -> Vec<(u32, u32)> {
-    let on_path: HashMap<(u32, u32), ()> = path
-        .windows(2)
-        .map(|w| (edge_key(w[0], w[1]), ()))
-        .collect();
+    let n = mesh.positions.len();
+    // Each path vertex's place on the path (a shortest path passes a vertex once): an edge is a
+    // path edge when its ends are next to each other there.
+    let mut place = vec![u32::MAX; n];
+    for (i, &v) in path.iter().enumerate() {
+        place[v as usize] = i as u32;
+    }
+    let on_path = |a: u32, b: u32| {
+        let (i, j) = (place[a as usize], place[b as usize]);
+        i != u32::MAX && j != u32::MAX && i.abs_diff(j) == 1
+    };
     // Faces round each path vertex, grouped into fans split by path edges and boundary edges;
-    // the fan on the right of the path's direction takes the copy.
-    let mut faces_of: Vec<Vec<u32>> = vec![Vec::new(); mesh.positions.len()];
-    for (f, t) in mesh.triangles.iter().enumerate() {
+    // the fan on the right of the path's direction takes the copy. Each vertex's faces, in one
+    // array.
+    let mut at = vec![0u32; n + 1];
+    for t in &mesh.triangles {
         for &v in t {
-            faces_of[v as usize].push(f as u32);
+            at[v as usize + 1] += 1;
         }
     }
+    for v in 0..n {
+        at[v + 1] += at[v];
+    }
+    let mut fill = at.clone();
+    let mut around = vec![0u32; at[n] as usize];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        for &v in t {
+            around[fill[v as usize] as usize] = f as u32;
+            fill[v as usize] += 1;
+        }
+    }
+    let faces_of = |v: u32| &around[at[v as usize] as usize..at[v as usize + 1] as usize];
     // The faces on the right of the path: those having a directed path edge b→a (a→b on the
     // left), then grown round each vertex without crossing path edges.
     let mut right = vec![false; mesh.triangles.len()];
     let mut stack = Vec::new();
     for w in path.windows(2) {
-        for &f in &faces_of[w[0] as usize] {
+        for &f in faces_of(w[0]) {
             let t = mesh.triangles[f as usize];
             for k in 0..3 {
                 if t[k] == w[1] && t[(k + 1) % 3] == w[0] && !right[f as usize] {
@@ -235,19 +255,18 @@ fn split_along_path(mesh: &mut TriMesh, path: &[u32]) -> Vec<(u32, u32)> {
             }
         }
     }
-    let path_set: HashMap<u32, ()> = path.iter().map(|&v| (v, ())).collect();
     while let Some(f) = stack.pop() {
         let t = mesh.triangles[f as usize];
         for k in 0..3 {
             let (a, b) = (t[k], t[(k + 1) % 3]);
-            if on_path.contains_key(&edge_key(a, b)) {
+            if on_path(a, b) {
                 continue;
             }
             // Only spread round path vertices: across an edge touching the path.
-            if !path_set.contains_key(&a) && !path_set.contains_key(&b) {
+            if place[a as usize] == u32::MAX && place[b as usize] == u32::MAX {
                 continue;
             }
-            for &g in &faces_of[a as usize] {
+            for &g in faces_of(a) {
                 let u = mesh.triangles[g as usize];
                 if right[g as usize] || !u.contains(&b) {
                     continue;
@@ -266,7 +285,7 @@ fn split_along_path(mesh: &mut TriMesh, path: &[u32]) -> Vec<(u32, u32)> {
             uv.push(u);
         }
         let mut used = false;
-        for &f in &faces_of[v as usize] {
+        for &f in faces_of(v) {
             if right[f as usize] {
                 for c in mesh.triangles[f as usize].iter_mut() {
                     if *c == v {
@@ -347,12 +366,12 @@ fn unfold_rotations(mesh: &TriMesh, frames: &[[DVec2; 3]], nb: &[[u32; 3]]) -> V
                     continue;
                 };
                 let eg = frames[g as usize][ib] - frames[g as usize][ia];
-                let (lf, lg) = (ef.length(), eg.length());
-                if lf < 1e-12 || lg < 1e-12 {
+                if ef.length_squared() < 1e-24 || eg.length_squared() < 1e-24 {
                     continue;
                 }
-                // rot_g = rot_f · (ef / |ef|) · conj(eg / |eg|), as complex numbers.
-                let r = rot[f].rotate(ef / lf).rotate(DVec2::new(eg.x, -eg.y) / lg);
+                // rot_g = rot_f · (ef / |ef|) · conj(eg / |eg|), as complex numbers: the
+                // product unnormalised, then made a unit.
+                let r = rot[f].rotate(ef).rotate(DVec2::new(eg.x, -eg.y));
                 rot[g as usize] = r.normalize_or(DVec2::X);
                 order.push(g);
             }
@@ -381,6 +400,10 @@ struct Plane<'a> {
     edges: Vec<(u32, u32, f64, f64)>,
     laplacian: Csr,
     factored: Option<PairSolver>,
+    /// Where each vertex's plane position is held during the rounds (`faces` and `edges` name
+    /// vertices by it): the factorisation's elimination order, so a global step solves in place
+    /// with no reordering; the identity without a factorisation.
+    slot: Vec<u32>,
 }
 
 /// One face as the ARAP steps read it: its corners, its edge opposite each corner in its own
@@ -422,6 +445,15 @@ impl<'a> Plane<'a> {
         }
         let laplacian = edge_laplacian(n, &edges, 0);
         let factored = PairSolver::new(n, &laplacian);
+        let mut slot: Vec<u32> = (0..n as u32).collect();
+        if let Some(f) = &factored {
+            for (k, &v) in f.order().iter().enumerate() {
+                slot[v as usize] = k as u32;
+            }
+        }
+        for e in edges.iter_mut() {
+            (e.0, e.1) = (slot[e.0 as usize], slot[e.1 as usize]);
+        }
         let faces = mesh
             .triangles
             .iter()
@@ -434,7 +466,7 @@ impl<'a> Plane<'a> {
                     .map(|k| w[k] * (q[(k + 1) % 3] - q[(k + 2) % 3]).length_squared())
                     .sum();
                 ArapFace {
-                    t,
+                    t: t.map(|v| slot[v as usize]),
                     edge,
                     w: *w,
                     rest,
@@ -448,16 +480,18 @@ impl<'a> Plane<'a> {
             edges,
             laplacian,
             factored,
+            slot,
         }
     }
 
-    /// The positions best following right-hand sides held as the coordinates of `xy`, solved in
-    /// place.
+    /// The positions (in `slot` order) best following right-hand sides held as the coordinates
+    /// of `xy`, solved in place; vertex 0 is pinned at the origin.
     fn global_xy(&self, xy: &mut [DVec2]) {
-        xy[0] = DVec2::ZERO;
+        xy[self.slot[0] as usize] = DVec2::ZERO;
         match &self.factored {
-            Some(f) => f.solve_xy(xy),
+            Some(f) => f.solve_xy_in_order(xy),
             None => {
+                // No factorisation: `slot` is the identity.
                 let n = xy.len();
                 let (bx, by): (Vec<f64>, Vec<f64>) = xy.iter().map(|p| (p.x, p.y)).unzip();
                 let (mut xs, mut ys) = (vec![0.0; n], vec![0.0; n]);
@@ -540,7 +574,7 @@ impl<'a> Plane<'a> {
             |rot, uv| self.arap_local(uv, rot),
             |rot, out| self.arap_global(rot, out),
         );
-        accelerated(
+        let held = accelerated(
             uv,
             springs,
             &mut vec![DVec2::ZERO; n],
@@ -549,7 +583,8 @@ impl<'a> Plane<'a> {
                 out.copy_from_slice(rhs);
                 self.global_xy(out);
             },
-        )
+        );
+        self.slot.iter().map(|&k| held[k as usize]).collect()
     }
 }
 

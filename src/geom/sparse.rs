@@ -284,11 +284,28 @@ impl PairSolver {
         self.vals.len()
     }
 
+    /// The elimination order: `order()[k]` is the unknown eliminated k-th. A caller that keeps
+    /// its unknowns in this order solves with [`PairSolver::solve_xy_in_order`] and no
+    /// reordering.
+    pub fn order(&self) -> &[u32] {
+        &self.perm
+    }
+
     /// Solves A x = b in place for the two right-hand sides held as the coordinates of `xy`.
     pub fn solve_xy(&self, xy: &mut [glam::DVec2]) {
-        let n = self.d.len();
-        assert_eq!(xy.len(), n);
+        assert_eq!(xy.len(), self.d.len());
         let mut y: Vec<glam::DVec2> = self.perm.iter().map(|&i| xy[i as usize]).collect();
+        self.solve_xy_in_order(&mut y);
+        for (&i, v) in self.perm.iter().zip(y) {
+            xy[i as usize] = v;
+        }
+    }
+
+    /// As [`PairSolver::solve_xy`], with `y` (right-hand sides in, solutions out) held in the
+    /// elimination order: `y[k]` is unknown `order()[k]`.
+    pub fn solve_xy_in_order(&self, y: &mut [glam::DVec2]) {
+        let n = self.d.len();
+        assert_eq!(y.len(), n);
         let (rows, vals) = (self.rows.as_ptr(), self.vals.as_ptr());
         let yp = y.as_mut_ptr();
         // SAFETY: every row of L is < n = y.len() (rows are written only as k < n in `new`), and
@@ -311,9 +328,6 @@ impl PairSolver {
                 }
                 *yp.add(j) = sum;
             }
-        }
-        for (&i, v) in self.perm.iter().zip(y) {
-            xy[i as usize] = v;
         }
     }
 }
@@ -487,6 +501,12 @@ mod tests {
                 (ax[v] - b[v].x).abs() < 1e-9 && (ay[v] - b[v].y).abs() < 1e-9,
                 "{v}"
             );
+        }
+        // Held in the elimination order, the same solution bit for bit.
+        let mut inner: Vec<DVec2> = pair.order().iter().map(|&v| b[v as usize]).collect();
+        pair.solve_xy_in_order(&mut inner);
+        for (k, &v) in pair.order().iter().enumerate() {
+            assert_eq!(inner[k], xy[v as usize], "{v}");
         }
         // The same fill as faer's factor with the same ordering, less the diagonal.
         assert_eq!(pair.fill() + n, f.fill());
