@@ -544,7 +544,7 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
             };
         }
     }
-    let comps = place_scraps(&cut, &mut part);
+    let comps = place_scraps(&mut cut, &mut part);
     let mut patches = cut_patches(&cut, &part, comps, &PATCH_NAMES[..5], flatten);
     if !collar_faces.is_empty() {
         collar_faces.sort_unstable();
@@ -700,64 +700,189 @@ fn cut_sleeves(
     Ok((cut, part))
 }
 
-/// Scraps (pieces under 1 % of the faces, as a torn scan leaves) take the part of the nearest
-/// face of a larger piece. Returns the mesh's connected pieces.
-fn place_scraps(mesh: &TriMesh, part: &mut [u8]) -> Vec<Vec<u32>> {
+/// Scraps (pieces under 1 % of the faces: slivers where two cuts run close, bits of a torn
+/// scan) go with a larger piece. A scrap that the cuts parted from larger pieces (a cut leaves
+/// two copies of a vertex in one place) takes the part it shares most such vertices with, and
+/// is joined back to its pieces of that part along them, so it is flattened with its patch
+/// instead of lying apart on the pattern sheet; any other scrap takes, face by face, the part of
+/// the nearest face of a larger piece. Returns the mesh's connected pieces (each joined scrap
+/// in one with the pieces it joins, their faces in increasing order).
+fn place_scraps(mesh: &mut TriMesh, part: &mut [u8]) -> Vec<Vec<u32>> {
     let comps = mesh.connected_components();
     let limit = mesh.triangles.len() / 100;
-    let centre = |f: u32| centre_of(mesh, f as usize);
     const CELL: f32 = 0.03;
     let cell = |p: Vec3| (p / CELL).floor().as_ivec3();
-    let (scraps, kept): (Vec<&Vec<u32>>, Vec<&Vec<u32>>) =
-        comps.iter().partition(|c| c.len() <= limit);
-    let scraps: Vec<u32> = scraps.into_iter().flatten().copied().collect();
+    let scraps: Vec<usize> = (0..comps.len())
+        .filter(|&i| comps[i].len() <= limit)
+        .collect();
     if scraps.is_empty() {
         return comps;
     }
+    let centres: Vec<Vec3> = (0..mesh.triangles.len())
+        .map(|f| centre_of(mesh, f))
+        .collect();
+    // The cells within two of a cell, where a scrap looks.
+    let near = |c: glam::IVec3| {
+        (-2..=2).flat_map(move |dx| {
+            (-2..=2).flat_map(move |dy| (-2..=2).map(move |dz| c + glam::IVec3::new(dx, dy, dz)))
+        })
+    };
     // Only the cells a scrap searches are filled.
-    let homes: FastSet<glam::IVec3> = scraps.iter().map(|&f| cell(centre(f))).collect();
-    let mut wanted: FastSet<glam::IVec3> = FastSet::default();
-    for &c in &homes {
-        for dx in -2..=2 {
-            for dy in -2..=2 {
-                for dz in -2..=2 {
-                    wanted.insert(c + glam::IVec3::new(dx, dy, dz));
-                }
+    let homes: FastSet<glam::IVec3> = scraps
+        .iter()
+        .flat_map(|&i| &comps[i])
+        .map(|&f| cell(centres[f as usize]))
+        .collect();
+    let wanted: FastSet<glam::IVec3> = homes.iter().flat_map(|&c| near(c)).collect();
+    // The kept faces in those cells, with their pieces.
+    let mut grid: FastMap<glam::IVec3, Vec<(u32, u32)>> = FastMap::default();
+    for (i, c) in comps.iter().enumerate() {
+        if c.len() <= limit {
+            continue;
+        }
+        for &f in c {
+            let at = cell(centres[f as usize]);
+            if wanted.contains(&at) {
+                grid.entry(at).or_default().push((f, i as u32));
             }
         }
     }
-    let mut grid: FastMap<glam::IVec3, Vec<u32>> = FastMap::default();
-    for &f in kept.into_iter().flatten() {
-        let c = cell(centre(f));
-        if wanted.contains(&c) {
-            grid.entry(c).or_default().push(f);
+    // Which pieces each joined scrap joins (by index into `comps`).
+    let mut joins: Vec<(usize, Vec<u32>)> = Vec::new();
+    for &s in &scraps {
+        // The vertices of the kept faces round the scrap, by place: where the scrap has a
+        // vertex, a piece that was cut from it has the other copy.
+        let mut at: FastMap<[u32; 3], Vec<(u32, u32)>> = FastMap::default();
+        let cells: FastSet<glam::IVec3> = comps[s]
+            .iter()
+            .map(|&f| cell(centres[f as usize]))
+            .collect();
+        let mut seen: FastSet<u32> = FastSet::default();
+        for &(g, i) in cells
+            .iter()
+            .flat_map(|&c| near(c))
+            .filter_map(|c| grid.get(&c))
+            .flatten()
+        {
+            for v in mesh.triangles[g as usize] {
+                if seen.insert(v) {
+                    at.entry(bits(mesh.positions[v as usize]))
+                        .or_default()
+                        .push((v, i));
+                }
+            }
         }
-    }
-    for f in scraps {
-        let p = centre(f);
-        let c = cell(p);
-        let mut best = (f32::MAX, None);
-        for dx in -2..=2 {
-            for dy in -2..=2 {
-                for dz in -2..=2 {
-                    for &g in grid
-                        .get(&(c + glam::IVec3::new(dx, dy, dz)))
-                        .into_iter()
-                        .flatten()
-                    {
-                        let d = centre(g).distance_squared(p);
-                        if d < best.0 {
-                            best = (d, Some(g));
-                        }
+        // The part it shares most vertices with, by its pieces' vertices in those places.
+        let mut own: Vec<u32> = comps[s]
+            .iter()
+            .flat_map(|&f| mesh.triangles[f as usize])
+            .collect();
+        own.sort_unstable();
+        own.dedup();
+        let part_of_piece = |i: u32| part[comps[i as usize][0] as usize];
+        let mut shared: Vec<(u8, usize)> = Vec::new();
+        for &v in &own {
+            let mut parts: Vec<u8> = at
+                .get(&bits(mesh.positions[v as usize]))
+                .into_iter()
+                .flatten()
+                .map(|&(_, i)| part_of_piece(i))
+                .collect();
+            parts.sort_unstable();
+            parts.dedup();
+            for q in parts {
+                match shared.iter_mut().find(|(p, _)| *p == q) {
+                    Some(e) => e.1 += 1,
+                    None => shared.push((q, 1)),
+                }
+            }
+        }
+        let best = shared
+            .iter()
+            .copied()
+            .max_by_key(|&(q, n)| (n, std::cmp::Reverse(q)))
+            .filter(|&(_, n)| n >= 2);
+        if let Some((q, _)) = best {
+            // Joined at those vertices, unless a face of the scrap would lose a corner.
+            let mut to: FastMap<u32, u32> = FastMap::default();
+            let mut pieces: Vec<u32> = Vec::new();
+            for &v in &own {
+                let hit = at
+                    .get(&bits(mesh.positions[v as usize]))
+                    .into_iter()
+                    .flatten()
+                    .find(|&&(_, i)| part_of_piece(i) == q);
+                if let Some(&(w, i)) = hit {
+                    to.insert(v, w);
+                    if !pieces.contains(&i) {
+                        pieces.push(i);
                     }
                 }
             }
+            let joined = |t: [u32; 3]| t.map(|v| to.get(&v).copied().unwrap_or(v));
+            let degenerate = comps[s].iter().any(|&f| {
+                let t = joined(mesh.triangles[f as usize]);
+                t[0] == t[1] || t[1] == t[2] || t[0] == t[2]
+            });
+            if !degenerate {
+                for &f in &comps[s] {
+                    mesh.triangles[f as usize] = joined(mesh.triangles[f as usize]);
+                    part[f as usize] = q;
+                }
+                joins.push((s, pieces));
+                continue;
+            }
         }
-        if let Some(g) = best.1 {
-            part[f as usize] = part[g as usize];
+        // Not cut from a piece here: each face takes the part of the nearest kept face.
+        for &f in &comps[s] {
+            let p = centres[f as usize];
+            let mut best = (f32::MAX, None);
+            for &(g, _) in near(cell(p)).filter_map(|c| grid.get(&c)).flatten() {
+                let d = centres[g as usize].distance_squared(p);
+                if d < best.0 {
+                    best = (d, Some(g));
+                }
+            }
+            if let Some(g) = best.1 {
+                part[f as usize] = part[g as usize];
+            }
         }
     }
-    comps
+    if joins.is_empty() {
+        return comps;
+    }
+    // Each joined scrap (and any pieces it now bridges) becomes one piece, under the first.
+    let mut into: Vec<usize> = (0..comps.len()).collect();
+    let root = |into: &[usize], mut i: usize| {
+        while into[i] != i {
+            i = into[i];
+        }
+        i
+    };
+    for (s, pieces) in &joins {
+        let r = root(&into, pieces[0] as usize);
+        let others = pieces[1..].iter().map(|&i| i as usize);
+        for i in others.chain([*s]) {
+            let q = root(&into, i);
+            if q != r {
+                into[q] = r;
+            }
+        }
+    }
+    let mut merged: Vec<Vec<u32>> = vec![Vec::new(); comps.len()];
+    for (i, faces) in comps.into_iter().enumerate() {
+        merged[root(&into, i)].extend(faces);
+    }
+    let mut out: Vec<Vec<u32>> = merged
+        .into_iter()
+        .filter(|c| !c.is_empty())
+        .map(|mut c| {
+            c.sort_unstable();
+            c
+        })
+        .collect();
+    out.sort_by_key(|c| std::cmp::Reverse(c.len()));
+    out
 }
 
 /// The named patches of the cut mesh, part `i` named `names[i]`: each one mesh, or (to be
@@ -1352,7 +1477,7 @@ fn decompose_trousers(
     let all = vec![true; cloth.positions.len()];
     let (cut, _, _) = split_along_masked(cloth, |p| p.z - z_mid(p.y), &all, 0.0);
     let all = vec![true; cut.positions.len()];
-    let (cut, _, _) = split_along_masked(&cut, |p| p.x - x_c, &all, 0.0);
+    let (mut cut, _, _) = split_along_masked(&cut, |p| p.x - x_c, &all, 0.0);
     let mut part: Vec<u8> = (0..cut.triangles.len())
         .map(|f| {
             let [a, b, d] = cut.corners(f);
@@ -1365,7 +1490,7 @@ fn decompose_trousers(
             }
         })
         .collect();
-    let comps = place_scraps(&cut, &mut part);
+    let comps = place_scraps(&mut cut, &mut part);
     let patches = cut_patches(&cut, &part, comps, &TROUSER_PATCHES, flatten);
     let cut_ms = ms(t1);
     let t3 = std::time::Instant::now();
@@ -1466,6 +1591,122 @@ mod tests {
         for f in 0..a.triangles.len() {
             assert_eq!(a.corners(f), b.corners(f), "face {f}");
         }
+    }
+
+    /// A sliver the cuts parted from a piece (its vertices' copies left in their places) is
+    /// joined back to that piece and takes its part, though the faces nearest it are another
+    /// part's; a scrap lying loose (no vertex shared in place) stays apart and takes the nearest
+    /// face's part.
+    #[test]
+    fn a_scrap_cut_from_a_piece_is_joined_back_to_it() {
+        // A 1 cm grid, 60 × 30 squares (3,600 faces: scraps are pieces of 36 faces or fewer).
+        let (w, h) = (60u32, 30u32);
+        let mut mesh = TriMesh::default();
+        for y in 0..=h {
+            for x in 0..=w {
+                mesh.positions
+                    .push(Vec3::new(x as f32 * 0.01, y as f32 * 0.01, 0.0));
+            }
+        }
+        let id = |x: u32, y: u32| y * (w + 1) + x;
+        let mut square = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                mesh.triangles
+                    .push([id(x, y), id(x + 1, y), id(x + 1, y + 1)]);
+                mesh.triangles
+                    .push([id(x, y), id(x + 1, y + 1), id(x, y + 1)]);
+                square.extend([(x, y), (x, y)]);
+            }
+        }
+        // Cut apart as `split_along_masked` leaves it: faces of `set` get their own copy of each
+        // vertex they share with faces outside it.
+        let cut_apart = |mesh: &mut TriMesh, set: &dyn Fn(u32, u32) -> bool| {
+            let n = mesh.positions.len();
+            let mut inside = vec![false; n];
+            let mut outside = vec![false; n];
+            for (f, t) in mesh.triangles.iter().enumerate() {
+                let (x, y) = square[f];
+                for &v in t {
+                    if set(x, y) {
+                        inside[v as usize] = true;
+                    } else {
+                        outside[v as usize] = true;
+                    }
+                }
+            }
+            let mut copy = vec![u32::MAX; n];
+            for v in 0..n {
+                if inside[v] && outside[v] {
+                    copy[v] = mesh.positions.len() as u32;
+                    let p = mesh.positions[v];
+                    mesh.positions.push(p);
+                }
+            }
+            for (f, t) in mesh.triangles.iter_mut().enumerate() {
+                let (x, y) = square[f];
+                if set(x, y) {
+                    for v in t.iter_mut() {
+                        if copy[*v as usize] != u32::MAX {
+                            *v = copy[*v as usize];
+                        }
+                    }
+                }
+            }
+        };
+        // Part 0 left of x = 30, part 1 right of it, parted there; a sliver of part 0's last
+        // column (rows 10 to 15) parted from it, nearer part 1's first column by its centres
+        // than part 0's.
+        cut_apart(&mut mesh, &|x, _| x >= 30);
+        let sliver = |x: u32, y: u32| x == 29 && (10..16).contains(&y);
+        cut_apart(&mut mesh, &sliver);
+        // And a loose scrap (three faces copied, lifted a millimetre) over part 1.
+        let base = mesh.positions.len() as u32;
+        for &v in &mesh.triangles[2 * (5 * w + 45) as usize] {
+            let p = mesh.positions[v as usize];
+            mesh.positions.push(p + Vec3::Z * 0.001);
+        }
+        mesh.triangles.push([base, base + 1, base + 2]);
+        square.push((45, 5));
+        let mut part: Vec<u8> = (0..mesh.triangles.len())
+            .map(|f| if square[f].0 >= 30 { 1 } else { 0 })
+            .collect();
+        // The sliver's faces start as part 1's, as the nearest centres would have it.
+        let sliver_faces: Vec<usize> = (0..2 * (w * h) as usize)
+            .filter(|&f| sliver(square[f].0, square[f].1))
+            .collect();
+        for &f in &sliver_faces {
+            part[f] = 1;
+        }
+        assert_eq!(mesh.connected_components().len(), 4);
+        let comps = place_scraps(&mut mesh, &mut part);
+        assert_eq!(comps.len(), 3, "the sliver joined, the loose scrap apart");
+        // The pieces the joined mesh itself has (in any order).
+        let by_first = |mut c: Vec<Vec<u32>>| {
+            c.sort_by_key(|c| c[0]);
+            c
+        };
+        assert!(
+            by_first(comps.clone()) == by_first(mesh.connected_components()),
+            "not the mesh's own pieces"
+        );
+        let left = comps
+            .iter()
+            .find(|c| c.contains(&0))
+            .expect("part 0's piece");
+        assert_eq!(left.len(), 30 * 30 * 2, "part 0 whole again");
+        for &f in &sliver_faces {
+            assert_eq!(part[f], 0);
+            assert!(left.contains(&(f as u32)));
+        }
+        // Joined in place: every edge of part 0's piece has one or two faces, and its only rim
+        // is the square's.
+        let piece = crate::geom::clip::keep_faces(&mesh, left);
+        assert_eq!(piece.boundary_loops().len(), 1);
+        assert!((piece.area() - 0.3 * 0.3).abs() < 1e-6);
+        let loose = mesh.triangles.len() - 1;
+        assert_eq!(part[loose], 1);
+        assert!(comps.iter().any(|c| c == &vec![loose as u32]));
     }
 
     /// The rims a flattened patch hands on are its mesh's own boundary loops: here of a patch in

@@ -112,6 +112,24 @@ fn check_generated(label: &str, style: &CardiganStyle, mesh: &TriMesh) {
         (total - cloth_area).abs() / cloth_area < 0.005,
         "{total} vs {cloth_area}"
     );
+    // Each patch is one piece on the pattern sheet but for specks: slivers the cuts part from a
+    // patch are joined back to it (before, 0.4 % of the faces lay apart in a dozen specks).
+    let apart: usize = d
+        .patches
+        .iter()
+        .map(|p| {
+            let pieces = p.mesh.connected_components();
+            p.mesh.triangles.len() - pieces.first().map_or(0, Vec::len)
+        })
+        .sum();
+    println!(
+        "{label} {:?}/{:?}: {apart} faces apart from their patches' main pieces",
+        style.length, style.collar
+    );
+    assert!(
+        apart * 1000 <= mesh.triangles.len(),
+        "{label} {style:?}: {apart} faces lie apart from their patches"
+    );
     assert!(
         d.mean_abs_edge_deviation() < 0.01,
         "{}",
