@@ -13,7 +13,10 @@
 //! what lies beyond it. The rest is parted into front and back where it is as far forward as
 //! back (the middle of each slice loop's depth, the side seams and shoulder line), and the
 //! front into left and right at the centre front. Small holes (a scan's) are closed on a copy
-//! while the landmarks are found; the cuts then run on the garment as it is.
+//! while the landmarks are found; the cuts then run on the garment as it is. Where two cuts run
+//! close they part slivers from a patch; each is joined back to the patch it shares most cut
+//! vertices with (so a patch is one pattern piece, not a piece and specks); a scrap that shares
+//! none (a torn scan's) goes with the part of the nearest face.
 
 use crate::geom::clip::{keep_faces, keep_faces_many};
 use crate::geom::cut::split_along_masked;
@@ -24,10 +27,10 @@ use glam::{DVec2, Vec3};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
-/// The patches of a top, in this order.
 /// The patches of trousers: each leg's front and back with its half of the seat.
 pub const TROUSER_PATCHES: [&str; 4] = ["front_left", "front_right", "back_left", "back_right"];
 
+/// The patches of a top, in this order.
 pub const PATCH_NAMES: [&str; 6] = [
     "front_left",
     "front_right",
