@@ -9,7 +9,7 @@
 //! degree ordering, our own L D Lᵀ: `sparse::PairSolver`) and solved for every round's
 //! right-hand sides (conjugate gradients if the factorisation fails).
 
-use super::mesh::TriMesh;
+use super::mesh::{Buckets, TriMesh};
 use super::sparse::{Csr, PairSolver, cg};
 use glam::{DVec2, DVec3, Vec2};
 use std::collections::BinaryHeap;
@@ -121,28 +121,17 @@ fn cut_to_disk(mut out: TriMesh) -> (TriMesh, Vec<(u32, u32)>, Vec<Vec<u32>>, Ve
 fn shortest_path_between(mesh: &TriMesh, loops: &[Vec<u32>]) -> Vec<u32> {
     let (from, to) = (&loops[0], loops[1..].concat());
     let n = mesh.positions.len();
-    // Each vertex's neighbours (one per face edge, in face order), laid out in one array.
-    let mut at = vec![0u32; n + 1];
-    for t in &mesh.triangles {
-        for &v in t {
-            at[v as usize + 1] += 2;
-        }
-    }
-    for v in 0..n {
-        at[v + 1] += at[v];
-    }
-    let mut fill = at.clone();
-    let mut adjacent = vec![0u32; at[n] as usize];
-    for t in &mesh.triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            for (from, to) in [(a, b), (b, a)] {
-                adjacent[fill[from as usize] as usize] = to;
-                fill[from as usize] += 1;
+    // Each vertex's neighbours (one per face edge, in face order).
+    let adjacent = Buckets::new(n, |sink| {
+        for t in &mesh.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                sink.put(a, b);
+                sink.put(b, a);
             }
         }
-    }
-    let nbrs = |v: u32| &adjacent[at[v as usize] as usize..at[v as usize + 1] as usize];
+    });
+    let nbrs = |v: u32| adjacent.of(v as usize);
     let mut target = vec![false; n];
     for &v in &to {
         target[v as usize] = true;
@@ -220,26 +209,15 @@ fn split_along_path(mesh: &mut TriMesh, path: &[u32]) -> Vec<(u32, u32)> {
         i != u32::MAX && j != u32::MAX && i.abs_diff(j) == 1
     };
     // Faces round each path vertex, grouped into fans split by path edges and boundary edges;
-    // the fan on the right of the path's direction takes the copy. Each vertex's faces, in one
-    // array.
-    let mut at = vec![0u32; n + 1];
-    for t in &mesh.triangles {
-        for &v in t {
-            at[v as usize + 1] += 1;
+    // the fan on the right of the path's direction takes the copy.
+    let around = Buckets::new(n, |sink| {
+        for (f, t) in mesh.triangles.iter().enumerate() {
+            for &v in t {
+                sink.put(v, f as u32);
+            }
         }
-    }
-    for v in 0..n {
-        at[v + 1] += at[v];
-    }
-    let mut fill = at.clone();
-    let mut around = vec![0u32; at[n] as usize];
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        for &v in t {
-            around[fill[v as usize] as usize] = f as u32;
-            fill[v as usize] += 1;
-        }
-    }
-    let faces_of = |v: u32| &around[at[v as usize] as usize..at[v as usize + 1] as usize];
+    });
+    let faces_of = |v: u32| around.of(v as usize);
     // The faces on the right of the path: those having a directed path edge b→a (a→b on the
     // left), then grown round each vertex without crossing path edges.
     let mut right = vec![false; mesh.triangles.len()];

@@ -451,14 +451,71 @@ impl UnionFind {
     }
 }
 
+/// Items bucketed by a key below `n` in one array, each bucket in the order its items came: the
+/// layout of a list per vertex, without a `Vec` per vertex.
+pub(crate) struct Buckets<T> {
+    at: Vec<u32>,
+    items: Vec<T>,
+}
+
+/// Where `Buckets::new`'s items go: counted on the first pass, placed on the second.
+pub(crate) struct Sink<'a, T> {
+    at: &'a mut [u32],
+    items: Option<&'a mut [T]>,
+}
+
+impl<T> Sink<'_, T> {
+    /// Item `x` under key `k`.
+    #[inline(always)]
+    pub(crate) fn put(&mut self, k: u32, x: T) {
+        match &mut self.items {
+            None => self.at[k as usize + 1] += 1,
+            Some(items) => {
+                let slot = &mut self.at[k as usize];
+                items[*slot as usize] = x;
+                *slot += 1;
+            }
+        }
+    }
+}
+
+impl<T: Copy + Default> Buckets<T> {
+    /// The items `each` puts, every key below `n`; `each` is called twice (to count, then to
+    /// place) and must put the same items both times.
+    pub(crate) fn new(n: usize, each: impl Fn(&mut Sink<T>)) -> Buckets<T> {
+        let mut at = vec![0u32; n + 1];
+        each(&mut Sink {
+            at: &mut at,
+            items: None,
+        });
+        for v in 0..n {
+            at[v + 1] += at[v];
+        }
+        let mut fill = at[..n].to_vec();
+        let mut placed = vec![T::default(); at[n] as usize];
+        each(&mut Sink {
+            at: &mut fill,
+            items: Some(&mut placed),
+        });
+        Buckets { at, items: placed }
+    }
+
+    /// How many buckets (`n`).
+    pub(crate) fn len(&self) -> usize {
+        self.at.len() - 1
+    }
+
+    /// The items of key `k`, in the order they came.
+    pub(crate) fn of(&self, k: usize) -> &[T] {
+        &self.items[self.at[k] as usize..self.at[k + 1] as usize]
+    }
+}
+
 /// Every face side (side 3 f + k runs from corner k to corner k + 1 of face f) bucketed by its
 /// edge's lower vertex, in side order: the bucket of vertex v holds (the edge's upper vertex,
 /// the side) for each side of an edge whose lower vertex is v, so an edge's sides are found in
 /// a short bucket with no map and no sort.
-pub(crate) struct SideBuckets {
-    at: Vec<u32>,
-    sides: Vec<(u32, u32)>,
-}
+pub(crate) struct SideBuckets(Buckets<(u32, u32)>);
 
 impl SideBuckets {
     pub(crate) fn of(mesh: &TriMesh) -> SideBuckets {
@@ -471,35 +528,23 @@ impl SideBuckets {
             .max()
             .unwrap_or(0)
             .max(mesh.positions.len());
-        let mut at = vec![0u32; n + 1];
-        for t in &mesh.triangles {
-            for k in 0..3 {
-                at[t[k].min(t[(k + 1) % 3]) as usize + 1] += 1;
+        SideBuckets(Buckets::new(n, |sink| {
+            for (f, t) in mesh.triangles.iter().enumerate() {
+                for k in 0..3 {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    sink.put(a.min(b), (a.max(b), (3 * f + k) as u32));
+                }
             }
-        }
-        for v in 0..n {
-            at[v + 1] += at[v];
-        }
-        let mut fill = at.clone();
-        let mut sides = vec![(0u32, 0u32); 3 * mesh.triangles.len()];
-        for (f, t) in mesh.triangles.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                let slot = &mut fill[a.min(b) as usize];
-                sides[*slot as usize] = (a.max(b), (3 * f + k) as u32);
-                *slot += 1;
-            }
-        }
-        SideBuckets { at, sides }
+        }))
     }
 
     /// How many buckets (one per vertex).
     pub(crate) fn vertices(&self) -> usize {
-        self.at.len() - 1
+        self.0.len()
     }
 
     pub(crate) fn bucket(&self, v: usize) -> &[(u32, u32)] {
-        &self.sides[self.at[v] as usize..self.at[v + 1] as usize]
+        self.0.of(v)
     }
 }
 
@@ -573,6 +618,27 @@ mod tests {
             [3, 7, 5],
         ];
         TriMesh::new(p, t)
+    }
+
+    /// Buckets hold what a list per key holds, in the order the items came: keys out of
+    /// order, repeated, and keys with no items.
+    #[test]
+    fn buckets_are_lists_per_key_in_one_array() {
+        let pairs: Vec<(u32, u32)> = (0..200u32).map(|i| ((i * 7919) % 13, i)).collect();
+        let b = Buckets::new(17, |sink| {
+            for &(k, x) in &pairs {
+                sink.put(k, x);
+            }
+        });
+        let mut lists = vec![Vec::new(); 17];
+        for &(k, x) in &pairs {
+            lists[k as usize].push(x);
+        }
+        assert_eq!(b.len(), 17);
+        for (k, list) in lists.iter().enumerate() {
+            assert_eq!(b.of(k), &list[..], "key {k}");
+        }
+        assert!(b.of(16).is_empty());
     }
 
     #[test]
