@@ -775,22 +775,22 @@ fn place_scraps(mesh: &mut TriMesh, part: &mut [u8]) -> Vec<Vec<u32>> {
                 }
             }
         }
-        // The part it shares most vertices with, by its pieces' vertices in those places.
+        // Each of the scrap's vertices with the kept vertices in its place.
         let mut own: Vec<u32> = comps[s]
             .iter()
             .flat_map(|&f| mesh.triangles[f as usize])
             .collect();
         own.sort_unstable();
         own.dedup();
+        let copies: Vec<(u32, &[(u32, u32)])> = own
+            .iter()
+            .filter_map(|&v| Some((v, at.get(&bits(mesh.positions[v as usize]))?.as_slice())))
+            .collect();
+        // The part it shares most vertices with, by its pieces' vertices in those places.
         let part_of_piece = |i: u32| part[comps[i as usize][0] as usize];
         let mut shared: Vec<(u8, usize)> = Vec::new();
-        for &v in &own {
-            let mut parts: Vec<u8> = at
-                .get(&bits(mesh.positions[v as usize]))
-                .into_iter()
-                .flatten()
-                .map(|&(_, i)| part_of_piece(i))
-                .collect();
+        for (_, here) in &copies {
+            let mut parts: Vec<u8> = here.iter().map(|&(_, i)| part_of_piece(i)).collect();
             parts.sort_unstable();
             parts.dedup();
             for q in parts {
@@ -809,13 +809,8 @@ fn place_scraps(mesh: &mut TriMesh, part: &mut [u8]) -> Vec<Vec<u32>> {
             // Joined at those vertices, unless a face of the scrap would lose a corner.
             let mut to: FastMap<u32, u32> = FastMap::default();
             let mut pieces: Vec<u32> = Vec::new();
-            for &v in &own {
-                let hit = at
-                    .get(&bits(mesh.positions[v as usize]))
-                    .into_iter()
-                    .flatten()
-                    .find(|&&(_, i)| part_of_piece(i) == q);
-                if let Some(&(w, i)) = hit {
+            for &(v, here) in &copies {
+                if let Some(&(w, i)) = here.iter().find(|&&(_, i)| part_of_piece(i) == q) {
                     to.insert(v, w);
                     if !pieces.contains(&i) {
                         pieces.push(i);
@@ -854,27 +849,16 @@ fn place_scraps(mesh: &mut TriMesh, part: &mut [u8]) -> Vec<Vec<u32>> {
     if joins.is_empty() {
         return comps;
     }
-    // Each joined scrap (and any pieces it now bridges) becomes one piece, under the first.
-    let mut into: Vec<usize> = (0..comps.len()).collect();
-    let root = |into: &[usize], mut i: usize| {
-        while into[i] != i {
-            i = into[i];
-        }
-        i
-    };
+    // Each joined scrap and the pieces it joins (it may bridge several) become one piece.
+    let mut sets = crate::geom::mesh::UnionFind::new(comps.len());
     for (s, pieces) in &joins {
-        let r = root(&into, pieces[0] as usize);
-        let others = pieces[1..].iter().map(|&i| i as usize);
-        for i in others.chain([*s]) {
-            let q = root(&into, i);
-            if q != r {
-                into[q] = r;
-            }
+        for &i in pieces {
+            sets.union(*s, i as usize);
         }
     }
     let mut merged: Vec<Vec<u32>> = vec![Vec::new(); comps.len()];
     for (i, faces) in comps.into_iter().enumerate() {
-        merged[root(&into, i)].extend(faces);
+        merged[sets.find(i)].extend(faces);
     }
     let mut out: Vec<Vec<u32>> = merged
         .into_iter()
