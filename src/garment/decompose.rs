@@ -14,9 +14,11 @@
 //! back (the middle of each slice loop's depth, the side seams and shoulder line), and the
 //! front into left and right at the centre front. Small holes (a scan's) are closed on a copy
 //! while the landmarks are found; the cuts then run on the garment as it is. Where two cuts run
-//! close they part slivers from a patch; each is joined back to the patch it shares most cut
-//! vertices with (so a patch is one pattern piece, not a piece and specks); a scrap that shares
-//! none (a torn scan's) goes with the part of the nearest face.
+//! close they part slivers from a patch, and the centre parting cuts a front's overlap (a
+//! shirt's placket, lying over the other front) from its front; each such piece is
+//! joined back to the patch it shares most cut vertices with (so a patch is one pattern piece,
+//! not a piece and specks or strips); a small scrap that shares none (a torn scan's) goes with
+//! the part of the nearest face.
 
 use crate::geom::clip::{keep_faces, keep_faces_many};
 use crate::geom::cut::split_along_masked;
@@ -703,21 +705,33 @@ fn cut_sleeves(
     Ok((cut, part))
 }
 
-/// Scraps (pieces under 1 % of the faces: slivers where two cuts run close, bits of a torn
-/// scan) go with a larger piece. A scrap that the cuts parted from larger pieces (a cut leaves
-/// two copies of a vertex in one place) takes the part it shares most such vertices with, and
-/// is joined back to its pieces of that part along them, so it is flattened with its patch
-/// instead of lying apart on the pattern sheet; any other scrap takes, face by face, the part of
-/// the nearest face of a larger piece. Returns the mesh's connected pieces (each joined scrap
-/// in one with the pieces it joins, their faces in increasing order).
+/// Scraps go with a larger piece: pieces under 1 % of the faces (slivers where two cuts run
+/// close, bits of a torn scan) and any piece that is not its part's largest (a front's overlap,
+/// which the centre parting gives to the other front by where it lies). A scrap that the cuts
+/// parted from larger pieces (a cut leaves two copies of a vertex in one place) takes the part
+/// it shares most such vertices with, and is joined back to its pieces of that part along them,
+/// so it is flattened with its patch instead of lying apart on the pattern sheet; any other
+/// small scrap takes, face by face, the part of the nearest face of a larger piece, and a larger
+/// one stays as it is. Returns the mesh's connected pieces (each joined scrap in one with the
+/// pieces it joins, their faces in increasing order).
 fn place_scraps(mesh: &mut TriMesh, part: &mut [u8]) -> Vec<Vec<u32>> {
     let comps = mesh.connected_components();
     let limit = mesh.triangles.len() / 100;
     const CELL: f32 = 0.03;
     let cell = |p: Vec3| (p / CELL).floor().as_ivec3();
-    let scraps: Vec<usize> = (0..comps.len())
-        .filter(|&i| comps[i].len() <= limit)
+    // Each part's largest piece (by its first face's part); every other piece, and any piece
+    // under the limit, is a scrap.
+    let mut largest = [usize::MAX; 256];
+    for (i, c) in comps.iter().enumerate() {
+        let q = part[c[0] as usize] as usize;
+        if largest[q] == usize::MAX || comps[largest[q]].len() < c.len() {
+            largest[q] = i;
+        }
+    }
+    let is_scrap: Vec<bool> = (0..comps.len())
+        .map(|i| comps[i].len() <= limit || largest[part[comps[i][0] as usize] as usize] != i)
         .collect();
+    let scraps: Vec<usize> = (0..comps.len()).filter(|&i| is_scrap[i]).collect();
     if scraps.is_empty() {
         return comps;
     }
@@ -740,7 +754,7 @@ fn place_scraps(mesh: &mut TriMesh, part: &mut [u8]) -> Vec<Vec<u32>> {
     // The kept faces in those cells, with their pieces.
     let mut grid: FastMap<glam::IVec3, Vec<(u32, u32)>> = FastMap::default();
     for (i, c) in comps.iter().enumerate() {
-        if c.len() <= limit {
+        if is_scrap[i] {
             continue;
         }
         for &f in c {
@@ -831,7 +845,11 @@ fn place_scraps(mesh: &mut TriMesh, part: &mut [u8]) -> Vec<Vec<u32>> {
                 continue;
             }
         }
-        // Not cut from a piece here: each face takes the part of the nearest kept face.
+        // Not cut from a piece here: a small scrap's faces each take the part of the nearest
+        // kept face; a larger piece stays as it is.
+        if comps[s].len() > limit {
+            continue;
+        }
         for &f in &comps[s] {
             let p = centres[f as usize];
             let mut best = (f32::MAX, None);
@@ -1694,6 +1712,86 @@ mod tests {
         let loose = mesh.triangles.len() - 1;
         assert_eq!(part[loose], 1);
         assert!(comps.iter().any(|c| c == &vec![loose as u32]));
+    }
+
+    /// Each front's overlap (a strip of its cloth lying over the other front's, 240 faces: more
+    /// than the 1 % of a small scrap) that the centre parting cut off and gave to the other front
+    /// by where it lies is joined back to its own front; a loose piece that shares no vertex with
+    /// another (50 faces, over a front) stays as it is.
+    #[test]
+    fn a_fronts_overlap_cut_off_by_the_parting_goes_back_to_it() {
+        // A grid of `cols` × 30 squares of 1 cm from x = x0 at height z, with each face's column.
+        let grid = |mesh: &mut TriMesh, cols: &mut Vec<u32>, x0: u32, n: u32, rows: u32, z: f32| {
+            let base = mesh.positions.len() as u32;
+            for y in 0..=rows {
+                for x in 0..=n {
+                    mesh.positions
+                        .push(Vec3::new((x0 + x) as f32 * 0.01, y as f32 * 0.01, z));
+                }
+            }
+            let id = |x: u32, y: u32| base + y * (n + 1) + x;
+            for y in 0..rows {
+                for x in 0..n {
+                    mesh.triangles
+                        .push([id(x, y), id(x + 1, y), id(x + 1, y + 1)]);
+                    mesh.triangles
+                        .push([id(x, y), id(x + 1, y + 1), id(x, y + 1)]);
+                    cols.extend([x0 + x, x0 + x]);
+                }
+            }
+        };
+        let mut mesh = TriMesh::default();
+        let mut col = Vec::new();
+        // Front 0's cloth reaches 4 cm past the centre (x = 0.30) over front 1's, which reaches
+        // 4 cm past it the other way 3 mm under; a loose piece lies 1 cm over front 1.
+        grid(&mut mesh, &mut col, 0, 34, 30, 0.0);
+        let front_0 = mesh.triangles.len();
+        grid(&mut mesh, &mut col, 26, 34, 30, -0.003);
+        let front_1 = mesh.triangles.len();
+        grid(&mut mesh, &mut col, 40, 5, 5, 0.01);
+        // The centre parting cuts both fronts' cloth at x = 0.30 (each lap's faces get their own
+        // copies of the vertices there) and gives each face the side its centre lies on.
+        let lap = |f: usize| {
+            if f < front_0 {
+                col[f] >= 30
+            } else {
+                col[f] < 30
+            }
+        };
+        let mut copy: FastMap<u32, u32> = FastMap::default();
+        for f in 0..front_1 {
+            if lap(f) {
+                for k in 0..3 {
+                    let v = mesh.triangles[f][k];
+                    if mesh.positions[v as usize].x.to_bits() == (30.0f32 * 0.01).to_bits() {
+                        let c = *copy.entry(v).or_insert_with(|| {
+                            mesh.positions.push(mesh.positions[v as usize]);
+                            mesh.positions.len() as u32 - 1
+                        });
+                        mesh.triangles[f][k] = c;
+                    }
+                }
+            }
+        }
+        assert_eq!(copy.len(), 62);
+        let mut part: Vec<u8> = (0..mesh.triangles.len())
+            .map(|f| u8::from(f >= front_1 || col[f] >= 30))
+            .collect();
+        assert_eq!(mesh.connected_components().len(), 5);
+        let comps = place_scraps(&mut mesh, &mut part);
+        assert_eq!(comps.len(), 3, "the laps joined, the loose piece apart");
+        for (f, &p) in part.iter().enumerate() {
+            assert_eq!(p, u8::from(f >= front_0), "face {f}");
+        }
+        for (i, range) in [(0..front_0), (front_0..front_1)].into_iter().enumerate() {
+            let own: Vec<u32> = range.map(|f| f as u32).collect();
+            assert!(comps.contains(&own), "front {i} whole again");
+            let piece = crate::geom::clip::keep_faces(&mesh, &own);
+            assert_eq!(piece.boundary_loops().len(), 1);
+            assert!((piece.area() - 0.34 * 0.30).abs() < 1e-6);
+        }
+        let loose: Vec<u32> = (front_1 as u32..mesh.triangles.len() as u32).collect();
+        assert!(comps.contains(&loose), "the loose piece as it was");
     }
 
     /// The rims a flattened patch hands on are its mesh's own boundary loops: here of a patch in

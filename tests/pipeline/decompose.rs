@@ -221,7 +221,21 @@ fn makehuman_shirts_give_two_sleeves_of_plausible_size() {
             );
         }
         for name in ["front_left", "front_right", "back"] {
-            assert!(d.patch(name).is_some(), "{file}: no {name}");
+            let p = d.patch(name).unwrap_or_else(|| panic!("{file}: no {name}"));
+            // One pattern piece but for specks: the shirt's placket strips (38 faces each, 6–7 %
+            // of a front), which the centre parting gives to the other front, are joined back
+            // to their own front.
+            let main = p.mesh.connected_components()[0].len();
+            let apart = p.mesh.triangles.len() - main;
+            println!(
+                "{file}: {name} {apart} of {} faces apart from its main piece",
+                p.mesh.triangles.len()
+            );
+            assert!(
+                apart * 50 <= p.mesh.triangles.len(),
+                "{file}: {name} has {apart} of {} faces apart from its main piece",
+                p.mesh.triangles.len()
+            );
         }
         println!(
             "{file}: flattening {:.2} %, trousers left aside: {} triangles",
