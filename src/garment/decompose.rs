@@ -18,7 +18,13 @@
 //! shirt's placket, lying over the other front) from its front; each such piece is
 //! joined back to the patch it shares most cut vertices with (so a patch is one pattern piece,
 //! not a piece and specks or strips); a small scrap that shares none (a torn scan's) goes with
-//! the part of the nearest face.
+//! the part of the nearest face. The armhole plane also meets the body beside the underarm and
+//! cuts a slit there (7–9 cm on a generated cardigan, from the side seam towards the bust and the
+//! shoulder blade); the
+//! flat front and back open it into a wedge, so it is kept as a dart: its two legs are a seam of
+//! the patch with itself, as is any slit a cut leaves. (Cutting along the rings alone, without
+//! the darts, measured: the 15k cardigan flattens at 0.93 % instead of 0.84 %, the worst test
+//! style at 1.02 %.)
 
 use crate::geom::clip::{keep_faces, keep_faces_many};
 use crate::geom::cut::split_along_masked;
@@ -87,6 +93,8 @@ pub struct Patch {
 }
 
 /// Twin seam lines: where patches `a` and `b` were joined (or, for a collar, are to be sewn).
+/// A patch's seam with itself is where it was cut open to lie flat (a sleeve along its
+/// underarm) or a dart (a slit a cut opened into it, its two legs sewn together).
 /// `line_a` and `line_b` are vertex indices into each patch's mesh, in order along the seam;
 /// `pairs` match them (one to one, or one to many where one side is denser).
 #[derive(Clone, Debug, Serialize)]
@@ -1170,6 +1178,62 @@ fn find_seams(patches: &mut [Patch], mut loops: Vec<Vec<Vec<u32>>>) -> Vec<Seam>
             });
         }
     }
+    // Darts: two stretches of one patch's rim in one place (a cut that opened a slit into the
+    // patch, as the armhole plane does where it meets the body beside the underarm) are sewn to
+    // each other; the flat piece opens them into a wedge. The patch's own cut to a disk is left
+    // to its cut pairs.
+    for (i, p) in patches.iter().enumerate() {
+        let mut opened = vec![false; p.mesh.positions.len()];
+        for &(a, b) in &p.cut_pairs {
+            opened[a as usize] = true;
+            opened[b as usize] = true;
+        }
+        // A vertex the rim passes twice (where a slit runs through a vertex of the mesh, which
+        // is not copied) is its own twin, so the dart runs on through it.
+        let mut passes = vec![0u8; p.mesh.positions.len()];
+        for &v in loops[i].iter().flatten() {
+            passes[v as usize] = passes[v as usize].saturating_add(1);
+        }
+        let of = &point_of[i];
+        let twin = |v: u32| -> Option<u32> {
+            if opened[v as usize] {
+                return None;
+            }
+            if passes[v as usize] > 1 {
+                return Some(v);
+            }
+            at.get(*of.get(v as usize)? as usize)?
+                .iter()
+                .find(|&&(q, w)| q == i && w != v && !opened[w as usize])
+                .map(|&(_, w)| w)
+        };
+        let mut seen: FastSet<Vec<(u32, u32)>> = FastSet::default();
+        for l in &loops[i] {
+            for run in runs(l, |v| twin(v).is_some()) {
+                let line_b: Vec<u32> = run.iter().map(|&v| twin(v).expect("kept")).collect();
+                // Each dart's two legs are both runs, the second the first's pairs turned round.
+                let mut key: Vec<(u32, u32)> = run
+                    .iter()
+                    .zip(&line_b)
+                    .map(|(&a, &b)| (a.min(b), a.max(b)))
+                    .collect();
+                key.sort_unstable();
+                if run.len() < 2 || run == line_b || !seen.insert(key) {
+                    continue;
+                }
+                seams.push(Seam {
+                    a: p.name,
+                    b: p.name,
+                    pairs: run.iter().copied().zip(line_b.iter().copied()).collect(),
+                    length_a: polyline_length(&p.mesh, &run),
+                    length_b: polyline_length(&p.mesh, &line_b),
+                    line_a: run,
+                    line_b,
+                    one_to_many: false,
+                });
+            }
+        }
+    }
     seams
 }
 
@@ -1792,6 +1856,83 @@ mod tests {
         }
         let loose: Vec<u32> = (front_1 as u32..mesh.triangles.len() as u32).collect();
         assert!(comps.contains(&loose), "the loose piece as it was");
+    }
+
+    /// A slit cut into a patch from its rim (two copies of each vertex along it but the tip) is
+    /// a dart: one seam of the patch with itself, pairing the copies, its two lines equally
+    /// long. The patch's own cut to a disk (its cut pairs) is not found again as a dart.
+    #[test]
+    fn a_slit_into_a_patch_is_sewn_as_a_dart() {
+        let n = 10u32;
+        let mut mesh = TriMesh::default();
+        for y in 0..=n {
+            for x in 0..=n {
+                mesh.positions
+                    .push(Vec3::new(x as f32 * 0.01, y as f32 * 0.01, 0.0));
+            }
+        }
+        let id = |x: u32, y: u32| y * (n + 1) + x;
+        for y in 0..n {
+            for x in 0..n {
+                mesh.triangles
+                    .push([id(x, y), id(x + 1, y), id(x + 1, y + 1)]);
+                mesh.triangles
+                    .push([id(x, y), id(x + 1, y + 1), id(x, y + 1)]);
+            }
+        }
+        // The slit along y = 5 from the left rim to x = 4: the faces below it get copies of
+        // its vertices at x = 0..3; a second along y = 8 from the right rim to x = 7 stands for
+        // the patch's cut to a disk (its copies at x = 8..10 are its cut pairs).
+        let mut slit = |mesh: &mut TriMesh, y: u32, xs: std::ops::Range<u32>| {
+            let mut copy = Vec::new();
+            for x in xs.clone() {
+                let v = id(x, y);
+                let c = mesh.positions.len() as u32;
+                mesh.positions.push(mesh.positions[v as usize]);
+                copy.push((v, c));
+            }
+            let (x0, x1) = (xs.start.saturating_sub(1), xs.end);
+            for f in 0..mesh.triangles.len() {
+                let t = mesh.triangles[f];
+                let c = t.iter().map(|&v| mesh.positions[v as usize]).sum::<Vec3>() / 3.0;
+                let inside = c.y < y as f32 * 0.01 && c.y > (y - 1) as f32 * 0.01;
+                let along = c.x > x0 as f32 * 0.01 && c.x < x1 as f32 * 0.01 + 0.01;
+                if inside && along {
+                    for v in mesh.triangles[f].iter_mut() {
+                        if let Some(&(_, k)) = copy.iter().find(|&&(w, _)| w == *v) {
+                            *v = k;
+                        }
+                    }
+                }
+            }
+            copy
+        };
+        let copy = slit(&mut mesh, 5, 0..4);
+        let opened = slit(&mut mesh, 8, 8..11);
+        let loops = mesh.boundary_loops();
+        assert_eq!(loops.len(), 1);
+        let flat = mesh
+            .positions
+            .iter()
+            .map(|p| glam::Vec2::new(p.x, p.y))
+            .collect();
+        let mut patches = vec![Patch {
+            name: "back",
+            mesh,
+            flat,
+            edge_deviation: 0.0,
+            edges: 0,
+            cut_pairs: opened,
+        }];
+        let seams = find_seams(&mut patches, vec![loops]);
+        assert_eq!(seams.len(), 1, "{seams:?}");
+        let s = &seams[0];
+        assert_eq!((s.a, s.b), ("back", "back"));
+        let mut pairs: Vec<(u32, u32)> =
+            s.pairs.iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
+        pairs.sort_unstable();
+        assert_eq!(pairs, copy);
+        assert!((s.length_a - 0.03).abs() < 1e-6 && (s.length_b - 0.03).abs() < 1e-6);
     }
 
     /// The rims a flattened patch hands on are its mesh's own boundary loops: here of a patch in

@@ -183,6 +183,56 @@ fn check_generated(label: &str, style: &CardiganStyle, mesh: &TriMesh) {
     for sl in ["sleeve_left", "sleeve_right"] {
         assert!(d.seams.iter().any(|s| s.a == sl && s.b == sl));
     }
+    // The slits the armhole cut opens into the fronts and the back beside each underarm (7–9
+    // cm) are darts, sewn leg to leg; before they were left open on the sheet.
+    for (name, open) in unsewn_darts(&d) {
+        assert!(
+            open < 0.01,
+            "{label} {name}: {open:.3} m of slit left unsewn"
+        );
+    }
+}
+
+/// Per patch, the length (m) of its rim that lies on another stretch of its own rim (a slit
+/// cut into it: a dart, whose two legs must be sewn together) and is not on one of its own
+/// seams. The patch's cut to a disk (its cut pairs) does not count.
+fn unsewn_darts(d: &hakka_museum::garment::decompose::Decomposition) -> Vec<(&'static str, f64)> {
+    use std::collections::{HashMap, HashSet};
+    let mut out = Vec::new();
+    for p in &d.patches {
+        let cut: HashSet<u32> = p.cut_pairs.iter().flat_map(|&(a, b)| [a, b]).collect();
+        let loops = p.mesh.boundary_loops();
+        let mut at: HashMap<[u32; 3], Vec<u32>> = HashMap::new();
+        for &v in loops.iter().flatten() {
+            at.entry(p.mesh.positions[v as usize].to_array().map(f32::to_bits))
+                .or_default()
+                .push(v);
+        }
+        let twinned = |v: u32| {
+            !cut.contains(&v)
+                && at[&p.mesh.positions[v as usize].to_array().map(f32::to_bits)]
+                    .iter()
+                    .any(|&w| w != v && !cut.contains(&w))
+        };
+        let sewn: HashSet<u32> = d
+            .seams
+            .iter()
+            .filter(|s| s.a == p.name && s.b == p.name)
+            .flat_map(|s| s.line_a.iter().chain(&s.line_b).copied())
+            .collect();
+        let mut open = 0.0;
+        for l in &loops {
+            for k in 0..l.len() {
+                let (a, b) = (l[k], l[(k + 1) % l.len()]);
+                if twinned(a) && twinned(b) && !(sewn.contains(&a) && sewn.contains(&b)) {
+                    open +=
+                        p.mesh.positions[a as usize].distance(p.mesh.positions[b as usize]) as f64;
+                }
+            }
+        }
+        out.push((p.name, open));
+    }
+    out
 }
 
 fn import_file(path: &std::path::Path) -> TriMesh {
@@ -235,6 +285,12 @@ fn makehuman_shirts_give_two_sleeves_of_plausible_size() {
                 apart * 50 <= p.mesh.triangles.len(),
                 "{file}: {name} has {apart} of {} faces apart from its main piece",
                 p.mesh.triangles.len()
+            );
+        }
+        for (name, open) in unsewn_darts(&d) {
+            assert!(
+                open < 0.01,
+                "{file} {name}: {open:.3} m of slit left unsewn"
             );
         }
         println!(
