@@ -1883,7 +1883,7 @@ mod tests {
         // The slit along y = 5 from the left rim to x = 4: the faces below it get copies of
         // its vertices at x = 0..3; a second along y = 8 from the right rim to x = 7 stands for
         // the patch's cut to a disk (its copies at x = 8..10 are its cut pairs).
-        let mut slit = |mesh: &mut TriMesh, y: u32, xs: std::ops::Range<u32>| {
+        let slit = |mesh: &mut TriMesh, y: u32, xs: std::ops::Range<u32>| {
             let mut copy = Vec::new();
             for x in xs.clone() {
                 let v = id(x, y);

@@ -5,7 +5,8 @@
 //!
 //! A patch must be one piece; a piece with several boundary loops (a sleeve is a tube) is first
 //! cut open along the shortest path of edges between its loops, as a tailor cuts a sleeve along
-//! its underarm. Both kinds of round share one linear system, factored once (faer's minimum
+//! its underarm. A piece with one loop that reaches farther from it than a flat piece could (a
+//! sleeve a scan closed at its cuff) is slit from its loop to its far end. Both kinds of round share one linear system, factored once (faer's minimum
 //! degree ordering, our own L D Lᵀ: `sparse::PairSolver`) and solved for every round's
 //! right-hand sides (conjugate gradients if the factorisation fails).
 
@@ -110,10 +111,108 @@ fn cut_to_disk(mut out: TriMesh) -> (TriMesh, Vec<(u32, u32)>, Vec<Vec<u32>>, Ve
         if path.len() < 2 {
             break;
         }
-        pairs.extend(split_along_path(&mut out, &path));
+        pairs.extend(split_along_path(&mut out, &path, false));
         (neighbours, loops) = out.face_neighbours_and_rims();
     }
+    // A cup (a sleeve a scan closed at its cuff): one rim, but reaching farther from it than any
+    // flat piece can (a plane region lies within P / 2π of its rim of length P). It is slit from
+    // its rim to the point farthest in, so it can open out.
+    if loops.len() == 1 {
+        let rim = &loops[0];
+        let perimeter: f64 = (0..rim.len())
+            .map(|i| {
+                let (a, b) = (rim[i] as usize, rim[(i + 1) % rim.len()] as usize);
+                out.positions[a].distance(out.positions[b]) as f64
+            })
+            .sum();
+        let path = farthest_from_rim(&out, rim);
+        if path.len() >= 3
+            && path_length(&out, &path) > CUP_DEPTH * perimeter / std::f64::consts::TAU
+        {
+            pairs.extend(split_along_path(&mut out, &path, true));
+            (neighbours, loops) = out.face_neighbours_and_rims();
+        }
+    }
     (out, pairs, loops, neighbours)
+}
+
+/// How many times farther than a flat piece's inradius bound a piece must reach from its rim to
+/// be slit open as a cup.
+const CUP_DEPTH: f64 = 2.0;
+
+fn path_length(mesh: &TriMesh, path: &[u32]) -> f64 {
+    path.windows(2)
+        .map(|w| mesh.positions[w[0] as usize].distance(mesh.positions[w[1] as usize]) as f64)
+        .sum()
+}
+
+/// The shortest edge path from the boundary loop `rim` to the vertex farthest from it along
+/// such paths (interior steps only), starting on the rim.
+fn farthest_from_rim(mesh: &TriMesh, rim: &[u32]) -> Vec<u32> {
+    let n = mesh.positions.len();
+    let adjacent = Buckets::new(n, |sink| {
+        for t in &mesh.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                sink.put(a, b);
+                sink.put(b, a);
+            }
+        }
+    });
+    let mut on_rim = vec![false; n];
+    for &v in rim {
+        on_rim[v as usize] = true;
+    }
+    let mut dist = vec![f64::INFINITY; n];
+    let mut prev = vec![u32::MAX; n];
+    let mut heap = BinaryHeap::new();
+    for &v in rim {
+        dist[v as usize] = 0.0;
+        heap.push(Item(0.0, v));
+    }
+    let mut far = (0.0, u32::MAX);
+    while let Some(Item(d, v)) = heap.pop() {
+        if d > dist[v as usize] {
+            continue;
+        }
+        if d > far.0 {
+            far = (d, v);
+        }
+        for &w in adjacent.of(v as usize) {
+            if on_rim[w as usize] {
+                continue;
+            }
+            let nd = d + mesh.positions[v as usize].distance(mesh.positions[w as usize]) as f64;
+            if nd < dist[w as usize] {
+                dist[w as usize] = nd;
+                prev[w as usize] = v;
+                heap.push(Item(nd, w));
+            }
+        }
+    }
+    let mut path = Vec::new();
+    let mut c = far.1;
+    while c != u32::MAX {
+        path.push(c);
+        c = prev[c as usize];
+    }
+    path.reverse();
+    path
+}
+
+/// A heap entry of the edge Dijkstras: (distance, vertex), nearest first.
+#[derive(PartialEq)]
+struct Item(f64, u32);
+impl Eq for Item {}
+impl PartialOrd for Item {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Item {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        o.0.total_cmp(&self.0)
+    }
 }
 
 /// Dijkstra over edges from any vertex of the first of the boundary `loops` to the nearest
@@ -138,19 +237,6 @@ fn shortest_path_between(mesh: &TriMesh, loops: &[Vec<u32>]) -> Vec<u32> {
     }
     let mut dist = vec![f64::INFINITY; n];
     let mut prev = vec![u32::MAX; n];
-    #[derive(PartialEq)]
-    struct Item(f64, u32);
-    impl Eq for Item {}
-    impl PartialOrd for Item {
-        fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-            Some(self.cmp(o))
-        }
-    }
-    impl Ord for Item {
-        fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-            o.0.total_cmp(&self.0)
-        }
-    }
     let mut heap = BinaryHeap::new();
     for &v in from {
         dist[v as usize] = 0.0;
@@ -194,9 +280,10 @@ fn shortest_path_between(mesh: &TriMesh, loops: &[Vec<u32>]) -> Vec<u32> {
     Vec::new()
 }
 
-/// Splits the mesh along an edge path whose two ends lie on boundaries: every path vertex gets a
-/// copy used by the faces on one side of the path. Returns (vertex, copy) pairs.
-fn split_along_path(mesh: &mut TriMesh, path: &[u32]) -> Vec<(u32, u32)> {
+/// Splits the mesh along an edge path that starts on a boundary and ends on one, or (`tip`)
+/// inside the piece, a slit: every path vertex but a tip gets a copy used by the faces on one
+/// side of the path. Returns (vertex, copy) pairs.
+fn split_along_path(mesh: &mut TriMesh, path: &[u32], tip: bool) -> Vec<(u32, u32)> {
     let n = mesh.positions.len();
     // Each path vertex's place on the path (a shortest path passes a vertex once): an edge is a
     // path edge when its ends are next to each other there.
@@ -207,6 +294,11 @@ fn split_along_path(mesh: &mut TriMesh, path: &[u32]) -> Vec<(u32, u32)> {
     let on_path = |a: u32, b: u32| {
         let (i, j) = (place[a as usize], place[b as usize]);
         i != u32::MAX && j != u32::MAX && i.abs_diff(j) == 1
+    };
+    let last = path.len() as u32 - 1;
+    let split = |v: u32| {
+        let i = place[v as usize];
+        i != u32::MAX && !(tip && i == last)
     };
     // Faces round each path vertex, grouped into fans split by path edges and boundary edges;
     // the fan on the right of the path's direction takes the copy.
@@ -240,8 +332,9 @@ fn split_along_path(mesh: &mut TriMesh, path: &[u32]) -> Vec<(u32, u32)> {
             if on_path(a, b) {
                 continue;
             }
-            // Only spread round path vertices: across an edge touching the path.
-            if place[a as usize] == u32::MAX && place[b as usize] == u32::MAX {
+            // Only spread round path vertices that are split: across an edge touching one (not
+            // round a tip, which both sides keep).
+            if !split(a) && !split(b) {
                 continue;
             }
             for &g in faces_of(a) {
@@ -255,7 +348,7 @@ fn split_along_path(mesh: &mut TriMesh, path: &[u32]) -> Vec<(u32, u32)> {
         }
     }
     let mut pairs = Vec::new();
-    for &v in path {
+    for &v in &path[..path.len() - usize::from(tip)] {
         let copy = mesh.positions.len() as u32;
         mesh.positions.push(mesh.positions[v as usize]);
         if let Some(uv) = mesh.uvs.as_mut() {
@@ -1141,6 +1234,69 @@ mod tests {
             "{}",
             f.mean_abs_edge_deviation
         );
+    }
+
+    /// A sleeve closed at its cuff, as a scan can leave it (a tube of radius 5 cm and length 40
+    /// cm with its bottom capped): one rim, but reaching 45 cm from it, nine times what a flat
+    /// piece could. It is slit from its rim to the cap's centre (which both sides keep) and
+    /// lies far flatter than laid out whole; a flat-ish cap of a sphere is not slit.
+    #[test]
+    fn a_cup_is_slit_from_its_rim_to_its_far_end() {
+        let c = crate::geom::primitives::cylinder(0.05, 0.4, 24, 16);
+        let top = c.positions.len() as u32 - 1;
+        let keep: Vec<u32> = (0..c.triangles.len() as u32)
+            .filter(|&f| !c.triangles[f as usize].contains(&top))
+            .collect();
+        let cup = crate::geom::clip::keep_faces(&c, &keep);
+        assert_eq!(cup.boundary_loops().len(), 1);
+        let centre = (0..cup.positions.len())
+            .find(|&v| cup.positions[v].length() < 1e-9)
+            .expect("the cap's centre") as u32;
+        let f = flatten(&cup).unwrap();
+        assert_eq!(f.rims.len(), 1);
+        assert!(f.cut_pairs.len() >= 17, "{} pairs", f.cut_pairs.len());
+        assert!(f.cut_pairs.iter().all(|&(a, b)| a != centre && b != centre));
+        // Laid out whole (no slit), for comparison.
+        let frames = local_frames(&cup);
+        let nb = cup.face_neighbours();
+        let rot = unfold_rotations(&cup, &frames, &nb);
+        let whole = Plane::new(&cup, &frames, &nb).solve(rot, ARAP_ITERATIONS, SPRING_ITERATIONS);
+        let whole: Vec<Vec2> = whole.iter().map(|p| p.as_vec2()).collect();
+        let (slit, uncut) = (f.mean_abs_edge_deviation, edge_deviation(&cup, &whole));
+        println!("slit {slit:.4}, whole {uncut:.4}");
+        assert!(slit < 0.5 * uncut, "slit {slit} vs whole {uncut}");
+        // A cap of a sphere (40° round its pole) stays as it is.
+        let mut cap = TriMesh::default();
+        let (nr, ns) = (6usize, 24usize);
+        cap.positions.push(Vec3::Y * 0.2);
+        for r in 1..=nr {
+            let th = 40f32.to_radians() * r as f32 / nr as f32;
+            for s in 0..ns {
+                let ph = std::f32::consts::TAU * s as f32 / ns as f32;
+                cap.positions
+                    .push(Vec3::new(th.sin() * ph.cos(), th.cos(), -th.sin() * ph.sin()) * 0.2);
+            }
+        }
+        let id = |r: usize, s: usize| {
+            if r == 0 {
+                0
+            } else {
+                (1 + (r - 1) * ns + s % ns) as u32
+            }
+        };
+        for s in 0..ns {
+            cap.triangles.push([0, id(1, s), id(1, s + 1)]);
+        }
+        for r in 1..nr {
+            for s in 0..ns {
+                cap.triangles
+                    .push([id(r, s), id(r + 1, s), id(r + 1, s + 1)]);
+                cap.triangles
+                    .push([id(r, s), id(r + 1, s + 1), id(r, s + 1)]);
+            }
+        }
+        assert_eq!(cap.boundary_loops().len(), 1);
+        assert!(flatten(&cap).unwrap().cut_pairs.is_empty());
     }
 
     /// A 1 cm grid with an interior vertex pulled within 1 mm of another and a vertex beside the

@@ -193,6 +193,36 @@ fn check_generated(label: &str, style: &CardiganStyle, mesh: &TriMesh) {
     }
 }
 
+/// A cardigan as a curator gets it: scanned on the simulated turntable (36 frames), one fused
+/// surface with its collar and buttons grown on. Its left sleeve comes out closed at the cuff
+/// (the fusion caps it); the sleeve is slit from its armhole to its far end so it opens out:
+/// 9.4 % laid out whole before, 3.2 % now. Both sleeves are found and lie flat within 5 %.
+#[test]
+fn a_scanned_cardigan_decomposes_with_its_sleeves_flat() {
+    use hakka_museum::job::Job;
+    use hakka_museum::scan::pipeline::{ScanJob, ScanParams};
+    use hakka_museum::scan::sim::{SimParams, SimRig, stand_on_table};
+    let shape = BodyShape::new(BodyParams::size(Sex::Female, Size::M)).unwrap();
+    let c = generate_cardigan(&shape, &CardiganStyle::default(), 0.0).unwrap();
+    let on_table = stand_on_table(&c.mesh);
+    let sp = SimParams::aimed_at(&on_table);
+    let scan = ScanJob::new(Box::new(SimRig::new(&on_table, sp)), ScanParams::default())
+        .run()
+        .unwrap();
+    let d = decompose(&scan.mesh).unwrap();
+    for sl in ["sleeve_left", "sleeve_right"] {
+        let p = d.patch(sl).unwrap_or_else(|| panic!("no {sl}"));
+        println!(
+            "scanned {sl}: {} faces, flat within {:.2} %, {} cut pairs",
+            p.mesh.triangles.len(),
+            100.0 * p.edge_deviation,
+            p.cut_pairs.len()
+        );
+        assert!(!p.cut_pairs.is_empty(), "{sl} not cut open");
+        assert!(p.edge_deviation < 0.05, "{sl}: {}", p.edge_deviation);
+    }
+}
+
 /// Per patch, the length (m) of its rim that lies on another stretch of its own rim (a slit
 /// cut into it: a dart, whose two legs must be sewn together) and is not on one of its own
 /// seams. The patch's cut to a disk (its cut pairs) does not count.
