@@ -15,16 +15,15 @@
 //! front into left and right at the centre front. Small holes (a scan's) are closed on a copy
 //! while the landmarks are found; the cuts then run on the garment as it is. Where two cuts run
 //! close they part slivers from a patch, and the centre parting cuts a front's overlap (a
-//! shirt's placket, lying over the other front) from its front; each such piece is
-//! joined back to the patch it shares most cut vertices with (so a patch is one pattern piece,
-//! not a piece and specks or strips); a small scrap that shares none (a torn scan's) goes with
-//! the part of the nearest face. The armhole plane also meets the body beside the underarm and
-//! cuts a slit there (7–9 cm on a generated cardigan, from the side seam towards the bust and the
-//! shoulder blade); the
-//! flat front and back open it into a wedge, so it is kept as a dart: its two legs are a seam of
-//! the patch with itself, as is any slit a cut leaves. (Cutting along the rings alone, without
-//! the darts, measured: the 15k cardigan flattens at 0.93 % instead of 0.84 %, the worst test
-//! style at 1.02 %.)
+//! shirt's placket, lying over the other front) from its front; each such piece is joined back
+//! to the patch it shares most cut vertices with (so a patch is one pattern piece, not a piece
+//! and specks or strips); a small scrap that shares none (a torn scan's) goes with the part of
+//! the nearest face. The armhole plane also meets the body beside the underarm and cuts a slit
+//! there (7–9 cm on a generated cardigan, from the side seam towards the bust and the shoulder
+//! blade); the flat front and back open it into a wedge, so it is kept as a dart: its two legs
+//! are a seam of the patch with itself, as is any slit a cut leaves. (Cutting along the rings
+//! alone, without the darts, measured: the 15k cardigan flattens at 0.93 % instead of 0.84 %,
+//! the worst test style at 1.02 %.)
 
 use crate::geom::clip::{keep_faces, keep_faces_many};
 use crate::geom::cut::split_along_masked;

@@ -5,7 +5,7 @@
 //!
 //! A patch must be one piece; a piece with several boundary loops (a sleeve is a tube) is first
 //! cut open along the shortest path of edges between its loops, as a tailor cuts a sleeve along
-//! its underarm. A piece with one loop that reaches farther from it than a flat piece could (a
+//! its underarm. A piece with one loop but far more area inside it than a flat piece could have (a
 //! sleeve a scan closed at its cuff) is slit from its loop to its far end. Both kinds of round share one linear system, factored once (faer's minimum
 //! degree ordering, our own L D Lᵀ: `sparse::PairSolver`) and solved for every round's
 //! right-hand sides (conjugate gradients if the factorisation fails).
@@ -114,8 +114,8 @@ fn cut_to_disk(mut out: TriMesh) -> (TriMesh, Vec<(u32, u32)>, Vec<Vec<u32>>, Ve
         pairs.extend(split_along_path(&mut out, &path, false));
         (neighbours, loops) = out.face_neighbours_and_rims();
     }
-    // A cup (a sleeve a scan closed at its cuff): one rim, but reaching farther from it than any
-    // flat piece can (a plane region lies within P / 2π of its rim of length P). It is slit from
+    // A cup (a sleeve a scan closed at its cuff): one rim, but far more cloth inside it than a
+    // flat piece can hold (a plane region of perimeter P has at most P² / 4π). It is slit from
     // its rim to the point farthest in, so it can open out.
     if loops.len() == 1 {
         let rim = &loops[0];
@@ -125,26 +125,24 @@ fn cut_to_disk(mut out: TriMesh) -> (TriMesh, Vec<(u32, u32)>, Vec<Vec<u32>>, Ve
                 out.positions[a].distance(out.positions[b]) as f64
             })
             .sum();
-        let path = farthest_from_rim(&out, rim);
-        if path.len() >= 3
-            && path_length(&out, &path) > CUP_DEPTH * perimeter / std::f64::consts::TAU
-        {
-            pairs.extend(split_along_path(&mut out, &path, true));
-            (neighbours, loops) = out.face_neighbours_and_rims();
+        let area: f64 = (0..out.triangles.len())
+            .map(|f| out.face_area(f) as f64)
+            .sum();
+        if area > CUP_AREA * perimeter * perimeter / (4.0 * std::f64::consts::PI) {
+            let path = farthest_from_rim(&out, rim);
+            if path.len() >= 3 {
+                pairs.extend(split_along_path(&mut out, &path, true));
+                (neighbours, loops) = out.face_neighbours_and_rims();
+            }
         }
     }
     (out, pairs, loops, neighbours)
 }
 
-/// How many times farther than a flat piece's inradius bound a piece must reach from its rim to
-/// be slit open as a cup.
-const CUP_DEPTH: f64 = 2.0;
-
-fn path_length(mesh: &TriMesh, path: &[u32]) -> f64 {
-    path.windows(2)
-        .map(|w| mesh.positions[w[0] as usize].distance(mesh.positions[w[1] as usize]) as f64)
-        .sum()
-}
+/// How many times the most area a flat piece can have inside its rim a piece must have to be
+/// slit open as a cup (a sphere's cap of 40° has 1.1, a 5 cm sleeve 40 cm long closed at its
+/// end 17).
+const CUP_AREA: f64 = 3.0;
 
 /// The shortest edge path from the boundary loop `rim` to the vertex farthest from it along
 /// such paths (interior steps only), starting on the rim.
@@ -1237,9 +1235,9 @@ mod tests {
     }
 
     /// A sleeve closed at its cuff, as a scan can leave it (a tube of radius 5 cm and length 40
-    /// cm with its bottom capped): one rim, but reaching 45 cm from it, nine times what a flat
-    /// piece could. It is slit from its rim to the cap's centre (which both sides keep) and
-    /// lies far flatter than laid out whole; a flat-ish cap of a sphere is not slit.
+    /// cm with its bottom capped): one rim 31 cm round, but 0.133 m² inside it, 17 times what a
+    /// flat piece could hold. It is slit from its rim to the cap's centre (which both sides
+    /// keep) and lies far flatter than laid out whole; a cap of a sphere (1.1 times) is not.
     #[test]
     fn a_cup_is_slit_from_its_rim_to_its_far_end() {
         let c = crate::geom::primitives::cylinder(0.05, 0.4, 24, 16);
