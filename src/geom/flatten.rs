@@ -147,58 +147,19 @@ const CUP_AREA: f64 = 3.0;
 /// The shortest edge path from the boundary loop `rim` to the vertex farthest from it along
 /// such paths (interior steps only), starting on the rim.
 fn farthest_from_rim(mesh: &TriMesh, rim: &[u32]) -> Vec<u32> {
-    let n = mesh.positions.len();
-    let adjacent = Buckets::new(n, |sink| {
-        for t in &mesh.triangles {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                sink.put(a, b);
-                sink.put(b, a);
-            }
-        }
-    });
-    let mut on_rim = vec![false; n];
+    let mut on_rim = vec![false; mesh.positions.len()];
     for &v in rim {
         on_rim[v as usize] = true;
     }
-    let mut dist = vec![f64::INFINITY; n];
-    let mut prev = vec![u32::MAX; n];
-    let mut heap = BinaryHeap::new();
-    for &v in rim {
-        dist[v as usize] = 0.0;
-        heap.push(Item(0.0, v));
-    }
-    let mut far = (0.0, u32::MAX);
-    while let Some(Item(d, v)) = heap.pop() {
-        if d > dist[v as usize] {
-            continue;
-        }
-        if d > far.0 {
-            far = (d, v);
-        }
-        for &w in adjacent.of(v as usize) {
-            if on_rim[w as usize] {
-                continue;
-            }
-            let nd = d + mesh.positions[v as usize].distance(mesh.positions[w as usize]) as f64;
-            if nd < dist[w as usize] {
-                dist[w as usize] = nd;
-                prev[w as usize] = v;
-                heap.push(Item(nd, w));
-            }
-        }
-    }
-    let mut path = Vec::new();
-    let mut c = far.1;
-    while c != u32::MAX {
-        path.push(c);
-        c = prev[c as usize];
-    }
-    path.reverse();
-    path
+    let (dist, prev, _) = edge_dijkstra(mesh, rim, |_, _| true, |w| !on_rim[w as usize], |_| false);
+    // The farthest reached (the first of equals).
+    let far = (0..dist.len())
+        .filter(|&v| dist[v].is_finite())
+        .max_by(|&a, &b| dist[a].total_cmp(&dist[b]).then(b.cmp(&a)));
+    far.map_or_else(Vec::new, |v| path_back(&prev, v as u32))
 }
 
-/// A heap entry of the edge Dijkstras: (distance, vertex), nearest first.
+/// A heap entry of the edge Dijkstra: (distance, vertex), nearest first.
 #[derive(PartialEq)]
 struct Item(f64, u32);
 impl Eq for Item {}
@@ -213,10 +174,17 @@ impl Ord for Item {
     }
 }
 
-/// Dijkstra over edges from any vertex of the first of the boundary `loops` to the nearest
-/// vertex of the others.
-fn shortest_path_between(mesh: &TriMesh, loops: &[Vec<u32>]) -> Vec<u32> {
-    let (from, to) = (&loops[0], loops[1..].concat());
+/// Dijkstra over the mesh's edges (3D lengths) from the vertices `from`: each vertex's distance
+/// and the vertex it was reached from. The search goes on from a vertex `v` reached at distance
+/// `d` only if `expand(v, d)`, steps onto `w` only if `enter(w)`, and ends at the first vertex
+/// `stop` takes (returned).
+fn edge_dijkstra(
+    mesh: &TriMesh,
+    from: &[u32],
+    expand: impl Fn(u32, f64) -> bool,
+    enter: impl Fn(u32) -> bool,
+    stop: impl Fn(u32) -> bool,
+) -> (Vec<f64>, Vec<u32>, Option<u32>) {
     let n = mesh.positions.len();
     // Each vertex's neighbours (one per face edge, in face order).
     let adjacent = Buckets::new(n, |sink| {
@@ -228,11 +196,6 @@ fn shortest_path_between(mesh: &TriMesh, loops: &[Vec<u32>]) -> Vec<u32> {
             }
         }
     });
-    let nbrs = |v: u32| adjacent.of(v as usize);
-    let mut target = vec![false; n];
-    for &v in &to {
-        target[v as usize] = true;
-    }
     let mut dist = vec![f64::INFINITY; n];
     let mut prev = vec![u32::MAX; n];
     let mut heap = BinaryHeap::new();
@@ -240,31 +203,18 @@ fn shortest_path_between(mesh: &TriMesh, loops: &[Vec<u32>]) -> Vec<u32> {
         dist[v as usize] = 0.0;
         heap.push(Item(0.0, v));
     }
-    // Paths may not run along a boundary (they would not open the piece): interior steps only,
-    // except the first step off `from` and the last onto `to`.
-    let mut on_boundary = vec![false; n];
-    for &v in loops.iter().flatten() {
-        on_boundary[v as usize] = true;
-    }
     while let Some(Item(d, v)) = heap.pop() {
         if d > dist[v as usize] {
             continue;
         }
-        if target[v as usize] {
-            let mut path = vec![v];
-            let mut c = v;
-            while prev[c as usize] != u32::MAX {
-                c = prev[c as usize];
-                path.push(c);
-            }
-            path.reverse();
-            return path;
+        if stop(v) {
+            return (dist, prev, Some(v));
         }
-        if on_boundary[v as usize] && d > 0.0 {
+        if !expand(v, d) {
             continue;
         }
-        for &w in nbrs(v) {
-            if on_boundary[w as usize] && !target[w as usize] {
+        for &w in adjacent.of(v as usize) {
+            if !enter(w) {
                 continue;
             }
             let nd = d + mesh.positions[v as usize].distance(mesh.positions[w as usize]) as f64;
@@ -275,7 +225,44 @@ fn shortest_path_between(mesh: &TriMesh, loops: &[Vec<u32>]) -> Vec<u32> {
             }
         }
     }
-    Vec::new()
+    (dist, prev, None)
+}
+
+/// The path `edge_dijkstra` found to `v`, from where it started.
+fn path_back(prev: &[u32], v: u32) -> Vec<u32> {
+    let mut path = vec![v];
+    let mut c = v;
+    while prev[c as usize] != u32::MAX {
+        c = prev[c as usize];
+        path.push(c);
+    }
+    path.reverse();
+    path
+}
+
+/// Dijkstra over edges from any vertex of the first of the boundary `loops` to the nearest
+/// vertex of the others.
+fn shortest_path_between(mesh: &TriMesh, loops: &[Vec<u32>]) -> Vec<u32> {
+    let (from, to) = (&loops[0], loops[1..].concat());
+    let n = mesh.positions.len();
+    let mut target = vec![false; n];
+    for &v in &to {
+        target[v as usize] = true;
+    }
+    // Paths may not run along a boundary (they would not open the piece): interior steps only,
+    // except the first step off `from` and the last onto `to`.
+    let mut on_boundary = vec![false; n];
+    for &v in loops.iter().flatten() {
+        on_boundary[v as usize] = true;
+    }
+    let (_, prev, end) = edge_dijkstra(
+        mesh,
+        from,
+        |v, d| !(on_boundary[v as usize] && d > 0.0),
+        |w| !on_boundary[w as usize] || target[w as usize],
+        |v| target[v as usize],
+    );
+    end.map_or_else(Vec::new, |v| path_back(&prev, v))
 }
 
 /// Splits the mesh along an edge path that starts on a boundary and ends on one, or (`tip`)
