@@ -18,8 +18,8 @@ pub mod scan;
 
 pub use glam;
 
-/// What the unit tests share: the pipeline tests' seeded stream, and a mesh's rim as exact
-/// points.
+/// What the unit tests share: the pipeline tests' seeded stream, a mesh's rim as exact points
+/// and a grid to cut.
 #[cfg(test)]
 pub(crate) mod testing {
     pub use super::test_rng::Xorshift;
@@ -35,6 +35,27 @@ pub(crate) mod testing {
             .collect();
         p.sort_unstable();
         p
+    }
+
+    /// A flat grid of `cols` × `rows` squares of 1 cm in the plane z = `z`, its columns from
+    /// x = `x0` cm: vertices row by row, `y * (cols + 1) + x`, and each square's two triangles
+    /// in turn, row by row ([v, v + 1, v + cols + 2] and [v, v + cols + 2, v + cols + 1]).
+    pub fn grid_cm(x0: u32, cols: u32, rows: u32, z: f32) -> crate::geom::TriMesh {
+        let mut m = crate::geom::TriMesh::default();
+        for y in 0..=rows {
+            for x in 0..=cols {
+                m.positions
+                    .push(glam::Vec3::new((x0 + x) as f32 * 0.01, y as f32 * 0.01, z));
+            }
+        }
+        let id = |x: u32, y: u32| y * (cols + 1) + x;
+        for y in 0..rows {
+            for x in 0..cols {
+                m.triangles.push([id(x, y), id(x + 1, y), id(x + 1, y + 1)]);
+                m.triangles.push([id(x, y), id(x + 1, y + 1), id(x, y + 1)]);
+            }
+        }
+        m
     }
 }
 

@@ -1669,24 +1669,9 @@ mod tests {
     fn a_scrap_cut_from_a_piece_is_joined_back_to_it() {
         // A 1 cm grid, 60 × 30 squares (3,600 faces: scraps are pieces of 36 faces or fewer).
         let (w, h) = (60u32, 30u32);
-        let mut mesh = TriMesh::default();
-        for y in 0..=h {
-            for x in 0..=w {
-                mesh.positions
-                    .push(Vec3::new(x as f32 * 0.01, y as f32 * 0.01, 0.0));
-            }
-        }
-        let id = |x: u32, y: u32| y * (w + 1) + x;
-        let mut square = Vec::new();
-        for y in 0..h {
-            for x in 0..w {
-                mesh.triangles
-                    .push([id(x, y), id(x + 1, y), id(x + 1, y + 1)]);
-                mesh.triangles
-                    .push([id(x, y), id(x + 1, y + 1), id(x, y + 1)]);
-                square.extend([(x, y), (x, y)]);
-            }
-        }
+        let mut mesh = crate::testing::grid_cm(0, w, h, 0.0);
+        let mut square: Vec<(u32, u32)> =
+            (0..2 * w * h).map(|f| ((f / 2) % w, f / 2 / w)).collect();
         // Cut apart as `split_along_masked` leaves it: faces of `set` get their own copy of each
         // vertex they share with faces outside it.
         let cut_apart = |mesh: &mut TriMesh, set: &dyn Fn(u32, u32) -> bool| {
@@ -1783,35 +1768,16 @@ mod tests {
     /// another (50 faces, over a front) stays as it is.
     #[test]
     fn a_fronts_overlap_cut_off_by_the_parting_goes_back_to_it() {
-        // A grid of `cols` × 30 squares of 1 cm from x = x0 at height z, with each face's column.
-        let grid = |mesh: &mut TriMesh, cols: &mut Vec<u32>, x0: u32, n: u32, rows: u32, z: f32| {
-            let base = mesh.positions.len() as u32;
-            for y in 0..=rows {
-                for x in 0..=n {
-                    mesh.positions
-                        .push(Vec3::new((x0 + x) as f32 * 0.01, y as f32 * 0.01, z));
-                }
-            }
-            let id = |x: u32, y: u32| base + y * (n + 1) + x;
-            for y in 0..rows {
-                for x in 0..n {
-                    mesh.triangles
-                        .push([id(x, y), id(x + 1, y), id(x + 1, y + 1)]);
-                    mesh.triangles
-                        .push([id(x, y), id(x + 1, y + 1), id(x, y + 1)]);
-                    cols.extend([x0 + x, x0 + x]);
-                }
-            }
-        };
+        // Front 0's cloth reaches 4 cm past the centre (x = 0.30) over front 1's, which reaches
+        // 4 cm past it the other way 3 mm under; a loose piece lies 1 cm over front 1. Each
+        // face's column, by the grid's order.
         let mut mesh = TriMesh::default();
         let mut col = Vec::new();
-        // Front 0's cloth reaches 4 cm past the centre (x = 0.30) over front 1's, which reaches
-        // 4 cm past it the other way 3 mm under; a loose piece lies 1 cm over front 1.
-        grid(&mut mesh, &mut col, 0, 34, 30, 0.0);
-        let front_0 = mesh.triangles.len();
-        grid(&mut mesh, &mut col, 26, 34, 30, -0.003);
-        let front_1 = mesh.triangles.len();
-        grid(&mut mesh, &mut col, 40, 5, 5, 0.01);
+        for (x0, cols, rows, z) in [(0, 34, 30, 0.0), (26, 34, 30, -0.003), (40, 5, 5, 0.01)] {
+            mesh.append(&crate::testing::grid_cm(x0, cols, rows, z));
+            col.extend((0..2 * cols * rows).map(|f| x0 + (f / 2) % cols));
+        }
+        let (front_0, front_1) = (2 * 34 * 30, 4 * 34 * 30);
         // The centre parting cuts both fronts' cloth at x = 0.30 (each lap's faces get their own
         // copies of the vertices there) and gives each face the side its centre lies on.
         let lap = |f: usize| {
@@ -1863,22 +1829,8 @@ mod tests {
     #[test]
     fn a_slit_into_a_patch_is_sewn_as_a_dart() {
         let n = 10u32;
-        let mut mesh = TriMesh::default();
-        for y in 0..=n {
-            for x in 0..=n {
-                mesh.positions
-                    .push(Vec3::new(x as f32 * 0.01, y as f32 * 0.01, 0.0));
-            }
-        }
+        let mut mesh = crate::testing::grid_cm(0, n, n, 0.0);
         let id = |x: u32, y: u32| y * (n + 1) + x;
-        for y in 0..n {
-            for x in 0..n {
-                mesh.triangles
-                    .push([id(x, y), id(x + 1, y), id(x + 1, y + 1)]);
-                mesh.triangles
-                    .push([id(x, y), id(x + 1, y + 1), id(x, y + 1)]);
-            }
-        }
         // The slit along y = 5 from the left rim to x = 4: the faces below it get copies of
         // its vertices at x = 0..3; a second along y = 8 from the right rim to x = 7 stands for
         // the patch's cut to a disk (its copies at x = 8..10 are its cut pairs).

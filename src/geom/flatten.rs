@@ -1291,20 +1291,7 @@ mod tests {
     #[test]
     fn short_edges_merge_inwards_and_leave_the_rim_as_it_was() {
         let n = 7u32;
-        let mut m = TriMesh::default();
-        for y in 0..n {
-            for x in 0..n {
-                m.positions
-                    .push(Vec3::new(x as f32 * 0.01, y as f32 * 0.01, 0.0));
-            }
-        }
-        for y in 0..n - 1 {
-            for x in 0..n - 1 {
-                let v = y * n + x;
-                m.triangles.push([v, v + 1, v + n + 1]);
-                m.triangles.push([v, v + n + 1, v + n]);
-            }
-        }
+        let mut m = crate::testing::grid_cm(0, n - 1, n - 1, 0.0);
         let id = |x: u32, y: u32| (y * n + x) as usize;
         m.positions[id(3, 3)] = m.positions[id(3, 4)] - Vec3::new(0.0, 0.001, 0.0);
         m.positions[id(2, 1)] = m.positions[id(2, 0)] + Vec3::new(0.0, 0.001, 0.0);
