@@ -5,10 +5,11 @@
 //!
 //! A patch must be one piece; a piece with several boundary loops (a sleeve is a tube) is first
 //! cut open along the shortest path of edges between its loops, as a tailor cuts a sleeve along
-//! its underarm. A piece with one loop but far more area inside it than a flat piece could have (a
-//! sleeve a scan closed at its cuff) is slit from its loop to its far end. Both kinds of round share one linear system, factored once (faer's minimum
-//! degree ordering, our own L D Lᵀ: `sparse::PairSolver`) and solved for every round's
-//! right-hand sides (conjugate gradients if the factorisation fails).
+//! its underarm. A piece with one loop but far more area inside it than a flat piece could have
+//! (a sleeve a scan closed at its cuff) is slit from its loop to its far end. Both kinds of round
+//! share one linear system, factored once (faer's minimum degree ordering, our own L D Lᵀ:
+//! `sparse::PairSolver`) and solved for every round's right-hand sides (conjugate gradients if
+//! the factorisation fails).
 
 use super::mesh::{Buckets, TriMesh};
 use super::sparse::{Csr, PairSolver, cg};
@@ -125,9 +126,7 @@ fn cut_to_disk(mut out: TriMesh) -> (TriMesh, Vec<(u32, u32)>, Vec<Vec<u32>>, Ve
                 out.positions[a].distance(out.positions[b]) as f64
             })
             .sum();
-        let area: f64 = (0..out.triangles.len())
-            .map(|f| out.face_area(f) as f64)
-            .sum();
+        let area = out.area();
         if area > CUP_AREA * perimeter * perimeter / (4.0 * std::f64::consts::PI) {
             let path = farthest_from_rim(&out, rim);
             if path.len() >= 3 {
