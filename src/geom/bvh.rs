@@ -297,11 +297,11 @@ impl SignedBvh {
             }
         }
         // Each edge's sides, found in its lower vertex's bucket.
-        let sides = super::mesh::SideBuckets::of(mesh);
+        let sides = super::mesh::side_buckets(mesh);
         let mut edge = vec![[Vec3::ZERO; 3]; mesh.triangles.len()];
         let mut done: Vec<bool> = Vec::new();
-        for v in 0..sides.vertices() {
-            let run = sides.bucket(v);
+        for v in 0..sides.len() {
+            let run = sides.of(v);
             done.clear();
             done.resize(run.len(), false);
             for i in 0..run.len() {

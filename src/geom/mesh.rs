@@ -222,12 +222,12 @@ impl TriMesh {
         mut neighbours: Option<&mut [[u32; 3]]>,
         mut rim: Option<&mut Vec<(u32, u32)>>,
     ) {
-        let sides = SideBuckets::of(self);
-        let n = sides.vertices();
+        let sides = side_buckets(self);
+        let n = sides.len();
         let mut times = vec![0u8; n];
         let mut first = vec![0u32; if neighbours.is_some() { n } else { 0 }];
         for v in 0..n {
-            let run = sides.bucket(v);
+            let run = sides.of(v);
             for &(hi, h) in run {
                 let c = &mut times[hi as usize];
                 if *c == 0 && neighbours.is_some() {
@@ -514,38 +514,25 @@ impl<T: Copy + Default> Buckets<T> {
 /// Every face side (side 3 f + k runs from corner k to corner k + 1 of face f) bucketed by its
 /// edge's lower vertex, in side order: the bucket of vertex v holds (the edge's upper vertex,
 /// the side) for each side of an edge whose lower vertex is v, so an edge's sides are found in
-/// a short bucket with no map and no sort.
-pub(crate) struct SideBuckets(Buckets<(u32, u32)>);
-
-impl SideBuckets {
-    pub(crate) fn of(mesh: &TriMesh) -> SideBuckets {
-        // Sized for every index a face names, even past the positions.
-        let n = mesh
-            .triangles
-            .iter()
-            .flatten()
-            .map(|&v| v as usize + 1)
-            .max()
-            .unwrap_or(0)
-            .max(mesh.positions.len());
-        SideBuckets(Buckets::new(n, |sink| {
-            for (f, t) in mesh.triangles.iter().enumerate() {
-                for k in 0..3 {
-                    let (a, b) = (t[k], t[(k + 1) % 3]);
-                    sink.put(a.min(b), (a.max(b), (3 * f + k) as u32));
-                }
+/// a short bucket with no map and no sort. One bucket per vertex, sized for every index a face
+/// names, even past the positions.
+pub(crate) fn side_buckets(mesh: &TriMesh) -> Buckets<(u32, u32)> {
+    let n = mesh
+        .triangles
+        .iter()
+        .flatten()
+        .map(|&v| v as usize + 1)
+        .max()
+        .unwrap_or(0)
+        .max(mesh.positions.len());
+    Buckets::new(n, |sink| {
+        for (f, t) in mesh.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                sink.put(a.min(b), (a.max(b), (3 * f + k) as u32));
             }
-        }))
-    }
-
-    /// How many buckets (one per vertex).
-    pub(crate) fn vertices(&self) -> usize {
-        self.0.len()
-    }
-
-    pub(crate) fn bucket(&self, v: usize) -> &[(u32, u32)] {
-        self.0.of(v)
-    }
+        }
+    })
 }
 
 /// Boundary half-edges, each as (an index `end` turns into its end vertex, its start vertex),
