@@ -18,8 +18,8 @@ pub mod scan;
 
 pub use glam;
 
-/// What the unit tests share: the pipeline tests' seeded stream, a mesh's rim as exact points
-/// and a grid to cut.
+/// What the unit tests share: the pipeline tests' seeded stream, a mesh's rim as exact points,
+/// a grid and a cut made by hand.
 #[cfg(test)]
 pub(crate) mod testing {
     pub use super::test_rng::Xorshift;
@@ -56,6 +56,47 @@ pub(crate) mod testing {
             }
         }
         m
+    }
+
+    /// Cut apart as `split_along_masked` leaves a cut: the faces `inside` takes get their own
+    /// copy (at the same position) of each vertex `may` takes that they share with the other
+    /// faces. Returns (vertex, copy) pairs, in vertex order.
+    pub fn cut_apart(
+        m: &mut crate::geom::TriMesh,
+        inside: impl Fn(usize) -> bool,
+        may: impl Fn(u32) -> bool,
+    ) -> Vec<(u32, u32)> {
+        let n = m.positions.len();
+        let (mut by_inside, mut by_outside) = (vec![false; n], vec![false; n]);
+        for (f, t) in m.triangles.iter().enumerate() {
+            let side = if inside(f) {
+                &mut by_inside
+            } else {
+                &mut by_outside
+            };
+            for &v in t {
+                side[v as usize] = true;
+            }
+        }
+        let mut copy = vec![u32::MAX; n];
+        let mut pairs = Vec::new();
+        for v in 0..n {
+            if by_inside[v] && by_outside[v] && may(v as u32) {
+                copy[v] = m.positions.len() as u32;
+                m.positions.push(m.positions[v]);
+                pairs.push((v as u32, copy[v]));
+            }
+        }
+        for f in 0..m.triangles.len() {
+            if inside(f) {
+                for c in m.triangles[f].iter_mut() {
+                    if copy[*c as usize] != u32::MAX {
+                        *c = copy[*c as usize];
+                    }
+                }
+            }
+        }
+        pairs
     }
 }
 

@@ -1672,47 +1672,13 @@ mod tests {
         let mut mesh = crate::testing::grid_cm(0, w, h, 0.0);
         let mut square: Vec<(u32, u32)> =
             (0..2 * w * h).map(|f| ((f / 2) % w, f / 2 / w)).collect();
-        // Cut apart as `split_along_masked` leaves it: faces of `set` get their own copy of each
-        // vertex they share with faces outside it.
-        let cut_apart = |mesh: &mut TriMesh, set: &dyn Fn(u32, u32) -> bool| {
-            let n = mesh.positions.len();
-            let mut inside = vec![false; n];
-            let mut outside = vec![false; n];
-            for (f, t) in mesh.triangles.iter().enumerate() {
-                let (x, y) = square[f];
-                for &v in t {
-                    if set(x, y) {
-                        inside[v as usize] = true;
-                    } else {
-                        outside[v as usize] = true;
-                    }
-                }
-            }
-            let mut copy = vec![u32::MAX; n];
-            for v in 0..n {
-                if inside[v] && outside[v] {
-                    copy[v] = mesh.positions.len() as u32;
-                    let p = mesh.positions[v];
-                    mesh.positions.push(p);
-                }
-            }
-            for (f, t) in mesh.triangles.iter_mut().enumerate() {
-                let (x, y) = square[f];
-                if set(x, y) {
-                    for v in t.iter_mut() {
-                        if copy[*v as usize] != u32::MAX {
-                            *v = copy[*v as usize];
-                        }
-                    }
-                }
-            }
-        };
         // Part 0 left of x = 30, part 1 right of it, parted there; a sliver of part 0's last
         // column (rows 10 to 15) parted from it, nearer part 1's first column by its centres
         // than part 0's.
-        cut_apart(&mut mesh, &|x, _| x >= 30);
+        use crate::testing::cut_apart;
+        cut_apart(&mut mesh, |f| square[f].0 >= 30, |_| true);
         let sliver = |x: u32, y: u32| x == 29 && (10..16).contains(&y);
-        cut_apart(&mut mesh, &sliver);
+        cut_apart(&mut mesh, |f| sliver(square[f].0, square[f].1), |_| true);
         // And a loose scrap (three faces copied, lifted a millimetre) over part 1.
         let base = mesh.positions.len() as u32;
         for &v in &mesh.triangles[2 * (5 * w + 45) as usize] {
@@ -1787,21 +1753,7 @@ mod tests {
                 col[f] < 30
             }
         };
-        let mut copy: FastMap<u32, u32> = FastMap::default();
-        for f in 0..front_1 {
-            if lap(f) {
-                for k in 0..3 {
-                    let v = mesh.triangles[f][k];
-                    if mesh.positions[v as usize].x.to_bits() == (30.0f32 * 0.01).to_bits() {
-                        let c = *copy.entry(v).or_insert_with(|| {
-                            mesh.positions.push(mesh.positions[v as usize]);
-                            mesh.positions.len() as u32 - 1
-                        });
-                        mesh.triangles[f][k] = c;
-                    }
-                }
-            }
-        }
+        let copy = crate::testing::cut_apart(&mut mesh, |f| f < front_1 && lap(f), |_| true);
         assert_eq!(copy.len(), 62);
         let mut part: Vec<u8> = (0..mesh.triangles.len())
             .map(|f| u8::from(f >= front_1 || col[f] >= 30))
@@ -1834,29 +1786,22 @@ mod tests {
         // The slit along y = 5 from the left rim to x = 4: the faces below it get copies of
         // its vertices at x = 0..3; a second along y = 8 from the right rim to x = 7 stands for
         // the patch's cut to a disk (its copies at x = 8..10 are its cut pairs).
+        // The faces of the row below the slit, from its tip on, take the copies.
         let slit = |mesh: &mut TriMesh, y: u32, xs: std::ops::Range<u32>| {
-            let mut copy = Vec::new();
-            for x in xs.clone() {
-                let v = id(x, y);
-                let c = mesh.positions.len() as u32;
-                mesh.positions.push(mesh.positions[v as usize]);
-                copy.push((v, c));
-            }
-            let (x0, x1) = (xs.start.saturating_sub(1), xs.end);
-            for f in 0..mesh.triangles.len() {
-                let t = mesh.triangles[f];
-                let c = t.iter().map(|&v| mesh.positions[v as usize]).sum::<Vec3>() / 3.0;
-                let inside = c.y < y as f32 * 0.01 && c.y > (y - 1) as f32 * 0.01;
-                let along = c.x > x0 as f32 * 0.01 && c.x < x1 as f32 * 0.01 + 0.01;
-                if inside && along {
-                    for v in mesh.triangles[f].iter_mut() {
-                        if let Some(&(_, k)) = copy.iter().find(|&&(w, _)| w == *v) {
-                            *v = k;
-                        }
-                    }
-                }
-            }
-            copy
+            let (from, to) = (xs.start.saturating_sub(1), xs.end);
+            let row: Vec<bool> = (0..mesh.triangles.len())
+                .map(|f| {
+                    let c = mesh.triangles[f]
+                        .iter()
+                        .map(|&v| mesh.positions[v as usize])
+                        .sum::<Vec3>()
+                        / 3.0;
+                    let inside = c.y < y as f32 * 0.01 && c.y > (y - 1) as f32 * 0.01;
+                    inside && c.x > from as f32 * 0.01 && c.x < to as f32 * 0.01 + 0.01
+                })
+                .collect();
+            let on: Vec<u32> = xs.map(|x| id(x, y)).collect();
+            crate::testing::cut_apart(mesh, |f| row[f], |v| on.contains(&v))
         };
         let copy = slit(&mut mesh, 5, 0..4);
         let opened = slit(&mut mesh, 8, 8..11);

@@ -114,14 +114,7 @@ fn check_generated(label: &str, style: &CardiganStyle, mesh: &TriMesh) {
     );
     // Each patch is one piece on the pattern sheet but for specks: slivers the cuts part from a
     // patch are joined back to it (before, 0.4 % of the faces lay apart in a dozen specks).
-    let apart: usize = d
-        .patches
-        .iter()
-        .map(|p| {
-            let pieces = p.mesh.connected_components();
-            p.mesh.triangles.len() - pieces.first().map_or(0, Vec::len)
-        })
-        .sum();
+    let apart: usize = d.patches.iter().map(faces_apart).sum();
     println!(
         "{label} {:?}/{:?}: {apart} faces apart from their patches' main pieces",
         style.length, style.collar
@@ -223,6 +216,12 @@ fn a_scanned_cardigan_decomposes_with_its_sleeves_flat() {
     }
 }
 
+/// The faces of a patch outside its largest piece (what lies apart from it on the sheet).
+fn faces_apart(p: &hakka_museum::garment::decompose::Patch) -> usize {
+    let pieces = p.mesh.connected_components();
+    p.mesh.triangles.len() - pieces.first().map_or(0, Vec::len)
+}
+
 /// Per patch, the length (m) of its rim that lies on another stretch of its own rim (a slit
 /// cut into it: a dart, whose two legs must be sewn together) and is not on one of its own
 /// seams. The patch's cut to a disk (its cut pairs) does not count.
@@ -305,8 +304,7 @@ fn makehuman_shirts_give_two_sleeves_of_plausible_size() {
             // One pattern piece but for specks: the shirt's placket strips (38 faces each, 6–7 %
             // of a front), which the centre parting gives to the other front, are joined back
             // to their own front.
-            let main = p.mesh.connected_components()[0].len();
-            let apart = p.mesh.triangles.len() - main;
+            let apart = faces_apart(p);
             println!(
                 "{file}: {name} {apart} of {} faces apart from its main piece",
                 p.mesh.triangles.len()
