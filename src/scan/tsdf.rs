@@ -291,8 +291,52 @@ fn simple_loops(rim: &[u32]) -> Vec<Vec<u32>> {
     out
 }
 
+/// Holes shorter round than this (m) are always closed: no opening of a garment is so small.
+const SMALL_HOLE: f32 = 0.15;
+
+/// A hole is the mouth of an opening (a garment's neck or cuff, which stays open) rather than a
+/// gap the camera did not see into, in a surface that runs on across it, when its rim's faces
+/// stand steeply to the lid a fan would lay (mean |cos| at most `STEEP`) and the surface runs
+/// on from the rim without spreading, as a tube does (`widening` under `SPREAD`). Measured on
+/// scans of the simulated rig: a cardigan's neck (the collar's inside) |cos| 0.49, widening
+/// 1.04; its cuffs 0.16–0.44 and 1.01–1.02; gaps on the shoulder tops and the chest under the
+/// placket 0.63–0.91 and 1.10–1.35; a body's crown 0.52–0.60 and 1.13–1.19 (a dome spreads below
+/// its rim), its armpits, crotch and soles 0.75–0.94 and 1.2–1.7.
+const STEEP: f32 = 0.55;
+const SPREAD: f32 = 1.07;
+
+/// How far the surface spreads from the lid's axis (through `c` along `lid`) some 12 mm on from
+/// a rim (as many edge hops as `edge` fits into that), as a ratio to the rim's own distance.
+fn widening(m: &TriMesh, nbrs: &[Vec<u32>], rim: &[u32], c: Vec3, lid: Vec3, edge: f32) -> f32 {
+    let hops = (0.012 / edge.max(1e-4)).round().clamp(1.0, 12.0) as usize;
+    let radial = |v: u32| {
+        let d = m.positions[v as usize] - c;
+        (d - lid * d.dot(lid)).length()
+    };
+    let mut seen: std::collections::HashSet<u32> = rim.iter().copied().collect();
+    let mut front: Vec<u32> = rim.to_vec();
+    for _ in 0..hops {
+        let mut next = Vec::new();
+        for &v in &front {
+            for &w in &nbrs[v as usize] {
+                if seen.insert(w) {
+                    next.push(w);
+                }
+            }
+        }
+        if next.is_empty() {
+            break;
+        }
+        front = next;
+    }
+    let mean = |vs: &[u32]| vs.iter().map(|&v| radial(v)).sum::<f32>() / vs.len().max(1) as f32;
+    mean(&front) / mean(rim).max(1e-6)
+}
+
 /// The scan's mesh made ready for use: only the largest connected piece, and every hole whose
-/// rim has at most `max_hole_edges` edges closed by a fan around its centre.
+/// rim has at most `max_hole_edges` edges closed by a fan around its centre, except the mouths
+/// of openings at least `SMALL_HOLE` round (see `STEEP`: a garment's neck and cuffs stay open,
+/// as the garment is).
 pub fn clean(mesh: &TriMesh, max_hole_edges: usize) -> TriMesh {
     let comps = mesh.connected_components();
     let Some(largest) = comps.first() else {
@@ -330,6 +374,15 @@ pub fn clean(mesh: &TriMesh, max_hole_edges: usize) -> TriMesh {
             }
         }
     }
+    // Each vertex's neighbours, for how the surface runs on from a rim.
+    let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); m.positions.len()];
+    for t in &m.triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            nbrs[a as usize].push(b);
+            nbrs[b as usize].push(a);
+        }
+    }
     for rim in m.boundary_loops().iter().flat_map(|rim| simple_loops(rim)) {
         let n = rim.len();
         if n < 3 || n > max_hole_edges {
@@ -343,6 +396,36 @@ pub fn clean(mesh: &TriMesh, max_hole_edges: usize) -> TriMesh {
             .map(|&v| m.positions[v as usize])
             .fold(Vec3::ZERO, |a, b| a + b)
             / rim.len() as f32;
+        // The lid a fan would lay ([b, a, c] for each rim edge (a, b)), and the rim's faces
+        // against it.
+        let edge = |i: usize| {
+            (
+                m.positions[rim[i] as usize],
+                m.positions[rim[(i + 1) % n] as usize],
+            )
+        };
+        let lid = (0..n)
+            .map(|i| {
+                let (a, b) = edge(i);
+                (a - b).cross(c - b)
+            })
+            .sum::<Vec3>()
+            .normalize_or_zero();
+        let (mut tilt, mut round) = (0.0f32, 0.0f32);
+        for i in 0..n {
+            let (a, b) = edge(i);
+            let e = crate::geom::mesh::edge_key(rim[i], rim[(i + 1) % n]);
+            let t = m.triangles[adj.faces_of_edge[&e][0] as usize];
+            let [p, q, r] = t.map(|v| m.positions[v as usize]);
+            tilt += (q - p).cross(r - p).normalize_or_zero().dot(lid).abs();
+            round += a.distance(b);
+        }
+        if round >= SMALL_HOLE
+            && tilt / n as f32 <= STEEP
+            && widening(&m, &nbrs, &rim, c, lid, round / n as f32) < SPREAD
+        {
+            continue;
+        }
         let ci = m.positions.len() as u32;
         m.positions.push(c);
         // A boundary loop runs with the surface on its left; the patch runs against it.
@@ -565,6 +648,88 @@ mod tests {
         }
         assert_eq!(loops, vec![vec![2, 3, 4], vec![0, 1, 2, 5, 6]]);
         assert_eq!(simple_loops(&[7, 8, 9]), vec![vec![7, 8, 9]]);
+    }
+
+    /// A sphere of radius 5 cm, 96 round and 48 from pole to pole, without the faces whose
+    /// centres lie within `open_deg` of the top pole.
+    fn sphere_open_at(open_deg: f32) -> TriMesh {
+        let (sides, rings) = (96usize, 48usize);
+        let mut p = vec![Vec3::new(0.0, 0.05, 0.0)];
+        for r in 1..rings {
+            let th = std::f32::consts::PI * r as f32 / rings as f32;
+            for s in 0..sides {
+                let ph = std::f32::consts::TAU * s as f32 / sides as f32;
+                p.push(0.05 * Vec3::new(th.sin() * ph.cos(), th.cos(), -th.sin() * ph.sin()));
+            }
+        }
+        p.push(Vec3::new(0.0, -0.05, 0.0));
+        let id = |r: usize, s: usize| (1 + (r - 1) * sides + s % sides) as u32;
+        let bottom = p.len() as u32 - 1;
+        let mut t = Vec::new();
+        for s in 0..sides {
+            t.push([0, id(1, s), id(1, s + 1)]);
+            for r in 1..rings - 1 {
+                t.push([id(r, s), id(r + 1, s), id(r + 1, s + 1)]);
+                t.push([id(r, s), id(r + 1, s + 1), id(r, s + 1)]);
+            }
+            t.push([id(rings - 1, s), bottom, id(rings - 1, s + 1)]);
+        }
+        let m = TriMesh::new(p, t);
+        let keep: Vec<u32> = (0..m.triangles.len() as u32)
+            .filter(|&f| {
+                let [a, b, c] = m.corners(f as usize);
+                let centre = ((a + b + c) / 3.0).normalize();
+                centre.y < open_deg.to_radians().cos()
+            })
+            .collect();
+        let mut out = m.submesh(&keep);
+        out.groups.clear();
+        out
+    }
+
+    /// Gaps in a surface are closed, the mouths of openings are not: an open tube (a sleeve,
+    /// 5 cm across) keeps both ends open; a head-sized sphere opened 60° from its pole (a crown
+    /// the camera did not see: its rim's faces meet the lid as steeply as a collar's inside, but
+    /// the sphere spreads below it, 11 % in 12 mm) and a flat sheet with a round hole (a gap,
+    /// 0.31 m round) are closed; a narrow tube (2 cm across, 12.6 cm round) is closed at both ends.
+    #[test]
+    fn gaps_are_closed_and_openings_kept() {
+        let open_tube = |r: f32| {
+            let c = crate::geom::primitives::cylinder(r, 0.3, 48, 12);
+            // The two caps are the last 96 faces.
+            let keep: Vec<u32> = (0..c.triangles.len() as u32 - 96).collect();
+            let mut m = c.submesh(&keep);
+            m.groups.clear();
+            m
+        };
+        let tube = clean(&open_tube(0.05), 200);
+        assert_eq!(
+            tube.boundary_loops().len(),
+            2,
+            "the sleeve's ends were closed"
+        );
+        let narrow = clean(&open_tube(0.02), 200);
+        assert!(narrow.is_closed(), "a 12.6 cm hole stays open");
+        let crown = clean(&sphere_open_at(60.0), 200);
+        assert!(sphere_open_at(60.0).boundary_loops().len() == 1);
+        assert!(crown.is_closed(), "the crown stays open");
+        // A 40 × 40 cm sheet with the squares within 5 cm of its centre taken out.
+        let sheet = crate::testing::grid_cm(0, 40, 40, 0.0);
+        let keep: Vec<u32> = (0..sheet.triangles.len() as u32)
+            .filter(|&f| {
+                let [a, b, c] = sheet.corners(f as usize);
+                ((a + b + c) / 3.0 - Vec3::new(0.2, 0.2, 0.0)).length() > 0.05
+            })
+            .collect();
+        let mut holed = sheet.submesh(&keep);
+        holed.groups.clear();
+        assert_eq!(holed.boundary_loops().len(), 2);
+        // (Its outer rim, 160 edges, is over the limit given.)
+        assert_eq!(
+            clean(&holed, 100).boundary_loops().len(),
+            1,
+            "the hole stays open"
+        );
     }
 
     /// The vector update gives the voxel-by-voxel bits: a tilted, noisy plane with holes, NaNs

@@ -186,23 +186,46 @@ fn check_generated(label: &str, style: &CardiganStyle, mesh: &TriMesh) {
     }
 }
 
-/// A cardigan as a curator gets it: scanned on the simulated turntable (36 frames), one fused
-/// surface with its collar and buttons grown on. Its left sleeve comes out closed at the cuff
-/// (the fusion caps it); the sleeve is slit from its armhole to its far end so it opens out:
-/// 9.4 % laid out whole before, 3.2 % now. Both sleeves are found and lie flat within 5 %.
-#[test]
-fn a_scanned_cardigan_decomposes_with_its_sleeves_flat() {
+/// A cardigan on the table and as the simulated turntable scans it (36 frames): one fused
+/// surface with its collar and buttons grown on.
+fn scanned(style: &CardiganStyle) -> (TriMesh, TriMesh) {
     use hakka_museum::job::Job;
     use hakka_museum::scan::pipeline::{ScanJob, ScanParams};
     use hakka_museum::scan::sim::{SimParams, SimRig, stand_on_table};
     let shape = BodyShape::new(BodyParams::size(Sex::Female, Size::M)).unwrap();
-    let c = generate_cardigan(&shape, &CardiganStyle::default(), 0.0).unwrap();
+    let c = generate_cardigan(&shape, style, 0.0).unwrap();
     let on_table = stand_on_table(&c.mesh);
     let sp = SimParams::aimed_at(&on_table);
     let scan = ScanJob::new(Box::new(SimRig::new(&on_table, sp)), ScanParams::default())
         .run()
         .unwrap();
-    let d = decompose(&scan.mesh).unwrap();
+    (on_table, scan.mesh)
+}
+
+/// A cardigan as a curator gets it, scanned: its neck and cuffs stay open (before, the fusion
+/// capped the neck and the left cuff with flat fans), and both sleeves are found and lie flat
+/// within 5 %.
+#[test]
+fn a_scanned_cardigan_decomposes_with_its_sleeves_flat() {
+    let (_, scan) = scanned(&CardiganStyle::default());
+    let top = scan.bounding_box().max.y;
+    let rims: Vec<(f32, glam::Vec3)> = scan
+        .boundary_loops()
+        .iter()
+        .map(|l| {
+            let pts: Vec<glam::Vec3> = l.iter().map(|&v| scan.positions[v as usize]).collect();
+            let round: f32 = (0..pts.len())
+                .map(|i| pts[i].distance(pts[(i + 1) % pts.len()]))
+                .sum();
+            (round, pts.iter().sum::<glam::Vec3>() / pts.len() as f32)
+        })
+        .filter(|r| r.0 > 0.2)
+        .collect();
+    let neck = rims.iter().any(|r| r.1.y > top - 0.1 && r.1.x.abs() < 0.03);
+    let cuffs = [1.0f32, -1.0].map(|s| rims.iter().any(|r| r.1.x * s > 0.4));
+    assert!(neck && cuffs == [true, true], "openings closed: {rims:?}");
+
+    let d = decompose(&scan).unwrap();
     for sl in ["sleeve_left", "sleeve_right"] {
         let p = d.patch(sl).unwrap_or_else(|| panic!("no {sl}"));
         println!(
