@@ -10,7 +10,12 @@
 //! on each side (for five levels in a row); the armpit point lies midway between the two loops.
 //! A cluster of planes through the armpit, each holding the front-back direction and turned in
 //! 5° steps, cuts a ring round the sleeve: the shortest ring is the **armhole**, and the sleeve is
-//! what lies beyond it. The rest is parted into front and back where it is as far forward as
+//! what lies beyond it. Where the file has no separate collar, a stand collar of the body's own
+//! cloth (a scan fuses the sewn-on band to the body) is looked for at the top
+//! (`garment::neckline`: where the profiles round the neck turn out from a steep band) and cut
+//! off along that neckline, its seams coming from the cut as the sleeves' do; a top with no
+//! such band (a neck hole alone, a shirt's folded collar) has none. The rest is parted into
+//! front and back where it is as far forward as
 //! back (the middle of each slice loop's depth, the side seams and shoulder line), and the
 //! front into left and right at the centre front. Small holes (a scan's) are closed on a copy
 //! while the landmarks are found; the cuts then run on the garment as it is. Where two cuts run
@@ -188,7 +193,7 @@ impl Chain {
 /// Slice chains with fragments joined: open chains whose ends lie within `tol` of each other
 /// are chained end to end (a scan's holes and a mesh's unwelded seams break loops); a chain
 /// whose two ends then meet within `tol` counts as closed.
-fn join_chains(loops: Vec<SliceLoop>, tol: f32) -> Vec<SliceLoop> {
+pub(crate) fn join_chains(loops: Vec<SliceLoop>, tol: f32) -> Vec<SliceLoop> {
     let (mut closed, mut open): (Vec<SliceLoop>, Vec<SliceLoop>) =
         loops.into_iter().partition(|l| l.closed);
     while let Some(mut cur) = open.pop() {
@@ -527,10 +532,31 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
         landmarks.insert(key("armpit"), sleeves[s].armpit);
         landmarks.insert(key("shoulder"), sleeves[s].shoulder);
     }
+    // A collar of the body's own cloth (a scan's), where no separate one was found.
+    let neckline = if collar_faces.is_empty() {
+        crate::garment::neckline::find_neckline(&work, x0 as f32)
+    } else {
+        None
+    };
     let landmarks_ms = ms(t0);
     let t1 = std::time::Instant::now();
-    // The cuts: each sleeve at its armhole, then front from back, then the front at its centre.
+    // The cuts: each sleeve at its armhole, the collar at its neckline, then front from back,
+    // then the front at its centre.
     let (mut cut, mut part) = cut_sleeves(cloth, &sleeves, None)?;
+    if let Some(nl) = &neckline {
+        let mut mask = vertices_of(&cut, &part, BODY);
+        for (m, p) in mask.iter_mut().zip(&cut.positions) {
+            *m &= nl.near(*p);
+        }
+        let (next, _, src) = split_along_masked(&cut, |p| nl.field(p), &mask, 0.0);
+        part = src.iter().map(|&f| part[f as usize]).collect();
+        cut = next;
+        for (f, p) in part.iter_mut().enumerate() {
+            if *p == BODY && nl.on_collar(centre_of(&cut, f)) {
+                *p = 5;
+            }
+        }
+    }
     // Front from back, on the body only.
     let mask = vertices_of(&cut, &part, BODY);
     let (next, _, src) = split_along_masked(&cut, |p| p.z - z_mid(p.y), &mask, 0.0);
@@ -557,7 +583,12 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
         }
     }
     let comps = place_scraps(&mut cut, &mut part);
-    let mut patches = cut_patches(&cut, &part, comps, &PATCH_NAMES[..5], flatten);
+    let names = if neckline.is_some() {
+        &PATCH_NAMES[..]
+    } else {
+        &PATCH_NAMES[..5]
+    };
+    let mut patches = cut_patches(&cut, &part, comps, names, flatten);
     if !collar_faces.is_empty() {
         collar_faces.sort_unstable();
         let collar = keep_faces(garment, &collar_faces);

@@ -9,4 +9,5 @@ pub use cardigan::{
     generate_cardigan_at,
 };
 pub mod decompose;
+mod neckline;
 pub mod pattern;

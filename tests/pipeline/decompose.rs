@@ -203,11 +203,15 @@ fn scanned(style: &CardiganStyle) -> (TriMesh, TriMesh) {
 }
 
 /// A cardigan as a curator gets it, scanned: its neck and cuffs stay open (before, the fusion
-/// capped the neck and the left cuff with flat fans), and both sleeves are found and lie flat
-/// within 5 %.
+/// capped the neck and the left cuff with flat fans), both sleeves are found and lie flat
+/// within 5 %, and the stand collar, fused to the body, is cut off at its neckline: at least
+/// 85 % of the collar patch lies nearer the generator's collar than the rest of the cloth, and
+/// at least 85 % of the generator's collar lies nearer the collar patch than any other patch
+/// (the front/back parting split it between the fronts and the back before).
 #[test]
-fn a_scanned_cardigan_decomposes_with_its_sleeves_flat() {
-    let (_, scan) = scanned(&CardiganStyle::default());
+fn a_scanned_cardigan_decomposes_with_its_collar_and_sleeves() {
+    use hakka_museum::geom::bvh::Bvh;
+    let (truth, scan) = scanned(&CardiganStyle::default());
     let top = scan.bounding_box().max.y;
     let rims: Vec<(f32, glam::Vec3)> = scan
         .boundary_loops()
@@ -237,6 +241,70 @@ fn a_scanned_cardigan_decomposes_with_its_sleeves_flat() {
         assert!(!p.cut_pairs.is_empty(), "{sl} not cut open");
         assert!(p.edge_deviation < 0.05, "{sl}: {}", p.edge_deviation);
     }
+    let collar = d.patch("collar").expect("the scanned collar was not found");
+    let key_faces = truth.group("collar").expect("a stand collar").faces.clone();
+    let rest_faces: Vec<u32> = truth
+        .groups
+        .iter()
+        .filter(|g| g.name != "collar" && g.name != "buttons")
+        .flat_map(|g| g.faces.iter().copied())
+        .collect();
+    let (key, rest) = (truth.submesh(&key_faces), truth.submesh(&rest_faces));
+    let (key_bvh, rest_bvh) = (Bvh::new(&key), Bvh::new(&rest));
+    let dist = |b: &Bvh, p: glam::Vec3| b.closest(p).map_or(f32::MAX, |c| c.2);
+    let centre = |m: &TriMesh, f: usize| m.corners(f).iter().sum::<glam::Vec3>() / 3.0;
+    let (mut near_key, mut area) = (0.0, 0.0);
+    for f in 0..collar.mesh.triangles.len() {
+        let (c, a) = (centre(&collar.mesh, f), collar.mesh.face_area(f) as f64);
+        area += a;
+        if dist(&key_bvh, c) < dist(&rest_bvh, c) {
+            near_key += a;
+        }
+    }
+    let patch_bvhs: Vec<(&str, Bvh)> = d
+        .patches
+        .iter()
+        .map(|p| (p.name, Bvh::new(&p.mesh)))
+        .collect();
+    let (mut found, mut key_area) = (0.0, 0.0);
+    for f in 0..key.triangles.len() {
+        let (c, a) = (centre(&key, f), key.face_area(f) as f64);
+        key_area += a;
+        let nearest = patch_bvhs
+            .iter()
+            .min_by(|x, y| dist(&x.1, c).total_cmp(&dist(&y.1, c)))
+            .map(|x| x.0);
+        if nearest == Some("collar") {
+            found += a;
+        }
+    }
+    println!(
+        "scanned collar: {} faces, {:.1} cm² ({:.1} cm² in the key), {:.1} % of it by the key's \
+         collar, {:.1} % of the key's collar by it; flat within {:.2} %",
+        collar.mesh.triangles.len(),
+        area * 1e4,
+        key_area * 1e4,
+        100.0 * near_key / area,
+        100.0 * found / key_area,
+        100.0 * collar.edge_deviation
+    );
+    assert!(near_key / area >= 0.85, "{:.3}", near_key / area);
+    assert!(found / key_area >= 0.85, "{:.3}", found / key_area);
+}
+
+/// A scanned cardigan with no collar gives no collar: its neck hole turns straight out onto
+/// the shoulders.
+#[test]
+fn a_scanned_cardigan_without_a_collar_has_none() {
+    let style = CardiganStyle {
+        collar: Collar::None,
+        ..CardiganStyle::default()
+    };
+    let (_, scan) = scanned(&style);
+    let d = decompose(&scan).unwrap();
+    let names: Vec<&str> = d.patches.iter().map(|p| p.name).collect();
+    assert!(d.patch("collar").is_none(), "{names:?}");
+    assert_eq!(names.len(), 5, "{names:?}");
 }
 
 /// The faces of a patch outside its largest piece (what lies apart from it on the sheet).
