@@ -207,7 +207,8 @@ fn scanned(style: &CardiganStyle) -> (TriMesh, TriMesh) {
 /// within 5 %, and the stand collar, fused to the body, is cut off at its neckline: at least
 /// 85 % of the collar patch lies nearer the generator's collar than the rest of the cloth, and
 /// at least 85 % of the generator's collar lies nearer the collar patch than any other patch
-/// (the front/back parting split it between the fronts and the back before).
+/// (the front/back parting split it between the fronts and the back before); it lies flat
+/// within 5 %.
 #[test]
 fn a_scanned_cardigan_decomposes_with_its_collar_and_sleeves() {
     use hakka_museum::geom::bvh::Bvh;
@@ -290,6 +291,13 @@ fn a_scanned_cardigan_decomposes_with_its_collar_and_sleeves() {
     );
     assert!(near_key / area >= 0.85, "{:.3}", near_key / area);
     assert!(found / key_area >= 0.85, "{:.3}", found / key_area);
+    // The scan's collar is double-walled (its inside was seen through the neck) and folds over
+    // its top edge, so it lies flat less well than the sleeves (3.9 % measured).
+    assert!(
+        collar.edge_deviation < 0.05,
+        "collar: {}",
+        collar.edge_deviation
+    );
 }
 
 /// A scanned cardigan with no collar gives no collar: its neck hole turns straight out onto
