@@ -8,6 +8,9 @@ use glam::Vec2;
 use std::fmt::Write;
 
 const GAP_MM: f32 = 40.0;
+/// Pieces of a patch smaller than this (m²) are slivers two cuts left (a scan's are mostly
+/// under a square millimetre): not laid out, so the sheet shows the pieces a tailor cuts.
+const SLIVER_M2: f64 = 1e-4;
 const MARGIN_MM: f32 = 30.0;
 const PALETTE: [&str; 8] = [
     "#1f4e8c", "#b8322a", "#2e7d32", "#8e44ad", "#d35400", "#00838f", "#6d4c41", "#c2185b",
@@ -27,14 +30,49 @@ fn names(patch: &str) -> (&'static str, &'static str) {
     }
 }
 
+/// Per vertex of `p`, whether it lies on a piece of the patch that is drawn (not a sliver), and
+/// how many slivers there are.
+fn drawn(p: &Patch) -> (Vec<bool>, usize) {
+    let mut shown = vec![false; p.mesh.positions.len()];
+    let mut slivers = 0;
+    for piece in p.mesh.connected_components() {
+        let area: f64 = piece
+            .iter()
+            .map(|&f| p.mesh.face_area(f as usize) as f64)
+            .sum();
+        if area < SLIVER_M2 {
+            slivers += 1;
+            continue;
+        }
+        for &f in &piece {
+            for v in p.mesh.triangles[f as usize] {
+                shown[v as usize] = true;
+            }
+        }
+    }
+    (shown, slivers)
+}
+
 /// Where each patch goes on the sheet (mm): its offset, and the page size.
-fn layout(patches: &[Patch]) -> (Vec<(Vec2, Vec2, Vec2)>, Vec2) {
+fn layout(patches: &[Patch], shown: &[Vec<bool>]) -> (Vec<(Vec2, Vec2, Vec2)>, Vec2) {
     let sizes: Vec<(Vec2, Vec2)> = patches
         .iter()
-        .map(|p| {
+        .zip(shown)
+        .map(|(p, shown)| {
             p.flat
                 .iter()
-                .fold((Vec2::MAX, Vec2::MIN), |(a, b), q| (a.min(*q), b.max(*q)))
+                .zip(shown)
+                .filter(|(_, s)| **s)
+                .fold((Vec2::MAX, Vec2::MIN), |(a, b), (q, _)| {
+                    (a.min(*q), b.max(*q))
+                })
+        })
+        .map(|(lo, hi)| {
+            if lo.x > hi.x {
+                (Vec2::ZERO, Vec2::ZERO)
+            } else {
+                (lo, hi)
+            }
         })
         .map(|(lo, hi)| (lo * 1000.0, hi * 1000.0))
         .collect();
@@ -66,7 +104,9 @@ fn layout(patches: &[Patch]) -> (Vec<(Vec2, Vec2, Vec2)>, Vec2) {
 }
 
 pub fn pattern_svg(d: &Decomposition) -> String {
-    let (at, page) = layout(&d.patches);
+    let (shown, slivers): (Vec<Vec<bool>>, Vec<usize>) = d.patches.iter().map(drawn).unzip();
+    let slivers: usize = slivers.iter().sum();
+    let (at, page) = layout(&d.patches, &shown);
     // A flat point of patch `i` on the page (y down, the garment's up is up the page).
     let to_page = |i: usize, q: Vec2| -> Vec2 {
         let (off, lo, hi) = at[i];
@@ -104,14 +144,22 @@ pub fn pattern_svg(d: &Decomposition) -> String {
     s.push_str("</g>\n");
     let _ = writeln!(
         s,
-        r##"<text x="{MARGIN_MM}" y="{:.0}" font-size="14" fill="#3a2418">纸样 pattern pieces · 1:1 · grid 5 cm · flattening {:.2} % mean edge-length change</text>"##,
+        r##"<text x="{MARGIN_MM}" y="{:.0}" font-size="14" fill="#3a2418">纸样 pattern pieces · 1:1 · grid 5 cm · flattening {:.2} % mean edge-length change{}</text>"##,
         MARGIN_MM + 10.0,
-        100.0 * d.mean_abs_edge_deviation()
+        100.0 * d.mean_abs_edge_deviation(),
+        if slivers > 0 {
+            format!(" · {slivers} slivers under 1 cm² left off")
+        } else {
+            String::new()
+        }
     );
     // Pieces.
     for (i, p) in d.patches.iter().enumerate() {
         let mut path = String::new();
         for lp in p.mesh.boundary_loops() {
+            if !shown[i][lp[0] as usize] {
+                continue;
+            }
             for (k, &v) in lp.iter().enumerate() {
                 let q = to_page(i, p.flat[v as usize]);
                 let _ = write!(
@@ -128,8 +176,13 @@ pub fn pattern_svg(d: &Decomposition) -> String {
             s,
             r##"<path d="{path}" fill="#efe6d6" fill-rule="evenodd" stroke="#3a2418" stroke-width="0.8"/>"##
         );
-        let c = p.flat.iter().copied().sum::<Vec2>() / p.flat.len().max(1) as f32;
-        let c = to_page(i, c);
+        let (sum, count) = p
+            .flat
+            .iter()
+            .zip(&shown[i])
+            .filter(|(_, s)| **s)
+            .fold((Vec2::ZERO, 0usize), |(a, n), (q, _)| (a + *q, n + 1));
+        let c = to_page(i, sum / count.max(1) as f32);
         let (zh, en) = names(p.name);
         let _ = writeln!(
             s,
@@ -152,6 +205,7 @@ pub fn pattern_svg(d: &Decomposition) -> String {
             let p = &d.patches[i];
             let all: Vec<Vec2> = line
                 .iter()
+                .filter(|&&v| shown[i][v as usize])
                 .map(|&v| to_page(i, p.flat[v as usize]))
                 .collect();
             // A seam can run onto another piece of the patch (a scrap the cuts left): draw
@@ -243,4 +297,76 @@ pub fn pattern_svg(d: &Decomposition) -> String {
     );
     s.push_str("</svg>\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::garment::decompose::{Decomposition, Seam, Timings};
+    use crate::geom::TriMesh;
+    use glam::Vec3;
+
+    /// A 2 cm square piece with a sliver of 0.05 mm² beside it (as two close cuts leave one),
+    /// its flat coordinates 3 m away, and a seam on each: the sheet lays out and outlines the
+    /// square only, draws the square's seam and not the sliver's, and says one sliver was left
+    /// off. (Drawn, the sliver would stretch the page to over 3 m.)
+    #[test]
+    fn slivers_are_left_off_the_sheet() {
+        let positions = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(0.02, 0.0, 0.0),
+            Vec3::new(0.02, 0.02, 0.0),
+            Vec3::new(0.0, 0.02, 0.0),
+            Vec3::new(0.2, 0.0, 0.0),
+            Vec3::new(0.2001, 0.0, 0.0),
+            Vec3::new(0.2, 0.001, 0.0),
+        ];
+        let mesh = TriMesh::new(positions.clone(), vec![[0, 1, 2], [0, 2, 3], [4, 5, 6]]);
+        let mut flat: Vec<Vec2> = positions.iter().map(|p| Vec2::new(p.x, p.y)).collect();
+        for q in &mut flat[4..] {
+            *q += Vec2::splat(3.0);
+        }
+        let seam = |line: Vec<u32>| Seam {
+            a: "back",
+            b: "back",
+            pairs: line.iter().map(|&v| (v, v)).collect(),
+            line_a: line.clone(),
+            line_b: line,
+            one_to_many: false,
+            length_a: 0.02,
+            length_b: 0.02,
+        };
+        let d = Decomposition {
+            patches: vec![Patch {
+                name: "back",
+                mesh,
+                flat,
+                edge_deviation: 0.0,
+                edges: 6,
+                cut_pairs: Vec::new(),
+            }],
+            seams: vec![seam(vec![0, 1]), seam(vec![4, 5])],
+            trims: TriMesh::default(),
+            others: TriMesh::default(),
+            landmarks: Default::default(),
+            timings_ms: Timings::default(),
+        };
+        let svg = pattern_svg(&d);
+        let width: f32 = svg
+            .split("width=\"")
+            .nth(1)
+            .and_then(|w| w.split("mm").next())
+            .and_then(|w| w.parse().ok())
+            .expect("a page width");
+        assert!(width < 1500.0, "page {width} mm wide");
+        assert!(svg.contains("1 slivers under 1 cm² left off"));
+        let piece = svg
+            .lines()
+            .find(|l| l.contains("fill=\"#efe6d6\""))
+            .expect("the piece");
+        assert_eq!(piece.matches('Z').count(), 1, "{piece}");
+        // The first seam is drawn (its colour), the second, on the sliver, is not.
+        assert!(svg.contains(&format!("stroke=\"{}\" stroke-width=\"2\"", PALETTE[0])));
+        assert!(!svg.contains(&format!("stroke=\"{}\" stroke-width=\"2\"", PALETTE[1])));
+    }
 }
