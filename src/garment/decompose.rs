@@ -3,32 +3,30 @@
 //! patches — `sleeve_left`, `sleeve_right`, `back`, `front_left`, `front_right` and `collar` when
 //! there is one — with the twin seam lines where two patches were one cloth.
 //!
-//! Rules. The file's pieces are told apart first: the top is the largest piece reaching
-//! highest (trousers in the same file are left out), a collar is a separate band round the top
-//! of it, small closed pieces are trims (buttons). On the top, 200 horizontal slice loops find
-//! the **armpits**: coming down, the first level where a sleeve loop hangs free of the body loop
-//! on each side (for five levels in a row); the armpit point lies midway between the two loops.
-//! A cluster of planes through the armpit, each holding the front-back direction and turned in
-//! 5° steps, cuts a ring round the sleeve: the shortest ring is the **armhole**, and the sleeve is
-//! what lies beyond it. Where the file has no separate collar, a stand collar of the body's own
-//! cloth (a scan fuses the sewn-on band to the body) is looked for at the top
-//! (`garment::neckline`: where the profiles round the neck turn out from a steep band) and cut
-//! off along that neckline, its seams coming from the cut as the sleeves' do; a top with no
-//! such band (a neck hole alone, a shirt's folded collar) has none. The rest is parted into
-//! front and back where it is as far forward as
-//! back (the middle of each slice loop's depth, the side seams and shoulder line), and the
-//! front into left and right at the centre front. Small holes (a scan's) are closed on a copy
-//! while the landmarks are found; the cuts then run on the garment as it is. Where two cuts run
-//! close they part slivers from a patch, and the centre parting cuts a front's overlap (a
-//! shirt's placket, lying over the other front) from its front; each such piece is joined back
-//! to the patch it shares most cut vertices with (so a patch is one pattern piece, not a piece
-//! and specks or strips); a small scrap that shares none (a torn scan's) goes with the part of
-//! the nearest face. The armhole plane also meets the body beside the underarm and cuts a slit
-//! there (7–9 cm on a generated cardigan, from the side seam towards the bust and the shoulder
-//! blade); the flat front and back open it into a wedge, so it is kept as a dart: its two legs
-//! are a seam of the patch with itself, as is any slit a cut leaves. (Cutting along the rings
-//! alone, without the darts, measured: the 15k cardigan flattens at 0.93 % instead of 0.84 %,
-//! the worst test style at 1.02 %.)
+//! Rules. The file's pieces are told apart first: the top is the largest piece reaching highest
+//! (trousers in the same file are left out), a collar is a separate band round the top of it, small
+//! closed pieces are trims (buttons). On the top, 200 horizontal slice loops find the **armpits**:
+//! coming down, the first level where a sleeve loop hangs free of the body loop on each side (for
+//! five levels in a row); the armpit point lies midway between the two loops. A cluster of planes
+//! through the armpit, each holding the front-back direction and turned in 5° steps, cuts a ring
+//! round the sleeve: the shortest ring is the **armhole**, and the sleeve is what lies beyond it.
+//! Where the file has no separate collar, a stand collar of the body's own cloth (a scan fuses the
+//! sewn-on band to the body) is looked for at the top (`garment::neckline`: where the profiles
+//! round the neck turn out from a steep band) and cut off along that neckline, its seams coming
+//! from the cut as the sleeves' do; a top with no such band (a neck hole alone, a shirt's folded
+//! collar) has none. The rest is parted into front and back where it is as far forward as back (the
+//! middle of each slice loop's depth, the side seams and shoulder line), and the front into left
+//! and right at the centre front. Small holes (a scan's) are closed on a copy while the landmarks
+//! are found; the cuts then run on the garment as it is. Where two cuts run close they part slivers
+//! from a patch, and the centre parting cuts a front's overlap (a shirt's placket, lying over the
+//! other front) from its front; each such piece is joined back to the patch it shares most cut
+//! vertices with (so a patch is one pattern piece, not a piece and specks or strips); a small scrap
+//! that shares none (a torn scan's) goes with the part of the nearest face. The armhole plane also
+//! meets the body beside the underarm and cuts a slit there (7–9 cm on a generated cardigan, from
+//! the side seam towards the bust and the shoulder blade); the flat front and back open it into a
+//! wedge, so it is kept as a dart: its two legs are a seam of the patch with itself, as is any slit
+//! a cut leaves. (Cutting along the rings alone, without the darts, measured: the 15k cardigan
+//! flattens at 0.93 % instead of 0.84 %, the worst test style at 1.02 %.)
 
 use crate::geom::clip::{keep_faces, keep_faces_many};
 use crate::geom::cut::split_along_masked;
@@ -553,6 +551,7 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
         cut = next;
         for (f, p) in part.iter_mut().enumerate() {
             if *p == BODY && nl.on_collar(centre_of(&cut, f)) {
+                // PATCH_NAMES[5], the collar.
                 *p = 5;
             }
         }
