@@ -8,6 +8,8 @@ use glam::Vec2;
 use std::fmt::Write;
 
 const GAP_MM: f32 = 40.0;
+/// "cm²" with the 2 raised in the drawing: the museum's font has no ² of its own.
+const CM2: &str = r#"cm<tspan baseline-shift="super" font-size="70%">2</tspan>"#;
 /// Pieces of a patch smaller than this (m²) are slivers two cuts left (a scan's are mostly
 /// under a square millimetre): not laid out, so the sheet shows the pieces a tailor cuts.
 const SLIVER_M2: f64 = 1e-4;
@@ -148,7 +150,7 @@ pub fn pattern_svg(d: &Decomposition) -> String {
         MARGIN_MM + 10.0,
         100.0 * d.mean_abs_edge_deviation(),
         if slivers > 0 {
-            format!(" · {slivers} slivers under 1 cm² left off")
+            format!(" · {slivers} slivers under 1 {CM2} left off")
         } else {
             String::new()
         }
@@ -186,7 +188,7 @@ pub fn pattern_svg(d: &Decomposition) -> String {
         let (zh, en) = names(p.name);
         let _ = writeln!(
             s,
-            r##"<text x="{:.0}" y="{:.0}" font-size="16" text-anchor="middle" fill="#3a2418">{zh}</text><text x="{:.0}" y="{:.0}" font-size="12" text-anchor="middle" fill="#3a2418">{en} · {:.0} cm² · {:.2} %</text>"##,
+            r##"<text x="{:.0}" y="{:.0}" font-size="16" text-anchor="middle" fill="#3a2418">{zh}</text><text x="{:.0}" y="{:.0}" font-size="12" text-anchor="middle" fill="#3a2418">{en} · {:.0} {CM2} · {:.2} %</text>"##,
             c.x,
             c.y - 4.0,
             c.x,
@@ -359,7 +361,7 @@ mod tests {
             .and_then(|w| w.parse().ok())
             .expect("a page width");
         assert!(width < 1500.0, "page {width} mm wide");
-        assert!(svg.contains("1 slivers under 1 cm² left off"));
+        assert!(svg.contains(&format!("1 slivers under 1 {CM2} left off")));
         let piece = svg
             .lines()
             .find(|l| l.contains("fill=\"#efe6d6\""))
