@@ -37,6 +37,35 @@ pub(crate) mod testing {
         p
     }
 
+    /// A unit sphere, latitude by longitude: a pole at +Y, `rings - 1` rings of `sides` vertices
+    /// (ring `r` at `r / rings` of the way to the other pole), the pole at −Y; outward faces.
+    pub fn uv_sphere(rings: usize, sides: usize) -> crate::geom::TriMesh {
+        use glam::Vec3;
+        let mut pos = vec![Vec3::Y];
+        for r in 1..rings {
+            let t = std::f32::consts::PI * r as f32 / rings as f32;
+            for s in 0..sides {
+                let a = std::f32::consts::TAU * s as f32 / sides as f32;
+                pos.push(Vec3::new(t.sin() * a.cos(), t.cos(), t.sin() * a.sin()));
+            }
+        }
+        pos.push(-Vec3::Y);
+        let at = |r: usize, s: usize| (1 + (r - 1) * sides + s % sides) as u32;
+        let last = pos.len() as u32 - 1;
+        let mut tris = Vec::new();
+        for s in 0..sides {
+            tris.push([0, at(1, s + 1), at(1, s)]);
+            tris.push([last, at(rings - 1, s), at(rings - 1, s + 1)]);
+        }
+        for r in 1..rings - 1 {
+            for s in 0..sides {
+                tris.push([at(r, s), at(r, s + 1), at(r + 1, s + 1)]);
+                tris.push([at(r, s), at(r + 1, s + 1), at(r + 1, s)]);
+            }
+        }
+        crate::geom::TriMesh::new(pos, tris)
+    }
+
     /// A flat grid of `cols` × `rows` squares of 1 cm in the plane z = `z`, its columns from
     /// x = `x0` cm: vertices row by row, `y * (cols + 1) + x`, and each square's two triangles
     /// in turn, row by row ([v, v + 1, v + cols + 2] and [v, v + cols + 2, v + cols + 1]).

@@ -102,40 +102,13 @@ pub fn smooth(mesh: &TriMesh, params: &SmoothParams, fixed: &[bool]) -> Vec<Vec3
 mod tests {
     use super::*;
 
-    /// A unit sphere, latitude by longitude.
-    fn sphere(rings: usize, sides: usize) -> TriMesh {
-        let mut pos = vec![Vec3::Y];
-        for r in 1..rings {
-            let t = std::f32::consts::PI * r as f32 / rings as f32;
-            for s in 0..sides {
-                let a = std::f32::consts::TAU * s as f32 / sides as f32;
-                pos.push(Vec3::new(t.sin() * a.cos(), t.cos(), t.sin() * a.sin()));
-            }
-        }
-        pos.push(-Vec3::Y);
-        let at = |r: usize, s: usize| (1 + (r - 1) * sides + s % sides) as u32;
-        let last = pos.len() as u32 - 1;
-        let mut tris = Vec::new();
-        for s in 0..sides {
-            tris.push([0, at(1, s + 1), at(1, s)]);
-            tris.push([last, at(rings - 1, s), at(rings - 1, s + 1)]);
-        }
-        for r in 1..rings - 1 {
-            for s in 0..sides {
-                tris.push([at(r, s), at(r, s + 1), at(r + 1, s + 1)]);
-                tris.push([at(r, s), at(r + 1, s + 1), at(r + 1, s)]);
-            }
-        }
-        TriMesh::new(pos, tris)
-    }
-
     /// A sphere with noise along its normals: every weighting takes the bumps out (what is left
     /// of the noise, against the clean sphere smoothed alike, shrinks fourfold, twofold for Taubin);
     /// Taubin keeps the mean radius within 1 % where plain smoothing shrinks it; cotangent flow
     /// moves vertices along their normals only, so the sampling does not slide.
     #[test]
     fn noise_goes_and_the_shape_stays() {
-        let clean = sphere(40, 80);
+        let clean = crate::testing::uv_sphere(40, 80);
         let mut m = clean.clone();
         let mut rng = crate::testing::Xorshift(42);
         for p in m.positions.iter_mut() {

@@ -300,7 +300,7 @@ const SMALL_HOLE: f32 = 0.15;
 /// on from the rim without spreading, as a tube does (`widening` under `SPREAD`). Measured on
 /// scans of the simulated rig: a cardigan's neck (the collar's inside) |cos| 0.49, widening
 /// 1.04; its cuffs 0.16–0.44 and 1.01–1.02; gaps on the shoulder tops and the chest under the
-/// placket 0.63–0.91 and 1.10–1.35; a body's crown 0.52–0.60 and 1.13–1.19 (a dome spreads below
+/// placket 0.63–0.91 and 1.10–1.35; a body's crown 0.50–0.60 and 1.13–1.19 (a dome spreads below
 /// its rim), its armpits, crotch and soles 0.75–0.94 and 1.2–1.7.
 const STEEP: f32 = 0.55;
 const SPREAD: f32 = 1.07;
@@ -374,15 +374,21 @@ pub fn clean(mesh: &TriMesh, max_hole_edges: usize) -> TriMesh {
             }
         }
     }
-    // Each vertex's neighbours, for how the surface runs on from a rim.
-    let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); m.positions.len()];
-    for t in &m.triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            nbrs[a as usize].push(b);
-            nbrs[b as usize].push(a);
+    // Each vertex's neighbours on the surface as it came (before any hole is closed), for how
+    // it runs on from a rim: made at the first hole that may be a mouth (most holes are small).
+    let mut nbrs: Option<Vec<Vec<u32>>> = None;
+    let (vertices, faces) = (m.positions.len(), m.triangles.len());
+    let neighbours = |m: &TriMesh| {
+        let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); vertices];
+        for t in &m.triangles[..faces] {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                nbrs[a as usize].push(b);
+                nbrs[b as usize].push(a);
+            }
         }
-    }
+        nbrs
+    };
     for rim in m.boundary_loops().iter().flat_map(|rim| simple_loops(rim)) {
         let n = rim.len();
         if n < 3 || n > max_hole_edges {
@@ -422,7 +428,14 @@ pub fn clean(mesh: &TriMesh, max_hole_edges: usize) -> TriMesh {
         }
         if round >= SMALL_HOLE
             && tilt / n as f32 <= STEEP
-            && widening(&m, &nbrs, &rim, c, lid, round / n as f32) < SPREAD
+            && widening(
+                &m,
+                nbrs.get_or_insert_with(|| neighbours(&m)),
+                &rim,
+                c,
+                lid,
+                round / n as f32,
+            ) < SPREAD
         {
             continue;
         }
@@ -653,28 +666,10 @@ mod tests {
     /// A sphere of radius 5 cm, 96 round and 48 from pole to pole, without the faces whose
     /// centres lie within `open_deg` of the top pole.
     fn sphere_open_at(open_deg: f32) -> TriMesh {
-        let (sides, rings) = (96usize, 48usize);
-        let mut p = vec![Vec3::new(0.0, 0.05, 0.0)];
-        for r in 1..rings {
-            let th = std::f32::consts::PI * r as f32 / rings as f32;
-            for s in 0..sides {
-                let ph = std::f32::consts::TAU * s as f32 / sides as f32;
-                p.push(0.05 * Vec3::new(th.sin() * ph.cos(), th.cos(), -th.sin() * ph.sin()));
-            }
+        let mut m = crate::testing::uv_sphere(48, 96);
+        for p in &mut m.positions {
+            *p *= 0.05;
         }
-        p.push(Vec3::new(0.0, -0.05, 0.0));
-        let id = |r: usize, s: usize| (1 + (r - 1) * sides + s % sides) as u32;
-        let bottom = p.len() as u32 - 1;
-        let mut t = Vec::new();
-        for s in 0..sides {
-            t.push([0, id(1, s), id(1, s + 1)]);
-            for r in 1..rings - 1 {
-                t.push([id(r, s), id(r + 1, s), id(r + 1, s + 1)]);
-                t.push([id(r, s), id(r + 1, s + 1), id(r, s + 1)]);
-            }
-            t.push([id(rings - 1, s), bottom, id(rings - 1, s + 1)]);
-        }
-        let m = TriMesh::new(p, t);
         let keep: Vec<u32> = (0..m.triangles.len() as u32)
             .filter(|&f| {
                 let [a, b, c] = m.corners(f as usize);
