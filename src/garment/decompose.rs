@@ -544,7 +544,7 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
     if let Some(nl) = &neckline {
         let mut mask = vertices_of(&cut, &part, BODY);
         for (m, p) in mask.iter_mut().zip(&cut.positions) {
-            *m &= nl.near(*p);
+            *m = *m && nl.near(*p);
         }
         let (next, _, src) = split_along_masked(&cut, |p| nl.field(p), &mask, 0.0);
         part = src.iter().map(|&f| part[f as usize]).collect();
@@ -582,12 +582,8 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
         }
     }
     let comps = place_scraps(&mut cut, &mut part);
-    let names = if neckline.is_some() {
-        &PATCH_NAMES[..]
-    } else {
-        &PATCH_NAMES[..5]
-    };
-    let mut patches = cut_patches(&cut, &part, comps, names, flatten);
+    // (A separate collar is not in the cut: its patch is added below.)
+    let mut patches = cut_patches(&cut, &part, comps, &PATCH_NAMES, flatten);
     if !collar_faces.is_empty() {
         collar_faces.sort_unstable();
         let collar = keep_faces(garment, &collar_faces);

@@ -251,12 +251,11 @@ fn profile_turn(pts: &[Vec2], i_top: usize, closed: bool) -> Option<(f32, f32)> 
         .collect();
     // The collar: going down within 30° of the vertical within 15 mm of the top.
     let s0 = (0..alpha.len().min(8)).find(|&i| alpha[i].abs() < 30.0)?;
+    // The directions seen along the collar so far, kept sorted (their median is the collar's).
     let mut seen: Vec<f32> = Vec::new();
     for i in s0..alpha.len() {
         if i >= s0 + 4 {
-            let mut sorted = seen.clone();
-            sorted.sort_by(f32::total_cmp);
-            let reference = sorted[sorted.len() / 2];
+            let reference = seen[seen.len() / 2];
             let stays = (i..(i + 5).min(alpha.len())).all(|j| alpha[j] > reference + 20.0);
             if alpha[i] > reference + 25.0 && stays {
                 // The corner: the sample in the chord where the direction turns most.
@@ -273,7 +272,8 @@ fn profile_turn(pts: &[Vec2], i_top: usize, closed: bool) -> Option<(f32, f32)> 
                 return Some((w[j].y, w[j].x));
             }
         }
-        seen.push(alpha[i]);
+        let at = seen.partition_point(|&x| x.total_cmp(&alpha[i]).is_lt());
+        seen.insert(at, alpha[i]);
     }
     None
 }
