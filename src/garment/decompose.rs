@@ -14,7 +14,10 @@
 //! sewn-on band to the body) is looked for at the top (`garment::neckline`: where the profiles
 //! round the neck turn out from a steep band) and cut off along that neckline, its seams coming
 //! from the cut as the sleeves' do; a top with no such band (a neck hole alone, a shirt's folded
-//! collar) has none. The rest is parted into front and back where it is as far forward as back (the
+//! collar) has none. A scan sees such a collar from outside and, through the neck, from inside,
+//! and fuses a false inside wall within it, joined to its outer face over the top edge: for the
+//! pattern the collar is parted there too, so its outer face lies flat as a band and the inside
+//! beside it (seamed to it along the top edge, as a dart is). The rest is parted into front and back where it is as far forward as back (the
 //! middle of each slice loop's depth, the side seams and shoulder line), and the front into left
 //! and right at the centre front. Small holes (a scan's) are closed on a copy while the landmarks
 //! are found; the cuts then run on the garment as it is. Where two cuts run close they part slivers
@@ -581,7 +584,28 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
             };
         }
     }
-    let comps = place_scraps(&mut cut, &mut part);
+    let mut comps = place_scraps(&mut cut, &mut part);
+    // A scan's collar is double-walled: the fusion lays a false inside some 2 cm within its
+    // outer face (where the views through the neck meet the views from outside), joined to it
+    // over its top edge. For the pattern the two are parted there (after the scraps are placed,
+    // which would join them again), so the collar lies flat as a band with its inside beside it.
+    if let (Some(nl), true) = (&neckline, flatten) {
+        let mut mask = vertices_of(&cut, &part, 5);
+        // Only the collar's own vertices: none a face of another patch shares.
+        for (t, &q) in cut.triangles.iter().zip(part.iter()) {
+            if q != 5 {
+                for &v in t {
+                    mask[v as usize] = false;
+                }
+            }
+        }
+        let (next, _, src) = split_along_masked(&cut, |p| nl.fold(p), &mask, 0.0);
+        if next.triangles.len() != cut.triangles.len() {
+            part = src.iter().map(|&f| part[f as usize]).collect();
+            cut = next;
+            comps = cut.connected_components();
+        }
+    }
     // (A separate collar is not in the cut: its patch is added below.)
     let mut patches = cut_patches(&cut, &part, comps, &PATCH_NAMES, flatten);
     if !collar_faces.is_empty() {

@@ -17,7 +17,9 @@
 //! median of those that do, the neckline lies the median height below that profile's top. At
 //! least half the profiles must turn, and the median height must be 1–8 cm: a neck hole alone
 //! (no collar) starts outwards at once, and a shirt's folded collar turns down outside itself,
-//! so neither is taken for a stand collar.
+//! so neither is taken for a stand collar. The collar's outer face lies at the median distance
+//! of each profile's steep run; its inside (a scan's lies about 2 cm further in, see `FOLD`)
+//! is parted from it 1 cm inside that.
 
 use crate::geom::mesh::TriMesh;
 use crate::geom::slice::{Plane, slice};
@@ -31,6 +33,10 @@ const DEPTH: f32 = 0.15;
 const CELL: f32 = 0.004;
 /// How far inside the neckline (m) the collar's inside begins.
 const INSIDE: f32 = 0.004;
+/// How far inside the collar's outer face (m) its inside is parted from it: a scan's inside
+/// lies about the fusion's truncation distance (2 cm) in, cloth on the inside of the collar
+/// (a lining) within a few millimetres, which stays with the outer face.
+const FOLD: f32 = 0.01;
 /// Resampling step along a profile (m), and the chord (in steps) its direction is taken over.
 const STEP: f32 = 0.002;
 const CHORD: usize = 3;
@@ -44,6 +50,9 @@ pub(crate) struct Neckline {
     heights: Vec<f32>,
     /// The neckline's distance from the axis at the same angles.
     radii: Vec<f32>,
+    /// The collar's top edge's distance from the axis at the same angles (where a scan's
+    /// double-walled collar folds over from its outer face to its inside).
+    folds: Vec<f32>,
     /// How far from the axis (m) the collar reaches: beyond the neckline everywhere.
     reach: f32,
     /// Below this height nothing is collar.
@@ -74,6 +83,11 @@ impl Neckline {
     fn inside(&self, p: Vec3) -> bool {
         self.radius(p) < self.at(&self.radii, p) - INSIDE
     }
+    /// Positive outside the collar's top edge (its outer face), negative inside it (the
+    /// collar's inside as a scan sees it through the neck).
+    pub fn fold(&self, p: Vec3) -> f32 {
+        self.radius(p) - self.at(&self.folds, p)
+    }
     /// Whether `p` is near enough the neck to be cut at the neckline: on the outer face.
     pub fn near(&self, p: Vec3) -> bool {
         p.y > self.floor && self.radius(p) < self.reach && !self.inside(p)
@@ -98,7 +112,7 @@ pub(crate) fn find_neckline(mesh: &TriMesh, x0: f32) -> Option<Neckline> {
         .collect();
     let near = mesh.submesh(&faces);
     let (axis, radius) = neck_hole(&near, x0)?;
-    let mut found: Vec<Option<(f32, f32)>> = vec![None; SECTORS];
+    let mut found: Vec<Option<(f32, f32, f32)>> = vec![None; SECTORS];
     let mut tops: Vec<Option<f32>> = vec![None; SECTORS];
     for k in 0..SECTORS / 2 {
         let phi = k as f32 * std::f32::consts::TAU / SECTORS as f32;
@@ -145,7 +159,7 @@ pub(crate) fn find_neckline(mesh: &TriMesh, x0: f32) -> Option<Neckline> {
     // A profile with no chain near the neck (a hole in a scan's collar) takes its neighbours'.
     let tops = fill_round(&tops)?;
     let turned: Vec<f32> = (0..SECTORS)
-        .filter_map(|k| found[k].map(|(y, _)| tops[k] - y))
+        .filter_map(|k| found[k].map(|(y, _, _)| tops[k] - y))
         .collect();
     if turned.len() < SECTORS / 2 {
         return None;
@@ -157,21 +171,36 @@ pub(crate) fn find_neckline(mesh: &TriMesh, x0: f32) -> Option<Neckline> {
         return None;
     }
     // The turns kept: those within 1 cm of the median height below their profile's top.
-    let kept: Vec<Option<(f32, f32)>> = (0..SECTORS)
-        .map(|k| found[k].filter(|&(y, _)| (tops[k] - y - median).abs() <= 0.01))
+    let kept: Vec<Option<(f32, f32, f32)>> = (0..SECTORS)
+        .map(|k| found[k].filter(|&(y, _, _)| (tops[k] - y - median).abs() <= 0.01))
         .collect();
     let heights: Vec<f32> = (0..SECTORS)
-        .map(|k| kept[k].map_or(tops[k] - median, |(y, _)| y))
+        .map(|k| kept[k].map_or(tops[k] - median, |(y, _, _)| y))
         .collect();
     // The neckline's distance from the axis: where it turned, else between the nearest turns
     // either side.
-    let radii = fill_round(&kept.iter().map(|t| t.map(|(_, r)| r)).collect::<Vec<_>>())?;
+    let radii = fill_round(
+        &kept
+            .iter()
+            .map(|t| t.map(|(_, r, _)| r))
+            .collect::<Vec<_>>(),
+    )?;
     let reach = radii.iter().copied().fold(radius, f32::max) + 0.025;
+    let folds: Vec<f32> = fill_round(
+        &kept
+            .iter()
+            .map(|t| t.map(|(_, _, r)| r))
+            .collect::<Vec<_>>(),
+    )?
+    .into_iter()
+    .map(|r| r - FOLD)
+    .collect();
     let floor = heights.iter().copied().fold(f32::MAX, f32::min) - 0.03;
     Some(Neckline {
         axis,
         heights,
         radii,
+        folds,
         reach,
         floor,
     })
@@ -208,7 +237,7 @@ fn fill_round(values: &[Option<f32>]) -> Option<Vec<f32>> {
 /// Where a profile (points (distance from the axis, height) along a slice chain) turns out
 /// from a collar standing at its top: the height and distance of the turn, walking from point
 /// `i_top` outwards (see the module doc).
-fn profile_turn(pts: &[Vec2], i_top: usize, closed: bool) -> Option<(f32, f32)> {
+fn profile_turn(pts: &[Vec2], i_top: usize, closed: bool) -> Option<(f32, f32, f32)> {
     // The two ways from the top; outwards is the one that has gone further from the axis 3 cm on.
     let walk = |forward: bool| -> Vec<Vec2> {
         let n = pts.len();
@@ -269,7 +298,10 @@ fn profile_turn(pts: &[Vec2], i_top: usize, closed: bool) -> Option<(f32, f32)> 
                 let j = (i..=(i + CHORD).min(w.len() - 1))
                     .max_by(|&x, &y| turn(x).total_cmp(&turn(y)))
                     .unwrap_or(i);
-                return Some((w[j].y, w[j].x));
+                // The collar's outer face: the median distance of its steep run.
+                let mut run: Vec<f32> = w[s0..j.max(s0 + 1)].iter().map(|p| p.x).collect();
+                run.sort_by(f32::total_cmp);
+                return Some((w[j].y, w[j].x, run[run.len() / 2]));
             }
         }
         let at = seen.partition_point(|&x| x.total_cmp(&alpha[i]).is_lt());
@@ -475,6 +507,50 @@ mod tests {
         let at = |r: f32, y: f32| Vec3::new(0.0, y, r);
         assert!(nl.on_collar(at(0.058, foot(std::f32::consts::FRAC_PI_2) + 0.01)));
         assert!(!nl.on_collar(at(0.07, foot(std::f32::consts::FRAC_PI_2) - 0.005)));
+        // The same band with a false inside 2 cm within it (as a scan's fusion makes), joined
+        // over its top edge: the foot is found as before, and the fold parts the band (its whole
+        // height, outside) from the inside wall.
+        let inner = |th: f32| -> Vec<Vec2> {
+            let top = foot(th) + band(th);
+            vec![
+                Vec2::new(0.036, top - 0.012),
+                Vec2::new(0.036, top - 0.006),
+                Vec2::new(0.040, top - 0.002),
+                Vec2::new(0.048, top + 0.0005),
+            ]
+        };
+        let walled = revolved(|th| {
+            let mut p = inner(th);
+            p.extend((0..=10).map(|i| {
+                let t = i as f32 / 10.0;
+                Vec2::new(0.056 + 0.004 * t, foot(th) + band(th) * (1.0 - t))
+            }));
+            p.extend(shoulders(th, 0.0));
+            p
+        });
+        let nl = find_neckline(&walled, 0.0).expect("the double-walled collar was not found");
+        for k in 0..SECTORS {
+            let th = std::f32::consts::TAU * k as f32 / SECTORS as f32;
+            let got = nl.heights[k];
+            assert!((got - foot(th)).abs() < 0.002, "{}°: {got}", k * 10);
+            let at = |q: Vec2| Vec3::new(q.x * th.cos(), q.y, q.x * th.sin());
+            for i in 0..=10 {
+                let t = i as f32 / 10.0;
+                let q = Vec2::new(0.056 + 0.004 * t, foot(th) + band(th) * (1.0 - t));
+                assert!(
+                    nl.fold(at(q)) > 0.003,
+                    "{}°: the band at {q} is inside",
+                    k * 10
+                );
+            }
+            for q in &inner(th)[..3] {
+                assert!(
+                    nl.fold(at(*q)) < -0.003,
+                    "{}°: the inside at {q} is out",
+                    k * 10
+                );
+            }
+        }
         // No band: the neck hole's rim turns straight out.
         let bare = revolved(|th| {
             let mut p = vec![Vec2::new(0.06, foot(th))];

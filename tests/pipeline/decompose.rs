@@ -291,10 +291,50 @@ fn a_scanned_cardigan_decomposes_with_its_collar_and_sleeves() {
     );
     assert!(near_key / area >= 0.85, "{:.3}", near_key / area);
     assert!(found / key_area >= 0.85, "{:.3}", found / key_area);
-    // The scan's collar is double-walled (its inside was seen through the neck) and folds over
-    // its top edge, so it lies flat less well than the sleeves (3.9 % measured).
+    // The scan's collar is double-walled: the fusion lays a false inside about 2 cm within its
+    // outer face, joined to it over the top edge (3.9 % flat as one piece). Parted there, the
+    // outer face is the largest piece, lying on the generator's collar, and the inside lies
+    // apart from it.
+    let pieces = collar.mesh.connected_components();
+    let largest = pieces
+        .iter()
+        .max_by_key(|c| c.len())
+        .expect("a collar piece");
+    let (mut on, mut outer, mut inside_far, mut inside) = (0.0, 0.0, 0.0, 0.0);
+    for c in &pieces {
+        for &f in c {
+            let (p, a) = (
+                centre(&collar.mesh, f as usize),
+                collar.mesh.face_area(f as usize) as f64,
+            );
+            let near = dist(&key_bvh, p) < 0.008;
+            if std::ptr::eq(c, largest) {
+                outer += a;
+                on += a * f64::from(u8::from(near));
+            } else {
+                inside += a;
+                inside_far += a * f64::from(u8::from(!near));
+            }
+        }
+    }
+    println!(
+        "scanned collar in {} pieces: the largest {:.1} cm², {:.1} % of it within 8 mm of the key's \
+         collar; the rest {:.1} cm², {:.1} % of it farther",
+        pieces.len(),
+        outer * 1e4,
+        100.0 * on / outer,
+        inside * 1e4,
+        100.0 * inside_far / inside.max(1e-12)
+    );
     assert!(
-        collar.edge_deviation < 0.05,
+        pieces.len() >= 2,
+        "the collar's inside was not parted from it"
+    );
+    // (89.5 % and 98.0 % measured; the rest of the largest piece is where its top edge was.)
+    assert!(on / outer >= 0.85, "{:.3}", on / outer);
+    assert!(inside_far / inside >= 0.9, "{:.3}", inside_far / inside);
+    assert!(
+        collar.edge_deviation < 0.02,
         "collar: {}",
         collar.edge_deviation
     );
