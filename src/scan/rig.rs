@@ -3,7 +3,9 @@
 //! channels. It polls `?` for the table's angle, sends G-code within grbl's buffer, and on any
 //! fault (no reply in time, `error:N`, `ALARM:N`, the port gone) holds the motor (`!`, then a
 //! soft reset), reports the fault in one sentence and stops, keeping the last known angle so a
-//! resumed scan can continue from it.
+//! resumed scan can continue from it. A Stop asked for holds the table the same way but keeps
+//! the connection: the controller's reset flushes what was queued, and the table takes new
+//! commands at once.
 
 use super::grbl::{
     self, FEED_HOLD, LineReader, MachineState, Response, SOFT_RESET, STATUS_QUERY, Sender,
@@ -24,7 +26,10 @@ pub enum RigCommand {
         degrees: f64,
         speed: f64,
     },
+    /// Hold the table where it is and drop what was queued; the connection stays.
     Stop,
+    /// Hold the table and close the connection (the driver ends).
+    Disconnect,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -67,6 +72,12 @@ pub enum RigEvent {
     /// A command was carried out (for a turn: the motion has finished).
     Done(RigCommand),
     Fault(RigFault),
+    /// The table was held at a Stop and stands at this angle (if reported); the connection
+    /// stays (the controller's banner follows its reset).
+    Halted {
+        last_angle: Option<f64>,
+    },
+    /// The driver has ended (after a fault or a Disconnect).
     Stopped {
         last_angle: Option<f64>,
     },
@@ -111,7 +122,7 @@ impl Rig {
 
 impl Drop for Rig {
     fn drop(&mut self) {
-        let _ = self.commands.try_send(RigCommand::Stop);
+        let _ = self.commands.try_send(RigCommand::Disconnect);
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }
@@ -128,7 +139,7 @@ fn gcode(cmd: &RigCommand) -> Vec<String> {
         RigCommand::Turn { degrees, speed } => {
             vec![grbl::turn(*degrees, *speed), grbl::SYNC.into()]
         }
-        RigCommand::Stop => Vec::new(),
+        RigCommand::Stop | RigCommand::Disconnect => Vec::new(),
     }
 }
 
@@ -172,10 +183,21 @@ fn drive(
         };
     loop {
         match commands.try_recv() {
-            Ok(RigCommand::Stop) | Err(TryRecvError::Disconnected) => {
+            Ok(RigCommand::Disconnect) | Err(TryRecvError::Disconnected) => {
                 let at = halt(&mut port, &mut reader, true).or(last_angle);
                 let _ = events.send(RigEvent::Stopped { last_angle: at });
                 return;
+            }
+            Ok(RigCommand::Stop) => {
+                // Held and reset: nothing queued or sent is carried out any more.
+                let at = halt(&mut port, &mut reader, true).or(last_angle);
+                queue.clear();
+                waiting.clear();
+                sender.reset();
+                last_angle = at;
+                last_reply = Instant::now();
+                let _ = events.send(RigEvent::Halted { last_angle: at });
+                continue;
             }
             Ok(c) => {
                 let lines = gcode(&c);

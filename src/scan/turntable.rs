@@ -127,6 +127,11 @@ impl DrivenScan {
                 }
                 Ok(RigEvent::Done(c)) if &c == cmd => done = true,
                 Ok(RigEvent::Fault(f)) => return Err(SourceError::Rig(f.advice())),
+                Ok(RigEvent::Halted { .. }) => {
+                    return Err(SourceError::Rig(
+                        "The turntable was stopped; resume the scan to go on.".into(),
+                    ));
+                }
                 Ok(RigEvent::Stopped { .. }) => {
                     return Err(SourceError::Rig(
                         "The turntable's driver stopped; plug the table back in and resume the scan."

@@ -183,7 +183,8 @@ fn the_motor_panel_turns_homes_and_stops_the_table() {
     until(&mut app, "turn", &|s, a| ready(s) && a == Some(30.0));
     act(&mut app, MotorAction::Home);
     until(&mut app, "home", &|s, a| ready(s) && a == Some(0.0));
-    // Stopped a little way into a long turn: held at once, the port let go.
+    // Stopped a little way into a long turn: held at once, still connected, and it turns on
+    // from where it stands.
     act(
         &mut app,
         MotorAction::Turn {
@@ -193,20 +194,22 @@ fn the_motor_panel_turns_homes_and_stops_the_table() {
     );
     until(&mut app, "start", &|_, a| a.is_some_and(|a| a > 5.0));
     act(&mut app, MotorAction::Stop);
-    until(
-        &mut app,
-        "stop",
-        &|s, _| matches!(s, MotorState::Stopped { why } if why.starts_with("Stopped at")),
-    );
+    until(&mut app, "stop", &|s, a| {
+        ready(s) && a.is_some_and(|a| a > 5.0 && a < 90.0)
+    });
     let m = &app.world().resource::<ScannerDesk>().motor;
-    assert!(!m.connected());
+    assert!(m.connected());
     let held = m.angle.expect("the angle at rest");
-    assert!(held > 5.0 && held < 90.0, "{held}");
-    assert!(
-        matches!(&m.state, MotorState::Stopped { why } if why.contains(&format!("{held:.1}°"))),
-        "{:?}",
-        m.state
+    act(
+        &mut app,
+        MotorAction::Turn {
+            degrees: 10.0,
+            speed: 1800.0,
+        },
     );
+    until(&mut app, "turn after the stop", &|s, a| {
+        ready(s) && a.is_some_and(|a| (a - held - 10.0).abs() < 0.01)
+    });
     // Feed hold, and the reset that flushes the rest of the turn only once the hold is
     // complete (a reset in motion would lose the position: the controller's alarm 3).
     let got = String::from_utf8_lossy(&received.lock().unwrap()).to_string();

@@ -142,6 +142,73 @@ fn faults_halt_the_motor_and_say_what_to_do() {
     }
 }
 
+/// A Stop holds the table where it is (feed hold, then the reset that flushes the rest of the
+/// turn) and keeps the connection: the table turns on from there.
+#[test]
+fn a_stop_holds_the_table_and_keeps_the_connection() {
+    let (path, received, _keep) = simulated_grbl(Fail::None);
+    let rig = open(&path);
+    rig.commands
+        .send(RigCommand::Turn {
+            degrees: 90.0,
+            speed: 1800.0,
+        })
+        .unwrap();
+    collect_until(
+        &rig,
+        |e| matches!(e, RigEvent::Angle(a) if *a > 5.0),
+        Duration::from_secs(3),
+    );
+    rig.commands.send(RigCommand::Stop).unwrap();
+    let events = collect_until(
+        &rig,
+        |e| matches!(e, RigEvent::Halted { .. }),
+        Duration::from_secs(3),
+    );
+    let held = match events.last() {
+        Some(RigEvent::Halted {
+            last_angle: Some(a),
+        }) => *a,
+        _ => panic!("not held: {events:?}"),
+    };
+    assert!(held > 5.0 && held < 90.0, "{held}");
+    assert!(
+        !events.iter().any(|e| matches!(
+            e,
+            RigEvent::Done(_) | RigEvent::Fault(_) | RigEvent::Stopped { .. }
+        )),
+        "{events:?}"
+    );
+    rig.commands
+        .send(RigCommand::Turn {
+            degrees: 10.0,
+            speed: 1800.0,
+        })
+        .unwrap();
+    let events = collect_until(
+        &rig,
+        |e| matches!(e, RigEvent::Done(RigCommand::Turn { .. })),
+        Duration::from_secs(3),
+    );
+    assert!(
+        matches!(events.last(), Some(RigEvent::Done(_))),
+        "{events:?}"
+    );
+    let at = collect_until(
+        &rig,
+        |e| matches!(e, RigEvent::Angle(_)),
+        Duration::from_secs(1),
+    );
+    assert!(
+        matches!(at.last(), Some(RigEvent::Angle(a)) if (a - held - 10.0).abs() < 0.01),
+        "{held} then {at:?}"
+    );
+    // The reset came only once the hold was complete (in motion it would lose the position).
+    let got = String::from_utf8_lossy(&received.lock().unwrap()).to_string();
+    let (hold, reset) = (got.find('!').unwrap(), got.find('\u{18}').unwrap());
+    assert!(hold < reset, "{got:?}");
+}
+
 /// `scan --rig PORT`: the command line drives the table a step before each frame and takes the
 /// angle the controller reports; when the controller goes quiet mid-scan, the scan stops with
 /// the driver's one sentence and the frames taken so far are on disk.

@@ -188,13 +188,22 @@ impl MotorDesk {
                     }
                 }
                 RigEvent::Fault(f) => self.state = MotorState::Stopped { why: f.advice() },
+                RigEvent::Halted { last_angle } => {
+                    self.angle = last_angle.or(self.angle);
+                    self.state = MotorState::Ready {
+                        port: port.clone(),
+                        version: self.state.version(),
+                    };
+                }
                 RigEvent::Stopped { last_angle } => {
                     self.angle = last_angle.or(self.angle);
                     if !matches!(self.state, MotorState::Stopped { .. }) {
                         self.state = MotorState::Stopped {
                             why: match last_angle {
-                                Some(a) => format!("Stopped at {a:.1}°; connect again to go on."),
-                                None => "Stopped; connect again to go on.".into(),
+                                Some(a) => {
+                                    format!("Disconnected at {a:.1}°; connect again to go on.")
+                                }
+                                None => "Disconnected; connect again to go on.".into(),
                             },
                         };
                     }
