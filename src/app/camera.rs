@@ -251,10 +251,9 @@ fn pick_exhibit(
     for (e, t, ex) in &exhibits {
         if let Some(d) =
             ray_hits_cylinder(ray.origin, *ray.direction, t.translation(), 0.6, ex.height)
+            && best.is_none_or(|b| d < b.0)
         {
-            if best.is_none_or(|b| d < b.0) {
-                best = Some((d, e, t.rotation().to_euler(EulerRot::YXZ).0));
-            }
+            best = Some((d, e, t.rotation().to_euler(EulerRot::YXZ).0));
         }
     }
     if let Some((_, e, yaw)) = best {
@@ -293,11 +292,11 @@ fn keyboard_modes(
     keys: Res<ButtonInput<KeyCode>>,
     exhibits: Query<(Entity, &GlobalTransform, &Exhibit)>,
 ) {
-    if keys.just_pressed(KeyCode::Escape) {
-        if let CameraMode::Orbit { back_to, .. } = mode.as_ref() {
-            let back = (**back_to).clone();
-            *mode = back;
-        }
+    if keys.just_pressed(KeyCode::Escape)
+        && let CameraMode::Orbit { back_to, .. } = mode.as_ref()
+    {
+        let back = (**back_to).clone();
+        *mode = back;
     }
     if keys.just_pressed(KeyCode::Tab) {
         let mut list: Vec<(usize, Entity, f32)> = exhibits

@@ -36,7 +36,6 @@ fn focused(mode: &CameraMode) -> Option<Entity> {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
 fn place_tape(
     mode: Res<CameraMode>,
     mut tools: ResMut<Tools>,

@@ -1561,7 +1561,6 @@ fn is_trousers(levels: &[Level]) -> bool {
 /// Trousers in four patches (seed 001 Fig. 13): the crotch is the lowest level where the leg
 /// loops have become one; each leg's front and back parted where the garment is as far forward
 /// as back, left from right at the crotch point's side-to-side position.
-#[allow(clippy::too_many_arguments)]
 fn decompose_trousers(
     garment: &TriMesh,
     cloth: &TriMesh,

@@ -100,7 +100,6 @@ fn local_frames(mesh: &TriMesh) -> Vec<[DVec2; 3]> {
 /// Cuts a piece with several boundary loops open along shortest edge paths from its first loop
 /// to each other loop, so it becomes a disk. Returns the cut mesh, the vertex pairs the cut
 /// made (original vertex, its copy), the cut mesh's boundary loops and its faces' neighbours.
-#[allow(clippy::type_complexity)]
 fn cut_to_disk(mut out: TriMesh) -> (TriMesh, Vec<(u32, u32)>, Vec<Vec<u32>>, Vec<[u32; 3]>) {
     let mut pairs = Vec::new();
     let (mut neighbours, mut loops) = out.face_neighbours_and_rims();

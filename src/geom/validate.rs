@@ -173,13 +173,11 @@ pub fn validate(mesh: &TriMesh) -> ValidationReport {
             .length_squared()
             .max(ac.length_squared())
             .max(bc.length_squared());
-        // Zero area, or so thin that its corners are collinear to within float precision.
-        if t[0] == t[1]
-            || t[1] == t[2]
-            || t[0] == t[2]
-            || !(area2 > DEGENERATE_SIN2 * longest2 * longest2)
-            || longest2 < 1e-24 * diag2
-        {
+        // Zero area, or so thin that its corners are collinear to within float precision (a
+        // NaN area counts as degenerate).
+        let thin = area2.partial_cmp(&(DEGENERATE_SIN2 * longest2 * longest2))
+            != Some(std::cmp::Ordering::Greater);
+        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || thin || longest2 < 1e-24 * diag2 {
             r.degenerate_triangles += 1;
             if r.degenerate_examples.len() < EXAMPLES {
                 r.degenerate_examples.push(f);

@@ -136,12 +136,8 @@ pub fn parse_line(line: &str) -> Response {
     {
         return Response::Status(st);
     }
-    if line.starts_with("Grbl ") {
-        let version = line[5..]
-            .split_whitespace()
-            .next()
-            .unwrap_or("")
-            .to_string();
+    if let Some(rest) = line.strip_prefix("Grbl ") {
+        let version = rest.split_whitespace().next().unwrap_or("").to_string();
         return Response::Banner(version);
     }
     if line.starts_with('[') && line.ends_with(']') {

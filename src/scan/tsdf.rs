@@ -479,7 +479,6 @@ impl View<'_> {
     /// Row (ly, lz) of the block at voxel `base`: its voxels in the camera's frame, one step
     /// along x after another (x, y, z), and its running averages and weights.
     #[inline(always)]
-    #[allow(clippy::type_complexity)]
     fn row<'b>(
         &self,
         base: IVec3,

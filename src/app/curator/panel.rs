@@ -57,7 +57,6 @@ impl Form {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
 fn draw_desk(
     mut contexts: EguiContexts,
     mut form: ResMut<Form>,

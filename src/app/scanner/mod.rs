@@ -146,7 +146,6 @@ fn spawn_turntable(
         ));
 }
 
-#[allow(clippy::too_many_arguments)]
 fn apply_actions(
     mut commands: Commands,
     mut actions: MessageReader<ScannerAction>,

@@ -84,14 +84,12 @@ fn draw_scanner(
                     egui::Button::new("开始扫描 Scan"),
                 )
                 .clicked()
-            {
-                if let Some(id) = choice.exhibit.clone() {
+                && let Some(id) = choice.exhibit.clone() {
                     actions.write(ScannerAction::ScanExhibit {
                         id,
                         frames: choice.frames,
                     });
                 }
-            }
             rig_controls(ui, &mut choice, free, &desk, &mut actions);
             ui.separator();
             ui.label("录制 a recording (depth/*.png + trajectory.log):");
@@ -268,31 +266,29 @@ fn rig_controls(
             )
             .on_hover_text("homes the table, then turns it a step before each frame")
             .clicked()
+            && let Some(id) = choice.exhibit.clone()
         {
-            if let Some(id) = choice.exhibit.clone() {
-                actions.write(ScannerAction::ScanOnRig {
-                    id,
-                    frames: choice.frames,
-                    port,
-                    resume: false,
-                });
-            }
+            actions.write(ScannerAction::ScanOnRig {
+                id,
+                frames: choice.frames,
+                port,
+                resume: false,
+            });
         }
-        if let Some((id, frames, port)) = desk.resumable.clone().filter(|_| free) {
-            if ui
+        if let Some((id, frames, port)) = desk.resumable.clone().filter(|_| free)
+            && ui
                 .button(format!("继续扫描 Resume the scan of {id}"))
                 .on_hover_text(
                     "the frames on disk are fused again; the table goes on from the next angle",
                 )
                 .clicked()
-            {
-                actions.write(ScannerAction::ScanOnRig {
-                    id,
-                    frames,
-                    port,
-                    resume: true,
-                });
-            }
+        {
+            actions.write(ScannerAction::ScanOnRig {
+                id,
+                frames,
+                port,
+                resume: true,
+            });
         }
         if !cfg!(feature = "rig") {
             ui.label(

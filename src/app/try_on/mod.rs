@@ -314,7 +314,6 @@ fn empty_booth(
 }
 
 /// Starts (or restarts) a booth's job for each request.
-#[allow(clippy::too_many_arguments)]
 fn start_dressing(
     mut commands: Commands,
     mut requests: MessageReader<TryOnRequest>,
@@ -402,7 +401,6 @@ fn mark_stage(commands: &mut Commands, e: Entity, stage: &'static str) {
 }
 
 /// Takes what each booth's job has sent: shows the avatar, moves the garment, marks the stage.
-#[allow(clippy::type_complexity)]
 fn follow_dressing(
     mut commands: Commands,
     mut booths: Query<(Entity, &Booth, &mut BoothState, &mut Dressing)>,
