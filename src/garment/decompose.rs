@@ -14,22 +14,23 @@
 //! sewn-on band to the body) is looked for at the top (`garment::neckline`: where the profiles
 //! round the neck turn out from a steep band) and cut off along that neckline, its seams coming
 //! from the cut as the sleeves' do; a top with no such band (a neck hole alone, a shirt's folded
-//! collar) has none. A scan sees such a collar from outside and, through the neck, from inside,
-//! and fuses a false inside wall within it, joined to its outer face over the top edge: for the
-//! pattern the collar is parted there too, so its outer face lies flat as a band and the inside
-//! beside it (seamed to it along the top edge, as a dart is). The rest is parted into front and back where it is as far forward as back (the
-//! middle of each slice loop's depth, the side seams and shoulder line), and the front into left
-//! and right at the centre front. Small holes (a scan's) are closed on a copy while the landmarks
-//! are found; the cuts then run on the garment as it is. Where two cuts run close they part slivers
-//! from a patch, and the centre parting cuts a front's overlap (a shirt's placket, lying over the
-//! other front) from its front; each such piece is joined back to the patch it shares most cut
-//! vertices with (so a patch is one pattern piece, not a piece and specks or strips); a small scrap
-//! that shares none (a torn scan's) goes with the part of the nearest face. The armhole plane also
-//! meets the body beside the underarm and cuts a slit there (7–9 cm on a generated cardigan, from
-//! the side seam towards the bust and the shoulder blade); the flat front and back open it into a
-//! wedge, so it is kept as a dart: its two legs are a seam of the patch with itself, as is any slit
-//! a cut leaves. (Cutting along the rings alone, without the darts, measured: the 15k cardigan
-//! flattens at 0.93 % instead of 0.84 %, the worst test style at 1.02 %.)
+//! collar) has none. A scan sees such a collar from outside and, through the neck, from inside, and
+//! fuses a false inside wall within it, joined to its outer face over the top edge: for the pattern
+//! the collar is parted there too, so its outer face lies flat as a band and the inside beside it
+//! (seamed to it along the top edge, as a dart is). The rest is parted into front and back where it
+//! is as far forward as back (the middle of each slice loop's depth, the side seams and shoulder
+//! line), and the front into left and right at the centre front. Small holes (a scan's) are closed
+//! on a copy while the landmarks are found; the cuts then run on the garment as it is. Where two
+//! cuts run close they part slivers from a patch, and the centre parting cuts a front's overlap (a
+//! shirt's placket, lying over the other front) from its front; each such piece is joined back to
+//! the patch it shares most cut vertices with (so a patch is one pattern piece, not a piece and
+//! specks or strips); a small scrap that shares none (a torn scan's) goes with the part of the
+//! nearest face. The armhole plane also meets the body beside the underarm and cuts a slit there
+//! (7–9 cm on a generated cardigan, from the side seam towards the bust and the shoulder blade);
+//! the flat front and back open it into a wedge, so it is kept as a dart: its two legs are a seam
+//! of the patch with itself, as is any slit a cut leaves. (Cutting along the rings alone, without
+//! the darts, measured: the 15k cardigan flattens at 0.93 % instead of 0.84 %, the worst test style
+//! at 1.02 %.)
 
 use crate::geom::clip::{keep_faces, keep_faces_many};
 use crate::geom::cut::split_along_masked;

@@ -50,8 +50,9 @@ pub(crate) struct Neckline {
     heights: Vec<f32>,
     /// The neckline's distance from the axis at the same angles.
     radii: Vec<f32>,
-    /// The collar's top edge's distance from the axis at the same angles (where a scan's
-    /// double-walled collar folds over from its outer face to its inside).
+    /// At the same angles, the distance from the axis inside which the collar's inside lies:
+    /// `FOLD` within its outer face (where a scan's double-walled collar folds over from its
+    /// outer face to its inside).
     folds: Vec<f32>,
     /// How far from the axis (m) the collar reaches: beyond the neckline everywhere.
     reach: f32,
@@ -83,8 +84,8 @@ impl Neckline {
     fn inside(&self, p: Vec3) -> bool {
         self.radius(p) < self.at(&self.radii, p) - INSIDE
     }
-    /// Positive outside the collar's top edge (its outer face), negative inside it (the
-    /// collar's inside as a scan sees it through the neck).
+    /// Positive on the collar's outer face and outside it, negative more than `FOLD` inside it
+    /// (the inside a scan fuses within the collar, joined to it over the top edge).
     pub fn fold(&self, p: Vec3) -> f32 {
         self.radius(p) - self.at(&self.folds, p)
     }
@@ -112,7 +113,7 @@ pub(crate) fn find_neckline(mesh: &TriMesh, x0: f32) -> Option<Neckline> {
         .collect();
     let near = mesh.submesh(&faces);
     let (axis, radius) = neck_hole(&near, x0)?;
-    let mut found: Vec<Option<(f32, f32, f32)>> = vec![None; SECTORS];
+    let mut found: Vec<Option<Turn>> = vec![None; SECTORS];
     let mut tops: Vec<Option<f32>> = vec![None; SECTORS];
     for k in 0..SECTORS / 2 {
         let phi = k as f32 * std::f32::consts::TAU / SECTORS as f32;
@@ -159,7 +160,7 @@ pub(crate) fn find_neckline(mesh: &TriMesh, x0: f32) -> Option<Neckline> {
     // A profile with no chain near the neck (a hole in a scan's collar) takes its neighbours'.
     let tops = fill_round(&tops)?;
     let turned: Vec<f32> = (0..SECTORS)
-        .filter_map(|k| found[k].map(|(y, _, _)| tops[k] - y))
+        .filter_map(|k| found[k].map(|t| tops[k] - t.y))
         .collect();
     if turned.len() < SECTORS / 2 {
         return None;
@@ -171,30 +172,20 @@ pub(crate) fn find_neckline(mesh: &TriMesh, x0: f32) -> Option<Neckline> {
         return None;
     }
     // The turns kept: those within 1 cm of the median height below their profile's top.
-    let kept: Vec<Option<(f32, f32, f32)>> = (0..SECTORS)
-        .map(|k| found[k].filter(|&(y, _, _)| (tops[k] - y - median).abs() <= 0.01))
+    let kept: Vec<Option<Turn>> = (0..SECTORS)
+        .map(|k| found[k].filter(|t| (tops[k] - t.y - median).abs() <= 0.01))
         .collect();
     let heights: Vec<f32> = (0..SECTORS)
-        .map(|k| kept[k].map_or(tops[k] - median, |(y, _, _)| y))
+        .map(|k| kept[k].map_or(tops[k] - median, |t| t.y))
         .collect();
     // The neckline's distance from the axis: where it turned, else between the nearest turns
     // either side.
-    let radii = fill_round(
-        &kept
-            .iter()
-            .map(|t| t.map(|(_, r, _)| r))
-            .collect::<Vec<_>>(),
-    )?;
+    let radii = fill_round(&kept.iter().map(|t| t.map(|t| t.r)).collect::<Vec<_>>())?;
     let reach = radii.iter().copied().fold(radius, f32::max) + 0.025;
-    let folds: Vec<f32> = fill_round(
-        &kept
-            .iter()
-            .map(|t| t.map(|(_, _, r)| r))
-            .collect::<Vec<_>>(),
-    )?
-    .into_iter()
-    .map(|r| r - FOLD)
-    .collect();
+    let folds: Vec<f32> = fill_round(&kept.iter().map(|t| t.map(|t| t.face)).collect::<Vec<_>>())?
+        .into_iter()
+        .map(|r| r - FOLD)
+        .collect();
     let floor = heights.iter().copied().fold(f32::MAX, f32::min) - 0.03;
     Some(Neckline {
         axis,
@@ -234,10 +225,19 @@ fn fill_round(values: &[Option<f32>]) -> Option<Vec<f32>> {
     )
 }
 
+/// Where a profile turns out from the collar standing at its top.
+#[derive(Clone, Copy, Debug)]
+struct Turn {
+    /// The turn's height and distance from the axis.
+    y: f32,
+    r: f32,
+    /// The collar's outer face's distance from the axis: the median of its steep run.
+    face: f32,
+}
+
 /// Where a profile (points (distance from the axis, height) along a slice chain) turns out
-/// from a collar standing at its top: the height and distance of the turn, walking from point
-/// `i_top` outwards (see the module doc).
-fn profile_turn(pts: &[Vec2], i_top: usize, closed: bool) -> Option<(f32, f32, f32)> {
+/// from a collar standing at its top, walking from point `i_top` outwards (see the module doc).
+fn profile_turn(pts: &[Vec2], i_top: usize, closed: bool) -> Option<Turn> {
     // The two ways from the top; outwards is the one that has gone further from the axis 3 cm on.
     let walk = |forward: bool| -> Vec<Vec2> {
         let n = pts.len();
@@ -298,10 +298,13 @@ fn profile_turn(pts: &[Vec2], i_top: usize, closed: bool) -> Option<(f32, f32, f
                 let j = (i..=(i + CHORD).min(w.len() - 1))
                     .max_by(|&x, &y| turn(x).total_cmp(&turn(y)))
                     .unwrap_or(i);
-                // The collar's outer face: the median distance of its steep run.
                 let mut run: Vec<f32> = w[s0..j.max(s0 + 1)].iter().map(|p| p.x).collect();
                 run.sort_by(f32::total_cmp);
-                return Some((w[j].y, w[j].x, run[run.len() / 2]));
+                return Some(Turn {
+                    y: w[j].y,
+                    r: w[j].x,
+                    face: run[run.len() / 2],
+                });
             }
         }
         let at = seen.partition_point(|&x| x.total_cmp(&alpha[i]).is_lt());
