@@ -961,7 +961,53 @@ fn collapsed(mesh: &TriMesh, min_len: f32) -> Option<TriMesh> {
             keep_faces.push(f as u32);
         }
     }
+    drop_folded_pairs(&out.triangles, &mut keep_faces);
     Some(crate::geom::clip::keep_faces(&out, &keep_faces))
+}
+
+/// Drops from `faces` (indices into `triangles`, increasing) the faces a merge laid onto each
+/// other: where an edge's ends shared a neighbour that was not a corner of the edge's own faces,
+/// the faces between them come out as a pair on the same three corners, facing opposite ways (a
+/// fin of no area, its two edges each of three faces). Both go; of faces on the same corners
+/// facing the same way, one stays.
+fn drop_folded_pairs(triangles: &[[u32; 3]], faces: &mut Vec<u32>) {
+    let mut keyed: Vec<([u32; 3], bool, u32)> = faces
+        .iter()
+        .map(|&f| {
+            let t = triangles[f as usize];
+            let mut k = t;
+            k.sort_unstable();
+            // Whether the corners run in the sorted order's cyclic direction.
+            let i = t.iter().position(|&v| v == k[0]).unwrap_or(0);
+            (k, t[(i + 1) % 3] == k[1], f)
+        })
+        .collect();
+    keyed.sort_unstable();
+    if keyed.windows(2).all(|w| w[0].0 != w[1].0) {
+        return;
+    }
+    let mut gone: Vec<u32> = Vec::new();
+    for run in keyed.chunk_by(|x, y| x.0 == y.0) {
+        if run.len() < 2 {
+            continue;
+        }
+        let (up, down): (Vec<u32>, Vec<u32>) = (
+            run.iter().filter(|e| e.1).map(|e| e.2).collect(),
+            run.iter().filter(|e| !e.1).map(|e| e.2).collect(),
+        );
+        let pairs = up.len().min(down.len());
+        gone.extend(&up[..pairs]);
+        gone.extend(&down[..pairs]);
+        // What is left faces one way: one stays.
+        let rest = if up.len() > pairs {
+            &up[pairs..]
+        } else {
+            &down[pairs..]
+        };
+        gone.extend(rest.iter().skip(1));
+    }
+    gone.sort_unstable();
+    faces.retain(|f| gone.binary_search(f).is_err());
 }
 
 /// The face edges (a, b) shorter than `min_len`, in face order (an edge of two faces twice).
@@ -1315,6 +1361,82 @@ mod tests {
             assert_eq!(asked[v], whole[v], "vertex {v}");
         }
         assert!(asked[id(2, 0)] && !asked[id(2, 1)]);
+    }
+
+    /// A short edge whose ends share a neighbour that is not a far corner of its faces (the
+    /// triangle it makes with that neighbour encloses a vertex): merging its ends lays the two
+    /// faces between them onto each other, a fin of no area; the fin goes, so no face comes
+    /// out twice and no edge has three faces, and the edge is merged all the same.
+    #[test]
+    fn a_fin_a_merge_folds_together_is_dropped() {
+        let mm = |x: f32, y: f32| Vec3::new(x, y, 0.0) * 0.001;
+        // a, b (1 mm apart), x, p inside the triangle a b x, and q, r, t, s round it.
+        let (a, b, x, p, q, r, t, s) = (0, 1, 2, 3, 4, 5, 6, 7);
+        let m = TriMesh::new(
+            vec![
+                mm(0.0, 0.0),
+                mm(1.0, 0.0),
+                mm(0.5, 20.0),
+                mm(0.5, 5.0),
+                mm(0.5, -20.0),
+                mm(20.0, 10.0),
+                mm(0.5, 30.0),
+                mm(-20.0, 10.0),
+            ],
+            vec![
+                [a, b, p],
+                [b, x, p],
+                [x, a, p],
+                [b, a, q],
+                [b, q, r],
+                [b, r, x],
+                [a, x, s],
+                [a, s, q],
+                [x, r, t],
+                [x, t, s],
+            ],
+        );
+        let c = collapse_short_edges(&m, MIN_EDGE);
+        let mut sets: Vec<[u32; 3]> = c
+            .triangles
+            .iter()
+            .map(|t| {
+                let mut k = *t;
+                k.sort_unstable();
+                k
+            })
+            .collect();
+        sets.sort_unstable();
+        let before = sets.len();
+        sets.dedup();
+        assert_eq!(sets.len(), before, "a face twice: {:?}", c.triangles);
+        // Two faces on the edge, the fin's two: eight left, none touching p.
+        assert_eq!(
+            c.triangles.len(),
+            m.triangles.len() - 4,
+            "{:?}",
+            c.triangles
+        );
+        let at = |q: Vec3| c.positions.iter().position(|&v| v.distance(q) < 1e-9);
+        assert!(at(m.positions[p as usize]).is_none(), "p is left");
+        assert!(
+            at(mm(0.5, 0.0)).is_some(),
+            "a and b not merged at their middle"
+        );
+        let mut edges: Vec<(u32, u32)> = c
+            .triangles
+            .iter()
+            .flat_map(|f| (0..3).map(move |k| crate::geom::mesh::edge_key(f[k], f[(k + 1) % 3])))
+            .collect();
+        edges.sort_unstable();
+        assert!(
+            edges.chunk_by(|x, y| x == y).all(|run| run.len() <= 2),
+            "an edge of three faces"
+        );
+        // Faces on the same corners facing the same way: one stays.
+        let mut keep: Vec<u32> = vec![0, 1, 2, 3];
+        drop_folded_pairs(&[[0, 1, 2], [1, 2, 0], [3, 4, 5], [5, 4, 3]], &mut keep);
+        assert_eq!(keep, [0]);
     }
 
     #[test]

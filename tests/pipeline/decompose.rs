@@ -231,6 +231,22 @@ fn a_scanned_cardigan_decomposes_with_its_collar_and_sleeves() {
     assert!(neck && cuffs == [true, true], "openings closed: {rims:?}");
 
     let d = decompose(&scan).unwrap();
+    // Merging a scan's short edges before flattening laid faces onto each other (71 duplicate
+    // faces in the back alone); none is left in any patch.
+    for p in &d.patches {
+        let r = hakka_museum::geom::validate::validate(&p.mesh);
+        assert_eq!(
+            r.duplicate_triangles, 0,
+            "{}: {:?}",
+            p.name, r.duplicate_examples
+        );
+        assert!(
+            r.non_manifold_edges <= 5,
+            "{}: {}",
+            p.name,
+            r.non_manifold_edges
+        );
+    }
     for sl in ["sleeve_left", "sleeve_right"] {
         let p = d.patch(sl).unwrap_or_else(|| panic!("no {sl}"));
         println!(
