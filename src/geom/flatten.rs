@@ -961,7 +961,10 @@ fn collapsed(mesh: &TriMesh, min_len: f32) -> Option<TriMesh> {
             keep_faces.push(f as u32);
         }
     }
-    drop_folded_pairs(&out.triangles, &mut keep_faces);
+    // Only faces round a merged vertex can have come to lie on another.
+    drop_folded_pairs(&out.triangles, &mut keep_faces, |t| {
+        t.iter().any(|&v| moved[v as usize])
+    });
     Some(crate::geom::clip::keep_faces(&out, &keep_faces))
 }
 
@@ -969,10 +972,15 @@ fn collapsed(mesh: &TriMesh, min_len: f32) -> Option<TriMesh> {
 /// other: where an edge's ends shared a neighbour that was not a corner of the edge's own faces,
 /// the faces between them come out as a pair on the same three corners, facing opposite ways (a
 /// fin of no area, its two edges each of three faces). Both go; of faces on the same corners
-/// facing the same way, one stays.
-fn drop_folded_pairs(triangles: &[[u32; 3]], faces: &mut Vec<u32>) {
+/// facing the same way, one stays. Only the faces `touched` takes are looked at.
+fn drop_folded_pairs(
+    triangles: &[[u32; 3]],
+    faces: &mut Vec<u32>,
+    touched: impl Fn(&[u32; 3]) -> bool,
+) {
     let mut keyed: Vec<([u32; 3], bool, u32)> = faces
         .iter()
+        .filter(|&&f| touched(&triangles[f as usize]))
         .map(|&f| {
             let t = triangles[f as usize];
             let mut k = t;
@@ -1435,7 +1443,11 @@ mod tests {
         );
         // Faces on the same corners facing the same way: one stays.
         let mut keep: Vec<u32> = vec![0, 1, 2, 3];
-        drop_folded_pairs(&[[0, 1, 2], [1, 2, 0], [3, 4, 5], [5, 4, 3]], &mut keep);
+        drop_folded_pairs(
+            &[[0, 1, 2], [1, 2, 0], [3, 4, 5], [5, 4, 3]],
+            &mut keep,
+            |_| true,
+        );
         assert_eq!(keep, [0]);
     }
 
