@@ -550,21 +550,16 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
         for (m, p) in mask.iter_mut().zip(&cut.positions) {
             *m = *m && nl.near(*p);
         }
-        let (next, _, src) = split_along_masked(&cut, |p| nl.field(p), &mask, 0.0);
-        part = src.iter().map(|&f| part[f as usize]).collect();
-        cut = next;
+        part_along(&mut cut, &mut part, |p| nl.field(p), &mask);
         for (f, p) in part.iter_mut().enumerate() {
             if *p == BODY && nl.on_collar(centre_of(&cut, f)) {
-                // PATCH_NAMES[5], the collar.
-                *p = 5;
+                *p = COLLAR;
             }
         }
     }
     // Front from back, on the body only.
     let mask = vertices_of(&cut, &part, BODY);
-    let (next, _, src) = split_along_masked(&cut, |p| p.z - z_mid(p.y), &mask, 0.0);
-    part = src.iter().map(|&f| part[f as usize]).collect();
-    cut = next;
+    part_along(&mut cut, &mut part, |p| p.z - z_mid(p.y), &mask);
     for (f, p) in part.iter_mut().enumerate() {
         if *p == BODY {
             let c = centre_of(&cut, f);
@@ -573,9 +568,7 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
     }
     // The front at its centre.
     let mask = vertices_of(&cut, &part, FRONT);
-    let (next, _, src) = split_along_masked(&cut, |p| p.x - x0 as f32, &mask, 0.0);
-    part = src.iter().map(|&f| part[f as usize]).collect();
-    cut = next;
+    part_along(&mut cut, &mut part, |p| p.x - x0 as f32, &mask);
     for (f, p) in part.iter_mut().enumerate() {
         if *p == FRONT {
             *p = if centre_of(&cut, f).x as f64 >= x0 {
@@ -591,19 +584,16 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
     // over its top edge. For the pattern the two are parted there (after the scraps are placed,
     // which would join them again), so the collar lies flat as a band with its inside beside it.
     if let (Some(nl), true) = (&neckline, flatten) {
-        let mut mask = vertices_of(&cut, &part, 5);
+        let mut mask = vertices_of(&cut, &part, COLLAR);
         // Only the collar's own vertices: none a face of another patch shares.
         for (t, &q) in cut.triangles.iter().zip(part.iter()) {
-            if q != 5 {
+            if q != COLLAR {
                 for &v in t {
                     mask[v as usize] = false;
                 }
             }
         }
-        let (next, _, src) = split_along_masked(&cut, |p| nl.fold(p), &mask, 0.0);
-        if next.triangles.len() != cut.triangles.len() {
-            part = src.iter().map(|&f| part[f as usize]).collect();
-            cut = next;
+        if part_along(&mut cut, &mut part, |p| nl.fold(p), &mask) {
             comps = cut.connected_components();
         }
     }
@@ -663,6 +653,23 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
 /// Faces of the body not yet given to a patch, and of the front before it is parted.
 const BODY: u8 = u8::MAX;
 const FRONT: u8 = u8::MAX - 1;
+/// The collar's part (`PATCH_NAMES[5]`).
+const COLLAR: u8 = 5;
+
+/// Cuts `cut` open along the zero set of `h` where `mask` allows (`split_along_masked`), each
+/// new face keeping its source face's part; whether anything was cut.
+fn part_along(
+    cut: &mut TriMesh,
+    part: &mut Vec<u8>,
+    h: impl Fn(Vec3) -> f32,
+    mask: &[bool],
+) -> bool {
+    let (next, _, src) = split_along_masked(cut, h, mask, 0.0);
+    let changed = next.triangles.len() != cut.triangles.len();
+    *part = src.iter().map(|&f| part[f as usize]).collect();
+    *cut = next;
+    changed
+}
 
 /// Per vertex of `mesh`, whether a face of part `want` uses it.
 fn vertices_of(mesh: &TriMesh, part: &[u8], want: u8) -> Vec<bool> {
@@ -722,9 +729,7 @@ fn cut_sleeves(
             let sl = &sleeves[side_of(p).unwrap_or(sides[0])];
             (p - sl.armpit).dot(sl.normal)
         };
-        let (next, _, src) = split_along_masked(&cut, plane, &mask, 0.0);
-        part = src.iter().map(|&f| part[f as usize]).collect();
-        cut = next;
+        part_along(&mut cut, &mut part, plane, &mask);
         let comps = cut.connected_components();
         for &s in sides {
             let sl = &sleeves[s];

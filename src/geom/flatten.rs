@@ -184,16 +184,7 @@ fn edge_dijkstra(
     stop: impl Fn(u32) -> bool,
 ) -> (Vec<f64>, Vec<u32>, Option<u32>) {
     let n = mesh.positions.len();
-    // Each vertex's neighbours (one per face edge, in face order).
-    let adjacent = Buckets::new(n, |sink| {
-        for t in &mesh.triangles {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                sink.put(a, b);
-                sink.put(b, a);
-            }
-        }
-    });
+    let adjacent = super::mesh::vertex_neighbours(n, &mesh.triangles);
     let mut dist = vec![f64::INFINITY; n];
     let mut prev = vec![u32::MAX; n];
     let mut heap = BinaryHeap::new();

@@ -511,6 +511,21 @@ impl<T: Copy + Default> Buckets<T> {
     }
 }
 
+/// Each of `n` vertices' neighbours along the edges of `triangles`: for every face in order and
+/// each of its sides (corner k to k + 1), the far end put under each end (a neighbour is listed
+/// once per face side it shares).
+pub(crate) fn vertex_neighbours(n: usize, triangles: &[[u32; 3]]) -> Buckets<u32> {
+    Buckets::new(n, |sink| {
+        for t in triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                sink.put(a, b);
+                sink.put(b, a);
+            }
+        }
+    })
+}
+
 /// Every face side (side 3 f + k runs from corner k to corner k + 1 of face f) bucketed by its
 /// edge's lower vertex, in side order: the bucket of vertex v holds (the edge's upper vertex,
 /// the side) for each side of an edge whose lower vertex is v, so an edge's sides are found in

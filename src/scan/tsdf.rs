@@ -8,7 +8,7 @@
 
 use super::depth::{DepthFrame, Intrinsics};
 use crate::geom::marching::{Grid, marching_cubes};
-use crate::geom::mesh::TriMesh;
+use crate::geom::mesh::{Buckets, TriMesh, vertex_neighbours};
 use glam::{DMat4, IVec3, Vec3};
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -307,7 +307,7 @@ const SPREAD: f32 = 1.07;
 
 /// How far the surface spreads from the lid's axis (through `c` along `lid`) some 12 mm on from
 /// a rim (as many edge hops as `edge` fits into that), as a ratio to the rim's own distance.
-fn widening(m: &TriMesh, nbrs: &[Vec<u32>], rim: &[u32], c: Vec3, lid: Vec3, edge: f32) -> f32 {
+fn widening(m: &TriMesh, nbrs: &Buckets<u32>, rim: &[u32], c: Vec3, lid: Vec3, edge: f32) -> f32 {
     let hops = (0.012 / edge.max(1e-4)).round().clamp(1.0, 12.0) as usize;
     let radial = |v: u32| {
         let d = m.positions[v as usize] - c;
@@ -318,7 +318,7 @@ fn widening(m: &TriMesh, nbrs: &[Vec<u32>], rim: &[u32], c: Vec3, lid: Vec3, edg
     for _ in 0..hops {
         let mut next = Vec::new();
         for &v in &front {
-            for &w in &nbrs[v as usize] {
+            for &w in nbrs.of(v as usize) {
                 if seen.insert(w) {
                     next.push(w);
                 }
@@ -376,19 +376,9 @@ pub fn clean(mesh: &TriMesh, max_hole_edges: usize) -> TriMesh {
     }
     // Each vertex's neighbours on the surface as it came (before any hole is closed), for how
     // it runs on from a rim: made at the first hole that may be a mouth (most holes are small).
-    let mut nbrs: Option<Vec<Vec<u32>>> = None;
+    let mut nbrs: Option<Buckets<u32>> = None;
     let (vertices, faces) = (m.positions.len(), m.triangles.len());
-    let neighbours = |m: &TriMesh| {
-        let mut nbrs: Vec<Vec<u32>> = vec![Vec::new(); vertices];
-        for t in &m.triangles[..faces] {
-            for k in 0..3 {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                nbrs[a as usize].push(b);
-                nbrs[b as usize].push(a);
-            }
-        }
-        nbrs
-    };
+    let neighbours = |m: &TriMesh| vertex_neighbours(vertices, &m.triangles[..faces]);
     for rim in m.boundary_loops().iter().flat_map(|rim| simple_loops(rim)) {
         let n = rim.len();
         if n < 3 || n > max_hole_edges {

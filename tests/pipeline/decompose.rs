@@ -207,8 +207,8 @@ fn scanned(style: &CardiganStyle) -> (TriMesh, TriMesh) {
 /// within 5 %, and the stand collar, fused to the body, is cut off at its neckline: at least
 /// 85 % of the collar patch lies nearer the generator's collar than the rest of the cloth, and
 /// at least 85 % of the generator's collar lies nearer the collar patch than any other patch
-/// (the front/back parting split it between the fronts and the back before); it lies flat
-/// within 5 %.
+/// (the front/back parting split it between the fronts and the back before); parted from the
+/// false inside the fusion lays within it, it lies flat within 2 %. No patch has a face twice.
 #[test]
 fn a_scanned_cardigan_decomposes_with_its_collar_and_sleeves() {
     use hakka_museum::geom::bvh::Bvh;

@@ -19,6 +19,13 @@ fn open(path: &str) -> Rig {
     )
 }
 
+/// Asks the table to turn by `degrees` at `speed` (degrees a minute).
+fn turn(rig: &Rig, degrees: f64, speed: f64) {
+    rig.commands
+        .send(RigCommand::Turn { degrees, speed })
+        .unwrap();
+}
+
 fn collect_until(rig: &Rig, done: impl Fn(&RigEvent) -> bool, limit: Duration) -> Vec<RigEvent> {
     let start = Instant::now();
     let mut out = Vec::new();
@@ -40,12 +47,7 @@ fn the_table_homes_and_turns_in_steps() {
     let rig = open(&path);
     rig.commands.send(RigCommand::Home).unwrap();
     for _ in 0..3 {
-        rig.commands
-            .send(RigCommand::Turn {
-                degrees: 10.0,
-                speed: 600.0,
-            })
-            .unwrap();
+        turn(&rig, 10.0, 600.0);
     }
     let events = collect_until(&rig, |_| false, Duration::from_millis(1500));
     let dones = events
@@ -97,18 +99,8 @@ fn faults_halt_the_motor_and_say_what_to_do() {
     ] {
         let (path, received, _keep) = simulated_grbl(fail);
         let rig = open(&path);
-        rig.commands
-            .send(RigCommand::Turn {
-                degrees: 10.0,
-                speed: 600.0,
-            })
-            .unwrap();
-        rig.commands
-            .send(RigCommand::Turn {
-                degrees: 10.0,
-                speed: 600.0,
-            })
-            .unwrap();
+        turn(&rig, 10.0, 600.0);
+        turn(&rig, 10.0, 600.0);
         let events = collect_until(
             &rig,
             |e| matches!(e, RigEvent::Stopped { .. }),
@@ -148,12 +140,7 @@ fn faults_halt_the_motor_and_say_what_to_do() {
 fn a_stop_holds_the_table_and_keeps_the_connection() {
     let (path, received, _keep) = simulated_grbl(Fail::None);
     let rig = open(&path);
-    rig.commands
-        .send(RigCommand::Turn {
-            degrees: 90.0,
-            speed: 1800.0,
-        })
-        .unwrap();
+    turn(&rig, 90.0, 1800.0);
     collect_until(
         &rig,
         |e| matches!(e, RigEvent::Angle(a) if *a > 5.0),
@@ -179,12 +166,7 @@ fn a_stop_holds_the_table_and_keeps_the_connection() {
         )),
         "{events:?}"
     );
-    rig.commands
-        .send(RigCommand::Turn {
-            degrees: 10.0,
-            speed: 1800.0,
-        })
-        .unwrap();
+    turn(&rig, 10.0, 1800.0);
     let events = collect_until(
         &rig,
         |e| matches!(e, RigEvent::Done(RigCommand::Turn { .. })),
