@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Installs the system packages the museum needs on Debian/Ubuntu (skips what is there):
-# build tools for Bevy's -sys crates, lld, and Mesa's software Vulkan + Xvfb for rendering
-# without a GPU or display.
+# build tools for Bevy's -sys crates, lld, Mesa's software Vulkan + Xvfb for rendering
+# without a GPU or display, and Chromium for the web build's browser test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PACKAGES=(pkg-config libudev-dev libwayland-dev libxkbcommon-dev libx11-dev libxi-dev libxcursor-dev libxrandr-dev
-          mesa-vulkan-drivers libvulkan1 xvfb xauth lld)
+          mesa-vulkan-drivers libvulkan1 xvfb xauth lld chromium)
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -23,4 +23,8 @@ if ! command -v node >/dev/null; then
 fi
 if [ ! -d tools/gltf-validate/node_modules/gltf-validator ]; then
   (cd tools/gltf-validate && npm ci --no-audit --no-fund --silent)
+fi
+# The web build's viewer library (three.js) and its browser test's driver (playwright-core).
+if [ ! -f web/node_modules/three/build/three.module.js ] || [ ! -d web/node_modules/playwright-core ]; then
+  (cd web && npm ci --no-audit --no-fund --silent)
 fi

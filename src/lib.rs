@@ -10,11 +10,13 @@ pub mod collection;
 pub mod fit;
 pub mod garment;
 pub mod geom;
+pub mod hall;
 pub mod job;
 pub mod kiosk;
 pub mod par;
 pub mod picture;
 pub mod scan;
+pub mod web;
 
 pub use glam;
 

@@ -146,7 +146,7 @@ fn walk(
                 PLINTH_CLEARANCE,
             )
         })
-        .chain(column_centres().map(|c| (c, 0.45)))
+        .chain(column_centres().map(|c| (c, crate::hall::COLUMN_CLEARANCE)))
         // The booths' platforms and the scanner's turntable.
         .chain(booths.iter().map(|b| {
             let t = b.translation();

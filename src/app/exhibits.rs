@@ -3,7 +3,6 @@
 
 use super::MuseumOptions;
 use super::convert::to_bevy_mesh;
-use crate::collection::builtin::MANNEQUIN_RGBA;
 use crate::collection::{Exhibit as Manifest, load_collection};
 use crate::geom::TriMesh;
 use crate::geom::io::{Format, ImportOptions, import};
@@ -55,20 +54,7 @@ pub struct Exhibit {
 #[derive(Component, Debug, Clone)]
 pub struct ExhibitGarment(pub TriMesh);
 
-/// An exhibit GLB's cardigan: every face group but the mannequin's (all of it if it has no groups).
-pub fn without_mannequin(mesh: &TriMesh) -> TriMesh {
-    let faces: Vec<u32> = mesh
-        .groups
-        .iter()
-        .filter(|g| !matches!(g.name.as_str(), "body" | "mannequin"))
-        .flat_map(|g| g.faces.iter().copied())
-        .collect();
-    if faces.is_empty() {
-        mesh.clone()
-    } else {
-        mesh.submesh(&faces)
-    }
-}
+pub use crate::collection::display::{cloth_rgba, without_mannequin};
 
 /// The exhibit `id` in the hall and its cardigan (as loaded with it, not read again).
 pub fn find_cardigan<'a>(
@@ -82,66 +68,20 @@ pub fn find_cardigan<'a>(
         .ok_or_else(|| format!("“{id}” is not an exhibit in the hall"))
 }
 
-/// The colour of an exhibit's cloth (linear RGBA): its style's, else its file's, else Hakka
-/// blue.
-pub fn cloth_rgba(manifest: &Manifest) -> [f32; 4] {
-    match (manifest.style, manifest.colour) {
-        (Some(s), _) => s.colour.rgba(),
-        (None, Some(c)) => c,
-        (None, None) => [0.035, 0.085, 0.24, 1.0],
-    }
-}
-
 /// Exhibits that could not be shown, with the reason in words.
 #[derive(Resource, Default, Debug)]
 pub struct SkippedExhibits(pub Vec<(String, String)>);
 
-/// Plinth height (m).
-pub const PLINTH_HEIGHT: f32 = 0.35;
-/// Radius of the ring of plinths (m).
-pub const EXHIBIT_RING: f32 = 6.0;
+pub use crate::hall::{EXHIBIT_RING, PLINTH_HEIGHT};
 
 /// Where exhibit `slot` of `count` stands, facing the hall's centre.
 pub fn exhibit_transform(slot: usize, count: usize) -> Transform {
-    let a = std::f32::consts::TAU * slot as f32 / count.max(1) as f32;
-    let pos = Vec3::new(EXHIBIT_RING * a.sin(), 0.0, EXHIBIT_RING * a.cos());
-    // The body faces +Z; turn it to face the centre.
-    Transform::from_translation(pos).with_rotation(Quat::from_rotation_y(a + std::f32::consts::PI))
+    let (at, yaw) = crate::hall::exhibit_place(slot, count);
+    Transform::from_translation(at).with_rotation(Quat::from_rotation_y(yaw))
 }
 
 fn linear(c: [f32; 4]) -> Color {
     Color::linear_rgba(c[0], c[1], c[2], c[3])
-}
-
-/// Splits an exhibit GLB into (mannequin, cloth, trim) meshes by face group.
-fn split_exhibit(mesh: &TriMesh, manifest: &Manifest) -> Vec<(TriMesh, Color)> {
-    let style = manifest.style;
-    let cloth = cloth_rgba(manifest);
-    let trim = style.map_or(cloth, |s| {
-        if s.edging {
-            s.colour.edging_rgba()
-        } else {
-            cloth
-        }
-    });
-    let mut classes: [(Vec<u32>, [f32; 4]); 3] = [
-        (Vec::new(), MANNEQUIN_RGBA),
-        (Vec::new(), cloth),
-        (Vec::new(), trim),
-    ];
-    for g in &mesh.groups {
-        let class = match g.name.as_str() {
-            "body" | "mannequin" => 0,
-            "collar" | "buttons" => 2,
-            _ => 1,
-        };
-        classes[class].0.extend_from_slice(&g.faces);
-    }
-    classes
-        .into_iter()
-        .filter(|(f, _)| !f.is_empty())
-        .map(|(f, c)| (mesh.submesh(&f), linear(c)))
-        .collect()
 }
 
 fn spawn_exhibits(
@@ -171,9 +111,10 @@ fn spawn_exhibits(
         .iter()
         .filter(|e| !e.exhibit.hidden)
         .collect();
-    let plinth = meshes.add(Cylinder::new(0.55, PLINTH_HEIGHT));
+    let plinth = meshes.add(Cylinder::new(crate::hall::PLINTH_RADIUS, PLINTH_HEIGHT));
+    let [r, g, b] = crate::hall::PLINTH_SRGB;
     let plinth_mat = materials.add(StandardMaterial {
-        base_color: Color::srgb(0.36, 0.2, 0.13),
+        base_color: Color::srgb(r, g, b),
         perceptual_roughness: 0.6,
         ..default()
     });
@@ -196,7 +137,7 @@ fn spawn_exhibits(
             }
         };
         let height = mesh.bounding_box().max.y;
-        let parts = split_exhibit(&mesh, &ex.exhibit);
+        let parts = crate::collection::display::exhibit_parts(&mesh, &ex.exhibit);
         let garment = without_mannequin(&mesh);
         commands
             .spawn((
@@ -216,9 +157,9 @@ fn spawn_exhibits(
                     MeshMaterial3d(plinth_mat.clone()),
                     Transform::from_xyz(0.0, PLINTH_HEIGHT * 0.5, 0.0),
                 ));
-                for (part, colour) in parts {
+                for (_, part, colour) in parts {
                     let mat = materials.add(StandardMaterial {
-                        base_color: colour,
+                        base_color: linear(colour),
                         perceptual_roughness: 0.85,
                         double_sided: true,
                         cull_mode: None,

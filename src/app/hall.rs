@@ -1,5 +1,6 @@
-//! The hall: a round building recalling a Hakka tulou (土楼) — a rammed-earth ring wall with
-//! a timber gallery on red columns, open to the sky — with a stone floor and light.
+//! The hall (its plan is `crate::hall`'s): a round building recalling a Hakka tulou (土楼) — a
+//! rammed-earth ring wall with a timber gallery on red columns, open to the sky — with a stone
+//! floor and light.
 
 use bevy::prelude::*;
 
@@ -12,19 +13,11 @@ pub(super) fn plugin(app: &mut App) {
     .add_systems(Startup, spawn_hall);
 }
 
-/// Inner radius of the ring wall (m); the camera keeps inside it.
-pub const HALL_RADIUS: f32 = 13.0;
-const WALL_HEIGHT: f32 = 7.0;
-const WALL_SEGMENTS: usize = 48;
-const COLUMN_RING: f32 = 10.5;
-const COLUMNS: usize = 16;
+use crate::hall::{COLUMN_RING, COLUMNS, WALL_HEIGHT, WALL_SEGMENTS};
+pub use crate::hall::{HALL_RADIUS, column_centres};
 
-/// Where the gallery's columns stand (x, z), for the camera to walk round them.
-pub fn column_centres() -> impl Iterator<Item = Vec2> {
-    (0..COLUMNS).map(|i| {
-        let a = std::f32::consts::TAU * (i as f32 + 0.5) / COLUMNS as f32;
-        Vec2::new(COLUMN_RING * a.sin(), COLUMN_RING * a.cos())
-    })
+fn srgb([r, g, b]: [f32; 3]) -> Color {
+    Color::srgb(r, g, b)
 }
 
 fn spawn_hall(
@@ -33,7 +26,7 @@ fn spawn_hall(
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {
     let floor = materials.add(StandardMaterial {
-        base_color: Color::srgb(0.55, 0.52, 0.47),
+        base_color: srgb(crate::hall::FLOOR_SRGB),
         perceptual_roughness: 0.9,
         ..default()
     });
@@ -45,7 +38,7 @@ fn spawn_hall(
     ));
     // A paved inner courtyard ring in a darker stone.
     let ring = materials.add(StandardMaterial {
-        base_color: Color::srgb(0.40, 0.37, 0.34),
+        base_color: srgb(crate::hall::COURTYARD_SRGB),
         perceptual_roughness: 0.95,
         ..default()
     });
@@ -57,7 +50,7 @@ fn spawn_hall(
             .with_rotation(Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2)),
     ));
     let earth = materials.add(StandardMaterial {
-        base_color: Color::srgb(0.66, 0.50, 0.34),
+        base_color: srgb(crate::hall::EARTH_SRGB),
         perceptual_roughness: 1.0,
         ..default()
     });
@@ -75,16 +68,19 @@ fn spawn_hall(
     }
     // The timber gallery: a ring of beams on red columns.
     let timber = materials.add(StandardMaterial {
-        base_color: Color::srgb(0.45, 0.12, 0.08),
+        base_color: srgb(crate::hall::TIMBER_SRGB),
         perceptual_roughness: 0.55,
         ..default()
     });
-    let column = meshes.add(Cylinder::new(0.16, 3.2));
+    let column = meshes.add(Cylinder::new(
+        crate::hall::COLUMN_RADIUS,
+        crate::hall::COLUMN_HEIGHT,
+    ));
     for c in column_centres() {
         commands.spawn((
             Mesh3d(column.clone()),
             MeshMaterial3d(timber.clone()),
-            Transform::from_xyz(c.x, 1.6, c.y),
+            Transform::from_xyz(c.x, 0.5 * crate::hall::COLUMN_HEIGHT, c.y),
         ));
     }
     let beam_len = std::f32::consts::TAU * COLUMN_RING / COLUMNS as f32 + 0.1;

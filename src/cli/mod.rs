@@ -5,6 +5,7 @@ mod collection;
 mod files;
 mod generate;
 mod scan;
+mod web;
 
 use clap::{Parser, Subcommand};
 use hakka_museum::geom::io::{self, Format, ImportOptions, Units};
@@ -132,6 +133,15 @@ pub enum Command {
         /// Comma-separated ops (default: all we implement: slice, slice_segments).
         #[arg(long)]
         only: Option<String>,
+    },
+    /// Write the web build of the hall: a static site (the hall, every exhibit and its card in
+    /// Chinese and English) any browser with WebGL 2 shows; --serve also serves it on localhost.
+    Web {
+        #[arg(long)]
+        out: PathBuf,
+        /// Serve the site at http://localhost:PORT/ until stopped.
+        #[arg(long)]
+        serve: Option<u16>,
     },
     /// Check that a rendered PNG is not blank and shows a cloth colour (used by CI).
     CheckPicture {
@@ -648,6 +658,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
             Ok(())
         }
         Some(Command::Bench { input_dir, only }) => bench::run(&input_dir, only.as_deref()),
+        Some(Command::Web { out, serve }) => web::run(&collection, &out, serve),
         Some(Command::CheckPicture {
             file,
             expect_colour,

@@ -4,6 +4,7 @@
 //! report anything they cannot read, so one broken exhibit never closes the hall.
 
 pub mod builtin;
+pub mod display;
 pub mod import;
 pub mod manifest;
 pub mod store;

@@ -19,3 +19,4 @@ mod rig;
 mod rng;
 mod scan;
 mod transfer;
+mod web;

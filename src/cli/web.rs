@@ -1,0 +1,206 @@
+//! `web --out DIR [--serve PORT]`: the web build of the hall written as a static site (the
+//! whole folder replaced at once: a reader never sees half of it), and served on localhost
+//! when asked.
+
+use super::CliError;
+use hakka_museum::web::{THREE_FILES, site};
+use std::io::{BufRead, BufReader, Write};
+use std::path::{Component, Path, PathBuf};
+
+/// Where three.js is: `$HAKKA_THREE_DIR`, else `web/node_modules/three/build` of the working
+/// folder, else that of the sources this binary was built from.
+fn three_dir() -> Result<PathBuf, CliError> {
+    let candidates = std::env::var_os("HAKKA_THREE_DIR")
+        .map(PathBuf::from)
+        .into_iter()
+        .chain([
+            PathBuf::from("web/node_modules/three/build"),
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("web/node_modules/three/build"),
+        ]);
+    for dir in candidates {
+        if THREE_FILES.iter().all(|f| dir.join(f).is_file()) {
+            return Ok(dir);
+        }
+    }
+    Err(CliError::Message(
+        "the web viewer's one library, three.js, is not installed: run `npm ci --prefix web` in \
+         the project (scripts/install-deps.sh does it), or point HAKKA_THREE_DIR at a folder \
+         holding three.module.js and three.core.js"
+            .into(),
+    ))
+}
+
+pub fn run(collection: &Path, out: &Path, serve: Option<u16>) -> Result<(), CliError> {
+    let three = three_dir()?;
+    let loaded = hakka_museum::collection::load_collection(collection)?;
+    let mut s = site(&loaded);
+    for f in THREE_FILES {
+        let path = three.join(f);
+        let bytes = std::fs::read(&path).map_err(|source| CliError::Io { path, source })?;
+        s.files.push((format!("three/{f}"), bytes));
+    }
+    write_site(out, &s.files)?;
+    let bytes: usize = s.files.iter().map(|f| f.1.len()).sum();
+    eprintln!(
+        "wrote {}: the hall with {} exhibits ({} files, {:.1} MB){}",
+        out.display(),
+        s.exhibits,
+        s.files.len(),
+        bytes as f64 / 1e6,
+        if s.skipped.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; left out: {}",
+                s.skipped
+                    .iter()
+                    .map(|(what, why)| format!("{what} ({why})"))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            )
+        }
+    );
+    match serve {
+        Some(port) => serve_dir(out, port),
+        None => {
+            eprintln!(
+                "serve it from any web server, e.g. `hakka-museum web --out {} --serve 8000`",
+                out.display()
+            );
+            Ok(())
+        }
+    }
+}
+
+/// Writes `files` as the folder `out`: into a fresh folder beside it, which then takes its place.
+fn write_site(out: &Path, files: &[(String, Vec<u8>)]) -> Result<(), CliError> {
+    let io_err = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| CliError::Io { path, source }
+    };
+    let name = out
+        .file_name()
+        .ok_or_else(|| CliError::Message(format!("{} is not a folder name", out.display())))?
+        .to_string_lossy()
+        .into_owned();
+    let parent = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).map_err(io_err(parent))?;
+    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+    let old = parent.join(format!(".{name}.old-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    for (rel, bytes) in files {
+        let path = tmp.join(rel);
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+        }
+        std::fs::write(&path, bytes).map_err(io_err(&path))?;
+    }
+    if out.exists() {
+        if !out.join("hall.json").is_file()
+            && std::fs::read_dir(out).is_ok_and(|mut d| d.next().is_some())
+        {
+            let _ = std::fs::remove_dir_all(&tmp);
+            return Err(CliError::Message(format!(
+                "{} holds other files (no hall.json): give an empty or new folder, or one an \
+                 earlier `web` wrote",
+                out.display()
+            )));
+        }
+        std::fs::rename(out, &old).map_err(io_err(out))?;
+    }
+    std::fs::rename(&tmp, out).map_err(io_err(out))?;
+    let _ = std::fs::remove_dir_all(&old);
+    Ok(())
+}
+
+/// A file server for `dir` on 127.0.0.1:`port` (GET and HEAD; nothing outside `dir`).
+fn serve_dir(dir: &Path, port: u16) -> Result<(), CliError> {
+    let listener = std::net::TcpListener::bind(("127.0.0.1", port))
+        .map_err(|e| CliError::Message(format!("port {port} could not be opened: {e}")))?;
+    eprintln!("the hall is at http://localhost:{port}/ (Ctrl-C to stop)");
+    for stream in listener.incoming().flatten() {
+        let dir = dir.to_path_buf();
+        std::thread::spawn(move || {
+            let _ = answer(&dir, stream);
+        });
+    }
+    Ok(())
+}
+
+fn answer(dir: &Path, mut stream: std::net::TcpStream) -> std::io::Result<()> {
+    let mut reader = BufReader::new(stream.try_clone()?);
+    let mut line = String::new();
+    reader.read_line(&mut line)?;
+    // The headers, read to their end and not needed.
+    let mut header = String::new();
+    while reader.read_line(&mut header)? > 2 {
+        header.clear();
+    }
+    let mut parts = line.split_whitespace();
+    let (method, target) = (parts.next().unwrap_or(""), parts.next().unwrap_or("/"));
+    let path = percent_decoded(target.split(['?', '#']).next().unwrap_or("/"));
+    let rel = Path::new(path.trim_start_matches('/'));
+    let safe = rel.components().all(|c| matches!(c, Component::Normal(_)));
+    let file = if rel.as_os_str().is_empty() {
+        dir.join("index.html")
+    } else {
+        dir.join(rel)
+    };
+    let (status, body, kind) = match (method, safe) {
+        ("GET" | "HEAD", true) => match std::fs::read(&file) {
+            Ok(b) => ("200 OK", b, content_type(&file)),
+            Err(_) => ("404 Not Found", b"not found".to_vec(), "text/plain"),
+        },
+        ("GET" | "HEAD", false) => ("403 Forbidden", b"forbidden".to_vec(), "text/plain"),
+        _ => ("405 Method Not Allowed", Vec::new(), "text/plain"),
+    };
+    write!(
+        stream,
+        "HTTP/1.1 {status}\r\nContent-Type: {kind}\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+        body.len()
+    )?;
+    if method != "HEAD" {
+        stream.write_all(&body)?;
+    }
+    stream.flush()
+}
+
+/// A URL path with its %XX escapes undone (as a browser writes a space or a Chinese name).
+fn percent_decoded(path: &str) -> String {
+    let b = path.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = |c: u8| (c as char).to_digit(16);
+        match (
+            b[i],
+            b.get(i + 1).and_then(|&c| hex(c)),
+            b.get(i + 2).and_then(|&c| hex(c)),
+        ) {
+            (b'%', Some(h), Some(l)) => {
+                out.push((h * 16 + l) as u8);
+                i += 3;
+            }
+            (c, _, _) => {
+                out.push(c);
+                i += 1;
+            }
+        }
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+fn content_type(path: &Path) -> &'static str {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("html") => "text/html; charset=utf-8",
+        Some("js") => "text/javascript; charset=utf-8",
+        Some("css") => "text/css; charset=utf-8",
+        Some("json") => "application/json",
+        Some("glb") => "model/gltf-binary",
+        Some("png") => "image/png",
+        _ => "application/octet-stream",
+    }
+}

@@ -1,0 +1,143 @@
+//! The web build of the hall: the hall, its exhibits and their labels as a static site any
+//! browser with WebGL 2 shows, with no install and no server beyond one that hands out files.
+//! The site is the viewer in `web/` (`index.html`, `hall.js`, `hall.css`, drawn with three.js)
+//! beside what this module writes from the collection: `hall.json` (the plan and every
+//! exhibit's texts, place and file), `hall.glb` (floor, wall, gallery and plinths, from
+//! `crate::hall`) and one GLB per exhibit (mannequin, cloth and trim, each in its colour). The
+//! files come back in memory; writing them is the caller's.
+
+use crate::collection::LoadedCollection;
+use crate::collection::display::{Part, exhibit_parts};
+use crate::geom::io::{Format, GlbPart, ImportOptions, import, write_glb};
+use crate::hall;
+use serde_json::{Value, json};
+
+/// The viewer's own files, as they are in `web/`.
+pub const VIEWER: [(&str, &str); 3] = [
+    ("index.html", include_str!("../web/index.html")),
+    ("hall.js", include_str!("../web/hall.js")),
+    ("hall.css", include_str!("../web/hall.css")),
+];
+
+/// The three.js files the viewer imports (from `web/node_modules/three/build`).
+pub const THREE_FILES: [&str; 2] = ["three.module.js", "three.core.js"];
+
+/// A site ready to write: (path inside the site, bytes), and what went into it.
+#[derive(Debug, Default)]
+pub struct Site {
+    pub files: Vec<(String, Vec<u8>)>,
+    /// Exhibits shown.
+    pub exhibits: usize,
+    /// Exhibits left out (hidden ones are not counted): (which, why, in words).
+    pub skipped: Vec<(String, String)>,
+}
+
+/// The site of `collection` (hidden exhibits left out, unreadable ones listed with the reason,
+/// as the hall does), the viewer's files included but not three.js.
+pub fn site(collection: &LoadedCollection) -> Site {
+    let mut out = Site::default();
+    for s in &collection.skipped {
+        out.skipped
+            .push((s.path.display().to_string(), s.reason.clone()));
+    }
+    // Read first, so the places are shared out among the exhibits that can be shown.
+    let mut shown = Vec::new();
+    for ex in collection.exhibits.iter().filter(|e| !e.exhibit.hidden) {
+        match import(
+            &ex.garment_glb,
+            Format::Glb,
+            &ImportOptions::default(),
+            &|_| None,
+        ) {
+            Ok((mesh, _)) if !mesh.triangles.is_empty() => shown.push((ex, mesh)),
+            Ok(_) => out.skipped.push((
+                ex.exhibit.id.clone(),
+                "its garment file holds no triangles".into(),
+            )),
+            Err(e) => out.skipped.push((
+                ex.exhibit.id.clone(),
+                format!("its garment could not be read: {e}"),
+            )),
+        }
+    }
+    let count = shown.len();
+    let mut exhibits: Vec<Value> = Vec::with_capacity(count);
+    for (slot, (ex, mesh)) in shown.iter().enumerate() {
+        let m = &ex.exhibit;
+        let parts = exhibit_parts(mesh, m);
+        let glb = write_glb(
+            &parts
+                .iter()
+                .map(|(part, mesh, colour)| GlbPart {
+                    name: part.name(),
+                    mesh,
+                    base_colour: *colour,
+                    // A cardigan is one layer of cloth: seen from inside through the neck too.
+                    double_sided: *part != Part::Mannequin,
+                    group_colours: &[],
+                })
+                .collect::<Vec<_>>(),
+        );
+        let file = format!("exhibits/{}.glb", m.id);
+        out.files.push((file.clone(), glb));
+        let (at, yaw) = hall::exhibit_place(slot, count);
+        let height = mesh.bounding_box().max.y + hall::PLINTH_HEIGHT;
+        exhibits.push(json!({
+            "id": m.id, "title": m.title, "description": m.description, "date": m.date,
+            "region": m.region, "accession": m.accession, "provenance": m.provenance,
+            "credits": m.credits, "file": file,
+            "position": [at.x, hall::PLINTH_HEIGHT, at.z], "yaw": yaw, "height": height,
+        }));
+    }
+    let fabric = hall::hall_meshes(count);
+    out.files.push((
+        "hall.glb".into(),
+        write_glb(
+            &fabric
+                .iter()
+                .map(|(name, mesh, colour)| GlbPart {
+                    name,
+                    mesh,
+                    base_colour: *colour,
+                    double_sided: false,
+                    group_colours: &[],
+                })
+                .collect::<Vec<_>>(),
+        ),
+    ));
+    let plan = json!({
+        "museum": {"zh": "客家大襟衫博物馆", "en": "Hakka Cardigan Museum"},
+        "hall": {
+            "radius": hall::HALL_RADIUS, "wall_height": hall::WALL_HEIGHT,
+            "columns": hall::column_centres().map(|c| [c.x, c.y]).collect::<Vec<_>>(),
+            "column_clearance": hall::COLUMN_CLEARANCE,
+            "plinth_radius": hall::PLINTH_RADIUS, "plinth_height": hall::PLINTH_HEIGHT,
+        },
+        "exhibits": exhibits,
+        "skipped": out.skipped.iter().map(|(what, why)| json!({"what": what, "why": why})).collect::<Vec<_>>(),
+    });
+    out.files.push((
+        "hall.json".into(),
+        serde_json::to_vec_pretty(&plan).expect("plain JSON"),
+    ));
+    for (name, text) in VIEWER {
+        out.files.push((name.into(), text.as_bytes().to_vec()));
+    }
+    out.exhibits = count;
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_viewer_asks_for_what_the_site_holds() {
+        // Every file the viewer names is one the site writes or three.js's own.
+        let html = VIEWER[0].1;
+        let js = VIEWER[1].1;
+        assert!(html.contains("hall.css") && html.contains("hall.js"));
+        assert!(html.contains("three/three.module.js"));
+        assert!(js.contains("hall.json") && js.contains("hall.glb"));
+    }
+}

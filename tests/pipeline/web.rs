@@ -1,0 +1,269 @@
+//! The web build's site: what `web::site` makes of the collection, and `hakka-museum web` writing
+//! it (the browser's side is `web/test/hall.test.mjs`).
+
+use hakka_museum::collection::display::cloth_rgba;
+use hakka_museum::collection::load_collection;
+use hakka_museum::geom::io::{Format, ImportOptions, import};
+use hakka_museum::hall;
+use hakka_museum::web::site;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn builtin() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/collection")
+}
+
+#[test]
+fn the_site_holds_the_hall_and_every_shown_exhibit_in_its_place() {
+    let mut collection = load_collection(&builtin()).unwrap();
+    let all = collection.exhibits.len();
+    assert!(all >= 3);
+    // A hidden exhibit stays out, as in the hall.
+    collection.exhibits[1].exhibit.hidden = true;
+    let hidden = collection.exhibits[1].exhibit.id.clone();
+    let s = site(&collection);
+    assert_eq!(s.exhibits, all - 1);
+    assert!(s.skipped.is_empty(), "{:?}", s.skipped);
+    let file = |name: &str| -> &[u8] {
+        &s.files
+            .iter()
+            .find(|f| f.0 == name)
+            .unwrap_or_else(|| panic!("{name} is not in the site"))
+            .1
+    };
+    let plan: Value = serde_json::from_slice(file("hall.json")).unwrap();
+    let shown = plan["exhibits"].as_array().unwrap();
+    assert_eq!(shown.len(), all - 1);
+    assert!(shown.iter().all(|e| e["id"] != hidden.as_str()));
+    for name in ["index.html", "hall.js", "hall.css", "hall.glb"] {
+        assert!(!file(name).is_empty());
+    }
+    let visible: Vec<_> = collection
+        .exhibits
+        .iter()
+        .filter(|e| !e.exhibit.hidden)
+        .collect();
+    for (slot, (e, ex)) in shown.iter().zip(&visible).enumerate() {
+        let m = &ex.exhibit;
+        assert_eq!(e["id"], m.id.as_str());
+        assert_eq!(e["title"]["zh"], m.title.zh.as_str());
+        assert_eq!(e["description"]["en"], m.description.en.as_str());
+        // On its plinth, in the hall's ring, facing the centre.
+        let (at, yaw) = hall::exhibit_place(slot, all - 1);
+        let p: Vec<f64> = e["position"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert!((p[0] - at.x as f64).abs() < 1e-5 && (p[2] - at.z as f64).abs() < 1e-5);
+        assert!((p[1] - hall::PLINTH_HEIGHT as f64).abs() < 1e-6);
+        assert!((e["yaw"].as_f64().unwrap() - yaw as f64).abs() < 1e-6);
+        // Its file: every triangle of the garment file, the cloth in the exhibit's colour.
+        let glb = file(e["file"].as_str().unwrap());
+        let (source, _) = import(
+            &ex.garment_glb,
+            Format::Glb,
+            &ImportOptions::default(),
+            &|_| None,
+        )
+        .unwrap();
+        let (written, _) = import(glb, Format::Glb, &ImportOptions::default(), &|_| None).unwrap();
+        assert_eq!(written.triangles.len(), source.triangles.len(), "{}", m.id);
+        let doc = glb_json(glb);
+        let cloth = cloth_rgba(m);
+        let colours: Vec<Vec<f64>> = doc["materials"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| {
+                x["pbrMetallicRoughness"]["baseColorFactor"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|c| c.as_f64().unwrap())
+                    .collect()
+            })
+            .collect();
+        assert!(
+            colours.iter().any(|c| c
+                .iter()
+                .zip(cloth)
+                .all(|(a, b)| (a - b as f64).abs() < 1e-6)),
+            "{}: {colours:?}",
+            m.id
+        );
+        assert!(
+            (e["height"].as_f64().unwrap()
+                - (source.bounding_box().max.y + hall::PLINTH_HEIGHT) as f64)
+                .abs()
+                < 1e-5
+        );
+    }
+    // The building: floor, courtyard, wall, timber and a plinth per exhibit.
+    let doc = glb_json(file("hall.glb"));
+    let names: Vec<&str> = doc["meshes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["floor", "courtyard", "wall", "timber", "plinths"]);
+    assert_eq!(
+        plan["hall"]["columns"].as_array().unwrap().len(),
+        hall::COLUMNS
+    );
+}
+
+#[test]
+fn an_unreadable_exhibit_is_left_out_with_the_reason() {
+    let mut collection = load_collection(&builtin()).unwrap();
+    let all = collection.exhibits.len();
+    let id = collection.exhibits[0].exhibit.id.clone();
+    collection.exhibits[0].garment_glb.truncate(100);
+    let s = site(&collection);
+    assert_eq!(s.exhibits, all - 1);
+    assert_eq!(s.skipped.len(), 1);
+    assert_eq!(s.skipped[0].0, id);
+    assert!(
+        s.skipped[0].1.contains("could not be read"),
+        "{}",
+        s.skipped[0].1
+    );
+    let plan: Value =
+        serde_json::from_slice(&s.files.iter().find(|f| f.0 == "hall.json").unwrap().1).unwrap();
+    assert_eq!(plan["skipped"][0]["what"], id.as_str());
+    assert_eq!(plan["exhibits"].as_array().unwrap().len(), all - 1);
+}
+
+#[test]
+fn the_command_replaces_its_own_site_whole_and_refuses_a_folder_of_other_files() {
+    let dir = std::env::temp_dir().join(format!("hm-web-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("site");
+    let run = |out: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_hakka-museum"))
+            .args(["web", "--out", out.to_str().unwrap(), "--collection"])
+            .arg(builtin())
+            .output()
+            .unwrap()
+    };
+    let r = run(&out);
+    let said = String::from_utf8_lossy(&r.stderr);
+    if !r.status.success() && said.contains("three.js, is not installed") {
+        panic!("three.js is missing: run `npm ci --prefix web` (scripts/install-deps.sh): {said}");
+    }
+    assert!(r.status.success(), "{said}");
+    assert!(said.contains("the hall with 6 exhibits"), "{said}");
+    for f in [
+        "index.html",
+        "hall.js",
+        "hall.json",
+        "hall.glb",
+        "three/three.module.js",
+        "three/three.core.js",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    // Written again: the old folder goes whole (a stray file with it), no temporary folder stays.
+    std::fs::write(out.join("stray.txt"), "old").unwrap();
+    let r = run(&out);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(!out.join("stray.txt").exists());
+    let left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["site"]);
+    // A folder of someone else's files is not overwritten.
+    let other = dir.join("photos");
+    std::fs::create_dir_all(&other).unwrap();
+    std::fs::write(other.join("a.jpg"), "x").unwrap();
+    let r = run(&other);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("holds other files"));
+    assert_eq!(std::fs::read_to_string(other.join("a.jpg")).unwrap(), "x");
+    assert!(!other.join("hall.json").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The JSON chunk of a GLB.
+fn glb_json(glb: &[u8]) -> Value {
+    assert_eq!(&glb[..4], b"glTF");
+    let len = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
+    serde_json::from_slice(&glb[20..20 + len]).unwrap()
+}
+
+#[test]
+fn the_server_hands_out_the_site_and_nothing_outside_it() {
+    use std::io::{Read, Write};
+    let dir = std::env::temp_dir().join(format!("hm-web-serve-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.join("site");
+    let port = 18000 + (std::process::id() % 1000) as u16;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hakka-museum"))
+        .args([
+            "web",
+            "--out",
+            out.to_str().unwrap(),
+            "--serve",
+            &port.to_string(),
+            "--collection",
+        ])
+        .arg(builtin())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let ask = |request: &str| -> Option<String> {
+        let mut s = std::net::TcpStream::connect(("127.0.0.1", port)).ok()?;
+        s.write_all(request.as_bytes()).ok()?;
+        let mut answer = Vec::new();
+        s.read_to_end(&mut answer).ok()?;
+        Some(String::from_utf8_lossy(&answer).into_owned())
+    };
+    let mut first = None;
+    for _ in 0..300 {
+        first = ask("GET / HTTP/1.1\r\nHost: x\r\n\r\n");
+        if first.is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let result = std::panic::catch_unwind(|| {
+        let first = first.expect("the server answers");
+        assert!(first.starts_with("HTTP/1.1 200"), "{first}");
+        assert!(first.contains("text/html") && first.contains("hall.js"));
+        let plan = ask("GET /hall.json?fresh=1 HTTP/1.1\r\n\r\n").unwrap();
+        assert!(plan.starts_with("HTTP/1.1 200") && plan.contains("application/json"));
+        let glb = ask("HEAD /exhibits/blue-short-stand.glb HTTP/1.1\r\n\r\n").unwrap();
+        assert!(
+            glb.starts_with("HTTP/1.1 200") && glb.contains("model/gltf-binary"),
+            "{glb}"
+        );
+        assert!(!glb.contains("glTF"), "a HEAD answer has no body");
+        let escaped = ask("GET /hall%2Ejson HTTP/1.1\r\n\r\n").unwrap();
+        assert!(escaped.starts_with("HTTP/1.1 200"), "{escaped}");
+        for outside in ["/../Cargo.toml", "/%2E%2E/Cargo.toml", "/three/../../x"] {
+            let a = ask(&format!("GET {outside} HTTP/1.1\r\n\r\n")).unwrap();
+            assert!(a.starts_with("HTTP/1.1 403"), "{outside}: {a}");
+        }
+        assert!(
+            ask("GET /nothing.js HTTP/1.1\r\n\r\n")
+                .unwrap()
+                .starts_with("HTTP/1.1 404")
+        );
+        assert!(
+            ask("POST /hall.json HTTP/1.1\r\n\r\n")
+                .unwrap()
+                .starts_with("HTTP/1.1 405")
+        );
+    });
+    let _ = child.kill();
+    let _ = child.wait();
+    let _ = std::fs::remove_dir_all(&dir);
+    if let Err(e) = result {
+        std::panic::resume_unwind(e);
+    }
+}

@@ -1,0 +1,210 @@
+// The web build in a real browser: `hakka-museum web --serve` writes and serves the hall, and
+// Debian's Chromium (headless, WebGL 2 on SwiftShader) opens it. Checks that the hall draws
+// (not blank, the cloth's colour in view), that walking keeps inside the wall, that clicking an
+// exhibit and the Next button show the right card, that an unreadable exhibit is named and the
+// rest shown, and that a broken building file is said in words.
+//
+//   node web/test/hall.test.mjs            (HAKKA_BIN: the binary; default: the debug build)
+
+import { chromium } from 'playwright-core';
+import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import assert from 'node:assert/strict';
+
+const root = path.resolve(path.dirname(new URL(import.meta.url).pathname), '../..');
+const targetDir = process.env.CARGO_TARGET_DIR || path.join(root, 'target');
+const bin = process.env.HAKKA_BIN || path.join(targetDir, 'debug/hakka-museum');
+const browserPath = process.env.CHROMIUM || '/usr/bin/chromium';
+for (const [what, p] of [['the museum binary', bin], ['Chromium', browserPath]]) {
+  if (!fs.existsSync(p)) {
+    console.error(`FAIL: ${what} is not at ${p} (build it / run scripts/install-deps.sh)`);
+    process.exit(1);
+  }
+}
+const work = fs.mkdtempSync(path.join(os.tmpdir(), 'hakka-web-'));
+const shots = process.env.HAKKA_WEB_SHOTS || work;
+
+// Writes the site of `collection` and serves it; resolves with its address once it answers.
+function serve(collection, name, port) {
+  const out = path.join(work, name);
+  const child = spawn(bin, ['web', '--out', out, '--serve', String(port), '--collection', collection], {
+    stdio: ['ignore', 'inherit', 'pipe'],
+  });
+  return new Promise((resolve, reject) => {
+    let said = '';
+    const timer = setTimeout(() => reject(new Error(`the server did not start: ${said}`)), 120000);
+    child.stderr.on('data', (d) => {
+      said += d;
+      process.stderr.write(d);
+      if (said.includes('the hall is at')) {
+        clearTimeout(timer);
+        resolve({ url: `http://localhost:${port}/`, out, child });
+      }
+    });
+    child.on('exit', (code) => reject(new Error(`hakka-museum web exited (${code}): ${said}`)));
+  });
+}
+
+const browser = await chromium.launch({
+  executablePath: browserPath,
+  args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist',
+    '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run'],
+});
+const children = [];
+let failed = false;
+async function check(name, body) {
+  try {
+    await body();
+    console.log(`ok: ${name}`);
+  } catch (e) {
+    failed = true;
+    console.error(`FAIL: ${name}\n${e.stack || e}`);
+  }
+}
+
+async function openHall(url) {
+  const page = await browser.newPage({ viewport: { width: 960, height: 600 } });
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto(url);
+  await page.waitForFunction(() => window.hall && (window.hall.ready || window.hall.error), null, { timeout: 90000 });
+  return { page, errors };
+}
+
+// Focuses exhibit `i` and waits until the visitor stands in front of it.
+async function walkUpTo(page, i) {
+  await page.evaluate((i) => window.hall.focus(i), i);
+  await page.waitForFunction(() => !window.hall.walking(), null, { timeout: 60000 });
+  await afterFrames(page, 2);
+}
+const sample = (page) => page.evaluate(() => window.hall.sample());
+const afterFrames = (page, n) => page.evaluate((n) => new Promise((done) => {
+  const start = window.hall.frames;
+  const wait = () => (window.hall.frames >= start + n ? done() : requestAnimationFrame(wait));
+  wait();
+}), n);
+
+try {
+  const builtin = path.join(root, 'assets/collection');
+  const site = await serve(builtin, 'site', 18765);
+  children.push(site.child);
+  const plan = JSON.parse(fs.readFileSync(path.join(site.out, 'hall.json'), 'utf8'));
+  const { page, errors } = await openHall(site.url);
+
+  await check('the hall opens with every exhibit of the collection', async () => {
+    const h = await page.evaluate(() => ({ error: window.hall.error, exhibits: window.hall.exhibits, skipped: window.hall.skipped }));
+    assert.equal(h.error, null);
+    const ids = fs.readdirSync(builtin).filter((d) => fs.existsSync(path.join(builtin, d, 'exhibit.ron')));
+    assert.equal(h.exhibits.length, ids.length);
+    assert.deepEqual(h.skipped, []);
+    assert.deepEqual(errors, []);
+  });
+
+  await check('the hall is drawn, and walking up to a blue cardigan shows its cloth', async () => {
+    await afterFrames(page, 3);
+    const first = await sample(page);
+    assert.ok(first.luminance_std > 8, `blank: ${JSON.stringify(first)}`);
+    await page.screenshot({ path: path.join(shots, 'web-hall.png') });
+    const blue = plan.exhibits.findIndex((e) => e.id.startsWith('blue'));
+    assert.ok(blue >= 0, 'the built-in collection has a blue cardigan');
+    await walkUpTo(page, blue);
+    const near = await sample(page);
+    assert.ok(near.blue_share > 0.01, `too little blue cloth in view: ${JSON.stringify(near)}`);
+    await page.screenshot({ path: path.join(shots, 'web-exhibit.png') });
+    const card = await page.evaluate(() => ({ hidden: document.getElementById('card').hidden, zh: document.getElementById('card-zh').textContent, en: document.getElementById('card-en').textContent }));
+    assert.equal(card.hidden, false);
+    assert.equal(card.zh, plan.exhibits[blue].title.zh);
+    assert.equal(card.en, plan.exhibits[blue].title.en);
+  });
+
+  await check('clicking an exhibit walks up to it and shows its card; Next shows the next', async () => {
+    await page.evaluate(() => window.hall.closeCard());
+    // From the courtyard's middle, the exhibit straight ahead (the first), clicked on screen.
+    await walkUpTo(page, 0);
+    await page.evaluate(() => window.hall.closeCard());
+    const at = await page.evaluate(() => window.hall.screenOf(0));
+    assert.ok(at.inFront);
+    await page.mouse.click(at.x, at.y);
+    await page.waitForTimeout(200);
+    let h = await page.evaluate(() => ({ focused: window.hall.focused, zh: document.getElementById('card-zh').textContent, hidden: document.getElementById('card').hidden }));
+    assert.equal(h.focused, 0);
+    assert.equal(h.hidden, false);
+    assert.equal(h.zh, plan.exhibits[0].title.zh);
+    await page.click('#next');
+    await page.waitForTimeout(200);
+    h = await page.evaluate(() => ({ focused: window.hall.focused, zh: document.getElementById('card-zh').textContent }));
+    assert.equal(h.focused, 1);
+    assert.equal(h.zh, plan.exhibits[1].title.zh);
+    await page.keyboard.press('Escape');
+    assert.equal(await page.evaluate(() => document.getElementById('card').hidden), true);
+  });
+
+  await check('walking goes where the visitor looks and stops at the wall', async () => {
+    const before = await page.evaluate(() => window.hall.where());
+    await page.keyboard.down('ShiftLeft');
+    await page.keyboard.down('KeyS');
+    await page.waitForTimeout(2500);
+    await page.keyboard.up('KeyS');
+    await page.keyboard.up('ShiftLeft');
+    const after = await page.evaluate(() => window.hall.where());
+    const moved = Math.hypot(after.x - before.x, after.z - before.z);
+    assert.ok(moved > 1, `did not walk: ${JSON.stringify({ before, after })}`);
+    // Backwards: away from where it looks (forward is (−sin yaw, −cos yaw)).
+    const back = (after.x - before.x) * Math.sin(before.yaw) + (after.z - before.z) * Math.cos(before.yaw);
+    assert.ok(back > 0.9 * moved - 0.5, `walked sideways: ${JSON.stringify({ before, after })}`);
+    // Long enough to reach the wall from anywhere: it stops inside it.
+    await page.keyboard.down('ShiftLeft');
+    await page.keyboard.down('KeyS');
+    await page.waitForTimeout(5000);
+    await page.keyboard.up('KeyS');
+    await page.keyboard.up('ShiftLeft');
+    const end = await page.evaluate(() => window.hall.where());
+    const r = Math.hypot(end.x, end.z);
+    assert.ok(r <= plan.hall.radius - 0.6 + 1e-6, `through the wall: r = ${r}`);
+    for (const e of plan.exhibits) {
+      assert.ok(Math.hypot(end.x - e.position[0], end.z - e.position[2]) >= plan.hall.plinth_radius, 'inside a plinth');
+    }
+  });
+  await page.close();
+
+  // A collection with one exhibit whose garment file is broken: the others shown, it named.
+  const broken = path.join(work, 'broken');
+  fs.cpSync(builtin, broken, { recursive: true });
+  const victim = plan.exhibits[2].id;
+  const glb = path.join(broken, victim, 'garment.glb');
+  const bytes = fs.readFileSync(glb);
+  fs.writeFileSync(glb, bytes.subarray(0, 200));
+  const bad = await serve(broken, 'broken-site', 18766);
+  children.push(bad.child);
+  await check('an unreadable exhibit is named and the rest are shown', async () => {
+    const { page, errors } = await openHall(bad.url);
+    const h = await page.evaluate(() => ({ error: window.hall.error, exhibits: window.hall.exhibits.map((e) => e.id), skipped: window.hall.skipped, notice: document.getElementById('skipped').textContent, hidden: document.getElementById('skipped').hidden }));
+    assert.equal(h.error, null);
+    assert.equal(h.exhibits.length, plan.exhibits.length - 1);
+    assert.ok(!h.exhibits.includes(victim));
+    assert.equal(h.hidden, false);
+    assert.ok(h.notice.includes(victim) && h.notice.includes('could not be shown'), h.notice);
+    assert.deepEqual(errors, []);
+    await page.close();
+  });
+
+  await check('a broken building file is said in words', async () => {
+    fs.writeFileSync(path.join(bad.out, 'hall.glb'), 'not a glb');
+    const { page } = await openHall(bad.url);
+    const h = await page.evaluate(() => ({ error: window.hall.error, shown: document.getElementById('status').textContent }));
+    assert.ok(h.error && h.error.includes("hall's building could not be loaded"), JSON.stringify(h));
+    assert.equal(h.shown, h.error);
+    await page.close();
+  });
+} catch (e) {
+  failed = true;
+  console.error(`FAIL: ${e.stack || e}`);
+} finally {
+  await browser.close();
+  for (const c of children) c.kill();
+  if (!process.env.HAKKA_WEB_SHOTS) fs.rmSync(work, { recursive: true, force: true });
+}
+if (failed) process.exit(1);
+console.log('web: all checks passed');
