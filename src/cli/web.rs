@@ -83,6 +83,12 @@ fn write_site(out: &Path, files: &[(String, Vec<u8>)]) -> Result<(), CliError> {
         .ok_or_else(|| CliError::Message(format!("{} is not a folder name", out.display())))?
         .to_string_lossy()
         .into_owned();
+    if out.exists() && !out.is_dir() {
+        return Err(CliError::Message(format!(
+            "{} is a file, not a folder: give a folder for the site",
+            out.display()
+        )));
+    }
     let parent = out
         .parent()
         .filter(|p| !p.as_os_str().is_empty())

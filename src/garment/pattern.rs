@@ -150,7 +150,8 @@ pub fn pattern_svg(d: &Decomposition) -> String {
         MARGIN_MM + 10.0,
         100.0 * d.mean_abs_edge_deviation(),
         if slivers > 0 {
-            format!(" · {slivers} slivers under 1 {CM2} left off")
+            let s = if slivers == 1 { "" } else { "s" };
+            format!(" · {slivers} sliver{s} under 1 {CM2} left off")
         } else {
             String::new()
         }
@@ -361,7 +362,7 @@ mod tests {
             .and_then(|w| w.parse().ok())
             .expect("a page width");
         assert!(width < 1500.0, "page {width} mm wide");
-        assert!(svg.contains(&format!("1 slivers under 1 {CM2} left off")));
+        assert!(svg.contains(&format!("· 1 sliver under 1 {CM2} left off")));
         let piece = svg
             .lines()
             .find(|l| l.contains("fill=\"#efe6d6\""))

@@ -138,7 +138,7 @@ fn an_unreadable_exhibit_is_left_out_with_the_reason() {
 }
 
 #[test]
-fn the_command_replaces_its_own_site_whole_and_refuses_a_folder_of_other_files() {
+fn the_command_replaces_its_own_site_whole_and_overwrites_nothing_else() {
     let dir = std::env::temp_dir().join(format!("hm-web-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -186,6 +186,13 @@ fn the_command_replaces_its_own_site_whole_and_refuses_a_folder_of_other_files()
     assert!(String::from_utf8_lossy(&r.stderr).contains("holds other files"));
     assert_eq!(std::fs::read_to_string(other.join("a.jpg")).unwrap(), "x");
     assert!(!other.join("hall.json").exists());
+    // Nor is a file.
+    let file = dir.join("notes.txt");
+    std::fs::write(&file, "mine").unwrap();
+    let r = run(&file);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("is a file"));
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
