@@ -3,7 +3,7 @@
 // `hakka-museum web`, drawn with three.js. A visitor drags to look round, walks with the arrow
 // keys or WASD (inside the wall, round the columns and plinths) and clicks an exhibit, or steps
 // from one to the next, to walk up to it and read its card in Chinese and English.
-// `window.hall` tells what the page is doing (for the tests and for anyone curious).
+// A click on the floor walks there. `window.hall` tells what the page is doing (for the tests and for anyone curious).
 
 import * as THREE from 'three';
 
@@ -95,6 +95,7 @@ const camera = new THREE.PerspectiveCamera(60, 1, 0.05, 80);
 const visitor = { x: 0, z: 0, yaw: 0, pitch: -0.05 };
 let walkTo = null; // {x, z, yaw, pitch, t} while walking up to an exhibit
 let plan = null;
+let floor = null;
 const exhibitObjects = [];
 
 scene.add(new THREE.HemisphereLight(0xfff3e0, 0x6b5a48, 1.6));
@@ -201,10 +202,18 @@ canvas.addEventListener('pointerup', (ev) => {
   );
   ray.setFromCamera(p, camera);
   const hit = ray.intersectObjects(exhibitObjects, true)[0];
-  if (!hit) return;
-  let o = hit.object;
-  while (o && o.userData.slot === undefined) o = o.parent;
-  if (o) focus(o.userData.slot);
+  if (hit) {
+    let o = hit.object;
+    while (o && o.userData.slot === undefined) o = o.parent;
+    if (o) focus(o.userData.slot);
+    return;
+  }
+  // A click on the floor walks there (how a visitor with no keyboard walks).
+  const ground = floor && ray.intersectObject(floor, false)[0];
+  if (ground) {
+    const [x, z] = clamp(ground.point.x, ground.point.z);
+    walkTo = { x, z, yaw: visitor.yaw, pitch: visitor.pitch, from: { ...visitor }, t: 0 };
+  }
 });
 
 const keys = new Set();
@@ -330,7 +339,9 @@ async function open() {
     return;
   }
   try {
-    scene.add(await loadGlb('hall.glb'));
+    const building = await loadGlb('hall.glb');
+    floor = building.children.find((o) => o.name === 'floor') || null;
+    scene.add(building);
   } catch (e) {
     fail(`展厅的建筑无法载入 · The hall's building could not be loaded: ${e.message}`);
     return;

@@ -141,6 +141,22 @@ try {
     assert.equal(await page.evaluate(() => document.getElementById('card').hidden), true);
   });
 
+  await check('a click on the floor walks there', async () => {
+    await walkUpTo(page, 0);
+    await page.evaluate(() => window.hall.closeCard());
+    // Looking at the first exhibit from in front of it: a click low on the screen, on the
+    // floor between the visitor and the plinth, walks forwards but not into the plinth.
+    const before = await page.evaluate(() => window.hall.where());
+    await page.mouse.click(200, 470);
+    await page.waitForFunction(() => !window.hall.walking(), null, { timeout: 60000 });
+    const after = await page.evaluate(() => window.hall.where());
+    const forward = -(after.x - before.x) * Math.sin(before.yaw) - (after.z - before.z) * Math.cos(before.yaw);
+    assert.ok(forward > 0.2, `did not walk forwards: ${JSON.stringify({ before, after })}`);
+    const e = plan.exhibits[0];
+    assert.ok(Math.hypot(after.x - e.position[0], after.z - e.position[2]) >= plan.hall.plinth_radius + 0.45 - 1e-6);
+    assert.equal(await page.evaluate(() => window.hall.focused), -1);
+  });
+
   await check('walking goes where the visitor looks and stops at the wall', async () => {
     const before = await page.evaluate(() => window.hall.where());
     await page.keyboard.down('ShiftLeft');
