@@ -79,6 +79,12 @@ async function walkUpTo(page, i) {
   await page.waitForFunction(() => !window.hall.walking(), null, { timeout: 60000 });
   await afterFrames(page, 2);
 }
+// Holds `keys` down together for `ms`.
+async function hold(page, keys, ms) {
+  for (const k of keys) await page.keyboard.down(k);
+  await page.waitForTimeout(ms);
+  for (const k of [...keys].reverse()) await page.keyboard.up(k);
+}
 const sample = (page) => page.evaluate(() => window.hall.sample());
 const afterFrames = (page, n) => page.evaluate((n) => new Promise((done) => {
   const start = window.hall.frames;
@@ -159,11 +165,7 @@ try {
 
   await check('walking goes where the visitor looks and stops at the wall', async () => {
     const before = await page.evaluate(() => window.hall.where());
-    await page.keyboard.down('ShiftLeft');
-    await page.keyboard.down('KeyS');
-    await page.waitForTimeout(2500);
-    await page.keyboard.up('KeyS');
-    await page.keyboard.up('ShiftLeft');
+    await hold(page, ['ShiftLeft', 'KeyS'], 2500);
     const after = await page.evaluate(() => window.hall.where());
     const moved = Math.hypot(after.x - before.x, after.z - before.z);
     assert.ok(moved > 1, `did not walk: ${JSON.stringify({ before, after })}`);
@@ -171,11 +173,7 @@ try {
     const back = (after.x - before.x) * Math.sin(before.yaw) + (after.z - before.z) * Math.cos(before.yaw);
     assert.ok(back > 0.9 * moved - 0.5, `walked sideways: ${JSON.stringify({ before, after })}`);
     // Long enough to reach the wall from anywhere: it stops inside it.
-    await page.keyboard.down('ShiftLeft');
-    await page.keyboard.down('KeyS');
-    await page.waitForTimeout(5000);
-    await page.keyboard.up('KeyS');
-    await page.keyboard.up('ShiftLeft');
+    await hold(page, ['ShiftLeft', 'KeyS'], 5000);
     const end = await page.evaluate(() => window.hall.where());
     const r = Math.hypot(end.x, end.z);
     assert.ok(r <= plan.hall.radius - 0.6 + 1e-6, `through the wall: r = ${r}`);
