@@ -85,7 +85,7 @@ pub fn site(collection: &LoadedCollection) -> Site {
         exhibits.push(json!({
             "id": m.id, "title": m.title, "description": m.description, "date": m.date,
             "region": m.region, "accession": m.accession, "provenance": m.provenance,
-            "credits": m.credits, "file": file,
+            "credits": m.credits, "measurements": m.measurements, "file": file,
             "position": [at.x, hall::PLINTH_HEIGHT, at.z], "yaw": yaw, "height": height,
         }));
     }

@@ -164,6 +164,12 @@ function showCard(e) {
     .join(' · ');
   $('card-desc-zh').textContent = e.description.zh;
   $('card-desc-en').textContent = e.description.en;
+  // The garment's measurements, as the app's card gives them (none for a piece not measured).
+  const m = e.measurements || {};
+  const cm = (x) => Math.round(100 * x);
+  $('card-size').textContent = m.chest_girth_m > 0
+    ? `胸围 chest ${cm(m.chest_girth_m)} cm · 衣长 length ${cm(m.length_m)} cm · 袖口 cuff ${cm(m.cuff_girth_m)} cm`
+    : '';
   $('card-credits').textContent = [e.provenance, e.credits].filter((s) => s && s.trim()).join(' · ');
   $('card').hidden = false;
 }
@@ -219,6 +225,12 @@ canvas.addEventListener('pointerup', (ev) => {
 const keys = new Set();
 window.addEventListener('keydown', (ev) => {
   if (ev.key === 'Escape') closeCard();
+  if (ev.key === 'Tab') {
+    // As in the app: Tab steps to the next exhibit (Shift-Tab the one before).
+    ev.preventDefault();
+    focus(ev.shiftKey ? (hall.focused < 0 ? -1 : hall.focused - 1) : hall.focused + 1);
+    return;
+  }
   keys.add(ev.code);
   if (ev.code.startsWith('Arrow')) ev.preventDefault();
 });

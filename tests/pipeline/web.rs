@@ -49,6 +49,8 @@ fn the_site_holds_the_hall_and_every_shown_exhibit_in_its_place() {
         assert_eq!(e["id"], m.id.as_str());
         assert_eq!(e["title"]["zh"], m.title.zh.as_str());
         assert_eq!(e["description"]["en"], m.description.en.as_str());
+        let chest = e["measurements"]["chest_girth_m"].as_f64().unwrap();
+        assert!((chest - m.measurements.chest_girth_m as f64).abs() < 1e-6);
         // On its plinth, in the hall's ring, facing the centre.
         let (at, yaw) = hall::exhibit_place(slot, all - 1);
         let p: Vec<f64> = e["position"]

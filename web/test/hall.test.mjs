@@ -143,6 +143,15 @@ try {
     h = await page.evaluate(() => ({ focused: window.hall.focused, zh: document.getElementById('card-zh').textContent }));
     assert.equal(h.focused, 1);
     assert.equal(h.zh, plan.exhibits[1].title.zh);
+    // Its measurements, as the app's card gives them.
+    const size = await page.evaluate(() => document.getElementById('card-size').textContent);
+    const m = plan.exhibits[1].measurements;
+    assert.equal(size, `胸围 chest ${Math.round(100 * m.chest_girth_m)} cm · 衣长 length ${Math.round(100 * m.length_m)} cm · 袖口 cuff ${Math.round(100 * m.cuff_girth_m)} cm`);
+    assert.ok(m.chest_girth_m > 0.5 && m.chest_girth_m < 2, JSON.stringify(m));
+    // Tab steps on as Next does.
+    await page.keyboard.press('Tab');
+    await page.waitForTimeout(200);
+    assert.equal(await page.evaluate(() => window.hall.focused), 2);
     await page.keyboard.press('Escape');
     assert.equal(await page.evaluate(() => document.getElementById('card').hidden), true);
   });
