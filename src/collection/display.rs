@@ -84,3 +84,87 @@ pub fn exhibit_parts(mesh: &TriMesh, manifest: &Exhibit) -> Vec<(Part, TriMesh, 
         .map(|(p, f, c)| (p, mesh.submesh(&f), c))
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collection::Text;
+    use crate::garment::CardiganStyle;
+    use crate::garment::cardigan::Colour;
+    use crate::geom::mesh::FaceGroup;
+    use glam::Vec3;
+
+    fn manifest(style: Option<CardiganStyle>, colour: Option<[f32; 4]>) -> Exhibit {
+        Exhibit {
+            id: "x".into(),
+            title: Text::new("衫", "jacket"),
+            description: Text::default(),
+            accession: String::new(),
+            date: String::new(),
+            region: Text::default(),
+            provenance: String::new(),
+            credits: String::new(),
+            category: "cardigan".into(),
+            style,
+            mannequin: None,
+            measurements: Default::default(),
+            hidden: false,
+            colour,
+        }
+    }
+
+    /// Four separate triangles, grouped as the generator groups an exhibit's file.
+    fn four(groups: &[(&str, u32)]) -> TriMesh {
+        let mut m = TriMesh::default();
+        for i in 0..4 {
+            let o = Vec3::new(i as f32, 0.0, 0.0);
+            m.append(&TriMesh::new(
+                vec![o, o + Vec3::X * 0.5, o + Vec3::Y],
+                vec![[0, 1, 2]],
+            ));
+        }
+        m.groups = groups
+            .iter()
+            .map(|&(name, f)| FaceGroup {
+                name: name.into(),
+                faces: vec![f],
+            })
+            .collect();
+        m
+    }
+
+    #[test]
+    fn an_exhibit_splits_into_mannequin_cloth_and_trim_in_their_colours() {
+        let m = four(&[("mannequin", 0), ("back", 1), ("collar", 2), ("buttons", 3)]);
+        let edged = CardiganStyle {
+            colour: Colour::Black,
+            edging: true,
+            ..CardiganStyle::default()
+        };
+        let parts = exhibit_parts(&m, &manifest(Some(edged), None));
+        let got: Vec<(Part, usize, [f32; 4])> = parts
+            .iter()
+            .map(|(p, m, c)| (*p, m.triangles.len(), *c))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                (Part::Mannequin, 1, MANNEQUIN_RGBA),
+                (Part::Cloth, 1, Colour::Black.rgba()),
+                (Part::Trim, 2, Colour::Black.edging_rgba()),
+            ]
+        );
+        // With no edging the trim is the cloth's colour; a piece not made here keeps its file's.
+        let own = [0.5, 0.1, 0.1, 1.0];
+        let parts = exhibit_parts(&m, &manifest(None, Some(own)));
+        assert!(parts[1..].iter().all(|p| p.2 == own));
+        assert_eq!(without_mannequin(&m).triangles.len(), 3);
+        // A file with no groups is all cloth, in Hakka blue when nothing says otherwise.
+        let bare = four(&[]);
+        let parts = exhibit_parts(&bare, &manifest(None, None));
+        assert_eq!(parts.len(), 1);
+        assert_eq!((parts[0].0, parts[0].1.triangles.len()), (Part::Cloth, 4));
+        assert_eq!(parts[0].2, cloth_rgba(&manifest(None, None)));
+        assert_eq!(without_mannequin(&bare).triangles.len(), 4);
+    }
+}
