@@ -19,8 +19,16 @@ pub const PLINTH_HEIGHT: f32 = 0.35;
 pub const PLINTH_RADIUS: f32 = 0.55;
 /// Radius of the ring of plinths.
 pub const EXHIBIT_RING: f32 = 6.0;
-/// How close (centre to centre) a visitor may come to a column and to a plinth.
+/// How close (centre to centre) a visitor may come to a column and to a plinth, and how far
+/// inside the wall's inner face a visitor keeps.
 pub const COLUMN_CLEARANCE: f32 = 0.45;
+pub const PLINTH_CLEARANCE: f32 = 0.9;
+pub const WALL_CLEARANCE: f32 = 0.6;
+/// The stone floor's radius, and the courtyard ring's inner and outer radii and lift above it.
+pub const FLOOR_RADIUS: f32 = HALL_RADIUS + 1.0;
+pub const COURTYARD_INNER: f32 = 3.0;
+pub const COURTYARD_OUTER: f32 = 3.4;
+pub const COURTYARD_LIFT: f32 = 0.002;
 
 /// The hall's colours (sRGB): floor, courtyard ring, earth wall, timber, plinth.
 pub const FLOOR_SRGB: [f32; 3] = [0.55, 0.52, 0.47];
@@ -47,6 +55,52 @@ pub fn exhibit_place(slot: usize, count: usize) -> (Vec3, f32) {
     )
 }
 
+/// A box of the building: its size, its centre and its turn about +Y.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Block {
+    pub size: Vec3,
+    pub centre: Vec3,
+    pub yaw: f32,
+}
+
+/// The ring wall's blocks, each turned to face the centre.
+pub fn wall_blocks() -> impl Iterator<Item = Block> {
+    let tau = std::f32::consts::TAU;
+    let r = HALL_RADIUS + 0.5;
+    let len = tau * r / WALL_SEGMENTS as f32 + 0.05;
+    (0..WALL_SEGMENTS).map(move |i| {
+        let a = tau * i as f32 / WALL_SEGMENTS as f32;
+        Block {
+            size: Vec3::new(len, WALL_HEIGHT, 1.0),
+            centre: Vec3::new(r * a.sin(), WALL_HEIGHT * 0.5, r * a.cos()),
+            yaw: a,
+        }
+    })
+}
+
+/// The timber gallery's blocks: a beam on the columns and a gallery board out to the wall in
+/// each bay.
+pub fn gallery_blocks() -> impl Iterator<Item = Block> {
+    let tau = std::f32::consts::TAU;
+    let len = tau * COLUMN_RING / COLUMNS as f32 + 0.1;
+    let mid = 0.5 * (COLUMN_RING + HALL_RADIUS);
+    (0..COLUMNS).flat_map(move |i| {
+        let a = tau * i as f32 / COLUMNS as f32;
+        [
+            Block {
+                size: Vec3::new(len, 0.35, 0.4),
+                centre: Vec3::new(COLUMN_RING * a.sin(), 3.3, COLUMN_RING * a.cos()),
+                yaw: a,
+            },
+            Block {
+                size: Vec3::new(len, 0.12, HALL_RADIUS - COLUMN_RING + 0.6),
+                centre: Vec3::new(mid * a.sin(), 3.45, mid * a.cos()),
+                yaw: a,
+            },
+        ]
+    })
+}
+
 /// A colour from sRGB to linear (as glTF's base colours are).
 pub fn linear_rgba(srgb: [f32; 3]) -> [f32; 4] {
     let f = |c: f32| {
@@ -63,52 +117,27 @@ pub fn linear_rgba(srgb: [f32; 3]) -> [f32; 4] {
 /// wall, the columns, beams and gallery, and a plinth at each of `exhibits` places. What the web
 /// build draws; the app builds the same plan from Bevy's shapes.
 pub fn hall_meshes(exhibits: usize) -> Vec<(&'static str, TriMesh, [f32; 4])> {
-    let tau = std::f32::consts::TAU;
-    let floor = disc(HALL_RADIUS + 1.0, 96);
-    let courtyard = annulus(3.0, 3.4, 96, 0.002);
-    let mut wall = TriMesh::new(Vec::new(), Vec::new());
-    let seg_len = tau * (HALL_RADIUS + 0.5) / WALL_SEGMENTS as f32 + 0.05;
-    for i in 0..WALL_SEGMENTS {
-        let a = tau * i as f32 / WALL_SEGMENTS as f32;
-        let r = HALL_RADIUS + 0.5;
-        wall.append(&placed(
-            cuboid(Vec3::new(seg_len, WALL_HEIGHT, 1.0)),
-            Vec3::new(r * a.sin(), WALL_HEIGHT * 0.5, r * a.cos()),
-            a,
-        ));
-    }
-    let mut timber = TriMesh::new(Vec::new(), Vec::new());
-    for c in column_centres() {
-        let mut col = crate::geom::primitives::cylinder(COLUMN_RADIUS, COLUMN_HEIGHT, 20, 1);
-        for p in &mut col.positions {
-            *p += Vec3::new(c.x, 0.0, c.y);
+    let floor = disc(FLOOR_RADIUS, 96);
+    let courtyard = annulus(COURTYARD_INNER, COURTYARD_OUTER, 96, COURTYARD_LIFT);
+    let solid = |pieces: &mut dyn Iterator<Item = TriMesh>| {
+        let mut m = TriMesh::default();
+        for p in pieces {
+            m.append(&p);
         }
-        timber.append(&col);
-    }
-    let beam_len = tau * COLUMN_RING / COLUMNS as f32 + 0.1;
-    for i in 0..COLUMNS {
-        let a = tau * i as f32 / COLUMNS as f32;
-        timber.append(&placed(
-            cuboid(Vec3::new(beam_len, 0.35, 0.4)),
-            Vec3::new(COLUMN_RING * a.sin(), 3.3, COLUMN_RING * a.cos()),
-            a,
-        ));
-        let mid = 0.5 * (COLUMN_RING + HALL_RADIUS);
-        timber.append(&placed(
-            cuboid(Vec3::new(beam_len, 0.12, HALL_RADIUS - COLUMN_RING + 0.6)),
-            Vec3::new(mid * a.sin(), 3.45, mid * a.cos()),
-            a,
-        ));
-    }
-    let mut plinths = TriMesh::new(Vec::new(), Vec::new());
-    for slot in 0..exhibits {
-        let (at, _) = exhibit_place(slot, exhibits);
-        let mut p = crate::geom::primitives::cylinder(PLINTH_RADIUS, PLINTH_HEIGHT, 40, 1);
-        for q in &mut p.positions {
-            *q += at;
-        }
-        plinths.append(&p);
-    }
+        m
+    };
+    let block = |b: Block| placed(cuboid(b.size), b.centre, b.yaw);
+    let wall = solid(&mut wall_blocks().map(block));
+    let column = crate::geom::primitives::cylinder(COLUMN_RADIUS, COLUMN_HEIGHT, 20, 1);
+    let timber = solid(
+        &mut column_centres()
+            .map(|c| placed(column.clone(), Vec3::new(c.x, 0.0, c.y), 0.0))
+            .chain(gallery_blocks().map(block)),
+    );
+    let plinth = crate::geom::primitives::cylinder(PLINTH_RADIUS, PLINTH_HEIGHT, 40, 1);
+    let plinths = solid(
+        &mut (0..exhibits).map(|slot| placed(plinth.clone(), exhibit_place(slot, exhibits).0, 0.0)),
+    );
     let mut out = vec![
         ("floor", floor, linear_rgba(FLOOR_SRGB)),
         ("courtyard", courtyard, linear_rgba(COURTYARD_SRGB)),

@@ -110,7 +110,8 @@ pub fn site(collection: &LoadedCollection) -> Site {
         "hall": {
             "radius": hall::HALL_RADIUS, "wall_height": hall::WALL_HEIGHT,
             "columns": hall::column_centres().map(|c| [c.x, c.y]).collect::<Vec<_>>(),
-            "column_clearance": hall::COLUMN_CLEARANCE,
+            "column_clearance": hall::COLUMN_CLEARANCE, "plinth_clearance": hall::PLINTH_CLEARANCE,
+            "wall_clearance": hall::WALL_CLEARANCE,
             "plinth_radius": hall::PLINTH_RADIUS, "plinth_height": hall::PLINTH_HEIGHT,
         },
         "exhibits": exhibits,

@@ -115,17 +115,16 @@ function resize() {
   camera.updateProjectionMatrix();
 }
 
-// Keeps a visitor's place inside the wall and out of the columns and plinths.
+// Keeps a visitor's place inside the wall and out of the columns and plinths (the app's
+// clearances, from hall.json).
+let obstacles = [];
 function clamp(x, z) {
-  const h = plan.hall;
   const r = Math.hypot(x, z);
-  const limit = h.radius - 0.6;
+  const limit = plan.hall.radius - plan.hall.wall_clearance;
   if (r > limit) {
     x *= limit / r;
     z *= limit / r;
   }
-  const obstacles = h.columns.map(([cx, cz]) => [cx, cz, h.column_clearance]);
-  for (const e of plan.exhibits) obstacles.push([e.position[0], e.position[2], h.plinth_radius + 0.45]);
   for (const [cx, cz, d] of obstacles) {
     const dx = x - cx;
     const dz = z - cz;
@@ -228,7 +227,8 @@ window.addEventListener('keydown', (ev) => {
   if (ev.key === 'Tab') {
     // As in the app: Tab steps to the next exhibit (Shift-Tab the one before).
     ev.preventDefault();
-    focus(ev.shiftKey ? (hall.focused < 0 ? -1 : hall.focused - 1) : hall.focused + 1);
+    if (ev.shiftKey) focusPrevious();
+    else focus(hall.focused + 1);
     return;
   }
   keys.add(ev.code);
@@ -237,7 +237,9 @@ window.addEventListener('keydown', (ev) => {
 window.addEventListener('keyup', (ev) => keys.delete(ev.code));
 window.addEventListener('blur', () => keys.clear());
 $('next').addEventListener('click', () => focus(hall.focused + 1));
-$('prev').addEventListener('click', () => focus(hall.focused < 0 ? -1 : hall.focused - 1));
+// The exhibit before the one in view (the last when none is).
+const focusPrevious = () => focus(hall.focused < 0 ? -1 : hall.focused - 1);
+$('prev').addEventListener('click', focusPrevious);
 $('close').addEventListener('click', closeCard);
 
 function step(dt) {
@@ -358,6 +360,10 @@ async function open() {
     fail(`展厅的建筑无法载入 · The hall's building could not be loaded: ${e.message}`);
     return;
   }
+  const h = plan.hall;
+  obstacles = h.columns
+    .map(([cx, cz]) => [cx, cz, h.column_clearance])
+    .concat(plan.exhibits.map((e) => [e.position[0], e.position[2], h.plinth_clearance]));
   const skipped = [...(plan.skipped || [])];
   let loaded = 0;
   const progress = () => {

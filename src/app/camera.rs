@@ -4,6 +4,7 @@
 use super::MuseumSystems;
 use super::exhibits::{Exhibit, PLINTH_HEIGHT};
 use super::hall::{HALL_RADIUS, column_centres};
+use crate::hall::{PLINTH_CLEARANCE, WALL_CLEARANCE};
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
 use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
@@ -25,8 +26,6 @@ const EYE_HEIGHT: f32 = 1.6;
 const WALK_SPEED: f32 = 2.2;
 /// Radians of turn per pixel of mouse motion.
 const LOOK_SENSITIVITY: f32 = 0.004;
-/// How close a visitor may come to a plinth's centre (m).
-const PLINTH_CLEARANCE: f32 = 0.9;
 
 #[derive(Resource, Debug, Clone, PartialEq)]
 pub enum CameraMode {
@@ -133,8 +132,8 @@ fn walk(
     let mut next = *position + step.normalize_or_zero() * speed * time.delta_secs();
     // No walking through the wall or into a plinth.
     let flat = Vec2::new(next.x, next.z);
-    if flat.length() > HALL_RADIUS - 0.6 {
-        let f = flat.normalize() * (HALL_RADIUS - 0.6);
+    if flat.length() > HALL_RADIUS - WALL_CLEARANCE {
+        let f = flat.normalize() * (HALL_RADIUS - WALL_CLEARANCE);
         next.x = f.x;
         next.z = f.y;
     }

@@ -13,7 +13,7 @@ pub(super) fn plugin(app: &mut App) {
     .add_systems(Startup, spawn_hall);
 }
 
-use crate::hall::{COLUMN_RING, COLUMNS, WALL_HEIGHT, WALL_SEGMENTS};
+use crate::hall::{Block, gallery_blocks, wall_blocks};
 pub use crate::hall::{HALL_RADIUS, column_centres};
 
 fn srgb([r, g, b]: [f32; 3]) -> Color {
@@ -32,7 +32,7 @@ fn spawn_hall(
     });
     commands.spawn((
         Name::new("floor"),
-        Mesh3d(meshes.add(Circle::new(HALL_RADIUS + 1.0))),
+        Mesh3d(meshes.add(Circle::new(crate::hall::FLOOR_RADIUS))),
         MeshMaterial3d(floor),
         Transform::from_rotation(Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2)),
     ));
@@ -44,9 +44,12 @@ fn spawn_hall(
     });
     commands.spawn((
         Name::new("courtyard"),
-        Mesh3d(meshes.add(Annulus::new(3.0, 3.4))),
+        Mesh3d(meshes.add(Annulus::new(
+            crate::hall::COURTYARD_INNER,
+            crate::hall::COURTYARD_OUTER,
+        ))),
         MeshMaterial3d(ring),
-        Transform::from_xyz(0.0, 0.002, 0.0)
+        Transform::from_xyz(0.0, crate::hall::COURTYARD_LIFT, 0.0)
             .with_rotation(Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2)),
     ));
     let earth = materials.add(StandardMaterial {
@@ -54,17 +57,26 @@ fn spawn_hall(
         perceptual_roughness: 1.0,
         ..default()
     });
-    let seg_len = std::f32::consts::TAU * (HALL_RADIUS + 0.5) / WALL_SEGMENTS as f32 + 0.05;
-    let wall = meshes.add(Cuboid::new(seg_len, WALL_HEIGHT, 1.0));
-    for i in 0..WALL_SEGMENTS {
-        let a = std::f32::consts::TAU * i as f32 / WALL_SEGMENTS as f32;
-        let r = HALL_RADIUS + 0.5;
-        commands.spawn((
-            Mesh3d(wall.clone()),
-            MeshMaterial3d(earth.clone()),
-            Transform::from_xyz(r * a.sin(), WALL_HEIGHT * 0.5, r * a.cos())
-                .with_rotation(Quat::from_rotation_y(a)),
-        ));
+    // One mesh per size of block, shared by the blocks of that size.
+    let mut shapes: Vec<(Vec3, Handle<Mesh>)> = Vec::new();
+    let mut spawn_block =
+        |commands: &mut Commands, b: Block, material: &Handle<StandardMaterial>| {
+            let mesh = match shapes.iter().find(|s| s.0 == b.size) {
+                Some(s) => s.1.clone(),
+                None => {
+                    let h = meshes.add(Cuboid::from_size(b.size));
+                    shapes.push((b.size, h.clone()));
+                    h
+                }
+            };
+            commands.spawn((
+                Mesh3d(mesh),
+                MeshMaterial3d(material.clone()),
+                Transform::from_translation(b.centre).with_rotation(Quat::from_rotation_y(b.yaw)),
+            ));
+        };
+    for b in wall_blocks() {
+        spawn_block(&mut commands, b, &earth);
     }
     // The timber gallery: a ring of beams on red columns.
     let timber = materials.add(StandardMaterial {
@@ -72,6 +84,9 @@ fn spawn_hall(
         perceptual_roughness: 0.55,
         ..default()
     });
+    for b in gallery_blocks() {
+        spawn_block(&mut commands, b, &timber);
+    }
     let column = meshes.add(Cylinder::new(
         crate::hall::COLUMN_RADIUS,
         crate::hall::COLUMN_HEIGHT,
@@ -81,25 +96,6 @@ fn spawn_hall(
             Mesh3d(column.clone()),
             MeshMaterial3d(timber.clone()),
             Transform::from_xyz(c.x, 0.5 * crate::hall::COLUMN_HEIGHT, c.y),
-        ));
-    }
-    let beam_len = std::f32::consts::TAU * COLUMN_RING / COLUMNS as f32 + 0.1;
-    let beam = meshes.add(Cuboid::new(beam_len, 0.35, 0.4));
-    let gallery = meshes.add(Cuboid::new(beam_len, 0.12, HALL_RADIUS - COLUMN_RING + 0.6));
-    for i in 0..COLUMNS {
-        let a = std::f32::consts::TAU * i as f32 / COLUMNS as f32;
-        let rot = Quat::from_rotation_y(a);
-        commands.spawn((
-            Mesh3d(beam.clone()),
-            MeshMaterial3d(timber.clone()),
-            Transform::from_xyz(COLUMN_RING * a.sin(), 3.3, COLUMN_RING * a.cos())
-                .with_rotation(rot),
-        ));
-        let mid = 0.5 * (COLUMN_RING + HALL_RADIUS);
-        commands.spawn((
-            Mesh3d(gallery.clone()),
-            MeshMaterial3d(timber.clone()),
-            Transform::from_xyz(mid * a.sin(), 3.45, mid * a.cos()).with_rotation(rot),
         ));
     }
     // Sunlight through the open courtyard, and a warm lamp over each plinth (added with exhibits).

@@ -83,11 +83,23 @@ fn write_site(out: &Path, files: &[(String, Vec<u8>)]) -> Result<(), CliError> {
         .ok_or_else(|| CliError::Message(format!("{} is not a folder name", out.display())))?
         .to_string_lossy()
         .into_owned();
-    if out.exists() && !out.is_dir() {
-        return Err(CliError::Message(format!(
-            "{} is a file, not a folder: give a folder for the site",
-            out.display()
-        )));
+    // Only a site an earlier `web` wrote, or an empty folder, is replaced.
+    if out.exists() {
+        let refusal = if !out.is_dir() {
+            Some("is a file, not a folder: give a folder for the site")
+        } else if !out.join("hall.json").is_file()
+            && std::fs::read_dir(out).is_ok_and(|mut d| d.next().is_some())
+        {
+            Some(
+                "holds other files (no hall.json): give an empty or new folder, or one an \
+                 earlier `web` wrote",
+            )
+        } else {
+            None
+        };
+        if let Some(why) = refusal {
+            return Err(CliError::Message(format!("{} {why}", out.display())));
+        }
     }
     let parent = out
         .parent()
@@ -97,27 +109,31 @@ fn write_site(out: &Path, files: &[(String, Vec<u8>)]) -> Result<(), CliError> {
     let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
     let old = parent.join(format!(".{name}.old-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
-    for (rel, bytes) in files {
+    let written = files.iter().try_for_each(|(rel, bytes)| {
         let path = tmp.join(rel);
         if let Some(dir) = path.parent() {
             std::fs::create_dir_all(dir).map_err(io_err(dir))?;
         }
-        std::fs::write(&path, bytes).map_err(io_err(&path))?;
+        std::fs::write(&path, bytes).map_err(io_err(&path))
+    });
+    if let Err(e) = written {
+        // Nothing of a half-written site stays; the old one was never touched.
+        let _ = std::fs::remove_dir_all(&tmp);
+        return Err(e);
     }
-    if out.exists() {
-        if !out.join("hall.json").is_file()
-            && std::fs::read_dir(out).is_ok_and(|mut d| d.next().is_some())
-        {
-            let _ = std::fs::remove_dir_all(&tmp);
-            return Err(CliError::Message(format!(
-                "{} holds other files (no hall.json): give an empty or new folder, or one an \
-                 earlier `web` wrote",
-                out.display()
-            )));
+    let had_old = out.exists();
+    if had_old && let Err(e) = std::fs::rename(out, &old) {
+        let _ = std::fs::remove_dir_all(&tmp);
+        return Err(io_err(out)(e));
+    }
+    if let Err(e) = std::fs::rename(&tmp, out) {
+        // The old site goes back where it was.
+        if had_old {
+            let _ = std::fs::rename(&old, out);
         }
-        std::fs::rename(out, &old).map_err(io_err(out))?;
+        let _ = std::fs::remove_dir_all(&tmp);
+        return Err(io_err(out)(e));
     }
-    std::fs::rename(&tmp, out).map_err(io_err(out))?;
     let _ = std::fs::remove_dir_all(&old);
     Ok(())
 }

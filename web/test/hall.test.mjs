@@ -168,7 +168,7 @@ try {
     const forward = -(after.x - before.x) * Math.sin(before.yaw) - (after.z - before.z) * Math.cos(before.yaw);
     assert.ok(forward > 0.2, `did not walk forwards: ${JSON.stringify({ before, after })}`);
     const e = plan.exhibits[0];
-    assert.ok(Math.hypot(after.x - e.position[0], after.z - e.position[2]) >= plan.hall.plinth_radius + 0.45 - 1e-6);
+    assert.ok(Math.hypot(after.x - e.position[0], after.z - e.position[2]) >= plan.hall.plinth_clearance - 1e-6);
     assert.equal(await page.evaluate(() => window.hall.focused), -1);
   });
 
@@ -185,7 +185,7 @@ try {
     await hold(page, ['ShiftLeft', 'KeyS'], 5000);
     const end = await page.evaluate(() => window.hall.where());
     const r = Math.hypot(end.x, end.z);
-    assert.ok(r <= plan.hall.radius - 0.6 + 1e-6, `through the wall: r = ${r}`);
+    assert.ok(r <= plan.hall.radius - plan.hall.wall_clearance + 1e-6, `through the wall: r = ${r}`);
     for (const e of plan.exhibits) {
       assert.ok(Math.hypot(end.x - e.position[0], end.z - e.position[2]) >= plan.hall.plinth_radius, 'inside a plinth');
     }
