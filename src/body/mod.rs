@@ -7,6 +7,7 @@ pub mod girth;
 pub mod measure;
 pub mod morph;
 pub mod parametric;
+pub mod pose;
 pub mod resize;
 pub mod segment;
 pub mod sizes;

@@ -4,6 +4,7 @@ mod bench;
 mod collection;
 mod files;
 mod generate;
+mod pose;
 mod scan;
 mod web;
 
@@ -134,6 +135,28 @@ pub enum Command {
         #[arg(long)]
         only: Option<String>,
     },
+    /// Pose an A-pose body, and a garment dressed on it: a skeleton placed from its landmarks, skin
+    /// weights from its segments, the bones blended by dual quaternions (or linear, or QLERP).
+    Pose {
+        body: PathBuf,
+        /// a-pose, arms-down, arms-forward, wave or stride.
+        #[arg(long, default_value = "arms-down")]
+        pose: String,
+        /// dual-quaternion (dqs), linear (lbs) or qlerp.
+        #[arg(long, default_value = "dual-quaternion")]
+        blend: String,
+        /// The posed body (.obj, .ply or .glb, metres).
+        #[arg(long)]
+        out: PathBuf,
+        /// A garment dressed on the body (as `dress` writes it), posed with it.
+        #[arg(long)]
+        garment: Option<PathBuf>,
+        /// Where the posed garment goes.
+        #[arg(long)]
+        garment_out: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
     /// Write the web build of the hall: a static site (the hall, every exhibit and its card in
     /// Chinese and English) any browser with WebGL 2 shows; --serve also serves it on localhost.
     Web {
@@ -158,7 +181,8 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
         /// What to show: hall, exhibit:ID (the first exhibit when ID is left out), or try-on
-        /// (the first booth, once the first exhibit is dressed on its avatar).
+        /// (the first booth, once the first exhibit is dressed on its avatar), or try-on:POSE
+        /// (then moved into that pose: arms-down, arms-forward, wave, stride).
         #[arg(long, default_value = "hall")]
         view: String,
         #[arg(long, default_value_t = 1280)]
@@ -659,6 +683,23 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         }
         Some(Command::Bench { input_dir, only }) => bench::run(&input_dir, only.as_deref()),
         Some(Command::Web { out, serve }) => web::run(&collection, &out, serve),
+        Some(Command::Pose {
+            body,
+            pose,
+            blend,
+            out,
+            garment,
+            garment_out,
+            json,
+        }) => pose::run(pose::Args {
+            body,
+            pose,
+            blend,
+            out,
+            garment,
+            garment_out,
+            json,
+        }),
         Some(Command::CheckPicture {
             file,
             expect_colour,
@@ -767,9 +808,23 @@ fn run_shot(
     height: u32,
 ) -> Result<(), CliError> {
     let mut start_try_on = None;
+    let mut start_pose = None;
     let start_exhibit = match view.as_str() {
         "hall" => None,
-        "try-on" => {
+        v if v == "try-on" || v.starts_with("try-on:") => {
+            if let Some(name) = v.strip_prefix("try-on:") {
+                let Some(p) = hakka_museum::body::pose::POSES.iter().find(|p| p.0 == name) else {
+                    let names: Vec<&str> = hakka_museum::body::pose::POSES
+                        .iter()
+                        .map(|p| p.0)
+                        .collect();
+                    return Err(CliError::Message(format!(
+                        "no pose is called '{name}'; the poses are {}",
+                        names.join(", ")
+                    )));
+                };
+                start_pose = Some(p.0);
+            }
             let listing = hakka_museum::collection::load_collection(&collection)?;
             start_try_on = listing
                 .exhibits
@@ -810,7 +865,7 @@ fn run_shot(
         }
         _ => {
             return Err(CliError::Message(format!(
-                "unknown view '{view}'; use hall, exhibit:ID or try-on"
+                "unknown view '{view}'; use hall, exhibit:ID, try-on or try-on:POSE"
             )));
         }
     };
@@ -823,6 +878,7 @@ fn run_shot(
         }),
         start_exhibit,
         start_try_on,
+        start_pose,
         kiosk: None,
         ..Default::default()
     };

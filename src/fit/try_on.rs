@@ -6,6 +6,7 @@
 
 use super::redress::{Dressed, RedressError, RedressJob, RedressParams};
 use crate::body::morph::MacroModel;
+use crate::body::pose::{Rig, SkinWeights};
 use crate::body::{BodyParams, Sex, Size, generate_body};
 use crate::geom::mesh::TriMesh;
 use crate::job::{Budget, Job, Progress, Step};
@@ -67,7 +68,29 @@ pub struct TryOn {
     params: RedressParams,
     avatar: Option<TriMesh>,
     redress: Option<RedressJob>,
+    /// The dressed garment, while the rig is made.
+    dressed: Option<Dressed>,
 }
+
+/// What moving a dressed avatar into a pose needs (`body::pose`): the avatar's rig and the
+/// weights the garment took from its skin.
+#[derive(Clone, Debug)]
+pub struct Posable {
+    pub rig: Rig,
+    pub garment: SkinWeights,
+}
+
+/// A finished try-on: the avatar, the garment dressed on it, and what posing them needs (or why
+/// the avatar cannot be posed, in words; the dressing stands either way).
+#[derive(Debug)]
+pub struct TriedOn {
+    pub avatar: TriMesh,
+    pub dressed: Dressed,
+    pub posable: Result<Posable, String>,
+}
+
+/// The stage the last unit of a try-on reports: after the dressing, the avatar rigged for posing.
+pub const RIGGING: &str = "readying the poses";
 
 impl TryOn {
     pub fn new(spec: AvatarSpec, garment: TriMesh, params: RedressParams) -> TryOn {
@@ -78,6 +101,7 @@ impl TryOn {
             params,
             avatar: None,
             redress: None,
+            dressed: None,
         }
     }
 
@@ -103,7 +127,7 @@ impl TryOn {
 }
 
 impl Job for TryOn {
-    type Output = Result<(TriMesh, Dressed), TryOnError>;
+    type Output = Result<TriedOn, TryOnError>;
     fn step(&mut self, budget: &mut Budget) -> Step<Self::Output> {
         if self.avatar.is_none() {
             if !budget.take() {
@@ -135,13 +159,33 @@ impl Job for TryOn {
             let body = self.avatar.clone().unwrap_or_default();
             self.redress = Some(RedressJob::new(body, garment, self.params));
         }
-        let job = self.redress.as_mut().expect("made with the avatar");
-        match job.step(budget) {
-            Step::Working(p) => Step::Working(p),
-            Step::Done(r) => Step::Done(
-                r.map(|d| (self.avatar.clone().unwrap_or_default(), d))
-                    .map_err(TryOnError::from),
-            ),
+        if self.dressed.is_none() {
+            let job = self.redress.as_mut().expect("made with the avatar");
+            match job.step(budget) {
+                Step::Working(p) => return Step::Working(p),
+                Step::Done(Err(e)) => return Step::Done(Err(TryOnError::from(e))),
+                Step::Done(Ok(d)) => self.dressed = Some(d),
+            }
         }
+        if !budget.take() {
+            return Step::Working(Progress {
+                done: 0,
+                total: 1,
+                stage: RIGGING,
+            });
+        }
+        let avatar = self.avatar.take().unwrap_or_default();
+        let dressed = self.dressed.take().expect("dressed above");
+        let posable = Rig::of_body(&avatar)
+            .map(|rig| Posable {
+                garment: rig.weights.transfer(&avatar, &dressed.mesh),
+                rig,
+            })
+            .map_err(|e| e.to_string());
+        Step::Done(Ok(TriedOn {
+            avatar,
+            dressed,
+            posable,
+        }))
     }
 }

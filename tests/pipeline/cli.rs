@@ -616,3 +616,103 @@ fn the_kiosk_pin_is_kept_only_as_a_hash() {
         "{msg}"
     );
 }
+
+/// `pose`: the MakeHuman body and its shirt lowered into `arms-down`, the report's joints and
+/// volume, the written body re-read with its triangles; a pose, a blend or a body it does not
+/// know refused in one line, nothing written.
+#[test]
+fn pose_moves_a_body_and_its_shirt_and_refuses_in_words() {
+    let data = crate::data::shared_data();
+    let body = data.join("bodies/makehuman_hm08/derived/hm08_male_young.obj");
+    let shirt =
+        data.join("garments/makehuman/fitted/male_casualsuit03__top__on_hm08_male_young.obj");
+    let (out, shirt_out) = (tmp("posed.glb"), tmp("posed-shirt.obj"));
+    let run = hm(&[
+        "pose",
+        body.to_str().unwrap(),
+        "--pose",
+        "arms-down",
+        "--out",
+        out.to_str().unwrap(),
+        "--garment",
+        shirt.to_str().unwrap(),
+        "--garment-out",
+        shirt_out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(report["blend"], "dual-quaternion");
+    assert_eq!(report["joints"].as_object().unwrap().len(), 15);
+    assert!(
+        report["volume_change"].as_f64().unwrap().abs() < 0.01,
+        "{report}"
+    );
+    let g = &report["garment"];
+    assert!(
+        g["under_skin_after"].as_f64().unwrap() < g["under_skin_before"].as_f64().unwrap() + 0.01
+    );
+    use hakka_museum::geom::io::{Format, ImportOptions, import};
+    let read = |p: &PathBuf, f: Format| {
+        import(
+            &std::fs::read(p).unwrap(),
+            f,
+            &ImportOptions::default(),
+            &|_| None,
+        )
+        .unwrap()
+        .0
+    };
+    let source = read(&body, Format::Obj);
+    let posed = read(&out, Format::Glb);
+    assert_eq!(posed.triangles.len(), source.triangles.len());
+    // The arms came in: the body is narrower across the hands.
+    let half =
+        |m: &hakka_museum::geom::TriMesh| m.positions.iter().map(|p| p.x.abs()).fold(0.0, f32::max);
+    assert!(
+        half(&posed) < half(&source) - 0.1,
+        "{} vs {}",
+        half(&posed),
+        half(&source)
+    );
+    assert_eq!(
+        read(&shirt_out, Format::Obj).triangles.len(),
+        read(&shirt, Format::Obj).triangles.len()
+    );
+    for (args, words) in [
+        (vec!["--pose", "dance"], "no pose is called \"dance\""),
+        (vec!["--blend", "cubic"], "--blend cubic"),
+    ] {
+        let nowhere = tmp("never.glb");
+        let mut all = vec![
+            "pose",
+            body.to_str().unwrap(),
+            "--out",
+            nowhere.to_str().unwrap(),
+        ];
+        all.extend(args);
+        let r = hm(&all);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(!r.status.success() && err.contains(words), "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(!nowhere.exists());
+    }
+    // A garment is no body to pose.
+    let nowhere = tmp("never2.glb");
+    let r = hm(&[
+        "pose",
+        shirt.to_str().unwrap(),
+        "--out",
+        nowhere.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        !r.status.success() && err.contains("male_casualsuit03"),
+        "{err}"
+    );
+    assert!(!nowhere.exists());
+}

@@ -276,10 +276,15 @@ fn a_makehuman_avatar_made_to_a_visitors_size() {
         .unwrap()
         .mesh;
     let model = MacroModel::load(&MacroModel::default_dir()).unwrap();
-    let (avatar, dressed) = TryOn::new(spec, garment, RedressParams::default())
+    let tried = TryOn::new(spec, garment, RedressParams::default())
         .with_model(std::sync::Arc::new(model))
         .run()
         .unwrap();
+    // The last unit rigs the avatar for posing, the garment weighted from its skin.
+    let posable = tried.posable.as_ref().unwrap();
+    assert_eq!(posable.rig.weights.len(), tried.avatar.positions.len());
+    assert_eq!(posable.garment.len(), tried.dressed.mesh.positions.len());
+    let (avatar, dressed) = (tried.avatar, tried.dressed);
     let m = hakka_museum::body::measure::measure_body(&avatar)
         .unwrap()
         .measurements;

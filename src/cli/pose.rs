@@ -1,0 +1,132 @@
+//! `pose BODY --pose NAME --out FILE [--garment G --garment-out FILE]`: an A-pose body (and a
+//! garment dressed on it) moved into one of the named poses: the skeleton placed from the body's
+//! landmarks, the skin weighted from its segments, the bones blended by dual quaternions (or
+//! linear blending, or QLERP).
+
+use super::{CliError, files};
+use hakka_museum::body::measure::measure_body;
+use hakka_museum::body::pose::{Blend, JOINTS, POSES, Pose, Skeleton, skin};
+use hakka_museum::body::segment::segment_body;
+use hakka_museum::geom::TriMesh;
+use hakka_museum::geom::bvh::SignedBvh;
+use hakka_museum::geom::io::{self, Format, ImportOptions};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+pub struct Args {
+    pub body: PathBuf,
+    pub pose: String,
+    pub blend: String,
+    pub out: PathBuf,
+    pub garment: Option<PathBuf>,
+    pub garment_out: Option<PathBuf>,
+    pub json: bool,
+}
+
+fn format_of(path: &Path) -> Result<Format, CliError> {
+    Format::from_path(&path.to_string_lossy())
+        .map_err(|e| CliError::Message(format!("{}: {e}", path.display())))
+}
+
+/// The share of `points` more than 2 mm under the skin of `body`.
+fn under_skin(body: &TriMesh, points: &[glam::Vec3]) -> f64 {
+    let d = SignedBvh::new(body).distances(points);
+    d.iter().filter(|&&x| x < -0.002).count() as f64 / d.len().max(1) as f64
+}
+
+pub fn run(a: Args) -> Result<(), CliError> {
+    let pose = Pose::named(&a.pose).map_err(|e| CliError::Message(e.to_string()))?;
+    let blend = Blend::parse(&a.blend).ok_or_else(|| {
+        CliError::Message(format!(
+            "--blend {}: say dual-quaternion (dqs), linear (lbs) or qlerp",
+            a.blend
+        ))
+    })?;
+    if a.garment.is_some() != a.garment_out.is_some() {
+        return Err(CliError::Message(
+            "--garment and --garment-out go together: the garment to pose and where to write it"
+                .into(),
+        ));
+    }
+    // Refuse a bad output name before any work.
+    let body_format = format_of(&a.out)?;
+    let garment_format = a.garment_out.as_deref().map(format_of).transpose()?;
+    let (body, _) = files::load_mesh(&a.body, &ImportOptions::default())?;
+    let garment = match &a.garment {
+        Some(p) => Some(files::load_mesh(p, &ImportOptions::default())?.0),
+        None => None,
+    };
+    let t0 = Instant::now();
+    let m =
+        measure_body(&body).map_err(|e| CliError::Message(format!("{}: {e}", a.body.display())))?;
+    let parts = segment_body(&body, &m);
+    let skeleton = Skeleton::fit(&body, &m, &parts)
+        .map_err(|e| CliError::Message(format!("{}: {e}", a.body.display())))?;
+    let weights = skeleton.weights(&body, &parts);
+    let garment_weights = garment.as_ref().map(|g| weights.transfer(&body, g));
+    let rig_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let t1 = Instant::now();
+    let motions = pose.motions(&skeleton);
+    let mut posed = body.clone();
+    posed.positions = skin(&body.positions, &weights, &motions, blend);
+    posed.normals = None;
+    let posed_garment = garment
+        .as_ref()
+        .zip(garment_weights.as_ref())
+        .map(|(g, w)| {
+            let mut out = g.clone();
+            out.positions = skin(&g.positions, w, &motions, blend);
+            out.normals = None;
+            out
+        });
+    let skin_ms = t1.elapsed().as_secs_f64() * 1e3;
+    files::write_atomic(
+        &a.out,
+        &io::export(&posed, body_format, [0.7, 0.66, 0.58, 1.0]),
+    )?;
+    if let (Some(out), Some(g), Some(fmt)) = (&a.garment_out, &posed_garment, garment_format) {
+        files::write_atomic(out, &io::export(g, fmt, [0.12, 0.23, 0.42, 1.0]))?;
+    }
+    let volume_change = (posed.signed_volume() - body.signed_volume()) / body.signed_volume();
+    let garment_report = garment.as_ref().zip(posed_garment.as_ref()).map(|(g, pg)| {
+        serde_json::json!({
+            "vertices": g.positions.len(),
+            "under_skin_before": under_skin(&body, &g.positions),
+            "under_skin_after": under_skin(&posed, &pg.positions),
+        })
+    });
+    if a.json {
+        let joints: serde_json::Map<String, serde_json::Value> = JOINTS
+            .iter()
+            .zip(&skeleton.joints)
+            .map(|(n, p)| (n.to_string(), serde_json::json!(p.to_array())))
+            .collect();
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "pose": a.pose, "blend": blend.name(), "joints": joints,
+                "volume_change": volume_change, "garment": garment_report,
+                "timings_ms": {"rig": rig_ms, "skin": skin_ms},
+            }))
+            .expect("plain JSON")
+        );
+    } else {
+        let what = POSES.iter().find(|p| p.0 == a.pose).map_or("", |p| p.2);
+        println!(
+            "{} posed \"{}\" ({what}) by {} blending in {:.0} ms: volume {:+.2} %",
+            a.body.display(),
+            a.pose,
+            blend.name(),
+            rig_ms + skin_ms,
+            volume_change * 100.0
+        );
+        if let Some(g) = &garment_report {
+            println!(
+                "  garment: {:.1} % of its vertices under the skin, {:.1} % before",
+                g["under_skin_after"].as_f64().unwrap_or(0.0) * 100.0,
+                g["under_skin_before"].as_f64().unwrap_or(0.0) * 100.0
+            );
+        }
+    }
+    Ok(())
+}
