@@ -31,6 +31,8 @@ pub struct MuseumOptions {
     /// Start at the first try-on booth, dressing this exhibit (its id) on a size M avatar with
     /// the gap map on (the `try-on` view of `shot`).
     pub start_try_on: Option<String>,
+    /// Once that try-on is dressed, move the avatar into this pose (one of `body::pose::POSES`).
+    pub start_pose: Option<&'static str>,
     /// Kiosk mode, with the curator PIN's lock: full screen, the desk locked, the attract loop.
     pub kiosk: Option<crate::kiosk::PinLock>,
     /// How many try-on booths stand at the hall's centre.
@@ -44,6 +46,7 @@ impl Default for MuseumOptions {
             shot: None,
             start_exhibit: None,
             start_try_on: None,
+            start_pose: None,
             kiosk: None,
             booths: try_on::BOOTHS,
         }

@@ -21,6 +21,7 @@ fn take_shot(
     time: Res<Time<Real>>,
     mut exit: MessageWriter<AppExit>,
     dressed: Query<(), With<super::try_on::Dressed>>,
+    booths: Query<&super::try_on::BoothState>,
 ) {
     let Some(shot) = &options.shot else { return };
     if time.elapsed_secs() > TIME_LIMIT_S {
@@ -31,6 +32,17 @@ fn take_shot(
     // A try-on view waits for the garment to be dressed before it settles.
     if options.start_try_on.is_some() && dressed.is_empty() {
         return;
+    }
+    // A posed try-on waits for the avatar to reach its pose (or for the rig to have failed).
+    if let Some(pose) = options.start_pose {
+        let still = booths.iter().any(|s| {
+            s.posing
+                .as_ref()
+                .is_some_and(|p| p.posable.is_err() || (p.to_name == pose && p.t >= 1.0))
+        });
+        if !still {
+            return;
+        }
     }
     *frames += 1;
     if *frames == SETTLE_FRAMES {

@@ -24,6 +24,7 @@ pub fn headless_with_booths(
             shot: None,
             start_exhibit: None,
             start_try_on: None,
+            start_pose: None,
             kiosk,
             booths,
         });

@@ -3,7 +3,9 @@
 //! the fit report says nothing is inside the avatar. Two booths work at once.
 
 use bevy::prelude::*;
-use hakka_museum::app::try_on::{Booth, BoothState, Dressed, Positioned, TryOnRequest};
+use hakka_museum::app::try_on::{
+    Booth, BoothState, Dressed, PipelineFrameTime, Positioned, TryOnRequest,
+};
 use hakka_museum::body::{Sex, Size};
 use hakka_museum::fit::try_on::AvatarSpec;
 use std::time::{Duration, Instant};
@@ -91,6 +93,96 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
         saw_positioned_before_dressed.iter().any(|&x| x),
         "stages arrive one by one"
     );
+    // The visitor lowers the avatar's arms: over the next frames the avatar and its cardigan
+    // move together (the hands come in towards the body, the sleeves with them), the hall
+    // running meanwhile; back to the A-pose, both are where they were dressed.
+    let spread = |app: &mut App| {
+        let world = app.world_mut();
+        use hakka_museum::app::try_on::{AvatarMesh, GarmentMesh};
+        let mut q = world.query_filtered::<(&Mesh3d, &ChildOf, Has<AvatarMesh>), Or<(With<AvatarMesh>, With<GarmentMesh>)>>();
+        let meshes: Vec<(AssetId<Mesh>, Entity, bool)> = q
+            .iter(world)
+            .map(|(m, c, a)| (m.id(), c.parent(), a))
+            .collect();
+        let mut booths = world.query::<(Entity, &Booth)>();
+        let first = booths.iter(world).find(|b| b.1.index == 0).unwrap().0;
+        let assets = world.resource::<Assets<Mesh>>();
+        let mut out = [0.0f32; 2];
+        let mut positions = Vec::new();
+        for (id, parent, avatar) in meshes {
+            if parent != first {
+                continue;
+            }
+            let Some(mesh) = assets.get(id) else { continue };
+            let Some(bevy::mesh::VertexAttributeValues::Float32x3(p)) =
+                mesh.attribute(Mesh::ATTRIBUTE_POSITION)
+            else {
+                continue;
+            };
+            // Half the width across the hands (avatar) or cuffs (garment).
+            let half = p.iter().map(|v| v[0].abs()).fold(0.0, f32::max);
+            out[usize::from(!avatar)] = half;
+            positions.extend(p.iter().copied());
+        }
+        (out, positions)
+    };
+    let (rest, rest_positions) = spread(&mut app);
+    assert!(rest[0] > 0.3 && rest[1] > 0.3, "{rest:?}");
+    let pose_until_still = |app: &mut App, pose: &'static str| {
+        {
+            let world = app.world_mut();
+            let mut q = world.query::<&mut Booth>();
+            for mut b in q.iter_mut(world) {
+                if b.index == 0 {
+                    b.pose = pose;
+                }
+            }
+        }
+        let start = Instant::now();
+        let mut dearest = Duration::ZERO;
+        loop {
+            app.update();
+            let world = app.world_mut();
+            dearest = dearest.max(world.resource::<PipelineFrameTime>().0);
+            let mut q = world.query::<(&Booth, &BoothState)>();
+            let (_, s) = q.iter(world).find(|(b, _)| b.index == 0).unwrap();
+            let p = s.posing.as_ref().expect("a dressed booth can pose");
+            if let Err(why) = &p.posable {
+                panic!("the avatar could not be rigged: {why}");
+            }
+            if p.to_name == pose && p.t >= 1.0 {
+                break;
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(20),
+                "the pose did not finish"
+            );
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        // What a frame pays on the main thread to move the avatar and its cardigan.
+        println!("{pose}: dearest frame's try-on work {dearest:?}");
+        assert!(dearest < Duration::from_millis(20), "{pose}: {dearest:?}");
+    };
+    pose_until_still(&mut app, "arms-down");
+    let (down, _) = spread(&mut app);
+    println!(
+        "half-width across the hands {:.3} → {:.3} m, cuffs {:.3} → {:.3} m",
+        rest[0], down[0], rest[1], down[1]
+    );
+    assert!(
+        down[0] < rest[0] - 0.1 && down[1] < rest[1] - 0.1,
+        "{rest:?} → {down:?}"
+    );
+    pose_until_still(&mut app, "a-pose");
+    let (back, back_positions) = spread(&mut app);
+    assert!((back[0] - rest[0]).abs() < 1e-4 && (back[1] - rest[1]).abs() < 1e-4);
+    assert_eq!(back_positions.len(), rest_positions.len());
+    let worst = back_positions
+        .iter()
+        .zip(&rest_positions)
+        .map(|(a, b)| Vec3::from(*a).distance(Vec3::from(*b)))
+        .fold(0.0, f32::max);
+    assert!(worst < 1e-4, "{worst}");
     // A request for something that is not in the collection: said in words, nothing breaks.
     app.world_mut().write_message(TryOnRequest {
         booth: 0,

@@ -13,9 +13,10 @@ mod panel;
 
 use super::MuseumOptions;
 use super::convert::to_bevy_mesh;
+use crate::body::pose::{Blend, Pose};
 use crate::collection::builtin::MANNEQUIN_RGBA;
 use crate::fit::redress::{Dressed as DressedGarment, RedressParams, STAGES_DOING, STAGES_DONE};
-use crate::fit::try_on::{AvatarSpec, TryOn, TryOnError};
+use crate::fit::try_on::{AvatarSpec, Posable, TriedOn, TryOn, TryOnError};
 use crate::geom::TriMesh;
 use crate::job::{Background, Progress, Update};
 use bevy::prelude::*;
@@ -27,7 +28,14 @@ pub(super) fn plugin(app: &mut App) {
         .add_systems(Startup, (load_avatars, spawn_booths, start_demo).chain())
         .add_systems(
             Update,
-            (clear_booths, start_dressing, follow_dressing, turn_avatars)
+            (
+                clear_booths,
+                start_dressing,
+                follow_dressing,
+                demo_pose,
+                pose_avatars,
+                turn_avatars,
+            )
                 .chain()
                 .in_set(super::MuseumSystems::Move),
         );
@@ -72,6 +80,8 @@ pub struct Booth {
     /// Turn of the avatar about its axis (radians), from the panel.
     pub turn: f32,
     pub gap_map: bool,
+    /// The pose the visitor chose for the dressed avatar (one of `body::pose::POSES`).
+    pub pose: &'static str,
 }
 
 /// A visitor asks booth `booth` to dress `garment` (an exhibit id) on `avatar`.
@@ -91,6 +101,46 @@ pub struct BoothState {
     pub stages: Vec<&'static str>,
     /// Whether the garment shows the gap map now.
     painted_gap_map: bool,
+    /// Once dressed: the avatar and garment as they can be posed.
+    pub posing: Option<Posing>,
+}
+
+/// How long the avatar takes to move from one pose to the next (s).
+pub const POSE_SECONDS: f32 = 0.9;
+
+/// A dressed booth's avatar and garment, ready to pose: their rest shapes, the rig (or why there
+/// is none), and the move under way: from `from` to the pose named `to`, `t` of the way (0–1,
+/// eased).
+pub struct Posing {
+    avatar: TriMesh,
+    garment: Vec<Vec3>,
+    pub posable: Result<Posable, String>,
+    from: Pose,
+    to: Pose,
+    /// The pose moved to (or reached).
+    pub to_name: &'static str,
+    /// How far the move has gone (1: there).
+    pub t: f32,
+}
+
+impl Posing {
+    fn new(tried: &TriedOn) -> Posing {
+        Posing {
+            avatar: tried.avatar.clone(),
+            garment: tried.dressed.mesh.positions.clone(),
+            posable: tried.posable.clone(),
+            from: Pose::rest(),
+            to: Pose::rest(),
+            to_name: "a-pose",
+            t: 1.0,
+        }
+    }
+
+    /// The pose shown now.
+    fn now(&self) -> Pose {
+        let e = self.t * self.t * (3.0 - 2.0 * self.t);
+        self.from.towards(&self.to, e)
+    }
 }
 
 /// The stage markers of the redress, as components on the booth.
@@ -111,7 +161,7 @@ pub struct Dressed;
 /// The job running for a booth, and the meshes it is shown through.
 #[derive(Component)]
 struct Dressing {
-    job: Background<Result<(TriMesh, DressedGarment), TryOnError>, Snapshot>,
+    job: Background<Result<TriedOn, TryOnError>, Snapshot>,
     avatar_shown: bool,
 }
 
@@ -123,9 +173,9 @@ struct Snapshot {
 
 /// The avatar and garment mesh entities under a booth.
 #[derive(Component)]
-struct AvatarMesh;
+pub struct AvatarMesh;
 #[derive(Component)]
-struct GarmentMesh {
+pub struct GarmentMesh {
     triangles: Vec<[u32; 3]>,
     /// The cloth's colour (linear RGBA), carried by the vertex colours over a white material,
     /// so the gap map can replace it vertex by vertex.
@@ -228,6 +278,7 @@ fn spawn_booths(
                     garment: None,
                     turn: 0.0,
                     gap_map: false,
+                    pose: "a-pose",
                 },
                 BoothState::default(),
                 booth_transform(i, options.booths),
@@ -267,6 +318,26 @@ fn start_demo(
             yaw: 0.0,
             pitch: -0.12,
         };
+    }
+}
+
+/// With `MuseumOptions::start_pose`, booth 1's avatar takes that pose once it is dressed.
+fn demo_pose(
+    options: Res<MuseumOptions>,
+    mut done: Local<bool>,
+    mut booths: Query<(&mut Booth, &BoothState)>,
+) {
+    let Some(pose) = options.start_pose else {
+        return;
+    };
+    if *done {
+        return;
+    }
+    for (mut b, s) in &mut booths {
+        if b.index == 0 && s.posing.is_some() {
+            b.pose = pose;
+            *done = true;
+        }
     }
 }
 
@@ -334,6 +405,7 @@ fn start_dressing(
         };
         booth.avatar = req.avatar;
         booth.garment = Some(req.garment.clone());
+        booth.pose = "a-pose";
         // A new visitor: the last avatar and garment go.
         empty_booth(&mut commands, e, &mut state, children, &shown);
         let (ex, garment) = match super::exhibits::find_cardigan(&exhibits, &req.garment) {
@@ -452,7 +524,9 @@ fn follow_dressing(
                 }
                 Update::Done(r) => {
                     match r {
-                        Ok((_, dressed)) => {
+                        Ok(tried) => {
+                            state.posing = Some(Posing::new(&tried));
+                            let dressed = tried.dressed;
                             if let Some((_, h, g)) = garments.iter().find(|g| g.0.parent() == e) {
                                 show_garment(
                                     &dressed.mesh.positions,
@@ -478,6 +552,77 @@ fn follow_dressing(
                     commands.entity(e).remove::<Dressing>();
                 }
             }
+        }
+    }
+}
+
+/// Moves each dressed avatar, and its garment with it, towards the pose its visitor chose: the
+/// joints' rotations blended by QLERP over `POSE_SECONDS`, the skin and the cloth by dual
+/// quaternions (`body::pose`), a frame at a time.
+#[allow(clippy::type_complexity)]
+fn pose_avatars(
+    time: Res<Time>,
+    mut booths: Query<(Entity, &Booth, &mut BoothState)>,
+    garments: Query<(&ChildOf, &Mesh3d, &GarmentMesh)>,
+    avatars: Query<(&ChildOf, &Mesh3d), With<AvatarMesh>>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut spent: ResMut<PipelineFrameTime>,
+) {
+    let _spent = Spent(std::time::Instant::now(), &mut spent.0);
+    for (e, booth, mut state) in &mut booths {
+        let gap_map = booth.gap_map;
+        let gap = match &state.result {
+            Some(Ok(d)) => Some(d.gap.clone()),
+            _ => None,
+        };
+        let Some(posing) = state.posing.as_mut() else {
+            continue;
+        };
+        if posing.posable.is_err() {
+            continue;
+        }
+        if booth.pose != posing.to_name {
+            let Ok(to) = Pose::named(booth.pose) else {
+                continue;
+            };
+            posing.from = posing.now();
+            posing.to = to;
+            posing.to_name = booth.pose;
+            posing.t = 0.0;
+        }
+        if posing.t >= 1.0 {
+            continue;
+        }
+        posing.t = (posing.t + time.delta_secs() / POSE_SECONDS).min(1.0);
+        let pose = posing.now();
+        let Ok(p) = &posing.posable else {
+            continue;
+        };
+        let body = p.rig.pose(
+            &posing.avatar.positions,
+            &p.rig.weights,
+            &pose,
+            Blend::DualQuaternion,
+        );
+        let cloth = p
+            .rig
+            .pose(&posing.garment, &p.garment, &pose, Blend::DualQuaternion);
+        if let Some((_, h)) = avatars.iter().find(|a| a.0.parent() == e) {
+            let normals = TriMesh::new(body.clone(), posing.avatar.triangles.clone())
+                .compute_vertex_normals();
+            if let Some(mut mesh) = meshes.get_mut(&h.0) {
+                mesh.insert_attribute(
+                    Mesh::ATTRIBUTE_POSITION,
+                    body.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+                );
+                mesh.insert_attribute(
+                    Mesh::ATTRIBUTE_NORMAL,
+                    normals.iter().map(|n| n.to_array()).collect::<Vec<_>>(),
+                );
+            }
+        }
+        if let Some((_, h, g)) = garments.iter().find(|g| g.0.parent() == e) {
+            show_garment(&cloth, gap.as_deref(), gap_map, h, g, &mut meshes);
         }
     }
 }

@@ -3,6 +3,7 @@
 
 use super::{Booth, BoothState, TryOnRequest};
 use crate::app::exhibits::Exhibit;
+use crate::body::pose::POSES;
 use crate::body::{Sex, Size};
 use crate::fit::gap::{GAP_BANDS, srgb8};
 use crate::fit::redress::Verdict;
@@ -204,6 +205,31 @@ fn draw_panel(
                     ui.colored_label(egui::Color32::from_rgb(160, 30, 20), why);
                 }
                 None => {}
+            }
+            if let Some(posing) = &bstate.posing {
+                match &posing.posable {
+                    Ok(_) => {
+                        let mut pose = booth.pose;
+                        ui.horizontal_wrapped(|ui| {
+                            ui.label("姿势 Pose:");
+                            for (name, label, what) in POSES {
+                                ui.selectable_value(&mut pose, name, label)
+                                    .on_hover_text(what);
+                            }
+                        });
+                        if pose != booth.pose {
+                            booth.pose = pose;
+                        }
+                    }
+                    Err(why) => {
+                        ui.label(
+                            egui::RichText::new(format!(
+                                "不能摆姿势 · this avatar cannot be posed: {why}"
+                            ))
+                            .small(),
+                        );
+                    }
+                }
             }
             let mut turn = booth.turn.to_degrees();
             if ui
