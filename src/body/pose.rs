@@ -397,7 +397,7 @@ pub const POSES: [(&str, &str, &str); 5] = [
     (
         "arms-forward",
         "前伸 arms forward",
-        "arms raised forward, elbows bent, as if holding a tray",
+        "upper arms down, forearms held out forward, as if carrying a tray",
     ),
     ("wave", "挥手 wave", "the right arm raised and waving"),
     (
@@ -433,12 +433,14 @@ impl Pose {
                 .with("elbow_left", Vec3::X, -8.0)
                 .with("elbow_right", Vec3::X, -8.0),
             "arms-forward" => rest
-                .with("shoulder_left", Vec3::Z, -20.0)
-                .with("shoulder_right", Vec3::Z, 20.0)
-                .with("shoulder_left", Vec3::X, -45.0)
-                .with("shoulder_right", Vec3::X, -45.0)
-                .with("elbow_left", Vec3::X, -45.0)
-                .with("elbow_right", Vec3::X, -45.0),
+                .with("shoulder_left", Vec3::Z, -32.0)
+                .with("shoulder_right", Vec3::Z, 32.0)
+                .with("shoulder_left", Vec3::X, -15.0)
+                .with("shoulder_right", Vec3::X, -15.0)
+                .with("elbow_left", Vec3::X, -38.0)
+                .with("elbow_right", Vec3::X, -38.0)
+                .with("elbow_left", Vec3::Y, -20.0)
+                .with("elbow_right", Vec3::Y, 20.0),
             "wave" => rest
                 .with("shoulder_right", Vec3::Z, -75.0)
                 .with("elbow_right", Vec3::Z, -70.0)
