@@ -4,6 +4,7 @@ mod bench;
 mod collection;
 mod files;
 mod generate;
+mod photo;
 mod pose;
 mod scan;
 mod web;
@@ -154,6 +155,28 @@ pub enum Command {
         /// Where the posed garment goes.
         #[arg(long)]
         garment_out: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Make a garment from two photos of it laid flat, front and back, on a plain background:
+    /// outlines, corners paired, sewn where the photos' silhouettes meet, the sleeves lowered.
+    FromPhotos {
+        #[arg(long)]
+        front: PathBuf,
+        #[arg(long)]
+        back: PathBuf,
+        /// The garment (.glb, .obj or .ply), metres, hem at y = 0.
+        #[arg(long)]
+        out: PathBuf,
+        /// The garment's length, top of the shoulder to the hem (the photos' scale).
+        #[arg(long, default_value_t = 58.5)]
+        length_cm: f32,
+        /// The most depth each panel is given from its sewn edges.
+        #[arg(long, default_value_t = 7.0)]
+        depth_cm: f32,
+        /// How far the sleeves are turned down from where they lie in the photos (degrees).
+        #[arg(long, default_value_t = 40.0)]
+        sleeve_drop: f32,
         #[arg(long)]
         json: bool,
     },
@@ -683,6 +706,23 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         }
         Some(Command::Bench { input_dir, only }) => bench::run(&input_dir, only.as_deref()),
         Some(Command::Web { out, serve }) => web::run(&collection, &out, serve),
+        Some(Command::FromPhotos {
+            front,
+            back,
+            out,
+            length_cm,
+            depth_cm,
+            sleeve_drop,
+            json,
+        }) => photo::run(photo::Args {
+            front,
+            back,
+            out,
+            length_cm,
+            depth_cm,
+            sleeve_drop,
+            json,
+        }),
         Some(Command::Pose {
             body,
             pose,

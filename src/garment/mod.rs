@@ -11,3 +11,4 @@ pub use cardigan::{
 pub mod decompose;
 mod neckline;
 pub mod pattern;
+pub mod photo;

@@ -716,3 +716,96 @@ fn pose_moves_a_body_and_its_shirt_and_refuses_in_words() {
     );
     assert!(!nowhere.exists());
 }
+
+/// `from-photos`: two PNG files of a top laid flat (drawn here) made into a GLB the importer
+/// reads back as one piece with four openings, the report in JSON; a photo that is no PNG is
+/// one line naming it, nothing written.
+#[test]
+fn from_photos_writes_a_garment_and_refuses_a_bad_photo() {
+    let draw = |neck: f64, mirror: bool| {
+        let (w, h) = (700usize, 340usize);
+        let inside = |x: f64, y: f64| {
+            // cm: body 50 × 60, sleeves 50 out and 18 deep, a neck 16 wide and `neck` deep.
+            let x = if mirror { 150.0 - x } else { x };
+            let in_body = (50.0..100.0).contains(&x) && (0.0..60.0).contains(&y);
+            let in_sleeves = (0.0..150.0).contains(&x) && (0.0..18.0).contains(&y);
+            let in_neck = ((x - 75.0) / 8.0).powi(2) + (y / neck).powi(2) < 1.0;
+            (in_body || in_sleeves) && !in_neck
+        };
+        let mut data = Vec::new();
+        for py in 0..h {
+            for px in 0..w {
+                let (x, y) = ((px as f64 - 50.0) / 4.0, (py as f64 - 50.0) / 4.0);
+                data.extend_from_slice(if inside(x, y) {
+                    &[150, 30, 40]
+                } else {
+                    &[240, 240, 240]
+                });
+            }
+        }
+        let mut out = Vec::new();
+        {
+            let mut e = png::Encoder::new(&mut out, w as u32, h as u32);
+            e.set_color(png::ColorType::Rgb);
+            e.set_depth(png::BitDepth::Eight);
+            e.write_header().unwrap().write_image_data(&data).unwrap();
+        }
+        out
+    };
+    let (front, back, out) = (tmp("front.png"), tmp("back.png"), tmp("from-photos.glb"));
+    std::fs::write(&front, draw(7.0, false)).unwrap();
+    std::fs::write(&back, draw(2.5, true)).unwrap();
+    let run = hm(&[
+        "from-photos",
+        "--front",
+        front.to_str().unwrap(),
+        "--back",
+        back.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--length-cm",
+        "60",
+        "--json",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(report["openings"], 4, "{report}");
+    assert_eq!(report["corners"]["matched"], 10, "{report}");
+    assert!(
+        (report["flat_width_m"].as_f64().unwrap() - 1.5).abs() < 0.015,
+        "{report}"
+    );
+    use hakka_museum::geom::io::{Format, ImportOptions, import};
+    let g = import(
+        &std::fs::read(&out).unwrap(),
+        Format::Glb,
+        &ImportOptions::default(),
+        &|_| None,
+    )
+    .unwrap()
+    .0;
+    assert_eq!(g.connected_components().len(), 1);
+    assert_eq!(g.boundary_loops().len(), 4);
+    std::fs::write(tmp("not.png"), b"these are not pixels").unwrap();
+    let nowhere = tmp("never-photo.glb");
+    let r = hm(&[
+        "from-photos",
+        "--front",
+        front.to_str().unwrap(),
+        "--back",
+        tmp("not.png").to_str().unwrap(),
+        "--out",
+        nowhere.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        !r.status.success() && err.contains("the back photo is not a readable PNG"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(!nowhere.exists());
+}

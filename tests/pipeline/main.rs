@@ -12,6 +12,7 @@ mod grbl_sim;
 mod io;
 mod measure;
 mod morph;
+mod photo;
 mod pose;
 mod redress;
 #[cfg(feature = "rig")]
