@@ -167,3 +167,134 @@ fn a_file_read_published_removed_undone_and_hidden() {
         desk.examined.as_ref().map(|e| e.as_ref().err())
     );
 }
+
+/// Two photos of a red top laid flat (drawn here, written as PNG files) made into a garment at
+/// the desk off the frame: examined like a file (its patches, its measurements), published with
+/// the photos' colour, and shown in the hall.
+#[test]
+fn a_garment_made_from_two_photos_is_published() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("hm-desk-photos-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    crate::common::copy_dir(&root.join("assets/collection"), &dir);
+    let draw = |neck: f64, mirror: bool, path: &std::path::Path| {
+        let (w, h) = (700usize, 340usize);
+        let mut data = Vec::new();
+        for py in 0..h {
+            for px in 0..w {
+                // cm: body 50 × 60, sleeves 50 out and 18 deep, a neck 16 wide, `neck` deep.
+                let (x, y) = ((px as f64 - 50.0) / 4.0, (py as f64 - 50.0) / 4.0);
+                let x = if mirror { 150.0 - x } else { x };
+                let body = (50.0..100.0).contains(&x) && (0.0..60.0).contains(&y);
+                let sleeves = (0.0..150.0).contains(&x) && (0.0..18.0).contains(&y);
+                let neck_hole = ((x - 75.0) / 8.0).powi(2) + (y / neck).powi(2) < 1.0;
+                let on = (body || sleeves) && !neck_hole;
+                data.extend_from_slice(if on { &[150, 30, 40] } else { &[240, 240, 240] });
+            }
+        }
+        let mut out = Vec::new();
+        {
+            let mut e = png::Encoder::new(&mut out, w as u32, h as u32);
+            e.set_color(png::ColorType::Rgb);
+            e.set_depth(png::BitDepth::Eight);
+            e.write_header().unwrap().write_image_data(&data).unwrap();
+        }
+        std::fs::write(path, out).unwrap();
+    };
+    let (front, back) = (dir.join("front.png"), dir.join("back.png"));
+    draw(7.0, false, &front);
+    draw(2.5, true, &back);
+    let mut app = crate::common::headless(&dir, None);
+    app.update();
+    let before = shown(&mut app);
+    act(
+        &mut app,
+        CuratorAction::FromPhotos {
+            front,
+            back,
+            length: 0.60,
+        },
+    );
+    let start = Instant::now();
+    while app.world().resource::<Desk>().examined.is_none() {
+        app.update();
+        assert!(start.elapsed() < Duration::from_secs(60));
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    {
+        let desk = app.world().resource::<Desk>();
+        let x = desk.examined.as_ref().unwrap().as_ref().unwrap();
+        println!("{:?}\n{:?}\n{:?}", x.report, x.patches, x.measurements);
+        assert!(
+            x.report[1].starts_with("made from photos: 150 × 60 cm"),
+            "{:?}",
+            x.report
+        );
+        let mut names: Vec<&str> = x
+            .patches
+            .as_ref()
+            .unwrap()
+            .iter()
+            .map(|p| p.0.as_str())
+            .collect();
+        names.sort_unstable();
+        assert_eq!(
+            names,
+            [
+                "back",
+                "front_left",
+                "front_right",
+                "sleeve_left",
+                "sleeve_right"
+            ]
+        );
+        // The photos' red, as a linear colour.
+        let c = x.colour.unwrap();
+        assert!(c[0] > 0.25 && c[1] < 0.03 && c[2] < 0.04, "{c:?}");
+    }
+    let record = Record {
+        id: "red-top-from-photos".into(),
+        title: Text::new("红上衣", "A red top, from photos"),
+        description: Text::new("", ""),
+        accession: "P-1".into(),
+        date: "2026".into(),
+        region: Text::new("", ""),
+        provenance: "two photos".into(),
+        credits: "".into(),
+        category: "garment".into(),
+        style: None,
+        mannequin: None,
+        measurements: Default::default(),
+        hidden: false,
+        colour: None,
+    };
+    act(&mut app, CuratorAction::Publish(Box::new(record)));
+    assert_eq!(
+        shown(&mut app),
+        before + 1,
+        "{:?}",
+        app.world().resource::<Desk>().notice
+    );
+    let ron = std::fs::read_to_string(dir.join("red-top-from-photos/exhibit.ron")).unwrap();
+    assert!(ron.contains("colour"), "{ron}");
+    // A photo that is not there: said in words, the desk still works.
+    act(
+        &mut app,
+        CuratorAction::FromPhotos {
+            front: dir.join("missing.png"),
+            back: dir.join("back.png"),
+            length: 0.6,
+        },
+    );
+    let start = Instant::now();
+    while app.world().resource::<Desk>().examined.is_none() {
+        app.update();
+        assert!(start.elapsed() < Duration::from_secs(20));
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    match app.world().resource::<Desk>().examined.as_ref().unwrap() {
+        Err(why) => assert!(why.contains("missing.png could not be read"), "{why}"),
+        Ok(_) => panic!("a missing photo was read"),
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -38,6 +38,13 @@ pub(super) fn panel_plugin(app: &mut App) {
 pub enum CuratorAction {
     /// Read a file and examine it (validation, decomposition, measurements).
     Read(PathBuf),
+    /// Make a garment from two photos of it laid flat (`garment::photo`), the garment's length
+    /// given (m), and examine it as a file read.
+    FromPhotos {
+        front: PathBuf,
+        back: PathBuf,
+        length: f32,
+    },
     /// Publish the file read last under this record.
     Publish(Box<Exhibit>),
     /// Hide an exhibit from the hall, or show it again.
@@ -109,6 +116,16 @@ fn refresh_listing(mut desk: ResMut<Desk>, options: Res<MuseumOptions>) {
 }
 
 impl Desk {
+    /// Runs `work` on its own thread; its answer becomes `examined` (`follow_reading`).
+    fn read_off_frame(&mut self, work: impl FnOnce() -> Result<Examined, String> + Send + 'static) {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let _ = tx.send(work());
+        });
+        self.reading = Some(std::sync::Mutex::new(rx));
+        self.examined = None;
+    }
+
     pub fn busy(&self) -> bool {
         self.reading.is_some()
     }
@@ -131,6 +148,61 @@ pub fn examine(path: &std::path::Path) -> Result<Examined, String> {
     };
     let (mesh, imported) = import(&bytes, fmt, &ImportOptions::default(), &resolve)
         .map_err(|e| format!("{shown}: {e}"))?;
+    let units = match imported.units_detected {
+        crate::geom::io::Units::Metres => "units: metres".to_string(),
+        u => format!(
+            "units: {} in the file, converted to metres",
+            format!("{u:?}").to_lowercase()
+        ),
+    };
+    Ok(examine_mesh(path, mesh, units, imported.base_colour))
+}
+
+/// Makes a garment from its front and back photos and examines it (the reading thread's work
+/// for `CuratorAction::FromPhotos`).
+pub fn examine_photos(
+    front: &std::path::Path,
+    back: &std::path::Path,
+    length: f32,
+) -> Result<Examined, String> {
+    let read = |p: &std::path::Path| {
+        std::fs::read(p).map_err(|e| format!("{} could not be read: {e}", p.display()))
+    };
+    let params = crate::garment::photo::PhotoParams {
+        length,
+        ..Default::default()
+    };
+    let g = crate::garment::photo::garment_from_photos(&read(front)?, &read(back)?, &params)
+        .map_err(|e| e.to_string())?;
+    let r = &g.report;
+    let sewn = r.edges.iter().filter(|e| e.sewn).count();
+    let line = format!(
+        "made from photos: {:.0} × {:.0} cm laid flat, {} corners paired, {} pieces sewn, {} left open",
+        r.flat_width * 100.0,
+        r.flat_length * 100.0,
+        r.matched,
+        sewn,
+        r.edges.len() - sewn
+    );
+    let lin = |c: u8| {
+        let c = c as f32 / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    let colour = [lin(r.colour[0]), lin(r.colour[1]), lin(r.colour[2]), 1.0];
+    Ok(examine_mesh(front, g.mesh, line, Some(colour)))
+}
+
+/// The examination of a garment read or made: validation in words, decomposition, measurements.
+fn examine_mesh(
+    path: &std::path::Path,
+    mesh: TriMesh,
+    origin: String,
+    colour: Option<[f32; 4]>,
+) -> Examined {
     let v = crate::geom::validate::validate(&mesh);
     let mut report = vec![
         format!(
@@ -140,13 +212,7 @@ pub fn examine(path: &std::path::Path) -> Result<Examined, String> {
             v.components,
             mesh.area()
         ),
-        match imported.units_detected {
-            crate::geom::io::Units::Metres => "units: metres".to_string(),
-            u => format!(
-                "units: {} in the file, converted to metres",
-                format!("{u:?}").to_lowercase()
-            ),
-        },
+        origin,
     ];
     if v.non_manifold_edges > 0 {
         report.push(format!(
@@ -177,14 +243,14 @@ pub fn examine(path: &std::path::Path) -> Result<Examined, String> {
         })
         .map_err(|e| e.to_string());
     let measurements = crate::collection::import::measure_garment(&mesh);
-    Ok(Examined {
+    Examined {
         path: path.to_path_buf(),
         mesh,
         report,
         patches,
         measurements,
-        colour: imported.base_colour,
-    })
+        colour,
+    }
 }
 
 fn follow_reading(mut desk: ResMut<Desk>) {
@@ -212,12 +278,15 @@ fn apply_actions(
         let dir = &options.collection;
         let outcome: Result<String, String> = match a.clone() {
             CuratorAction::Read(path) => {
-                let (tx, rx) = std::sync::mpsc::channel();
-                std::thread::spawn(move || {
-                    let _ = tx.send(examine(&path));
-                });
-                desk.reading = Some(std::sync::Mutex::new(rx));
-                desk.examined = None;
+                desk.read_off_frame(move || examine(&path));
+                continue;
+            }
+            CuratorAction::FromPhotos {
+                front,
+                back,
+                length,
+            } => {
+                desk.read_off_frame(move || examine_photos(&front, &back, length));
                 continue;
             }
             CuratorAction::Publish(mut exhibit) => match &desk.examined {

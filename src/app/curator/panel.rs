@@ -12,9 +12,13 @@ pub(super) fn plugin(app: &mut App) {
 }
 
 /// The record being filled in.
-#[derive(Resource, Default)]
+#[derive(Resource)]
 struct Form {
     path: String,
+    /// Two photos of a piece laid flat, and its length (cm), for a garment made from them.
+    front: String,
+    back: String,
+    length_cm: f32,
     id: String,
     title: [String; 2],
     description: [String; 2],
@@ -23,6 +27,26 @@ struct Form {
     date: String,
     provenance: String,
     credits: String,
+}
+
+impl Default for Form {
+    fn default() -> Self {
+        Form {
+            path: String::new(),
+            front: String::new(),
+            back: String::new(),
+            // The seed's Table 1: a long-sleeved upper garment is 54–63 cm long.
+            length_cm: 58.5,
+            id: String::new(),
+            title: Default::default(),
+            description: Default::default(),
+            region: Default::default(),
+            accession: String::new(),
+            date: String::new(),
+            provenance: String::new(),
+            credits: String::new(),
+        }
+    }
 }
 
 impl Form {
@@ -106,6 +130,36 @@ fn draw_desk(
                     actions.write(CuratorAction::Read(form.path.trim().into()));
                 }
             });
+            ui.collapsing(
+                "由照片制作 · From two photos (laid flat, plain background)",
+                |ui| {
+                    ui.horizontal(|ui| {
+                        ui.label("正面 front:");
+                        ui.text_edit_singleline(&mut form.front);
+                    });
+                    ui.horizontal(|ui| {
+                        ui.label("背面 back:");
+                        ui.text_edit_singleline(&mut form.back);
+                    });
+                    ui.add(
+                        egui::Slider::new(&mut form.length_cm, 40.0..=120.0)
+                            .text("衣长 length, shoulder to hem, cm"),
+                    );
+                    let can = !form.front.trim().is_empty()
+                        && !form.back.trim().is_empty()
+                        && !desk.busy();
+                    if ui
+                        .add_enabled(can, egui::Button::new("制作 Make"))
+                        .clicked()
+                    {
+                        actions.write(CuratorAction::FromPhotos {
+                            front: form.front.trim().into(),
+                            back: form.back.trim().into(),
+                            length: form.length_cm / 100.0,
+                        });
+                    }
+                },
+            );
             if desk.busy() {
                 ui.add(egui::Spinner::new());
             }
