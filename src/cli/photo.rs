@@ -42,16 +42,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
     })?;
     let ms = t0.elapsed().as_secs_f64() * 1e3;
     let r = &g.report;
-    // The photos' colour, as the cloth's (sRGB to linear).
-    let lin = |c: u8| {
-        let c = c as f32 / 255.0;
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    };
-    let colour = [lin(r.colour[0]), lin(r.colour[1]), lin(r.colour[2]), 1.0];
+    let colour = r.linear_colour();
     let bytes = match format {
         Format::Glb | Format::Gltf => write_glb(&[GlbPart {
             name: "garment",

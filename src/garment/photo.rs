@@ -127,6 +127,24 @@ mod tests {
         assert!(crate::geom::slice::polygon_area(&up) > 0.0);
     }
 
+    #[test]
+    fn the_photos_colour_becomes_linear_as_a_material_takes_it() {
+        let r = |colour| PhotoReport {
+            corners_front: 0,
+            corners_back: 0,
+            matched: 0,
+            edges: Vec::new(),
+            flat_width: 0.0,
+            flat_length: 0.0,
+            colour,
+            area_ratio: 1.0,
+        };
+        assert_eq!(r([0, 255, 10]).linear_colour()[..2], [0.0, 1.0]);
+        // sRGB 128 is 21.6 % linear; 10 is on the straight foot, 10 / 255 / 12.92.
+        let c = r([128, 10, 0]).linear_colour();
+        assert!((c[0] - 0.2158605).abs() < 1e-6 && (c[1] - 10.0 / 255.0 / 12.92).abs() < 1e-7);
+    }
+
     /// An L of pixels: its concave corner turns right, its five others left.
     #[test]
     fn corners_are_where_the_outline_turns() {
@@ -144,6 +162,22 @@ mod tests {
         let c = corners(&t, step);
         assert_eq!(c.len(), 6, "{c:?}");
         assert_eq!(c.iter().filter(|&&i| t[i] < 0.0).count(), 1);
+    }
+}
+
+impl PhotoReport {
+    /// `colour` as a linear RGBA base colour (sRGB's transfer undone), for a material.
+    pub fn linear_colour(&self) -> [f32; 4] {
+        let lin = |c: u8| {
+            let c = c as f32 / 255.0;
+            if c <= 0.04045 {
+                c / 12.92
+            } else {
+                ((c + 0.055) / 1.055).powf(2.4)
+            }
+        };
+        let [r, g, b] = self.colour.map(lin);
+        [r, g, b, 1.0]
     }
 }
 

@@ -168,7 +168,7 @@ fn a_file_read_published_removed_undone_and_hidden() {
     );
 }
 
-/// Two photos of a red top laid flat (drawn here, written as PNG files) made into a garment at
+/// Two photos of a red top laid flat (drawn by the tests, written as PNG files) made into a garment at
 /// the desk off the frame: examined like a file (its patches, its measurements), published with
 /// the photos' colour, and shown in the hall.
 #[test]
@@ -177,33 +177,10 @@ fn a_garment_made_from_two_photos_is_published() {
     let dir = std::env::temp_dir().join(format!("hm-desk-photos-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     crate::common::copy_dir(&root.join("assets/collection"), &dir);
-    let draw = |neck: f64, mirror: bool, path: &std::path::Path| {
-        let (w, h) = (700usize, 340usize);
-        let mut data = Vec::new();
-        for py in 0..h {
-            for px in 0..w {
-                // cm: body 50 × 60, sleeves 50 out and 18 deep, a neck 16 wide, `neck` deep.
-                let (x, y) = ((px as f64 - 50.0) / 4.0, (py as f64 - 50.0) / 4.0);
-                let x = if mirror { 150.0 - x } else { x };
-                let body = (50.0..100.0).contains(&x) && (0.0..60.0).contains(&y);
-                let sleeves = (0.0..150.0).contains(&x) && (0.0..18.0).contains(&y);
-                let neck_hole = ((x - 75.0) / 8.0).powi(2) + (y / neck).powi(2) < 1.0;
-                let on = (body || sleeves) && !neck_hole;
-                data.extend_from_slice(if on { &[150, 30, 40] } else { &[240, 240, 240] });
-            }
-        }
-        let mut out = Vec::new();
-        {
-            let mut e = png::Encoder::new(&mut out, w as u32, h as u32);
-            e.set_color(png::ColorType::Rgb);
-            e.set_depth(png::BitDepth::Eight);
-            e.write_header().unwrap().write_image_data(&data).unwrap();
-        }
-        std::fs::write(path, out).unwrap();
-    };
     let (front, back) = (dir.join("front.png"), dir.join("back.png"));
-    draw(7.0, false, &front);
-    draw(2.5, true, &back);
+    use crate::photos::drawn_top;
+    std::fs::write(&front, drawn_top(7.0, false, [150, 30, 40])).unwrap();
+    std::fs::write(&back, drawn_top(2.5, true, [150, 30, 40])).unwrap();
     let mut app = crate::common::headless(&dir, None);
     app.update();
     let before = shown(&mut app);

@@ -8,6 +8,8 @@ mod exhibits;
 #[path = "../support/grbl.rs"]
 mod grbl_sim;
 mod kiosk;
+#[path = "../support/photos.rs"]
+mod photos;
 mod scanner;
 mod shot;
 mod try_on;

@@ -717,44 +717,15 @@ fn pose_moves_a_body_and_its_shirt_and_refuses_in_words() {
     assert!(!nowhere.exists());
 }
 
-/// `from-photos`: two PNG files of a top laid flat (drawn here) made into a GLB the importer
+/// `from-photos`: two PNG files of a top laid flat (drawn by the tests) made into a GLB the importer
 /// reads back as one piece with four openings, the report in JSON; a photo that is no PNG is
 /// one line naming it, nothing written.
 #[test]
 fn from_photos_writes_a_garment_and_refuses_a_bad_photo() {
-    let draw = |neck: f64, mirror: bool| {
-        let (w, h) = (700usize, 340usize);
-        let inside = |x: f64, y: f64| {
-            // cm: body 50 × 60, sleeves 50 out and 18 deep, a neck 16 wide and `neck` deep.
-            let x = if mirror { 150.0 - x } else { x };
-            let in_body = (50.0..100.0).contains(&x) && (0.0..60.0).contains(&y);
-            let in_sleeves = (0.0..150.0).contains(&x) && (0.0..18.0).contains(&y);
-            let in_neck = ((x - 75.0) / 8.0).powi(2) + (y / neck).powi(2) < 1.0;
-            (in_body || in_sleeves) && !in_neck
-        };
-        let mut data = Vec::new();
-        for py in 0..h {
-            for px in 0..w {
-                let (x, y) = ((px as f64 - 50.0) / 4.0, (py as f64 - 50.0) / 4.0);
-                data.extend_from_slice(if inside(x, y) {
-                    &[150, 30, 40]
-                } else {
-                    &[240, 240, 240]
-                });
-            }
-        }
-        let mut out = Vec::new();
-        {
-            let mut e = png::Encoder::new(&mut out, w as u32, h as u32);
-            e.set_color(png::ColorType::Rgb);
-            e.set_depth(png::BitDepth::Eight);
-            e.write_header().unwrap().write_image_data(&data).unwrap();
-        }
-        out
-    };
     let (front, back, out) = (tmp("front.png"), tmp("back.png"), tmp("from-photos.glb"));
-    std::fs::write(&front, draw(7.0, false)).unwrap();
-    std::fs::write(&back, draw(2.5, true)).unwrap();
+    use crate::photos::drawn_top;
+    std::fs::write(&front, drawn_top(7.0, false, [150, 30, 40])).unwrap();
+    std::fs::write(&back, drawn_top(2.5, true, [150, 30, 40])).unwrap();
     let run = hm(&[
         "from-photos",
         "--front",

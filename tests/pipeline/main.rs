@@ -13,6 +13,8 @@ mod io;
 mod measure;
 mod morph;
 mod photo;
+#[path = "../support/photos.rs"]
+mod photos;
 mod pose;
 mod redress;
 #[cfg(feature = "rig")]

@@ -10,23 +10,7 @@ use hakka_museum::garment::photo::{PhotoError, PhotoParams, garment_from_photos}
 use hakka_museum::geom::mesh::TriMesh;
 use hakka_museum::geom::slice::point_in_polygon;
 
-/// An RGB PNG of `w` × `h` pixels, each from `colour(x, y)`.
-fn png(w: usize, h: usize, colour: impl Fn(usize, usize) -> [u8; 3]) -> Vec<u8> {
-    let mut data = Vec::with_capacity(w * h * 3);
-    for y in 0..h {
-        for x in 0..w {
-            data.extend_from_slice(&colour(x, y));
-        }
-    }
-    let mut out = Vec::new();
-    {
-        let mut e = png::Encoder::new(&mut out, w as u32, h as u32);
-        e.set_color(png::ColorType::Rgb);
-        e.set_depth(png::BitDepth::Eight);
-        e.write_header().unwrap().write_image_data(&data).unwrap();
-    }
-    out
-}
+use crate::photos::png_of as png;
 
 /// A long-sleeved top laid flat, in cm, y down from its top, x from its left: body 50 wide and
 /// 60 long, sleeves 50 out each side and 18 deep, a round neck opening 16 wide and `neck` deep.

@@ -184,15 +184,7 @@ pub fn examine_photos(
         sewn,
         r.edges.len() - sewn
     );
-    let lin = |c: u8| {
-        let c = c as f32 / 255.0;
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
-    };
-    let colour = [lin(r.colour[0]), lin(r.colour[1]), lin(r.colour[2]), 1.0];
+    let colour = r.linear_colour();
     Ok(examine_mesh(front, g.mesh, line, Some(colour)))
 }
 
