@@ -487,7 +487,7 @@ impl Pose {
 }
 
 /// Moves `positions` by the bones' `motions`, blended at each vertex by `weights` as `blend`
-/// says.
+/// says; a vertex past the end of `weights` (weights made for another mesh) follows the root.
 pub fn skin(
     positions: &[Vec3],
     weights: &SkinWeights,
@@ -496,10 +496,18 @@ pub fn skin(
 ) -> Vec<Vec3> {
     let dq: [DualQuat; JOINT_COUNT] = std::array::from_fn(|j| DualQuat::from_motion(&motions[j]));
     let rot: [Mat3; JOINT_COUNT] = std::array::from_fn(|j| Mat3::from_quat(motions[j].rotation));
+    const ROOT: ([u8; 4], [f32; 4]) = ([0; 4], [1.0, 0.0, 0.0, 0.0]);
     positions
         .iter()
-        .zip(weights.joints.iter().zip(&weights.weights))
-        .map(|(&v, (js, ws))| match blend {
+        .enumerate()
+        .map(|(i, &v)| {
+            let (js, ws) = match (weights.joints.get(i), weights.weights.get(i)) {
+                (Some(j), Some(w)) => (j, w),
+                _ => (&ROOT.0, &ROOT.1),
+            };
+            (v, (js, ws))
+        })
+        .map(|(v, (js, ws))| match blend {
             Blend::Linear => {
                 let mut p = Vec3::ZERO;
                 for k in 0..4 {
@@ -914,6 +922,29 @@ mod tests {
                     assert!(out[i].distance(*p) < 1e-6);
                 }
             }
+        }
+    }
+
+    /// Weights for fewer vertices than the mesh has: the rest follow the root, none is lost.
+    #[test]
+    fn vertices_without_weights_follow_the_root() {
+        let (pos, mut w) = two_bone_tube(0.05, 0.2, 0.05);
+        w.joints.truncate(10);
+        w.weights.truncate(10);
+        let mut motions = motions_with(Motion::about(Vec3::ZERO, Quat::from_rotation_x(1.0)));
+        motions[0] = Motion {
+            rotation: Quat::IDENTITY,
+            translation: Vec3::new(0.0, 0.5, 0.0),
+        };
+        for blend in Blend::ALL {
+            let out = skin(&pos, &w, &motions, blend);
+            assert_eq!(out.len(), pos.len());
+            assert!(
+                out[10..]
+                    .iter()
+                    .zip(&pos[10..])
+                    .all(|(a, b)| a.distance(*b + Vec3::new(0.0, 0.5, 0.0)) < 1e-6)
+            );
         }
     }
 

@@ -188,6 +188,9 @@ pub struct PhotoGarment {
     pub report: PhotoReport,
 }
 
+/// The most pixels a photo may have (a 4000 × 3000 camera picture).
+const MAX_PIXELS: usize = 12_000_000;
+
 /// An 8-bit RGB picture.
 struct Picture {
     width: usize,
@@ -201,6 +204,13 @@ fn decode(bytes: &[u8], which: &'static str) -> Result<Picture, PhotoError> {
     let mut reader = decoder
         .read_info()
         .map_err(|e| PhotoError::Decode(which, e.to_string()))?;
+    let (w, h) = (reader.info().width as usize, reader.info().height as usize);
+    if w * h > MAX_PIXELS {
+        return Err(PhotoError::Decode(
+            which,
+            format!("{w}×{h} pixels is more than needed: scale it to 12 megapixels or fewer"),
+        ));
+    }
     let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
     let info = reader
         .next_frame(&mut buf)

@@ -339,6 +339,23 @@ fn bad_photos_are_refused_in_words() {
         PhotoError::Decode("front", _) => {}
         e => panic!("{e}"),
     }
+    // A picture bigger than a camera's is refused before it is unpacked (a PNG of one colour
+    // compresses to kilobytes whatever its size).
+    let huge = {
+        let mut out = Vec::new();
+        {
+            let mut e = png::Encoder::new(&mut out, 5_000, 3_000);
+            e.set_color(png::ColorType::Grayscale);
+            e.set_depth(png::BitDepth::Eight);
+            let mut w = e.write_header().unwrap();
+            w.write_image_data(&vec![200u8; 5_000 * 3_000]).unwrap();
+        }
+        out
+    };
+    match garment_from_photos(&good, &huge, &p).unwrap_err() {
+        PhotoError::Decode("back", why) => assert!(why.contains("12 megapixels"), "{why}"),
+        e => panic!("{e}"),
+    }
     // A square of cloth has four corners, not a top's.
     let square = png(300, 300, |x, y| {
         if (50..250).contains(&x) && (50..250).contains(&y) {
