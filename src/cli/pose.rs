@@ -70,7 +70,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let mut posed = body.clone();
     posed.positions = skin(&body.positions, &weights, &motions, blend);
     posed.normals = None;
-    let posed_garment = garment
+    let mut posed_garment = garment
         .as_ref()
         .zip(garment_weights.as_ref())
         .map(|(g, w)| {
@@ -79,6 +79,14 @@ pub fn run(a: Args) -> Result<(), CliError> {
             out.normals = None;
             out
         });
+    // What the skinning left under the skin (a sleeve's underside pressed into the side by a
+    // lowered arm) is pushed clear again, as the dressing does.
+    let under_skinned = posed_garment
+        .as_ref()
+        .map(|g| under_skin(&posed, &g.positions));
+    let cleared = posed_garment
+        .as_mut()
+        .map(|g| hakka_museum::fit::redress::clear_of_skin(&posed, g, 6));
     let skin_ms = t1.elapsed().as_secs_f64() * 1e3;
     files::write_atomic(
         &a.out,
@@ -92,7 +100,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
         serde_json::json!({
             "vertices": g.positions.len(),
             "under_skin_before": under_skin(&body, &g.positions),
+            "under_skin_skinned": under_skinned,
             "under_skin_after": under_skin(&posed, &pg.positions),
+            "too_close_before_clearing": cleared.map(|c| c.0),
+            "too_close_after_clearing": cleared.map(|c| c.1),
         })
     });
     if a.json {
@@ -122,7 +133,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
         );
         if let Some(g) = &garment_report {
             println!(
-                "  garment: {:.1} % of its vertices under the skin, {:.1} % before",
+                "  garment: {:.1} % of its vertices under the skin when moved, {:.1} % once pushed clear ({:.1} % before posing)",
+                g["under_skin_skinned"].as_f64().unwrap_or(0.0) * 100.0,
                 g["under_skin_after"].as_f64().unwrap_or(0.0) * 100.0,
                 g["under_skin_before"].as_f64().unwrap_or(0.0) * 100.0
             );

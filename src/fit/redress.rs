@@ -593,40 +593,18 @@ impl RedressJob {
     /// Pushes every vertex nearer than the offset out to it and lets its ring neighbourhood
     /// follow; returns how many vertices were pushed.
     fn recover_round(&mut self) -> usize {
-        let offset = self.params.skin_offset;
         let probe = self.probe();
-        let g = &self.garment;
-        let mut push: Vec<Option<Vec3>> = vec![None; g.positions.len()];
-        for (v, &p) in g.positions.iter().enumerate() {
-            let (is_in, Some((q, f, d))) = probe[v] else {
-                continue;
-            };
-            if is_in || d < offset {
-                let n = self.body.face_normal(f as usize);
-                // A little beyond the offset, so the smoothing does not pull it back under.
-                push[v] = Some(q + n * (offset * 1.2) - p);
-            }
-        }
-        // A seam's two sides move together, so recovery never opens what sewing closed.
-        for &(a, b) in &self.seam_pairs {
-            let (da, db) = (push[a as usize], push[b as usize]);
-            let d = match (da, db) {
-                (Some(x), Some(y)) => Some(if x.length() > y.length() { x } else { y }),
-                (Some(x), None) | (None, Some(x)) => Some(x),
-                _ => None,
-            };
-            push[a as usize] = d;
-            push[b as usize] = d;
-        }
-        let pushed = push.iter().filter(|p| p.is_some()).count();
+        let pushed = push_out(
+            &self.body,
+            &mut self.garment,
+            &probe,
+            &self.seam_pairs,
+            self.params.skin_offset,
+            self.params.rings,
+        );
         if pushed == 0 {
-            // Nothing moves: this probe is the finished garment's.
+            // Nothing moved: this probe is the finished garment's.
             self.final_probe = Some(probe);
-            return 0;
-        }
-        let moves = spread(g, &push, self.params.rings);
-        for (p, d) in self.garment.positions.iter_mut().zip(moves) {
-            *p += d;
         }
         pushed
     }
@@ -683,6 +661,84 @@ fn counts(probe: &[(bool, Option<(Vec3, u32, f32)>)], offset: f32) -> (usize, us
         .filter(|p| p.0 || p.1.map_or(f32::INFINITY, |c| c.2) < offset)
         .count();
     (n_in, n_near)
+}
+
+/// One round of penetration recovery: every vertex of `garment` inside `body` or nearer its
+/// skin than `offset` (by `probe`, `RedressJob::probe`'s answer) pushed out along the skin's
+/// normal to a little beyond the offset, a seam's two sides together, and a ring
+/// neighbourhood of `rings` edges round them following; returns how many were pushed.
+fn push_out(
+    body: &TriMesh,
+    garment: &mut TriMesh,
+    probe: &[(bool, Option<(Vec3, u32, f32)>)],
+    seam_pairs: &[(u32, u32)],
+    offset: f32,
+    rings: usize,
+) -> usize {
+    let mut push: Vec<Option<Vec3>> = vec![None; garment.positions.len()];
+    for (v, &p) in garment.positions.iter().enumerate() {
+        let (is_in, Some((q, f, d))) = probe[v] else {
+            continue;
+        };
+        if is_in || d < offset {
+            let n = body.face_normal(f as usize);
+            // A little beyond the offset, so the smoothing does not pull it back under.
+            push[v] = Some(q + n * (offset * 1.2) - p);
+        }
+    }
+    // A seam's two sides move together, so recovery never opens what sewing closed.
+    for &(a, b) in seam_pairs {
+        let (da, db) = (push[a as usize], push[b as usize]);
+        let d = match (da, db) {
+            (Some(x), Some(y)) => Some(if x.length() > y.length() { x } else { y }),
+            (Some(x), None) | (None, Some(x)) => Some(x),
+            _ => None,
+        };
+        push[a as usize] = d;
+        push[b as usize] = d;
+    }
+    let pushed = push.iter().filter(|p| p.is_some()).count();
+    if pushed == 0 {
+        return 0;
+    }
+    let moves = spread(garment, &push, rings);
+    for (p, d) in garment.positions.iter_mut().zip(moves) {
+        *p += d;
+    }
+    pushed
+}
+
+/// A garment moved with its body (a posed avatar's cardigan) brought clear of the skin again:
+/// the dressing's recovery rounds (`push_out`), at most `rounds`, with the default offset and
+/// rings. Returns how many vertices were inside or nearer than the offset before, and after.
+pub fn clear_of_skin(body: &TriMesh, garment: &mut TriMesh, rounds: usize) -> (usize, usize) {
+    let p = RedressParams::default();
+    let sdf = SignedBvh::new(body);
+    let probe = |g: &TriMesh| -> Vec<(bool, Option<(Vec3, u32, f32)>)> {
+        crate::par::map_chunks(&g.positions, |c| {
+            c.iter()
+                .map(|&q| match sdf.signed(q) {
+                    Some((c, f, d)) => (d < 0.0, Some((c, f, d.abs()))),
+                    None => (false, None),
+                })
+                .collect()
+        })
+    };
+    let close = |pr: &[(bool, Option<(Vec3, u32, f32)>)]| {
+        pr.iter()
+            .filter(|(inside, c)| *inside || c.is_some_and(|c| c.2 < p.skin_offset))
+            .count()
+    };
+    let first = probe(garment);
+    let before = close(&first);
+    let mut pr = first;
+    for _ in 0..rounds {
+        if push_out(body, garment, &pr, &[], p.skin_offset, p.rings) == 0 {
+            break;
+        }
+        pr = probe(garment);
+    }
+    (before, close(&pr))
 }
 
 /// Displacements for every vertex: the given ones as they are, a ring neighbourhood of

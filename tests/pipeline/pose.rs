@@ -316,4 +316,43 @@ fn a_dressed_cardigans_sleeve_follows_its_arm_up() {
     );
     assert!(rise > 0.15, "{rise}");
     assert!(p95 < 0.02, "{p95}");
+    // Lowering the arms presses the sleeves' undersides into the sides: skinning alone leaves
+    // some of the cloth under the skin, the dressing's recovery rounds bring it all out again.
+    let down = Pose::named("arms-down").unwrap();
+    let body = TriMesh::new(
+        posable.rig.pose(
+            &avatar.positions,
+            &posable.rig.weights,
+            &down,
+            Blend::DualQuaternion,
+        ),
+        avatar.triangles.clone(),
+    );
+    let mut posed = cloth.clone();
+    posed.positions = posable.rig.pose(
+        &cloth.positions,
+        &posable.garment,
+        &down,
+        Blend::DualQuaternion,
+    );
+    let inside = |g: &TriMesh| {
+        hakka_museum::geom::bvh::SignedBvh::new(&body)
+            .distances(&g.positions)
+            .iter()
+            .filter(|&&d| d < 0.0)
+            .count()
+    };
+    let skinned = inside(&posed);
+    let (close_before, close_after) =
+        hakka_museum::fit::redress::clear_of_skin(&body, &mut posed, 6);
+    println!(
+        "arms down: {skinned} cloth vertices under the skin skinned, {} after clearing ({close_before} → {close_after} nearer than the offset)",
+        inside(&posed)
+    );
+    assert!(skinned > 0, "the test would show nothing");
+    assert_eq!(inside(&posed), 0);
+    assert!(
+        close_after < close_before / 10,
+        "{close_before} → {close_after}"
+    );
 }
