@@ -33,12 +33,13 @@ fn take_shot(
     if options.start_try_on.is_some() && dressed.is_empty() {
         return;
     }
-    // A posed try-on waits for the avatar to reach its pose (or for the rig to have failed).
+    // A posed try-on waits for the avatar to reach its pose and the cloth to be cleared of the
+    // skin (or for the rig to have failed).
     if let Some(pose) = options.start_pose {
         let still = booths.iter().any(|s| {
-            s.posing
-                .as_ref()
-                .is_some_and(|p| p.posable.is_err() || (p.to_name == pose && p.t >= 1.0))
+            s.posing.as_ref().is_some_and(|p| {
+                p.posable.is_err() || (p.to_name == pose && p.t >= 1.0 && p.cleared)
+            })
         });
         if !still {
             return;

@@ -108,7 +108,8 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
         let first = booths.iter(world).find(|b| b.1.index == 0).unwrap().0;
         let assets = world.resource::<Assets<Mesh>>();
         let mut out = [0.0f32; 2];
-        let mut positions = Vec::new();
+        // The avatar's positions, then the garment's.
+        let mut positions: [Vec<[f32; 3]>; 2] = Default::default();
         for (id, parent, avatar) in meshes {
             if parent != first {
                 continue;
@@ -122,11 +123,11 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
             // Half the width across the hands (avatar) or cuffs (garment).
             let half = p.iter().map(|v| v[0].abs()).fold(0.0, f32::max);
             out[usize::from(!avatar)] = half;
-            positions.extend(p.iter().copied());
+            positions[usize::from(!avatar)] = p.clone();
         }
-        (out, positions)
+        (out, positions.concat(), positions[0].len())
     };
-    let (rest, rest_positions) = spread(&mut app);
+    let (rest, rest_positions, _) = spread(&mut app);
     assert!(rest[0] > 0.3 && rest[1] > 0.3, "{rest:?}");
     let pose_until_still = |app: &mut App, pose: &'static str| {
         {
@@ -150,7 +151,7 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
             if let Err(why) = &p.posable {
                 panic!("the avatar could not be rigged: {why}");
             }
-            if p.to_name == pose && p.t >= 1.0 {
+            if p.to_name == pose && p.t >= 1.0 && p.cleared {
                 break;
             }
             assert!(
@@ -164,7 +165,30 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
         assert!(dearest < Duration::from_millis(20), "{pose}: {dearest:?}");
     };
     pose_until_still(&mut app, "arms-down");
-    let (down, _) = spread(&mut app);
+    let (down, down_positions, avatar_n) = spread(&mut app);
+    // Once there, the cloth has been brought clear of the posed skin: no cardigan vertex inside
+    // the avatar (the avatar's vertices come first in `spread`'s list, then the garment's).
+    {
+        let world = app.world_mut();
+        let mut q = world.query::<(&Booth, &BoothState)>();
+        let (_, s) = q.iter(world).find(|(b, _)| b.index == 0).unwrap();
+        let p = s.posing.as_ref().unwrap();
+        let body = hakka_museum::geom::mesh::TriMesh::new(
+            down_positions[..avatar_n]
+                .iter()
+                .map(|p| Vec3::from(*p))
+                .collect(),
+            p.avatar().triangles.clone(),
+        );
+        let sdf = hakka_museum::geom::bvh::SignedBvh::new(&body);
+        let cloth: Vec<Vec3> = down_positions[avatar_n..]
+            .iter()
+            .map(|p| Vec3::from(*p))
+            .collect();
+        let inside = sdf.distances(&cloth).iter().filter(|&&d| d < 0.0).count();
+        println!("arms down: {inside} cardigan vertices inside the avatar once cleared");
+        assert_eq!(inside, 0);
+    }
     println!(
         "half-width across the hands {:.3} → {:.3} m, cuffs {:.3} → {:.3} m",
         rest[0], down[0], rest[1], down[1]
@@ -174,7 +198,7 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
         "{rest:?} → {down:?}"
     );
     pose_until_still(&mut app, "a-pose");
-    let (back, back_positions) = spread(&mut app);
+    let (back, back_positions, _) = spread(&mut app);
     assert!((back[0] - rest[0]).abs() < 1e-4 && (back[1] - rest[1]).abs() < 1e-4);
     assert_eq!(back_positions.len(), rest_positions.len());
     let worst = back_positions

@@ -121,6 +121,13 @@ pub struct Posing {
     pub to_name: &'static str,
     /// How far the move has gone (1: there).
     pub t: f32,
+    /// Once there: the cloth being brought clear of the skin off the frame (the pose it is
+    /// for, and where the answer comes), and whether it has been.
+    clearing: Option<(
+        &'static str,
+        std::sync::Mutex<std::sync::mpsc::Receiver<Vec<Vec3>>>,
+    )>,
+    pub cleared: bool,
 }
 
 impl Posing {
@@ -133,7 +140,14 @@ impl Posing {
             to: Pose::rest(),
             to_name: "a-pose",
             t: 1.0,
+            clearing: None,
+            cleared: true,
         }
+    }
+
+    /// The avatar at rest, as dressed.
+    pub fn avatar(&self) -> &TriMesh {
+        &self.avatar
     }
 
     /// The pose shown now.
@@ -589,8 +603,23 @@ fn pose_avatars(
             posing.to = to;
             posing.to_name = booth.pose;
             posing.t = 0.0;
+            // A move under way: any clearing for the last pose is of no use now.
+            posing.clearing = None;
+            posing.cleared = false;
         }
         if posing.t >= 1.0 {
+            // There: the cloth brought clear of the skin, when the thread has done it.
+            let answer = posing.clearing.as_ref().and_then(|(name, rx)| {
+                let got = rx.lock().ok()?.try_recv().ok()?;
+                (*name == posing.to_name).then_some(got)
+            });
+            if let Some(cloth) = answer {
+                if let Some((_, h, g)) = garments.iter().find(|g| g.0.parent() == e) {
+                    show_garment(&cloth, gap.as_deref(), gap_map, h, g, &mut meshes);
+                }
+                posing.clearing = None;
+                posing.cleared = true;
+            }
             continue;
         }
         posing.t = (posing.t + time.delta_secs() / POSE_SECONDS).min(1.0);
@@ -624,7 +653,37 @@ fn pose_avatars(
         if let Some((_, h, g)) = garments.iter().find(|g| g.0.parent() == e) {
             show_garment(&cloth, gap.as_deref(), gap_map, h, g, &mut meshes);
         }
+        if posing.t >= 1.0 {
+            if posing.to_name == "a-pose" {
+                // The dressed shape itself, already clear.
+                posing.cleared = true;
+            } else {
+                // Skinning can press cloth into the skin (a lowered arm's sleeve into the side):
+                // the dressing's recovery brings it out, on its own thread.
+                let body = TriMesh::new(body, posing.avatar.triangles.clone());
+                let mut garment = TriMesh::new(cloth, Vec::new());
+                garment.triangles = garment_triangles(&garments, e);
+                let (tx, rx) = std::sync::mpsc::channel();
+                std::thread::spawn(move || {
+                    crate::fit::redress::clear_of_skin(&body, &mut garment, 6);
+                    let _ = tx.send(garment.positions);
+                });
+                posing.clearing = Some((posing.to_name, std::sync::Mutex::new(rx)));
+            }
+        }
     }
+}
+
+/// The triangles of booth `e`'s garment mesh.
+fn garment_triangles(
+    garments: &Query<(&ChildOf, &Mesh3d, &GarmentMesh)>,
+    e: Entity,
+) -> Vec<[u32; 3]> {
+    garments
+        .iter()
+        .find(|g| g.0.parent() == e)
+        .map(|g| g.2.triangles.clone())
+        .unwrap_or_default()
 }
 
 /// Puts the garment's positions into its mesh, coloured by the gap map when the dressing is
