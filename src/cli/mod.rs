@@ -2,6 +2,7 @@
 
 mod bench;
 mod collection;
+mod design;
 mod files;
 mod generate;
 mod photo;
@@ -155,6 +156,25 @@ pub enum Command {
         /// Where the posed garment goes.
         #[arg(long)]
         garment_out: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Design a garment piece by style lines drawn over a body from the front, back or sides:
+    /// the lines closed into loops on it, the body's surface between them eased out.
+    Design {
+        body: PathBuf,
+        /// The strokes: [{"view": "front", "points": [[u, v], …]}, …] (metres; front: u = x,
+        /// back: u = −x, left: u = −z, right: u = z; v = y).
+        #[arg(long)]
+        strokes: PathBuf,
+        /// A point of the body the piece is to hold, X,Y,Z in metres.
+        #[arg(long)]
+        inside: String,
+        /// How far the piece stands off the skin.
+        #[arg(long, default_value_t = 1.5)]
+        ease_cm: f32,
+        #[arg(long)]
+        out: PathBuf,
         #[arg(long)]
         json: bool,
     },
@@ -706,6 +726,21 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         }
         Some(Command::Bench { input_dir, only }) => bench::run(&input_dir, only.as_deref()),
         Some(Command::Web { out, serve }) => web::run(&collection, &out, serve),
+        Some(Command::Design {
+            body,
+            strokes,
+            inside,
+            ease_cm,
+            out,
+            json,
+        }) => design::run(design::Args {
+            body,
+            strokes,
+            inside,
+            ease_cm,
+            out,
+            json,
+        }),
         Some(Command::FromPhotos {
             front,
             back,

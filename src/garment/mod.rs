@@ -9,6 +9,7 @@ pub use cardigan::{
     generate_cardigan_at,
 };
 pub mod decompose;
+pub mod design;
 mod neckline;
 pub mod pattern;
 pub mod photo;

@@ -780,3 +780,68 @@ fn from_photos_writes_a_garment_and_refuses_a_bad_photo() {
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(!nowhere.exists());
 }
+
+/// `design`: a band drawn round a generated body's waist from the front and the back, written
+/// as a piece with two rims; strokes that are not strokes are one line naming the file.
+#[test]
+fn design_cuts_a_piece_from_strokes_and_refuses_bad_ones() {
+    let body = tmp("design-body.obj");
+    let out = hm(&["generate", "body", "--out", body.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let line = |view: &str, y: f32| {
+        let pts: Vec<[f32; 2]> = (0..=20).map(|k| [-0.25 + 0.025 * k as f32, y]).collect();
+        serde_json::json!({"view": view, "points": pts})
+    };
+    let strokes = serde_json::json!([
+        line("front", 0.95),
+        line("back", 0.95),
+        line("front", 1.05),
+        line("back", 1.05)
+    ]);
+    let file = tmp("strokes.json");
+    std::fs::write(&file, strokes.to_string()).unwrap();
+    let piece = tmp("band.obj");
+    let run = hm(&[
+        "design",
+        body.to_str().unwrap(),
+        "--strokes",
+        file.to_str().unwrap(),
+        "--inside",
+        "0,1.0,0.2",
+        "--out",
+        piece.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(report["loops"], 2, "{report}");
+    assert_eq!(report["rims"], 2, "{report}");
+    assert!(piece.exists());
+    std::fs::write(&file, r#"[{"view": "above", "points": [[0, 1]]}]"#).unwrap();
+    let nowhere = tmp("never-band.obj");
+    let r = hm(&[
+        "design",
+        body.to_str().unwrap(),
+        "--strokes",
+        file.to_str().unwrap(),
+        "--inside",
+        "0,1,0.2",
+        "--out",
+        nowhere.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        !r.status.success() && err.contains("must be front, back, left or right"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(!nowhere.exists());
+}

@@ -6,6 +6,7 @@ mod cli;
 mod collection;
 mod data;
 mod decompose;
+mod design;
 #[cfg(feature = "rig")]
 #[path = "../support/grbl.rs"]
 mod grbl_sim;

@@ -1,0 +1,108 @@
+//! `design BODY --strokes S.json --inside X,Y,Z --out PIECE`: a garment piece designed by style
+//! lines drawn over the body (`garment::design`), the strokes read from a JSON file:
+//! `[{"view": "front", "points": [[u, v], …]}, …]` (metres in the view's plane).
+
+use super::{CliError, files};
+use hakka_museum::garment::design::{DesignParams, Stroke, View, design};
+use hakka_museum::geom::io::{Format, ImportOptions, export};
+use std::path::PathBuf;
+
+pub struct Args {
+    pub body: PathBuf,
+    pub strokes: PathBuf,
+    pub inside: String,
+    pub ease_cm: f32,
+    pub out: PathBuf,
+    pub json: bool,
+}
+
+fn strokes_of(text: &str, path: &std::path::Path) -> Result<Vec<Stroke>, CliError> {
+    let bad = |why: String| CliError::Message(format!("{}: {why}", path.display()));
+    let v: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| bad(format!("not JSON: {e}")))?;
+    let list = v
+        .as_array()
+        .ok_or_else(|| bad("expected a list of strokes".into()))?;
+    list.iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let view = s["view"].as_str().and_then(View::parse).ok_or_else(|| {
+                bad(format!(
+                    "stroke {i}: \"view\" must be front, back, left or right"
+                ))
+            })?;
+            let points = s["points"]
+                .as_array()
+                .ok_or_else(|| bad(format!("stroke {i}: \"points\" must be a list of [u, v]")))?
+                .iter()
+                .map(|p| match (p[0].as_f64(), p[1].as_f64()) {
+                    (Some(u), Some(v)) => Ok(glam::Vec2::new(u as f32, v as f32)),
+                    _ => Err(bad(format!("stroke {i}: every point is [u, v] in metres"))),
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok(Stroke { view, points })
+        })
+        .collect()
+}
+
+pub fn run(a: Args) -> Result<(), CliError> {
+    let format = Format::from_path(&a.out.to_string_lossy())
+        .map_err(|e| CliError::Message(format!("{}: {e}", a.out.display())))?;
+    let inside: Vec<f32> = a
+        .inside
+        .split(',')
+        .filter_map(|x| x.trim().parse().ok())
+        .collect();
+    if inside.len() != 3 || inside.iter().any(|x| !x.is_finite()) {
+        return Err(CliError::Message(format!(
+            "--inside {}: give the point of the body the piece is to hold as X,Y,Z in metres",
+            a.inside
+        )));
+    }
+    if !(0.0..=10.0).contains(&a.ease_cm) {
+        return Err(CliError::Message(format!(
+            "--ease-cm {}: give an ease between 0 and 10 cm",
+            a.ease_cm
+        )));
+    }
+    let text = std::fs::read_to_string(&a.strokes).map_err(|source| CliError::Io {
+        path: a.strokes.clone(),
+        source,
+    })?;
+    let strokes = strokes_of(&text, &a.strokes)?;
+    let (body, _) = files::load_mesh(&a.body, &ImportOptions::default())?;
+    let params = DesignParams {
+        ease: a.ease_cm / 100.0,
+        ..DesignParams::default()
+    };
+    let t0 = std::time::Instant::now();
+    let d = design(
+        &body,
+        &strokes,
+        glam::Vec3::new(inside[0], inside[1], inside[2]),
+        &params,
+    )
+    .map_err(|e| CliError::Message(format!("{}: {e}", a.strokes.display())))?;
+    let ms = t0.elapsed().as_secs_f64() * 1e3;
+    files::write_atomic(&a.out, &export(&d.piece, format, [0.12, 0.23, 0.42, 1.0]))?;
+    let rims = d.piece.boundary_loops().len();
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "loops": d.loops.len(), "triangles": d.piece.triangles.len(),
+                "area_m2": d.piece.area(), "rims": rims, "timings_ms": {"design": ms},
+            }))
+            .expect("plain JSON")
+        );
+    } else {
+        println!(
+            "{}: {} loops drawn, a piece of {} triangles, {:.3} m², {rims} rims, in {ms:.0} ms",
+            a.out.display(),
+            d.loops.len(),
+            d.piece.triangles.len(),
+            d.piece.area()
+        );
+    }
+    Ok(())
+}
