@@ -7,12 +7,22 @@ use hakka_museum::garment::design::{DesignParams, Stroke, View, design};
 use hakka_museum::geom::io::{Format, ImportOptions, export};
 use std::path::PathBuf;
 
+#[derive(clap::Args, Debug)]
 pub struct Args {
     pub body: PathBuf,
+    /// The strokes: [{"view": "front", "points": [[u, v], …]}, …] (metres; front: u = x,
+    /// back: u = −x, left: u = −z, right: u = z; v = y).
+    #[arg(long)]
     pub strokes: PathBuf,
+    /// A point of the body the piece is to hold, X,Y,Z in metres.
+    #[arg(long)]
     pub inside: String,
+    /// How far the piece stands off the skin.
+    #[arg(long, default_value_t = 1.5)]
     pub ease_cm: f32,
+    #[arg(long)]
     pub out: PathBuf,
+    #[arg(long)]
     pub json: bool,
 }
 

@@ -139,67 +139,13 @@ pub enum Command {
     },
     /// Pose an A-pose body, and a garment dressed on it: a skeleton placed from its landmarks, skin
     /// weights from its segments, the bones blended by dual quaternions (or linear, or QLERP).
-    Pose {
-        body: PathBuf,
-        /// a-pose, arms-down, arms-forward, wave or stride.
-        #[arg(long, default_value = "arms-down")]
-        pose: String,
-        /// dual-quaternion (dqs), linear (lbs) or qlerp.
-        #[arg(long, default_value = "dual-quaternion")]
-        blend: String,
-        /// The posed body (.obj, .ply or .glb, metres).
-        #[arg(long)]
-        out: PathBuf,
-        /// A garment dressed on the body (as `dress` writes it), posed with it.
-        #[arg(long)]
-        garment: Option<PathBuf>,
-        /// Where the posed garment goes.
-        #[arg(long)]
-        garment_out: Option<PathBuf>,
-        #[arg(long)]
-        json: bool,
-    },
+    Pose(pose::Args),
     /// Design a garment piece by style lines drawn over a body from the front, back or sides:
     /// the lines closed into loops on it, the body's surface between them eased out.
-    Design {
-        body: PathBuf,
-        /// The strokes: [{"view": "front", "points": [[u, v], …]}, …] (metres; front: u = x,
-        /// back: u = −x, left: u = −z, right: u = z; v = y).
-        #[arg(long)]
-        strokes: PathBuf,
-        /// A point of the body the piece is to hold, X,Y,Z in metres.
-        #[arg(long)]
-        inside: String,
-        /// How far the piece stands off the skin.
-        #[arg(long, default_value_t = 1.5)]
-        ease_cm: f32,
-        #[arg(long)]
-        out: PathBuf,
-        #[arg(long)]
-        json: bool,
-    },
+    Design(design::Args),
     /// Make a garment from two photos of it laid flat, front and back, on a plain background:
     /// outlines, corners paired, sewn where the photos' silhouettes meet, the sleeves lowered.
-    FromPhotos {
-        #[arg(long)]
-        front: PathBuf,
-        #[arg(long)]
-        back: PathBuf,
-        /// The garment (.glb, .obj or .ply), metres, hem at y = 0.
-        #[arg(long)]
-        out: PathBuf,
-        /// The garment's length, top of the shoulder to the hem (the photos' scale).
-        #[arg(long, default_value_t = 58.5)]
-        length_cm: f32,
-        /// The most depth each panel is given from its sewn edges.
-        #[arg(long, default_value_t = 7.0)]
-        depth_cm: f32,
-        /// How far the sleeves are turned down from where they lie in the photos (degrees).
-        #[arg(long, default_value_t = 40.0)]
-        sleeve_drop: f32,
-        #[arg(long)]
-        json: bool,
-    },
+    FromPhotos(photo::Args),
     /// Write the web build of the hall: a static site (the hall, every exhibit and its card in
     /// Chinese and English) any browser with WebGL 2 shows; --serve also serves it on localhost.
     Web {
@@ -726,55 +672,9 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         }
         Some(Command::Bench { input_dir, only }) => bench::run(&input_dir, only.as_deref()),
         Some(Command::Web { out, serve }) => web::run(&collection, &out, serve),
-        Some(Command::Design {
-            body,
-            strokes,
-            inside,
-            ease_cm,
-            out,
-            json,
-        }) => design::run(design::Args {
-            body,
-            strokes,
-            inside,
-            ease_cm,
-            out,
-            json,
-        }),
-        Some(Command::FromPhotos {
-            front,
-            back,
-            out,
-            length_cm,
-            depth_cm,
-            sleeve_drop,
-            json,
-        }) => photo::run(photo::Args {
-            front,
-            back,
-            out,
-            length_cm,
-            depth_cm,
-            sleeve_drop,
-            json,
-        }),
-        Some(Command::Pose {
-            body,
-            pose,
-            blend,
-            out,
-            garment,
-            garment_out,
-            json,
-        }) => pose::run(pose::Args {
-            body,
-            pose,
-            blend,
-            out,
-            garment,
-            garment_out,
-            json,
-        }),
+        Some(Command::Design(args)) => design::run(args),
+        Some(Command::FromPhotos(args)) => photo::run(args),
+        Some(Command::Pose(args)) => pose::run(args),
         Some(Command::CheckPicture {
             file,
             expect_colour,

@@ -6,13 +6,25 @@ use hakka_museum::garment::photo::{PhotoParams, garment_from_photos};
 use hakka_museum::geom::io::{Format, GlbPart, export, write_glb};
 use std::path::{Path, PathBuf};
 
+#[derive(clap::Args, Debug)]
 pub struct Args {
+    #[arg(long)]
     pub front: PathBuf,
+    #[arg(long)]
     pub back: PathBuf,
+    /// The garment (.glb, .obj or .ply), metres, hem at y = 0.
+    #[arg(long)]
     pub out: PathBuf,
+    /// The garment's length, top of the shoulder to the hem (the photos' scale).
+    #[arg(long, default_value_t = 58.5)]
     pub length_cm: f32,
+    /// The most depth each panel is given from its sewn edges.
+    #[arg(long, default_value_t = 7.0)]
     pub depth_cm: f32,
+    /// How far the sleeves are turned down from where they lie in the photos (degrees).
+    #[arg(long, default_value_t = 40.0)]
     pub sleeve_drop: f32,
+    #[arg(long)]
     pub json: bool,
 }
 

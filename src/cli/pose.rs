@@ -13,13 +13,25 @@ use hakka_museum::geom::io::{self, Format, ImportOptions};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+#[derive(clap::Args, Debug)]
 pub struct Args {
     pub body: PathBuf,
+    /// a-pose, arms-down, arms-forward, wave or stride.
+    #[arg(long, default_value = "arms-down")]
     pub pose: String,
+    /// dual-quaternion (dqs), linear (lbs) or qlerp.
+    #[arg(long, default_value = "dual-quaternion")]
     pub blend: String,
+    /// The posed body (.obj, .ply or .glb, metres).
+    #[arg(long)]
     pub out: PathBuf,
+    /// A garment dressed on the body (as `dress` writes it), posed with it.
+    #[arg(long)]
     pub garment: Option<PathBuf>,
+    /// Where the posed garment goes.
+    #[arg(long)]
     pub garment_out: Option<PathBuf>,
+    #[arg(long)]
     pub json: bool,
 }
 
