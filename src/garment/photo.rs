@@ -18,7 +18,7 @@
 //! `SLEEVE_BLEND` m so no edge stretches beyond the seed's (1 + r), r = 0.4.
 
 use crate::geom::mesh::{FaceGroup, TriMesh};
-use crate::geom::slice::{convex_hull, point_in_polygon};
+use crate::geom::slice::{convex_hull, point_in_polygon, resample_polyline};
 use glam::{DVec2, Vec3};
 
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -401,20 +401,12 @@ fn trace(mask: &[bool], w: usize, h: usize) -> Vec<DVec2> {
 
 /// `poly` resampled closed every `step` of its length (at least 8 points).
 fn resample(poly: &[DVec2], step: f64) -> Vec<DVec2> {
-    let n = poly.len();
-    let total: f64 = (0..n).map(|i| poly[i].distance(poly[(i + 1) % n])).sum();
+    let mut ring = poly.to_vec();
+    ring.extend(poly.first());
+    let total: f64 = ring.windows(2).map(|w| w[0].distance(w[1])).sum();
     let m = ((total / step).round() as usize).max(8);
-    let mut out = Vec::with_capacity(m);
-    let (mut i, mut into) = (0usize, 0.0f64);
-    for k in 0..m {
-        let want = total * k as f64 / m as f64;
-        while into + poly[i].distance(poly[(i + 1) % n]) < want && i + 1 < n {
-            into += poly[i].distance(poly[(i + 1) % n]);
-            i += 1;
-        }
-        let seg = poly[i].distance(poly[(i + 1) % n]).max(1e-12);
-        out.push(poly[i].lerp(poly[(i + 1) % n], ((want - into) / seg).clamp(0.0, 1.0)));
-    }
+    let mut out = resample_polyline(&ring, m);
+    out.pop();
     out
 }
 
@@ -728,17 +720,7 @@ fn panel(
         let length: f64 = piece.windows(2).map(|w| w[0].distance(w[1])).sum();
         let m = ((length / step).round() as usize).max(1);
         at.push(outline.len());
-        let mut into = 0.0;
-        let mut i = 0;
-        for j in 0..m {
-            let want = length * j as f64 / m as f64;
-            while i + 2 < piece.len() && into + piece[i].distance(piece[i + 1]) < want {
-                into += piece[i].distance(piece[i + 1]);
-                i += 1;
-            }
-            let seg = piece[i].distance(piece[i + 1]).max(1e-12);
-            outline.push(piece[i].lerp(piece[i + 1], ((want - into) / seg).clamp(0.0, 1.0)));
-        }
+        outline.extend_from_slice(&resample_polyline(&piece, m)[..m]);
     }
     let turn = fine_corners.iter().map(|&c| fine_turn[c]).collect();
     Ok((

@@ -434,6 +434,27 @@ pub fn polygon_area(p: &[DVec2]) -> f64 {
     (0..n).map(|i| p[i].perp_dot(p[(i + 1) % n])).sum::<f64>() * 0.5
 }
 
+/// `segments` + 1 points evenly spaced along the open polyline `points` by arc length, its ends
+/// kept (a polyline of fewer than two points comes back as its one point, repeated).
+pub fn resample_polyline(points: &[DVec2], segments: usize) -> Vec<DVec2> {
+    if points.len() < 2 {
+        return vec![points.first().copied().unwrap_or_default(); segments + 1];
+    }
+    let total: f64 = points.windows(2).map(|w| w[0].distance(w[1])).sum();
+    let mut out = Vec::with_capacity(segments + 1);
+    let (mut i, mut into) = (0usize, 0.0f64);
+    for k in 0..=segments {
+        let want = total * k as f64 / segments.max(1) as f64;
+        while i + 2 < points.len() && into + points[i].distance(points[i + 1]) < want {
+            into += points[i].distance(points[i + 1]);
+            i += 1;
+        }
+        let seg = points[i].distance(points[i + 1]).max(1e-12);
+        out.push(points[i].lerp(points[i + 1], ((want - into) / seg).clamp(0.0, 1.0)));
+    }
+    out
+}
+
 fn closed_length(p: &[DVec2]) -> f64 {
     let n = p.len();
     if n < 2 {
@@ -567,6 +588,21 @@ mod tests {
             let exact = 2.0 * 40.0 * 0.12f64 * (std::f64::consts::PI / 40.0).sin();
             assert!((batch[k][0].perimeter() - exact).abs() / exact < 1e-6);
         }
+    }
+
+    /// An L of two unequal legs resampled: the points equally spaced along it, the corner where
+    /// the arc length says, the ends kept.
+    #[test]
+    fn a_polyline_resamples_evenly_along_its_length() {
+        let l = [DVec2::ZERO, DVec2::new(3.0, 0.0), DVec2::new(3.0, 1.0)];
+        let r = resample_polyline(&l, 8);
+        assert_eq!(r.len(), 9);
+        assert_eq!((r[0], r[8]), (l[0], l[2]));
+        assert!(r[6].distance(l[1]) < 1e-12);
+        for w in r.windows(2) {
+            assert!((w[0].distance(w[1]) - 0.5).abs() < 1e-12);
+        }
+        assert_eq!(resample_polyline(&[DVec2::X], 2), vec![DVec2::X; 3]);
     }
 
     #[test]
