@@ -1,16 +1,16 @@
 //! Garment design by sketching on the body (seed 004, Geng et al.): style lines drawn over a
-//! body seen from the front, the back or a side are put onto its surface, smoothed, joined into
-//! closed loops, and the body's surface between the loops, eased out from the skin, becomes a
+//! body seen from the front, the back or a side are put onto its surface, joined into closed
+//! loops, smoothed, and the body's surface between the loops, eased out from the skin, becomes a
 //! garment piece.
 //!
 //! Choices the seed leaves open, made here: each stroke is resampled every `DesignParams::sample`
 //! (the seed's 10 px) and each sample cast onto the body along the view (a ray; the seed's
 //! octree distance field and adaptive point search serve the same end); a sample drawn past the
 //! body's outline takes the body's point nearest its line of sight, so a stroke may run off the
-//! silhouette and meet the one drawn from the other side. The samples are smoothed by a uniform
-//! cubic B-spline (the samples as control points, evaluated at the knots: each point to
-//! (p₋ + 4p + p₊) / 6, twice) and put back on the surface; strokes whose ends lie within
-//! `DesignParams::join` chain into loops; the body is cut along every loop
+//! silhouette and meet the one drawn from the other side. Strokes whose ends lie within
+//! `DesignParams::join` chain into loops, each smoothed by a uniform cubic B-spline (the
+//! samples as control points, evaluated at the knots: each point to (p₋ + 4p + p₊) / 6, twice)
+//! and put back on the surface; the body is cut along every loop
 //! (`geom::cut::cut_along_polyline`) and the piece is the part holding the point the designer
 //! picks, each vertex moved out along the skin's normal by the ease (the seed's offset).
 
@@ -108,22 +108,15 @@ pub struct Designed {
     pub piece: TriMesh,
 }
 
-/// A polyline resampled every `step` (ends kept).
+/// A polyline resampled every `step` or a little less (ends kept).
 fn resample(points: &[Vec2], step: f32) -> Vec<Vec2> {
-    let total: f32 = points.windows(2).map(|w| w[0].distance(w[1])).sum();
-    let n = ((total / step).ceil() as usize).max(1);
-    let mut out = Vec::with_capacity(n + 1);
-    let (mut i, mut into) = (0usize, 0.0f32);
-    for k in 0..=n {
-        let want = total * k as f32 / n as f32;
-        while i + 2 < points.len() && into + points[i].distance(points[i + 1]) < want {
-            into += points[i].distance(points[i + 1]);
-            i += 1;
-        }
-        let seg = points[i].distance(points[i + 1]).max(1e-12);
-        out.push(points[i].lerp(points[i + 1], ((want - into) / seg).clamp(0.0, 1.0)));
-    }
-    out
+    let line: Vec<glam::DVec2> = points.iter().map(|p| p.as_dvec2()).collect();
+    let total: f64 = line.windows(2).map(|w| w[0].distance(w[1])).sum();
+    let n = ((total / step as f64).ceil() as usize).max(1);
+    crate::geom::slice::resample_polyline(&line, n)
+        .into_iter()
+        .map(|p| p.as_vec2())
+        .collect()
 }
 
 /// The stroke's samples on the body: each cast along the view; past the outline, the body's
@@ -150,21 +143,14 @@ fn cast(body: &TriMesh, bvh: &Bvh, s: &Stroke, step: f32) -> Vec<Vec3> {
         .collect()
 }
 
-/// The B-spline smoothing (twice) of a line, its ends held (or all round, `closed`), each point
-/// then put back on the body.
-fn smooth(bvh: &Bvh, line: &[Vec3], closed: bool) -> Vec<Vec3> {
-    let n = line.len();
-    let mut p = line.to_vec();
+/// A closed loop's B-spline smoothing (twice, all round), each point then put back on the body.
+fn smooth(bvh: &Bvh, ring: &[Vec3]) -> Vec<Vec3> {
+    let n = ring.len();
+    let mut p = ring.to_vec();
     for _ in 0..2 {
         let q = p.clone();
         for i in 0..n {
-            let (a, b) = match (closed, i) {
-                (true, _) => (q[(i + n - 1) % n], q[(i + 1) % n]),
-                (false, 0) => continue,
-                (false, i) if i == n - 1 => continue,
-                (false, i) => (q[i - 1], q[i + 1]),
-            };
-            p[i] = (a + 4.0 * q[i] + b) / 6.0;
+            p[i] = (q[(i + n - 1) % n] + 4.0 * q[i] + q[(i + 1) % n]) / 6.0;
         }
     }
     p.into_iter()
@@ -245,11 +231,11 @@ pub fn design(
     let bvh = Bvh::new(body);
     let lines: Vec<Vec<Vec3>> = strokes
         .iter()
-        .map(|s| smooth(&bvh, &cast(body, &bvh, s, p.sample), false))
+        .map(|s| cast(body, &bvh, s, p.sample))
         .collect();
     let rings: Vec<Vec<Vec3>> = loops(lines, p.join)?
         .into_iter()
-        .map(|l| smooth(&bvh, &l, true))
+        .map(|l| smooth(&bvh, &l))
         .collect();
     // Cut along every loop, one after the other; then the piece round the chosen point.
     let mut cut = body.clone();
