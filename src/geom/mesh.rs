@@ -67,6 +67,20 @@ pub fn edge_key(a: u32, b: u32) -> EdgeKey {
     if a < b { (a, b) } else { (b, a) }
 }
 
+/// Area-weighted vertex normals of `positions` joined by `triangles` (no mesh need be made:
+/// a mesh moving every frame has its positions and triangles apart).
+pub fn vertex_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut n = vec![Vec3::ZERO; positions.len()];
+    for t in triangles {
+        let [a, b, c] = t.map(|v| positions[v as usize]);
+        let w = (b - a).cross(c - a);
+        for &i in t {
+            n[i as usize] += w;
+        }
+    }
+    n.iter().map(|v| v.normalize_or(Vec3::Y)).collect()
+}
+
 /// For every undirected edge, the faces that use it (in face order).
 pub struct EdgeAdjacency {
     pub faces_of_edge: HashMap<EdgeKey, Vec<u32>>,
@@ -143,15 +157,7 @@ impl TriMesh {
 
     /// Area-weighted vertex normals.
     pub fn compute_vertex_normals(&self) -> Vec<Vec3> {
-        let mut n = vec![Vec3::ZERO; self.positions.len()];
-        for (f, t) in self.triangles.iter().enumerate() {
-            let [a, b, c] = self.corners(f);
-            let w = (b - a).cross(c - a);
-            for &i in t {
-                n[i as usize] += w;
-            }
-        }
-        n.iter().map(|v| v.normalize_or(Vec3::Y)).collect()
+        vertex_normals(&self.positions, &self.triangles)
     }
 
     /// Fills `normals` with area-weighted vertex normals.

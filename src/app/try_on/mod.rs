@@ -131,11 +131,13 @@ pub struct Posing {
 }
 
 impl Posing {
-    fn new(tried: &TriedOn) -> Posing {
+    /// The avatar and its rig taken over; the dressed cloth's rest positions copied (the
+    /// dressed garment itself goes to the booth's result).
+    fn new(avatar: TriMesh, garment: &TriMesh, posable: Result<Posable, String>) -> Posing {
         Posing {
-            avatar: tried.avatar.clone(),
-            garment: tried.dressed.mesh.positions.clone(),
-            posable: tried.posable.clone(),
+            avatar,
+            garment: garment.positions.clone(),
+            posable,
             from: Pose::rest(),
             to: Pose::rest(),
             to_name: "a-pose",
@@ -539,8 +541,12 @@ fn follow_dressing(
                 Update::Done(r) => {
                     match r {
                         Ok(tried) => {
-                            state.posing = Some(Posing::new(&tried));
-                            let dressed = tried.dressed;
+                            let TriedOn {
+                                avatar,
+                                dressed,
+                                posable,
+                            } = tried;
+                            state.posing = Some(Posing::new(avatar, &dressed.mesh, posable));
                             if let Some((_, h, g)) = garments.iter().find(|g| g.0.parent() == e) {
                                 show_garment(
                                     &dressed.mesh.positions,
@@ -585,8 +591,11 @@ fn pose_avatars(
     let _spent = Spent(std::time::Instant::now(), &mut spent.0);
     for (e, booth, mut state) in &mut booths {
         let gap_map = booth.gap_map;
+        // The result and the posing are two fields of one state: borrowed apart, so the gap
+        // map is read where it is, not copied every frame.
+        let state = &mut *state;
         let gap = match &state.result {
-            Some(Ok(d)) => Some(d.gap.clone()),
+            Some(Ok(d)) => Some(d.gap.as_slice()),
             _ => None,
         };
         let Some(posing) = state.posing.as_mut() else {
@@ -615,7 +624,7 @@ fn pose_avatars(
             });
             if let Some(cloth) = answer {
                 if let Some((_, h, g)) = garments.iter().find(|g| g.0.parent() == e) {
-                    show_garment(&cloth, gap.as_deref(), gap_map, h, g, &mut meshes);
+                    show_garment(&cloth, gap, gap_map, h, g, &mut meshes);
                 }
                 posing.clearing = None;
                 posing.cleared = true;
@@ -637,8 +646,7 @@ fn pose_avatars(
             .rig
             .pose(&posing.garment, &p.garment, &pose, Blend::DualQuaternion);
         if let Some((_, h)) = avatars.iter().find(|a| a.0.parent() == e) {
-            let normals = TriMesh::new(body.clone(), posing.avatar.triangles.clone())
-                .compute_vertex_normals();
+            let normals = crate::geom::mesh::vertex_normals(&body, &posing.avatar.triangles);
             if let Some(mut mesh) = meshes.get_mut(&h.0) {
                 mesh.insert_attribute(
                     Mesh::ATTRIBUTE_POSITION,
@@ -651,7 +659,7 @@ fn pose_avatars(
             }
         }
         if let Some((_, h, g)) = garments.iter().find(|g| g.0.parent() == e) {
-            show_garment(&cloth, gap.as_deref(), gap_map, h, g, &mut meshes);
+            show_garment(&cloth, gap, gap_map, h, g, &mut meshes);
         }
         if posing.t >= 1.0 {
             if posing.to_name == "a-pose" {
@@ -696,7 +704,7 @@ fn show_garment(
     g: &GarmentMesh,
     meshes: &mut Assets<Mesh>,
 ) {
-    let normals = TriMesh::new(positions.to_vec(), g.triangles.clone()).compute_vertex_normals();
+    let normals = crate::geom::mesh::vertex_normals(positions, &g.triangles);
     if let Some(mut mesh) = meshes.get_mut(&handle.0) {
         mesh.insert_attribute(
             Mesh::ATTRIBUTE_POSITION,
