@@ -14,6 +14,19 @@ fn shown(app: &mut App) -> usize {
     world.query::<&Exhibit>().iter(world).count()
 }
 
+/// Updates the app until the desk has examined what it was given (off the frame), within `limit`.
+fn until_examined(app: &mut App, limit: Duration) {
+    let start = Instant::now();
+    while app.world().resource::<Desk>().examined.is_none() {
+        app.update();
+        assert!(
+            start.elapsed() < limit,
+            "the desk did not answer in {limit:?}"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
 fn act(app: &mut App, a: CuratorAction) {
     app.world_mut().write_message(a);
     app.update();
@@ -37,15 +50,7 @@ fn a_file_read_published_removed_undone_and_hidden() {
     );
     assert!(shirt.exists(), "REAL DATA MISSING: {}", shirt.display());
     act(&mut app, CuratorAction::Read(shirt));
-    let start = Instant::now();
-    loop {
-        app.update();
-        if app.world().resource::<Desk>().examined.is_some() {
-            break;
-        }
-        assert!(start.elapsed() < Duration::from_secs(60));
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    until_examined(&mut app, Duration::from_secs(60));
     {
         let desk = app.world().resource::<Desk>();
         let x = desk.examined.as_ref().unwrap().as_ref().unwrap();
@@ -153,13 +158,7 @@ fn a_file_read_published_removed_undone_and_hidden() {
     );
     // Publishing an unreadable file's record is refused in words.
     act(&mut app, CuratorAction::Read(dir.join("missing.obj")));
-    for _ in 0..200 {
-        app.update();
-        if app.world().resource::<Desk>().examined.is_some() {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    until_examined(&mut app, Duration::from_secs(20));
     let desk = app.world().resource::<Desk>();
     assert!(
         matches!(&desk.examined, Some(Err(why)) if why.contains("could not be read")),
@@ -192,12 +191,7 @@ fn a_garment_made_from_two_photos_is_published() {
             length: 0.60,
         },
     );
-    let start = Instant::now();
-    while app.world().resource::<Desk>().examined.is_none() {
-        app.update();
-        assert!(start.elapsed() < Duration::from_secs(60));
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    until_examined(&mut app, Duration::from_secs(60));
     {
         let desk = app.world().resource::<Desk>();
         let x = desk.examined.as_ref().unwrap().as_ref().unwrap();
@@ -263,12 +257,7 @@ fn a_garment_made_from_two_photos_is_published() {
             length: 0.6,
         },
     );
-    let start = Instant::now();
-    while app.world().resource::<Desk>().examined.is_none() {
-        app.update();
-        assert!(start.elapsed() < Duration::from_secs(20));
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    until_examined(&mut app, Duration::from_secs(20));
     match app.world().resource::<Desk>().examined.as_ref().unwrap() {
         Err(why) => assert!(why.contains("missing.png could not be read"), "{why}"),
         Ok(_) => panic!("a missing photo was read"),
