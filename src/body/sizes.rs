@@ -1,5 +1,5 @@
 //! Body sizes from ANSUR II (US Army anthropometric survey 2012; public domain), the tables in
-//! `../shared/data/anthropometry/ansur_ii/`: mean and population standard deviation of each
+//! `tests/data/anthropometry/ansur_ii/`: mean and population standard deviation of each
 //! measurement we use, in metres, computed from `ANSUR_II_FEMALE_Public.csv` (1,986 women) and
 //! `ANSUR_II_MALE_Public.csv` (4,082 men). A percentile body takes every measurement at the same
 //! percentile of a normal distribution with that mean and deviation (a mannequin size, not one

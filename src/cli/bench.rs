@@ -1,4 +1,4 @@
-//! `bench INPUT_DIR`: our side of `../shared/peerbench`, printing `peerbench.v1` JSON lines
+//! `bench INPUT_DIR`: our side of the peer benchmark (`bench/peers/`), printing `peerbench.v1` JSON lines
 //! (`"peer": "ours"`) for the same ops on the same inputs: inputs parsed once, one untimed
 //! warm-up, the median of five timed runs.
 
@@ -126,7 +126,7 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
         }
     }
     if wanted("icp_p2p") || wanted("icp_p2plane") {
-        use hakka_museum::fit::icp::{Icp, IcpParams, Method, Rigid};
+        use hakka_museum::geom::icp::{Icp, IcpParams, Method, Rigid};
         use hakka_museum::job::Job;
         let icp = &meta["icp"];
         let name = |k: &str| icp[k].as_str().unwrap_or_default().to_string();
@@ -179,7 +179,7 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
                     &times,
                     summary,
                     json!({"max_correspondence_distance_m": 0.1, "max_iteration": 50, "init": "identity",
-                           "what": "fit::icp (kd-tree pairs, Horn / linearised point-to-plane), including the kd-tree build"}),
+                           "what": "geom::icp (kd-tree pairs, Horn / linearised point-to-plane), including the kd-tree build"}),
                 )
             );
         }
@@ -682,6 +682,48 @@ pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {
                 &times,
                 summary,
                 json!({"what": "fit::redress::RedressJob::run: measure, decompose, size, place + ICP, sew, recover (3 mm offset)"}),
+            )
+        );
+    }
+    if wanted("drape") {
+        // Ours: the cardigan cut for the female M mannequin, dressed onto the female S one
+        // (untimed), then 60 frames at 60 fps of cotton settling on that body: stretch,
+        // bending, body contact with friction. The peers' side is `bench/peers/cloth_peer.py`.
+        use hakka_museum::body::{BodyParams, Sex, Size, generate_body};
+        use hakka_museum::fit::drape::{DrapeJob, DrapeParams};
+        use hakka_museum::fit::redress::{RedressJob, RedressParams};
+        use hakka_museum::job::Job;
+        let body = generate_body(BodyParams::size(Sex::Female, Size::S))
+            .map_err(|e| CliError::Message(e.to_string()))?
+            .mesh;
+        let dressed = RedressJob::new(body.clone(), cardigan_for_m()?, RedressParams::default())
+            .run()
+            .map_err(|e| CliError::Message(e.to_string()))?
+            .mesh;
+        let frames = 60;
+        let (times, d) = time(|| {
+            DrapeJob::new(dressed.clone(), Some(&body), DrapeParams::default(), 1.0)
+                .and_then(|mut j| j.run())
+        });
+        let d = d.map_err(|e| CliError::Message(e.to_string()))?;
+        let r = &d.report;
+        let summary = json!({
+            "garment_vertices": dressed.positions.len(), "body_triangles": body.triangles.len(),
+            "frames": frames, "vertices_inside_after": r.vertices_inside_after,
+            "deepest_inside_mm": round6(r.deepest_inside_mm),
+            "stretch_pct_mean": round6(r.stretch_pct.mean), "stretch_pct_max": round6(r.stretch_pct.max),
+            "centroid_drop_mm": round6(r.centroid_drop_mm),
+            "ms_per_frame_median": round6(r.ms_per_frame.median),
+        });
+        println!(
+            "{}",
+            line(
+                "drape",
+                dressed.positions.len(),
+                "vertices",
+                &times,
+                summary,
+                json!({"what": "fit::drape::DrapeJob: 60 frames at 60 fps, 32 substeps, cotton, on the generated female S body", "frames": frames, "fps": 60}),
             )
         );
     }

@@ -125,6 +125,7 @@ pub fn run(cmd: CollectionCommand, global: Option<&Path>) -> Result<(), CliError
                 measurements: Default::default(),
                 hidden: false,
                 colour: report.base_colour,
+                fabric: None,
             };
             let glb = exhibit_from_mesh(&mesh, &mut exhibit);
             let at = write_exhibit(&dir, &exhibit, &glb)

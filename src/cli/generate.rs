@@ -207,9 +207,9 @@ pub fn run(cmd: GenerateCommand) -> Result<(), CliError> {
                     let in_words = |e: &dyn std::fmt::Display| {
                         CliError::Message(format!("{}: {e}", path.display()))
                     };
-                    let fit = hakka_museum::garment::fit_to_mesh::mannequin_for(&mesh)
+                    let fit = hakka_museum::fit::fit_to_mesh::mannequin_for(&mesh)
                         .map_err(|e| in_words(&e))?;
-                    let c = hakka_museum::garment::fit_to_mesh::cardigan_clear_of(
+                    let c = hakka_museum::fit::fit_to_mesh::cardigan_clear_of(
                         &fit.shape, &mesh, fit.offset, &style,
                     )
                     .map_err(|e| in_words(&e))?;

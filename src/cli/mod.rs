@@ -3,6 +3,7 @@
 mod bench;
 mod collection;
 mod design;
+mod drape;
 mod files;
 mod generate;
 mod photo;
@@ -130,7 +131,7 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Time our side of the peer benchmark (../shared/peerbench) on its input folder.
+    /// Time our side of the peer benchmark (bench/peers) on its input folder.
     Bench {
         input_dir: PathBuf,
         /// Comma-separated ops (default: all we implement: slice, slice_segments).
@@ -140,6 +141,9 @@ pub enum Command {
     /// Pose an A-pose body, and a garment dressed on it: a skeleton placed from its landmarks, skin
     /// weights from its segments, the bones blended by dual quaternions (or linear, or QLERP).
     Pose(pose::Args),
+    /// Let a garment dressed on a body settle under its own weight: a cloth simulation in a
+    /// fabric's measured properties, with gravity, contact and friction with the body.
+    Drape(drape::Args),
     /// Design a garment piece by style lines drawn over a body from the front, back or sides:
     /// the lines closed into loops on it, the body's surface between them eased out.
     Design(design::Args),
@@ -675,6 +679,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Design(args)) => design::run(args),
         Some(Command::FromPhotos(args)) => photo::run(args),
         Some(Command::Pose(args)) => pose::run(args),
+        Some(Command::Drape(args)) => drape::run(args),
         Some(Command::CheckPicture {
             file,
             expect_colour,
@@ -761,12 +766,46 @@ fn run_museum(collection: PathBuf, kiosk: bool) -> Result<(), CliError> {
     } else {
         None
     };
+    needs_display()?;
     hakka_museum::app::run(hakka_museum::app::MuseumOptions {
         collection,
         kiosk: pin,
         ..Default::default()
     });
     Ok(())
+}
+
+/// The window system refuses in a backtrace when there is no display; say what to do instead.
+#[cfg(feature = "app")]
+fn needs_display() -> Result<(), CliError> {
+    if !cfg!(target_os = "linux") {
+        return Ok(());
+    }
+    let var = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty());
+    let wayland = var("WAYLAND_DISPLAY").is_some_and(|w| {
+        let w = std::path::PathBuf::from(w);
+        w.is_absolute()
+            || var("XDG_RUNTIME_DIR").is_some_and(|d| std::path::Path::new(&d).join(&w).exists())
+    });
+    // A local X display (":0", ":99.0") has its socket in /tmp/.X11-unix; a remote one
+    // ("host:10.0", forwarded by ssh) is trusted as given.
+    let x11 = var("DISPLAY").is_some_and(|d| {
+        let d = d.to_string_lossy().into_owned();
+        match d.strip_prefix(':') {
+            Some(n) => {
+                let n = n.split('.').next().unwrap_or("");
+                std::path::Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+            }
+            None => true,
+        }
+    });
+    if wayland || x11 {
+        Ok(())
+    } else {
+        Err(CliError::Message(
+            "no display to open the museum on: run `bash scripts/museum.sh` (it starts a virtual display with Xvfb), or set DISPLAY to a running X server".into(),
+        ))
+    }
 }
 
 #[cfg(not(feature = "app"))]
@@ -857,6 +896,7 @@ fn run_shot(
         kiosk: None,
         ..Default::default()
     };
+    needs_display()?;
     hakka_museum::app::run(opts);
     if !out.exists() {
         return Err(CliError::Message(format!(

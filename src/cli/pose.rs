@@ -46,6 +46,52 @@ fn under_skin(body: &TriMesh, points: &[glam::Vec3]) -> f64 {
     d.iter().filter(|&&x| x < -0.002).count() as f64 / d.len().max(1) as f64
 }
 
+/// A body's skeleton and skin weights, and the weights of a garment dressed on it.
+pub(super) struct Rigged {
+    pub skeleton: Skeleton,
+    weights: hakka_museum::body::pose::SkinWeights,
+    garment_weights: Option<hakka_museum::body::pose::SkinWeights>,
+}
+
+impl Rigged {
+    /// Rigs `body` (read from `path`, named in errors) and the garment on it.
+    pub fn new(body: &TriMesh, garment: Option<&TriMesh>, path: &Path) -> Result<Rigged, CliError> {
+        let m = measure_body(body)
+            .map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
+        let parts = segment_body(body, &m);
+        let skeleton = Skeleton::fit(body, &m, &parts)
+            .map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?;
+        let weights = skeleton.weights(body, &parts);
+        let garment_weights = garment.map(|g| weights.transfer(body, g));
+        Ok(Rigged {
+            skeleton,
+            weights,
+            garment_weights,
+        })
+    }
+
+    /// The body and its garment moved into `pose` by `blend` skinning.
+    pub fn pose(
+        &self,
+        body: &TriMesh,
+        garment: Option<&TriMesh>,
+        pose: &Pose,
+        blend: Blend,
+    ) -> (TriMesh, Option<TriMesh>) {
+        let motions = pose.motions(&self.skeleton);
+        let mut posed = body.clone();
+        posed.positions = skin(&body.positions, &self.weights, &motions, blend);
+        posed.normals = None;
+        let posed_garment = garment.zip(self.garment_weights.as_ref()).map(|(g, w)| {
+            let mut out = g.clone();
+            out.positions = skin(&g.positions, w, &motions, blend);
+            out.normals = None;
+            out
+        });
+        (posed, posed_garment)
+    }
+}
+
 pub fn run(a: Args) -> Result<(), CliError> {
     let pose = Pose::named(&a.pose).map_err(|e| CliError::Message(e.to_string()))?;
     let blend = Blend::parse(&a.blend).ok_or_else(|| {
@@ -69,28 +115,11 @@ pub fn run(a: Args) -> Result<(), CliError> {
         None => None,
     };
     let t0 = Instant::now();
-    let m =
-        measure_body(&body).map_err(|e| CliError::Message(format!("{}: {e}", a.body.display())))?;
-    let parts = segment_body(&body, &m);
-    let skeleton = Skeleton::fit(&body, &m, &parts)
-        .map_err(|e| CliError::Message(format!("{}: {e}", a.body.display())))?;
-    let weights = skeleton.weights(&body, &parts);
-    let garment_weights = garment.as_ref().map(|g| weights.transfer(&body, g));
+    let rig = Rigged::new(&body, garment.as_ref(), &a.body)?;
     let rig_ms = t0.elapsed().as_secs_f64() * 1e3;
     let t1 = Instant::now();
-    let motions = pose.motions(&skeleton);
-    let mut posed = body.clone();
-    posed.positions = skin(&body.positions, &weights, &motions, blend);
-    posed.normals = None;
-    let mut posed_garment = garment
-        .as_ref()
-        .zip(garment_weights.as_ref())
-        .map(|(g, w)| {
-            let mut out = g.clone();
-            out.positions = skin(&g.positions, w, &motions, blend);
-            out.normals = None;
-            out
-        });
+    let (posed, mut posed_garment) = rig.pose(&body, garment.as_ref(), &pose, blend);
+    let skeleton = rig.skeleton;
     // What the skinning left under the skin (a sleeve's underside pressed into the side by a
     // lowered arm) is pushed clear again, as the dressing does.
     let under_skinned = posed_garment
@@ -98,7 +127,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         .map(|g| under_skin(&posed, &g.positions));
     let cleared = posed_garment
         .as_mut()
-        .map(|g| hakka_museum::fit::redress::clear_of_skin(&posed, g, 6));
+        .map(|g| hakka_museum::fit::recover::clear_of_skin(&posed, g, &Default::default()));
     let skin_ms = t1.elapsed().as_secs_f64() * 1e3;
     files::write_atomic(
         &a.out,

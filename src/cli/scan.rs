@@ -35,7 +35,7 @@ pub struct ScanArgs {
     /// goes on from the next angle.
     #[arg(long)]
     pub resume: bool,
-    /// The coarse point cloud (PLY).
+    /// The point cloud (PLY): the coarse cloud, or with --raw every back-projected pixel.
     #[arg(long)]
     pub cloud: Option<PathBuf>,
     /// The fused mesh (GLB, OBJ or PLY, metres).
@@ -99,12 +99,17 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
     if a.raw {
         params.filter = None;
         params.segment = None;
+        params.every_point = true;
     }
     let mut resumed_from = 0usize;
+    let mut table_shift: Option<glam::Vec3> = None;
     let source: Box<dyn FrameSource> = match kind {
         "sim" => {
-            let (mesh, _) = files::load_mesh(&path, &ImportOptions::default())?;
-            let mesh = stand_on_table(&mesh);
+            let (read, _) = files::load_mesh(&path, &ImportOptions::default())?;
+            let mesh = stand_on_table(&read);
+            // The turntable centres the mesh on its axis and stands it on its top; the scan
+            // is moved back by as much, so it lies where the mesh lay in its own file.
+            table_shift = Some(mesh.positions[0] - read.positions[0]);
             let mut sp = SimParams::aimed_at(&mesh);
             sp.frames = a.frames.unwrap_or(36).max(1);
             let camera = SimRig::new(&mesh, sp);
@@ -186,6 +191,12 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
             None => format!("{}: {e}", a.source),
         })
     })?;
+    let mut r = r;
+    if let Some(shift) = table_shift {
+        for p in r.mesh.positions.iter_mut().chain(r.cloud.iter_mut()) {
+            *p -= shift;
+        }
+    }
     if let Some(c) = &a.cloud {
         let cloud = hakka_museum::geom::TriMesh::new(r.cloud.clone(), Vec::new());
         files::write_atomic(c, &io::write_ply(&cloud))?;
@@ -194,9 +205,20 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::Message(e.to_string()))?;
     files::write_atomic(&a.out, &io::export(&r.mesh, fmt, [0.75, 0.72, 0.66, 1.0]))?;
     if a.json {
+        let mut json = serde_json::to_value(&r).expect("plain data serialises");
+        json["placement"] = match table_shift {
+            Some(shift) => serde_json::json!({
+                "frame": "mesh",
+                "note": "the scan is written in the frame of the mesh as read; the turntable stood it centred on its axis, moved by table_shift_m",
+                "table_shift_m": shift.to_array(),
+            }),
+            None => {
+                serde_json::json!({"frame": "camera", "note": "the recording's own frame (its first camera, or its ground truth)"})
+            }
+        };
         println!(
             "{}",
-            serde_json::to_string_pretty(&r).expect("plain data serialises")
+            serde_json::to_string_pretty(&json).expect("plain data serialises")
         );
     } else {
         eprintln!(

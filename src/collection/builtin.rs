@@ -175,6 +175,7 @@ pub fn build_exhibit(def: &BuiltinExhibit) -> Result<(Exhibit, Vec<u8>), BuildEr
         },
         hidden: false,
         colour: None,
+        fabric: None,
     };
     Ok((exhibit, glb))
 }

@@ -110,6 +110,7 @@ mod tests {
             measurements: Default::default(),
             hidden: false,
             colour,
+            fabric: None,
         }
     }
 

@@ -54,6 +54,10 @@ pub struct Exhibit {
     /// with a style takes the style's).
     #[serde(default)]
     pub colour: Option<[f32; 4]>,
+    /// The cloth it is made of, by name (`fit::fabric::FABRICS`: cotton, ramie, silk, wool);
+    /// none says cotton, the everyday cloth of these pieces.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fabric: Option<String>,
 }
 
 /// Whether `id` is a safe folder name.

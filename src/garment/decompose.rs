@@ -35,7 +35,7 @@
 use crate::geom::clip::{keep_faces, keep_faces_many};
 use crate::geom::cut::split_along_masked;
 use crate::geom::mesh::TriMesh;
-use crate::geom::slice::{Plane, SliceLoop, slice, slice_horizontal};
+use crate::geom::slice::{Plane, SliceLoop, join_chains, slice, slice_horizontal};
 use crate::geom::{FastMap, FastSet};
 use glam::{DVec2, Vec3};
 use serde::Serialize;
@@ -190,52 +190,6 @@ impl Chain {
     fn spans(&self, x: f64) -> bool {
         self.x_range.0 <= x && x <= self.x_range.1
     }
-}
-
-/// Slice chains with fragments joined: open chains whose ends lie within `tol` of each other
-/// are chained end to end (a scan's holes and a mesh's unwelded seams break loops); a chain
-/// whose two ends then meet within `tol` counts as closed.
-pub(crate) fn join_chains(loops: Vec<SliceLoop>, tol: f32) -> Vec<SliceLoop> {
-    let (mut closed, mut open): (Vec<SliceLoop>, Vec<SliceLoop>) =
-        loops.into_iter().partition(|l| l.closed);
-    while let Some(mut cur) = open.pop() {
-        loop {
-            let end = cur.points.last().expect("points").position;
-            let start = cur.points[0].position;
-            if cur.points.len() > 2 && end.distance(start) < tol {
-                cur.closed = true;
-                break;
-            }
-            // The open chain with an end nearest this chain's end.
-            let best = open
-                .iter()
-                .enumerate()
-                .flat_map(|(i, l)| {
-                    [
-                        (i, false, l.points[0].position.distance(end)),
-                        (
-                            i,
-                            true,
-                            l.points.last().expect("points").position.distance(end),
-                        ),
-                    ]
-                })
-                .filter(|c| c.2 < tol)
-                .min_by(|a, b| a.2.total_cmp(&b.2));
-            match best {
-                Some((i, reversed, _)) => {
-                    let mut next = open.swap_remove(i);
-                    if reversed {
-                        next.points.reverse();
-                    }
-                    cur.points.extend(next.points);
-                }
-                None => break,
-            }
-        }
-        closed.push(cur);
-    }
-    closed
 }
 
 /// The body loop and the free sleeve loops (left, right) of one level.

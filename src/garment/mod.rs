@@ -2,7 +2,6 @@
 //! given to dress.
 
 pub mod cardigan;
-pub mod fit_to_mesh;
 
 pub use cardigan::{
     CardiganStyle, Collar, Colour, GeneratedCardigan, Length, generate_cardigan,

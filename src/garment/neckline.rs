@@ -122,10 +122,8 @@ pub(crate) fn find_neckline(mesh: &TriMesh, x0: f32) -> Option<Neckline> {
             origin: Vec3::new(axis.x, top, axis.y),
             normal: Vec3::new(-phi.sin(), 0.0, phi.cos()),
         };
-        let chains = crate::garment::decompose::join_chains(
-            slice(&near.positions, &near.triangles, &plane),
-            0.01,
-        );
+        let chains =
+            crate::geom::slice::join_chains(slice(&near.positions, &near.triangles, &plane), 0.01);
         for (sector, sign) in [(k, 1.0f32), (k + SECTORS / 2, -1.0)] {
             let d = dir * sign;
             let r_of = |p: Vec3| (p - plane.origin).dot(d);

@@ -347,7 +347,16 @@ impl SignedBvh {
 
     /// The closest point, its triangle and the signed distance (negative inside).
     pub fn signed(&self, q: Vec3) -> Option<(Vec3, u32, f32)> {
-        let (c, f, d, feature) = self.bvh.closest_feature(q, f32::INFINITY)?;
+        self.contact_within(q, f32::INFINITY)
+            .map(|(c, f, d, _)| (c, f, d))
+    }
+
+    /// The closest point within `max` of `q`, its triangle, the signed distance (negative
+    /// inside) and the outward direction there: from the surface towards `q` outside, away from
+    /// it inside (the distance's gradient), or the closest feature's pseudonormal when `q` lies
+    /// on the surface. `None` when nothing lies within `max`.
+    pub fn contact_within(&self, q: Vec3, max: f32) -> Option<(Vec3, u32, f32, Vec3)> {
+        let (c, f, d, feature) = self.bvh.closest_feature(q, max)?;
         let t = self.bvh.mesh.triangles[f as usize];
         let [a, b, cc] = self.bvh.mesh.corners(f as usize);
         let n = match feature {
@@ -356,7 +365,13 @@ impl SignedBvh {
             Feature::Corner(k) => self.vertex[t[k as usize] as usize],
         };
         let outside = (q - c).dot(n) >= 0.0;
-        Some((c, f, if outside { d } else { -d }))
+        let away = q - c;
+        let out = if away.length_squared() > 1e-12 {
+            if outside { away } else { -away }.normalize()
+        } else {
+            n.normalize_or_zero()
+        };
+        Some((c, f, if outside { d } else { -d }, out))
     }
 }
 

@@ -4,7 +4,9 @@
 pub mod bvh;
 pub mod clip;
 pub mod cut;
+pub mod dihedral;
 pub mod flatten;
+pub mod icp;
 pub mod inside;
 pub mod intersect;
 pub mod io;

@@ -504,6 +504,52 @@ pub fn point_in_polygon(poly: &[DVec2], q: DVec2) -> bool {
     inside
 }
 
+/// Slice chains with fragments joined: open chains whose ends lie within `tol` of each other
+/// are chained end to end (a scan's holes and a mesh's unwelded seams break loops); a chain
+/// whose two ends then meet within `tol` counts as closed.
+pub fn join_chains(loops: Vec<SliceLoop>, tol: f32) -> Vec<SliceLoop> {
+    let (mut closed, mut open): (Vec<SliceLoop>, Vec<SliceLoop>) =
+        loops.into_iter().partition(|l| l.closed);
+    while let Some(mut cur) = open.pop() {
+        loop {
+            let end = cur.points.last().expect("points").position;
+            let start = cur.points[0].position;
+            if cur.points.len() > 2 && end.distance(start) < tol {
+                cur.closed = true;
+                break;
+            }
+            // The open chain with an end nearest this chain's end.
+            let best = open
+                .iter()
+                .enumerate()
+                .flat_map(|(i, l)| {
+                    [
+                        (i, false, l.points[0].position.distance(end)),
+                        (
+                            i,
+                            true,
+                            l.points.last().expect("points").position.distance(end),
+                        ),
+                    ]
+                })
+                .filter(|c| c.2 < tol)
+                .min_by(|a, b| a.2.total_cmp(&b.2));
+            match best {
+                Some((i, reversed, _)) => {
+                    let mut next = open.swap_remove(i);
+                    if reversed {
+                        next.points.reverse();
+                    }
+                    cur.points.extend(next.points);
+                }
+                None => break,
+            }
+        }
+        closed.push(cur);
+    }
+    closed
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -453,10 +453,10 @@ mod tests {
         same(&f, 20.0, "made-up");
         // A real Kinect frame (TUM layout: 5000 per metre, so σ = 4 mm is 20 raw units).
         let png = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../shared/data/depth/open3d_testdata/RGBD/other_formats/TUM_depth.png");
+            .join("tests/data/depth/open3d_testdata/RGBD/other_formats/TUM_depth.png");
         let bytes = std::fs::read(&png).unwrap_or_else(|e| {
             panic!(
-                "REAL DATA MISSING: {} ({e}); this test needs ../shared/data",
+                "REAL DATA MISSING: {} ({e}); it is part of the repository (tests/data)",
                 png.display()
             )
         });

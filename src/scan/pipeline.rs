@@ -11,7 +11,7 @@ use super::depth::{DepthFrame, Intrinsics};
 use super::filter::{Bilateral, bilateral};
 use super::sources::{Captured, FrameSource, SourceError};
 use super::tsdf::{DepthMetres, Tsdf, TsdfParams, clean};
-use crate::fit::icp::{Icp, IcpParams, Method, Rigid};
+use crate::geom::icp::{Icp, IcpParams, Method, Rigid};
 use crate::geom::mesh::TriMesh;
 use crate::job::{Budget, Job, Progress, Step};
 use glam::{DMat4, DVec3, Vec3};
@@ -52,6 +52,10 @@ pub struct ScanParams {
     pub cloud_stride: usize,
     /// Holes with at most this many rim edges are closed in the final mesh.
     pub max_hole_edges: usize,
+    /// The cloud written is every pixel with a depth, back-projected (the raw scan a curator
+    /// compares with another tool's), instead of the coarse cloud (every `cloud_stride`-th
+    /// pixel with a surface normal).
+    pub every_point: bool,
 }
 
 impl Default for ScanParams {
@@ -63,6 +67,7 @@ impl Default for ScanParams {
             register: false,
             cloud_stride: 4,
             max_hole_edges: 200,
+            every_point: false,
         }
     }
 }
@@ -260,6 +265,23 @@ pub fn segment(metres: &mut [f32], k: &Intrinsics, s: &Segmentation) -> usize {
 
 /// Points and normals (towards the camera) of every `stride`-th measured pixel, in the frame of
 /// `pose`; a normal needs the right and lower neighbours measured and near in depth.
+/// Every pixel with a depth, back-projected through `k` and placed by `pose` (what Open3D's
+/// `create_from_depth_image` gives with the same intrinsics).
+pub fn back_project(metres: &[f32], k: &Intrinsics, pose: &DMat4) -> Vec<Vec3> {
+    let w = k.width as usize;
+    metres
+        .iter()
+        .enumerate()
+        .filter(|(_, z)| **z > 0.0)
+        .map(|(i, &z)| {
+            let (u, v) = ((i % w) as f64, (i / w) as f64);
+            let z = z as f64;
+            let p = DVec3::new((u - k.cx) * z / k.fx, (v - k.cy) * z / k.fy, z);
+            pose.transform_point3(p).as_vec3()
+        })
+        .collect()
+}
+
 pub fn points_and_normals(
     metres: &[f32],
     k: &Intrinsics,
@@ -303,6 +325,8 @@ pub struct ScanJob {
     params: ScanParams,
     volume: Tsdf,
     model: (Vec<Vec3>, Vec<Vec3>),
+    /// Every back-projected pixel, with `every_point`.
+    every: Vec<Vec3>,
     reports: Vec<FrameReport>,
     timings: Timings,
     frame_ms: Vec<f64>,
@@ -321,6 +345,7 @@ impl ScanJob {
             volume: Tsdf::new(params.tsdf),
             params,
             model: (Vec::new(), Vec::new()),
+            every: Vec::new(),
             reports: Vec::new(),
             timings: Timings::default(),
             frame_ms: Vec::new(),
@@ -453,6 +478,9 @@ impl ScanJob {
         } else {
             (pts, nrm)
         };
+        if self.params.every_point {
+            self.every.extend(back_project(&metres, &k, &pose));
+        }
         self.model.0.extend(pts);
         self.model.1.extend(nrm);
         self.timings.register += ms(t);
@@ -478,7 +506,11 @@ impl ScanJob {
             return Err(ScanError::Empty(self.params.tsdf.depth_trunc));
         }
         let rep = crate::geom::validate::validate(&mesh);
-        let cloud = std::mem::take(&mut self.model.0);
+        let cloud = if self.params.every_point {
+            std::mem::take(&mut self.every)
+        } else {
+            std::mem::take(&mut self.model.0)
+        };
         Ok(ScanResult {
             triangles: mesh.triangle_count(),
             vertices: mesh.vertex_count(),

@@ -46,7 +46,7 @@ fn a_file_read_published_removed_undone_and_hidden() {
 
     // A real garment from elsewhere: the MakeHuman shirt, in decimetres.
     let shirt = root.join(
-        "../shared/data/garments/makehuman/fitted/male_casualsuit06__top__on_hm08_male_young.obj",
+        "tests/data/garments/makehuman/fitted/male_casualsuit06__top__on_hm08_male_young.obj",
     );
     assert!(shirt.exists(), "REAL DATA MISSING: {}", shirt.display());
     act(&mut app, CuratorAction::Read(shirt));
@@ -89,6 +89,7 @@ fn a_file_read_published_removed_undone_and_hidden() {
         measurements: Default::default(),
         hidden: false,
         colour: None,
+        fabric: None,
     };
     act(&mut app, CuratorAction::Publish(Box::new(record.clone())));
     assert_eq!(
@@ -238,6 +239,7 @@ fn a_garment_made_from_two_photos_is_published() {
         measurements: Default::default(),
         hidden: false,
         colour: None,
+        fabric: None,
     };
     act(&mut app, CuratorAction::Publish(Box::new(record)));
     assert_eq!(

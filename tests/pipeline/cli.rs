@@ -177,7 +177,7 @@ fn a_cardigan_cut_for_a_body_file_and_a_refusal_in_words() {
 
 #[test]
 fn slice_and_bench_match_the_peer_harness_on_its_body() {
-    let inputs = crate::data::shared_data().join("../peerbench/inputs");
+    let inputs = crate::data::shared_data().join("peerbench");
     assert!(
         inputs.join("meta.json").exists(),
         "PEERBENCH INPUTS MISSING: {}",
@@ -541,6 +541,30 @@ fn scan_a_cardigan_record_it_and_fuse_the_recording() {
     assert!(r["triangles"].as_u64().unwrap() > 10_000);
     assert_eq!(std::fs::read_dir(rec.join("depth")).unwrap().count(), 12);
     assert!(std::fs::metadata(&cloud).unwrap().len() > 1000);
+    // The scan is written in the mesh's own frame (the turntable's centring undone): its box
+    // centre is the mesh's, to the scan's accuracy, and the JSON says so.
+    assert_eq!(r["placement"]["frame"], "mesh", "{}", r["placement"]);
+    let read = |p: &std::path::Path| {
+        hakka_museum::geom::io::import(
+            &std::fs::read(p).unwrap(),
+            hakka_museum::geom::io::Format::Glb,
+            &Default::default(),
+            &|_| None,
+        )
+        .unwrap()
+        .0
+        .bounding_box()
+    };
+    let (truth, scanned) = (read(&first), read(&out));
+    let off = scanned.center() - truth.center();
+    println!("scan box centre {off:?} from the mesh's");
+    assert!(
+        off.x.abs() < 0.005
+            && off.z.abs() < 0.005
+            && scanned.max.y <= truth.max.y + 0.005
+            && scanned.min.y >= truth.min.y - 0.005,
+        "the scan is {off:?} from where the mesh lies ({scanned:?} against {truth:?})"
+    );
     let again = tmp("again.glb");
     let replay = hm(&[
         "scan",
@@ -844,4 +868,184 @@ fn design_cuts_a_piece_from_strokes_and_refuses_bad_ones() {
     );
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(!nowhere.exists());
+}
+
+/// `scan --raw --cloud` on the real TUM frame writes every back-projected pixel: as many points
+/// as the frame has pixels with a depth (Open3D's `create_from_depth_image` with the same
+/// intrinsics gives the same count), the first of them where the pinhole model puts it.
+#[test]
+fn scan_raw_writes_every_back_projected_point() {
+    use hakka_museum::scan::depth::{DepthFrame, Intrinsics};
+    let png =
+        crate::data::shared_data().join("depth/open3d_testdata/RGBD/other_formats/TUM_depth.png");
+    let dir = tmp("tum-raw");
+    std::fs::create_dir_all(dir.join("depth")).unwrap();
+    std::fs::copy(&png, dir.join("depth/1305031102.160407.png")).unwrap();
+    std::fs::write(
+        dir.join("depth.txt"),
+        "1305031102.160407 depth/1305031102.160407.png\n",
+    )
+    .unwrap();
+    let (cloud, mesh) = (tmp("tum-raw.ply"), tmp("tum-raw-mesh.ply"));
+    let out = hm(&[
+        "scan",
+        "--source",
+        &format!("tum:{}", dir.display()),
+        "--raw",
+        "--cloud",
+        cloud.to_str().unwrap(),
+        "--out",
+        mesh.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let frame = DepthFrame::from_png(
+        &std::fs::read(&png).unwrap(),
+        5000.0,
+        Intrinsics::PRIMESENSE,
+    )
+    .unwrap();
+    let valid = frame.valid_pixels();
+    let (pts, _) = hakka_museum::geom::io::import(
+        &std::fs::read(&cloud).unwrap(),
+        hakka_museum::geom::io::Format::Ply,
+        &hakka_museum::geom::io::ImportOptions::default()
+            .with_units(Some(hakka_museum::geom::io::Units::Metres)),
+        &|_| None,
+    )
+    .unwrap();
+    println!(
+        "raw cloud: {} points, {valid} pixels with a depth",
+        pts.positions.len()
+    );
+    assert_eq!(pts.positions.len(), valid);
+    assert!(valid > 240_000, "{valid}");
+}
+
+/// `drape`: MakeHuman's T-shirt dressed on its body by `dress`, then draped in silk; the JSON
+/// report has every figure the command promises, the draped garment is written, nothing is
+/// inside; an unknown fabric and a bad rest shape are refused in one line before any work.
+#[test]
+fn drape_settles_a_dressed_shirt_and_refuses_in_words() {
+    let data = crate::data::shared_data();
+    let body = data.join("bodies/makehuman_hm08/derived/hm08_male_young.obj");
+    let shirt =
+        data.join("garments/makehuman/fitted/male_casualsuit06__top__on_hm08_male_young.obj");
+    let (dressed, draped) = (tmp("drape-dressed.glb"), tmp("drape-draped.glb"));
+    let out = hm(&[
+        "dress",
+        "--body",
+        body.to_str().unwrap(),
+        "--garment",
+        shirt.to_str().unwrap(),
+        "--out",
+        dressed.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = hm(&[
+        "drape",
+        "--body",
+        body.to_str().unwrap(),
+        "--garment",
+        dressed.to_str().unwrap(),
+        "--out",
+        draped.to_str().unwrap(),
+        "--fabric",
+        "silk",
+        "--seconds",
+        "0.5",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "vertices",
+        "frames",
+        "ms_per_frame",
+        "vertices_inside_after",
+        "deepest_inside_mm",
+        "self_intersections_before",
+        "self_intersections_after",
+        "stretch_pct",
+        "settled_after_s",
+        "centroid_drop_mm",
+        "mean_gap_mm",
+    ] {
+        assert!(r.get(key).is_some(), "no {key} in {r}");
+    }
+    assert_eq!(r["frames"], 30);
+    assert_eq!(r["fabric"], "silk");
+    assert_eq!(r["vertices_inside_after"], 0, "{r}");
+    assert!(r["ms_per_frame"]["median"].as_f64().unwrap() > 0.0);
+    assert!(std::fs::metadata(&draped).unwrap().len() > 10_000);
+    for (flag, value, words) in [
+        ("--fabric", "denim", "cotton, ramie, silk and wool"),
+        ("--rest", "crumpled", "as-given or flat"),
+    ] {
+        let bad = hm(&[
+            "drape",
+            "--body",
+            body.to_str().unwrap(),
+            "--garment",
+            dressed.to_str().unwrap(),
+            "--out",
+            tmp("never.glb").to_str().unwrap(),
+            flag,
+            value,
+        ]);
+        let err = String::from_utf8_lossy(&bad.stderr);
+        assert!(
+            !bad.status.success() && err.contains(words) && err.lines().count() == 1,
+            "{err}"
+        );
+        assert!(!tmp("never.glb").exists());
+    }
+}
+
+/// The fit report of `dress` on a fixed input (MakeHuman's T-shirt on the heavy man) is the one
+/// the redress gave before it was split into its stages (`tests/data/golden/`, written by the
+/// earlier build), every figure but the timings.
+#[test]
+fn dress_reports_what_it_did_before_the_redress_was_split_by_stage() {
+    let data = crate::data::shared_data();
+    let report = tmp("golden-fit.json");
+    let out = hm(&[
+        "dress",
+        "--body",
+        data.join("bodies/makehuman_hm08/derived/hm08_male_young_heavy.obj")
+            .to_str()
+            .unwrap(),
+        "--garment",
+        data.join("garments/makehuman/fitted/male_casualsuit06__top__on_hm08_male_young.obj")
+            .to_str()
+            .unwrap(),
+        "--out",
+        tmp("golden.glb").to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut now: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    now.as_object_mut().unwrap().remove("timings_ms");
+    let before: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(data.join("golden/shirt-on-heavy.fit.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(now, before);
 }

@@ -1,14 +1,15 @@
-//! Access to the shared real data beside the project (`../shared/data/`).
+//! Access to the real data kept in the project (`tests/data/`, its README gives each file's
+//! source, licence and checksum).
 
 use std::path::PathBuf;
 
-/// The shared data folder; panics with a loud message when it is missing, so a test that needs
+/// The real data folder; panics with a loud message when it is missing, so a test that needs
 /// real data can never pass silently without it.
 pub fn shared_data() -> PathBuf {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data");
     assert!(
         root.join("README.md").exists(),
-        "REAL DATA MISSING: {} not found; this test needs ../shared/data beside the project",
+        "REAL DATA MISSING: {} not found; it is part of the repository (tests/data)",
         root.display()
     );
     root

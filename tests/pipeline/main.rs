@@ -7,6 +7,7 @@ mod collection;
 mod data;
 mod decompose;
 mod design;
+mod drape;
 #[cfg(feature = "rig")]
 #[path = "../support/grbl.rs"]
 mod grbl_sim;

@@ -21,7 +21,7 @@ fn model() -> MacroModel {
     MacroModel::load(&MacroModel::default_dir()).expect("assets/avatars holds the avatar data")
 }
 
-/// MakeHuman's own female, male and heavy male (in `../shared/data`, made by MakeHuman's
+/// MakeHuman's own female, male and heavy male (in `tests/data`, made by MakeHuman's
 /// modifier code) come out of our blend of the shipped targets vertex for vertex.
 #[test]
 fn macro_targets_reproduce_makehumans_own_bodies() {

@@ -344,7 +344,7 @@ fn a_dressed_cardigans_sleeve_follows_its_arm_up() {
     };
     let skinned = inside(&posed);
     let (close_before, close_after) =
-        hakka_museum::fit::redress::clear_of_skin(&body, &mut posed, 6);
+        hakka_museum::fit::recover::clear_of_skin(&body, &mut posed, &Default::default());
     println!(
         "arms down: {skinned} cloth vertices under the skin skinned, {} after clearing ({close_before} → {close_after} nearer than the offset)",
         inside(&posed)

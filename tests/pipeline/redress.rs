@@ -17,7 +17,7 @@ fn makehuman(name: &str) -> hakka_museum::geom::TriMesh {
         .0
 }
 
-/// A MakeHuman suit's top as fitted to the young man (in `../shared/data`), in metres.
+/// A MakeHuman suit's top as fitted to the young man (in `tests/data`), in metres.
 fn fitted_top(suit: &str) -> hakka_museum::geom::TriMesh {
     let path = shared_data().join(format!(
         "garments/makehuman/fitted/{suit}__top__on_hm08_male_young.obj"
@@ -239,7 +239,7 @@ fn a_body_lying_down_or_in_t_pose_is_refused_in_words() {
         *p = glam::Vec3::new(p.x, p.z, -p.y);
     }
     let t_pose = import(
-        &std::fs::read(shared_data().join("../peerbench/inputs/body_20k.obj")).unwrap(),
+        &std::fs::read(shared_data().join("peerbench/body_20k.obj")).unwrap(),
         Format::Obj,
         &ImportOptions::default(),
         &|_| None,

@@ -130,7 +130,7 @@ mod fusion {
     /// depths agree to the noise.
     #[test]
     fn rendered_depth_matches_an_independent_ray_caster() {
-        let inputs = shared_data().join("../peerbench/inputs");
+        let inputs = shared_data().join("peerbench");
         let (body, _) = hakka_museum::geom::io::import(
             &std::fs::read(inputs.join("body_100k.obj")).unwrap(),
             hakka_museum::geom::io::Format::Obj,

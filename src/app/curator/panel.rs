@@ -66,6 +66,7 @@ impl Form {
             measurements: Default::default(),
             hidden: false,
             colour: None,
+            fabric: None,
         }
     }
 

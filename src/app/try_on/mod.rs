@@ -131,6 +131,11 @@ pub struct Posing {
 }
 
 impl Posing {
+    /// Whether the cloth is being brought clear of the skin on its own thread right now.
+    pub fn clearing_in_flight(&self) -> bool {
+        self.clearing.is_some()
+    }
+
     /// The avatar and its rig taken over; the dressed cloth's rest positions copied (the
     /// dressed garment itself goes to the booth's result).
     fn new(avatar: TriMesh, garment: &TriMesh, posable: Result<Posable, String>) -> Posing {
@@ -673,7 +678,7 @@ fn pose_avatars(
                 garment.triangles = garment_triangles(&garments, e);
                 let (tx, rx) = std::sync::mpsc::channel();
                 std::thread::spawn(move || {
-                    crate::fit::redress::clear_of_skin(&body, &mut garment, 6);
+                    crate::fit::recover::clear_of_skin(&body, &mut garment, &Default::default());
                     let _ = tx.send(garment.positions);
                 });
                 posing.clearing = Some((posing.to_name, std::sync::Mutex::new(rx)));

@@ -17,6 +17,53 @@ fn err(msg: impl Into<String>) -> IoError {
     IoError::Gltf(msg.into())
 }
 
+/// A binary glTF's header and chunk lengths checked against the bytes there are, before the
+/// `gltf` crate reads them (a length larger than the file makes its reader subtract with
+/// overflow). Text glTF (not starting with the magic) passes unchecked.
+fn check_glb_header(bytes: &[u8]) -> Result<(), IoError> {
+    if !bytes.starts_with(b"glTF") {
+        return Ok(());
+    }
+    let word = |at: usize| {
+        bytes
+            .get(at..at + 4)
+            .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]) as usize)
+    };
+    let (Some(version), Some(length)) = (word(4), word(8)) else {
+        return Err(err("the GLB header is cut short (under 12 bytes)"));
+    };
+    if version != 2 {
+        return Err(err(format!(
+            "the GLB is version {version}; only glTF 2.0 is read"
+        )));
+    }
+    if length > bytes.len() {
+        return Err(err(format!(
+            "the GLB header says the file is {length} bytes but it holds {}; it is cut short or corrupt",
+            bytes.len()
+        )));
+    }
+    let mut at = 12;
+    let mut chunk = 0;
+    while at < length {
+        let Some(chunk_len) = word(at) else {
+            return Err(err(format!(
+                "chunk {chunk} of the GLB has no complete header at byte {at}; the file is corrupt"
+            )));
+        };
+        let end = (at + 8).checked_add(chunk_len).filter(|&e| e <= length);
+        let Some(end) = end else {
+            return Err(err(format!(
+                "chunk {chunk} of the GLB says it is {chunk_len} bytes but only {} are left in the file; it is cut short or corrupt",
+                length.saturating_sub(at + 8)
+            )));
+        };
+        at = end;
+        chunk += 1;
+    }
+    Ok(())
+}
+
 pub(super) fn read_gltf(
     bytes: &[u8],
     options: &ImportOptions,
@@ -26,6 +73,7 @@ pub(super) fn read_gltf(
 ) -> Result<TriMesh, IoError> {
     // Faces per material with a plain base colour (no texture), to name the cloth's colour.
     let mut by_material: HashMap<usize, (usize, [f32; 4])> = HashMap::new();
+    check_glb_header(bytes)?;
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| err(e.to_string()))?;
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for b in gltf.document.buffers() {

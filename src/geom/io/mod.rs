@@ -159,6 +159,10 @@ pub enum IoError {
     Ply(String),
     #[error("the glTF file could not be read: {0}")]
     Gltf(String),
+    #[error(
+        "the {format:?} reader failed on this file; it is corrupt or not what its name says (the collection is unchanged)"
+    )]
+    ReaderFailed { format: Format },
     #[error("the file has no geometry: {0}")]
     NoGeometry(String),
     #[error(
@@ -186,13 +190,16 @@ pub fn import(
     }
     let mut notes = Vec::new();
     let mut base_colour = None;
-    let mut mesh = match format {
-        Format::Obj => obj::read_obj(bytes, options, &mut notes)?,
-        Format::Ply => ply::read_ply(bytes, options, &mut notes)?,
+    // The readers lean on third-party parsers (tobj, gltf); a panic in one is a corrupt file,
+    // said in words, never the end of the program or the museum.
+    let read = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| match format {
+        Format::Obj => obj::read_obj(bytes, options, &mut notes),
+        Format::Ply => ply::read_ply(bytes, options, &mut notes),
         Format::Gltf | Format::Glb => {
-            glb::read_gltf(bytes, options, resolve, &mut notes, &mut base_colour)?
+            glb::read_gltf(bytes, options, resolve, &mut notes, &mut base_colour)
         }
-    };
+    }));
+    let mut mesh = read.map_err(|_| IoError::ReaderFailed { format })??;
     if mesh.triangles.len() > options.max_triangles {
         return Err(IoError::TooManyTriangles {
             triangles: mesh.triangles.len(),
@@ -263,5 +270,35 @@ mod tests {
         assert_eq!(Units::detect(1700.0), Units::Millimetres);
         assert_eq!(Units::detect(0.7), Units::Metres);
         assert_eq!(Units::detect(700.0), Units::Millimetres);
+    }
+
+    /// A GLB whose header or chunk lengths claim more bytes than the file holds is refused in
+    /// words (the `gltf` crate alone subtracts with overflow on some of them).
+    #[test]
+    fn a_glb_with_lying_lengths_is_refused_in_words() {
+        let mesh = crate::geom::primitives::cylinder(0.2, 1.0, 12, 3);
+        let good = export(&mesh, Format::Glb, [1.0; 4]);
+        let read = |b: &[u8]| import(b, Format::Glb, &ImportOptions::default(), &|_| None);
+        assert!(read(&good).is_ok());
+        let put =
+            |b: &mut Vec<u8>, at: usize, v: u32| b[at..at + 4].copy_from_slice(&v.to_le_bytes());
+        let json_len = u32::from_le_bytes(good[12..16].try_into().unwrap()) as usize;
+        let bin_at = 12 + 8 + json_len;
+        let cases: Vec<(usize, u32, &str)> = vec![
+            (8, good.len() as u32 + 100, "says the file is"),
+            (12, good.len() as u32, "chunk 0"),
+            (bin_at, u32::MAX - 3, "chunk 1"),
+            (bin_at, (good.len() - bin_at) as u32, "chunk 1"),
+        ];
+        for (at, v, words) in cases {
+            let mut bad = good.clone();
+            put(&mut bad, at, v);
+            let e = read(&bad)
+                .expect_err("a lying length must be refused")
+                .to_string();
+            assert!(e.contains(words), "{e}");
+        }
+        let e = read(&good[..10]).expect_err("cut short").to_string();
+        assert!(e.contains("cut short"), "{e}");
     }
 }

@@ -4,10 +4,12 @@
 //! against the file's own body with the ray-parity inside test; where any vertex falls inside,
 //! the cut is loosened by a centimetre and tried again (up to three times).
 
-use super::cardigan::{CardiganError, CardiganStyle, GeneratedCardigan, generate_cardigan};
 use crate::body::girth::torso_girth_at;
 use crate::body::parametric::BodyError;
 use crate::body::{BodyParams, BodyShape, Sex};
+use crate::garment::cardigan::{
+    CardiganError, CardiganStyle, GeneratedCardigan, generate_cardigan,
+};
 use crate::geom::inside::InsideTest;
 use crate::geom::mesh::TriMesh;
 use glam::{Vec2, Vec3};
