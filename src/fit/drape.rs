@@ -189,7 +189,7 @@ pub struct Cloth {
 impl Cloth {
     /// Builds the cloth of `garment` with `params`'s fabric and rest shape.
     pub fn new(garment: &TriMesh, params: &DrapeParams) -> Result<Cloth, DrapeError> {
-        if params.substeps == 0 || !(params.fps > 0.0) {
+        if params.substeps == 0 || params.fps.is_nan() || params.fps <= 0.0 {
             return Err(DrapeError::Params(format!(
                 "{} substeps at {} frames a second; both must be positive",
                 params.substeps, params.fps
@@ -799,7 +799,7 @@ impl DrapeJob {
                 self.deepest_after_10 = self.deepest_after_10.max(b.deepest_inside);
             }
         }
-        if self.frame % SETTLE_WINDOW == 0 {
+        if self.frame.is_multiple_of(SETTLE_WINDOW) {
             let now = self.cloth.positions();
             if !self.window_start.is_empty() {
                 let seconds = SETTLE_WINDOW as f32 / self.params.fps;
