@@ -52,6 +52,11 @@ for name, n, ms, inside, st in rows:
 PY
   exit 0
 fi
+# open3d's wheel links libusb-1.0 (Debian: libusb-1.0-0).
+if ! dpkg-query -W -f='${Status}' libusb-1.0-0 2>/dev/null | grep -q "install ok installed"; then
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq libusb-1.0-0 >&2
+fi
 [ -x "$VENV/bin/python" ] && "$VENV/bin/python" -c "import open3d" 2>/dev/null || VENV="$VENV" bash bench/peers/setup_venv.sh >&2
 [ -f "$IN/meta.json" ] || "$VENV/bin/python" bench/peers/make_inputs.py "$IN" >&2
 echo "== peers" >&2
