@@ -18,14 +18,17 @@ echo "== our benchmark binary (perf profile)" >&2
 cargo build --profile perf --no-default-features --features rig --bin hakka-museum >&2
 BIN="${CARGO_TARGET_DIR:-target}/perf/hakka-museum"
 if [ "${1:-}" = "--cloth" ]; then
+  # A venv of its own: bpy wants numpy 1, the geometry peers numpy 2.
+  VENV="${VENV_CLOTH:-$CACHE/venv-cloth}"
   [ -x "$VENV/bin/python" ] || python3 -m venv "$VENV"
   "$VENV/bin/python" -c "import bpy, newton" 2>/dev/null \
-    || "$VENV/bin/pip" install -q numpy bpy newton warp-lang >&2 || true
+    || "$VENV/bin/pip" install -q bpy newton warp-lang >&2 || true
   DATA=tests/data
   BODY="$DATA/bodies/makehuman_hm08/derived/hm08_male_young.obj"
   SHIRT="$DATA/garments/makehuman/fitted/male_casualsuit06__top__on_hm08_male_young.obj"
   # Both sides start from the same dressed shirt (ours dresses it; the peers read that file).
-  HAKKA_THREADS="$THREADS" "$BIN" dress --body "$BODY" --garment "$SHIRT" --out "$OUT/shirt-dressed.obj" >&2
+  HAKKA_THREADS="$THREADS" "$BIN" dress --body "$BODY" --garment "$SHIRT" --out "$OUT/shirt-dressed.glb" >&2
+  "$BIN" convert "$OUT/shirt-dressed.glb" "$OUT/shirt-dressed.obj" >&2
   "$BIN" convert "$BODY" "$OUT/body.obj" >&2
   echo "== ours" >&2
   HAKKA_THREADS="$THREADS" taskset -c 0 "$BIN" drape --body "$OUT/body.obj" --garment "$OUT/shirt-dressed.obj" \
