@@ -69,13 +69,6 @@ impl Colour {
             Colour::Black => [0.55, 0.65, 0.8, 1.0],
         }
     }
-    pub fn name_zh(self) -> &'static str {
-        match self {
-            Colour::Blue => "蓝",
-            Colour::Black => "黑",
-            Colour::Grey => "灰",
-        }
-    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -100,13 +100,6 @@ impl SliceLoop {
     pub fn contains_2d(&self, plane: &Plane, q: DVec2) -> bool {
         point_in_polygon(&self.project(plane), q)
     }
-    /// Whether `other` lies inside this loop (tested at its first point).
-    pub fn contains_loop(&self, plane: &Plane, other: &SliceLoop) -> bool {
-        other
-            .project(plane)
-            .first()
-            .is_some_and(|&q| self.contains_2d(plane, q))
-    }
 }
 
 /// Cuts `mesh` (positions + triangles) with `plane`.

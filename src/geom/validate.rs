@@ -46,11 +46,6 @@ pub struct ValidationReport {
 }
 
 impl ValidationReport {
-    /// True when nothing would stop the geometry algorithms (open and multi-part meshes are fine).
-    pub fn is_usable(&self) -> bool {
-        self.non_finite_vertices == 0 && self.out_of_range_triangles == 0 && self.triangles > 0
-    }
-
     /// One line per problem found, in words a curator can act on.
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
