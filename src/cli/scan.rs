@@ -109,7 +109,7 @@ pub fn run(a: ScanArgs) -> Result<(), CliError> {
             let mesh = stand_on_table(&read);
             // The turntable centres the mesh on its axis and stands it on its top; the scan
             // is moved back by as much, so it lies where the mesh lay in its own file.
-            table_shift = Some(mesh.positions[0] - read.positions[0]);
+            table_shift = Some(hakka_museum::scan::sim::table_shift(&read));
             let mut sp = SimParams::aimed_at(&mesh);
             sp.frames = a.frames.unwrap_or(36).max(1);
             let camera = SimRig::new(&mesh, sp);

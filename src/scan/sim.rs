@@ -224,12 +224,17 @@ impl FrameSource for SimRig {
     }
 }
 
+/// How far `stand_on_table` moves `mesh` (m).
+pub fn table_shift(mesh: &TriMesh) -> Vec3 {
+    let b = mesh.bounding_box();
+    Vec3::new(-b.center().x, -b.min.y, -b.center().z)
+}
+
 /// The mesh moved so that its lowest point is on the table top (y = 0) and its footprint is
 /// centred on the table's axis.
 pub fn stand_on_table(mesh: &TriMesh) -> TriMesh {
     let mut m = mesh.clone();
-    let b = m.bounding_box();
-    let shift = Vec3::new(-b.center().x, -b.min.y, -b.center().z);
+    let shift = table_shift(mesh);
     for p in m.positions.iter_mut() {
         *p += shift;
     }

@@ -293,12 +293,18 @@ fn four_try_ons_at_once_keep_the_frame_light() {
         spent.len()
     );
     // The time is the measure, printed above (speed belongs in the benchmark); what is
-    // asserted is that the dressing ran beside the frames: the hall kept updating while the
-    // four jobs worked, instead of one frame waiting for them.
+    // asserted is that the dressing ran beside the frames: the main thread's share of the
+    // try-on work over all frames is a small part of the time the four dressings took (run
+    // on the main thread, it would be nearly all of it, however busy the machine).
+    let on_main: Duration = spent.iter().sum();
+    println!(
+        "main-thread try-on work {on_main:?} of {:?}",
+        start.elapsed()
+    );
     assert!(
-        spent.len() >= 20,
-        "the four dressings finished within {} frames: they held the frame up",
-        spent.len()
+        on_main < start.elapsed() / 4,
+        "the booths' work took {on_main:?} of the frames' {:?}: it held the frame up",
+        start.elapsed()
     );
 }
 

@@ -178,15 +178,12 @@ fn cloth_dropped_on_a_sphere_comes_to_rest_on_it() {
     );
 }
 
-/// The rest shape does not depend on the step size: the sphere's drape at 32 substeps a frame
-/// and at 64, vertex by vertex, within 1 cm on average (a cloth folds where small differences
-/// send it, so single vertices may differ more).
-#[test]
-fn the_rest_shape_does_not_depend_on_the_step_size() {
-    let c = Vec3::new(0.0, 1.0, 0.0);
-    let ball = sphere(c, 0.25, 32, 64);
+/// A sphere of 0.25 m about (0, 1, 0) (32 rings of 64) and a square of cloth 0.6 m across,
+/// 25 × 25 vertices, level at `height` above it.
+fn sheet_over_ball(height: f32) -> (TriMesh, TriMesh) {
+    let ball = sphere(Vec3::new(0.0, 1.0, 0.0), 0.25, 32, 64);
     let cloth = sheet(
-        Vec3::new(-0.3, 1.27, 0.3),
+        Vec3::new(-0.3, height, 0.3),
         Vec3::X,
         -Vec3::Z,
         0.6,
@@ -194,6 +191,15 @@ fn the_rest_shape_does_not_depend_on_the_step_size() {
         25,
         25,
     );
+    (ball, cloth)
+}
+
+/// The rest shape does not depend on the step size: the sphere's drape at 32 substeps a frame
+/// and at 64, vertex by vertex, within 1 cm on average (a cloth folds where small differences
+/// send it, so single vertices may differ more).
+#[test]
+fn the_rest_shape_does_not_depend_on_the_step_size() {
+    let (ball, cloth) = sheet_over_ball(1.27);
     let at = |substeps: usize| {
         let p = DrapeParams::default().with_substeps(substeps);
         run(&mut DrapeJob::new(cloth.clone(), Some(&ball), p, 2.0).unwrap())
@@ -210,17 +216,7 @@ fn the_rest_shape_does_not_depend_on_the_step_size() {
 /// up: every vertex finite, no speed beyond the bound, nothing inside the sphere.
 #[test]
 fn a_far_too_large_step_stays_finite() {
-    let c = Vec3::new(0.0, 1.0, 0.0);
-    let ball = sphere(c, 0.25, 32, 64);
-    let cloth = sheet(
-        Vec3::new(-0.3, 1.3, 0.3),
-        Vec3::X,
-        -Vec3::Z,
-        0.6,
-        0.6,
-        25,
-        25,
-    );
+    let (ball, cloth) = sheet_over_ball(1.3);
     let p = DrapeParams::default().with_fps(10.0).with_substeps(1);
     let max_speed = p.max_speed;
     let mut job = DrapeJob::new(cloth, Some(&ball), p, 3.0).unwrap();
