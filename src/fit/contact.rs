@@ -15,9 +15,10 @@ pub struct BodyContact {
     skin: SignedBvh,
     /// Per vertex: the contact plane for this frame, if the skin is near.
     planes: Vec<Option<(DVec3, DVec3)>>,
-    /// Per vertex: pushed out this substep (its outward velocity from the push is taken away:
-    /// contact is inelastic, so a vertex caught a little inside never leaves at speed).
-    pushed: Vec<bool>,
+    /// Per vertex: how far it was pushed out this substep (m; its outward velocity from the
+    /// push is taken away: contact is inelastic, so a vertex caught a little inside never
+    /// leaves at speed), which bounds the friction on it.
+    pushed: Vec<f64>,
     /// Per vertex: a lower bound of its distance to the skin, and where it was measured.
     known: Vec<(f32, Vec3)>,
     /// The deepest vertex inside the body at the last refresh (m, positive inside), and how
@@ -34,7 +35,7 @@ impl BodyContact {
         BodyContact {
             skin: SignedBvh::new(body),
             planes: vec![None; vertices],
-            pushed: vec![false; vertices],
+            pushed: vec![0.0; vertices],
             known: vec![(0.0, Vec3::splat(f32::INFINITY)); vertices],
             deepest_inside: 0.0,
             inside: 0,
@@ -81,7 +82,7 @@ impl BodyContact {
     /// Takes away the outward velocity of every vertex pushed out since the last call.
     pub(super) fn inelastic(&mut self, v: &mut [DVec3]) {
         for i in 0..v.len() {
-            if !std::mem::take(&mut self.pushed[i]) {
+            if std::mem::take(&mut self.pushed[i]) == 0.0 {
                 continue;
             }
             if let Some((_, n)) = self.planes[i] {
@@ -93,8 +94,11 @@ impl BodyContact {
         }
     }
 
-    /// Keeps every vertex with a contact plane `offset` outside it, with friction `mu` on this
-    /// substep's tangential motion (from `prev`; none with `mu` 0).
+    /// Keeps every vertex with a contact plane `offset` outside it. With `mu` > 0, Coulomb
+    /// friction then acts on the substep's whole tangential motion (from `prev`: inertia and the
+    /// cloth's own constraints alike), bounded by `mu` times how far the vertex was pushed out
+    /// in this substep's passes: static friction holds what the normal push can hold, so cloth
+    /// resting on a sphere or a shoulder does not creep.
     pub(super) fn project(
         &mut self,
         x: &mut [DVec3],
@@ -103,7 +107,6 @@ impl BodyContact {
         offset: f64,
         mu: f64,
     ) {
-        let friction = mu > 0.0;
         for i in 0..x.len() {
             let Some((c, n)) = self.planes[i] else {
                 continue;
@@ -112,18 +115,17 @@ impl BodyContact {
                 continue;
             }
             let s = (x[i] - c).dot(n) - offset;
-            if s >= 0.0 {
-                continue;
+            if s < 0.0 {
+                x[i] -= n * s;
+                self.pushed[i] -= s;
             }
-            x[i] -= n * s;
-            self.pushed[i] = true;
-            if !friction {
+            let depth = self.pushed[i];
+            if mu == 0.0 || depth == 0.0 {
                 continue;
             }
             let dx = x[i] - prev[i];
             let tangential = dx - n * dx.dot(n);
             let t = tangential.length();
-            let depth = -s;
             if t < mu * depth {
                 x[i] -= tangential;
             } else if t > 0.0 {

@@ -23,17 +23,31 @@
 //!   the mesh's diagonal edges carry shear at the tensile stiffness: cloth here is stiffer in
 //!   shear than the fabric's own shear figure says (see `Fabric::shear_n_m`, kept for the day
 //!   shear gets a constraint of its own);
-//! - **bending per pair of triangles** with a rest angle: the dihedral angle θ of each interior
-//!   edge held to θ₀ with compliance (A₁ + A₂) / (3 B |e|²), the discrete-shell bending energy
-//!   of rigidity B (Grinspun et al. 2003), its gradient as Bridson et al. 2003 give it;
+//! - **bending per pair of triangles** with a rest curvature: the quadratic bending model
+//!   (Bergou, Wardetzky, Harmon, Zorin & Grinspun 2006): each hinge's curvature vector
+//!   Σ Kᵢ xᵢ, with weights K from its rest shape unfolded flat, so |Σ Kᵢ xᵢ| ≈ |e| θ, held with
+//!   compliance (A₁ + A₂) / (3 B), the discrete-shell energy of rigidity B (Grinspun et al.
+//!   2003) for small bends. A rest shape that is not flat keeps its curvature along the
+//!   hinge's normal (the projective-dynamics bending of Bouaziz, Martin, Liu, Kavan & Pauly
+//!   2014). Chosen over a constraint on the dihedral angle itself, which was here first, on
+//!   measurement: the constraint is linear, so a step is a weighted sum with no trigonometry
+//!   (the cardigan's frame went from 140 to 38 ms), and it has no singular gradient, where the
+//!   dihedral constraint on a generated cardigan's needle triangles trembled at 3.7 m/s;
 //! - **seams**: vertices that coincide in the dressed garment (the two sides of a sewn seam
-//!   between separate pieces) are tied at zero distance with no compliance, so they stay closed;
+//!   between separate pieces) are simulated as one, so they stay closed; a separate piece whose
+//!   rim runs within 3 mm of another's (a collar on its neckline) is sewn on there;
+//! - **buttons**: a small closed piece is carried by the cloth vertex under it; a button and its
+//!   loop on the two sides of an opening (the 大襟's placket) fasten it, their anchors held at
+//!   their dressed distance, so the front flap does not fall open;
 //! - **contact with the body**: the body's signed distance (`geom::bvh::SignedBvh`), queried
 //!   once a frame per vertex near the body (the distance is 1-Lipschitz, so a vertex far from
 //!   the skin is not asked again until it has moved that far), and each substep every such
 //!   vertex kept `skin_offset` (3 mm, as the dressing) outside the tangent plane of its closest
-//!   skin point, with Coulomb friction on the same step's tangential motion (Macklin et al.
-//!   2014, "Unified particle physics", §6), so cloth rests on the shoulders instead of sliding.
+//!   skin point, before the cloth's constraints and after them, then Coulomb friction on the
+//!   substep's whole tangential motion bounded by μ times the substep's normal push (Macklin
+//!   et al. 2014, "Unified particle physics", §6), so cloth rests on the shoulders instead of
+//!   sliding. (Friction on the predicted motion alone, before the constraints, let a sheet on a
+//!   sphere creep at 2 mm/s and never settle.)
 //!
 //! Not simulated yet: self-contact (cloth against cloth). The report counts the garment's
 //! self-intersecting triangle pairs before and after, so a drape that makes new ones is seen.
@@ -49,7 +63,6 @@
 use super::contact::BodyContact;
 use super::fabric::Fabric;
 use crate::geom::bvh::SignedBvh;
-use crate::geom::dihedral::dihedral;
 use crate::geom::mesh::TriMesh;
 use crate::job::{Budget, Job, Progress, Step};
 use glam::{DVec3, Vec3};
@@ -176,11 +189,20 @@ pub struct Cloth {
     mean_edge: f64,
     /// Wing, wing, edge start, edge end.
     hinges: Vec<[u32; 4]>,
+    /// Each hinge's weights K: Σ Kᵢ xᵢ is its curvature vector (zero when it lies flat as at
+    /// rest), |Σ Kᵢ xᵢ| ≈ |e| θ for a small bend θ.
+    hinge_k: Vec<[f64; 4]>,
+    /// The rest curvature along the hinge's normal (0 for a flat rest).
     hinge_rest: Vec<f64>,
     hinge_compliance: Vec<f64>,
+    /// Per frame: each hinge's normal, and 1 / (Σ wᵢ Kᵢ² + α/h²) for its XPBD step.
+    hinge_normal: Vec<DVec3>,
+    hinge_inv_denom: Vec<f64>,
     /// Vertices simulated as another (merged): (vertex, the one it follows, its offset).
     followers: Vec<(u32, u32, DVec3)>,
     trims: Vec<Trim>,
+    /// Buttons fastened across an opening: two cloth vertices held at their dressed distance.
+    ties: Vec<([u32; 2], f64)>,
     triangles: Vec<[u32; 3]>,
     /// What was left out or mended to make the mesh simulable, in words.
     pub repairs: Vec<String>,
@@ -274,10 +296,25 @@ impl Cloth {
                 mass[v as usize] += m;
             }
         }
+        // A vertex only on needle triangles (a corner nearly on the opposite edge, which
+        // marching cubes and cutting leave) would weigh almost nothing, and a particle of almost
+        // no mass between heavy ones is what XPBD handles worst: every vertex weighs at least
+        // `MIN_MASS_SHARE` of the mean (the garment's mass grows by well under 1 %).
+        let (sum, count) = mass
+            .iter()
+            .filter(|&&m| m > 0.0)
+            .fold((0.0f64, 0usize), |(s, c), &m| (s + m as f64, c + 1));
+        let floor = MIN_MASS_SHARE * sum / count.max(1) as f64;
         // Vertices on no triangle of cloth do not move of themselves.
         let inv_mass: Vec<f64> = mass
             .iter()
-            .map(|&m| if m > 0.0 { 1.0 / m as f64 } else { 0.0 })
+            .map(|&m| {
+                if m > 0.0 {
+                    1.0 / (m as f64).max(floor)
+                } else {
+                    0.0
+                }
+            })
             .collect();
         let cloth_vertices: Vec<u32> = (0..n as u32).filter(|&v| mass[v as usize] > 0.0).collect();
         let tree = crate::geom::kdtree::KdTree::new(
@@ -301,6 +338,23 @@ impl Cloth {
                 })
             })
             .collect();
+        let mut ties = fastenings(&x, &triangles, &trims);
+        if !ties.is_empty() {
+            repairs.push(format!(
+                "{} button{} fastened across the opening",
+                ties.len(),
+                if ties.len() == 1 { "" } else { "s" }
+            ));
+        }
+        let (sewn, pieces) = sewn_on(&x, &triangles);
+        if !sewn.is_empty() {
+            repairs.push(format!(
+                "{pieces} piece{} lying along another's edge (a collar on its neckline) sewn on at {} points",
+                if pieces == 1 { "" } else { "s" },
+                sewn.len()
+            ));
+        }
+        ties.extend(sewn);
 
         // Edges with their faces (sorted, so the constraint order is the same every run).
         let mut sides: Vec<([u32; 2], u32, u32)> = Vec::with_capacity(triangles.len() * 3);
@@ -322,8 +376,8 @@ impl Cloth {
         let stretch = params.fabric.stretch_n_m;
         let bending = params.fabric.bending_n_m();
         let (mut edges, mut edge_rest, mut edge_compliance) = (Vec::new(), Vec::new(), Vec::new());
-        let (mut hinges, mut hinge_rest, mut hinge_compliance) =
-            (Vec::new(), Vec::new(), Vec::new());
+        let (mut hinges, mut hinge_k, mut hinge_rest, mut hinge_compliance) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut fins = 0usize;
         let mut i = 0;
         while i < sides.len() {
@@ -348,17 +402,21 @@ impl Cloth {
                 let (s, e) = oriented(&t0, a, b);
                 let (w0, w1) = (run[0].2, run[1].2);
                 let h = [w0, w1, s, e];
-                let theta = dihedral(h.map(|v| x[v as usize].as_dvec3())).0;
-                // A sliver pair (area far below |e|²) would make its hinge rigid; its area is
-                // taken as at least a quarter of |e|², as a fair pair of triangles has.
-                let l2 = (len as f64).powi(2);
-                let k = 3.0 * bending as f64 * l2 / (faces_area as f64).max(0.25 * l2).max(1e-12);
-                hinges.push(h);
-                hinge_rest.push(match params.rest {
-                    RestShape::AsGiven => theta,
-                    RestShape::Flat => 0.0,
-                });
-                hinge_compliance.push(1.0 / k.max(1e-15));
+                let p = h.map(|v| x[v as usize].as_dvec3());
+                if let Some(k) = bending_weights(p) {
+                    // A sliver pair (area far below |e|²) would make its hinge rigid; its area
+                    // is taken as at least a quarter of |e|², as a fair pair of triangles has.
+                    let l2 = (len as f64).powi(2);
+                    let stiff =
+                        3.0 * bending as f64 / (faces_area as f64).max(0.25 * l2).max(1e-12);
+                    hinges.push(h);
+                    hinge_k.push(k);
+                    hinge_rest.push(match params.rest {
+                        RestShape::AsGiven => curvature(p, &k).dot(hinge_normal(p)),
+                        RestShape::Flat => 0.0,
+                    });
+                    hinge_compliance.push(1.0 / stiff.max(1e-15));
+                }
             } else if run.len() > 2 {
                 fins += 1;
             }
@@ -381,11 +439,15 @@ impl Cloth {
             edge_rest,
             edge_compliance,
             mean_edge,
+            hinge_normal: vec![DVec3::ZERO; hinges.len()],
+            hinge_inv_denom: vec![0.0; hinges.len()],
             hinges,
+            hinge_k,
             hinge_rest,
             hinge_compliance,
             followers,
             trims,
+            ties,
             triangles,
             repairs,
         })
@@ -447,6 +509,7 @@ impl Cloth {
             b.refresh(&self.x, &self.v, dt, params.skin_offset as f64);
         }
         let inv_h2 = 1.0 / (h * h);
+        self.prepare_hinges(inv_h2);
         // No vertex moves more than half an edge in a substep: a step far too large for the
         // cloth slows its settling instead of tearing it apart.
         let max = (params.max_speed as f64).min(0.5 * self.mean_edge / h);
@@ -459,19 +522,19 @@ impl Cloth {
                 self.prev[i] = self.x[i];
                 self.x[i] += self.v[i] * h;
             }
-            // Contact with friction on the motion the substep predicts (so friction holds
-            // cloth where inertia would slide it, not where the cloth's own constraints pull
-            // it), then the cloth's constraints, then contact again without friction so the
-            // constraints leave nothing inside.
+            // Contact on the motion the substep predicts, then the cloth's constraints, then
+            // contact again so the constraints leave nothing inside, with friction on the
+            // substep's whole tangential motion.
             let offset = params.skin_offset as f64;
+            if let Some(b) = body.as_deref_mut() {
+                b.project(&mut self.x, &self.prev, &self.inv_mass, offset, 0.0);
+            }
+            self.solve_edges(inv_h2);
+            self.solve_ties();
+            self.solve_hinges();
             if let Some(b) = body.as_deref_mut() {
                 let mu = params.fabric.friction as f64;
                 b.project(&mut self.x, &self.prev, &self.inv_mass, offset, mu);
-            }
-            self.solve_edges(inv_h2);
-            self.solve_hinges(inv_h2);
-            if let Some(b) = body.as_deref_mut() {
-                b.project(&mut self.x, &self.prev, &self.inv_mass, offset, 0.0);
             }
             for i in 0..self.x.len() {
                 if self.inv_mass[i] == 0.0 {
@@ -525,35 +588,102 @@ impl Cloth {
         }
     }
 
-    fn solve_hinges(&mut self, inv_h2: f64) {
-        for (k, h) in self.hinges.iter().enumerate() {
-            let w = h.map(|v| self.inv_mass[v as usize]);
-            if w.iter().sum::<f64>() == 0.0 {
+    /// Fastened buttons hold their two sides at the dressed distance, with no give.
+    fn solve_ties(&mut self) {
+        for &([a, b], rest) in &self.ties {
+            let (a, b) = (a as usize, b as usize);
+            let (wa, wb) = (self.inv_mass[a], self.inv_mass[b]);
+            let w = wa + wb;
+            let d = self.x[b] - self.x[a];
+            let len = d.length();
+            if w == 0.0 || len < 1e-9 {
                 continue;
             }
-            let p = h.map(|v| self.x[v as usize]);
-            let (theta, grad) = dihedral(p);
-            let Some(grad) = grad else {
-                continue;
-            };
-            let mut c = theta - self.hinge_rest[k];
-            // The short way round: an angle passing ±π is not a bend of 2π.
-            if c > std::f64::consts::PI {
-                c -= std::f64::consts::TAU;
-            } else if c < -std::f64::consts::PI {
-                c += std::f64::consts::TAU;
-            }
-            let denom: f64 = (0..4).map(|i| w[i] * grad[i].length_squared()).sum::<f64>()
-                + self.hinge_compliance[k] * inv_h2;
-            if denom < 1e-20 {
-                continue;
-            }
-            let dl = -c / denom;
-            for i in 0..4 {
-                self.x[h[i] as usize] += grad[i] * (w[i] * dl);
-            }
+            let n = d / len;
+            let dl = -(len - rest) / w;
+            self.x[a] -= n * (wa * dl);
+            self.x[b] += n * (wb * dl);
         }
     }
+
+    /// Each hinge's normal and XPBD denominator for the frame (the masses can change between
+    /// frames: a pin).
+    fn prepare_hinges(&mut self, inv_h2: f64) {
+        for (k, h) in self.hinges.iter().enumerate() {
+            let p = h.map(|v| self.x[v as usize]);
+            self.hinge_normal[k] = hinge_normal(p);
+            let kw = self.hinge_k[k];
+            let denom: f64 = (0..4)
+                .map(|i| self.inv_mass[h[i] as usize] * kw[i] * kw[i])
+                .sum::<f64>()
+                + self.hinge_compliance[k] * inv_h2;
+            self.hinge_inv_denom[k] = if denom > 1e-20 { 1.0 / denom } else { 0.0 };
+        }
+    }
+
+    /// Bending: each hinge's curvature vector Σ Kᵢ xᵢ held to its rest curvature along the
+    /// hinge's normal, one XPBD step of a linear constraint (its gradient is Kᵢ, constant).
+    fn solve_hinges(&mut self) {
+        for (k, h) in self.hinges.iter().enumerate() {
+            let inv_denom = self.hinge_inv_denom[k];
+            if inv_denom == 0.0 {
+                continue;
+            }
+            let kw = self.hinge_k[k];
+            let [a, b, c, d] = h.map(|v| v as usize);
+            let curv =
+                self.x[a] * kw[0] + self.x[b] * kw[1] + self.x[c] * kw[2] + self.x[d] * kw[3]
+                    - self.hinge_normal[k] * self.hinge_rest[k];
+            let dl = curv * -inv_denom;
+            self.x[a] += dl * (self.inv_mass[a] * kw[0]);
+            self.x[b] += dl * (self.inv_mass[b] * kw[1]);
+            self.x[c] += dl * (self.inv_mass[c] * kw[2]);
+            self.x[d] += dl * (self.inv_mass[d] * kw[3]);
+        }
+    }
+}
+
+/// The weights of the quadratic bending model (Bergou, Wardetzky, Harmon, Zorin & Grinspun
+/// 2006, "A quadratic bending model for inextensible surfaces") for a hinge `[wing0, wing1,
+/// edge start, edge end]`, from its intrinsic shape (edge length, each wing's place along and
+/// off the edge) unfolded flat: the one combination K with Σ Kᵢ = 0 and Σ Kᵢ xᵢ = 0 for the
+/// unfolded hinge, scaled so a wing turned by a small angle δ about the edge moves Σ Kᵢ xᵢ by
+/// |e| δ. `None` for a hinge with a wing on its edge's line.
+fn bending_weights(p: [DVec3; 4]) -> Option<[f64; 4]> {
+    let [w0, w1, s, e] = p;
+    let edge = e - s;
+    let len = edge.length();
+    if len < 1e-9 {
+        return None;
+    }
+    let dir = edge / len;
+    let place = |w: DVec3| {
+        let r = w - s;
+        let along = r.dot(dir);
+        (along, (r - dir * along).length())
+    };
+    let ((a0, h0), (a1, h1)) = (place(w0), place(w1));
+    if h0 < 1e-6 * len || h1 < 1e-6 * len {
+        return None;
+    }
+    let (k0, k1) = (len / h0, len / h1);
+    let ke = -(k0 * a0 + k1 * a1) / len;
+    let ks = -(k0 + k1) - ke;
+    Some([k0, k1, ks, ke])
+}
+
+/// The curvature vector Σ Kᵢ xᵢ of a hinge.
+fn curvature(p: [DVec3; 4], k: &[f64; 4]) -> DVec3 {
+    p[0] * k[0] + p[1] * k[1] + p[2] * k[2] + p[3] * k[3]
+}
+
+/// The hinge's normal: the unit sum of its two faces' normals, each face wound as the first
+/// face winds the edge (start → end, then wing 0; end → start, then wing 1).
+fn hinge_normal(p: [DVec3; 4]) -> DVec3 {
+    let [w0, w1, s, e] = p;
+    let n0 = (e - s).cross(w0 - s).normalize_or_zero();
+    let n1 = (s - e).cross(w1 - e).normalize_or_zero();
+    (n0 + n1).normalize_or_zero()
 }
 
 /// A small closed piece carried by a cloth vertex: its vertices keep their offsets from it.
@@ -562,6 +692,141 @@ struct Trim {
     anchor_rest: Vec3,
     vertices: Vec<u32>,
     rest: Vec<Vec3>,
+}
+
+/// Buttons that fasten an opening: two trims (a button and its loop, the two discs of a 盘扣)
+/// whose centres lie within [`FASTEN_REACH`] of each other but whose anchors are far apart
+/// along the cloth (more than [`FASTEN_DETOUR`] times their straight distance: the two sides of
+/// a placket's slit) hold their anchors together at the dressed distance. Without them the
+/// 大襟's flap of a cardigan falls open and the garment slides off a shoulder.
+fn fastenings(x: &[Vec3], triangles: &[[u32; 3]], trims: &[Trim]) -> Vec<([u32; 2], f64)> {
+    if trims.len() < 2 {
+        return Vec::new();
+    }
+    let mut next: Vec<Vec<(u32, f32)>> = vec![Vec::new(); x.len()];
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let l = x[a as usize].distance(x[b as usize]);
+            next[a as usize].push((b, l));
+            next[b as usize].push((a, l));
+        }
+    }
+    let centre = |t: &Trim| t.rest.iter().sum::<Vec3>() / t.rest.len().max(1) as f32;
+    let mut ties = Vec::new();
+    let mut used = vec![false; trims.len()];
+    for i in 0..trims.len() {
+        if used[i] {
+            continue;
+        }
+        // The nearest other trim is this one's partner.
+        let ci = centre(&trims[i]);
+        let Some((j, d)) = (0..trims.len())
+            .filter(|&j| j != i && !used[j])
+            .map(|j| (j, centre(&trims[j]).distance(ci)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+        else {
+            continue;
+        };
+        let (a, b) = (trims[i].anchor, trims[j].anchor);
+        if d > FASTEN_REACH || a == b {
+            continue;
+        }
+        let straight = x[a as usize].distance(x[b as usize]);
+        let along = along_cloth(&next, a, b, FASTEN_DETOUR * straight.max(0.005));
+        if along.is_none() {
+            used[i] = true;
+            used[j] = true;
+            ties.push(([a, b], straight as f64));
+        }
+    }
+    ties
+}
+
+/// Separate pieces of cloth whose rims run alongside each other within [`SEW_REACH`] (a collar
+/// grown 1 mm above its neckline, a sleeve set against its armhole) are sewn together there:
+/// each rim vertex of the smaller piece held at its dressed distance from the nearest rim
+/// vertex of the larger. Without it a collar slides off the neck on its own. Returns the ties
+/// and how many pieces were sewn on.
+fn sewn_on(x: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<([u32; 2], f64)>, usize) {
+    let mesh = TriMesh::new(x.to_vec(), triangles.to_vec());
+    let mut parts = mesh.connected_components();
+    if parts.len() < 2 {
+        return (Vec::new(), 0);
+    }
+    let rim = mesh.boundary_vertices();
+    let rim_of = |faces: &[u32]| {
+        let mut v: Vec<u32> = faces
+            .iter()
+            .flat_map(|&f| triangles[f as usize])
+            .filter(|&v| rim[v as usize])
+            .collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    };
+    parts.sort_by_key(|p| std::cmp::Reverse(p.len()));
+    let rims: Vec<Vec<u32>> = parts.iter().map(|p| rim_of(p)).collect();
+    let mut ties = Vec::new();
+    let mut pieces = 0;
+    for small in 1..rims.len() {
+        let before = ties.len();
+        for large in 0..small {
+            if rims[large].is_empty() {
+                continue;
+            }
+            let tree = crate::geom::kdtree::KdTree::new(
+                &rims[large]
+                    .iter()
+                    .map(|&v| x[v as usize])
+                    .collect::<Vec<_>>(),
+            );
+            for &v in &rims[small] {
+                if let Some((i, d)) = tree.nearest(x[v as usize], SEW_REACH) {
+                    ties.push(([v, rims[large][i as usize]], d as f64));
+                }
+            }
+        }
+        if ties.len() > before {
+            pieces += 1;
+        }
+    }
+    (ties, pieces)
+}
+
+/// Rims of two pieces this close (m) are sewn together.
+const SEW_REACH: f32 = 0.003;
+
+/// Two trims this close (m, centre to centre) may be a button and its loop.
+const FASTEN_REACH: f32 = 0.03;
+/// Anchors farther apart along the cloth than this many times their straight distance are on
+/// two sides of an opening.
+const FASTEN_DETOUR: f32 = 3.0;
+
+/// The distance along the mesh's edges from `a` to `b`, if it is under `limit`.
+fn along_cloth(next: &[Vec<(u32, f32)>], a: u32, b: u32, limit: f32) -> Option<f32> {
+    use std::cmp::Reverse;
+    use std::collections::{BinaryHeap, HashMap};
+    let mut best: HashMap<u32, f32> = HashMap::from([(a, 0.0)]);
+    let mut heap = BinaryHeap::from([(Reverse(0u32), a)]);
+    while let Some((Reverse(d), v)) = heap.pop() {
+        let d = f32::from_bits(d);
+        if v == b {
+            return Some(d);
+        }
+        if d > best.get(&v).copied().unwrap_or(f32::INFINITY) {
+            continue;
+        }
+        for &(w, l) in &next[v as usize] {
+            let e = d + l;
+            if e < limit && e < best.get(&w).copied().unwrap_or(f32::INFINITY) {
+                best.insert(w, e);
+                // Non-negative floats order as their bits do.
+                heap.push((Reverse(e.to_bits()), w));
+            }
+        }
+    }
+    None
 }
 
 /// The triangles of cloth, and the vertices of each small closed piece (a connected part with
@@ -613,6 +878,9 @@ fn oriented(t: &[u32; 3], a: u32, b: u32) -> (u32, u32) {
     }
     (b, a)
 }
+
+/// No cloth vertex weighs less than this share of the mean vertex.
+const MIN_MASS_SHARE: f64 = 0.2;
 
 /// Edges shorter than this (m) are closed up before simulating.
 const MERGE_EDGE: f32 = 0.001;
@@ -945,5 +1213,54 @@ impl Job for DrapeJob {
             }
         }
         Step::Done(Ok(self.finish()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn turn_wing(p: [DVec3; 4], angle: f64) -> [DVec3; 4] {
+        let axis = (p[3] - p[2]).normalize();
+        let q = glam::DQuat::from_axis_angle(axis, angle);
+        let mut out = p;
+        out[0] = p[2] + q * (p[0] - p[2]);
+        out
+    }
+
+    /// The bending weights vanish on the flat hinge and on any rigid motion of it, and a wing
+    /// turned by δ about the edge moves the curvature vector by |e| δ.
+    #[test]
+    fn bending_weights_measure_the_bend() {
+        let flat = [
+            DVec3::new(0.3, 0.7, 0.0),
+            DVec3::new(0.8, -0.4, 0.0),
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.2, 0.1, 0.0),
+        ];
+        let k = bending_weights(flat).unwrap();
+        assert!(curvature(flat, &k).length() < 1e-12);
+        let q = glam::DQuat::from_euler(glam::EulerRot::XYZ, 0.3, -1.1, 2.0);
+        let moved = flat.map(|p| q * p + DVec3::new(4.0, -2.0, 7.0));
+        assert!(curvature(moved, &k).length() < 1e-9);
+        let len = (flat[3] - flat[2]).length();
+        for delta in [1e-3, 1e-2, 0.1] {
+            let c = curvature(turn_wing(flat, delta), &k).length();
+            assert!(
+                (c / (len * delta) - 1.0).abs() < 0.01,
+                "δ {delta}: {c} against {}",
+                len * delta
+            );
+        }
+        // Folded the other way, the curvature along the hinge's normal changes sign.
+        let up = turn_wing(flat, 0.2);
+        let down = turn_wing(flat, -0.2);
+        let s = |p| curvature(p, &k).dot(hinge_normal(p));
+        assert!(s(up) * s(down) < 0.0, "{} {}", s(up), s(down));
+        // A wing on the edge's line has no weights.
+        let mut needle = flat;
+        needle[0] = DVec3::new(0.5, 0.0, 0.0);
+        needle[3] = DVec3::new(1.2, 0.0, 0.0);
+        assert!(bending_weights(needle).is_none());
     }
 }

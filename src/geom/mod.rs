@@ -4,7 +4,6 @@
 pub mod bvh;
 pub mod clip;
 pub mod cut;
-pub mod dihedral;
 pub mod flatten;
 pub mod icp;
 pub mod inside;
