@@ -36,6 +36,9 @@ pub struct Args {
     /// pieces).
     #[arg(long, default_value = "as-given")]
     pub rest: String,
+    /// Substeps a frame (60 frames a second): more is stiffer cloth and slower.
+    #[arg(long, default_value_t = 32)]
+    pub substeps: usize,
     /// Where the posed body goes, with --pose.
     #[arg(long)]
     pub body_out: Option<PathBuf>,
@@ -84,7 +87,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
         body = posed;
         garment = posed_garment.expect("a garment was given");
     }
-    let params = DrapeParams::default().with_fabric(fabric).with_rest(rest);
+    let params = DrapeParams::default()
+        .with_fabric(fabric)
+        .with_rest(rest)
+        .with_substeps(a.substeps);
     let mut job = DrapeJob::new(garment, Some(&body), params, a.seconds)
         .map_err(|e| CliError::Message(format!("{}: {e}", a.garment.display())))?;
     let draped = super::run_with_bar(&mut job)

@@ -195,9 +195,10 @@ pub struct Cloth {
     /// The rest curvature along the hinge's normal (0 for a flat rest).
     hinge_rest: Vec<f64>,
     hinge_compliance: Vec<f64>,
-    /// Per frame: each hinge's normal, and 1 / (Σ wᵢ Kᵢ² + α/h²) for its XPBD step.
-    hinge_normal: Vec<DVec3>,
-    hinge_inv_denom: Vec<f64>,
+    /// Per frame: each constraint's step with this frame's masses and step size folded in
+    /// (one stream of memory per pass, no division by a denominator in the substeps).
+    edge_steps: Vec<EdgeStep>,
+    hinge_steps: Vec<HingeStep>,
     /// Vertices simulated as another (merged): (vertex, the one it follows, its offset).
     followers: Vec<(u32, u32, DVec3)>,
     trims: Vec<Trim>,
@@ -429,6 +430,19 @@ impl Cloth {
             ));
         }
         let mean_edge = edge_rest.iter().sum::<f64>() / edge_rest.len().max(1) as f64;
+        let order = interleaved(&edges);
+        let (edges, edge_rest, edge_compliance) = (
+            permuted(&edges, &order),
+            permuted(&edge_rest, &order),
+            permuted(&edge_compliance, &order),
+        );
+        let order = interleaved(&hinges);
+        let (hinges, hinge_k, hinge_rest, hinge_compliance) = (
+            permuted(&hinges, &order),
+            permuted(&hinge_k, &order),
+            permuted(&hinge_rest, &order),
+            permuted(&hinge_compliance, &order),
+        );
         let x: Vec<DVec3> = x.iter().map(|p| p.as_dvec3()).collect();
         Ok(Cloth {
             v: vec![DVec3::ZERO; n],
@@ -439,8 +453,8 @@ impl Cloth {
             edge_rest,
             edge_compliance,
             mean_edge,
-            hinge_normal: vec![DVec3::ZERO; hinges.len()],
-            hinge_inv_denom: vec![0.0; hinges.len()],
+            edge_steps: Vec::new(),
+            hinge_steps: Vec::new(),
             hinges,
             hinge_k,
             hinge_rest,
@@ -509,7 +523,7 @@ impl Cloth {
             b.refresh(&self.x, &self.v, dt, params.skin_offset as f64);
         }
         let inv_h2 = 1.0 / (h * h);
-        self.prepare_hinges(inv_h2);
+        self.prepare(inv_h2);
         // No vertex moves more than half an edge in a substep: a step far too large for the
         // cloth slows its settling instead of tearing it apart.
         let max = (params.max_speed as f64).min(0.5 * self.mean_edge / h);
@@ -529,7 +543,7 @@ impl Cloth {
             if let Some(b) = body.as_deref_mut() {
                 b.project(&mut self.x, &self.prev, &self.inv_mass, offset, 0.0);
             }
-            self.solve_edges(inv_h2);
+            self.solve_edges();
             self.solve_ties();
             self.solve_hinges();
             if let Some(b) = body.as_deref_mut() {
@@ -567,24 +581,18 @@ impl Cloth {
         Ok(())
     }
 
-    fn solve_edges(&mut self, inv_h2: f64) {
-        for (e, &[a, b]) in self.edges.iter().enumerate() {
-            let (a, b) = (a as usize, b as usize);
-            let (wa, wb) = (self.inv_mass[a], self.inv_mass[b]);
-            let w = wa + wb;
-            if w == 0.0 {
-                continue;
-            }
+    /// Stretch: each edge back towards its rest length, one XPBD step.
+    fn solve_edges(&mut self) {
+        for e in &self.edge_steps {
+            let (a, b) = (e.a as usize, e.b as usize);
             let d = self.x[b] - self.x[a];
             let len = d.length();
             if len < 1e-9 {
                 continue;
             }
-            let c = len - self.edge_rest[e];
-            let n = d / len;
-            let dl = -c / (w + self.edge_compliance[e] * inv_h2);
-            self.x[a] -= n * (wa * dl);
-            self.x[b] += n * (wb * dl);
+            let corr = d * ((len - e.rest) / len);
+            self.x[a] += corr * e.ca;
+            self.x[b] -= corr * e.cb;
         }
     }
 
@@ -606,41 +614,114 @@ impl Cloth {
         }
     }
 
-    /// Each hinge's normal and XPBD denominator for the frame (the masses can change between
-    /// frames: a pin).
-    fn prepare_hinges(&mut self, inv_h2: f64) {
+    /// The frame's constraint steps: each edge's and hinge's XPBD step with the masses (a pin
+    /// can change them between frames), the compliance over h² and each hinge's normal now.
+    fn prepare(&mut self, inv_h2: f64) {
+        let w = &self.inv_mass;
+        self.edge_steps.clear();
+        for (e, &[a, b]) in self.edges.iter().enumerate() {
+            let (wa, wb) = (w[a as usize], w[b as usize]);
+            if wa + wb == 0.0 {
+                continue;
+            }
+            let denom = wa + wb + self.edge_compliance[e] * inv_h2;
+            self.edge_steps.push(EdgeStep {
+                a,
+                b,
+                rest: self.edge_rest[e],
+                ca: wa / denom,
+                cb: wb / denom,
+            });
+        }
+        self.hinge_steps.clear();
         for (k, h) in self.hinges.iter().enumerate() {
-            let p = h.map(|v| self.x[v as usize]);
-            self.hinge_normal[k] = hinge_normal(p);
             let kw = self.hinge_k[k];
-            let denom: f64 = (0..4)
-                .map(|i| self.inv_mass[h[i] as usize] * kw[i] * kw[i])
-                .sum::<f64>()
+            let wi = h.map(|v| w[v as usize]);
+            let denom: f64 = (0..4).map(|i| wi[i] * kw[i] * kw[i]).sum::<f64>()
                 + self.hinge_compliance[k] * inv_h2;
-            self.hinge_inv_denom[k] = if denom > 1e-20 { 1.0 / denom } else { 0.0 };
+            if denom < 1e-20 || wi.iter().all(|&m| m == 0.0) {
+                continue;
+            }
+            // A flat rest needs no normal.
+            let normal = if self.hinge_rest[k] == 0.0 {
+                DVec3::ZERO
+            } else {
+                hinge_normal(h.map(|v| self.x[v as usize]))
+            };
+            self.hinge_steps.push(HingeStep {
+                v: *h,
+                k: kw,
+                c: std::array::from_fn(|i| wi[i] * kw[i] / denom),
+                rest: normal * self.hinge_rest[k],
+            });
         }
     }
 
     /// Bending: each hinge's curvature vector Σ Kᵢ xᵢ held to its rest curvature along the
     /// hinge's normal, one XPBD step of a linear constraint (its gradient is Kᵢ, constant).
     fn solve_hinges(&mut self) {
-        for (k, h) in self.hinges.iter().enumerate() {
-            let inv_denom = self.hinge_inv_denom[k];
-            if inv_denom == 0.0 {
-                continue;
-            }
-            let kw = self.hinge_k[k];
-            let [a, b, c, d] = h.map(|v| v as usize);
+        for h in &self.hinge_steps {
+            let [a, b, c, d] = h.v.map(|v| v as usize);
             let curv =
-                self.x[a] * kw[0] + self.x[b] * kw[1] + self.x[c] * kw[2] + self.x[d] * kw[3]
-                    - self.hinge_normal[k] * self.hinge_rest[k];
-            let dl = curv * -inv_denom;
-            self.x[a] += dl * (self.inv_mass[a] * kw[0]);
-            self.x[b] += dl * (self.inv_mass[b] * kw[1]);
-            self.x[c] += dl * (self.inv_mass[c] * kw[2]);
-            self.x[d] += dl * (self.inv_mass[d] * kw[3]);
+                self.x[a] * h.k[0] + self.x[b] * h.k[1] + self.x[c] * h.k[2] + self.x[d] * h.k[3]
+                    - h.rest;
+            self.x[a] -= curv * h.c[0];
+            self.x[b] -= curv * h.c[1];
+            self.x[c] -= curv * h.c[2];
+            self.x[d] -= curv * h.c[3];
         }
     }
+}
+
+/// An order of `constraints` (each a set of vertices) close to the given one (no constraint
+/// moves more than [`INTERLEAVE_LOOKAHEAD`] places) in which none shares a vertex with the
+/// [`INTERLEAVE_GAP`] before it: a Gauss–Seidel pass in that order keeps the top-down sweep
+/// but no step waits on the one before it to store its vertices (the pass is bound by that
+/// wait in the mesh's own order).
+fn interleaved<const N: usize>(constraints: &[[u32; N]]) -> Vec<usize> {
+    let mut pending: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
+    let mut out = Vec::with_capacity(constraints.len());
+    let mut next = 0;
+    while out.len() < constraints.len() {
+        while pending.len() < INTERLEAVE_LOOKAHEAD && next < constraints.len() {
+            pending.push_back(next);
+            next += 1;
+        }
+        let recent = &out[out.len().saturating_sub(INTERLEAVE_GAP)..];
+        let clear = |c: usize| {
+            !recent
+                .iter()
+                .any(|&r: &usize| constraints[r].iter().any(|v| constraints[c].contains(v)))
+        };
+        let pick = pending.iter().position(|&c| clear(c)).unwrap_or(0);
+        out.push(pending.remove(pick).expect("pending is not empty"));
+    }
+    out
+}
+
+const INTERLEAVE_LOOKAHEAD: usize = 64;
+const INTERLEAVE_GAP: usize = 8;
+
+fn permuted<T: Copy>(items: &[T], order: &[usize]) -> Vec<T> {
+    order.iter().map(|&i| items[i]).collect()
+}
+
+/// An edge's XPBD step for a frame: `x[a] += Δ ca`, `x[b] −= Δ cb` with Δ the edge vector
+/// times its strain.
+struct EdgeStep {
+    a: u32,
+    b: u32,
+    rest: f64,
+    ca: f64,
+    cb: f64,
+}
+
+/// A hinge's XPBD step for a frame: `x[vᵢ] −= cᵢ (Σ kⱼ x[vⱼ] − rest)`.
+struct HingeStep {
+    v: [u32; 4],
+    k: [f64; 4],
+    c: [f64; 4],
+    rest: DVec3,
 }
 
 /// The weights of the quadratic bending model (Bergou, Wardetzky, Harmon, Zorin & Grinspun
@@ -883,7 +964,7 @@ fn oriented(t: &[u32; 3], a: u32, b: u32) -> (u32, u32) {
 const MIN_MASS_SHARE: f64 = 0.2;
 
 /// Edges shorter than this (m) are closed up before simulating.
-const MERGE_EDGE: f32 = 0.001;
+const MERGE_EDGE: f32 = 0.0025;
 
 /// For each vertex, the vertex it is simulated as: the lowest of those joined to it by edges
 /// shorter than [`MERGE_EDGE`] or lying at the same place (within 1 µm).
