@@ -347,6 +347,15 @@ impl Cloth {
                 if ties.len() == 1 { "" } else { "s" }
             ));
         }
+        let closed = placket_closed(&x, &triangles);
+        if !closed.is_empty() {
+            repairs.push(format!(
+                "an opening's two edges lying within {} mm of each other (a placket's slit) held as they lie, at {} points",
+                PLACKET_REACH * 1000.0,
+                closed.len()
+            ));
+        }
+        ties.extend(closed);
         let (sewn, pieces) = sewn_on(&x, &triangles);
         if !sewn.is_empty() {
             repairs.push(format!(
@@ -784,15 +793,7 @@ fn fastenings(x: &[Vec3], triangles: &[[u32; 3]], trims: &[Trim]) -> Vec<([u32; 
     if trims.len() < 2 {
         return Vec::new();
     }
-    let mut next: Vec<Vec<(u32, f32)>> = vec![Vec::new(); x.len()];
-    for t in triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            let l = x[a as usize].distance(x[b as usize]);
-            next[a as usize].push((b, l));
-            next[b as usize].push((a, l));
-        }
-    }
+    let next = edge_graph(x, triangles);
     let centre = |t: &Trim| t.rest.iter().sum::<Vec3>() / t.rest.len().max(1) as f32;
     let mut ties = Vec::new();
     let mut used = vec![false; trims.len()];
@@ -877,6 +878,60 @@ fn sewn_on(x: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<([u32; 2], f64)>, usize) 
 
 /// Rims of two pieces this close (m) are sewn together.
 const SEW_REACH: f32 = 0.003;
+
+/// Each vertex's neighbours along the mesh's edges, with the edges' lengths.
+fn edge_graph(x: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec<(u32, f32)>> {
+    let mut next: Vec<Vec<(u32, f32)>> = vec![Vec::new(); x.len()];
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let l = x[a as usize].distance(x[b as usize]);
+            next[a as usize].push((b, l));
+            next[b as usize].push((a, l));
+        }
+    }
+    next
+}
+
+/// An opening whose two edges lie within [`PLACKET_REACH`] of each other all along (the
+/// 大襟's placket, cut as a narrow slit from the neck to the side) is held as it lies: each rim
+/// vertex tied at its dressed distance to the nearest rim vertex across the opening (far
+/// along the cloth, as [`fastenings`] tells the sides apart). On the garment the right front
+/// overlaps the left there and the buttons hold it; without the ties the slit gapes open
+/// between the buttons and shows the lining side.
+fn placket_closed(x: &[Vec3], triangles: &[[u32; 3]]) -> Vec<([u32; 2], f64)> {
+    let rim = TriMesh::new(x.to_vec(), triangles.to_vec()).boundary_vertices();
+    let rims: Vec<u32> = (0..x.len() as u32).filter(|&v| rim[v as usize]).collect();
+    if rims.len() < 2 {
+        return Vec::new();
+    }
+    let next = edge_graph(x, triangles);
+    let tree =
+        crate::geom::kdtree::KdTree::new(&rims.iter().map(|&v| x[v as usize]).collect::<Vec<_>>());
+    let mut ties = Vec::new();
+    let mut near = Vec::new();
+    for &v in &rims {
+        tree.nearest_k_within(x[v as usize], 8, PLACKET_REACH * PLACKET_REACH, &mut near);
+        near.sort_by(|a, b| a.1.total_cmp(&b.1));
+        for &(i, d2) in &near {
+            let u = rims[i as usize];
+            if u == v {
+                continue;
+            }
+            let d = d2.sqrt();
+            if along_cloth(&next, v, u, FASTEN_DETOUR * d.max(0.002)).is_none() {
+                ties.push(([v.min(u), v.max(u)], d as f64));
+                break;
+            }
+        }
+    }
+    ties.sort_unstable_by_key(|t| t.0);
+    ties.dedup_by_key(|t| t.0);
+    ties
+}
+
+/// The two edges of an opening this close (m) are a placket's.
+const PLACKET_REACH: f32 = 0.008;
 
 /// Two trims this close (m, centre to centre) may be a button and its loop.
 const FASTEN_REACH: f32 = 0.03;
@@ -1343,5 +1398,88 @@ mod tests {
         needle[0] = DVec3::new(0.5, 0.0, 0.0);
         needle[3] = DVec3::new(1.2, 0.0, 0.0);
         assert!(bending_weights(needle).is_none());
+    }
+
+    /// A sheet (5 mm grid) with a slit cut up from its middle: the slit's two edges, `gap`
+    /// apart, are separate rim vertices above the slit's foot. Returns the sheet and, for each
+    /// row above the foot, the two vertices facing each other across the slit.
+    fn slit_sheet(gap: f32) -> (Vec<Vec3>, Vec<[u32; 3]>, Vec<(u32, u32)>) {
+        let (n, h, s, foot) = (41usize, 0.005f32, 20usize, 10usize);
+        let mut x = Vec::new();
+        let mut id = vec![vec![0u32; n]; n];
+        for (j, row) in id.iter_mut().enumerate() {
+            for (i, v) in row.iter_mut().enumerate() {
+                let shift = if i == s && j > foot { -gap / 2.0 } else { 0.0 };
+                *v = x.len() as u32;
+                x.push(Vec3::new(i as f32 * h + shift, j as f32 * h, 0.0));
+            }
+        }
+        // The right edge of the slit: a second vertex beside each left-edge one.
+        let mut twin = vec![None; n];
+        let mut facing = Vec::new();
+        for (j, t) in twin.iter_mut().enumerate().skip(foot + 1) {
+            *t = Some(x.len() as u32);
+            facing.push((id[j][s], x.len() as u32));
+            x.push(Vec3::new(s as f32 * h + gap / 2.0, j as f32 * h, 0.0));
+        }
+        let at = |i: usize, j: usize, right: bool| match twin[j] {
+            Some(t) if i == s && right => t,
+            _ => id[j][i],
+        };
+        let mut triangles = Vec::new();
+        for j in 0..n - 1 {
+            for i in 0..n - 1 {
+                let right = i >= s;
+                let (a, b) = (at(i, j, right), at(i + 1, j, right));
+                let (c, d) = (at(i, j + 1, right), at(i + 1, j + 1, right));
+                triangles.push([a, b, d]);
+                triangles.push([a, d, c]);
+            }
+        }
+        (x, triangles, facing)
+    }
+
+    /// A narrow slit is held closed edge to edge, at its width, wherever its two edges are far
+    /// apart along the cloth (not next to the slit's foot, where the way round is short); a
+    /// wide opening and the sheet's outer rim are left alone.
+    #[test]
+    fn a_placket_slit_is_held_as_it_lies() {
+        let gap = 0.004;
+        let (x, triangles, facing) = slit_sheet(gap);
+        let ties = placket_closed(&x, &triangles);
+        let middle = 0.1;
+        for &([a, b], d) in &ties {
+            let (p, q) = (x[a as usize], x[b as usize]);
+            assert!(
+                (p.x - middle) * (q.x - middle) < 0.0,
+                "tie {p}–{q} is not across the slit"
+            );
+            assert!((d - p.distance(q) as f64).abs() < 1e-6 && d <= PLACKET_REACH as f64);
+        }
+        // Along the cloth, the way round the foot is over three times the gap from the second
+        // row up: each of those rows is tied straight across.
+        let straight = |&(l, r): &(u32, u32)| {
+            ties.iter()
+                .any(|&(t, d)| t == [l.min(r), l.max(r)] && (d - gap as f64).abs() < 1e-6)
+        };
+        assert!(!straight(&facing[0]));
+        assert!(facing[1..].iter().all(straight), "{ties:?}");
+        // A slot two cells (10 mm) wide cut up the same sheet: an opening, not a placket.
+        let (n, h) = (41usize, 0.005f32);
+        let x: Vec<Vec3> = (0..n * n)
+            .map(|k| Vec3::new((k % n) as f32 * h, (k / n) as f32 * h, 0.0))
+            .collect();
+        let mut triangles = Vec::new();
+        for j in 0..n - 1 {
+            for i in 0..n - 1 {
+                if (20..22).contains(&i) && j >= 10 {
+                    continue;
+                }
+                let a = (j * n + i) as u32;
+                let (b, c, d) = (a + 1, a + n as u32, a + n as u32 + 1);
+                triangles.extend([[a, b, d], [a, d, c]]);
+            }
+        }
+        assert!(placket_closed(&x, &triangles).is_empty());
     }
 }
