@@ -386,12 +386,18 @@ impl<'a> Shell<'a> {
             && !self.is_sleeve(1, p)
     }
 
-    /// Where the ray from the torso axis at height `y`, angle `th`, leaves the shell.
+    /// Where the ray from the torso axis at height `y`, angle `th`, first leaves the shell
+    /// (marched out in 5 mm steps, then bisected: farther out, the ray may pass through a
+    /// sleeve too).
     fn surface_point(&self, th: f32, y: f32) -> Vec3 {
         let zc = self.loft.centre_z.eval(y);
         let dir = Vec3::new(-th.sin(), 0.0, th.cos());
         let at = |r: f32| Vec3::new(0.0, y, zc) + dir * r;
-        let (mut lo, mut hi) = (0.0f32, 0.6f32);
+        let mut hi = 0.005f32;
+        while hi < 0.6 && self.value(at(hi)) < 0.0 {
+            hi += 0.005;
+        }
+        let (mut lo, mut hi) = (hi - 0.005, hi);
         for _ in 0..40 {
             let mid = 0.5 * (lo + hi);
             if self.value(at(mid)) < 0.0 {
@@ -685,17 +691,32 @@ fn make_buttons(shell: &Shell) -> TriMesh {
         }
         top_y -= 0.004;
     }
+    // The sleeves are cut in one with the body, blended into it, so under the arm the sleeve's
+    // cloth reaches down well below the armpit: a button there goes no higher than where the
+    // cloth, met from the torso's axis, is the body's own (within 5 mm of the torso's surface,
+    // out of the curve of the blend, where a flat disc would cut into it).
+    let off_sleeves = |th: f32, mut y: f32| {
+        while y > l.waist {
+            let p = shell.surface_point(th, y);
+            if !shell.is_sleeve(0, p) && !shell.is_sleeve(1, p) && shell.torso_value(p) < 0.005 {
+                break;
+            }
+            y -= 0.005;
+        }
+        y
+    };
     for &(s, y) in &[
         (top_th * r, top_y),
         (0.55 * r, l.chest + 0.055),
-        (1.2 * r, l.armpit - 0.01),
+        (1.2 * r, off_sleeves(1.2, l.armpit - 0.01)),
     ] {
         spots.push((s / r, y));
     }
     let side = std::f32::consts::FRAC_PI_2;
-    let span = (l.armpit - 0.12) - (shell.hem + 0.08);
+    let side_top = off_sleeves(side, l.armpit - 0.12);
+    let span = side_top - (shell.hem + 0.08);
     for k in 0..3 {
-        spots.push((side, l.armpit - 0.12 - span * k as f32 / 2.0));
+        spots.push((side, side_top - span * k as f32 / 2.0));
     }
     let mut out = TriMesh {
         uvs: Some(Vec::new()),
@@ -710,8 +731,19 @@ fn make_buttons(shell: &Shell) -> TriMesh {
         let along = (q - p).normalize_or(Vec3::Y);
         let across = n.cross(along).normalize_or(Vec3::X);
         for side in [-1.0f32, 1.0] {
-            let centre = p + across * (0.011 * side) + n * (0.0035 + 0.0015);
-            out.append(&disc(centre, n, 0.0065, 0.003, 12));
+            // Each disc of the pair lies on the cloth at its own spot, tangent there (where the
+            // cloth turns round the side, one tangent plane for both would cut into it).
+            let mut q = p + across * (0.011 * side);
+            let mut m = n;
+            if th > 1.0 {
+                for _ in 0..4 {
+                    let g = gradient(&f, q, 1e-4);
+                    q -= g * (f(q) / g.length_squared().max(1e-12));
+                }
+                m = gradient(&f, q, 1e-4).normalize_or(n);
+            }
+            let centre = q + m * (0.0035 + 0.0015);
+            out.append(&disc(centre, m, 0.0065, 0.003, 12));
         }
     }
     let nv = out.positions.len();

@@ -160,7 +160,11 @@ pub(crate) fn find_neckline(mesh: &TriMesh, x0: f32) -> Option<Neckline> {
     let turned: Vec<f32> = (0..SECTORS)
         .filter_map(|k| found[k].map(|t| tops[k] - t.y))
         .collect();
-    if turned.len() < SECTORS / 2 {
+    // A scan's collar turns clearly in only some of the profiles (its fused inside and the
+    // holes the turntable left blur the rest: 16 to 19 of 36 on the generated cardigan's scan);
+    // two in five is a collar all round, the heights' median below tells it from a T-shirt's
+    // neckband.
+    if turned.len() < SECTORS * 2 / 5 {
         return None;
     }
     let mut hs = turned;

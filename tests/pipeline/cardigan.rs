@@ -71,11 +71,52 @@ fn cardigans_stay_clear_of_their_bodies_with_every_group() {
             let crossing = hakka_museum::geom::intersect::self_intersections(m, 5);
             assert!(
                 crossing.is_empty(),
-                "{sex:?} {size:?} {style:?}: self-intersections {crossing:?}"
+                "{sex:?} {size:?} {style:?}: self-intersections {crossing:?}, first at {}",
+                crossing.first().map_or(glam::Vec3::NAN, |&(f, _)| {
+                    m.triangles[f as usize]
+                        .iter()
+                        .map(|&v| m.positions[v as usize])
+                        .sum::<glam::Vec3>()
+                        / 3.0
+                })
             );
             // 12 buttons, each a closed disc: 6 pairs.
             let buttons = m.submesh(&m.group("buttons").unwrap().faces);
-            assert_eq!(buttons.connected_components().len(), 12);
+            let discs = buttons.connected_components();
+            assert_eq!(discs.len(), 12);
+            // Each sits on the placket or the side seam: the cloth nearest it is the fronts' or
+            // the back's, never a sleeve's.
+            let mut on_sleeve = vec![None; m.positions.len()];
+            for g in &m.groups {
+                for &f in &g.faces {
+                    for v in m.triangles[f as usize] {
+                        if g.name != "buttons" && g.name != "collar" {
+                            on_sleeve[v as usize] = Some(g.name.starts_with("sleeve"));
+                        }
+                    }
+                }
+            }
+            for disc in &discs {
+                let c = disc
+                    .iter()
+                    .flat_map(|&f| buttons.triangles[f as usize])
+                    .map(|v| buttons.positions[v as usize])
+                    .sum::<glam::Vec3>()
+                    / (3 * disc.len()) as f32;
+                let nearest = (0..m.positions.len())
+                    .filter(|&v| on_sleeve[v].is_some())
+                    .min_by(|&a, &b| {
+                        m.positions[a]
+                            .distance(c)
+                            .total_cmp(&m.positions[b].distance(c))
+                    })
+                    .unwrap();
+                assert_eq!(
+                    on_sleeve[nearest],
+                    Some(false),
+                    "{sex:?} {size:?} {style:?}: a button at {c} is on a sleeve"
+                );
+            }
         }
     }
 }
