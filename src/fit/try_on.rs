@@ -1,15 +1,18 @@
 //! A visitor's try-on: an avatar made to the visitor's size (a size of the ANSUR II table, or
 //! their own height, chest, waist and hip on top of it) — MakeHuman's body morphed to it when the
 //! macro model is given, else the parametric mannequin —
-//! then the garment redressed onto it —
-//! one job, so the museum runs both off its frame and shows each stage as it lands.
+//! then the garment redressed onto it, then the cloth let settle on it under its own weight
+//! (`fit::drape`) —
+//! one job, so the museum runs all of it off its frame and shows each stage as it lands.
 
+use super::drape::{DrapeJob, DrapeParams, DrapeReport};
 use super::redress::{Dressed, RedressError, RedressJob, RedressParams};
 use crate::body::morph::MacroModel;
 use crate::body::pose::{Rig, SkinWeights};
 use crate::body::{BodyParams, Sex, Size, generate_body};
 use crate::geom::mesh::TriMesh;
 use crate::job::{Budget, Job, Progress, Step};
+use glam::Vec3;
 
 /// Who the avatar is.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -68,8 +71,12 @@ pub struct TryOn {
     params: RedressParams,
     avatar: Option<TriMesh>,
     redress: Option<RedressJob>,
-    /// The dressed garment, while the rig is made.
+    /// The dressed garment, while the cloth settles and the rig is made.
     dressed: Option<Dressed>,
+    /// How the cloth settles after the dressing (`None`: it is not simulated), for how long.
+    drape_params: Option<(DrapeParams, f32)>,
+    drape: Option<DrapeJob>,
+    draped: Option<Result<DrapeReport, String>>,
 }
 
 /// What moving a dressed avatar into a pose needs (`body::pose`): the avatar's rig and the
@@ -87,7 +94,17 @@ pub struct TriedOn {
     pub avatar: TriMesh,
     pub dressed: Dressed,
     pub posable: Result<Posable, String>,
+    /// What the drape did (`dressed` is then the cloth as it came to rest), or why the cloth
+    /// could not be simulated (`dressed` is the geometric dressing); `None` with no drape asked.
+    pub draped: Option<Result<DrapeReport, String>>,
 }
+
+/// The stage of a try-on's units while the cloth settles.
+pub const DRAPING: &str = "draping";
+
+/// Simulated seconds a booth's cloth settles for (the solver's tests settle MakeHuman's
+/// T-shirt within 1.2 s).
+pub const DRAPE_SECONDS: f32 = 1.5;
 
 /// The stage the last unit of a try-on reports: after the dressing, the avatar rigged for posing.
 pub const RIGGING: &str = "readying the poses";
@@ -102,7 +119,16 @@ impl TryOn {
             avatar: None,
             redress: None,
             dressed: None,
+            drape_params: Some((DrapeParams::default(), DRAPE_SECONDS)),
+            drape: None,
+            draped: None,
         }
+    }
+
+    /// How the cloth settles after the dressing: `None` leaves the geometric dressing as it is.
+    pub fn with_drape(mut self, drape: Option<(DrapeParams, f32)>) -> TryOn {
+        self.drape_params = drape;
+        self
     }
 
     /// The avatar morphed from MakeHuman's base body by its macro and measure targets, solved to
@@ -117,12 +143,17 @@ impl TryOn {
         self.avatar.as_ref()
     }
 
-    /// The garment as it is now (before dressing starts: as given).
-    pub fn garment(&self) -> Option<&TriMesh> {
+    /// The garment's vertices as they are now (before dressing starts: as given; while the
+    /// cloth settles: as it moves).
+    pub fn garment_positions(&self) -> Option<Vec<Vec3>> {
+        if let Some(d) = &self.drape {
+            return Some(d.positions());
+        }
         self.redress
             .as_ref()
             .map(|r| r.garment())
             .or(self.garment.as_ref())
+            .map(|g| g.positions.clone())
     }
 }
 
@@ -164,7 +195,41 @@ impl Job for TryOn {
             match job.step(budget) {
                 Step::Working(p) => return Step::Working(p),
                 Step::Done(Err(e)) => return Step::Done(Err(TryOnError::from(e))),
-                Step::Done(Ok(d)) => self.dressed = Some(d),
+                Step::Done(Ok(d)) => {
+                    if let Some((params, seconds)) = self.drape_params.take() {
+                        let body = self.avatar.as_ref().expect("made first");
+                        match DrapeJob::new(d.mesh.clone(), Some(body), params, seconds) {
+                            Ok(job) => self.drape = Some(job),
+                            Err(e) => self.draped = Some(Err(e.to_string())),
+                        }
+                    }
+                    self.dressed = Some(d);
+                }
+            }
+        }
+        if let Some(job) = self.drape.as_mut() {
+            match job.step(budget) {
+                Step::Working(p) => {
+                    return Step::Working(Progress {
+                        stage: DRAPING,
+                        ..p
+                    });
+                }
+                Step::Done(r) => {
+                    self.drape = None;
+                    match r {
+                        Ok(draped) => {
+                            let dressed = self.dressed.as_mut().expect("dressed above");
+                            let avatar = self.avatar.as_ref().expect("made first");
+                            dressed.gap = crate::geom::bvh::SignedBvh::new(avatar)
+                                .distances(&draped.mesh.positions);
+                            dressed.mesh = draped.mesh;
+                            self.draped = Some(Ok(draped.report));
+                        }
+                        // The geometric dressing stands; the words say why there is no drape.
+                        Err(e) => self.draped = Some(Err(e.to_string())),
+                    }
+                }
             }
         }
         if !budget.take() {
@@ -186,6 +251,7 @@ impl Job for TryOn {
             avatar,
             dressed,
             posable,
+            draped: self.draped.take(),
         }))
     }
 }

@@ -79,7 +79,8 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
                 "Positioned",
                 "Sewn",
                 "Recovered",
-                "Dressed"
+                "Dressed",
+                "Draped"
             ]
             .iter()
             .filter(|st| s.stages.contains(st))
@@ -88,6 +89,20 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
             "stages in order"
         );
         assert!(s.stages.contains(&"Dressed") && s.stages.contains(&"Sized"));
+        // Then the cloth settled on the avatar under its own weight, off the frame, with
+        // nothing left inside the body and the garment lower than dressed.
+        let drape = match &s.drape {
+            Some(Ok(r)) => r,
+            other => panic!("booth {}: no drape: {other:?}", b.index),
+        };
+        assert!(s.stages.contains(&"Draped"), "booth {}", b.index);
+        assert_eq!(drape.vertices_inside_after, 0, "booth {}", b.index);
+        assert!(drape.centroid_drop_mm > 5.0, "booth {}: {drape:?}", b.index);
+        println!(
+            "booth {}: drape {}",
+            b.index,
+            serde_json::to_string(drape).unwrap()
+        );
     }
     assert!(
         saw_positioned_before_dressed.iter().any(|&x| x),

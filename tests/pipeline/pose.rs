@@ -238,6 +238,9 @@ fn a_dressed_cardigans_sleeve_follows_its_arm_up() {
         RedressParams::default(),
     )
     .with_model(std::sync::Arc::new(model))
+    // The skinning is under test here, on the dressing as placed: the drape's hanging sleeve
+    // sits nearer the shoulder's pivot and rises less (the booth test poses a draped one).
+    .with_drape(None)
     .run()
     .unwrap();
     let posable = tried.posable.as_ref().unwrap();

@@ -284,6 +284,11 @@ fn a_makehuman_avatar_made_to_a_visitors_size() {
     let posable = tried.posable.as_ref().unwrap();
     assert_eq!(posable.rig.weights.len(), tried.avatar.positions.len());
     assert_eq!(posable.garment.len(), tried.dressed.mesh.positions.len());
+    // Then the cloth settled on the avatar under its own weight: lower, nothing inside.
+    let draped = tried.draped.as_ref().unwrap().as_ref().unwrap();
+    println!("draped: {}", serde_json::to_string(draped).unwrap());
+    assert_eq!(draped.vertices_inside_after, 0);
+    assert!(draped.centroid_drop_mm > 5.0, "{draped:?}");
     let (avatar, dressed) = (tried.avatar, tried.dressed);
     let m = hakka_museum::body::measure::measure_body(&avatar)
         .unwrap()

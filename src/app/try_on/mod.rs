@@ -15,8 +15,9 @@ use super::MuseumOptions;
 use super::convert::to_bevy_mesh;
 use crate::body::pose::{Blend, Pose};
 use crate::collection::builtin::MANNEQUIN_RGBA;
+use crate::fit::drape::DrapeReport;
 use crate::fit::redress::{Dressed as DressedGarment, RedressParams, STAGES_DOING, STAGES_DONE};
-use crate::fit::try_on::{AvatarSpec, Posable, TriedOn, TryOn, TryOnError};
+use crate::fit::try_on::{AvatarSpec, DRAPING, Posable, RIGGING, TriedOn, TryOn, TryOnError};
 use crate::geom::TriMesh;
 use crate::job::{Background, Progress, Update};
 use bevy::prelude::*;
@@ -103,6 +104,9 @@ pub struct BoothState {
     painted_gap_map: bool,
     /// Once dressed: the avatar and garment as they can be posed.
     pub posing: Option<Posing>,
+    /// Once the cloth has settled: what the drape did, or why it could not be simulated (the
+    /// geometric dressing is shown then).
+    pub drape: Option<Result<DrapeReport, String>>,
 }
 
 /// How long the avatar takes to move from one pose to the next (s).
@@ -178,6 +182,9 @@ pub struct Sewn;
 pub struct Recovered;
 #[derive(Component)]
 pub struct Dressed;
+/// The cloth has settled on the avatar under its own weight (`fit::drape`).
+#[derive(Component)]
+pub struct Draped;
 
 /// The job running for a booth, and the meshes it is shown through.
 #[derive(Component)]
@@ -401,6 +408,7 @@ fn empty_booth(
         Sewn,
         Recovered,
         Dressed,
+        Draped,
     )>();
     *state = BoothState::default();
 }
@@ -470,7 +478,7 @@ fn start_dressing(
             };
             Snapshot {
                 avatar,
-                garment: j.garment().map(|g| g.positions.clone()),
+                garment: j.garment_positions(),
             }
         });
         commands.entity(e).insert(Dressing {
@@ -489,6 +497,7 @@ fn mark_stage(commands: &mut Commands, e: Entity, stage: &'static str) {
         "Sewn" => ec.insert(Sewn),
         "Recovered" => ec.insert(Recovered),
         "Dressed" => ec.insert(Dressed),
+        "Draped" => ec.insert(Draped),
         _ => &mut ec,
     };
 }
@@ -532,8 +541,13 @@ fn follow_dressing(
                     {
                         show_garment(&pos, None, false, h, g, &mut meshes);
                     }
-                    // Working on stage k means stages before it are done.
-                    if let Some(k) = STAGES_DOING.iter().position(|s| *s == p.stage) {
+                    // Working on stage k means stages before it are done; the drape and the
+                    // rig come after the whole dressing.
+                    let k = match p.stage {
+                        DRAPING | RIGGING => Some(STAGES_DONE.len()),
+                        s => STAGES_DOING.iter().position(|d| *d == s),
+                    };
+                    if let Some(k) = k {
                         for done in &STAGES_DONE[..k] {
                             if !state.stages.contains(done) {
                                 state.stages.push(done);
@@ -550,7 +564,13 @@ fn follow_dressing(
                                 avatar,
                                 dressed,
                                 posable,
+                                draped,
                             } = tried;
+                            if matches!(draped, Some(Ok(_))) {
+                                state.stages.push("Draped");
+                                mark_stage(&mut commands, e, "Draped");
+                            }
+                            state.drape = draped;
                             state.posing = Some(Posing::new(avatar, &dressed.mesh, posable));
                             if let Some((_, h, g)) = garments.iter().find(|g| g.0.parent() == e) {
                                 show_garment(

@@ -184,6 +184,29 @@ fn draw_panel(
                         r.penetrating_vertices_after,
                         r.area_change_pct
                     ));
+                    match &bstate.drape {
+                        Some(Ok(d)) => {
+                            let rest = match d.settled_after_s {
+                                Some(t) => format!("at rest after {t:.1} s"),
+                                None => format!(
+                                    "{:.1} s of settling, still moving up to {:.0} mm/s",
+                                    crate::fit::try_on::DRAPE_SECONDS,
+                                    d.speed_at_end_mm_s.max
+                                ),
+                            };
+                            ui.label(format!(
+                                "垂坠 drape: {}, {rest}; 下垂 {:.0} mm lower",
+                                d.fabric, d.centroid_drop_mm
+                            ));
+                        }
+                        Some(Err(why)) => {
+                            ui.colored_label(
+                                egui::Color32::from_rgb(160, 90, 20),
+                                format!("垂坠 drape not simulated: {why}"),
+                            );
+                        }
+                        None => {}
+                    }
                     let mut gap = booth.gap_map;
                     ui.checkbox(&mut gap, "松紧图 gap map");
                     if gap != booth.gap_map {
