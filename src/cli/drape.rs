@@ -6,7 +6,7 @@
 use super::pose::Rigged;
 use super::{CliError, files};
 use hakka_museum::body::pose::{Blend, Pose};
-use hakka_museum::fit::drape::{DrapeJob, DrapeParams, RestShape};
+use hakka_museum::fit::drape::{DrapeError, DrapeJob, DrapeParams, RestShape};
 use hakka_museum::fit::fabric::Fabric;
 use hakka_museum::geom::io::{self, Format, ImportOptions};
 use std::path::PathBuf;
@@ -80,19 +80,25 @@ pub fn run(a: Args) -> Result<(), CliError> {
         })
         .transpose()?;
     let (mut body, _) = files::load_mesh(&a.body, &ImportOptions::default())?;
-    let (mut garment, _) = files::load_mesh(&a.garment, &ImportOptions::default())?;
+    let (garment, _) = files::load_mesh(&a.garment, &ImportOptions::default())?;
+    // Posed: the garment skinned with the body is where the cloth starts, the garment as given
+    // stays its rest shape.
+    let mut start = None;
     if let Some(pose) = &pose {
         let rig = Rigged::new(&body, Some(&garment), &a.body)?;
         let (posed, posed_garment) = rig.pose(&body, Some(&garment), pose, Blend::DualQuaternion);
         body = posed;
-        garment = posed_garment.expect("a garment was given");
+        start = posed_garment.map(|g| g.positions);
     }
     let params = DrapeParams::default()
         .with_fabric(fabric)
         .with_rest(rest)
         .with_substeps(a.substeps);
-    let mut job = DrapeJob::new(garment, Some(&body), params, a.seconds)
-        .map_err(|e| CliError::Message(format!("{}: {e}", a.garment.display())))?;
+    let said = |e: DrapeError| CliError::Message(format!("{}: {e}", a.garment.display()));
+    let mut job = DrapeJob::new(garment, Some(&body), params, a.seconds).map_err(said)?;
+    if let Some(start) = &start {
+        job = job.starting_at(start).map_err(said)?;
+    }
     let draped = super::run_with_bar(&mut job)
         .map_err(|e| CliError::Message(format!("{}: {e}", a.garment.display())))?;
     files::write_atomic(

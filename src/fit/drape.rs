@@ -487,6 +487,33 @@ impl Cloth {
         self.x.iter().map(|p| p.as_vec3()).collect()
     }
 
+    /// Moves the cloth to `positions` (one per garment vertex), at rest there; its rest shape
+    /// stays the one it was built with, so it relaxes back towards it from there (the dressing
+    /// skinned into a pose: the skinning's stretch is not taken for the cloth's own shape).
+    pub fn place(&mut self, positions: &[Vec3]) -> Result<(), DrapeError> {
+        if positions.len() != self.x.len() {
+            return Err(DrapeError::Params(format!(
+                "{} start positions for a garment of {} vertices",
+                positions.len(),
+                self.x.len()
+            )));
+        }
+        if let Some(index) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(DrapeError::Params(format!(
+                "the start of vertex {index} is not a finite number"
+            )));
+        }
+        for (i, p) in positions.iter().enumerate() {
+            self.x[i] = p.as_dvec3();
+            self.prev[i] = self.x[i];
+            self.v[i] = DVec3::ZERO;
+        }
+        for &(v, r, offset) in &self.followers {
+            self.x[v as usize] = self.x[r as usize] + offset;
+        }
+        Ok(())
+    }
+
     pub fn velocities(&self) -> Vec<Vec3> {
         self.v.iter().map(|v| v.as_vec3()).collect()
     }
@@ -1176,6 +1203,22 @@ impl DrapeJob {
             last_check: 0,
             gap_before,
         })
+    }
+
+    /// The same drape started from `positions` instead of the garment's own (which stay its
+    /// rest shape): the dressing skinned into a pose, relaxing on the posed body. The report's
+    /// "before" figures are then the start's.
+    pub fn starting_at(mut self, positions: &[Vec3]) -> Result<DrapeJob, DrapeError> {
+        self.cloth.place(positions)?;
+        let start = self.cloth.positions();
+        self.centroid_before = centroid(&start);
+        if let Some(b) = &self.body {
+            self.gap_before = mean_gap_mm(b.skin(), &start);
+        }
+        let simulated = TriMesh::new(start, self.cloth.triangles.clone());
+        self.intersections_before =
+            crate::geom::intersect::self_intersections(&simulated, INTERSECTION_LIMIT).len();
+        Ok(self)
     }
 
     /// The cloth, to pin vertices before the first step or to look at it while it moves.

@@ -67,18 +67,7 @@ fn a_strip_pinned_at_its_ends_hangs_as_a_catenary() {
         job.cloth_mut().pin(j * nx + nx - 1);
     }
     let draped = run(&mut job);
-    // The catenary's parameter: len = 2 a sinh(span / 2a), solved by bisection.
-    let (mut lo, mut hi) = (0.01f64, 10.0f64);
-    for _ in 0..200 {
-        let a = 0.5 * (lo + hi);
-        if 2.0 * a * (span as f64 / (2.0 * a)).sinh() > len as f64 {
-            lo = a;
-        } else {
-            hi = a;
-        }
-    }
-    let a = 0.5 * (lo + hi);
-    let sag = a * ((span as f64 / (2.0 * a)).cosh() - 1.0);
+    let sag = catenary_sag(len, span);
     let middle = draped.mesh.positions[nx + nx / 2].y as f64;
     println!(
         "catenary: sag {:.4} m simulated, {sag:.4} m analytic; {}",
@@ -93,6 +82,70 @@ fn a_strip_pinned_at_its_ends_hangs_as_a_catenary() {
     );
     assert!(draped.report.stretch_pct.max < 1.0, "the strip stretched");
     assert!(draped.report.settled_after_s.is_some(), "still swinging");
+}
+
+/// The sag of a chain of length `len` hung from two pins `span` apart at one height: the
+/// catenary's parameter a from len = 2 a sinh(span / 2a) by bisection, then a (cosh(span / 2a) − 1).
+fn catenary_sag(len: f32, span: f32) -> f64 {
+    let (mut lo, mut hi) = (0.01f64, 10.0f64);
+    for _ in 0..200 {
+        let a = 0.5 * (lo + hi);
+        if 2.0 * a * (span as f64 / (2.0 * a)).sinh() > len as f64 {
+            lo = a;
+        } else {
+            hi = a;
+        }
+    }
+    let a = 0.5 * (lo + hi);
+    a * ((span as f64 / (2.0 * a)).cosh() - 1.0)
+}
+
+/// A drape may start away from the garment's own shape (the dressing skinned into a pose),
+/// which stays its rest shape: the strip of the catenary test at rest straight and flat,
+/// started in the V with its ends pinned 0.9 m apart, hangs as the same catenary and measured
+/// against its straight rest stretches under 1.5 %. Left where it was, pinned at its own ends,
+/// it could not sag at all. A start of the wrong size or with a NaN is refused in words.
+#[test]
+fn a_drape_started_away_from_its_rest_shape_relaxes_to_it() {
+    let (len, span) = (1.2f32, 0.9f32);
+    let nx = 61;
+    let strip = sheet(Vec3::ZERO, Vec3::X, Vec3::Z, len, 0.03, nx, 3);
+    let drop = ((len / 2.0).powi(2) - (span / 2.0).powi(2)).sqrt();
+    let start: Vec<Vec3> = strip
+        .positions
+        .iter()
+        .map(|p| {
+            let s = p.x / len;
+            let along = if s < 0.5 { s } else { 1.0 - s } * 2.0;
+            Vec3::new((s - 0.5) * span, -drop * along, p.z)
+        })
+        .collect();
+    let mut fabric = hakka_museum::fit::fabric::Fabric::cotton();
+    fabric.bending_un_m = 1e-6;
+    let params = DrapeParams::default().with_fabric(fabric);
+    let new = || DrapeJob::new(strip.clone(), None, params.clone(), 6.0).unwrap();
+    let wrong = new().starting_at(&start[1..]).err().unwrap().to_string();
+    assert!(wrong.contains("start positions"), "{wrong}");
+    let mut nan = start.clone();
+    nan[7].y = f32::NAN;
+    let bad = new().starting_at(&nan).err().unwrap().to_string();
+    assert!(bad.contains("vertex 7"), "{bad}");
+    let mut job = new().starting_at(&start).unwrap();
+    for j in 0..3 {
+        job.cloth_mut().pin(j * nx);
+        job.cloth_mut().pin(j * nx + nx - 1);
+    }
+    let draped = run(&mut job);
+    let sag = catenary_sag(len, span);
+    let middle = draped.mesh.positions[nx + nx / 2].y as f64;
+    println!(
+        "started in the V: sag {:.4} m simulated, {sag:.4} m analytic; {}",
+        -middle,
+        serde_json::to_string(&draped.report).unwrap()
+    );
+    assert!(((-middle) - sag).abs() / sag < 0.015, "sag {} against {sag}", -middle);
+    // (1.05 % measured; the catenary test's strip, whose rest is the V itself, stays under 1 %.)
+    assert!(draped.report.stretch_pct.max < 1.5, "the strip stretched");
 }
 
 /// A UV sphere of `r` about `c`.
