@@ -29,8 +29,11 @@ fn take_shot(
         exit.write(AppExit::error());
         return;
     }
-    // A try-on view waits for the garment to be dressed before it settles.
-    if options.start_try_on.is_some() && dressed.is_empty() {
+    // A try-on view waits for the garment to be dressed and its cloth to have hung (the job's
+    // result in) before it settles.
+    if options.start_try_on.is_some()
+        && (dressed.is_empty() || !booths.iter().any(|s| s.result.is_some()))
+    {
         return;
     }
     // A posed try-on waits for the avatar to reach its pose and the cloth to be cleared of the

@@ -1,12 +1,14 @@
 //! The try-on booths at the hall's centre: a visitor picks an avatar (a size from ANSUR II, or
 //! their own height, chest, waist and hip: MakeHuman's body morphed to it by its macro and
 //! measure targets, `body::morph`) and a cardigan of the collection, and watches it
-//! dressed: the avatar appears, the cardigan moves onto its shoulders, the seams close and the
-//! cloth settles clear of the skin, then the fit verdict and the gap map (tight red to loose
-//! blue). The work is `fit::try_on::TryOn`, stepped a unit at a time on its own thread
+//! dressed: the avatar appears, the cardigan moves onto its shoulders, the seams close, the
+//! cloth comes clear of the skin and hangs under its own weight (`fit::drape`), then the fit
+//! verdict and the gap map (tight red to loose blue). The work is `fit::try_on::TryOn`, stepped a unit at a time on its own thread
 //! (`job::Background`), so the hall never waits for it; each booth entity carries the stage it
-//! has reached as a component (`Analysed → Sized → Positioned → Sewn → Recovered → Dressed`; `Sized` is
-//! `SizeChecked` in code, the word being Rust's own).
+//! has reached as a component (`Analysed → Sized → Positioned → Sewn → Recovered → Dressed →
+//! Draped`; `Sized` is `SizeChecked` in code, the word being Rust's own). Posed, the cloth
+//! skinned with the avatar is cleared of the skin and then let hang on the posed body for
+//! `POSE_DRAPE_SECONDS`, off the frame, the booth showing it move.
 //! Several booths work at once, each with its own visitor.
 
 mod panel;
@@ -112,6 +114,9 @@ pub struct BoothState {
 /// How long the avatar takes to move from one pose to the next (s).
 pub const POSE_SECONDS: f32 = 0.9;
 
+/// Simulated seconds the cloth hangs on the posed avatar once it is there.
+pub const POSE_DRAPE_SECONDS: f32 = 1.0;
+
 /// A dressed booth's avatar and garment, ready to pose: their rest shapes, the rig (or why there
 /// is none), and the move under way: from `from` to the pose named `to`, `t` of the way (0–1,
 /// eased).
@@ -125,8 +130,9 @@ pub struct Posing {
     pub to_name: &'static str,
     /// How far the move has gone (1: there).
     pub t: f32,
-    /// Once there: the cloth being brought clear of the skin off the frame (the pose it is
-    /// for, and where the answer comes), and whether it has been.
+    /// Once there: the cloth being brought clear of the skin and let hang off the frame (the
+    /// pose it is for, and where its positions come, one set a frame of the drape; the sender
+    /// gone: done), and whether it has been.
     clearing: Option<(
         &'static str,
         std::sync::Mutex<std::sync::mpsc::Receiver<Vec<Vec3>>>,
@@ -642,15 +648,30 @@ fn pose_avatars(
             posing.cleared = false;
         }
         if posing.t >= 1.0 {
-            // There: the cloth brought clear of the skin, when the thread has done it.
-            let answer = posing.clearing.as_ref().and_then(|(name, rx)| {
-                let got = rx.lock().ok()?.try_recv().ok()?;
-                (*name == posing.to_name).then_some(got)
-            });
-            if let Some(cloth) = answer {
-                if let Some((_, h, g)) = garments.iter().find(|g| g.0.parent() == e) {
-                    show_garment(&cloth, gap, gap_map, h, g, &mut meshes);
+            // There: the cloth brought clear of the skin, then hanging, as the thread sends it
+            // (the latest positions shown; the thread gone: done).
+            let Some((name, rx)) = posing.clearing.as_ref() else {
+                continue;
+            };
+            let (mut latest, mut done) = (None, *name != posing.to_name);
+            if let Ok(rx) = rx.lock() {
+                loop {
+                    match rx.try_recv() {
+                        Ok(cloth) => latest = Some(cloth),
+                        Err(std::sync::mpsc::TryRecvError::Empty) => break,
+                        Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                            done = true;
+                            break;
+                        }
+                    }
                 }
+            }
+            if let Some(cloth) = latest
+                && let Some((_, h, g)) = garments.iter().find(|g| g.0.parent() == e)
+            {
+                show_garment(&cloth, gap, gap_map, h, g, &mut meshes);
+            }
+            if done {
                 posing.clearing = None;
                 posing.cleared = true;
             }
@@ -692,19 +713,63 @@ fn pose_avatars(
                 posing.cleared = true;
             } else {
                 // Skinning can press cloth into the skin (a lowered arm's sleeve into the side):
-                // the dressing's recovery brings it out, on its own thread.
+                // the dressing's recovery brings it out, then the cloth hangs from there on the
+                // posed body, its rest shape the dressed one, all on its own thread.
                 let body = TriMesh::new(body, posing.avatar.triangles.clone());
-                let mut garment = TriMesh::new(cloth, Vec::new());
-                garment.triangles = garment_triangles(&garments, e);
+                let triangles = garment_triangles(&garments, e);
+                let mut garment = TriMesh::new(cloth, triangles.clone());
+                let rest = TriMesh::new(posing.garment.clone(), triangles);
                 let (tx, rx) = std::sync::mpsc::channel();
-                std::thread::spawn(move || {
-                    crate::fit::recover::clear_of_skin(&body, &mut garment, &Default::default());
-                    let _ = tx.send(garment.positions);
-                });
+                std::thread::spawn(move || hang_posed(body, &mut garment, rest, tx));
                 posing.clearing = Some((posing.to_name, std::sync::Mutex::new(rx)));
             }
         }
     }
+}
+
+/// The cloth skinned into a pose, brought clear of the posed `body` and let hang on it, its
+/// positions sent after the clearing and after each frame of the drape, until the booth stops
+/// listening (the visitor chose another pose) or the drape is over. A cloth the drape cannot
+/// take stays as cleared. The last positions are cleared again, so nothing ends under the skin.
+fn hang_posed(
+    body: TriMesh,
+    garment: &mut TriMesh,
+    rest: TriMesh,
+    tx: std::sync::mpsc::Sender<Vec<Vec3>>,
+) {
+    use crate::fit::drape::{DrapeJob, DrapeParams};
+    use crate::job::{Budget, Job, Step};
+    let params = crate::fit::redress::RedressParams::default();
+    crate::fit::recover::clear_of_skin(&body, garment, &params);
+    if tx.send(garment.positions.clone()).is_err() {
+        return;
+    }
+    let job = DrapeJob::new(
+        rest,
+        Some(&body),
+        DrapeParams::default(),
+        POSE_DRAPE_SECONDS,
+    )
+    .and_then(|j| j.starting_at(&garment.positions));
+    let Ok(mut job) = job else {
+        return;
+    };
+    loop {
+        match job.step(&mut Budget::units(1)) {
+            Step::Working(_) => {
+                if tx.send(job.positions()).is_err() {
+                    return;
+                }
+            }
+            Step::Done(Ok(draped)) => {
+                garment.positions = draped.mesh.positions;
+                break;
+            }
+            Step::Done(Err(_)) => return,
+        }
+    }
+    crate::fit::recover::clear_of_skin(&body, garment, &params);
+    let _ = tx.send(garment.positions.clone());
 }
 
 /// The triangles of booth `e`'s garment mesh.
