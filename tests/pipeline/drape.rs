@@ -143,7 +143,11 @@ fn a_drape_started_away_from_its_rest_shape_relaxes_to_it() {
         -middle,
         serde_json::to_string(&draped.report).unwrap()
     );
-    assert!(((-middle) - sag).abs() / sag < 0.015, "sag {} against {sag}", -middle);
+    assert!(
+        ((-middle) - sag).abs() / sag < 0.015,
+        "sag {} against {sag}",
+        -middle
+    );
     // (1.05 % measured; the catenary test's strip, whose rest is the V itself, stays under 1 %.)
     assert!(draped.report.stretch_pct.max < 1.5, "the strip stretched");
 }
