@@ -455,3 +455,87 @@ fn the_makehuman_t_shirt_drapes_on_its_body() {
         .mesh;
     check_draped("MakeHuman T-shirt on hm08_male_young", &body, &dressed, 1.5);
 }
+
+/// Gravity shows: the generated cardigan cut for an M body, dressed onto an S mannequin (a
+/// loose fit, the bell the geometric dressing leaves), hangs after 1.5 s of cotton with its
+/// hem (the body pieces' lowest twentieth of vertices) and its sleeves' undersides (the
+/// sleeve vertices whose normal points down) each at least 1 cm lower on average than
+/// dressed; nothing inside the body by ray parity or signed distance, stretch mean < 1 %.
+#[test]
+fn a_loose_cardigan_hangs_lower_than_its_dressing() {
+    use hakka_museum::body::{BodyParams, BodyShape, Sex, Size, generate_body};
+    use hakka_museum::fit::redress::{RedressJob, RedressParams};
+    use hakka_museum::garment::{CardiganStyle, generate_cardigan};
+    let body = generate_body(BodyParams::size(Sex::Female, Size::S))
+        .unwrap()
+        .mesh;
+    let m = BodyShape::new(BodyParams::size(Sex::Female, Size::M)).unwrap();
+    let cardigan = generate_cardigan(&m, &CardiganStyle::default(), 0.0)
+        .unwrap()
+        .mesh;
+    let dressed = RedressJob::new(body.clone(), cardigan, RedressParams::default())
+        .run()
+        .unwrap()
+        .mesh;
+    let draped =
+        run(&mut DrapeJob::new(dressed.clone(), Some(&body), DrapeParams::default(), 1.5).unwrap());
+    let r = &draped.report;
+    println!("loose cardigan: {}", serde_json::to_string(r).unwrap());
+    let in_group = |names: &[&str]| {
+        let mut on = vec![false; dressed.positions.len()];
+        for g in dressed
+            .groups
+            .iter()
+            .filter(|g| names.contains(&g.name.as_str()))
+        {
+            for &f in &g.faces {
+                for v in dressed.triangles[f as usize] {
+                    on[v as usize] = true;
+                }
+            }
+        }
+        on
+    };
+    let trunk = in_group(&["front_left", "front_right", "back"]);
+    let mut heights: Vec<f32> = (0..trunk.len())
+        .filter(|&v| trunk[v])
+        .map(|v| dressed.positions[v].y)
+        .collect();
+    heights.sort_by(f32::total_cmp);
+    let hem_line = heights[heights.len() / 20];
+    let hem: Vec<usize> = (0..trunk.len())
+        .filter(|&v| trunk[v] && dressed.positions[v].y <= hem_line)
+        .collect();
+    let sleeves = in_group(&["sleeve_left", "sleeve_right"]);
+    let normals = dressed.compute_vertex_normals();
+    let under: Vec<usize> = (0..sleeves.len())
+        .filter(|&v| sleeves[v] && normals[v].y < -0.5)
+        .collect();
+    let drop = |vs: &[usize]| {
+        vs.iter()
+            .map(|&v| dressed.positions[v].y - draped.mesh.positions[v].y)
+            .sum::<f32>()
+            / vs.len() as f32
+    };
+    let (hem_drop, under_drop) = (drop(&hem), drop(&under));
+    println!(
+        "hem ({} vertices) {:.1} mm lower, sleeve undersides ({} vertices) {:.1} mm lower",
+        hem.len(),
+        hem_drop * 1e3,
+        under.len(),
+        under_drop * 1e3
+    );
+    assert!(hem.len() > 100 && under.len() > 100);
+    assert!(hem_drop >= 0.01, "hem {hem_drop}");
+    assert!(under_drop >= 0.01, "sleeve undersides {under_drop}");
+    let inside = InsideTest::new(&body);
+    let by_parity = draped
+        .mesh
+        .positions
+        .iter()
+        .filter(|&&p| inside.is_inside(p))
+        .count();
+    assert_eq!(by_parity, 0, "vertices inside by ray parity");
+    assert_eq!(r.vertices_inside_after, 0);
+    assert!(r.stretch_pct.mean < 1.0, "{:?}", r.stretch_pct);
+}
