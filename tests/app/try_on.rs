@@ -216,6 +216,22 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
         let inside = sdf.distances(&cloth).iter().filter(|&&d| d < 0.0).count();
         println!("arms down: {inside} cardigan vertices inside the avatar once cleared");
         assert_eq!(inside, 0);
+        // The gap map is the pose's now: each vertex's distance to the posed skin.
+        let posed = p
+            .posed_gap
+            .as_ref()
+            .expect("the pose's gaps once the cloth has hung");
+        let want = sdf.distances(&cloth);
+        assert_eq!(posed.len(), want.len());
+        let off = posed
+            .iter()
+            .zip(&want)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f32, f32::max);
+        assert!(
+            off < 1e-4,
+            "the posed gap map is {off} m off the posed skin"
+        );
     }
     println!(
         "half-width across the hands {:.3} → {:.3} m, cuffs {:.3} → {:.3} m",

@@ -135,10 +135,17 @@ pub struct Posing {
     /// gone: done), and whether it has been.
     clearing: Option<(
         &'static str,
-        std::sync::Mutex<std::sync::mpsc::Receiver<Vec<Vec3>>>,
+        std::sync::Mutex<std::sync::mpsc::Receiver<Hung>>,
     )>,
     pub cleared: bool,
+    /// Once the cloth has hung in the pose: each vertex's signed distance to the posed skin
+    /// (the gap map of the pose; `None` at rest and while moving: the dressed one is shown).
+    pub posed_gap: Option<Vec<f32>>,
 }
+
+/// What the posing thread sends: the cloth's positions, and with the last of them its gaps to
+/// the posed skin.
+type Hung = (Vec<Vec3>, Option<Vec<f32>>);
 
 impl Posing {
     /// Whether the cloth is being brought clear of the skin on its own thread right now.
@@ -159,6 +166,7 @@ impl Posing {
             t: 1.0,
             clearing: None,
             cleared: true,
+            posed_gap: None,
         }
     }
 
@@ -646,6 +654,7 @@ fn pose_avatars(
             // A move under way: any clearing for the last pose is of no use now.
             posing.clearing = None;
             posing.cleared = false;
+            posing.posed_gap = None;
         }
         if posing.t >= 1.0 {
             // There: the cloth brought clear of the skin, then hanging, as the thread sends it
@@ -657,7 +666,12 @@ fn pose_avatars(
             if let Ok(rx) = rx.lock() {
                 loop {
                     match rx.try_recv() {
-                        Ok(cloth) => latest = Some(cloth),
+                        Ok((cloth, gaps)) => {
+                            if gaps.is_some() {
+                                posing.posed_gap = gaps;
+                            }
+                            latest = Some(cloth);
+                        }
                         Err(std::sync::mpsc::TryRecvError::Empty) => break,
                         Err(std::sync::mpsc::TryRecvError::Disconnected) => {
                             done = true;
@@ -669,6 +683,7 @@ fn pose_avatars(
             if let Some(cloth) = latest
                 && let Some((_, h, g)) = garments.iter().find(|g| g.0.parent() == e)
             {
+                let gap = posing.posed_gap.as_deref().or(gap);
                 show_garment(&cloth, gap, gap_map, h, g, &mut meshes);
             }
             if done {
@@ -735,13 +750,13 @@ fn hang_posed(
     body: TriMesh,
     garment: &mut TriMesh,
     rest: TriMesh,
-    tx: std::sync::mpsc::Sender<Vec<Vec3>>,
+    tx: std::sync::mpsc::Sender<Hung>,
 ) {
     use crate::fit::drape::{DrapeJob, DrapeParams};
     use crate::job::{Budget, Job, Step};
     let params = crate::fit::redress::RedressParams::default();
     crate::fit::recover::clear_of_skin(&body, garment, &params);
-    if tx.send(garment.positions.clone()).is_err() {
+    if tx.send((garment.positions.clone(), None)).is_err() {
         return;
     }
     let job = DrapeJob::new(
@@ -752,12 +767,14 @@ fn hang_posed(
     )
     .and_then(|j| j.starting_at(&garment.positions));
     let Ok(mut job) = job else {
+        let gaps = crate::geom::bvh::SignedBvh::new(&body).distances(&garment.positions);
+        let _ = tx.send((garment.positions.clone(), Some(gaps)));
         return;
     };
     loop {
         match job.step(&mut Budget::units(1)) {
             Step::Working(_) => {
-                if tx.send(job.positions()).is_err() {
+                if tx.send((job.positions(), None)).is_err() {
                     return;
                 }
             }
@@ -765,11 +782,12 @@ fn hang_posed(
                 garment.positions = draped.mesh.positions;
                 break;
             }
-            Step::Done(Err(_)) => return,
+            Step::Done(Err(_)) => break,
         }
     }
     crate::fit::recover::clear_of_skin(&body, garment, &params);
-    let _ = tx.send(garment.positions.clone());
+    let gaps = crate::geom::bvh::SignedBvh::new(&body).distances(&garment.positions);
+    let _ = tx.send((garment.positions.clone(), Some(gaps)));
 }
 
 /// The triangles of booth `e`'s garment mesh.
@@ -843,7 +861,10 @@ fn turn_avatars(
         if let (Some(Ok(d)), Some((_, h, g))) =
             (&state.result, garments.iter().find(|g| g.0.parent() == e))
         {
-            paint_garment(Some(&d.gap), b.gap_map, d.gap.len(), h, g, &mut meshes);
+            // Posed and hung: the pose's gaps; else the dressing's.
+            let posed = state.posing.as_ref().and_then(|p| p.posed_gap.as_deref());
+            let gap = posed.unwrap_or(&d.gap);
+            paint_garment(Some(gap), b.gap_map, gap.len(), h, g, &mut meshes);
             state.painted_gap_map = b.gap_map;
         }
     }
