@@ -347,7 +347,15 @@ impl Cloth {
                 if ties.len() == 1 { "" } else { "s" }
             ));
         }
-        let closed = placket_closed(&x, &triangles);
+        let (mut sewn, pieces) = sewn_on(&x, &triangles);
+        for t in &mut sewn {
+            t.0 = [t.0[0].min(t.0[1]), t.0[0].max(t.0[1])];
+        }
+        // A collar's rim within the placket's reach of its neckline is found by both: one tie
+        // a pair, the sewing's.
+        let sewn_pairs: std::collections::HashSet<[u32; 2]> = sewn.iter().map(|t| t.0).collect();
+        let mut closed = placket_closed(&x, &triangles);
+        closed.retain(|t| !sewn_pairs.contains(&t.0));
         if !closed.is_empty() {
             repairs.push(format!(
                 "an opening's two edges lying within {} mm of each other (a placket's slit) held as they lie, at {} points",
@@ -356,7 +364,6 @@ impl Cloth {
             ));
         }
         ties.extend(closed);
-        let (sewn, pieces) = sewn_on(&x, &triangles);
         if !sewn.is_empty() {
             repairs.push(format!(
                 "{pieces} piece{} lying along another's edge (a collar on its neckline) sewn on at {} points",
@@ -1133,6 +1140,8 @@ pub struct DrapeReport {
 pub struct Draped {
     pub mesh: TriMesh,
     pub report: DrapeReport,
+    /// Each vertex's signed distance to the body's skin at the end (m; empty with no body).
+    pub gap: Vec<f32>,
 }
 
 /// Settled: no vertex faster than this (m/s), on average over [`SETTLE_WINDOW`] frames (the
@@ -1273,14 +1282,16 @@ impl DrapeJob {
         mesh.positions = x.clone();
         mesh.normals = None;
         let mesh = mesh.with_vertex_normals();
-        let (inside, deepest_now, gap_after) = match &self.body {
-            Some(b) => {
-                let d = b.skin().distances(&x);
-                let inside = d.iter().filter(|&&d| d < 0.0).count();
-                let deepest = d.iter().fold(0.0f32, |m, &d| m.max(-d));
-                (inside, deepest, mean_gap_mm(b.skin(), &x))
-            }
-            None => (0, 0.0, 0.0),
+        let gap = self
+            .body
+            .as_ref()
+            .map_or_else(Vec::new, |b| b.skin().distances(&x));
+        let inside = gap.iter().filter(|&&d| d < 0.0).count();
+        let deepest_now = gap.iter().fold(0.0f32, |m, &d| m.max(-d));
+        let gap_after = if self.body.is_some() {
+            mean_mm(&gap)
+        } else {
+            0.0
         };
         if self.frame > 10 {
             self.deepest_after_10 = self.deepest_after_10.max(deepest_now);
@@ -1356,6 +1367,7 @@ impl DrapeJob {
                 repairs: self.cloth.repairs.clone(),
             },
             mesh,
+            gap,
         }
     }
 }
@@ -1366,7 +1378,11 @@ fn centroid(x: &[Vec3]) -> Vec3 {
 
 /// Mean signed distance of `x` from the skin (mm).
 fn mean_gap_mm(skin: &SignedBvh, x: &[Vec3]) -> f64 {
-    let d = skin.distances(x);
+    mean_mm(&skin.distances(x))
+}
+
+/// The mean of the finite distances `d` (m), in mm.
+fn mean_mm(d: &[f32]) -> f64 {
     d.iter()
         .filter(|d| d.is_finite())
         .map(|&d| d as f64)

@@ -220,9 +220,7 @@ impl Job for TryOn {
                     match r {
                         Ok(draped) => {
                             let dressed = self.dressed.as_mut().expect("dressed above");
-                            let avatar = self.avatar.as_ref().expect("made first");
-                            dressed.gap = crate::geom::bvh::SignedBvh::new(avatar)
-                                .distances(&draped.mesh.positions);
+                            dressed.gap = draped.gap;
                             dressed.mesh = draped.mesh;
                             self.draped = Some(Ok(draped.report));
                         }
