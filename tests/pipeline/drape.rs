@@ -374,6 +374,13 @@ fn bad_garments_are_refused_or_repaired_in_words() {
     assert!(RestShape::parse("flat") == Some(RestShape::Flat));
 }
 
+/// How many of `points` lie inside `body` by ray parity (independent of the signed distance
+/// the solver uses).
+fn inside_by_parity(body: &TriMesh, points: &[Vec3]) -> usize {
+    let inside = InsideTest::new(body);
+    points.iter().filter(|&&p| inside.is_inside(p)).count()
+}
+
 /// Checks a draped garment on its body: nothing inside by ray parity and by signed distance
 /// (none deeper than 1 mm from the tenth frame on), no self-intersection the dressed garment did
 /// not have, stretch mean < 1 % and p95 < 3 %, and still on (mean gap within 5 mm of the
@@ -403,14 +410,11 @@ fn check_draped(name: &str, body: &TriMesh, dressed: &TriMesh, seconds: f32) -> 
     };
     let r = &draped.report;
     println!("{name}: {}", serde_json::to_string(r).unwrap());
-    let inside = InsideTest::new(body);
-    let by_parity = draped
-        .mesh
-        .positions
-        .iter()
-        .filter(|&&p| inside.is_inside(p))
-        .count();
-    assert_eq!(by_parity, 0, "{name}: vertices inside by ray parity");
+    assert_eq!(
+        inside_by_parity(body, &draped.mesh.positions),
+        0,
+        "{name}: vertices inside by ray parity"
+    );
     assert_eq!(r.vertices_inside_after, 0, "{name}");
     assert!(
         r.self_intersections_after <= r.self_intersections_before,
@@ -528,14 +532,11 @@ fn a_loose_cardigan_hangs_lower_than_its_dressing() {
     assert!(hem.len() > 100 && under.len() > 100);
     assert!(hem_drop >= 0.01, "hem {hem_drop}");
     assert!(under_drop >= 0.01, "sleeve undersides {under_drop}");
-    let inside = InsideTest::new(&body);
-    let by_parity = draped
-        .mesh
-        .positions
-        .iter()
-        .filter(|&&p| inside.is_inside(p))
-        .count();
-    assert_eq!(by_parity, 0, "vertices inside by ray parity");
+    assert_eq!(
+        inside_by_parity(&body, &draped.mesh.positions),
+        0,
+        "vertices inside by ray parity"
+    );
     assert_eq!(r.vertices_inside_after, 0);
     assert!(r.stretch_pct.mean < 1.0, "{:?}", r.stretch_pct);
 }
