@@ -288,3 +288,32 @@ pub fn trouser_parts(
     out.sort_by_key(|(p, _)| TrouserPart::ALL.iter().position(|q| q == p));
     out
 }
+
+/// `mesh` with one face group per body part (head_neck, torso, arms, legs), as `measure
+/// --segments` writes it.
+pub fn segmented_mesh(mesh: &TriMesh, labels: &[BodyPart]) -> TriMesh {
+    let mut seg = mesh.clone();
+    seg.groups = BodyPart::ALL
+        .iter()
+        .map(|&p| crate::geom::FaceGroup {
+            name: p.name().to_string(),
+            faces: (0..labels.len() as u32)
+                .filter(|&f| labels[f as usize] == p)
+                .collect(),
+        })
+        .collect();
+    seg
+}
+
+/// The four trouser parts of [`trouser_parts`] in one mesh, a face group each.
+pub fn trousers_mesh(mesh: &TriMesh, m: &BodyMeasurement, labels: &[BodyPart]) -> TriMesh {
+    let mut all = TriMesh::default();
+    for (part, mut piece) in trouser_parts(mesh, m, labels) {
+        piece.groups = vec![crate::geom::FaceGroup {
+            name: part.name().to_string(),
+            faces: (0..piece.triangles.len() as u32).collect(),
+        }];
+        all.append(&piece);
+    }
+    all
+}

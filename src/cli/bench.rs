@@ -6,7 +6,7 @@ use super::{CliError, files};
 use hakka_museum::geom::io::ImportOptions;
 use hakka_museum::geom::slice::{horizontal_segments, slice_horizontal};
 use serde_json::{Value, json};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 const WARMUP: usize = 1;
@@ -46,6 +46,14 @@ fn round6(x: f64) -> f64 {
     }
     let m = 10f64.powi(5 - x.abs().log10().floor() as i32);
     (x * m).round() / m
+}
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    pub input_dir: PathBuf,
+    /// Comma-separated ops (default: all we implement: slice, slice_segments).
+    #[arg(long)]
+    pub only: Option<String>,
 }
 
 pub fn run(dir: &Path, only: Option<&str>) -> Result<(), CliError> {

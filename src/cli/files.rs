@@ -59,8 +59,41 @@ pub fn write_atomic(path: &Path, data: &[u8]) -> Result<(), CliError> {
         std::fs::create_dir_all(parent).map_err(io_err)?;
     }
     let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
-    std::fs::write(&tmp, data).map_err(io_err)?;
-    std::fs::rename(&tmp, path).map_err(io_err)
+    // Written and flushed to the disk before the rename, so a crash or a full disk leaves the
+    // old file or the new one, never half of one; a failed temporary is taken away again.
+    let written = (|| {
+        use std::io::Write;
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(data)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if written.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    written.map_err(io_err)
+}
+
+/// Writes a drawing (`what`: "chart", "pattern"…) as SVG, or as PNG through `to_png`, by the
+/// name `path` ends with.
+pub fn write_drawing<E: std::fmt::Display>(
+    path: &Path,
+    svg: String,
+    what: &str,
+    to_png: impl FnOnce(&str) -> Result<Vec<u8>, E>,
+) -> Result<(), CliError> {
+    let name = path.to_string_lossy().to_ascii_lowercase();
+    let bytes = if name.ends_with(".svg") {
+        svg.into_bytes()
+    } else if name.ends_with(".png") {
+        to_png(&svg).map_err(|e| CliError::Message(format!("{}: {e}", path.display())))?
+    } else {
+        return Err(CliError::Message(format!(
+            "{}: the {what} is drawn as SVG or PNG; name the file .svg or .png",
+            path.display()
+        )));
+    };
+    write_atomic(path, &bytes)
 }
 
 /// The kiosk settings file: `$HAKKA_KIOSK_CONFIG`, else `$XDG_CONFIG_HOME/hakka-museum/kiosk.json`,

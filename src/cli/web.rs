@@ -7,6 +7,15 @@ use hakka_museum::web::{THREE_FILES, site};
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Component, Path, PathBuf};
 
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Serve the site at http://localhost:PORT/ until stopped.
+    #[arg(long)]
+    pub serve: Option<u16>,
+}
+
 /// Where three.js is: `$HAKKA_THREE_DIR`, else `web/node_modules/three/build` of the working
 /// folder, else that of the sources this binary was built from.
 fn three_dir() -> Result<PathBuf, CliError> {

@@ -77,6 +77,26 @@ pub fn area_shares(mesh: &crate::geom::mesh::TriMesh, gap: &[f32]) -> [f64; 5] {
     area.map(|a| if total > 0.0 { a / total } else { 0.0 })
 }
 
+/// The gap map as face groups, one a band (named as [`GapBand::group`]), a face in the band of
+/// its corners' mean clearance: the groups `dress --gap-map` writes to the GLB.
+pub fn band_groups(mesh: &crate::geom::mesh::TriMesh, gap: &[f32]) -> Vec<crate::geom::FaceGroup> {
+    let band_of_face: Vec<usize> = mesh
+        .triangles
+        .iter()
+        .map(|t| band_of(t.iter().map(|&v| gap[v as usize]).sum::<f32>() / 3.0))
+        .collect();
+    GAP_BANDS
+        .iter()
+        .enumerate()
+        .map(|(i, b)| crate::geom::FaceGroup {
+            name: b.group.to_string(),
+            faces: (0..mesh.triangles.len() as u32)
+                .filter(|&f| band_of_face[f as usize] == i)
+                .collect(),
+        })
+        .collect()
+}
+
 /// The legend as SVG: a swatch, the band and its share of the garment for each band.
 pub fn legend_svg(shares: &[f64; 5]) -> String {
     let mut s = String::from(

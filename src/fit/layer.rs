@@ -9,6 +9,9 @@
 //! below any under-layer vertex stand at least as high as it, so between body vertices the lifted
 //! surface runs over the cloth, not through it (to the curvature of the body across one triangle).
 
+use super::params::RedressParams;
+use super::redress::{Dressed, RedressError, RedressJob};
+use super::transfer::{TransferError, transfer};
 use crate::geom::bvh::Bvh;
 use crate::geom::mesh::TriMesh;
 
@@ -81,4 +84,68 @@ pub fn vertices_under_layer(body: &TriMesh, under: &TriMesh, outer: &TriMesh) ->
                 && under_bvh.segment_crossings(p, p + dir * MAX_LIFT) > 0
         })
         .count()
+}
+
+/// What `dress` asks for: `garment` on `body`, over a layer beneath already on it (`under`,
+/// dressed first), or carried over from the body it was fitted on (`from`, of the same mesh).
+pub struct Dressing<'a> {
+    pub body: &'a TriMesh,
+    pub garment: TriMesh,
+    pub under: Option<TriMesh>,
+    pub from: Option<&'a TriMesh>,
+    pub params: RedressParams,
+}
+
+/// A dressing done: the garment, and the layer beneath with the count of the garment's vertices
+/// that lie under it (0 when the layers are clear of each other).
+pub struct Layered {
+    pub garment: Dressed,
+    pub under: Option<(Dressed, usize)>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum LayeredError {
+    #[error("the layer beneath: {0}")]
+    Under(RedressError),
+    #[error("carrying the garment over: {0}")]
+    Transfer(#[from] TransferError),
+    #[error("{0}")]
+    Garment(RedressError),
+}
+
+/// Dresses as `d` asks: the layer beneath first, then the garment onto the body lifted over it
+/// ([`layered_body`]); a carried garment keeps its placement. `run` runs each redress job (to
+/// the end, behind a progress bar or in slices).
+pub fn dress_layered(
+    d: Dressing,
+    mut run: impl FnMut(&mut RedressJob) -> Result<Dressed, RedressError>,
+) -> Result<Layered, LayeredError> {
+    let (obstacle, inner) = match d.under {
+        Some(u) => {
+            let mut job = RedressJob::new(d.body.clone(), u, d.params);
+            let inner = run(&mut job).map_err(LayeredError::Under)?;
+            (layered_body(d.body, &inner.mesh), Some(inner))
+        }
+        None => (d.body.clone(), None),
+    };
+    let (garment, params) = match d.from {
+        Some(source) => (
+            transfer(source, d.body, &d.garment)?,
+            RedressParams {
+                keep_placement: true,
+                ..d.params
+            },
+        ),
+        None => (d.garment, d.params),
+    };
+    let mut job = RedressJob::new(obstacle, garment, params);
+    let dressed = run(&mut job).map_err(LayeredError::Garment)?;
+    let under = inner.map(|inner| {
+        let count = vertices_under_layer(d.body, &inner.mesh, &dressed.mesh);
+        (inner, count)
+    });
+    Ok(Layered {
+        garment: dressed,
+        under,
+    })
 }

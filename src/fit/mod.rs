@@ -15,6 +15,7 @@ pub mod fabric;
 pub mod fit_to_mesh;
 pub mod gap;
 pub mod layer;
+pub mod params;
 pub mod place;
 pub mod recover;
 pub mod redress;

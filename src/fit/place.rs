@@ -5,8 +5,8 @@
 //! `RedressParams::max_icp_shift` or `max_icp_turn_deg`), then let down until it rests on the
 //! shoulders ([`settle`]).
 
+use super::params::RedressParams;
 use super::recover::{UnderSkin, probe};
-use super::redress::RedressParams;
 use crate::body::measure::BodyMeasurement;
 use crate::geom::bvh::SignedBvh;
 use crate::geom::icp::{Icp, IcpParams, Method};

@@ -9,7 +9,7 @@
 //! and the CLI all count with: [`SkinPoint::inside`] (the vertex is in the body) and
 //! [`SkinPoint::within`] (inside, or nearer the skin than the offset).
 
-use super::redress::RedressParams;
+use super::params::RedressParams;
 use super::sew::spread;
 use crate::geom::bvh::SignedBvh;
 use crate::geom::mesh::TriMesh;

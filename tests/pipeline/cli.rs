@@ -1049,3 +1049,26 @@ fn dress_reports_what_it_did_before_the_redress_was_split_by_stage() {
     .unwrap();
     assert_eq!(now, before);
 }
+
+/// `--help` of every command and subcommand is the one the command line printed before it was
+/// split into a file a command (`tests/data/golden/help.txt`, written by the earlier build).
+#[test]
+fn every_commands_help_reads_as_before_the_split() {
+    let golden =
+        std::fs::read_to_string(crate::data::shared_data().join("golden/help.txt")).unwrap();
+    let mut commands = 0;
+    for section in golden.split("== ").filter(|s| !s.is_empty()) {
+        let (command, before) = section.split_once('\n').unwrap();
+        let mut args: Vec<&str> = command.split_whitespace().collect();
+        args.push("--help");
+        let out = hm(&args);
+        assert!(out.status.success(), "{command} --help");
+        assert_eq!(
+            String::from_utf8_lossy(&out.stdout),
+            before,
+            "{command} --help"
+        );
+        commands += 1;
+    }
+    assert!(commands >= 20, "{commands} commands in the golden file");
+}

@@ -9,10 +9,8 @@ mod panel;
 
 use super::MuseumOptions;
 use super::exhibits::CollectionChanged;
-use crate::collection::import::exhibit_from_mesh;
+use crate::collection::import::{Examined, examine, examine_photos, exhibit_from_mesh};
 use crate::collection::{Exhibit, load_collection, remove_exhibit, write_exhibit};
-use crate::geom::TriMesh;
-use crate::geom::io::{Format, ImportOptions, import};
 use bevy::prelude::*;
 use std::path::PathBuf;
 
@@ -57,20 +55,6 @@ pub enum CuratorAction {
     },
     /// Put back what the last remove or hide took away.
     Undo,
-}
-
-/// A file examined at the desk.
-#[derive(Clone, Debug)]
-pub struct Examined {
-    pub path: PathBuf,
-    pub mesh: TriMesh,
-    /// The validation report, in words, one finding a line.
-    pub report: Vec<String>,
-    /// Patches (name, share of the area) or why the garment could not be decomposed.
-    pub patches: Result<Vec<(String, f64)>, String>,
-    pub measurements: crate::collection::Measurements,
-    /// The cloth's colour as the file gave it (glTF), kept on publishing.
-    pub colour: Option<[f32; 4]>,
 }
 
 /// What can be undone: an exhibit put back as it was (with its garment), or a new one taken
@@ -131,117 +115,6 @@ impl Desk {
     }
     pub fn can_undo(&self) -> bool {
         !self.undo.is_empty()
-    }
-}
-
-/// Reads and examines a garment file (the work of the desk's reading thread).
-pub fn examine(path: &std::path::Path) -> Result<Examined, String> {
-    let shown = path.display().to_string();
-    let fmt = Format::from_path(&shown).map_err(|e| format!("{shown}: {e}"))?;
-    let bytes = std::fs::read(path).map_err(|e| format!("{shown} could not be read: {e}"))?;
-    let dir = path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
-    let resolve = move |uri: &str| -> Option<Vec<u8>> {
-        if uri.contains("..") || uri.starts_with('/') {
-            return None;
-        }
-        std::fs::read(dir.join(uri)).ok()
-    };
-    let (mesh, imported) = import(&bytes, fmt, &ImportOptions::default(), &resolve)
-        .map_err(|e| format!("{shown}: {e}"))?;
-    let units = match imported.units_detected {
-        crate::geom::io::Units::Metres => "units: metres".to_string(),
-        u => format!(
-            "units: {} in the file, converted to metres",
-            format!("{u:?}").to_lowercase()
-        ),
-    };
-    Ok(examine_mesh(path, mesh, units, imported.base_colour))
-}
-
-/// Makes a garment from its front and back photos and examines it (the reading thread's work
-/// for `CuratorAction::FromPhotos`).
-pub fn examine_photos(
-    front: &std::path::Path,
-    back: &std::path::Path,
-    length: f32,
-) -> Result<Examined, String> {
-    let read = |p: &std::path::Path| {
-        std::fs::read(p).map_err(|e| format!("{} could not be read: {e}", p.display()))
-    };
-    let params = crate::garment::photo::PhotoParams {
-        length,
-        ..Default::default()
-    };
-    let g = crate::garment::photo::garment_from_photos(&read(front)?, &read(back)?, &params)
-        .map_err(|e| e.to_string())?;
-    let r = &g.report;
-    let sewn = r.edges.iter().filter(|e| e.sewn).count();
-    let line = format!(
-        "made from photos: {:.0} × {:.0} cm laid flat, {} corners paired, {} pieces sewn, {} left open",
-        r.flat_width * 100.0,
-        r.flat_length * 100.0,
-        r.matched,
-        sewn,
-        r.edges.len() - sewn
-    );
-    let colour = r.linear_colour();
-    Ok(examine_mesh(front, g.mesh, line, Some(colour)))
-}
-
-/// The examination of a garment read or made: validation in words, decomposition, measurements.
-fn examine_mesh(
-    path: &std::path::Path,
-    mesh: TriMesh,
-    origin: String,
-    colour: Option<[f32; 4]>,
-) -> Examined {
-    let v = crate::geom::validate::validate(&mesh);
-    let mut report = vec![
-        format!(
-            "{} triangles, {} vertices, {} piece(s), {:.2} m² of cloth",
-            mesh.triangle_count(),
-            mesh.vertex_count(),
-            v.components,
-            mesh.area()
-        ),
-        origin,
-    ];
-    if v.non_manifold_edges > 0 {
-        report.push(format!(
-            "{} edges are shared by more than two faces (a scan artefact; decomposition may cut round them)",
-            v.non_manifold_edges
-        ));
-    }
-    if v.degenerate_triangles > 0 {
-        report.push(format!("{} triangles have no area", v.degenerate_triangles));
-    }
-    report.push(if v.watertight {
-        "closed surface".into()
-    } else {
-        format!("open surface with {} rims (as cloth is)", v.boundary_loops)
-    });
-    let patches = crate::garment::decompose::decompose_with(&mesh, false)
-        .map(|d| {
-            let total: f64 = d
-                .patches
-                .iter()
-                .map(|p| p.mesh.area())
-                .sum::<f64>()
-                .max(1e-12);
-            d.patches
-                .iter()
-                .map(|p| (p.name.to_string(), p.mesh.area() / total))
-                .collect()
-        })
-        .map_err(|e| e.to_string());
-    let measurements = crate::collection::import::measure_garment(&mesh);
-    Examined {
-        path: path.to_path_buf(),
-        mesh,
-        report,
-        patches,
-        measurements,
-        colour,
     }
 }
 
