@@ -1,0 +1,268 @@
+//! A frame of the solver: substeps of prediction, body contact, the edges', hinges' and ties' constraints (prepared once a frame in an order where no step waits on the one before), friction and damping.
+
+use super::*;
+
+impl Cloth {
+    /// Advances one frame (1 / `params.fps` s) against `body` (and its cached contacts).
+    pub(super) fn frame(
+        &mut self,
+        body: Option<&mut BodyContact>,
+        params: &DrapeParams,
+        frame: usize,
+    ) -> Result<(), DrapeError> {
+        let dt = 1.0 / params.fps as f64;
+        let h = dt / params.substeps as f64;
+        let air = params
+            .air_damping
+            .unwrap_or(0.5 * 1.2 * 1.2 * 0.5 / params.fabric.density_kg_m2())
+            as f64;
+        let damping = (-air * h).exp();
+        let gravity = params.gravity.as_dvec3();
+        let mut body = body;
+        if let Some(b) = body.as_deref_mut() {
+            b.refresh(&self.x, &self.v, dt, params.skin_offset as f64);
+        }
+        let inv_h2 = 1.0 / (h * h);
+        self.prepare(inv_h2);
+        // No vertex moves more than half an edge in a substep: a step far too large for the
+        // cloth slows its settling instead of tearing it apart.
+        let max = (params.max_speed as f64).min(0.5 * self.mean_edge / h);
+        for _ in 0..params.substeps {
+            for i in 0..self.x.len() {
+                if self.inv_mass[i] == 0.0 {
+                    continue;
+                }
+                self.v[i] += gravity * h;
+                self.prev[i] = self.x[i];
+                self.x[i] += self.v[i] * h;
+            }
+            // Contact on the motion the substep predicts, then the cloth's constraints, then
+            // contact again so the constraints leave nothing inside, with friction on the
+            // substep's whole tangential motion.
+            let offset = params.skin_offset as f64;
+            if let Some(b) = body.as_deref_mut() {
+                b.project(&mut self.x, &self.prev, &self.inv_mass, offset, 0.0);
+            }
+            self.solve_edges();
+            self.solve_ties();
+            self.solve_hinges();
+            if let Some(b) = body.as_deref_mut() {
+                let mu = params.fabric.friction as f64;
+                b.project(&mut self.x, &self.prev, &self.inv_mass, offset, mu);
+            }
+            for i in 0..self.x.len() {
+                if self.inv_mass[i] == 0.0 {
+                    continue;
+                }
+                let mut v = (self.x[i] - self.prev[i]) / h * damping;
+                let s = v.length();
+                if s > max {
+                    v *= max / s;
+                }
+                self.v[i] = v;
+            }
+            if let Some(b) = body.as_deref_mut() {
+                b.inelastic(&mut self.v);
+            }
+        }
+        for &(v, r, offset) in &self.followers {
+            self.x[v as usize] = self.x[r as usize] + offset;
+            self.v[v as usize] = self.v[r as usize];
+        }
+        for t in &self.trims {
+            let shift = self.x[t.anchor as usize] - t.anchor_rest.as_dvec3();
+            for (&v, &r) in t.vertices.iter().zip(&t.rest) {
+                self.x[v as usize] = r.as_dvec3() + shift;
+            }
+        }
+        if let Some(vertex) = self.x.iter().position(|p| !p.is_finite()) {
+            return Err(DrapeError::Unstable { frame, vertex });
+        }
+        Ok(())
+    }
+
+    /// Stretch: each edge back towards its rest length, one XPBD step.
+    pub(super) fn solve_edges(&mut self) {
+        for e in &self.edge_steps {
+            let (a, b) = (e.a as usize, e.b as usize);
+            let d = self.x[b] - self.x[a];
+            let len = d.length();
+            if len < 1e-9 {
+                continue;
+            }
+            let corr = d * ((len - e.rest) / len);
+            self.x[a] += corr * e.ca;
+            self.x[b] -= corr * e.cb;
+        }
+    }
+
+    /// Fastened buttons hold their two sides at the dressed distance, with no give.
+    pub(super) fn solve_ties(&mut self) {
+        for &([a, b], rest) in &self.ties {
+            let (a, b) = (a as usize, b as usize);
+            let (wa, wb) = (self.inv_mass[a], self.inv_mass[b]);
+            let w = wa + wb;
+            let d = self.x[b] - self.x[a];
+            let len = d.length();
+            if w == 0.0 || len < 1e-9 {
+                continue;
+            }
+            let n = d / len;
+            let dl = -(len - rest) / w;
+            self.x[a] -= n * (wa * dl);
+            self.x[b] += n * (wb * dl);
+        }
+    }
+
+    /// The frame's constraint steps: each edge's and hinge's XPBD step with the masses (a pin
+    /// can change them between frames), the compliance over h² and each hinge's normal now.
+    pub(super) fn prepare(&mut self, inv_h2: f64) {
+        let w = &self.inv_mass;
+        self.edge_steps.clear();
+        for (e, &[a, b]) in self.edges.iter().enumerate() {
+            let (wa, wb) = (w[a as usize], w[b as usize]);
+            if wa + wb == 0.0 {
+                continue;
+            }
+            let denom = wa + wb + self.edge_compliance[e] * inv_h2;
+            self.edge_steps.push(EdgeStep {
+                a,
+                b,
+                rest: self.edge_rest[e],
+                ca: wa / denom,
+                cb: wb / denom,
+            });
+        }
+        self.hinge_steps.clear();
+        for (k, h) in self.hinges.iter().enumerate() {
+            let kw = self.hinge_k[k];
+            let wi = h.map(|v| w[v as usize]);
+            let denom: f64 = (0..4).map(|i| wi[i] * kw[i] * kw[i]).sum::<f64>()
+                + self.hinge_compliance[k] * inv_h2;
+            if denom < 1e-20 || wi.iter().all(|&m| m == 0.0) {
+                continue;
+            }
+            // A flat rest needs no normal.
+            let normal = if self.hinge_rest[k] == 0.0 {
+                DVec3::ZERO
+            } else {
+                hinge_normal(h.map(|v| self.x[v as usize]))
+            };
+            self.hinge_steps.push(HingeStep {
+                v: *h,
+                k: kw,
+                c: std::array::from_fn(|i| wi[i] * kw[i] / denom),
+                rest: normal * self.hinge_rest[k],
+            });
+        }
+    }
+
+    /// Bending: each hinge's curvature vector Σ Kᵢ xᵢ held to its rest curvature along the
+    /// hinge's normal, one XPBD step of a linear constraint (its gradient is Kᵢ, constant).
+    pub(super) fn solve_hinges(&mut self) {
+        for h in &self.hinge_steps {
+            let [a, b, c, d] = h.v.map(|v| v as usize);
+            let curv =
+                self.x[a] * h.k[0] + self.x[b] * h.k[1] + self.x[c] * h.k[2] + self.x[d] * h.k[3]
+                    - h.rest;
+            self.x[a] -= curv * h.c[0];
+            self.x[b] -= curv * h.c[1];
+            self.x[c] -= curv * h.c[2];
+            self.x[d] -= curv * h.c[3];
+        }
+    }
+}
+
+/// An order of `constraints` (each a set of vertices) close to the given one (no constraint
+/// moves more than [`INTERLEAVE_LOOKAHEAD`] places) in which none shares a vertex with the
+/// [`INTERLEAVE_GAP`] before it: a Gauss–Seidel pass in that order keeps the top-down sweep
+/// but no step waits on the one before it to store its vertices (the pass is bound by that
+/// wait in the mesh's own order).
+pub(super) fn interleaved<const N: usize>(constraints: &[[u32; N]]) -> Vec<usize> {
+    let mut pending: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
+    let mut out = Vec::with_capacity(constraints.len());
+    let mut next = 0;
+    while out.len() < constraints.len() {
+        while pending.len() < INTERLEAVE_LOOKAHEAD && next < constraints.len() {
+            pending.push_back(next);
+            next += 1;
+        }
+        let recent = &out[out.len().saturating_sub(INTERLEAVE_GAP)..];
+        let clear = |c: usize| {
+            !recent
+                .iter()
+                .any(|&r: &usize| constraints[r].iter().any(|v| constraints[c].contains(v)))
+        };
+        let pick = pending.iter().position(|&c| clear(c)).unwrap_or(0);
+        out.push(pending.remove(pick).expect("pending is not empty"));
+    }
+    out
+}
+
+pub(super) const INTERLEAVE_LOOKAHEAD: usize = 64;
+pub(super) const INTERLEAVE_GAP: usize = 8;
+
+pub(super) fn permuted<T: Copy>(items: &[T], order: &[usize]) -> Vec<T> {
+    order.iter().map(|&i| items[i]).collect()
+}
+
+/// An edge's XPBD step for a frame: `x[a] += Δ ca`, `x[b] −= Δ cb` with Δ the edge vector
+/// times its strain.
+pub(super) struct EdgeStep {
+    pub(super) a: u32,
+    pub(super) b: u32,
+    pub(super) rest: f64,
+    pub(super) ca: f64,
+    pub(super) cb: f64,
+}
+
+/// A hinge's XPBD step for a frame: `x[vᵢ] −= cᵢ (Σ kⱼ x[vⱼ] − rest)`.
+pub(super) struct HingeStep {
+    pub(super) v: [u32; 4],
+    pub(super) k: [f64; 4],
+    pub(super) c: [f64; 4],
+    pub(super) rest: DVec3,
+}
+
+/// The weights of the quadratic bending model (Bergou, Wardetzky, Harmon, Zorin & Grinspun
+/// 2006, "A quadratic bending model for inextensible surfaces") for a hinge `[wing0, wing1,
+/// edge start, edge end]`, from its intrinsic shape (edge length, each wing's place along and
+/// off the edge) unfolded flat: the one combination K with Σ Kᵢ = 0 and Σ Kᵢ xᵢ = 0 for the
+/// unfolded hinge, scaled so a wing turned by a small angle δ about the edge moves Σ Kᵢ xᵢ by
+/// |e| δ. `None` for a hinge with a wing on its edge's line.
+pub(super) fn bending_weights(p: [DVec3; 4]) -> Option<[f64; 4]> {
+    let [w0, w1, s, e] = p;
+    let edge = e - s;
+    let len = edge.length();
+    if len < 1e-9 {
+        return None;
+    }
+    let dir = edge / len;
+    let place = |w: DVec3| {
+        let r = w - s;
+        let along = r.dot(dir);
+        (along, (r - dir * along).length())
+    };
+    let ((a0, h0), (a1, h1)) = (place(w0), place(w1));
+    if h0 < 1e-6 * len || h1 < 1e-6 * len {
+        return None;
+    }
+    let (k0, k1) = (len / h0, len / h1);
+    let ke = -(k0 * a0 + k1 * a1) / len;
+    let ks = -(k0 + k1) - ke;
+    Some([k0, k1, ks, ke])
+}
+
+/// The curvature vector Σ Kᵢ xᵢ of a hinge.
+pub(super) fn curvature(p: [DVec3; 4], k: &[f64; 4]) -> DVec3 {
+    p[0] * k[0] + p[1] * k[1] + p[2] * k[2] + p[3] * k[3]
+}
+
+/// The hinge's normal: the unit sum of its two faces' normals, each face wound as the first
+/// face winds the edge (start → end, then wing 0; end → start, then wing 1).
+pub(super) fn hinge_normal(p: [DVec3; 4]) -> DVec3 {
+    let [w0, w1, s, e] = p;
+    let n0 = (e - s).cross(w0 - s).normalize_or_zero();
+    let n1 = (s - e).cross(w1 - e).normalize_or_zero();
+    (n0 + n1).normalize_or_zero()
+}
