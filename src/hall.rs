@@ -45,6 +45,21 @@ pub fn column_centres() -> impl Iterator<Item = Vec2> {
     })
 }
 
+/// Where the scanner's turntable stands (on the floor).
+pub const TURNTABLE_AT: Vec3 = Vec3::new(3.3, 0.0, 0.0);
+/// How near a walking visitor comes to the turntable's centre.
+pub const TURNTABLE_CLEARANCE: f32 = 0.7;
+/// The try-on booths stand on a ring of this radius round the hall's centre.
+pub const BOOTH_RING: f32 = 1.4;
+/// How near a walking visitor comes to a booth's centre (its platform and avatar).
+pub const BOOTH_CLEARANCE: f32 = 0.85;
+
+/// Where booth `i` of `n` stands (on the floor), the first in front of the hall's centre.
+pub fn booth_at(i: usize, n: usize) -> Vec3 {
+    let a = std::f32::consts::TAU * i as f32 / n.max(1) as f32 + std::f32::consts::FRAC_PI_2;
+    Vec3::new(BOOTH_RING * a.cos(), 0.0, BOOTH_RING * a.sin())
+}
+
 /// Where exhibit `slot` of `count` stands (on the floor) and its turn about +Y: a body facing
 /// +Z turned to face the hall's centre.
 pub fn exhibit_place(slot: usize, count: usize) -> (Vec3, f32) {

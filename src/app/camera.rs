@@ -96,7 +96,7 @@ fn walk(
     motion: Res<AccumulatedMouseMotion>,
     time: Res<Time>,
     exhibits: Query<&GlobalTransform, With<Exhibit>>,
-    booths: Query<&GlobalTransform, With<super::try_on::Booth>>,
+    options: Res<super::MuseumOptions>,
     mut camera: Single<&mut Transform, With<VisitorCamera>>,
 ) {
     let CameraMode::Walk {
@@ -147,16 +147,13 @@ fn walk(
         })
         .chain(column_centres().map(|c| (c, crate::hall::COLUMN_CLEARANCE)))
         // The booths' platforms and the scanner's turntable.
-        .chain(booths.iter().map(|b| {
-            let t = b.translation();
-            (Vec2::new(t.x, t.z), 0.85)
+        .chain((0..options.booths).map(|i| {
+            let t = crate::hall::booth_at(i, options.booths);
+            (Vec2::new(t.x, t.z), crate::hall::BOOTH_CLEARANCE)
         }))
         .chain(std::iter::once((
-            Vec2::new(
-                super::scanner::TURNTABLE_AT.x,
-                super::scanner::TURNTABLE_AT.z,
-            ),
-            0.7,
+            Vec2::new(crate::hall::TURNTABLE_AT.x, crate::hall::TURNTABLE_AT.z),
+            crate::hall::TURNTABLE_CLEARANCE,
         )));
     for (c, clearance) in obstacles {
         let d = Vec2::new(next.x, next.z) - c;

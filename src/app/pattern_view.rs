@@ -4,10 +4,9 @@
 
 use super::camera::CameraMode;
 use super::exhibits::ExhibitGarment;
+use crate::job::{Background, Notice};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
-use std::sync::Mutex;
-use std::sync::mpsc::Receiver;
 
 pub(super) fn plugin(app: &mut App) {
     app.init_resource::<PatternView>()
@@ -19,7 +18,7 @@ type Sheet = Result<(u32, u32, Vec<u8>, String), String>;
 #[derive(Resource, Default)]
 struct PatternView {
     of: Option<Entity>,
-    coming: Option<Mutex<Receiver<Sheet>>>,
+    coming: Option<Background<Sheet, ()>>,
     sheet: Option<Result<(egui::TextureHandle, String), String>>,
 }
 
@@ -56,19 +55,20 @@ fn show_pattern(
         };
         if let Some(g) = on.and_then(|e| exhibits.get(e).ok()) {
             let mesh = g.0.clone();
-            let (tx, rx) = std::sync::mpsc::channel();
-            std::thread::spawn(move || {
-                let _ = tx.send(draw_sheet(&mesh));
-            });
-            view.coming = Some(Mutex::new(rx));
+            view.coming = Some(Background::spawn(move |_| draw_sheet(&mesh)));
         }
     }
     let Some(_) = on else { return Ok(()) };
     let ctx = contexts.ctx_mut()?;
-    let arrived = view
-        .coming
-        .as_ref()
-        .and_then(|rx| rx.lock().ok().and_then(|r| r.try_recv().ok()));
+    let arrived = view.coming.as_ref().and_then(|c| {
+        c.poll().into_iter().find_map(|n| match n {
+            Notice::Done(sheet) => Some(sheet),
+            Notice::Lost => Some(Err(
+                "no pattern: cutting the pieces failed unexpectedly".into()
+            )),
+            Notice::Working(..) => None,
+        })
+    });
     if let Some(sheet) = arrived {
         view.coming = None;
         view.sheet = Some(sheet.map(|(w, h, px, line)| {

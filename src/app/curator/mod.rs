@@ -69,7 +69,7 @@ enum Undo {
 pub struct Desk {
     pub examined: Option<Result<Examined, String>>,
     /// A file being read (its thread's answer comes through here).
-    reading: Option<std::sync::Mutex<std::sync::mpsc::Receiver<Result<Examined, String>>>>,
+    reading: Option<crate::job::Background<Result<Examined, String>, ()>>,
     undo: Vec<Undo>,
     /// The last thing done, in words, for the panel.
     pub notice: Option<String>,
@@ -102,11 +102,7 @@ fn refresh_listing(mut desk: ResMut<Desk>, options: Res<MuseumOptions>) {
 impl Desk {
     /// Runs `work` on its own thread; its answer becomes `examined` (`follow_reading`).
     fn read_off_frame(&mut self, work: impl FnOnce() -> Result<Examined, String> + Send + 'static) {
-        let (tx, rx) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
-            let _ = tx.send(work());
-        });
-        self.reading = Some(std::sync::Mutex::new(rx));
+        self.reading = Some(crate::job::Background::spawn(move |_| work()));
         self.examined = None;
     }
 
@@ -119,18 +115,19 @@ impl Desk {
 }
 
 fn follow_reading(mut desk: ResMut<Desk>) {
-    let answer = match desk.reading.as_ref().and_then(|r| r.lock().ok()) {
-        Some(rx) => match rx.try_recv() {
-            Ok(a) => Some(a),
-            Err(std::sync::mpsc::TryRecvError::Empty) => return,
-            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                Some(Err("reading the file failed unexpectedly".into()))
-            }
-        },
-        None => return,
+    use crate::job::Notice;
+    let Some(reading) = desk.reading.as_ref() else {
+        return;
     };
-    desk.reading = None;
-    desk.examined = answer;
+    let answer = reading.poll().into_iter().find_map(|n| match n {
+        Notice::Done(a) => Some(a),
+        Notice::Lost => Some(Err("reading the file failed unexpectedly".into())),
+        Notice::Working(..) => None,
+    });
+    if let Some(answer) = answer {
+        desk.reading = None;
+        desk.examined = Some(answer);
+    }
 }
 
 fn apply_actions(

@@ -14,7 +14,7 @@ use super::convert::to_bevy_mesh;
 use super::curator::CuratorAction;
 use super::exhibits::{Exhibit, ExhibitGarment};
 use crate::geom::io::Format;
-use crate::job::{Background, Progress, Update};
+use crate::job::{Background, Notice, Progress};
 use crate::scan::pipeline::{DepthView, ScanError, ScanJob, ScanParams, ScanResult};
 use crate::scan::sim::{SimParams, SimRig, stand_on_table};
 use bevy::asset::RenderAssetUsages;
@@ -38,8 +38,6 @@ pub(super) fn panel_plugin(app: &mut App) {
     panel::plugin(app);
 }
 
-/// Where the scanner's turntable stands in the hall.
-pub const TURNTABLE_AT: Vec3 = Vec3::new(3.3, 0.0, 0.0);
 /// The table top's height (m).
 const TABLE_TOP: f32 = 0.25;
 
@@ -131,7 +129,7 @@ fn spawn_turntable(
         .spawn((
             Name::new("scanner turntable"),
             Turntable,
-            Transform::from_translation(TURNTABLE_AT),
+            Transform::from_translation(crate::hall::TURNTABLE_AT),
             Visibility::default(),
         ))
         .with_child((
@@ -340,7 +338,7 @@ fn follow_scan(
     };
     for u in updates {
         match u {
-            Update::Working(p, (cloud, depth)) => {
+            Notice::Working(p, (cloud, depth)) => {
                 desk.progress = Some(p);
                 desk.cloud_points = cloud.len();
                 if depth.is_some() {
@@ -373,7 +371,15 @@ fn follow_scan(
                     }
                 }
             }
-            Update::Done(r) => {
+            Notice::Lost => {
+                desk.progress = None;
+                desk.result = Some(Err(
+                    "the scan stopped unexpectedly (a fault in the scanner's work); the frames taken so far are kept if it was recording".into(),
+                ));
+                desk.job = None;
+                return;
+            }
+            Notice::Done(r) => {
                 desk.progress = None;
                 match r {
                     Ok(res) => {

@@ -21,7 +21,7 @@ use crate::fit::drape::DrapeReport;
 use crate::fit::redress::{Dressed as DressedGarment, RedressParams, STAGES_DOING, STAGES_DONE};
 use crate::fit::try_on::{AvatarSpec, DRAPING, Posable, RIGGING, TriedOn, TryOn, TryOnError};
 use crate::geom::TriMesh;
-use crate::job::{Background, Progress, Update};
+use crate::job::{Background, Notice, Progress};
 use bevy::prelude::*;
 
 pub(super) fn plugin(app: &mut App) {
@@ -69,8 +69,7 @@ impl Drop for Spent<'_> {
         *self.1 += self.0.elapsed();
     }
 }
-/// Where the booths stand: on a circle of this radius round the hall's centre (m).
-const BOOTH_RING: f32 = 1.4;
+
 /// The booth platform's height (m).
 const PLATFORM: f32 = 0.12;
 
@@ -133,19 +132,16 @@ pub struct Posing {
     /// Once there: the cloth being brought clear of the skin and let hang off the frame (the
     /// pose it is for, and where its positions come, one set a frame of the drape; the sender
     /// gone: done), and whether it has been.
-    clearing: Option<(
-        &'static str,
-        std::sync::Mutex<std::sync::mpsc::Receiver<Hung>>,
-    )>,
+    clearing: Option<(&'static str, Background<Hung, Vec<Vec3>>)>,
     pub cleared: bool,
     /// Once the cloth has hung in the pose: each vertex's signed distance to the posed skin
     /// (the gap map of the pose; `None` at rest and while moving: the dressed one is shown).
     pub posed_gap: Option<Vec<f32>>,
 }
 
-/// What the posing thread sends: the cloth's positions, and with the last of them its gaps to
-/// the posed skin.
-type Hung = (Vec<Vec3>, Option<Vec<f32>>);
+/// What the posing thread ends with: the cloth's positions and their gaps to the posed skin (it
+/// sends the positions on the way).
+type Hung = (Vec<Vec3>, Vec<f32>);
 
 impl Posing {
     /// Whether the cloth is being brought clear of the skin on its own thread right now.
@@ -292,10 +288,9 @@ pub fn booth_hides(eye: Vec3, target: Vec3, mut booths: impl Iterator<Item = Vec
     })
 }
 
-/// Booth `i` of `n`'s place at the hall's centre.
+/// Booth `i` of `n`'s place at the hall's centre (the hall's plan).
 pub fn booth_transform(i: usize, n: usize) -> Transform {
-    let a = std::f32::consts::TAU * i as f32 / n.max(1) as f32 + std::f32::consts::FRAC_PI_2;
-    Transform::from_xyz(BOOTH_RING * a.cos(), 0.0, BOOTH_RING * a.sin())
+    Transform::from_translation(crate::hall::booth_at(i, n))
 }
 
 fn spawn_booths(
@@ -530,7 +525,7 @@ fn follow_dressing(
     for (e, booth, mut state, mut dressing) in &mut booths {
         for update in dressing.job.poll() {
             match update {
-                Update::Working(p, snap) => {
+                Notice::Working(p, snap) => {
                     if let Some(avatar) = snap.avatar {
                         let skin = materials.add(StandardMaterial {
                             base_color: Color::linear_rgba(
@@ -571,7 +566,14 @@ fn follow_dressing(
                     }
                     state.progress = Some(p);
                 }
-                Update::Done(r) => {
+                Notice::Lost => {
+                    state.result = Some(Err(
+                        "the try-on stopped unexpectedly (a fault in the dressing's work)".into(),
+                    ));
+                    state.progress = None;
+                    commands.entity(e).remove::<Dressing>();
+                }
+                Notice::Done(r) => {
                     match r {
                         Ok(tried) => {
                             let TriedOn {
@@ -663,21 +665,15 @@ fn pose_avatars(
                 continue;
             };
             let (mut latest, mut done) = (None, *name != posing.to_name);
-            if let Ok(rx) = rx.lock() {
-                loop {
-                    match rx.try_recv() {
-                        Ok((cloth, gaps)) => {
-                            if gaps.is_some() {
-                                posing.posed_gap = gaps;
-                            }
-                            latest = Some(cloth);
-                        }
-                        Err(std::sync::mpsc::TryRecvError::Empty) => break,
-                        Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                            done = true;
-                            break;
-                        }
+            for notice in rx.poll() {
+                match notice {
+                    Notice::Working(_, cloth) => latest = Some(cloth),
+                    Notice::Done((cloth, gaps)) => {
+                        posing.posed_gap = Some(gaps);
+                        latest = Some(cloth);
+                        done = true;
                     }
+                    Notice::Lost => done = true,
                 }
             }
             if let Some(cloth) = latest
@@ -734,9 +730,9 @@ fn pose_avatars(
                 let triangles = garment_triangles(&garments, e);
                 let mut garment = TriMesh::new(cloth, triangles.clone());
                 let rest = TriMesh::new(posing.garment.clone(), triangles);
-                let (tx, rx) = std::sync::mpsc::channel();
-                std::thread::spawn(move || hang_posed(body, &mut garment, rest, tx));
-                posing.clearing = Some((posing.to_name, std::sync::Mutex::new(rx)));
+                let hung =
+                    Background::spawn_or_stop(move |out| hang_posed(body, &mut garment, rest, out));
+                posing.clearing = Some((posing.to_name, hung));
             }
         }
     }
@@ -745,19 +741,25 @@ fn pose_avatars(
 /// The cloth skinned into a pose, brought clear of the posed `body` and let hang on it, its
 /// positions sent after the clearing and after each frame of the drape, until the booth stops
 /// listening (the visitor chose another pose) or the drape is over. A cloth the drape cannot
-/// take stays as cleared. The last positions are cleared again, so nothing ends under the skin.
+/// take stays as cleared. The last positions are cleared again, so nothing ends under the skin;
+/// they come back with their gaps to the posed skin (nothing when nobody listens any more).
 fn hang_posed(
     body: TriMesh,
     garment: &mut TriMesh,
     rest: TriMesh,
-    tx: std::sync::mpsc::Sender<Hung>,
-) {
+    out: &crate::job::Outbox<Hung, Vec<Vec3>>,
+) -> Option<Hung> {
     use crate::fit::drape::{DrapeJob, DrapeParams};
     use crate::job::{Budget, Job, Step};
     let params = crate::fit::redress::RedressParams::default();
     crate::fit::recover::clear_of_skin(&body, garment, &params);
-    if tx.send((garment.positions.clone(), None)).is_err() {
-        return;
+    let cleared = Progress {
+        done: 0,
+        total: 1,
+        stage: "clearing the cloth of the skin",
+    };
+    if !out.send(cleared, garment.positions.clone()) {
+        return None;
     }
     let job = DrapeJob::new(
         rest,
@@ -766,28 +768,25 @@ fn hang_posed(
         POSE_DRAPE_SECONDS,
     )
     .and_then(|j| j.starting_at(&garment.positions));
-    let Ok(mut job) = job else {
-        let gaps = crate::geom::bvh::SignedBvh::new(&body).distances(&garment.positions);
-        let _ = tx.send((garment.positions.clone(), Some(gaps)));
-        return;
-    };
-    loop {
-        match job.step(&mut Budget::units(1)) {
-            Step::Working(_) => {
-                if tx.send((job.positions(), None)).is_err() {
-                    return;
+    if let Ok(mut job) = job {
+        loop {
+            match job.step(&mut Budget::units(1)) {
+                Step::Working(p) => {
+                    if !out.send(p, job.positions()) {
+                        return None;
+                    }
                 }
+                Step::Done(Ok(draped)) => {
+                    garment.positions = draped.mesh.positions;
+                    crate::fit::recover::clear_of_skin(&body, garment, &params);
+                    break;
+                }
+                Step::Done(Err(_)) => break,
             }
-            Step::Done(Ok(draped)) => {
-                garment.positions = draped.mesh.positions;
-                break;
-            }
-            Step::Done(Err(_)) => break,
         }
     }
-    crate::fit::recover::clear_of_skin(&body, garment, &params);
     let gaps = crate::geom::bvh::SignedBvh::new(&body).distances(&garment.positions);
-    let _ = tx.send((garment.positions.clone(), Some(gaps)));
+    Some((garment.positions.clone(), gaps))
 }
 
 /// The triangles of booth `e`'s garment mesh.
