@@ -12,6 +12,7 @@ pub mod garment;
 pub mod geom;
 pub mod hall;
 pub mod job;
+mod keys;
 pub mod kiosk;
 pub mod par;
 pub mod picture;

@@ -2,7 +2,7 @@
 //! horizontal stroke per loop and level) with each measured level drawn across and labelled, and
 //! every landmark marked — a picture a curator checks at a glance. SVG, to scale.
 
-use super::measure::BodyMeasurement;
+use super::measure::{BodyMeasurement, Landmark, Measure};
 use crate::geom::mesh::TriMesh;
 use crate::geom::slice::slice_horizontal;
 use std::fmt::Write;
@@ -67,13 +67,13 @@ pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
     s.push_str("</g>\n");
     // Measured levels, labelled with their girths.
     for (name, key, zh) in [
-        ("neck", "neck_girth_m", "颈围"),
-        ("chest", "chest_girth_m", "胸围"),
-        ("under_bust", "under_bust_girth_m", "下胸围"),
-        ("waist", "waist_girth_m", "腰围"),
-        ("hip", "hip_girth_m", "臀围"),
+        (Landmark::Neck, Measure::NeckGirth, "颈围"),
+        (Landmark::Chest, Measure::ChestGirth, "胸围"),
+        (Landmark::UnderBust, Measure::UnderBustGirth, "下胸围"),
+        (Landmark::Waist, Measure::WaistGirth, "腰围"),
+        (Landmark::Hip, Measure::HipGirth, "臀围"),
     ] {
-        let (Some(l), Some(g)) = (m.landmarks.get(name), m.measurements.get(key)) else {
+        let (Some(l), Some(g)) = (m.landmarks.get(&name), m.measurements.get(&key)) else {
             continue;
         };
         let y = y_px(l.position[1]);
@@ -92,6 +92,7 @@ pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
         );
     }
     for (name, l) in &m.landmarks {
+        let name = name.name();
         let [x, y, z] = l.position;
         let _ = writeln!(
             s,
@@ -119,8 +120,8 @@ pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
     }
     // Shoulder width across the front view.
     if let (Some(l), Some(r)) = (
-        m.landmarks.get("shoulder_left"),
-        m.landmarks.get("shoulder_right"),
+        m.landmarks.get(&Landmark::ShoulderLeft),
+        m.landmarks.get(&Landmark::ShoulderRight),
     ) {
         let _ = writeln!(
             s,
@@ -139,24 +140,24 @@ pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
     );
     let mut row = 0;
     for (key, zh, en) in [
-        ("stature_m", "身高", "stature"),
-        ("neck_girth_m", "颈围", "neck girth"),
-        ("chest_girth_m", "胸围", "chest girth"),
-        ("under_bust_girth_m", "下胸围", "under-bust girth"),
-        ("waist_girth_m", "腰围", "waist girth"),
-        ("hip_girth_m", "臀围", "hip girth"),
-        ("shoulder_width_m", "肩宽", "shoulder width"),
-        ("back_length_m", "背长", "back length"),
-        ("arm_length_m", "臂长", "arm length"),
-        ("upper_arm_girth_m", "上臂围", "upper-arm girth"),
-        ("wrist_girth_m", "腕围", "wrist girth"),
-        ("crotch_height_m", "裆高", "crotch height"),
-        ("thigh_girth_m", "大腿围", "thigh girth"),
-        ("knee_girth_m", "膝围", "knee girth"),
-        ("calf_girth_m", "小腿围", "calf girth"),
-        ("ankle_girth_m", "踝围", "ankle girth"),
+        (Measure::Stature, "身高", "stature"),
+        (Measure::NeckGirth, "颈围", "neck girth"),
+        (Measure::ChestGirth, "胸围", "chest girth"),
+        (Measure::UnderBustGirth, "下胸围", "under-bust girth"),
+        (Measure::WaistGirth, "腰围", "waist girth"),
+        (Measure::HipGirth, "臀围", "hip girth"),
+        (Measure::ShoulderWidth, "肩宽", "shoulder width"),
+        (Measure::BackLength, "背长", "back length"),
+        (Measure::ArmLength, "臂长", "arm length"),
+        (Measure::UpperArmGirth, "上臂围", "upper-arm girth"),
+        (Measure::WristGirth, "腕围", "wrist girth"),
+        (Measure::CrotchHeight, "裆高", "crotch height"),
+        (Measure::ThighGirth, "大腿围", "thigh girth"),
+        (Measure::KneeGirth, "膝围", "knee girth"),
+        (Measure::CalfGirth, "小腿围", "calf girth"),
+        (Measure::AnkleGirth, "踝围", "ankle girth"),
     ] {
-        let Some(v) = m.measurements.get(key) else {
+        let Some(v) = m.measurements.get(&key) else {
             continue;
         };
         row += 1;
@@ -183,7 +184,7 @@ pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
         height - 20.0,
         f.stature * 100.0,
         m.measurements
-            .get("crotch_height_m")
+            .get(&Measure::CrotchHeight)
             .copied()
             .unwrap_or(0.0)
             * 100.0

@@ -13,6 +13,7 @@
 //! model reaches; `body::resize` then takes the last millimetres (and whatever lies beyond the
 //! model's range) by scaling.
 
+use crate::body::measure::Measure;
 use std::collections::HashMap;
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -282,14 +283,14 @@ impl MacroModel {
         for q in mesh.positions.iter_mut() {
             *q += shift;
         }
-        let get = |k: &str| before.get(k).copied();
+        let get = |k: Measure| before.get(&k).copied();
         Ok(Fitted {
             phenotype: p,
             model_only: Targets {
-                stature: get("stature_m"),
-                chest: get("chest_girth_m"),
-                waist: get("waist_girth_m"),
-                hip: get("hip_girth_m"),
+                stature: get(Measure::Stature),
+                chest: get(Measure::ChestGirth),
+                waist: get(Measure::WaistGirth),
+                hip: get(Measure::HipGirth),
             },
             mesh,
         })
@@ -313,8 +314,12 @@ impl MacroModel {
         }
         let girths = |q: &Phenotype| -> Result<[f64; 3], MorphError> {
             let m = measure_body(&self.shape(q)?)?.measurements;
-            let g = |k: &str| m.get(k).copied().unwrap_or(0.0);
-            Ok([g("chest_girth_m"), g("waist_girth_m"), g("hip_girth_m")])
+            let g = |k: Measure| m.get(&k).copied().unwrap_or(0.0);
+            Ok([
+                g(Measure::ChestGirth),
+                g(Measure::WaistGirth),
+                g(Measure::HipGirth),
+            ])
         };
         // Girth errors (m), then each variable's distance from its average in metres of girth.
         let residual = |g: [f64; 3], q: &Phenotype| -> Vec<f64> {

@@ -6,6 +6,7 @@
 //! millimetre (the tape girth of a scaled loop scales with it; the levels move a little).
 
 use super::measure::{MeasureError, measure_body};
+use crate::body::measure::{Landmark, Measure};
 use crate::geom::mesh::TriMesh;
 
 /// What the visitor gave (m); `None` keeps the body's own.
@@ -29,24 +30,27 @@ pub fn resize_body(body: &TriMesh, targets: &Targets) -> Result<TriMesh, Measure
     }
     for _ in 0..5 {
         let meas = measure_body(&m)?;
-        let level = |k: &str| meas.landmarks.get(k).map(|l| l.position[1]);
-        let ratio = |want: Option<f64>, key: &str| -> f32 {
-            match (want, meas.measurements.get(key)) {
+        let level = |k: Landmark| meas.landmarks.get(&k).map(|l| l.position[1]);
+        let ratio = |want: Option<f64>, key: Measure| -> f32 {
+            match (want, meas.measurements.get(&key)) {
                 (Some(w), Some(&have)) if have > 0.0 => (w / have) as f32,
                 _ => 1.0,
             }
         };
-        let (Some(hip_y), Some(waist_y), Some(chest_y)) =
-            (level("hip"), level("waist"), level("chest"))
-        else {
+        let (Some(hip_y), Some(waist_y), Some(chest_y)) = (
+            level(Landmark::Hip),
+            level(Landmark::Waist),
+            level(Landmark::Chest),
+        ) else {
             return Ok(m);
         };
-        let knee_y = level("knee_left").unwrap_or(meas.frame.floor_y + 0.28 * meas.frame.stature);
+        let knee_y =
+            level(Landmark::KneeLeft).unwrap_or(meas.frame.floor_y + 0.28 * meas.frame.stature);
         let neck_y = meas.frame.neck_y;
         let (rh, rw, rc) = (
-            ratio(targets.hip, "hip_girth_m"),
-            ratio(targets.waist, "waist_girth_m"),
-            ratio(targets.chest, "chest_girth_m"),
+            ratio(targets.hip, Measure::HipGirth),
+            ratio(targets.waist, Measure::WaistGirth),
+            ratio(targets.chest, Measure::ChestGirth),
         );
         if [rh, rw, rc].iter().all(|r| (r - 1.0).abs() < 5e-4) {
             break;
@@ -104,12 +108,12 @@ mod tests {
         let r = resize_body(&s, &t).unwrap();
         let m = measure_body(&r).unwrap().measurements;
         for (key, want) in [
-            ("stature_m", l.stature),
-            ("chest_girth_m", l.chest_girth),
-            ("waist_girth_m", l.waist_girth),
-            ("hip_girth_m", l.hip_girth),
+            (Measure::Stature, l.stature),
+            (Measure::ChestGirth, l.chest_girth),
+            (Measure::WaistGirth, l.waist_girth),
+            (Measure::HipGirth, l.hip_girth),
         ] {
-            let got = m[key];
+            let got = m[&key];
             println!("{key}: {got:.4} for {want:.4}");
             assert!((got - want as f64).abs() < 0.005, "{key}: {got} vs {want}");
         }

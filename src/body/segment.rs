@@ -8,6 +8,7 @@
 //! pieces) then join the part most of their neighbours have, so each limb is one piece.
 
 use super::measure::BodyMeasurement;
+use crate::body::measure::Landmark;
 use crate::geom::mesh::{TriMesh, edge_key};
 use crate::geom::slice::{SliceLoop, slice_horizontal};
 use glam::{Vec2, Vec3};
@@ -257,9 +258,9 @@ pub fn trouser_parts(
     let body = keep_faces(mesh, &lower_body);
     let waist_y = m
         .landmarks
-        .get("waist")
+        .get(&Landmark::Waist)
         .map_or(m.frame.crotch_y + 0.1 * m.frame.stature, |l| l.position[1]);
-    let crotch = glam::Vec3::from(m.landmarks["crotch"].position);
+    let crotch = glam::Vec3::from(m.landmarks[&Landmark::Crotch].position);
     let (below, _) = split_by_plane(&body, &Plane::horizontal(waist_y));
     let (right, left) = split_by_plane(
         &below,

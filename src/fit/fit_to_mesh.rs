@@ -5,6 +5,7 @@
 //! the cut is loosened by a centimetre and tried again (up to three times).
 
 use crate::body::girth::torso_girth_at;
+use crate::body::measure::Measure;
 use crate::body::parametric::BodyError;
 use crate::body::{BodyParams, BodyShape, Sex};
 use crate::garment::cardigan::{
@@ -55,14 +56,14 @@ pub fn mannequin_for(mesh: &TriMesh) -> Result<MannequinFit, FitError> {
     // Measured by the slice-loop rules where they apply; else girths at the ANSUR II levels.
     let axis = match crate::body::measure::measure_body(mesh) {
         Ok(m) => {
-            let g = |k: &str| m.measurements.get(k).map(|&v| v as f32);
-            p.chest_girth = g("chest_girth_m").unwrap_or(p.chest_girth);
-            p.waist_girth = g("waist_girth_m").unwrap_or(p.waist_girth);
-            p.hip_girth = g("hip_girth_m").unwrap_or(p.hip_girth);
-            p.neck_girth = g("neck_girth_m").unwrap_or(p.neck_girth);
+            let g = |k: Measure| m.measurements.get(&k).map(|&v| v as f32);
+            p.chest_girth = g(Measure::ChestGirth).unwrap_or(p.chest_girth);
+            p.waist_girth = g(Measure::WaistGirth).unwrap_or(p.waist_girth);
+            p.hip_girth = g(Measure::HipGirth).unwrap_or(p.hip_girth);
+            p.neck_girth = g(Measure::NeckGirth).unwrap_or(p.neck_girth);
             // Only a plausible crotch: the rule can land low on some bodies (see the measure notes).
             if let Some(c) =
-                g("crotch_height_m").filter(|&c| (0.42 * stature..=0.52 * stature).contains(&c))
+                g(Measure::CrotchHeight).filter(|&c| (0.42 * stature..=0.52 * stature).contains(&c))
             {
                 p.crotch_height = c;
             }

@@ -8,6 +8,7 @@
 use super::params::RedressParams;
 use super::recover::{UnderSkin, probe};
 use crate::body::measure::BodyMeasurement;
+use crate::body::measure::Landmark;
 use crate::geom::bvh::SignedBvh;
 use crate::geom::icp::{Icp, IcpParams, Method};
 use crate::geom::mesh::TriMesh;
@@ -36,8 +37,8 @@ pub fn on_shoulders(
 ) {
     let mid = |a: &Vec3, b: &Vec3| (*a + *b) * 0.5;
     let body_mid = mid(
-        &Vec3::from(m.landmarks["shoulder_left"].position),
-        &Vec3::from(m.landmarks["shoulder_right"].position),
+        &Vec3::from(m.landmarks[&Landmark::ShoulderLeft].position),
+        &Vec3::from(m.landmarks[&Landmark::ShoulderRight].position),
     );
     let (Some(a), Some(b)) = (marks.get("shoulder_left"), marks.get("shoulder_right")) else {
         return;
@@ -65,7 +66,7 @@ pub fn yoke_icp(
 ) -> Option<Icp> {
     let f = m.frame;
     let reach = f.armpit_offset_x + YOKE_BEYOND_ARMPIT;
-    let top = f.armpit_y + 0.5 * (m.landmarks["neck_back"].position[1] - f.armpit_y);
+    let top = f.armpit_y + 0.5 * (m.landmarks[&Landmark::NeckBack].position[1] - f.armpit_y);
     let in_yoke = |p: &Vec3| {
         p.y > f.armpit_y - YOKE_BELOW_ARMPIT && p.y < top && (p.x - f.axis[0] as f32).abs() < reach
     };

@@ -4,6 +4,7 @@
 //! clear "too small" or "too large" with the ratios and the ease in centimetres.
 
 use crate::body::measure::BodyMeasurement;
+use crate::body::measure::{Landmark, Measure};
 use crate::geom::mesh::TriMesh;
 use crate::geom::slice::{Plane, slice};
 use glam::{DVec2, Vec3};
@@ -45,7 +46,7 @@ pub fn size(
 ) -> Sizing {
     let body_sw = m
         .measurements
-        .get("shoulder_width_m")
+        .get(&Measure::ShoulderWidth)
         .copied()
         .unwrap_or(0.0);
     let shoulders = match (marks.get("shoulder_left"), marks.get("shoulder_right")) {
@@ -56,19 +57,16 @@ pub fn size(
     // The garment is still in its own frame: its level for a body level is as far below
     // its shoulder line as the body's level is below the body's.
     let body_sh = 0.5
-        * (m.landmarks["shoulder_left"].position[1] + m.landmarks["shoulder_right"].position[1]);
+        * (m.landmarks[&Landmark::ShoulderLeft].position[1]
+            + m.landmarks[&Landmark::ShoulderRight].position[1]);
     let garment_sh = shoulders.map_or(garment.bounding_box().max.y, |(a, b)| 0.5 * (a.y + b.y));
-    let level = |k: &str| garment_sh - (body_sh - m.landmarks[k].position[1]);
-    let (key, y) = if garment.bounding_box().min.y < level("hip") {
-        ("hip", level("hip"))
+    let level = |k: Landmark| garment_sh - (body_sh - m.landmarks[&k].position[1]);
+    let (key, y, girth) = if garment.bounding_box().min.y < level(Landmark::Hip) {
+        ("hip", level(Landmark::Hip), Measure::HipGirth)
     } else {
-        ("chest", level("chest"))
+        ("chest", level(Landmark::Chest), Measure::ChestGirth)
     };
-    let body_g = m.measurements[if key == "hip" {
-        "hip_girth_m"
-    } else {
-        "chest_girth_m"
-    }];
+    let body_g = m.measurements[&girth];
     let gb = garment.bounding_box();
     let axis = DVec2::new(gb.center().x as f64, gb.center().z as f64);
     let plane = Plane::horizontal(y);

@@ -4,6 +4,7 @@
 //! tube top from under the arms to the waist, clear of the skin).
 
 use glam::{Vec2, Vec3};
+use hakka_museum::body::measure::{Landmark, Measure};
 use hakka_museum::garment::design::{DesignError, DesignParams, Stroke, View, design};
 use hakka_museum::geom::mesh::TriMesh;
 
@@ -87,8 +88,8 @@ fn a_tube_top_drawn_on_a_makehuman_body_stands_clear_of_it() {
     .0;
     let m = hakka_museum::body::measure::measure_body(&body).unwrap();
     let (top, bottom) = (
-        m.landmarks["chest"].position[1],
-        m.landmarks["waist"].position[1],
+        m.landmarks[&Landmark::Chest].position[1],
+        m.landmarks[&Landmark::Waist].position[1],
     );
     // The torso between the arms: strokes from −12 to 12 cm across, front and back (the arms
     // hang farther out, so the lines cross the torso alone and meet at its sides).
@@ -124,7 +125,8 @@ fn a_tube_top_drawn_on_a_makehuman_body_stands_clear_of_it() {
     // Between the lines, all the way round the torso: its area about the mean girth times the
     // height (within 15 %: the torso is no cylinder), and every vertex outside the skin.
     let h = (top - bottom) as f64;
-    let mean_girth = 0.5 * (m.measurements["chest_girth_m"] + m.measurements["waist_girth_m"]);
+    let mean_girth =
+        0.5 * (m.measurements[&Measure::ChestGirth] + m.measurements[&Measure::WaistGirth]);
     let rough = mean_girth * h;
     assert!(
         (piece.area() - rough).abs() / rough < 0.15,

@@ -3,6 +3,7 @@
 
 use crate::data::shared_data;
 use glam::Vec3;
+use hakka_museum::body::measure::{Landmark, Measure};
 use hakka_museum::body::measure::{MeasureError, measure_body};
 use hakka_museum::body::parametric::mesh_of_shape;
 use hakka_museum::body::{BodyParams, BodyShape, Sex, Size, generate_body};
@@ -19,19 +20,19 @@ fn generated_bodies_measure_as_asked_within_5_mm() {
             let m = measure_body(&b.mesh).unwrap_or_else(|e| panic!("{sex:?} {size:?}: {e}"));
             // The mannequin's thighs overlap just below its loft: the legs part some centimetres
             // under the requested crotch height, and the measure reports where they part.
-            let crotch = m.measurements["crotch_height_m"];
+            let crotch = m.measurements[&Measure::CrotchHeight];
             assert!(
                 crotch < p.crotch_height as f64 + 0.01 && crotch > p.crotch_height as f64 - 0.10,
                 "{sex:?} {size:?} crotch {crotch:.3} vs {:.3}",
                 p.crotch_height
             );
             for (name, want) in [
-                ("stature_m", p.stature),
-                ("chest_girth_m", p.chest_girth),
-                ("waist_girth_m", p.waist_girth),
-                ("hip_girth_m", p.hip_girth),
+                (Measure::Stature, p.stature),
+                (Measure::ChestGirth, p.chest_girth),
+                (Measure::WaistGirth, p.waist_girth),
+                (Measure::HipGirth, p.hip_girth),
             ] {
-                let got = m.measurements[name];
+                let got = m.measurements[&name];
                 println!("{sex:?} {size:?} {name}: {got:.4} vs {want:.4}");
                 assert!(
                     (got - want as f64).abs() < 0.005,
@@ -74,19 +75,19 @@ fn makehuman_bodies_have_landmarks_in_anatomical_order() {
         assert_eq!(format!("{:?}", report.units_detected), "Decimetres");
         let m = measure_body(&mesh).unwrap_or_else(|e| panic!("{name}: {e}"));
         let bb = mesh.bounding_box();
-        assert!((m.measurements["stature_m"] - bb.size().y as f64).abs() < 0.005);
-        let y = |k: &str| m.landmarks[k].position[1];
+        assert!((m.measurements[&Measure::Stature] - bb.size().y as f64).abs() < 0.005);
+        let y = |k: Landmark| m.landmarks[&k].position[1];
         let order = [
-            "ankle_left",
-            "knee_left",
-            "crotch",
-            "hip",
-            "waist",
-            "chest",
-            "armpit_left",
-            "shoulder_left",
-            "neck",
-            "head_top",
+            Landmark::AnkleLeft,
+            Landmark::KneeLeft,
+            Landmark::Crotch,
+            Landmark::Hip,
+            Landmark::Waist,
+            Landmark::Chest,
+            Landmark::ArmpitLeft,
+            Landmark::ShoulderLeft,
+            Landmark::Neck,
+            Landmark::HeadTop,
         ];
         for w in order.windows(2) {
             assert!(
@@ -99,17 +100,17 @@ fn makehuman_bodies_have_landmarks_in_anatomical_order() {
             );
         }
         for (l, r) in [
-            ("ankle_left", "ankle_right"),
-            ("knee_left", "knee_right"),
-            ("armpit_left", "armpit_right"),
-            ("shoulder_left", "shoulder_right"),
-            ("neck_left", "neck_right"),
-            ("wrist_left", "wrist_right"),
-            ("upper_arm_left", "upper_arm_right"),
+            (Landmark::AnkleLeft, Landmark::AnkleRight),
+            (Landmark::KneeLeft, Landmark::KneeRight),
+            (Landmark::ArmpitLeft, Landmark::ArmpitRight),
+            (Landmark::ShoulderLeft, Landmark::ShoulderRight),
+            (Landmark::NeckLeft, Landmark::NeckRight),
+            (Landmark::WristLeft, Landmark::WristRight),
+            (Landmark::UpperArmLeft, Landmark::UpperArmRight),
         ] {
             let (pl, pr) = (
-                Vec3::from(m.landmarks[l].position),
-                Vec3::from(m.landmarks[r].position),
+                Vec3::from(m.landmarks[&l].position),
+                Vec3::from(m.landmarks[&r].position),
             );
             let mirrored = Vec3::new(-pr.x, pr.y, pr.z);
             assert!(
@@ -117,37 +118,44 @@ fn makehuman_bodies_have_landmarks_in_anatomical_order() {
                 "{name}: {l} {pl:?} vs {r} {pr:?}"
             );
         }
-        let g = |k: &str| m.measurements[k];
+        let g = |k: Measure| m.measurements[&k];
         assert!(
-            g("ankle_girth_m") < g("calf_girth_m") && g("calf_girth_m") < g("thigh_girth_m"),
+            g(Measure::AnkleGirth) < g(Measure::CalfGirth)
+                && g(Measure::CalfGirth) < g(Measure::ThighGirth),
             "{name}: {:?}",
             m.measurements
         );
         assert!(
-            (0.25..0.5).contains(&g("neck_girth_m"))
-                && (0.7..1.3).contains(&g("chest_girth_m"))
-                && (0.6..1.3).contains(&g("waist_girth_m"))
-                && (0.33..0.48).contains(&g("shoulder_width_m"))
-                && (0.40..0.75).contains(&g("arm_length_m"))
-                && (0.35..0.6).contains(&g("back_length_m")),
+            (0.25..0.5).contains(&g(Measure::NeckGirth))
+                && (0.7..1.3).contains(&g(Measure::ChestGirth))
+                && (0.6..1.3).contains(&g(Measure::WaistGirth))
+                && (0.33..0.48).contains(&g(Measure::ShoulderWidth))
+                && (0.40..0.75).contains(&g(Measure::ArmLength))
+                && (0.35..0.6).contains(&g(Measure::BackLength)),
             "{name}: {:?}",
             m.measurements
         );
         // Across the arm, the wrist is its thinnest, the upper arm thicker.
         assert!(
-            g("wrist_girth_m") < g("upper_arm_girth_m") && g("wrist_girth_m") > 0.1,
+            g(Measure::WristGirth) < g(Measure::UpperArmGirth) && g(Measure::WristGirth) > 0.1,
             "{name}: {:?}",
             m.measurements
         );
         // The neck points lie on the neck loop: front ahead of back, sides apart.
-        let p = |k: &str| Vec3::from(m.landmarks[k].position);
-        assert!(p("neck_front").z > p("neck_back").z + 0.05);
-        assert!(p("neck_left").x > p("neck_right").x + 0.05);
+        let p = |k: Landmark| Vec3::from(m.landmarks[&k].position);
+        assert!(p(Landmark::NeckFront).z > p(Landmark::NeckBack).z + 0.05);
+        assert!(p(Landmark::NeckLeft).x > p(Landmark::NeckRight).x + 0.05);
         // Only the young woman has a fold under the bust; it lies between waist and bust point.
         if name == "hm08_female_young" {
-            let ub = g("under_bust_girth_m");
-            assert!(ub < g("chest_girth_m") && ub > g("waist_girth_m"), "{ub}");
-            assert!(y("under_bust") < y("bust_point") && y("under_bust") > y("waist"));
+            let ub = g(Measure::UnderBustGirth);
+            assert!(
+                ub < g(Measure::ChestGirth) && ub > g(Measure::WaistGirth),
+                "{ub}"
+            );
+            assert!(
+                y(Landmark::UnderBust) < y(Landmark::BustPoint)
+                    && y(Landmark::UnderBust) > y(Landmark::Waist)
+            );
         }
     }
 }
@@ -216,12 +224,12 @@ fn the_chart_labels_every_measured_level() {
     let svg = hakka_museum::body::chart::measurement_chart_svg(&b.mesh, &m);
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     for (label, key) in [
-        ("chest", "chest_girth_m"),
-        ("waist", "waist_girth_m"),
-        ("hip", "hip_girth_m"),
-        ("neck", "neck_girth_m"),
+        (Landmark::Chest, Measure::ChestGirth),
+        (Landmark::Waist, Measure::WaistGirth),
+        (Landmark::Hip, Measure::HipGirth),
+        (Landmark::Neck, Measure::NeckGirth),
     ] {
-        let text = format!("{label} {:.1} cm", m.measurements[key] * 100.0);
+        let text = format!("{label} {:.1} cm", m.measurements[&key] * 100.0);
         assert!(svg.contains(&text), "missing '{text}'");
     }
     assert!(svg.matches("<circle").count() >= 2 * m.landmarks.len());
@@ -255,58 +263,61 @@ fn arms_and_shoulders_of_generated_bodies_match_their_construction() {
             let shape = BodyShape::new(p).unwrap();
             let b = generate_body(p).unwrap();
             let m = measure_body(&b.mesh).unwrap();
-            let g = |k: &str| m.measurements[k];
-            let at = |k: &str| Vec3::from(m.landmarks[k].position);
+            let g = |k: Measure| m.measurements[&k];
+            let at = |k: Landmark| Vec3::from(m.landmarks[&k].position);
             let [upper, fore] = shape.arms[0];
             let wrist_joint = fore.b;
             let tau = std::f64::consts::TAU;
             // Upper arm: the cone's radius where the section's centre projects onto its axis.
             let axis = upper.b - upper.a;
-            let t = ((at("upper_arm_left") - upper.a).dot(axis) / axis.length_squared())
+            let t = ((at(Landmark::UpperArmLeft) - upper.a).dot(axis) / axis.length_squared())
                 .clamp(0.0, 1.0);
             let r_upper = upper.ra + (upper.rb - upper.ra) * t;
             let report = format!(
                 "{sex:?} {size:?}: shoulder {:.4} vs {:.4}; arm {:.4} vs {:.4}; wrist at {:.3} from joint, girth {:.4} vs {:.4}; upper arm {:.4} vs {:.4}",
-                g("shoulder_width_m"),
+                g(Measure::ShoulderWidth),
                 p.shoulder_width,
-                g("arm_length_m"),
+                g(Measure::ArmLength),
                 p.arm_length,
-                at("wrist_left").distance(wrist_joint),
-                g("wrist_girth_m"),
+                at(Landmark::WristLeft).distance(wrist_joint),
+                g(Measure::WristGirth),
                 tau * fore.rb as f64,
-                g("upper_arm_girth_m"),
+                g(Measure::UpperArmGirth),
                 tau * r_upper as f64,
             );
             println!("{report}");
             // The shoulder point is a corner of the outline, the acromion a bone under it.
             assert!(
-                (g("shoulder_width_m") - p.shoulder_width as f64).abs() < 0.015,
+                (g(Measure::ShoulderWidth) - p.shoulder_width as f64).abs() < 0.015,
                 "{report}"
             );
             assert!(
-                (g("arm_length_m") - p.arm_length as f64).abs() < 0.035,
+                (g(Measure::ArmLength) - p.arm_length as f64).abs() < 0.035,
                 "{report}"
             );
-            assert!(at("wrist_left").distance(wrist_joint) < 0.025, "{report}");
+            assert!(
+                at(Landmark::WristLeft).distance(wrist_joint) < 0.025,
+                "{report}"
+            );
             // The hand's smooth union thickens the wrist a little (the polygon of a sampled circle is
             // a little shorter than the circle).
-            let wrist_ratio = g("wrist_girth_m") / (tau * fore.rb as f64);
+            let wrist_ratio = g(Measure::WristGirth) / (tau * fore.rb as f64);
             assert!((0.99..1.04).contains(&wrist_ratio), "{report}");
             assert!(
-                (g("upper_arm_girth_m") / (tau * r_upper as f64) - 1.0).abs() < 0.01,
+                (g(Measure::UpperArmGirth) / (tau * r_upper as f64) - 1.0).abs() < 0.01,
                 "{report}"
             );
             // Back length follows the back from the neck to the waist: at least their height
             // apart, and not much more on an upright mannequin.
-            let drop =
-                (m.landmarks["neck_back"].position[1] - m.landmarks["waist"].position[1]) as f64;
+            let drop = (m.landmarks[&Landmark::NeckBack].position[1]
+                - m.landmarks[&Landmark::Waist].position[1]) as f64;
             assert!(
-                g("back_length_m") >= drop - 0.005 && g("back_length_m") < 1.08 * drop,
+                g(Measure::BackLength) >= drop - 0.005 && g(Measure::BackLength) < 1.08 * drop,
                 "{sex:?} {size:?}: back {} vs drop {drop}",
-                g("back_length_m")
+                g(Measure::BackLength)
             );
             // The mannequin has no breasts: no under-bust is invented, and the note says why.
-            assert!(!m.measurements.contains_key("under_bust_girth_m"));
+            assert!(!m.measurements.contains_key(&Measure::UnderBustGirth));
             assert!(m.notes.iter().any(|n| n.contains("under-bust")));
         }
     }
@@ -334,8 +345,8 @@ fn the_body_below_the_waist_splits_into_four_trouser_parts() {
             TrouserPart::ALL.to_vec()
         );
         // The area below the waist of the torso and legs, from the faces wholly below it.
-        let waist_y = m.landmarks["waist"].position[1];
-        let crotch = Vec3::from(m.landmarks["crotch"].position);
+        let waist_y = m.landmarks[&Landmark::Waist].position[1];
+        let crotch = Vec3::from(m.landmarks[&Landmark::Crotch].position);
         let below: f64 = (0..mesh.triangles.len())
             .filter(|&f| {
                 labels[f] != BodyPart::ArmLeft
@@ -408,7 +419,7 @@ fn a_ring_drawn_round_a_real_knee_takes_the_lower_leg_off() {
         .unwrap()
         .0;
     let m = measure_body(&mesh).unwrap();
-    let knee = Vec3::from(m.landmarks["knee_left"].position);
+    let knee = Vec3::from(m.landmarks[&Landmark::KneeLeft].position);
     let plane = Plane::horizontal(knee.y);
     let ring = slice(&mesh.positions, &mesh.triangles, &plane)
         .into_iter()

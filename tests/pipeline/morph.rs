@@ -89,25 +89,45 @@ fn avatars_are_solved_to_ansur_sizes() {
             let got = measure_body(&fitted.mesh).unwrap().measurements;
             let only = fitted.model_only;
             for (key, w, o, tol) in [
-                ("stature_m", want.stature, only.stature, 0.005),
-                ("chest_girth_m", want.chest, only.chest, 0.03),
-                ("waist_girth_m", want.waist, only.waist, 0.03),
-                ("hip_girth_m", want.hip, only.hip, 0.03),
+                (
+                    hakka_museum::body::measure::Measure::Stature,
+                    want.stature,
+                    only.stature,
+                    0.005,
+                ),
+                (
+                    hakka_museum::body::measure::Measure::ChestGirth,
+                    want.chest,
+                    only.chest,
+                    0.03,
+                ),
+                (
+                    hakka_museum::body::measure::Measure::WaistGirth,
+                    want.waist,
+                    only.waist,
+                    0.03,
+                ),
+                (
+                    hakka_museum::body::measure::Measure::HipGirth,
+                    want.hip,
+                    only.hip,
+                    0.03,
+                ),
             ] {
                 let (w, o) = (w.unwrap(), o.unwrap());
                 println!(
                     "  {key}: want {w:.4}, morph {o:.4} ({:+.1} cm), avatar {:.4}",
                     100.0 * (o - w),
-                    got[key]
+                    got[&key]
                 );
                 assert!(
                     (o - w).abs() < tol,
                     "{sex:?} {size:?} {key}: morph {o} for {w}"
                 );
                 assert!(
-                    (got[key] - w).abs() < 0.005,
+                    (got[&key] - w).abs() < 0.005,
                     "{sex:?} {size:?} {key}: {} for {w}",
-                    got[key]
+                    got[&key]
                 );
             }
             assert!(p.weight > last_weight, "{sex:?} {size:?} is heavier");

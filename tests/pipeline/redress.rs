@@ -294,13 +294,26 @@ fn a_makehuman_avatar_made_to_a_visitors_size() {
         .unwrap()
         .measurements;
     for (key, want) in [
-        ("stature_m", 1.70),
-        ("chest_girth_m", l.chest_girth as f64),
-        ("waist_girth_m", l.waist_girth as f64),
-        ("hip_girth_m", l.hip_girth as f64),
+        (hakka_museum::body::measure::Measure::Stature, 1.70),
+        (
+            hakka_museum::body::measure::Measure::ChestGirth,
+            l.chest_girth as f64,
+        ),
+        (
+            hakka_museum::body::measure::Measure::WaistGirth,
+            l.waist_girth as f64,
+        ),
+        (
+            hakka_museum::body::measure::Measure::HipGirth,
+            l.hip_girth as f64,
+        ),
     ] {
-        println!("{key}: {:.4} for {want:.4}", m[key]);
-        assert!((m[key] - want).abs() < 0.005, "{key}: {} vs {want}", m[key]);
+        println!("{key}: {:.4} for {want:.4}", m[&key]);
+        assert!(
+            (m[&key] - want).abs() < 0.005,
+            "{key}: {} vs {want}",
+            m[&key]
+        );
     }
     check_clear("morphed hm08 woman", &avatar, &dressed.mesh);
 }

@@ -1,6 +1,7 @@
 //! The skeleton placed from the body's landmarks: each joint at the centre of the body's slab round it.
 
 use super::*;
+use crate::body::measure::{Landmark, Measure};
 
 impl Skeleton {
     /// Places the joints from a body's measurement (`measure_body`) and segmentation
@@ -13,38 +14,49 @@ impl Skeleton {
         if parts.len() != mesh.triangles.len() {
             return Err(PoseError::Parts(parts.len(), mesh.triangles.len()));
         }
-        let landmark = |name: &'static str| -> Result<Vec3, PoseError> {
+        let landmark = |name: Landmark| -> Result<Vec3, PoseError> {
             m.landmarks
-                .get(name)
+                .get(&name)
                 .map(|l| Vec3::from_array(l.position))
                 .ok_or_else(|| {
                     let why = m
                         .notes
                         .iter()
-                        .find(|n| n.contains(name.split('_').next().unwrap_or(name)))
+                        .find(|n| {
+                            let name = name.name();
+                            n.contains(name.split('_').next().unwrap_or(name))
+                        })
                         .cloned()
                         .unwrap_or_else(|| "the measurement did not find it".into());
-                    PoseError::Landmark(name, why)
+                    PoseError::Landmark(name.name(), why)
                 })
         };
         let f = m.frame;
         let axis = |y: f32| Vec3::new(f.axis[0] as f32, y, f.axis[1] as f32);
         let mut joints = [Vec3::ZERO; JOINT_COUNT];
-        joints[1] = axis(landmark("waist")?.y);
-        joints[2] = landmark("neck")?;
+        joints[1] = axis(landmark(Landmark::Waist)?.y);
+        joints[2] = landmark(Landmark::Neck)?;
         let upper_arm_r = m
             .measurements
-            .get("upper_arm_girth_m")
+            .get(&Measure::UpperArmGirth)
             .map_or(0.04, |g| *g as f32 / std::f32::consts::TAU);
         let arms = [
             (
-                ["shoulder_left", "upper_arm_left", "wrist_left"],
+                [
+                    Landmark::ShoulderLeft,
+                    Landmark::UpperArmLeft,
+                    Landmark::WristLeft,
+                ],
                 1.0f32,
                 3,
                 BodyPart::ArmLeft,
             ),
             (
-                ["shoulder_right", "upper_arm_right", "wrist_right"],
+                [
+                    Landmark::ShoulderRight,
+                    Landmark::UpperArmRight,
+                    Landmark::WristRight,
+                ],
                 -1.0,
                 6,
                 BodyPart::ArmRight,
@@ -75,10 +87,20 @@ impl Skeleton {
             joints[first + 1] = elbow;
             joints[first + 2] = wrist;
         }
-        let crotch = landmark("crotch")?;
+        let crotch = landmark(Landmark::Crotch)?;
         let legs = [
-            ("knee_left", "ankle_left", BodyPart::LegLeft, 9),
-            ("knee_right", "ankle_right", BodyPart::LegRight, 12),
+            (
+                Landmark::KneeLeft,
+                Landmark::AnkleLeft,
+                BodyPart::LegLeft,
+                9,
+            ),
+            (
+                Landmark::KneeRight,
+                Landmark::AnkleRight,
+                BodyPart::LegRight,
+                12,
+            ),
         ];
         for (knee_name, ankle_name, part, first) in legs {
             let (knee, ankle) = (landmark(knee_name)?, landmark(ankle_name)?);
