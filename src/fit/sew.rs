@@ -15,7 +15,7 @@ use glam::Vec3;
 pub fn sewing_pairs(g: &TriMesh, d: &Decomposition) -> Vec<(u32, u32)> {
     let tree = crate::geom::kdtree::KdTree::new(&g.positions);
     let find = |p: Vec3| tree.nearest(p, 1e-5).map(|(i, _)| i);
-    let patch = |name: &str| d.patches.iter().find(|p| p.name == name);
+    let patch = |name| d.patches.iter().find(|p| p.name == name);
     let mut out = Vec::new();
     for s in &d.seams {
         let (Some(pa), Some(pb)) = (patch(s.a), patch(s.b)) else {

@@ -4,6 +4,7 @@
 //! seam on both of its twin lines, a 5 cm grid and a 10 cm ruler with centimetre ticks.
 
 use super::decompose::{Decomposition, Patch};
+use crate::garment::decompose::PatchName;
 use glam::Vec2;
 use std::fmt::Write;
 
@@ -18,17 +19,16 @@ const PALETTE: [&str; 8] = [
     "#1f4e8c", "#b8322a", "#2e7d32", "#8e44ad", "#d35400", "#00838f", "#6d4c41", "#c2185b",
 ];
 
-fn names(patch: &str) -> (&'static str, &'static str) {
+fn names(patch: PatchName) -> (&'static str, &'static str) {
     match patch {
-        "front_left" => ("左前片", "front left"),
-        "front_right" => ("右前片 大襟", "front right"),
-        "back" => ("后片", "back"),
-        "sleeve_left" => ("左袖", "left sleeve"),
-        "sleeve_right" => ("右袖", "right sleeve"),
-        "collar" => ("领", "collar"),
-        "back_left" => ("左后片", "back left"),
-        "back_right" => ("右后片", "back right"),
-        _ => ("", "piece"),
+        PatchName::FrontLeft => ("左前片", "front left"),
+        PatchName::FrontRight => ("右前片 大襟", "front right"),
+        PatchName::Back => ("后片", "back"),
+        PatchName::SleeveLeft => ("左袖", "left sleeve"),
+        PatchName::SleeveRight => ("右袖", "right sleeve"),
+        PatchName::Collar => ("领", "collar"),
+        PatchName::BackLeft => ("左后片", "back left"),
+        PatchName::BackRight => ("右后片", "back right"),
     }
 }
 
@@ -330,8 +330,8 @@ mod tests {
             *q += Vec2::splat(3.0);
         }
         let seam = |line: Vec<u32>| Seam {
-            a: "back",
-            b: "back",
+            a: PatchName::Back,
+            b: PatchName::Back,
             pairs: line.iter().map(|&v| (v, v)).collect(),
             line_a: line.clone(),
             line_b: line,
@@ -341,7 +341,7 @@ mod tests {
         };
         let d = Decomposition {
             patches: vec![Patch {
-                name: "back",
+                name: PatchName::Back,
                 mesh,
                 flat,
                 edge_deviation: 0.0,

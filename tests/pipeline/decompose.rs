@@ -3,7 +3,7 @@
 
 use crate::data::shared_data;
 use hakka_museum::body::{BodyParams, BodyShape, Sex, Size};
-use hakka_museum::garment::decompose::{PATCH_NAMES, decompose};
+use hakka_museum::garment::decompose::{PATCH_NAMES, PatchName, decompose};
 use hakka_museum::garment::{
     CardiganStyle, Collar, Colour, Length, generate_cardigan, generate_cardigan_at,
 };
@@ -72,7 +72,7 @@ fn check_generated(label: &str, style: &CardiganStyle, mesh: &TriMesh) {
     for name in PATCH_NAMES {
         let Some(p) = d.patch(name) else {
             assert!(
-                name == "collar" && style.collar == Collar::None,
+                name == PatchName::Collar && style.collar == Collar::None,
                 "{style:?}: no {name}"
             );
             continue;
@@ -81,8 +81,8 @@ fn check_generated(label: &str, style: &CardiganStyle, mesh: &TriMesh) {
         total += area;
         // Overlap: the patch's area in the generator's group of that name, against both
         // the patch and the group.
-        let inside = group_area(&p.mesh, name);
-        let key = group_area(mesh, name);
+        let inside = group_area(&p.mesh, name.name());
+        let key = group_area(mesh, name.name());
         let report = format!(
             "{label} {:?}/{:?} {name}: {:.4} m², {:.1} % in the key's group, {:.1} % of the key's group",
             style.length,
@@ -157,13 +157,13 @@ fn check_generated(label: &str, style: &CardiganStyle, mesh: &TriMesh) {
     }
     // Every pair of neighbouring patches is joined by a seam.
     for (a, b) in [
-        ("front_left", "back"),
-        ("front_right", "back"),
-        ("front_left", "front_right"),
-        ("sleeve_left", "back"),
-        ("sleeve_left", "front_left"),
-        ("sleeve_right", "back"),
-        ("sleeve_right", "front_right"),
+        (PatchName::FrontLeft, PatchName::Back),
+        (PatchName::FrontRight, PatchName::Back),
+        (PatchName::FrontLeft, PatchName::FrontRight),
+        (PatchName::SleeveLeft, PatchName::Back),
+        (PatchName::SleeveLeft, PatchName::FrontLeft),
+        (PatchName::SleeveRight, PatchName::Back),
+        (PatchName::SleeveRight, PatchName::FrontRight),
     ] {
         assert!(
             d.seams
@@ -173,7 +173,7 @@ fn check_generated(label: &str, style: &CardiganStyle, mesh: &TriMesh) {
         );
     }
     // Sleeves are tubes: each is cut open along its underarm, recorded as its own seam.
-    for sl in ["sleeve_left", "sleeve_right"] {
+    for sl in [PatchName::SleeveLeft, PatchName::SleeveRight] {
         assert!(d.seams.iter().any(|s| s.a == sl && s.b == sl));
     }
     // The slits the armhole cut opens into the fronts and the back beside each underarm (7–9
@@ -247,7 +247,7 @@ fn a_scanned_cardigan_decomposes_with_its_collar_and_sleeves() {
             r.non_manifold_edges
         );
     }
-    for sl in ["sleeve_left", "sleeve_right"] {
+    for sl in [PatchName::SleeveLeft, PatchName::SleeveRight] {
         let p = d.patch(sl).unwrap_or_else(|| panic!("no {sl}"));
         println!(
             "scanned {sl}: {} faces, flat within {:.2} %, {} cut pairs",
@@ -258,8 +258,14 @@ fn a_scanned_cardigan_decomposes_with_its_collar_and_sleeves() {
         assert!(!p.cut_pairs.is_empty(), "{sl} not cut open");
         assert!(p.edge_deviation < 0.05, "{sl}: {}", p.edge_deviation);
     }
-    let collar = d.patch("collar").expect("the scanned collar was not found");
-    let key_faces = truth.group("collar").expect("a stand collar").faces.clone();
+    let collar = d
+        .patch(PatchName::Collar)
+        .expect("the scanned collar was not found");
+    let key_faces = truth
+        .group(PatchName::Collar.name())
+        .expect("a stand collar")
+        .faces
+        .clone();
     let rest_faces: Vec<u32> = truth
         .groups
         .iter()
@@ -278,7 +284,7 @@ fn a_scanned_cardigan_decomposes_with_its_collar_and_sleeves() {
             near_key += a;
         }
     }
-    let patch_bvhs: Vec<(&str, Bvh)> = d
+    let patch_bvhs: Vec<(PatchName, Bvh)> = d
         .patches
         .iter()
         .map(|p| (p.name, Bvh::new(&p.mesh)))
@@ -291,7 +297,7 @@ fn a_scanned_cardigan_decomposes_with_its_collar_and_sleeves() {
             .iter()
             .min_by(|x, y| dist(&x.1, c).total_cmp(&dist(&y.1, c)))
             .map(|x| x.0);
-        if nearest == Some("collar") {
+        if nearest == Some(PatchName::Collar) {
             found += a;
         }
     }
@@ -368,8 +374,8 @@ fn a_scanned_cardigan_without_a_collar_has_none() {
     };
     let (_, scan) = scanned(&style);
     let d = decompose(&scan).unwrap();
-    let names: Vec<&str> = d.patches.iter().map(|p| p.name).collect();
-    assert!(d.patch("collar").is_none(), "{names:?}");
+    let names: Vec<PatchName> = d.patches.iter().map(|p| p.name).collect();
+    assert!(d.patch(PatchName::Collar).is_none(), "{names:?}");
     assert_eq!(names.len(), 5, "{names:?}");
 }
 
@@ -382,7 +388,7 @@ fn faces_apart(p: &hakka_museum::garment::decompose::Patch) -> usize {
 /// Per patch, the length (m) of its rim that lies on another stretch of its own rim (a slit
 /// cut into it: a dart, whose two legs must be sewn together) and is not on one of its own
 /// seams. The patch's cut to a disk (its cut pairs) does not count.
-fn unsewn_darts(d: &hakka_museum::garment::decompose::Decomposition) -> Vec<(&'static str, f64)> {
+fn unsewn_darts(d: &hakka_museum::garment::decompose::Decomposition) -> Vec<(PatchName, f64)> {
     use std::collections::{HashMap, HashSet};
     let mut out = Vec::new();
     for p in &d.patches {
@@ -441,7 +447,7 @@ fn makehuman_shirts_give_two_sleeves_of_plausible_size() {
         let mesh = import_file(&dir.join(file));
         let d = decompose(&mesh).unwrap_or_else(|e| panic!("{file}: {e}"));
         let top: f64 = d.patches.iter().map(|p| p.mesh.area()).sum();
-        for sl in ["sleeve_left", "sleeve_right"] {
+        for sl in [PatchName::SleeveLeft, PatchName::SleeveRight] {
             let share = d.patch(sl).unwrap().mesh.area() / top;
             println!("{file}: {sl} {:.1} % of the top", 100.0 * share);
             // The long-sleeved shirt's sleeves; the T-shirt's short sleeves are smaller.
@@ -456,7 +462,7 @@ fn makehuman_shirts_give_two_sleeves_of_plausible_size() {
                 100.0 * share
             );
         }
-        for name in ["front_left", "front_right", "back"] {
+        for name in [PatchName::FrontLeft, PatchName::FrontRight, PatchName::Back] {
             let p = d.patch(name).unwrap_or_else(|| panic!("{file}: no {name}"));
             // One pattern piece but for specks: the shirt's placket strips (38 faces each, 6–7 %
             // of a front), which the centre parting gives to the other front, are joined back
@@ -509,19 +515,22 @@ fn noise_and_holes_still_give_the_six_patches() {
     let d = decompose(&torn).unwrap();
     for name in PATCH_NAMES {
         let p = d.patch(name).unwrap_or_else(|| panic!("no {name}"));
-        let inside = group_area(&p.mesh, name) / p.mesh.area();
+        let inside = group_area(&p.mesh, name.name()) / p.mesh.area();
         println!(
             "{name}: {:.1} % in the key's group; {:?}",
             100.0 * inside,
             [
-                "front_left",
-                "front_right",
-                "back",
-                "sleeve_left",
-                "sleeve_right",
-                "collar"
+                PatchName::FrontLeft,
+                PatchName::FrontRight,
+                PatchName::Back,
+                PatchName::SleeveLeft,
+                PatchName::SleeveRight,
+                PatchName::Collar
             ]
-            .map(|g| (g, (100.0 * group_area(&p.mesh, g) / p.mesh.area()).round()))
+            .map(|g| (
+                g,
+                (100.0 * group_area(&p.mesh, g.name()) / p.mesh.area()).round()
+            ))
         );
         assert!(inside > 0.9, "{name}: {inside}");
     }
@@ -544,12 +553,15 @@ fn makehuman_jeans_decompose_into_four_panels() {
             "{file}: the jeans are left aside whole"
         );
         let d = decompose(&jeans).unwrap_or_else(|e| panic!("{file} jeans: {e}"));
-        let names: Vec<&str> = d.patches.iter().map(|p| p.name).collect();
+        let names: Vec<PatchName> = d.patches.iter().map(|p| p.name).collect();
         assert_eq!(names, TROUSER_PATCHES.to_vec(), "{file}");
         let total: f64 = d.patches.iter().map(|p| p.mesh.area()).sum();
         assert!((total - jeans.area()).abs() / jeans.area() < 0.005);
-        let area = |n: &str| d.patch(n).unwrap().mesh.area();
-        for (l, r) in [("front_left", "front_right"), ("back_left", "back_right")] {
+        let area = |n: PatchName| d.patch(n).unwrap().mesh.area();
+        for (l, r) in [
+            (PatchName::FrontLeft, PatchName::FrontRight),
+            (PatchName::BackLeft, PatchName::BackRight),
+        ] {
             let (a, b) = (area(l), area(r));
             println!("{file}: {l} {a:.4} m², {r} {b:.4} m²");
             assert!(
@@ -559,10 +571,10 @@ fn makehuman_jeans_decompose_into_four_panels() {
             assert!(a / total > 0.15 && a / total < 0.35);
         }
         for (a, b) in [
-            ("front_left", "back_left"),
-            ("front_right", "back_right"),
-            ("front_left", "front_right"),
-            ("back_left", "back_right"),
+            (PatchName::FrontLeft, PatchName::BackLeft),
+            (PatchName::FrontRight, PatchName::BackRight),
+            (PatchName::FrontLeft, PatchName::FrontRight),
+            (PatchName::BackLeft, PatchName::BackRight),
         ] {
             assert!(
                 d.seams.iter().any(|s| (s.a, s.b) == (a, b)),

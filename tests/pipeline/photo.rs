@@ -186,7 +186,7 @@ fn the_sleeves_come_down_to_the_a_pose_without_tearing() {
     }
     // A garment the decomposition cuts into its sleeves and body, and the try-on dresses.
     let d = hakka_museum::garment::decompose::decompose_with(b, false).unwrap();
-    let mut names: Vec<&str> = d.patches.iter().map(|p| p.name).collect();
+    let mut names: Vec<&str> = d.patches.iter().map(|p| p.name.name()).collect();
     names.sort_unstable();
     assert_eq!(
         names,

@@ -249,8 +249,9 @@ fn a_dressed_cardigans_sleeve_follows_its_arm_up() {
     let d = decompose_with(cloth, false).unwrap();
     let elbow =
         posable.rig.skeleton.joints[hakka_museum::body::pose::joint("elbow_right").unwrap()];
-    let sleeve_patch = ["sleeve_left", "sleeve_right"]
-        .iter()
+    use hakka_museum::garment::decompose::PatchName;
+    let sleeve_patch = [PatchName::SleeveLeft, PatchName::SleeveRight]
+        .into_iter()
         .filter_map(|n| d.patch(n))
         .min_by(|a, b| {
             let c = |p: &hakka_museum::garment::decompose::Patch| {

@@ -128,9 +128,9 @@ pub(super) fn cut_patches(
     cut: &TriMesh,
     part: &[u8],
     comps: Vec<Vec<u32>>,
-    names: &[&'static str],
+    names: &[PatchName],
     flatten: bool,
-) -> Vec<(&'static str, Vec<TriMesh>)> {
+) -> Vec<(PatchName, Vec<TriMesh>)> {
     let mut out = Vec::new();
     if !flatten {
         for (i, name) in names.iter().enumerate() {

@@ -3,7 +3,7 @@
 use super::*;
 
 /// A patch as cut, not unrolled.
-pub(super) fn unflattened(name: &'static str, mesh: TriMesh) -> Patch {
+pub(super) fn unflattened(name: PatchName, mesh: TriMesh) -> Patch {
     Patch {
         name,
         mesh,
@@ -17,14 +17,14 @@ pub(super) fn unflattened(name: &'static str, mesh: TriMesh) -> Patch {
 /// The cut patches as `Patch`es, flattened when asked (each given as its pieces; otherwise as
 /// one mesh): independently, so shared among the cores, largest first.
 pub(super) fn unroll(
-    patches: Vec<(&'static str, Vec<TriMesh>)>,
+    patches: Vec<(PatchName, Vec<TriMesh>)>,
     flatten: bool,
 ) -> (Vec<Patch>, Vec<Vec<Vec<u32>>>) {
     if flatten {
         crate::par::map_by_cost(
             &patches,
             |(_, pieces)| pieces.iter().map(|p| p.triangles.len()).sum::<usize>() as f64,
-            |(name, pieces)| flatten_patch(name, pieces),
+            |(name, pieces)| flatten_patch(*name, pieces),
         )
         .into_iter()
         .unzip()
@@ -45,7 +45,7 @@ pub(super) fn unroll(
 /// Flattens each piece of a patch, stands it upright (the garment's up along +v) and lays the
 /// pieces side by side; the patch's texture chart is that layout scaled into the unit square.
 /// Returns the patch and its mesh's boundary loops.
-pub(super) fn flatten_patch(name: &'static str, pieces: &[TriMesh]) -> (Patch, Vec<Vec<u32>>) {
+pub(super) fn flatten_patch(name: PatchName, pieces: &[TriMesh]) -> (Patch, Vec<Vec<u32>>) {
     use crate::geom::flatten::flatten_connected;
     use glam::Vec2;
     let mut out = TriMesh::default();

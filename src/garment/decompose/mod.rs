@@ -54,17 +54,36 @@ use scraps::*;
 use seams::*;
 use trousers::*;
 
+crate::keys::named_keys! {
+    /// A patch of a garment (the pattern piece it flattens to).
+    pub enum PatchName {
+        Back = "back",
+        BackLeft = "back_left",
+        BackRight = "back_right",
+        Collar = "collar",
+        FrontLeft = "front_left",
+        FrontRight = "front_right",
+        SleeveLeft = "sleeve_left",
+        SleeveRight = "sleeve_right",
+    }
+}
+
 /// The patches of trousers: each leg's front and back with its half of the seat.
-pub const TROUSER_PATCHES: [&str; 4] = ["front_left", "front_right", "back_left", "back_right"];
+pub const TROUSER_PATCHES: [PatchName; 4] = [
+    PatchName::FrontLeft,
+    PatchName::FrontRight,
+    PatchName::BackLeft,
+    PatchName::BackRight,
+];
 
 /// The patches of a top, in this order.
-pub const PATCH_NAMES: [&str; 6] = [
-    "front_left",
-    "front_right",
-    "back",
-    "sleeve_left",
-    "sleeve_right",
-    "collar",
+pub const PATCH_NAMES: [PatchName; 6] = [
+    PatchName::FrontLeft,
+    PatchName::FrontRight,
+    PatchName::Back,
+    PatchName::SleeveLeft,
+    PatchName::SleeveRight,
+    PatchName::Collar,
 ];
 
 const LEVELS: usize = 200;
@@ -99,7 +118,7 @@ pub enum DecomposeError {
 /// the flattened piece scaled into the unit square), and the flattened piece itself.
 #[derive(Clone, Debug)]
 pub struct Patch {
-    pub name: &'static str,
+    pub name: PatchName,
     pub mesh: TriMesh,
     /// Plane coordinates (m) per vertex: the pattern piece, upright (the garment's up is +v).
     pub flat: Vec<glam::Vec2>,
@@ -118,8 +137,8 @@ pub struct Patch {
 /// `pairs` match them (one to one, or one to many where one side is denser).
 #[derive(Clone, Debug, Serialize)]
 pub struct Seam {
-    pub a: &'static str,
-    pub b: &'static str,
+    pub a: PatchName,
+    pub b: PatchName,
     pub line_a: Vec<u32>,
     pub line_b: Vec<u32>,
     pub pairs: Vec<(u32, u32)>,
@@ -148,7 +167,7 @@ pub struct Decomposition {
 }
 
 impl Decomposition {
-    pub fn patch(&self, name: &str) -> Option<&Patch> {
+    pub fn patch(&self, name: PatchName) -> Option<&Patch> {
         self.patches.iter().find(|p| p.name == name)
     }
     /// Mean |L' − L| / L over the edges of every patch.
@@ -353,7 +372,7 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
         collar_faces.sort_unstable();
         let collar = keep_faces(garment, &collar_faces);
         patches.push((
-            "collar",
+            PatchName::Collar,
             if flatten {
                 pieces_of(&collar)
             } else {

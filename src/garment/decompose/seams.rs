@@ -129,11 +129,13 @@ pub(super) fn find_seams(patches: &mut [Patch], mut loops: Vec<Vec<Vec<u32>>>) -
                     });
                 }
             }
-            if found || (patches[i].name != "collar" && patches[j].name != "collar") {
+            if found
+                || (patches[i].name != PatchName::Collar && patches[j].name != PatchName::Collar)
+            {
                 continue;
             }
             // The collar against a body patch's neckline.
-            let (ci, bi) = if patches[i].name == "collar" {
+            let (ci, bi) = if patches[i].name == PatchName::Collar {
                 (i, j)
             } else {
                 (j, i)

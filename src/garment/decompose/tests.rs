@@ -224,7 +224,7 @@ fn a_slit_into_a_patch_is_sewn_as_a_dart() {
         .map(|p| glam::Vec2::new(p.x, p.y))
         .collect();
     let mut patches = vec![Patch {
-        name: "back",
+        name: PatchName::Back,
         mesh,
         flat,
         edge_deviation: 0.0,
@@ -234,7 +234,7 @@ fn a_slit_into_a_patch_is_sewn_as_a_dart() {
     let seams = find_seams(&mut patches, vec![loops]);
     assert_eq!(seams.len(), 1, "{seams:?}");
     let s = &seams[0];
-    assert_eq!((s.a, s.b), ("back", "back"));
+    assert_eq!((s.a, s.b), (PatchName::Back, PatchName::Back));
     let mut pairs: Vec<(u32, u32)> = s.pairs.iter().map(|&(a, b)| (a.min(b), a.max(b))).collect();
     pairs.sort_unstable();
     assert_eq!(pairs, copy);
@@ -254,7 +254,7 @@ fn a_flattened_patch_knows_its_rims() {
         p.x += 0.5;
     }
     mesh.append(&cup);
-    let (patch, rims) = flatten_patch("sleeve_left", &pieces_of(&mesh));
+    let (patch, rims) = flatten_patch(PatchName::SleeveLeft, &pieces_of(&mesh));
     assert_eq!(rims.len(), 2, "each piece a disk of one rim");
     assert_eq!(rims, patch.mesh.boundary_loops());
     assert!(!patch.cut_pairs.is_empty(), "the tube was cut open");
