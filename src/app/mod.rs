@@ -32,7 +32,7 @@ pub struct MuseumOptions {
     /// the gap map on (the `try-on` view of `shot`).
     pub start_try_on: Option<String>,
     /// Once that try-on is dressed, move the avatar into this pose (one of `body::pose::POSES`).
-    pub start_pose: Option<&'static str>,
+    pub start_pose: Option<crate::body::pose::PoseName>,
     /// Kiosk mode, with the curator PIN's lock: full screen, the desk locked, the attract loop.
     pub kiosk: Option<crate::kiosk::PinLock>,
     /// How many try-on booths stand at the hall's centre.

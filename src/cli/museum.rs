@@ -101,10 +101,13 @@ pub fn run_shot(collection: PathBuf, a: ShotArgs) -> Result<(), CliError> {
         "hall" => None,
         v if v == "try-on" || v.starts_with("try-on:") => {
             if let Some(name) = v.strip_prefix("try-on:") {
-                let Some(p) = hakka_museum::body::pose::POSES.iter().find(|p| p.0 == name) else {
+                let Some(p) = hakka_museum::body::pose::POSES
+                    .iter()
+                    .find(|p| p.0.name() == name)
+                else {
                     let names: Vec<&str> = hakka_museum::body::pose::POSES
                         .iter()
-                        .map(|p| p.0)
+                        .map(|p| p.0.name())
                         .collect();
                     return Err(CliError::Message(format!(
                         "no pose is called '{name}'; the poses are {}",

@@ -163,7 +163,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
             .expect("plain JSON")
         );
     } else {
-        let what = POSES.iter().find(|p| p.0 == a.pose).map_or("", |p| p.2);
+        let what = POSES
+            .iter()
+            .find(|p| p.0.name() == a.pose)
+            .map_or("", |p| p.2);
         println!(
             "{} posed \"{}\" ({what}) by {} blending in {:.0} ms: volume {:+.2} %",
             a.body.display(),

@@ -6,6 +6,7 @@ use bevy::prelude::*;
 use hakka_museum::app::try_on::{
     Booth, BoothState, Dressed, PipelineFrameTime, Positioned, TryOnRequest,
 };
+use hakka_museum::body::pose::PoseName;
 use hakka_museum::body::{Sex, Size};
 use hakka_museum::fit::try_on::AvatarSpec;
 use std::time::{Duration, Instant};
@@ -144,7 +145,7 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
     };
     let (rest, rest_positions, _) = spread(&mut app);
     assert!(rest[0] > 0.3 && rest[1] > 0.3, "{rest:?}");
-    let pose_until_still = |app: &mut App, pose: &'static str| {
+    let pose_until_still = |app: &mut App, pose: PoseName| {
         {
             let world = app.world_mut();
             let mut q = world.query::<&mut Booth>();
@@ -185,14 +186,14 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
         println!(
             "{pose}: dearest frame's try-on work {dearest:?}; {frames_clearing} frames ran while the cloth was cleared off the main thread"
         );
-        if pose != "a-pose" {
+        if pose != PoseName::APose {
             assert!(
                 frames_clearing >= 1,
                 "{pose}: the clearing held up the frame instead of running beside it"
             );
         }
     };
-    pose_until_still(&mut app, "arms-down");
+    pose_until_still(&mut app, PoseName::ArmsDown);
     let (down, down_positions, avatar_n) = spread(&mut app);
     // Once there, the cloth has been brought clear of the posed skin: no cardigan vertex inside
     // the avatar (the avatar's vertices come first in `spread`'s list, then the garment's).
@@ -241,7 +242,7 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
         down[0] < rest[0] - 0.1 && down[1] < rest[1] - 0.1,
         "{rest:?} → {down:?}"
     );
-    pose_until_still(&mut app, "a-pose");
+    pose_until_still(&mut app, PoseName::APose);
     let (back, back_positions, _) = spread(&mut app);
     assert!((back[0] - rest[0]).abs() < 1e-4 && (back[1] - rest[1]).abs() < 1e-4);
     assert_eq!(back_positions.len(), rest_positions.len());

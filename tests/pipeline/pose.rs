@@ -5,7 +5,9 @@
 use crate::data::shared_data;
 use glam::Vec3;
 use hakka_museum::body::measure::measure_body;
-use hakka_museum::body::pose::{Blend, JOINTS, POSES, Pose, Skeleton, SkinWeights, joint, skin};
+use hakka_museum::body::pose::{
+    Blend, JOINTS, POSES, Pose, PoseName, Skeleton, SkinWeights, joint, skin,
+};
 use hakka_museum::body::segment::segment_body;
 use hakka_museum::body::{BodyParams, Sex, Size, generate_body};
 use hakka_museum::geom::bvh::SignedBvh;
@@ -111,7 +113,7 @@ fn every_pose_keeps_the_body_whole_and_dual_quaternions_keep_its_volume() {
     let rest_volume = mesh.signed_volume();
     assert!(rest_volume > 0.03, "{rest_volume}");
     for (name, _, _) in POSES {
-        let pose = Pose::named(name).unwrap();
+        let pose = Pose::of(name);
         let motions = pose.motions(&skeleton);
         let mut change = [0.0f64; 3];
         for (b, blend) in Blend::ALL.into_iter().enumerate() {
@@ -129,10 +131,10 @@ fn every_pose_keeps_the_body_whole_and_dual_quaternions_keep_its_volume() {
         }
         let [linear, dq, ql] = change;
         assert!(dq.abs() < 0.015 && ql.abs() < 0.015, "{name}: {change:?}");
-        if name == "arms-forward" {
+        if name == PoseName::ArmsForward {
             assert!(linear < dq - 0.001, "{name}: {change:?}");
         }
-        if name == "a-pose" {
+        if name == PoseName::APose {
             assert!(change.iter().all(|c| c.abs() < 1e-6), "{change:?}");
         }
     }

@@ -15,7 +15,7 @@ mod panel;
 
 use super::MuseumOptions;
 use super::convert::to_bevy_mesh;
-use crate::body::pose::{Blend, Pose};
+use crate::body::pose::{Blend, Pose, PoseName};
 use crate::collection::builtin::MANNEQUIN_RGBA;
 use crate::fit::drape::DrapeReport;
 use crate::fit::redress::{Dressed as DressedGarment, RedressParams, STAGES_DOING, STAGES_DONE};
@@ -83,7 +83,7 @@ pub struct Booth {
     pub turn: f32,
     pub gap_map: bool,
     /// The pose the visitor chose for the dressed avatar (one of `body::pose::POSES`).
-    pub pose: &'static str,
+    pub pose: PoseName,
 }
 
 /// A visitor asks booth `booth` to dress `garment` (an exhibit id) on `avatar`.
@@ -126,13 +126,13 @@ pub struct Posing {
     from: Pose,
     to: Pose,
     /// The pose moved to (or reached).
-    pub to_name: &'static str,
+    pub to_name: PoseName,
     /// How far the move has gone (1: there).
     pub t: f32,
     /// Once there: the cloth being brought clear of the skin and let hang off the frame (the
     /// pose it is for, and where its positions come, one set a frame of the drape; the sender
     /// gone: done), and whether it has been.
-    clearing: Option<(&'static str, Background<Hung, Vec<Vec3>>)>,
+    clearing: Option<(PoseName, Background<Hung, Vec<Vec3>>)>,
     pub cleared: bool,
     /// Once the cloth has hung in the pose: each vertex's signed distance to the posed skin
     /// (the gap map of the pose; `None` at rest and while moving: the dressed one is shown).
@@ -158,7 +158,7 @@ impl Posing {
             posable,
             from: Pose::rest(),
             to: Pose::rest(),
-            to_name: "a-pose",
+            to_name: PoseName::APose,
             t: 1.0,
             clearing: None,
             cleared: true,
@@ -315,7 +315,7 @@ fn spawn_booths(
                     garment: None,
                     turn: 0.0,
                     gap_map: false,
-                    pose: "a-pose",
+                    pose: PoseName::APose,
                 },
                 BoothState::default(),
                 booth_transform(i, options.booths),
@@ -443,7 +443,7 @@ fn start_dressing(
         };
         booth.avatar = req.avatar;
         booth.garment = Some(req.garment.clone());
-        booth.pose = "a-pose";
+        booth.pose = PoseName::APose;
         // A new visitor: the last avatar and garment go.
         empty_booth(&mut commands, e, &mut state, children, &shown);
         let (ex, garment) = match super::exhibits::find_cardigan(&exhibits, &req.garment) {
@@ -646,9 +646,7 @@ fn pose_avatars(
             continue;
         }
         if booth.pose != posing.to_name {
-            let Ok(to) = Pose::named(booth.pose) else {
-                continue;
-            };
+            let to = Pose::of(booth.pose);
             posing.from = posing.now();
             posing.to = to;
             posing.to_name = booth.pose;
@@ -719,7 +717,7 @@ fn pose_avatars(
             show_garment(&cloth, gap, gap_map, h, g, &mut meshes);
         }
         if posing.t >= 1.0 {
-            if posing.to_name == "a-pose" {
+            if posing.to_name == PoseName::APose {
                 // The dressed shape itself, already clear.
                 posing.cleared = true;
             } else {

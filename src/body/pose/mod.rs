@@ -168,27 +168,42 @@ pub struct Pose {
     pub rotations: [Quat; JOINT_COUNT],
 }
 
-/// The poses a visitor can choose: name, the booth's short label (Chinese and English), and what
-/// each does.
-pub const POSES: [(&str, &str, &str); 5] = [
+crate::keys::named_keys! {
+    /// The poses a visitor can choose.
+    pub enum PoseName {
+        APose = "a-pose",
+        ArmsDown = "arms-down",
+        ArmsForward = "arms-forward",
+        Stride = "stride",
+        Wave = "wave",
+    }
+}
+
+/// The poses a visitor can choose, in the order the booth lists them: name, the booth's short
+/// label (Chinese and English), and what each does.
+pub const POSES: [(PoseName, &str, &str); 5] = [
     (
-        "a-pose",
+        PoseName::APose,
         "A字 A-pose",
         "arms held out and down, as the avatar is measured and dressed",
     ),
     (
-        "arms-down",
+        PoseName::ArmsDown,
         "垂手 arms down",
         "arms lowered to hang beside the body",
     ),
     (
-        "arms-forward",
+        PoseName::ArmsForward,
         "前伸 arms forward",
         "upper arms down, forearms held out forward, as if carrying a tray",
     ),
-    ("wave", "挥手 wave", "the right arm raised and waving"),
     (
-        "stride",
+        PoseName::Wave,
+        "挥手 wave",
+        "the right arm raised and waving",
+    ),
+    (
+        PoseName::Stride,
         "迈步 stride",
         "mid-stride: the left leg forward, arms swinging",
     ),
@@ -211,15 +226,24 @@ impl Pose {
 
     /// One of `POSES` by name.
     pub fn named(name: &str) -> Result<Pose, PoseError> {
+        let known: PoseName = name.parse().map_err(|_| {
+            let names: Vec<&str> = POSES.iter().map(|p| p.0.name()).collect();
+            PoseError::Unknown(name.to_string(), names.join(", "))
+        })?;
+        Ok(Pose::of(known))
+    }
+
+    /// The pose `name` stands for.
+    pub fn of(name: PoseName) -> Pose {
         let rest = Pose::rest();
-        Ok(match name {
-            "a-pose" => rest,
-            "arms-down" => rest
+        match name {
+            PoseName::APose => rest,
+            PoseName::ArmsDown => rest
                 .with("shoulder_left", Vec3::Z, -32.0)
                 .with("shoulder_right", Vec3::Z, 32.0)
                 .with("elbow_left", Vec3::X, -8.0)
                 .with("elbow_right", Vec3::X, -8.0),
-            "arms-forward" => rest
+            PoseName::ArmsForward => rest
                 .with("shoulder_left", Vec3::Z, -32.0)
                 .with("shoulder_right", Vec3::Z, 32.0)
                 .with("shoulder_left", Vec3::X, -15.0)
@@ -228,12 +252,12 @@ impl Pose {
                 .with("elbow_right", Vec3::X, -38.0)
                 .with("elbow_left", Vec3::Y, -20.0)
                 .with("elbow_right", Vec3::Y, 20.0),
-            "wave" => rest
+            PoseName::Wave => rest
                 .with("shoulder_right", Vec3::Z, -75.0)
                 .with("elbow_right", Vec3::Z, -70.0)
                 .with("shoulder_left", Vec3::Z, -25.0)
                 .with("neck", Vec3::Y, -12.0),
-            "stride" => rest
+            PoseName::Stride => rest
                 .with("hip_left", Vec3::X, -22.0)
                 .with("knee_left", Vec3::X, 12.0)
                 .with("hip_right", Vec3::X, 14.0)
@@ -244,11 +268,7 @@ impl Pose {
                 .with("shoulder_left", Vec3::X, 20.0)
                 .with("shoulder_right", Vec3::X, -20.0)
                 .with("waist", Vec3::Y, 6.0),
-            _ => {
-                let names: Vec<&str> = POSES.iter().map(|p| p.0).collect();
-                return Err(PoseError::Unknown(name.to_string(), names.join(", ")));
-            }
-        })
+        }
     }
 
     /// The pose a fraction `t` of the way from `self` to `to`: each joint's rotation by QLERP.
