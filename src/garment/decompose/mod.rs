@@ -208,6 +208,108 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
         return Err(DecomposeError::Empty);
     }
     let t0 = std::time::Instant::now();
+    let Pieces {
+        top,
+        x0,
+        mut collar_faces,
+        mut trim_faces,
+        cloth,
+        mut other_faces,
+    } = sort_pieces(garment)?;
+    // Landmarks on a copy with its small holes closed.
+    let work = close_small_holes(top, 0.12);
+    let levels = levels_of(&work, x0);
+    if is_trousers(&levels) {
+        return decompose_trousers(
+            garment,
+            &cloth,
+            &levels,
+            x0,
+            trim_faces,
+            other_faces,
+            t0,
+            flatten,
+        );
+    }
+    let sleeves = [
+        find_sleeve(&work, &levels, x0, 0)?,
+        find_sleeve(&work, &levels, x0, 1)?,
+    ];
+    // The middle of the body's depth, level by level (front/back parting).
+    let mids = Knots::new(depth_middles(&levels, false));
+    let mut landmarks = BTreeMap::new();
+    for (s, (armpit, shoulder)) in [
+        ("armpit_left", "shoulder_left"),
+        ("armpit_right", "shoulder_right"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        landmarks.insert(armpit, sleeves[s].armpit);
+        landmarks.insert(shoulder, sleeves[s].shoulder);
+    }
+    // A collar of the body's own cloth (a scan's), where no separate one was found.
+    let neckline = if collar_faces.is_empty() {
+        crate::garment::neckline::find_neckline(&work, x0 as f32)
+    } else {
+        None
+    };
+    let landmarks_ms = ms(t0);
+    let t1 = std::time::Instant::now();
+    let (cut, part, comps) = cut_body(cloth, &sleeves, neckline.as_ref(), &mids, x0, flatten)?;
+    // (A separate collar is not in the cut: its patch is added below.)
+    let mut patches = cut_patches(&cut, &part, comps, &PATCH_NAMES, flatten);
+    if !collar_faces.is_empty() {
+        collar_faces.sort_unstable();
+        let collar = keep_faces(garment, &collar_faces);
+        patches.push((
+            PatchName::Collar,
+            if flatten {
+                pieces_of(&collar)
+            } else {
+                vec![collar]
+            },
+        ));
+    }
+    let cut_ms = ms(t1);
+    let t3 = std::time::Instant::now();
+    let (mut patches, rims) = unroll(patches, flatten);
+    let flatten_ms = ms(t3);
+    let t2 = std::time::Instant::now();
+    let mut seams = find_seams(&mut patches, rims);
+    seams.extend(cut_open_seams(&patches));
+    let seams_ms = ms(t2);
+    trim_faces.sort_unstable();
+    other_faces.sort_unstable();
+    Ok(Decomposition {
+        patches,
+        seams,
+        trims: keep_faces(garment, &trim_faces),
+        others: keep_faces(garment, &other_faces),
+        landmarks,
+        timings_ms: Timings {
+            landmarks: landmarks_ms,
+            cut: cut_ms,
+            seams: seams_ms,
+            flatten: flatten_ms,
+        },
+    })
+}
+
+/// The file's pieces told apart: the top (the largest piece reaching highest), a separate
+/// collar round its top, closed trims (buttons), other garments, and the cloth (the top with
+/// any loose scraps of it).
+struct Pieces {
+    top: TriMesh,
+    /// The top's middle (x).
+    x0: f64,
+    collar_faces: Vec<u32>,
+    trim_faces: Vec<u32>,
+    cloth: TriMesh,
+    other_faces: Vec<u32>,
+}
+
+fn sort_pieces(garment: &TriMesh) -> Result<Pieces, DecomposeError> {
     // The file's pieces: the top, a collar, trims, other garments.
     let comps = components_of(garment);
     let areas: Vec<f64> = comps.iter().map(|c| area_of(garment, c)).collect();
@@ -268,53 +370,30 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
         cloth_faces.sort_unstable();
         keep_faces(garment, &cloth_faces)
     };
-    // Landmarks on a copy with its small holes closed.
-    let work = close_small_holes(top, 0.12);
-    let levels = levels_of(&work, x0);
-    if is_trousers(&levels) {
-        return decompose_trousers(
-            garment,
-            &cloth,
-            &levels,
-            x0,
-            trim_faces,
-            other_faces,
-            t0,
-            flatten,
-        );
-    }
-    let sleeves = [
-        find_sleeve(&work, &levels, x0, 0)?,
-        find_sleeve(&work, &levels, x0, 1)?,
-    ];
-    // The middle of the body's depth, level by level (front/back parting).
-    let mids = Knots::new(depth_middles(&levels, false));
+    Ok(Pieces {
+        top,
+        x0,
+        collar_faces,
+        trim_faces,
+        cloth,
+        other_faces,
+    })
+}
+
+/// The cuts: each sleeve at its armhole, the collar at its `neckline` (a collar of the body's
+/// own cloth), then front from back where the body's depth is halved (`mids`), then the front
+/// at its centre `x0`; the scraps placed. The cut mesh, each face's part, its connected pieces.
+fn cut_body(
+    cloth: TriMesh,
+    sleeves: &[Sleeve; 2],
+    neckline: Option<&crate::garment::neckline::Neckline>,
+    mids: &Knots,
+    x0: f64,
+    flatten: bool,
+) -> Result<(TriMesh, Vec<u8>, Vec<Vec<u32>>), DecomposeError> {
     let z_mid = |y: f32| mids.at(y);
-    let mut landmarks = BTreeMap::new();
-    for (s, name) in [(0, "left"), (1, "right")] {
-        let key = |what: &str| -> &'static str {
-            match (what, name) {
-                ("armpit", "left") => "armpit_left",
-                ("armpit", _) => "armpit_right",
-                ("shoulder", "left") => "shoulder_left",
-                _ => "shoulder_right",
-            }
-        };
-        landmarks.insert(key("armpit"), sleeves[s].armpit);
-        landmarks.insert(key("shoulder"), sleeves[s].shoulder);
-    }
-    // A collar of the body's own cloth (a scan's), where no separate one was found.
-    let neckline = if collar_faces.is_empty() {
-        crate::garment::neckline::find_neckline(&work, x0 as f32)
-    } else {
-        None
-    };
-    let landmarks_ms = ms(t0);
-    let t1 = std::time::Instant::now();
-    // The cuts: each sleeve at its armhole, the collar at its neckline, then front from back,
-    // then the front at its centre.
     let (mut cut, mut part) = cut_sleeves(cloth, &sleeves, None)?;
-    if let Some(nl) = &neckline {
+    if let Some(nl) = neckline {
         let mut mask = vertices_of(&cut, &part, BODY);
         for (m, p) in mask.iter_mut().zip(&cut.positions) {
             *m = *m && nl.near(*p);
@@ -352,7 +431,7 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
     // outer face (where the views through the neck meet the views from outside), joined to it
     // over its top edge. For the pattern the two are parted there (after the scraps are placed,
     // which would join them again), so the collar lies flat as a band with its inside beside it.
-    if let (Some(nl), true) = (&neckline, flatten) {
+    if let (Some(nl), true) = (neckline, flatten) {
         let mut mask = vertices_of(&cut, &part, COLLAR);
         // Only the collar's own vertices: none a face of another patch shares.
         for (t, &q) in cut.triangles.iter().zip(part.iter()) {
@@ -366,27 +445,14 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
             comps = cut.connected_components();
         }
     }
-    // (A separate collar is not in the cut: its patch is added below.)
-    let mut patches = cut_patches(&cut, &part, comps, &PATCH_NAMES, flatten);
-    if !collar_faces.is_empty() {
-        collar_faces.sort_unstable();
-        let collar = keep_faces(garment, &collar_faces);
-        patches.push((
-            PatchName::Collar,
-            if flatten {
-                pieces_of(&collar)
-            } else {
-                vec![collar]
-            },
-        ));
-    }
-    let cut_ms = ms(t1);
-    let t3 = std::time::Instant::now();
-    let (mut patches, rims) = unroll(patches, flatten);
-    let flatten_ms = ms(t3);
-    let t2 = std::time::Instant::now();
-    let mut seams = find_seams(&mut patches, rims);
-    for p in &patches {
+    Ok((cut, part, comps))
+}
+
+/// The seams where patches were cut open to lie flat (a sleeve along its underarm): each such
+/// patch's seam with itself.
+fn cut_open_seams(patches: &[Patch]) -> Vec<Seam> {
+    let mut seams = Vec::new();
+    for p in patches {
         if !p.cut_pairs.is_empty() {
             let (line_a, line_b): (Vec<u32>, Vec<u32>) = p.cut_pairs.iter().copied().unzip();
             seams.push(Seam {
@@ -401,22 +467,7 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
             });
         }
     }
-    let seams_ms = ms(t2);
-    trim_faces.sort_unstable();
-    other_faces.sort_unstable();
-    Ok(Decomposition {
-        patches,
-        seams,
-        trims: keep_faces(garment, &trim_faces),
-        others: keep_faces(garment, &other_faces),
-        landmarks,
-        timings_ms: Timings {
-            landmarks: landmarks_ms,
-            cut: cut_ms,
-            seams: seams_ms,
-            flatten: flatten_ms,
-        },
-    })
+    seams
 }
 
 #[cfg(test)]

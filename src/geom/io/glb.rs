@@ -71,10 +71,51 @@ pub(super) fn read_gltf(
     notes: &mut Vec<String>,
     colour: &mut Option<[f32; 4]>,
 ) -> Result<TriMesh, IoError> {
-    // Faces per material with a plain base colour (no texture), to name the cloth's colour.
-    let mut by_material: HashMap<usize, (usize, [f32; 4])> = HashMap::new();
     check_glb_header(bytes)?;
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| err(e.to_string()))?;
+    let buffers = load_buffers(&gltf, resolve)?;
+    check_ranges(&gltf.document, &buffers)?;
+    let total_tris: usize = gltf
+        .document
+        .meshes()
+        .flat_map(|m| m.primitives())
+        .map(|p| {
+            p.indices().map_or_else(
+                || p.get(&gltf::Semantic::Positions).map_or(0, |a| a.count()),
+                |a| a.count(),
+            ) / 3
+        })
+        .sum();
+    if total_tris > options.max_triangles {
+        return Err(IoError::TooManyTriangles {
+            triangles: total_tris,
+            limit: options.max_triangles,
+        });
+    }
+    let mut acc = Gathered {
+        out: TriMesh {
+            uvs: Some(Vec::new()),
+            normals: Some(Vec::new()),
+            ..Default::default()
+        },
+        all_uv: true,
+        all_n: true,
+        by_material: HashMap::new(),
+    };
+    for (node, world) in nodes_in_scene(&gltf.document)? {
+        if let Some(mesh) = node.mesh() {
+            acc.add_mesh(&mesh, world, &buffers, notes)?;
+        }
+    }
+    acc.finish(colour)
+}
+
+/// The file's buffers: the GLB's binary chunk, data URIs, or files `resolve` finds beside it;
+/// each at least as long as it declares.
+fn load_buffers(
+    gltf: &gltf::Gltf,
+    resolve: &dyn Fn(&str) -> Option<Vec<u8>>,
+) -> Result<Vec<Vec<u8>>, IoError> {
     let mut buffers: Vec<Vec<u8>> = Vec::new();
     for b in gltf.document.buffers() {
         let data = match b.source() {
@@ -109,9 +150,13 @@ pub(super) fn read_gltf(
         }
         buffers.push(data);
     }
-    // Every accessor must lie inside its view and every view inside its buffer, else the reader
-    // would read past the end.
-    for v in gltf.document.views() {
+    Ok(buffers)
+}
+
+/// Every accessor must lie inside its view and every view inside its buffer, else the reader
+/// would read past the end.
+fn check_ranges(doc: &gltf::Document, buffers: &[Vec<u8>]) -> Result<(), IoError> {
+    for v in doc.views() {
         let end = v
             .offset()
             .checked_add(v.length())
@@ -123,7 +168,7 @@ pub(super) fn read_gltf(
             )));
         }
     }
-    for a in gltf.document.accessors() {
+    for a in doc.accessors() {
         let Some(view) = a.view() else {
             return Err(err(format!(
                 "accessor {} has no data (sparse-only accessors are not supported)",
@@ -144,49 +189,26 @@ pub(super) fn read_gltf(
             )));
         }
     }
-    let total_tris: usize = gltf
-        .document
-        .meshes()
-        .flat_map(|m| m.primitives())
-        .map(|p| {
-            p.indices().map_or_else(
-                || p.get(&gltf::Semantic::Positions).map_or(0, |a| a.count()),
-                |a| a.count(),
-            ) / 3
-        })
-        .sum();
-    if total_tris > options.max_triangles {
-        return Err(IoError::TooManyTriangles {
-            triangles: total_tris,
-            limit: options.max_triangles,
-        });
-    }
-    let scene = gltf
-        .document
-        .default_scene()
-        .or_else(|| gltf.document.scenes().next());
+    Ok(())
+}
+
+/// The nodes of the default scene (or the first, or every root node when there is no scene),
+/// each with its world transform, depth first.
+fn nodes_in_scene(doc: &gltf::Document) -> Result<Vec<(gltf::Node<'_>, Mat4)>, IoError> {
+    let scene = doc.default_scene().or_else(|| doc.scenes().next());
     let roots: Vec<gltf::Node> = match &scene {
         Some(s) => s.nodes().collect(),
         None => {
-            let mut is_child = vec![false; gltf.document.nodes().count()];
-            for n in gltf.document.nodes() {
+            let mut is_child = vec![false; doc.nodes().count()];
+            for n in doc.nodes() {
                 for c in n.children() {
                     is_child[c.index()] = true;
                 }
             }
-            gltf.document
-                .nodes()
-                .filter(|n| !is_child[n.index()])
-                .collect()
+            doc.nodes().filter(|n| !is_child[n.index()]).collect()
         }
     };
-    let mut out = TriMesh {
-        uvs: Some(Vec::new()),
-        normals: Some(Vec::new()),
-        ..Default::default()
-    };
-    let mut all_uv = true;
-    let mut all_n = true;
+    let mut out = Vec::new();
     let mut stack: Vec<(gltf::Node, Mat4, usize)> =
         roots.into_iter().map(|n| (n, Mat4::IDENTITY, 0)).collect();
     while let Some((node, parent, depth)) = stack.pop() {
@@ -199,8 +221,54 @@ pub(super) fn read_gltf(
         for c in node.children() {
             stack.push((c, world, depth + 1));
         }
-        let Some(mesh) = node.mesh() else { continue };
-        let normal_m = Mat3::from_mat4(world).inverse().transpose();
+        out.push((node, world));
+    }
+    Ok(out)
+}
+
+/// The triangles of a primitive's indices in its mode, wound as the node's transform leaves
+/// them.
+fn primitive_triangles(idx: &[u32], mode: gltf::mesh::Mode, flip: bool) -> Vec<[u32; 3]> {
+    let mut tris: Vec<[u32; 3]> = match mode {
+        gltf::mesh::Mode::Triangles => idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        gltf::mesh::Mode::TriangleStrip => (2..idx.len())
+            .map(|i| {
+                if i % 2 == 0 {
+                    [idx[i - 2], idx[i - 1], idx[i]]
+                } else {
+                    [idx[i - 1], idx[i - 2], idx[i]]
+                }
+            })
+            .collect(),
+        _ => (2..idx.len())
+            .map(|i| [idx[0], idx[i - 1], idx[i]])
+            .collect(),
+    };
+    if flip {
+        tris.iter_mut().for_each(|t| t.swap(1, 2));
+    }
+    tris
+}
+
+/// The scene's meshes gathered into one: normals and texture coordinates while every
+/// primitive has them, and the faces of each material with a plain base colour (no texture),
+/// to name the cloth's colour.
+struct Gathered {
+    out: TriMesh,
+    all_uv: bool,
+    all_n: bool,
+    by_material: HashMap<usize, (usize, [f32; 4])>,
+}
+
+impl Gathered {
+    /// Adds the triangle primitives of `mesh` at `world` (a face group per material or mesh).
+    fn add_mesh(
+        &mut self,
+        mesh: &gltf::Mesh,
+        world: Mat4,
+        buffers: &[Vec<u8>],
+        notes: &mut Vec<String>,
+    ) -> Result<(), IoError> {
         let flip = Mat3::from_mat4(world).determinant() < 0.0;
         let mut base_of_accessor: HashMap<usize, u32> = HashMap::new();
         for prim in mesh.primitives() {
@@ -224,39 +292,7 @@ pub(super) fn read_gltf(
             let base = match base_of_accessor.get(&pos_acc.index()) {
                 Some(&b) => b,
                 None => {
-                    let b = out.positions.len() as u32;
-                    let positions: Vec<[f32; 3]> = reader
-                        .read_positions()
-                        .ok_or_else(|| err("unreadable positions"))?
-                        .collect();
-                    let n = positions.len();
-                    out.positions.extend(
-                        positions
-                            .into_iter()
-                            .map(|p| world.transform_point3(Vec3::from(p))),
-                    );
-                    match reader.read_normals() {
-                        Some(it) if all_n => {
-                            let before = out.normals.as_ref().map_or(0, |v| v.len());
-                            let nv = out.normals.as_mut().expect("normals present");
-                            nv.extend(it.map(|v| (normal_m * Vec3::from(v)).normalize_or(Vec3::Y)));
-                            if nv.len() - before != n {
-                                all_n = false;
-                            }
-                        }
-                        _ => all_n = false,
-                    }
-                    match reader.read_tex_coords(0) {
-                        Some(it) if all_uv => {
-                            let before = out.uvs.as_ref().map_or(0, |v| v.len());
-                            let uv = out.uvs.as_mut().expect("uvs present");
-                            uv.extend(it.into_f32().map(Vec2::from));
-                            if uv.len() - before != n {
-                                all_uv = false;
-                            }
-                        }
-                        _ => all_uv = false,
-                    }
+                    let b = self.add_vertices(&reader, world)?;
                     base_of_accessor.insert(pos_acc.index(), b);
                     b
                 }
@@ -272,34 +308,19 @@ pub(super) fn read_gltf(
                     mesh.name().unwrap_or("?")
                 )));
             }
-            let mut tris: Vec<[u32; 3]> = match mode {
-                gltf::mesh::Mode::Triangles => {
-                    idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
-                }
-                gltf::mesh::Mode::TriangleStrip => (2..idx.len())
-                    .map(|i| {
-                        if i % 2 == 0 {
-                            [idx[i - 2], idx[i - 1], idx[i]]
-                        } else {
-                            [idx[i - 1], idx[i - 2], idx[i]]
-                        }
-                    })
-                    .collect(),
-                _ => (2..idx.len())
-                    .map(|i| [idx[0], idx[i - 1], idx[i]])
-                    .collect(),
-            };
-            if flip {
-                tris.iter_mut().for_each(|t| t.swap(1, 2));
-            }
+            let tris = primitive_triangles(&idx, mode, flip);
             let material = prim.material();
             if let Some(m) = material.index() {
                 let pbr = material.pbr_metallic_roughness();
                 if pbr.base_color_texture().is_none() {
-                    let e = by_material.entry(m).or_insert((0, pbr.base_color_factor()));
+                    let e = self
+                        .by_material
+                        .entry(m)
+                        .or_insert((0, pbr.base_color_factor()));
                     e.0 += tris.len();
                 }
             }
+            let out = &mut self.out;
             let first = out.triangles.len() as u32;
             out.triangles
                 .extend(tris.into_iter().map(|t| t.map(|v| v + base)));
@@ -318,34 +339,89 @@ pub(super) fn read_gltf(
                 }),
             }
         }
+        Ok(())
     }
-    if !all_uv
-        || out
-            .uvs
-            .as_ref()
-            .is_some_and(|u| u.len() != out.positions.len())
+
+    /// Adds a primitive's vertices (positions, and normals and texture coordinates while every
+    /// primitive so far had them) at `world`; returns the index of the first.
+    fn add_vertices<'a, 's, F>(
+        &mut self,
+        reader: &gltf::mesh::Reader<'a, 's, F>,
+        world: Mat4,
+    ) -> Result<u32, IoError>
+    where
+        F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
     {
-        out.uvs = None;
+        let out = &mut self.out;
+        let b = out.positions.len() as u32;
+        let positions: Vec<[f32; 3]> = reader
+            .read_positions()
+            .ok_or_else(|| err("unreadable positions"))?
+            .collect();
+        let n = positions.len();
+        out.positions.extend(
+            positions
+                .into_iter()
+                .map(|p| world.transform_point3(Vec3::from(p))),
+        );
+        let normal_m = Mat3::from_mat4(world).inverse().transpose();
+        match reader.read_normals() {
+            Some(it) if self.all_n => {
+                let before = out.normals.as_ref().map_or(0, |v| v.len());
+                let nv = out.normals.as_mut().expect("normals present");
+                nv.extend(it.map(|v| (normal_m * Vec3::from(v)).normalize_or(Vec3::Y)));
+                if nv.len() - before != n {
+                    self.all_n = false;
+                }
+            }
+            _ => self.all_n = false,
+        }
+        match reader.read_tex_coords(0) {
+            Some(it) if self.all_uv => {
+                let before = out.uvs.as_ref().map_or(0, |v| v.len());
+                let uv = out.uvs.as_mut().expect("uvs present");
+                uv.extend(it.into_f32().map(Vec2::from));
+                if uv.len() - before != n {
+                    self.all_uv = false;
+                }
+            }
+            _ => self.all_uv = false,
+        }
+        Ok(b)
     }
-    if !all_n
-        || out
-            .normals
-            .as_ref()
-            .is_some_and(|u| u.len() != out.positions.len())
-    {
-        out.normals = None;
+
+    /// The mesh, its normals and texture coordinates kept only if every vertex has them; the
+    /// colour of the material over most faces (lowest index among equals).
+    fn finish(self, colour: &mut Option<[f32; 4]>) -> Result<TriMesh, IoError> {
+        let mut out = self.out;
+        if !self.all_uv
+            || out
+                .uvs
+                .as_ref()
+                .is_some_and(|u| u.len() != out.positions.len())
+        {
+            out.uvs = None;
+        }
+        if !self.all_n
+            || out
+                .normals
+                .as_ref()
+                .is_some_and(|u| u.len() != out.positions.len())
+        {
+            out.normals = None;
+        }
+        if out.positions.is_empty() {
+            return Err(IoError::NoGeometry(
+                "the glTF scene has no triangle meshes".into(),
+            ));
+        }
+        *colour = self
+            .by_material
+            .into_iter()
+            .max_by(|a, b| a.1.0.cmp(&b.1.0).then(b.0.cmp(&a.0)))
+            .map(|(_, (_, c))| c);
+        Ok(out)
     }
-    if out.positions.is_empty() {
-        return Err(IoError::NoGeometry(
-            "the glTF scene has no triangle meshes".into(),
-        ));
-    }
-    // The material over most faces, lowest index among equals.
-    *colour = by_material
-        .into_iter()
-        .max_by(|a, b| a.1.0.cmp(&b.1.0).then(b.0.cmp(&a.0)))
-        .map(|(_, (_, c))| c);
-    Ok(out)
 }
 
 fn decode_base64(s: &str) -> Option<Vec<u8>> {

@@ -88,6 +88,59 @@ pub(super) fn read_ply(
     })?;
     let header = std::str::from_utf8(&bytes[..end.0]).map_err(|_| err("the header is not text"))?;
     let body = &bytes[end.1..];
+    let (binary, elements) = parse_header(header)?;
+    check_counts(&elements, binary, body.len(), options)?;
+    let mut read = Read {
+        mesh: TriMesh::default(),
+        normals: Vec::new(),
+        uvs: Vec::new(),
+        polygons: 0,
+    };
+    let mut cursor = Cursor {
+        data: body,
+        pos: 0,
+        binary,
+    };
+    for e in &elements {
+        read.element(e, &mut cursor, options)?;
+    }
+    let Read {
+        mut mesh,
+        normals,
+        uvs,
+        polygons,
+    } = read;
+    let n = mesh.positions.len();
+    if let Some((f, t)) = mesh
+        .triangles
+        .iter()
+        .enumerate()
+        .find(|(_, t)| t.iter().any(|&v| v as usize >= n))
+    {
+        return Err(err(format!(
+            "face {f} names vertex {} but there are only {n} vertices",
+            t.iter().max().unwrap_or(&0)
+        )));
+    }
+    if normals.len() == n && n > 0 {
+        mesh.normals = Some(normals);
+    }
+    if uvs.len() == n && n > 0 {
+        mesh.uvs = Some(uvs);
+    }
+    if polygons > 0 {
+        notes.push(format!(
+            "{polygons} polygons with more than three corners were triangulated"
+        ));
+    }
+    if mesh.triangles.is_empty() {
+        notes.push("the file holds points only (no faces)".into());
+    }
+    Ok(mesh)
+}
+
+/// The header's format (binary or not) and its elements with their properties.
+fn parse_header(header: &str) -> Result<(bool, Vec<Element>), IoError> {
     let mut lines = header.lines().map(str::trim);
     if lines.next() != Some("ply") {
         return Err(err("the file does not start with 'ply'"));
@@ -145,9 +198,19 @@ pub(super) fn read_ply(
         }
     }
     let binary = binary.ok_or_else(|| err("the header has no 'format' line"))?;
-    // Every element costs at least one byte (ASCII) or its fixed size (binary) per item: a count
-    // larger than the data could hold is a lie, refused before allocating.
-    for e in &elements {
+    Ok((binary, elements))
+}
+
+/// Every element costs at least one byte (ASCII) or its fixed size (binary) per item: a count
+/// larger than the data could hold is a lie, refused before allocating; so are more faces than
+/// allowed.
+fn check_counts(
+    elements: &[Element],
+    binary: bool,
+    body_len: usize,
+    options: &ImportOptions,
+) -> Result<(), IoError> {
+    for e in elements {
         let min_item = if binary {
             e.props
                 .iter()
@@ -160,7 +223,7 @@ pub(super) fn read_ply(
         } else {
             1
         };
-        if e.count.saturating_mul(min_item) > body.len() {
+        if e.count.saturating_mul(min_item) > body_len {
             return Err(err(format!(
                 "the header promises {} {} items but the file is too short for them; it is truncated",
                 e.count, e.name
@@ -173,16 +236,28 @@ pub(super) fn read_ply(
             });
         }
     }
-    let mut mesh = TriMesh::default();
-    let mut normals = Vec::new();
-    let mut uvs = Vec::new();
-    let mut cursor = Cursor {
-        data: body,
-        pos: 0,
-        binary,
-    };
-    let mut polygons = 0usize;
-    for e in &elements {
+    Ok(())
+}
+
+/// What the body's elements give, read item by item.
+struct Read {
+    mesh: TriMesh,
+    normals: Vec<Vec3>,
+    uvs: Vec<Vec2>,
+    /// Faces of more than three corners, triangulated.
+    polygons: usize,
+}
+
+impl Read {
+    /// Reads element `e`'s items: vertices (positions, normals and texture coordinates when it
+    /// has them) and faces (fans of their corner lists); other elements are read past.
+    fn element(
+        &mut self,
+        e: &Element,
+        cursor: &mut Cursor,
+        options: &ImportOptions,
+    ) -> Result<(), IoError> {
+        let mesh = &mut self.mesh;
         let is_vertex = e.name == "vertex";
         let is_face = e.name == "face";
         let idx = |n: &str| {
@@ -224,7 +299,7 @@ pub(super) fn read_ply(
                         }
                         if is_face && (name == "vertex_indices" || name == "vertex_index") && n >= 3
                         {
-                            polygons += (n > 3) as usize;
+                            self.polygons += (n > 3) as usize;
                             for j in 1..n - 1 {
                                 let tri = [list[0], list[j], list[j + 1]];
                                 if tri
@@ -245,10 +320,10 @@ pub(super) fn read_ply(
                 let g = |i: Option<usize>| i.map(|i| scalars[i] as f32).unwrap_or(0.0);
                 mesh.positions.push(Vec3::new(g(ix), g(iy), g(iz)));
                 if inx.is_some() && iny.is_some() && inz.is_some() {
-                    normals.push(Vec3::new(g(inx), g(iny), g(inz)));
+                    self.normals.push(Vec3::new(g(inx), g(iny), g(inz)));
                 }
                 if iu.is_some() && iv.is_some() {
-                    uvs.push(Vec2::new(g(iu), g(iv)));
+                    self.uvs.push(Vec2::new(g(iu), g(iv)));
                 }
             }
             if mesh.triangles.len() > options.max_triangles {
@@ -258,34 +333,8 @@ pub(super) fn read_ply(
                 });
             }
         }
+        Ok(())
     }
-    let n = mesh.positions.len();
-    if let Some((f, t)) = mesh
-        .triangles
-        .iter()
-        .enumerate()
-        .find(|(_, t)| t.iter().any(|&v| v as usize >= n))
-    {
-        return Err(err(format!(
-            "face {f} names vertex {} but there are only {n} vertices",
-            t.iter().max().unwrap_or(&0)
-        )));
-    }
-    if normals.len() == n && n > 0 {
-        mesh.normals = Some(normals);
-    }
-    if uvs.len() == n && n > 0 {
-        mesh.uvs = Some(uvs);
-    }
-    if polygons > 0 {
-        notes.push(format!(
-            "{polygons} polygons with more than three corners were triangulated"
-        ));
-    }
-    if mesh.triangles.is_empty() {
-        notes.push("the file holds points only (no faces)".into());
-    }
-    Ok(mesh)
 }
 
 /// (end of the header text, start of the body): the byte after "end_header\n" (or "\r\n").
