@@ -392,7 +392,7 @@ fn cut_body(
     flatten: bool,
 ) -> Result<(TriMesh, Vec<u8>, Vec<Vec<u32>>), DecomposeError> {
     let z_mid = |y: f32| mids.at(y);
-    let (mut cut, mut part) = cut_sleeves(cloth, &sleeves, None)?;
+    let (mut cut, mut part) = cut_sleeves(cloth, sleeves, None)?;
     if let Some(nl) = neckline {
         let mut mask = vertices_of(&cut, &part, BODY);
         for (m, p) in mask.iter_mut().zip(&cut.positions) {
