@@ -94,25 +94,7 @@ fn draw_desk(
     let ctx = contexts.ctx_mut()?;
     if !lock.open(&options) {
         // Kiosk mode: a small lock, nothing of the desk until the PIN is given.
-        egui::Window::new("策展 · Curator")
-            .anchor(egui::Align2::RIGHT_BOTTOM, [-12.0, -40.0])
-            .default_open(false)
-            .resizable(false)
-            .show(ctx, |ui| {
-                ui.label("PIN:");
-                let field = ui.add(egui::TextEdit::singleline(&mut pin.0).password(true));
-                let go = ui.button("开锁 Unlock").clicked()
-                    || (field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)));
-                if go {
-                    let ok = options.kiosk.as_ref().is_some_and(|l| l.opens(&pin.0));
-                    lock.unlocked = ok;
-                    pin.1 = !ok;
-                    pin.0.clear();
-                }
-                if pin.1 {
-                    ui.colored_label(egui::Color32::from_rgb(160, 30, 20), "wrong PIN");
-                }
-            });
+        pin_lock(ctx, &options, &mut lock, &mut pin);
         return Ok(());
     }
     egui::Window::new("策展台 · Curator's desk")
@@ -120,113 +102,13 @@ fn draw_desk(
         .default_width(380.0)
         .default_open(false)
         .show(ctx, |ui| {
-            ui.label("文件 file (OBJ, PLY, glTF, GLB):");
-            ui.horizontal(|ui| {
-                ui.text_edit_singleline(&mut form.path);
-                let can = !form.path.trim().is_empty() && !desk.busy();
-                if ui
-                    .add_enabled(can, egui::Button::new("读取 Read"))
-                    .clicked()
-                {
-                    actions.write(CuratorAction::Read(form.path.trim().into()));
-                }
-            });
-            ui.collapsing(
-                "由照片制作 · From two photos (laid flat, plain background)",
-                |ui| {
-                    ui.horizontal(|ui| {
-                        ui.label("正面 front:");
-                        ui.text_edit_singleline(&mut form.front);
-                    });
-                    ui.horizontal(|ui| {
-                        ui.label("背面 back:");
-                        ui.text_edit_singleline(&mut form.back);
-                    });
-                    ui.add(
-                        egui::Slider::new(&mut form.length_cm, 40.0..=120.0)
-                            .text("衣长 length, shoulder to hem, cm"),
-                    );
-                    let can = !form.front.trim().is_empty()
-                        && !form.back.trim().is_empty()
-                        && !desk.busy();
-                    if ui
-                        .add_enabled(can, egui::Button::new("制作 Make"))
-                        .clicked()
-                    {
-                        actions.write(CuratorAction::FromPhotos {
-                            front: form.front.trim().into(),
-                            back: form.back.trim().into(),
-                            length: form.length_cm / 100.0,
-                        });
-                    }
-                },
-            );
+            read_controls(ui, &mut form, &desk, &mut actions);
             if desk.busy() {
                 ui.add(egui::Spinner::new());
             }
-            match &desk.examined {
-                Some(Ok(x)) => {
-                    for line in &x.report {
-                        ui.label(line);
-                    }
-                    match &x.patches {
-                        Ok(p) => {
-                            let names: Vec<String> = p
-                                .iter()
-                                .map(|(n, share)| format!("{n} {:.0} %", share * 100.0))
-                                .collect();
-                            ui.label(format!("patches: {}", names.join(", ")));
-                        }
-                        Err(why) => {
-                            ui.label(format!("not decomposed: {why}"));
-                        }
-                    }
-                    let m = &x.measurements;
-                    ui.label(format!(
-                        "胸围 chest {:.0} cm · 衣长 length {:.0} cm · 袖口 cuff {:.0} cm",
-                        m.chest_girth_m * 100.0,
-                        m.length_m * 100.0,
-                        m.cuff_girth_m * 100.0
-                    ));
-                }
-                Some(Err(why)) => {
-                    ui.colored_label(egui::Color32::from_rgb(160, 30, 20), why);
-                }
-                None => {}
-            }
+            examined_lines(ui, &desk);
             ui.separator();
-            egui::Grid::new("record").num_columns(2).show(ui, |ui| {
-                ui.label("id");
-                ui.text_edit_singleline(&mut form.id);
-                ui.end_row();
-                for (label, k) in [("标题 title 中文", 0), ("title English", 1)] {
-                    ui.label(label);
-                    ui.text_edit_singleline(&mut form.title[k]);
-                    ui.end_row();
-                }
-                for (label, k) in [("说明 description 中文", 0), ("description English", 1)] {
-                    ui.label(label);
-                    ui.text_edit_multiline(&mut form.description[k]);
-                    ui.end_row();
-                }
-                for (label, k) in [("地区 region 中文", 0), ("region English", 1)] {
-                    ui.label(label);
-                    ui.text_edit_singleline(&mut form.region[k]);
-                    ui.end_row();
-                }
-                ui.label("馆藏号 accession");
-                ui.text_edit_singleline(&mut form.accession);
-                ui.end_row();
-                ui.label("年代 date");
-                ui.text_edit_singleline(&mut form.date);
-                ui.end_row();
-                ui.label("来源 provenance");
-                ui.text_edit_singleline(&mut form.provenance);
-                ui.end_row();
-                ui.label("致谢 credits");
-                ui.text_edit_singleline(&mut form.credits);
-                ui.end_row();
-            });
+            record_fields(ui, &mut form);
             let ready = matches!(desk.examined, Some(Ok(_)));
             let missing = form.missing();
             if let (true, Some(what)) = (ready, missing) {
@@ -242,34 +124,7 @@ fn draw_desk(
                 actions.write(CuratorAction::Publish(Box::new(form.exhibit())));
             }
             ui.separator();
-            ui.label(egui::RichText::new("展品 The collection").strong());
-            egui::ScrollArea::vertical()
-                .max_height(160.0)
-                .show(ui, |ui| {
-                    for (id, title, hidden) in &desk.listing {
-                        ui.horizontal(|ui| {
-                            ui.label(if *hidden {
-                                format!("({title})")
-                            } else {
-                                title.clone()
-                            });
-                            let flip = if *hidden {
-                                "显示 show"
-                            } else {
-                                "隐藏 hide"
-                            };
-                            if ui.small_button(flip).clicked() {
-                                actions.write(CuratorAction::SetHidden {
-                                    id: id.clone(),
-                                    hidden: !*hidden,
-                                });
-                            }
-                            if ui.small_button("删除 remove").clicked() {
-                                actions.write(CuratorAction::Remove { id: id.clone() });
-                            }
-                        });
-                    }
-                });
+            collection_list(ui, &desk, &mut actions);
             if ui
                 .add_enabled(desk.can_undo(), egui::Button::new("撤销 Undo"))
                 .clicked()
@@ -281,4 +136,182 @@ fn draw_desk(
             }
         });
     Ok(())
+}
+
+/// The kiosk's lock: the PIN field, and "wrong PIN" after a wrong one.
+fn pin_lock(
+    ctx: &egui::Context,
+    options: &crate::app::MuseumOptions,
+    lock: &mut crate::app::kiosk::CuratorLock,
+    pin: &mut (String, bool),
+) {
+    egui::Window::new("策展 · Curator")
+        .anchor(egui::Align2::RIGHT_BOTTOM, [-12.0, -40.0])
+        .default_open(false)
+        .resizable(false)
+        .show(ctx, |ui| {
+            ui.label("PIN:");
+            let field = ui.add(egui::TextEdit::singleline(&mut pin.0).password(true));
+            let go = ui.button("开锁 Unlock").clicked()
+                || (field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)));
+            if go {
+                let ok = options.kiosk.as_ref().is_some_and(|l| l.opens(&pin.0));
+                lock.unlocked = ok;
+                pin.1 = !ok;
+                pin.0.clear();
+            }
+            if pin.1 {
+                ui.colored_label(egui::Color32::from_rgb(160, 30, 20), "wrong PIN");
+            }
+        });
+}
+
+/// A file to read, or two photos to make a garment from.
+fn read_controls(
+    ui: &mut egui::Ui,
+    form: &mut Form,
+    desk: &Desk,
+    actions: &mut MessageWriter<CuratorAction>,
+) {
+    ui.label("文件 file (OBJ, PLY, glTF, GLB):");
+    ui.horizontal(|ui| {
+        ui.text_edit_singleline(&mut form.path);
+        let can = !form.path.trim().is_empty() && !desk.busy();
+        if ui
+            .add_enabled(can, egui::Button::new("读取 Read"))
+            .clicked()
+        {
+            actions.write(CuratorAction::Read(form.path.trim().into()));
+        }
+    });
+    ui.collapsing(
+        "由照片制作 · From two photos (laid flat, plain background)",
+        |ui| {
+            ui.horizontal(|ui| {
+                ui.label("正面 front:");
+                ui.text_edit_singleline(&mut form.front);
+            });
+            ui.horizontal(|ui| {
+                ui.label("背面 back:");
+                ui.text_edit_singleline(&mut form.back);
+            });
+            ui.add(
+                egui::Slider::new(&mut form.length_cm, 40.0..=120.0)
+                    .text("衣长 length, shoulder to hem, cm"),
+            );
+            let can = !form.front.trim().is_empty() && !form.back.trim().is_empty() && !desk.busy();
+            if ui
+                .add_enabled(can, egui::Button::new("制作 Make"))
+                .clicked()
+            {
+                actions.write(CuratorAction::FromPhotos {
+                    front: form.front.trim().into(),
+                    back: form.back.trim().into(),
+                    length: form.length_cm / 100.0,
+                });
+            }
+        },
+    );
+}
+
+/// What was found in the file read: validation, patches, measurements; or why it failed.
+fn examined_lines(ui: &mut egui::Ui, desk: &Desk) {
+    match &desk.examined {
+        Some(Ok(x)) => {
+            for line in &x.report {
+                ui.label(line);
+            }
+            match &x.patches {
+                Ok(p) => {
+                    let names: Vec<String> = p
+                        .iter()
+                        .map(|(n, share)| format!("{n} {:.0} %", share * 100.0))
+                        .collect();
+                    ui.label(format!("patches: {}", names.join(", ")));
+                }
+                Err(why) => {
+                    ui.label(format!("not decomposed: {why}"));
+                }
+            }
+            let m = &x.measurements;
+            ui.label(format!(
+                "胸围 chest {:.0} cm · 衣长 length {:.0} cm · 袖口 cuff {:.0} cm",
+                m.chest_girth_m * 100.0,
+                m.length_m * 100.0,
+                m.cuff_girth_m * 100.0
+            ));
+        }
+        Some(Err(why)) => {
+            ui.colored_label(egui::Color32::from_rgb(160, 30, 20), why);
+        }
+        None => {}
+    }
+}
+
+/// The record, in both languages.
+fn record_fields(ui: &mut egui::Ui, form: &mut Form) {
+    egui::Grid::new("record").num_columns(2).show(ui, |ui| {
+        ui.label("id");
+        ui.text_edit_singleline(&mut form.id);
+        ui.end_row();
+        for (label, k) in [("标题 title 中文", 0), ("title English", 1)] {
+            ui.label(label);
+            ui.text_edit_singleline(&mut form.title[k]);
+            ui.end_row();
+        }
+        for (label, k) in [("说明 description 中文", 0), ("description English", 1)] {
+            ui.label(label);
+            ui.text_edit_multiline(&mut form.description[k]);
+            ui.end_row();
+        }
+        for (label, k) in [("地区 region 中文", 0), ("region English", 1)] {
+            ui.label(label);
+            ui.text_edit_singleline(&mut form.region[k]);
+            ui.end_row();
+        }
+        ui.label("馆藏号 accession");
+        ui.text_edit_singleline(&mut form.accession);
+        ui.end_row();
+        ui.label("年代 date");
+        ui.text_edit_singleline(&mut form.date);
+        ui.end_row();
+        ui.label("来源 provenance");
+        ui.text_edit_singleline(&mut form.provenance);
+        ui.end_row();
+        ui.label("致谢 credits");
+        ui.text_edit_singleline(&mut form.credits);
+        ui.end_row();
+    });
+}
+
+/// The collection's exhibits, each with hide/show and remove.
+fn collection_list(ui: &mut egui::Ui, desk: &Desk, actions: &mut MessageWriter<CuratorAction>) {
+    ui.label(egui::RichText::new("展品 The collection").strong());
+    egui::ScrollArea::vertical()
+        .max_height(160.0)
+        .show(ui, |ui| {
+            for (id, title, hidden) in &desk.listing {
+                ui.horizontal(|ui| {
+                    ui.label(if *hidden {
+                        format!("({title})")
+                    } else {
+                        title.clone()
+                    });
+                    let flip = if *hidden {
+                        "显示 show"
+                    } else {
+                        "隐藏 hide"
+                    };
+                    if ui.small_button(flip).clicked() {
+                        actions.write(CuratorAction::SetHidden {
+                            id: id.clone(),
+                            hidden: !*hidden,
+                        });
+                    }
+                    if ui.small_button("删除 remove").clicked() {
+                        actions.write(CuratorAction::Remove { id: id.clone() });
+                    }
+                });
+            }
+        });
 }
