@@ -153,140 +153,173 @@ fn apply_actions(
     mut curator: MessageWriter<CuratorAction>,
 ) {
     for a in actions.read() {
-        let mut recorder: Option<crate::scan::recording::Recorder> = None;
-        let (source, mut params): (Box<dyn crate::scan::sources::FrameSource>, ScanParams) = match a
+        if let Some((source, params, recorder)) = scan_source(a, &exhibits, &mut desk, &mut curator)
         {
-            ScannerAction::SendToDesk => {
-                match &desk.result {
-                    Some(Ok(r)) => {
-                        let path = std::env::temp_dir()
-                            .join(format!("hakka-scan-{}.glb", std::process::id()));
-                        let glb =
-                            crate::geom::io::export(&r.mesh, Format::Glb, [0.75, 0.72, 0.66, 1.0]);
-                        desk.notice = Some(match std::fs::write(&path, glb) {
-                            Ok(()) => {
-                                curator.write(CuratorAction::Read(path));
-                                "sent to the curator's desk".into()
-                            }
-                            Err(e) => format!("the scan could not be handed over: {e}"),
-                        });
-                    }
-                    _ => desk.notice = Some("scan something first".into()),
-                }
-                continue;
-            }
-            ScannerAction::Settings(p) => {
-                desk.settings = *p;
-                continue;
-            }
-            ScannerAction::Motor(m) => {
-                // The table is the scan's while one runs on it.
-                if desk.busy() && desk.recording.is_some() {
-                    desk.notice =
-                        Some("the turntable is scanning; wait for the scan to end".into());
-                } else {
-                    desk.motor.apply(m);
-                }
-                continue;
-            }
-            ScannerAction::ScanExhibit { id, frames } => {
-                match super::exhibits::find_cardigan(&exhibits, id) {
-                    Ok((_, m)) => {
-                        let m = stand_on_table(m);
-                        let mut sp = SimParams::aimed_at(&m);
-                        sp.frames = (*frames).clamp(4, 360);
-                        (Box::new(SimRig::new(&m, sp)), desk.settings)
-                    }
-                    Err(why) => {
-                        desk.result = Some(Err(why));
-                        continue;
-                    }
-                }
-            }
-            ScannerAction::ScanOnRig {
-                id,
-                frames,
-                port,
-                resume,
-            } => {
-                // The scan opens the port itself.
-                desk.motor.disconnect();
-                let dir = desk.frames_dir(id);
-                match on_rig(
-                    &exhibits,
-                    id,
-                    *frames,
-                    port,
-                    resume.then_some(dir.as_path()),
-                ) {
-                    Ok((source, k)) => {
-                        if !resume {
-                            // A new scan of this exhibit, its table answering: the last one's
-                            // frames give way (not before, so a scan that cannot start loses
-                            // nothing).
-                            let _ = std::fs::remove_dir_all(&dir);
-                        }
-                        match crate::scan::recording::Recorder::new(&dir, k) {
-                            Ok(rec) => {
-                                recorder = Some(rec);
-                                (source, desk.settings)
-                            }
-                            Err(why) => {
-                                desk.result = Some(Err(why));
-                                continue;
-                            }
-                        }
-                    }
-                    Err(why) => {
-                        desk.result = Some(Err(why));
-                        continue;
-                    }
-                }
-            }
-            ScannerAction::ScanRecording { dir } => match crate::scan::recording::open(dir, None) {
-                Ok(s) => (Box::new(s), desk.settings),
-                Err(why) => {
-                    desk.result = Some(Err(format!("{}: {why}", dir.display())));
-                    continue;
-                }
-            },
-        };
-        if matches!(a, ScannerAction::ScanRecording { .. }) {
-            // Recordings have no table to cut away.
-            if let Some(s) = params.segment.as_mut() {
-                s.above_table = None;
-            }
+            start_scan(
+                &mut commands,
+                &mut desk,
+                &shown,
+                a,
+                source,
+                params,
+                recorder,
+            );
         }
-        for e in &shown {
-            commands.entity(e).despawn();
-        }
-        desk.result = None;
-        desk.progress = None;
-        desk.cloud_points = 0;
-        desk.depth = None;
-        desk.notice = None;
-        desk.recording = None;
-        if let ScannerAction::ScanOnRig {
-            id, frames, port, ..
-        } = a
-        {
-            // Kept for a resume should the table stop mid-scan.
-            desk.recording = Some(desk.frames_dir(id));
-            desk.resumable = Some((id.clone(), *frames, port.clone()));
-        }
-        let mut job = ScanJob::new(source, params).showing_depth();
-        if let Some(mut rec) = recorder {
-            // Every frame on disk as it comes: a table that stops costs none of them.
-            job.on_frame = Some(Box::new(move |c| rec.keep(c)));
-        }
-        desk.job = Some(Background::start(job, |j: &ScanJob| {
-            // Every fourth point of the coarse cloud is plenty to watch it grow.
-            (
-                j.cloud().iter().step_by(4).copied().collect::<Vec<Vec3>>(),
-                j.depth_view().cloned(),
-            )
-        }));
     }
+}
+
+/// A scan's frames, with the settings and (on the live turntable) the recorder that keeps them;
+/// `None` for an action that starts no scan (done here) or a scan that cannot start (said on
+/// the desk).
+type ScanStart = (
+    Box<dyn crate::scan::sources::FrameSource>,
+    ScanParams,
+    Option<crate::scan::recording::Recorder>,
+);
+
+fn scan_source(
+    a: &ScannerAction,
+    exhibits: &Query<(&Exhibit, &ExhibitGarment)>,
+    desk: &mut ScannerDesk,
+    curator: &mut MessageWriter<CuratorAction>,
+) -> Option<ScanStart> {
+    Some(match a {
+        ScannerAction::SendToDesk => {
+            send_to_desk(desk, curator);
+            return None;
+        }
+        ScannerAction::Settings(p) => {
+            desk.settings = *p;
+            return None;
+        }
+        ScannerAction::Motor(m) => {
+            // The table is the scan's while one runs on it.
+            if desk.busy() && desk.recording.is_some() {
+                desk.notice = Some("the turntable is scanning; wait for the scan to end".into());
+            } else {
+                desk.motor.apply(m);
+            }
+            return None;
+        }
+        ScannerAction::ScanExhibit { id, frames } => {
+            match super::exhibits::find_cardigan(exhibits, id) {
+                Ok((_, m)) => {
+                    let m = stand_on_table(m);
+                    let mut sp = SimParams::aimed_at(&m);
+                    sp.frames = (*frames).clamp(4, 360);
+                    (Box::new(SimRig::new(&m, sp)), desk.settings, None)
+                }
+                Err(why) => {
+                    desk.result = Some(Err(why));
+                    return None;
+                }
+            }
+        }
+        ScannerAction::ScanOnRig {
+            id,
+            frames,
+            port,
+            resume,
+        } => {
+            // The scan opens the port itself.
+            desk.motor.disconnect();
+            let dir = desk.frames_dir(id);
+            match on_rig(exhibits, id, *frames, port, resume.then_some(dir.as_path())) {
+                Ok((source, k)) => {
+                    if !resume {
+                        // A new scan of this exhibit, its table answering: the last one's
+                        // frames give way (not before, so a scan that cannot start loses
+                        // nothing).
+                        let _ = std::fs::remove_dir_all(&dir);
+                    }
+                    match crate::scan::recording::Recorder::new(&dir, k) {
+                        Ok(rec) => (source, desk.settings, Some(rec)),
+                        Err(why) => {
+                            desk.result = Some(Err(why));
+                            return None;
+                        }
+                    }
+                }
+                Err(why) => {
+                    desk.result = Some(Err(why));
+                    return None;
+                }
+            }
+        }
+        ScannerAction::ScanRecording { dir } => match crate::scan::recording::open(dir, None) {
+            Ok(s) => (Box::new(s), desk.settings, None),
+            Err(why) => {
+                desk.result = Some(Err(format!("{}: {why}", dir.display())));
+                return None;
+            }
+        },
+    })
+}
+
+/// Hands the last scan to the curator's desk, as a GLB it reads.
+fn send_to_desk(desk: &mut ScannerDesk, curator: &mut MessageWriter<CuratorAction>) {
+    match &desk.result {
+        Some(Ok(r)) => {
+            let path = std::env::temp_dir().join(format!("hakka-scan-{}.glb", std::process::id()));
+            let glb = crate::geom::io::export(&r.mesh, Format::Glb, [0.75, 0.72, 0.66, 1.0]);
+            desk.notice = Some(match std::fs::write(&path, glb) {
+                Ok(()) => {
+                    curator.write(CuratorAction::Read(path));
+                    "sent to the curator's desk".into()
+                }
+                Err(e) => format!("the scan could not be handed over: {e}"),
+            });
+        }
+        _ => desk.notice = Some("scan something first".into()),
+    }
+}
+
+/// Starts the scan: what the last one showed cleared, the desk's state reset, the job on its
+/// own thread (every frame recorded as it comes when a recorder is given).
+fn start_scan(
+    commands: &mut Commands,
+    desk: &mut ScannerDesk,
+    shown: &Query<Entity, Or<(With<CloudView>, With<ScanView>)>>,
+    a: &ScannerAction,
+    source: Box<dyn crate::scan::sources::FrameSource>,
+    mut params: ScanParams,
+    recorder: Option<crate::scan::recording::Recorder>,
+) {
+    if matches!(a, ScannerAction::ScanRecording { .. }) {
+        // Recordings have no table to cut away.
+        if let Some(s) = params.segment.as_mut() {
+            s.above_table = None;
+        }
+    }
+    for e in shown {
+        commands.entity(e).despawn();
+    }
+    desk.result = None;
+    desk.progress = None;
+    desk.cloud_points = 0;
+    desk.depth = None;
+    desk.notice = None;
+    desk.recording = None;
+    if let ScannerAction::ScanOnRig {
+        id, frames, port, ..
+    } = a
+    {
+        // Kept for a resume should the table stop mid-scan.
+        desk.recording = Some(desk.frames_dir(id));
+        desk.resumable = Some((id.clone(), *frames, port.clone()));
+    }
+    let mut job = ScanJob::new(source, params).showing_depth();
+    if let Some(mut rec) = recorder {
+        // Every frame on disk as it comes: a table that stops costs none of them.
+        job.on_frame = Some(Box::new(move |c| rec.keep(c)));
+    }
+    desk.job = Some(Background::start(job, |j: &ScanJob| {
+        // Every fourth point of the coarse cloud is plenty to watch it grow.
+        (
+            j.cloud().iter().step_by(4).copied().collect::<Vec<Vec3>>(),
+            j.depth_view().cloned(),
+        )
+    }));
 }
 
 /// A collection cardigan on the live turntable at `port`, going on from the frames whole in

@@ -57,39 +57,8 @@ fn draw_scanner(
         .default_width(320.0)
         .default_open(false)
         .show(ctx, |ui| {
-            ui.label("模拟转台 the simulated turntable:");
-            let label = choice
-                .exhibit
-                .as_ref()
-                .and_then(|id| list.iter().find(|e| &e.manifest.id == id))
-                .map_or("选择一件 · choose one".to_string(), |e| {
-                    e.manifest.title.en.clone()
-                });
-            egui::ComboBox::from_label("cardigan")
-                .selected_text(label)
-                .show_ui(ui, |ui| {
-                    for e in &list {
-                        ui.selectable_value(
-                            &mut choice.exhibit,
-                            Some(e.manifest.id.clone()),
-                            format!("{} · {}", e.manifest.title.zh, e.manifest.title.en),
-                        );
-                    }
-                });
-            ui.add(egui::Slider::new(&mut choice.frames, 8..=72).text("帧 frames a turn"));
             let free = !desk.busy();
-            if ui
-                .add_enabled(
-                    free && choice.exhibit.is_some(),
-                    egui::Button::new("开始扫描 Scan"),
-                )
-                .clicked()
-                && let Some(id) = choice.exhibit.clone() {
-                    actions.write(ScannerAction::ScanExhibit {
-                        id,
-                        frames: choice.frames,
-                    });
-                }
+            sim_controls(ui, &mut choice, &list, free, &mut actions);
             rig_controls(ui, &mut choice, free, &desk, &mut actions);
             ui.separator();
             ui.label("录制 a recording (depth/*.png + trajectory.log):");
@@ -110,51 +79,8 @@ fn draw_scanner(
             ui.separator();
             settings(ui, &mut choice, &desk, free, &mut actions);
             ui.separator();
-            if let Some(v) = &desk.depth {
-                let stale = choice.depth.as_ref().is_none_or(|(f, _)| f != &v.frame);
-                if stale {
-                    let image = egui::ColorImage::from_rgba_unmultiplied(
-                        [v.width, v.height],
-                        &v.rgba,
-                    );
-                    let tex = ctx.load_texture("scanner-depth", image, egui::TextureOptions::NEAREST);
-                    choice.depth = Some((v.frame.clone(), tex));
-                }
-                if let Some((_, tex)) = &choice.depth {
-                    ui.label(format!(
-                        "深度 depth camera, {}: object {:.2}–{:.2} m (red near, blue far; grey cut away)",
-                        v.frame, v.near, v.far
-                    ));
-                    ui.image((tex.id(), egui::vec2(v.width as f32 * 1.5, v.height as f32 * 1.5)));
-                }
-            }
-            if let Some(p) = &desk.progress {
-                ui.add(
-                    egui::ProgressBar::new(p.done as f32 / p.total.max(1) as f32)
-                        .text(format!("frame {} of {}", p.done, p.total)),
-                );
-                ui.label(format!(
-                    "{} points in the live cloud",
-                    desk.cloud_points * 4
-                ));
-            }
-            match &desk.result {
-                Some(Ok(r)) => {
-                    ui.label(format!(
-                        "{} frames → {} triangles, {}",
-                        r.frames.len(),
-                        r.triangles,
-                        r.surface_in_words()
-                    ));
-                    if ui.button("送策展台 Send to the curator's desk").clicked() {
-                        actions.write(ScannerAction::SendToDesk);
-                    }
-                }
-                Some(Err(why)) => {
-                    ui.colored_label(egui::Color32::from_rgb(160, 30, 20), why);
-                }
-                None => {}
-            }
+            depth_view(ui, ctx, &mut choice, &desk);
+            scan_outcome(ui, &desk, &mut actions);
             if let Some(n) = &desk.notice {
                 ui.label(egui::RichText::new(n).italics());
             }
@@ -191,72 +117,7 @@ fn rig_controls(
             });
         }
         let port = choice.port.trim().to_string();
-        let motor = &desk.motor;
-        ui.horizontal(|ui| {
-            if motor.connected() {
-                if ui.button("断开 Disconnect").clicked() {
-                    actions.write(ScannerAction::Motor(MotorAction::Disconnect));
-                }
-            } else if ui
-                .add_enabled(free && !port.is_empty(), egui::Button::new("连接 Connect"))
-                .clicked()
-            {
-                actions.write(ScannerAction::Motor(MotorAction::Connect {
-                    port: port.clone(),
-                }));
-            }
-            ui.label(motor.state.describe());
-        });
-        if let Some(a) = motor.angle {
-            ui.label(format!("角度 angle {a:.2}°"));
-        }
-        let ready = matches!(motor.state, MotorState::Ready { .. });
-        let moving = matches!(motor.state, MotorState::Moving { .. });
-        ui.horizontal(|ui| {
-            ui.label("速度 speed");
-            ui.add(
-                egui::DragValue::new(&mut choice.speed)
-                    .range(60.0..=7200.0)
-                    .speed(30.0)
-                    .suffix(" °/min"),
-            );
-        });
-        ui.horizontal(|ui| {
-            ui.add(
-                egui::DragValue::new(&mut choice.turn_by)
-                    .range(-360.0..=360.0)
-                    .speed(1.0)
-                    .suffix("°"),
-            );
-            if ui
-                .add_enabled(ready, egui::Button::new("转动 Rotate by"))
-                .clicked()
-            {
-                actions.write(ScannerAction::Motor(MotorAction::Turn {
-                    degrees: choice.turn_by,
-                    speed: choice.speed,
-                }));
-            }
-            if ui
-                .add_enabled(ready, egui::Button::new("归零 Home"))
-                .clicked()
-            {
-                actions.write(ScannerAction::Motor(MotorAction::Home));
-            }
-            if ui
-                .add_enabled(
-                    ready || moving,
-                    egui::Button::new(
-                        egui::RichText::new("停止 Stop")
-                            .color(egui::Color32::from_rgb(170, 20, 20)),
-                    ),
-                )
-                .on_hover_text("feed hold: the table stops at once")
-                .clicked()
-            {
-                actions.write(ScannerAction::Motor(MotorAction::Stop));
-            }
-        });
+        motor_controls(ui, choice, free, &port, desk, actions);
         ui.separator();
         let ready = free && choice.exhibit.is_some() && !port.is_empty();
         if ui
@@ -295,6 +156,178 @@ fn rig_controls(
                 egui::RichText::new("this build has no serial port support (the rig feature)")
                     .italics(),
             );
+        }
+    });
+}
+
+/// Scanning a collection cardigan on the simulated turntable: which, and how many frames.
+fn sim_controls(
+    ui: &mut egui::Ui,
+    choice: &mut Choice,
+    list: &[&Exhibit],
+    free: bool,
+    actions: &mut MessageWriter<ScannerAction>,
+) {
+    ui.label("模拟转台 the simulated turntable:");
+    let label = choice
+        .exhibit
+        .as_ref()
+        .and_then(|id| list.iter().find(|e| &e.manifest.id == id))
+        .map_or("选择一件 · choose one".to_string(), |e| {
+            e.manifest.title.en.clone()
+        });
+    egui::ComboBox::from_label("cardigan")
+        .selected_text(label)
+        .show_ui(ui, |ui| {
+            for e in list {
+                ui.selectable_value(
+                    &mut choice.exhibit,
+                    Some(e.manifest.id.clone()),
+                    format!("{} · {}", e.manifest.title.zh, e.manifest.title.en),
+                );
+            }
+        });
+    ui.add(egui::Slider::new(&mut choice.frames, 8..=72).text("帧 frames a turn"));
+    if ui
+        .add_enabled(
+            free && choice.exhibit.is_some(),
+            egui::Button::new("开始扫描 Scan"),
+        )
+        .clicked()
+        && let Some(id) = choice.exhibit.clone()
+    {
+        actions.write(ScannerAction::ScanExhibit {
+            id,
+            frames: choice.frames,
+        });
+    }
+}
+
+/// The depth camera's last frame, as a picture (red near, blue far, grey cut away).
+fn depth_view(ui: &mut egui::Ui, ctx: &egui::Context, choice: &mut Choice, desk: &ScannerDesk) {
+    if let Some(v) = &desk.depth {
+        let stale = choice.depth.as_ref().is_none_or(|(f, _)| f != &v.frame);
+        if stale {
+            let image = egui::ColorImage::from_rgba_unmultiplied([v.width, v.height], &v.rgba);
+            let tex = ctx.load_texture("scanner-depth", image, egui::TextureOptions::NEAREST);
+            choice.depth = Some((v.frame.clone(), tex));
+        }
+        if let Some((_, tex)) = &choice.depth {
+            ui.label(format!(
+                "深度 depth camera, {}: object {:.2}–{:.2} m (red near, blue far; grey cut away)",
+                v.frame, v.near, v.far
+            ));
+            ui.image((
+                tex.id(),
+                egui::vec2(v.width as f32 * 1.5, v.height as f32 * 1.5),
+            ));
+        }
+    }
+}
+
+/// The scan's progress, then its result (and the way to the curator's desk) or why it failed.
+fn scan_outcome(ui: &mut egui::Ui, desk: &ScannerDesk, actions: &mut MessageWriter<ScannerAction>) {
+    if let Some(p) = &desk.progress {
+        ui.add(
+            egui::ProgressBar::new(p.done as f32 / p.total.max(1) as f32)
+                .text(format!("frame {} of {}", p.done, p.total)),
+        );
+        ui.label(format!(
+            "{} points in the live cloud",
+            desk.cloud_points * 4
+        ));
+    }
+    match &desk.result {
+        Some(Ok(r)) => {
+            ui.label(format!(
+                "{} frames → {} triangles, {}",
+                r.frames.len(),
+                r.triangles,
+                r.surface_in_words()
+            ));
+            if ui.button("送策展台 Send to the curator's desk").clicked() {
+                actions.write(ScannerAction::SendToDesk);
+            }
+        }
+        Some(Err(why)) => {
+            ui.colored_label(egui::Color32::from_rgb(160, 30, 20), why);
+        }
+        None => {}
+    }
+}
+
+/// The live turntable's motor: connect, its state and angle, speed, rotate, home and stop.
+fn motor_controls(
+    ui: &mut egui::Ui,
+    choice: &mut Choice,
+    free: bool,
+    port: &str,
+    desk: &ScannerDesk,
+    actions: &mut MessageWriter<ScannerAction>,
+) {
+    let motor = &desk.motor;
+    ui.horizontal(|ui| {
+        if motor.connected() {
+            if ui.button("断开 Disconnect").clicked() {
+                actions.write(ScannerAction::Motor(MotorAction::Disconnect));
+            }
+        } else if ui
+            .add_enabled(free && !port.is_empty(), egui::Button::new("连接 Connect"))
+            .clicked()
+        {
+            actions.write(ScannerAction::Motor(MotorAction::Connect {
+                port: port.to_string(),
+            }));
+        }
+        ui.label(motor.state.describe());
+    });
+    if let Some(a) = motor.angle {
+        ui.label(format!("角度 angle {a:.2}°"));
+    }
+    let ready = matches!(motor.state, MotorState::Ready { .. });
+    let moving = matches!(motor.state, MotorState::Moving { .. });
+    ui.horizontal(|ui| {
+        ui.label("速度 speed");
+        ui.add(
+            egui::DragValue::new(&mut choice.speed)
+                .range(60.0..=7200.0)
+                .speed(30.0)
+                .suffix(" °/min"),
+        );
+    });
+    ui.horizontal(|ui| {
+        ui.add(
+            egui::DragValue::new(&mut choice.turn_by)
+                .range(-360.0..=360.0)
+                .speed(1.0)
+                .suffix("°"),
+        );
+        if ui
+            .add_enabled(ready, egui::Button::new("转动 Rotate by"))
+            .clicked()
+        {
+            actions.write(ScannerAction::Motor(MotorAction::Turn {
+                degrees: choice.turn_by,
+                speed: choice.speed,
+            }));
+        }
+        if ui
+            .add_enabled(ready, egui::Button::new("归零 Home"))
+            .clicked()
+        {
+            actions.write(ScannerAction::Motor(MotorAction::Home));
+        }
+        if ui
+            .add_enabled(
+                ready || moving,
+                egui::Button::new(
+                    egui::RichText::new("停止 Stop").color(egui::Color32::from_rgb(170, 20, 20)),
+                ),
+            )
+            .on_hover_text("feed hold: the table stops at once")
+            .clicked()
+        {
+            actions.write(ScannerAction::Motor(MotorAction::Stop));
         }
     });
 }
