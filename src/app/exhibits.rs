@@ -118,6 +118,7 @@ fn spawn_exhibits(
         perceptual_roughness: 0.6,
         ..default()
     });
+    let plinth = (plinth, plinth_mat);
     let mut slot = 0;
     for ex in &shown {
         let mesh = match import(
@@ -136,43 +137,67 @@ fn spawn_exhibits(
                 continue;
             }
         };
-        let height = mesh.bounding_box().max.y;
-        let parts = crate::collection::display::exhibit_parts(&mesh, &ex.exhibit);
-        let garment = without_mannequin(&mesh);
-        commands
-            .spawn((
-                Name::new(ex.exhibit.id.clone()),
-                Exhibit {
-                    manifest: ex.exhibit.clone(),
-                    slot,
-                    height: height + PLINTH_HEIGHT,
-                },
-                ExhibitGarment(garment),
-                exhibit_transform(slot, shown.len()),
-                Visibility::default(),
-            ))
-            .with_children(|c| {
-                c.spawn((
-                    Mesh3d(plinth.clone()),
-                    MeshMaterial3d(plinth_mat.clone()),
-                    Transform::from_xyz(0.0, PLINTH_HEIGHT * 0.5, 0.0),
-                ));
-                for (_, part, colour) in parts {
-                    let mat = materials.add(StandardMaterial {
-                        base_color: linear(colour),
-                        perceptual_roughness: 0.85,
-                        double_sided: true,
-                        cull_mode: None,
-                        ..default()
-                    });
-                    c.spawn((
-                        Mesh3d(meshes.add(to_bevy_mesh(&part))),
-                        MeshMaterial3d(mat),
-                        Transform::from_xyz(0.0, PLINTH_HEIGHT, 0.0),
-                    ));
-                }
-            });
+        let at = exhibit_transform(slot, shown.len());
+        spawn_exhibit(
+            &mut commands,
+            &ex.exhibit,
+            &mesh,
+            slot,
+            at,
+            &plinth,
+            &mut meshes,
+            &mut materials,
+        );
         slot += 1;
     }
     info!("{} exhibits in the hall, {} skipped", slot, skipped.0.len());
+}
+
+/// One exhibit on its plinth at `at`: its garment in its parts' colours (the mannequin apart).
+fn spawn_exhibit(
+    commands: &mut Commands,
+    exhibit: &crate::collection::Exhibit,
+    mesh: &crate::geom::TriMesh,
+    slot: usize,
+    at: Transform,
+    plinth: &(Handle<Mesh>, Handle<StandardMaterial>),
+    meshes: &mut Assets<Mesh>,
+    materials: &mut Assets<StandardMaterial>,
+) {
+    let height = mesh.bounding_box().max.y;
+    let parts = crate::collection::display::exhibit_parts(mesh, exhibit);
+    let garment = without_mannequin(mesh);
+    commands
+        .spawn((
+            Name::new(exhibit.id.clone()),
+            Exhibit {
+                manifest: exhibit.clone(),
+                slot,
+                height: height + PLINTH_HEIGHT,
+            },
+            ExhibitGarment(garment),
+            at,
+            Visibility::default(),
+        ))
+        .with_children(|c| {
+            c.spawn((
+                Mesh3d(plinth.0.clone()),
+                MeshMaterial3d(plinth.1.clone()),
+                Transform::from_xyz(0.0, PLINTH_HEIGHT * 0.5, 0.0),
+            ));
+            for (_, part, colour) in parts {
+                let mat = materials.add(StandardMaterial {
+                    base_color: linear(colour),
+                    perceptual_roughness: 0.85,
+                    double_sided: true,
+                    cull_mode: None,
+                    ..default()
+                });
+                c.spawn((
+                    Mesh3d(meshes.add(to_bevy_mesh(&part))),
+                    MeshMaterial3d(mat),
+                    Transform::from_xyz(0.0, PLINTH_HEIGHT, 0.0),
+                ));
+            }
+        });
 }

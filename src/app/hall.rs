@@ -25,6 +25,17 @@ fn spawn_hall(
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {
+    spawn_floor(&mut commands, &mut meshes, &mut materials);
+    spawn_building(&mut commands, &mut meshes, &mut materials);
+    spawn_lights(&mut commands);
+}
+
+/// The stone floor and the darker paved ring of the courtyard.
+fn spawn_floor(
+    commands: &mut Commands,
+    meshes: &mut Assets<Mesh>,
+    materials: &mut Assets<StandardMaterial>,
+) {
     let floor = materials.add(StandardMaterial {
         base_color: srgb(crate::hall::FLOOR_SRGB),
         perceptual_roughness: 0.9,
@@ -52,6 +63,14 @@ fn spawn_hall(
         Transform::from_xyz(0.0, crate::hall::COURTYARD_LIFT, 0.0)
             .with_rotation(Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2)),
     ));
+}
+
+/// The rammed-earth ring wall, the timber gallery's beams and its red columns.
+fn spawn_building(
+    commands: &mut Commands,
+    meshes: &mut Assets<Mesh>,
+    materials: &mut Assets<StandardMaterial>,
+) {
     let earth = materials.add(StandardMaterial {
         base_color: srgb(crate::hall::EARTH_SRGB),
         perceptual_roughness: 1.0,
@@ -76,7 +95,7 @@ fn spawn_hall(
             ));
         };
     for b in wall_blocks() {
-        spawn_block(&mut commands, b, &earth);
+        spawn_block(commands, b, &earth);
     }
     // The timber gallery: a ring of beams on red columns.
     let timber = materials.add(StandardMaterial {
@@ -85,7 +104,7 @@ fn spawn_hall(
         ..default()
     });
     for b in gallery_blocks() {
-        spawn_block(&mut commands, b, &timber);
+        spawn_block(commands, b, &timber);
     }
     let column = meshes.add(Cylinder::new(
         crate::hall::COLUMN_RADIUS,
@@ -98,7 +117,11 @@ fn spawn_hall(
             Transform::from_xyz(c.x, 0.5 * crate::hall::COLUMN_HEIGHT, c.y),
         ));
     }
-    // Sunlight through the open courtyard, and a warm lamp over each plinth (added with exhibits).
+}
+
+/// Sunlight through the open courtyard, and a warm lamp over the centre (each plinth's lamp
+/// comes with its exhibit).
+fn spawn_lights(commands: &mut Commands) {
     commands.spawn((
         DirectionalLight {
             illuminance: 9000.0,

@@ -68,50 +68,10 @@ fn draw_labels(
         let Ok(screen) = cam.world_to_viewport(cam_t, anchor) else {
             continue;
         };
-        egui::Area::new(egui::Id::new(("label", e)))
-            .fixed_pos(egui::pos2(screen.x - 90.0, screen.y - 50.0))
-            .interactable(false)
-            .show(ctx, |ui| {
-                egui::Frame::popup(ui.style())
-                    .fill(egui::Color32::from_rgba_unmultiplied(250, 245, 235, 225))
-                    .show(ui, |ui| {
-                        ui.set_max_width(180.0);
-                        ui.label(
-                            egui::RichText::new(&ex.manifest.title.zh)
-                                .size(15.0)
-                                .color(egui::Color32::from_rgb(60, 30, 20)),
-                        );
-                        ui.label(
-                            egui::RichText::new(&ex.manifest.title.en)
-                                .size(11.0)
-                                .color(egui::Color32::from_rgb(70, 60, 50)),
-                        );
-                    });
-            });
+        label_card(ctx, e, screen, ex);
     }
     if let Some((_, _, ex)) = focused.and_then(|f| exhibits.get(f).ok()) {
-        let m = &ex.manifest;
-        egui::Window::new("exhibit")
-            .title_bar(false)
-            .anchor(egui::Align2::RIGHT_TOP, [-16.0, 16.0])
-            .default_width(340.0)
-            .resizable(false)
-            .show(ctx, |ui| {
-                ui.heading(&m.title.zh);
-                ui.label(egui::RichText::new(&m.title.en).strong());
-                ui.label(format!("{} · {} · {}", m.region.zh, m.region.en, m.date));
-                ui.separator();
-                ui.label(&m.description.zh);
-                ui.label(&m.description.en);
-                ui.separator();
-                ui.label(format!(
-                    "胸围 chest {:.0} cm · 衣长 length {:.0} cm · 袖口 cuff {:.0} cm",
-                    m.measurements.chest_girth_m * 100.0,
-                    m.measurements.length_m * 100.0,
-                    m.measurements.cuff_girth_m * 100.0
-                ));
-                ui.label(egui::RichText::new(format!("{} · {}", m.accession, m.credits)).small());
-            });
+        exhibit_record(ctx, ex);
     }
     egui::Area::new(egui::Id::new("hint")).anchor(egui::Align2::LEFT_BOTTOM, [12.0, -12.0]).interactable(false).show(ctx, |ui| {
         let text = if focused.is_some() {
@@ -132,4 +92,55 @@ fn draw_labels(
             });
     }
     Ok(())
+}
+
+/// An exhibit's card over its plinth: its title in Chinese and English.
+fn label_card(ctx: &egui::Context, e: Entity, screen: Vec2, ex: &Exhibit) {
+    egui::Area::new(egui::Id::new(("label", e)))
+        .fixed_pos(egui::pos2(screen.x - 90.0, screen.y - 50.0))
+        .interactable(false)
+        .show(ctx, |ui| {
+            egui::Frame::popup(ui.style())
+                .fill(egui::Color32::from_rgba_unmultiplied(250, 245, 235, 225))
+                .show(ui, |ui| {
+                    ui.set_max_width(180.0);
+                    ui.label(
+                        egui::RichText::new(&ex.manifest.title.zh)
+                            .size(15.0)
+                            .color(egui::Color32::from_rgb(60, 30, 20)),
+                    );
+                    ui.label(
+                        egui::RichText::new(&ex.manifest.title.en)
+                            .size(11.0)
+                            .color(egui::Color32::from_rgb(70, 60, 50)),
+                    );
+                });
+        });
+}
+
+/// The record of the exhibit in view: titles, region and date, description, measurements,
+/// accession and credits.
+fn exhibit_record(ctx: &egui::Context, ex: &Exhibit) {
+    let m = &ex.manifest;
+    egui::Window::new("exhibit")
+        .title_bar(false)
+        .anchor(egui::Align2::RIGHT_TOP, [-16.0, 16.0])
+        .default_width(340.0)
+        .resizable(false)
+        .show(ctx, |ui| {
+            ui.heading(&m.title.zh);
+            ui.label(egui::RichText::new(&m.title.en).strong());
+            ui.label(format!("{} · {} · {}", m.region.zh, m.region.en, m.date));
+            ui.separator();
+            ui.label(&m.description.zh);
+            ui.label(&m.description.en);
+            ui.separator();
+            ui.label(format!(
+                "胸围 chest {:.0} cm · 衣长 length {:.0} cm · 袖口 cuff {:.0} cm",
+                m.measurements.chest_girth_m * 100.0,
+                m.measurements.length_m * 100.0,
+                m.measurements.cuff_girth_m * 100.0
+            ));
+            ui.label(egui::RichText::new(format!("{} · {}", m.accession, m.credits)).small());
+        });
 }

@@ -130,6 +130,44 @@ fn follow_reading(mut desk: ResMut<Desk>) {
     }
 }
 
+/// Publishes the file read last under `exhibit` (its colour kept unless the record gives one);
+/// an exhibit of the same id is kept for undo.
+fn publish(
+    desk: &mut Desk,
+    dir: &std::path::Path,
+    mut exhibit: crate::collection::Exhibit,
+) -> Result<String, String> {
+    match &desk.examined {
+        Some(Ok(x)) => {
+            exhibit.colour = exhibit.colour.or(x.colour);
+            let glb = exhibit_from_mesh(&x.mesh, &mut exhibit);
+            // Publishing over an exhibit of the same id keeps the old one for undo.
+            let before = current(dir, &exhibit.id).ok();
+            write_exhibit(dir, &exhibit, &glb)
+                .map_err(|e| e.to_string())
+                .map(|_| match before {
+                    Some((old, old_glb)) => {
+                        desk.undo.push(Undo::Restore {
+                            exhibit: old,
+                            glb: old_glb,
+                        });
+                        format!(
+                            "replaced {} with “{}” (undo puts the earlier one back)",
+                            exhibit.id, exhibit.title.en
+                        )
+                    }
+                    None => {
+                        desk.undo.push(Undo::Withdraw {
+                            id: exhibit.id.clone(),
+                        });
+                        format!("published “{}” as {}", exhibit.title.en, exhibit.id)
+                    }
+                })
+        }
+        _ => Err("read a garment file first".into()),
+    }
+}
+
 fn apply_actions(
     mut actions: MessageReader<CuratorAction>,
     mut desk: ResMut<Desk>,
@@ -151,35 +189,7 @@ fn apply_actions(
                 desk.read_off_frame(move || examine_photos(&front, &back, length));
                 continue;
             }
-            CuratorAction::Publish(mut exhibit) => match &desk.examined {
-                Some(Ok(x)) => {
-                    exhibit.colour = exhibit.colour.or(x.colour);
-                    let glb = exhibit_from_mesh(&x.mesh, &mut exhibit);
-                    // Publishing over an exhibit of the same id keeps the old one for undo.
-                    let before = current(dir, &exhibit.id).ok();
-                    write_exhibit(dir, &exhibit, &glb)
-                        .map_err(|e| e.to_string())
-                        .map(|_| match before {
-                            Some((old, old_glb)) => {
-                                desk.undo.push(Undo::Restore {
-                                    exhibit: old,
-                                    glb: old_glb,
-                                });
-                                format!(
-                                    "replaced {} with “{}” (undo puts the earlier one back)",
-                                    exhibit.id, exhibit.title.en
-                                )
-                            }
-                            None => {
-                                desk.undo.push(Undo::Withdraw {
-                                    id: exhibit.id.clone(),
-                                });
-                                format!("published “{}” as {}", exhibit.title.en, exhibit.id)
-                            }
-                        })
-                }
-                _ => Err("read a garment file first".into()),
-            },
+            CuratorAction::Publish(exhibit) => publish(&mut desk, dir, *exhibit),
             CuratorAction::SetHidden { id, hidden } => current(dir, &id).and_then(|(ex, glb)| {
                 let mut changed = ex.clone();
                 changed.hidden = hidden;

@@ -377,32 +377,14 @@ fn follow_scan(
                 if depth.is_some() {
                     desk.depth = depth;
                 }
-                let mut m = Mesh::new(PrimitiveTopology::PointList, RenderAssetUsages::default());
-                m.insert_attribute(
-                    Mesh::ATTRIBUTE_POSITION,
-                    cloud.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+                show_cloud(
+                    &mut commands,
+                    table,
+                    &cloud,
+                    &clouds,
+                    &mut meshes,
+                    &mut materials,
                 );
-                match clouds.iter().next() {
-                    Some((_, h)) => {
-                        if let Some(mut old) = meshes.get_mut(&h.0) {
-                            *old = m;
-                        }
-                    }
-                    None => {
-                        let mesh = meshes.add(m);
-                        let mat = materials.add(StandardMaterial {
-                            base_color: Color::srgb(0.2, 0.9, 1.0),
-                            unlit: true,
-                            ..default()
-                        });
-                        commands.entity(table).with_child((
-                            CloudView,
-                            Mesh3d(mesh),
-                            MeshMaterial3d(mat),
-                            Transform::from_xyz(0.0, TABLE_TOP, 0.0),
-                        ));
-                    }
-                }
             }
             Notice::Lost => {
                 desk.progress = None;
@@ -416,22 +398,16 @@ fn follow_scan(
                 desk.progress = None;
                 match r {
                     Ok(res) => {
-                        for (e, _) in &clouds {
-                            commands.entity(e).despawn();
-                        }
-                        let mat = materials.add(StandardMaterial {
-                            base_color: Color::srgb(0.78, 0.74, 0.68),
-                            double_sided: true,
-                            cull_mode: None,
-                            ..default()
-                        });
-                        commands.entity(table).with_child((
-                            ScanView,
-                            Mesh3d(meshes.add(to_bevy_mesh(&res.mesh))),
-                            MeshMaterial3d(mat),
-                            Transform::from_xyz(0.0, TABLE_TOP, 0.0),
-                        ));
+                        show_scan(
+                            &mut commands,
+                            table,
+                            &res.mesh,
+                            &clouds,
+                            &mut meshes,
+                            &mut materials,
+                        );
                         desk.result = Some(Ok(res));
+                        desk.resumable = None;
                     }
                     Err(e) => {
                         let why = match &desk.recording {
@@ -444,12 +420,72 @@ fn follow_scan(
                         desk.result = Some(Err(why));
                     }
                 }
-                if matches!(desk.result, Some(Ok(_))) {
-                    desk.resumable = None;
-                }
                 desk.job = None;
                 return;
             }
         }
     }
+}
+
+/// The live cloud (every fourth point) on the turntable, in its mesh or a new one.
+fn show_cloud(
+    commands: &mut Commands,
+    table: Entity,
+    cloud: &[Vec3],
+    clouds: &Query<(Entity, &Mesh3d), With<CloudView>>,
+    meshes: &mut Assets<Mesh>,
+    materials: &mut Assets<StandardMaterial>,
+) {
+    let mut m = Mesh::new(PrimitiveTopology::PointList, RenderAssetUsages::default());
+    m.insert_attribute(
+        Mesh::ATTRIBUTE_POSITION,
+        cloud.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+    );
+    match clouds.iter().next() {
+        Some((_, h)) => {
+            if let Some(mut old) = meshes.get_mut(&h.0) {
+                *old = m;
+            }
+        }
+        None => {
+            let mesh = meshes.add(m);
+            let mat = materials.add(StandardMaterial {
+                base_color: Color::srgb(0.2, 0.9, 1.0),
+                unlit: true,
+                ..default()
+            });
+            commands.entity(table).with_child((
+                CloudView,
+                Mesh3d(mesh),
+                MeshMaterial3d(mat),
+                Transform::from_xyz(0.0, TABLE_TOP, 0.0),
+            ));
+        }
+    }
+}
+
+/// The fused scan on the turntable, in place of the live cloud.
+fn show_scan(
+    commands: &mut Commands,
+    table: Entity,
+    mesh: &crate::geom::TriMesh,
+    clouds: &Query<(Entity, &Mesh3d), With<CloudView>>,
+    meshes: &mut Assets<Mesh>,
+    materials: &mut Assets<StandardMaterial>,
+) {
+    for (e, _) in clouds {
+        commands.entity(e).despawn();
+    }
+    let mat = materials.add(StandardMaterial {
+        base_color: Color::srgb(0.78, 0.74, 0.68),
+        double_sided: true,
+        cull_mode: None,
+        ..default()
+    });
+    commands.entity(table).with_child((
+        ScanView,
+        Mesh3d(meshes.add(to_bevy_mesh(mesh))),
+        MeshMaterial3d(mat),
+        Transform::from_xyz(0.0, TABLE_TOP, 0.0),
+    ));
 }

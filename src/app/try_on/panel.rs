@@ -96,13 +96,7 @@ fn draw_panel(
                 booth.garment = chosen;
             }
             ui.separator();
-            if let Some(p) = &bstate.progress {
-                let frac = p.done as f32 / p.total.max(1) as f32;
-                ui.add(egui::ProgressBar::new(frac).text(format!("{} …", p.stage)));
-            }
-            if !bstate.stages.is_empty() {
-                ui.label(egui::RichText::new(bstate.stages.join(" → ")).small());
-            }
+            progress_lines(ui, bstate);
             match &bstate.result {
                 Some(Ok(d)) => {
                     fit_lines(ui, &d.report);
@@ -118,15 +112,24 @@ fn draw_panel(
                 pose_choice(ui, posing, &mut booth);
             }
             let mut turn = booth.turn.to_degrees();
-            if ui
-                .add(egui::Slider::new(&mut turn, -180.0..=180.0).text("转身 turn °"))
-                .changed()
-            {
+            let slider = egui::Slider::new(&mut turn, -180.0..=180.0).text("转身 turn °");
+            if ui.add(slider).changed() {
                 booth.turn = turn.to_radians();
             }
         });
     state.open = open;
     Ok(())
+}
+
+/// The stage under way with its progress, and the stages done.
+fn progress_lines(ui: &mut egui::Ui, bstate: &BoothState) {
+    if let Some(p) = &bstate.progress {
+        let frac = p.done as f32 / p.total.max(1) as f32;
+        ui.add(egui::ProgressBar::new(frac).text(format!("{} …", p.stage)));
+    }
+    if !bstate.stages.is_empty() {
+        ui.label(egui::RichText::new(bstate.stages.join(" → ")).small());
+    }
 }
 
 /// The avatar: sex and size, or the visitor's own measurements (`own`, m: stature, chest,
