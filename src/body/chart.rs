@@ -132,7 +132,24 @@ pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
             y_px(r.position[1])
         );
     }
-    // Every measurement in a table, in both languages.
+    measurement_table(&mut s, m, table_x, margin);
+    let _ = writeln!(
+        s,
+        r##"<text x="{margin}" y="{:.0}" fill="#3a2418">身高 stature {:.1} cm · 裆高 crotch height {:.1} cm</text>"##,
+        height - 20.0,
+        f.stature * 100.0,
+        m.measurements
+            .get(&Measure::CrotchHeight)
+            .copied()
+            .unwrap_or(0.0)
+            * 100.0
+    );
+    s.push_str("</svg>\n");
+    s
+}
+
+/// Every measurement in a table, in both languages, and the notes on what was not measured.
+fn measurement_table(s: &mut String, m: &BodyMeasurement, table_x: f32, margin: f32) {
     let _ = writeln!(
         s,
         r##"<text x="{table_x:.0}" y="{:.0}" font-size="15" fill="#3a2418">测量 measurements</text>"##,
@@ -178,19 +195,6 @@ pub fn measurement_chart_svg(mesh: &TriMesh, m: &BodyMeasurement) -> String {
             xml_escape(note)
         );
     }
-    let _ = writeln!(
-        s,
-        r##"<text x="{margin}" y="{:.0}" fill="#3a2418">身高 stature {:.1} cm · 裆高 crotch height {:.1} cm</text>"##,
-        height - 20.0,
-        f.stature * 100.0,
-        m.measurements
-            .get(&Measure::CrotchHeight)
-            .copied()
-            .unwrap_or(0.0)
-            * 100.0
-    );
-    s.push_str("</svg>\n");
-    s
 }
 
 fn xml_escape(t: &str) -> String {

@@ -123,7 +123,45 @@ pub fn pattern_svg(d: &Decomposition) -> String {
         h = page.y
     );
     let _ = writeln!(s, r##"<rect width="100%" height="100%" fill="#fbf8f2"/>"##);
-    // The 5 cm grid.
+    grid(&mut s, page);
+    let _ = writeln!(
+        s,
+        r##"<text x="{MARGIN_MM}" y="{:.0}" font-size="14" fill="#3a2418">纸样 pattern pieces · 1:1 · grid 5 cm · flattening {:.2} % mean edge-length change{}</text>"##,
+        MARGIN_MM + 10.0,
+        100.0 * d.mean_abs_edge_deviation(),
+        if slivers > 0 {
+            let s = if slivers == 1 { "" } else { "s" };
+            format!(" · {slivers} sliver{s} under 1 {CM2} left off")
+        } else {
+            String::new()
+        }
+    );
+    for (i, p) in d.patches.iter().enumerate() {
+        piece(&mut s, p, &shown[i], &|q| to_page(i, q));
+    }
+    // Seams with matching notches.
+    for (k, seam) in d.seams.iter().enumerate() {
+        let colour = PALETTE[k % PALETTE.len()];
+        for (name, line) in [(seam.a, &seam.line_a), (seam.b, &seam.line_b)] {
+            let Some(i) = d.patches.iter().position(|p| p.name == name) else {
+                continue;
+            };
+            let p = &d.patches[i];
+            let all: Vec<Vec2> = line
+                .iter()
+                .filter(|&&v| shown[i][v as usize])
+                .map(|&v| to_page(i, p.flat[v as usize]))
+                .collect();
+            seam_side(&mut s, k, colour, &all);
+        }
+    }
+    ruler(&mut s, page);
+    s.push_str("</svg>\n");
+    s
+}
+
+/// The 5 cm grid over the page.
+fn grid(s: &mut String, page: Vec2) {
     let _ = write!(s, r##"<g stroke="#e6ddd0" stroke-width="0.4">"##);
     let mut g = 0.0;
     while g <= page.x {
@@ -144,139 +182,127 @@ pub fn pattern_svg(d: &Decomposition) -> String {
         g += 50.0;
     }
     s.push_str("</g>\n");
+}
+
+/// A pattern piece: its outline (the rims of its drawn pieces) and its name, area and
+/// flattening at its middle.
+fn piece(
+    s: &mut String,
+    p: &crate::garment::decompose::Patch,
+    shown: &[bool],
+    to_page: &dyn Fn(Vec2) -> Vec2,
+) {
+    let mut path = String::new();
+    for lp in p.mesh.boundary_loops() {
+        if !shown[lp[0] as usize] {
+            continue;
+        }
+        for (k, &v) in lp.iter().enumerate() {
+            let q = to_page(p.flat[v as usize]);
+            let _ = write!(
+                path,
+                "{}{:.1},{:.1} ",
+                if k == 0 { "M" } else { "L" },
+                q.x,
+                q.y
+            );
+        }
+        path.push('Z');
+    }
     let _ = writeln!(
         s,
-        r##"<text x="{MARGIN_MM}" y="{:.0}" font-size="14" fill="#3a2418">纸样 pattern pieces · 1:1 · grid 5 cm · flattening {:.2} % mean edge-length change{}</text>"##,
-        MARGIN_MM + 10.0,
-        100.0 * d.mean_abs_edge_deviation(),
-        if slivers > 0 {
-            let s = if slivers == 1 { "" } else { "s" };
-            format!(" · {slivers} sliver{s} under 1 {CM2} left off")
-        } else {
-            String::new()
-        }
+        r##"<path d="{path}" fill="#efe6d6" fill-rule="evenodd" stroke="#3a2418" stroke-width="0.8"/>"##
     );
-    // Pieces.
-    for (i, p) in d.patches.iter().enumerate() {
-        let mut path = String::new();
-        for lp in p.mesh.boundary_loops() {
-            if !shown[i][lp[0] as usize] {
-                continue;
+    let (sum, count) = p
+        .flat
+        .iter()
+        .zip(shown)
+        .filter(|(_, s)| **s)
+        .fold((Vec2::ZERO, 0usize), |(a, n), (q, _)| (a + *q, n + 1));
+    let c = to_page(sum / count.max(1) as f32);
+    let (zh, en) = names(p.name);
+    let _ = writeln!(
+        s,
+        r##"<text x="{:.0}" y="{:.0}" font-size="16" text-anchor="middle" fill="#3a2418">{zh}</text><text x="{:.0}" y="{:.0}" font-size="12" text-anchor="middle" fill="#3a2418">{en} · {:.0} {CM2} · {:.2} %</text>"##,
+        c.x,
+        c.y - 4.0,
+        c.x,
+        c.y + 14.0,
+        p.mesh.area() * 1e4,
+        100.0 * p.edge_deviation
+    );
+}
+
+/// One side of seam `k` (its points `all` on the page), in its colour with notches at a
+/// quarter, half and three quarters of its length and its number at the middle.
+fn seam_side(s: &mut String, k: usize, colour: &str, all: &[Vec2]) {
+    // A seam can run onto another piece of the patch (a scrap the cuts left): draw
+    // only its longest stretch on one piece (no jump over 3 cm).
+    let mut best = (0usize, 0usize);
+    let mut from = 0;
+    for j in 1..=all.len() {
+        if j == all.len() || all[j].distance(all[j - 1]) > 30.0 {
+            if j - from > best.1 - best.0 {
+                best = (from, j);
             }
-            for (k, &v) in lp.iter().enumerate() {
-                let q = to_page(i, p.flat[v as usize]);
-                let _ = write!(
-                    path,
-                    "{}{:.1},{:.1} ",
-                    if k == 0 { "M" } else { "L" },
-                    q.x,
-                    q.y
-                );
-            }
-            path.push('Z');
+            from = j;
         }
-        let _ = writeln!(
-            s,
-            r##"<path d="{path}" fill="#efe6d6" fill-rule="evenodd" stroke="#3a2418" stroke-width="0.8"/>"##
-        );
-        let (sum, count) = p
-            .flat
-            .iter()
-            .zip(&shown[i])
-            .filter(|(_, s)| **s)
-            .fold((Vec2::ZERO, 0usize), |(a, n), (q, _)| (a + *q, n + 1));
-        let c = to_page(i, sum / count.max(1) as f32);
-        let (zh, en) = names(p.name);
-        let _ = writeln!(
-            s,
-            r##"<text x="{:.0}" y="{:.0}" font-size="16" text-anchor="middle" fill="#3a2418">{zh}</text><text x="{:.0}" y="{:.0}" font-size="12" text-anchor="middle" fill="#3a2418">{en} · {:.0} {CM2} · {:.2} %</text>"##,
-            c.x,
-            c.y - 4.0,
-            c.x,
-            c.y + 14.0,
-            p.mesh.area() * 1e4,
-            100.0 * p.edge_deviation
+    }
+    let pts = &all[best.0..best.1];
+    if pts.len() < 2 {
+        return;
+    }
+    let mut path = String::new();
+    for (j, q) in pts.iter().enumerate() {
+        let _ = write!(
+            path,
+            "{}{:.1},{:.1} ",
+            if j == 0 { "M" } else { "L" },
+            q.x,
+            q.y
         );
     }
-    // Seams with matching notches.
-    for (k, seam) in d.seams.iter().enumerate() {
-        let colour = PALETTE[k % PALETTE.len()];
-        for (name, line) in [(seam.a, &seam.line_a), (seam.b, &seam.line_b)] {
-            let Some(i) = d.patches.iter().position(|p| p.name == name) else {
-                continue;
-            };
-            let p = &d.patches[i];
-            let all: Vec<Vec2> = line
-                .iter()
-                .filter(|&&v| shown[i][v as usize])
-                .map(|&v| to_page(i, p.flat[v as usize]))
-                .collect();
-            // A seam can run onto another piece of the patch (a scrap the cuts left): draw
-            // only its longest stretch on one piece (no jump over 3 cm).
-            let mut best = (0usize, 0usize);
-            let mut from = 0;
-            for j in 1..=all.len() {
-                if j == all.len() || all[j].distance(all[j - 1]) > 30.0 {
-                    if j - from > best.1 - best.0 {
-                        best = (from, j);
-                    }
-                    from = j;
-                }
-            }
-            let pts = &all[best.0..best.1];
-            if pts.len() < 2 {
-                continue;
-            }
-            let mut path = String::new();
-            for (j, q) in pts.iter().enumerate() {
-                let _ = write!(
-                    path,
-                    "{}{:.1},{:.1} ",
-                    if j == 0 { "M" } else { "L" },
-                    q.x,
-                    q.y
-                );
-            }
-            let _ = writeln!(
+    let _ = writeln!(
+        s,
+        r#"<path d="{path}" fill="none" stroke="{colour}" stroke-width="2"/>"#
+    );
+    let mut acc = vec![0.0f32];
+    for w in pts.windows(2) {
+        acc.push(acc.last().unwrap() + w[0].distance(w[1]));
+    }
+    let total = *acc.last().unwrap();
+    for f in [0.25f32, 0.5, 0.75] {
+        let t = f * total;
+        let j = acc.partition_point(|&a| a < t).clamp(1, pts.len() - 1);
+        let dir = (pts[j] - pts[j - 1]).normalize_or_zero();
+        let q = pts[j - 1].lerp(
+            pts[j],
+            ((t - acc[j - 1]) / (acc[j] - acc[j - 1]).max(1e-6)).clamp(0.0, 1.0),
+        );
+        let n = dir.perp() * 6.0;
+        let _ = write!(
+            s,
+            r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}" stroke-width="1.5"/>"#,
+            q.x - n.x,
+            q.y - n.y,
+            q.x + n.x,
+            q.y + n.y
+        );
+        if f == 0.5 {
+            let _ = write!(
                 s,
-                r#"<path d="{path}" fill="none" stroke="{colour}" stroke-width="2"/>"#
+                r#"<text x="{:.1}" y="{:.1}" font-size="9" fill="{colour}">{}</text>"#,
+                q.x + n.x * 1.6,
+                q.y + n.y * 1.6,
+                k + 1
             );
-            let mut acc = vec![0.0f32];
-            for w in pts.windows(2) {
-                acc.push(acc.last().unwrap() + w[0].distance(w[1]));
-            }
-            let total = *acc.last().unwrap();
-            for f in [0.25f32, 0.5, 0.75] {
-                let t = f * total;
-                let j = acc.partition_point(|&a| a < t).clamp(1, pts.len() - 1);
-                let dir = (pts[j] - pts[j - 1]).normalize_or_zero();
-                let q = pts[j - 1].lerp(
-                    pts[j],
-                    ((t - acc[j - 1]) / (acc[j] - acc[j - 1]).max(1e-6)).clamp(0.0, 1.0),
-                );
-                let n = dir.perp() * 6.0;
-                let _ = write!(
-                    s,
-                    r#"<line x1="{:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{colour}" stroke-width="1.5"/>"#,
-                    q.x - n.x,
-                    q.y - n.y,
-                    q.x + n.x,
-                    q.y + n.y
-                );
-                if f == 0.5 {
-                    let _ = write!(
-                        s,
-                        r#"<text x="{:.1}" y="{:.1}" font-size="9" fill="{colour}">{}</text>"#,
-                        q.x + n.x * 1.6,
-                        q.y + n.y * 1.6,
-                        k + 1
-                    );
-                }
-            }
-            s.push('\n');
         }
     }
-    // The ruler.
+    s.push('\n');
+}
+
+/// A 10 cm ruler at the page's foot.
+fn ruler(s: &mut String, page: Vec2) {
     let (rx, ry) = (MARGIN_MM, page.y - MARGIN_MM - 20.0);
     let _ = write!(
         s,
@@ -298,8 +324,6 @@ pub fn pattern_svg(d: &Decomposition) -> String {
         rx + 104.0,
         ry
     );
-    s.push_str("</svg>\n");
-    s
 }
 
 #[cfg(test)]
