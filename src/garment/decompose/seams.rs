@@ -78,26 +78,7 @@ pub(super) fn pair_by_fraction(
 /// to many where the counts differ). `loops` are the patches' meshes' boundary loops (a collar's
 /// are found again once its neckline's ends are put on its rim).
 pub(super) fn find_seams(patches: &mut [Patch], mut loops: Vec<Vec<Vec<u32>>>) -> Vec<Seam> {
-    // The rim vertices at each point (by its coordinates' bits), and for each patch's rim
-    // vertex the point it is at (an index into `at`), so pairing two patches hashes nothing.
-    let mut point: FastMap<[u32; 3], u32> = FastMap::default();
-    let mut at: Vec<Vec<(usize, u32)>> = Vec::new();
-    let mut point_of: Vec<Vec<u32>> = Vec::with_capacity(patches.len());
-    for (i, ls) in loops.iter().enumerate() {
-        let mesh = &patches[i].mesh;
-        let mut of = vec![u32::MAX; mesh.positions.len()];
-        for &v in ls.iter().flatten() {
-            let k = *point
-                .entry(bits(mesh.positions[v as usize]))
-                .or_insert_with(|| {
-                    at.push(Vec::new());
-                    at.len() as u32 - 1
-                });
-            at[k as usize].push((i, v));
-            of[v as usize] = k;
-        }
-        point_of.push(of);
-    }
+    let (at, point_of) = rim_points(patches, &loops);
     let mut seams = Vec::new();
     for i in 0..patches.len() {
         for j in i + 1..patches.len() {
@@ -134,89 +115,141 @@ pub(super) fn find_seams(patches: &mut [Patch], mut loops: Vec<Vec<Vec<u32>>>) -
             {
                 continue;
             }
-            // The collar against a body patch's neckline.
-            let (ci, bi) = if patches[i].name == PatchName::Collar {
-                (i, j)
-            } else {
-                (j, i)
-            };
-            let neck = {
-                let (mc, mb) = (&patches[ci].mesh, &patches[bi].mesh);
-                let rim: Vec<Vec3> = loops[ci]
-                    .iter()
-                    .flatten()
-                    .map(|&w| mc.positions[w as usize])
-                    .collect();
-                let rim = crate::geom::kdtree::KdTree::new(&rim);
-                let near_collar = |v: u32| {
-                    let p = mb.positions[v as usize];
-                    rim.nearest(p, COLLAR_REACH)
-                        .is_some_and(|(_, d2)| d2 < COLLAR_REACH * COLLAR_REACH)
-                };
-                let Some(neck) = loops[bi]
-                    .iter()
-                    .flat_map(|l| runs(l, near_collar))
-                    .max_by_key(|r| r.len())
-                    .filter(|r| r.len() >= 2)
-                else {
-                    continue;
-                };
-                neck
-            };
-            // The collar's rim between the points nearest the neckline's ends, put into the
-            // collar's rim as vertices so both lines span the same stretch.
-            let ends = [neck[0], *neck.last().expect("two or more")]
-                .map(|v| patches[bi].mesh.positions[v as usize]);
-            let mut end_vertex = [0u32; 2];
-            for (k, &q) in ends.iter().enumerate() {
-                let p = &mut patches[ci];
-                end_vertex[k] = insert_on_boundary(&mut p.mesh, &mut p.flat, &loops[ci], q);
-                loops[ci] = p.mesh.boundary_loops();
-            }
-            let (mc, mb) = (&patches[ci].mesh, &patches[bi].mesh);
-            let Some(rim) = loops[ci]
-                .iter()
-                .find(|l| l.contains(&end_vertex[0]) && l.contains(&end_vertex[1]))
-            else {
-                continue;
-            };
-            let n = rim.len();
-            let s = rim.iter().position(|&v| v == end_vertex[0]).expect("found");
-            let e = rim.iter().position(|&v| v == end_vertex[1]).expect("found");
-            let forward: Vec<u32> = (0..=((e + n - s) % n)).map(|k| rim[(s + k) % n]).collect();
-            let backward: Vec<u32> = (0..=((s + n - e) % n))
-                .map(|k| rim[(s + n - k) % n])
-                .collect();
-            // The stretch that runs along the neckline (its middle near the neckline's middle).
-            let mid = mb.positions[neck[neck.len() / 2] as usize];
-            let off = |l: &[u32]| mc.positions[l[l.len() / 2] as usize].distance(mid);
-            let line_c = if off(&forward) <= off(&backward) {
-                forward
-            } else {
-                backward
-            };
-            let (line_a, line_b, ma, mbb) = if ci == i {
-                (line_c, neck, mc, mb)
-            } else {
-                (neck, line_c, mb, mc)
-            };
-            let pairs = pair_by_fraction(ma, &line_a, mbb, &line_b);
-            seams.push(Seam {
-                a: patches[i].name,
-                b: patches[j].name,
-                one_to_many: line_a.len() != line_b.len(),
-                length_a: polyline_length(ma, &line_a),
-                length_b: polyline_length(mbb, &line_b),
-                pairs,
-                line_a,
-                line_b,
-            });
+            seams.extend(collar_seam(patches, &mut loops, i, j));
         }
     }
-    // Darts: two stretches of one patch's rim in one place (a cut that opened a slit into the
-    // patch, as the armhole plane does where it meets the body beside the underarm) are sewn to
-    // each other; the flat piece opens them into a wedge. The patch's own cut to a disk is left
-    // to its cut pairs.
+    seams.extend(darts(patches, &loops, &at, &point_of));
+    seams
+}
+
+/// The rim vertices at each point (by its coordinates' bits: `at`, the patch and vertex of
+/// each), and for each patch's rim vertex the point it is at (an index into `at`), so pairing
+/// two patches hashes nothing.
+#[allow(clippy::type_complexity)]
+fn rim_points(
+    patches: &[Patch],
+    loops: &[Vec<Vec<u32>>],
+) -> (Vec<Vec<(usize, u32)>>, Vec<Vec<u32>>) {
+    let mut point: FastMap<[u32; 3], u32> = FastMap::default();
+    let mut at: Vec<Vec<(usize, u32)>> = Vec::new();
+    let mut point_of: Vec<Vec<u32>> = Vec::with_capacity(patches.len());
+    for (i, ls) in loops.iter().enumerate() {
+        let mesh = &patches[i].mesh;
+        let mut of = vec![u32::MAX; mesh.positions.len()];
+        for &v in ls.iter().flatten() {
+            let k = *point
+                .entry(bits(mesh.positions[v as usize]))
+                .or_insert_with(|| {
+                    at.push(Vec::new());
+                    at.len() as u32 - 1
+                });
+            at[k as usize].push((i, v));
+            of[v as usize] = k;
+        }
+        point_of.push(of);
+    }
+    (at, point_of)
+}
+
+/// The seam of a separate collar (patch `i` or `j`) against the other patch's neckline: the
+/// neckline is the longest run of that patch's rim within `COLLAR_REACH` of the collar's rim;
+/// the collar's rim between the points nearest the neckline's ends is put into it as vertices,
+/// so both lines span the same stretch.
+fn collar_seam(
+    patches: &mut [Patch],
+    loops: &mut [Vec<Vec<u32>>],
+    i: usize,
+    j: usize,
+) -> Option<Seam> {
+    let (ci, bi) = if patches[i].name == PatchName::Collar {
+        (i, j)
+    } else {
+        (j, i)
+    };
+    let neck = {
+        let (mc, mb) = (&patches[ci].mesh, &patches[bi].mesh);
+        let rim: Vec<Vec3> = loops[ci]
+            .iter()
+            .flatten()
+            .map(|&w| mc.positions[w as usize])
+            .collect();
+        let rim = crate::geom::kdtree::KdTree::new(&rim);
+        let near_collar = |v: u32| {
+            let p = mb.positions[v as usize];
+            rim.nearest(p, COLLAR_REACH)
+                .is_some_and(|(_, d2)| d2 < COLLAR_REACH * COLLAR_REACH)
+        };
+        let Some(neck) = loops[bi]
+            .iter()
+            .flat_map(|l| runs(l, near_collar))
+            .max_by_key(|r| r.len())
+            .filter(|r| r.len() >= 2)
+        else {
+            return None;
+        };
+        neck
+    };
+    // The collar's rim between the points nearest the neckline's ends, put into the
+    // collar's rim as vertices so both lines span the same stretch.
+    let ends = [neck[0], *neck.last().expect("two or more")]
+        .map(|v| patches[bi].mesh.positions[v as usize]);
+    let mut end_vertex = [0u32; 2];
+    for (k, &q) in ends.iter().enumerate() {
+        let p = &mut patches[ci];
+        end_vertex[k] = insert_on_boundary(&mut p.mesh, &mut p.flat, &loops[ci], q);
+        loops[ci] = p.mesh.boundary_loops();
+    }
+    let (mc, mb) = (&patches[ci].mesh, &patches[bi].mesh);
+    let Some(rim) = loops[ci]
+        .iter()
+        .find(|l| l.contains(&end_vertex[0]) && l.contains(&end_vertex[1]))
+    else {
+        return None;
+    };
+    let n = rim.len();
+    let s = rim.iter().position(|&v| v == end_vertex[0]).expect("found");
+    let e = rim.iter().position(|&v| v == end_vertex[1]).expect("found");
+    let forward: Vec<u32> = (0..=((e + n - s) % n)).map(|k| rim[(s + k) % n]).collect();
+    let backward: Vec<u32> = (0..=((s + n - e) % n))
+        .map(|k| rim[(s + n - k) % n])
+        .collect();
+    // The stretch that runs along the neckline (its middle near the neckline's middle).
+    let mid = mb.positions[neck[neck.len() / 2] as usize];
+    let off = |l: &[u32]| mc.positions[l[l.len() / 2] as usize].distance(mid);
+    let line_c = if off(&forward) <= off(&backward) {
+        forward
+    } else {
+        backward
+    };
+    let (line_a, line_b, ma, mbb) = if ci == i {
+        (line_c, neck, mc, mb)
+    } else {
+        (neck, line_c, mb, mc)
+    };
+    let pairs = pair_by_fraction(ma, &line_a, mbb, &line_b);
+    Some(Seam {
+        a: patches[i].name,
+        b: patches[j].name,
+        one_to_many: line_a.len() != line_b.len(),
+        length_a: polyline_length(ma, &line_a),
+        length_b: polyline_length(mbb, &line_b),
+        pairs,
+        line_a,
+        line_b,
+    })
+}
+
+/// Darts: two stretches of one patch's rim in one place (a cut that opened a slit into the
+/// patch, as the armhole plane does where it meets the body beside the underarm) are sewn to
+/// each other; the flat piece opens them into a wedge. The patch's own cut to a disk is left
+/// to its cut pairs.
+fn darts(
+    patches: &[Patch],
+    loops: &[Vec<Vec<u32>>],
+    at: &[Vec<(usize, u32)>],
+    point_of: &[Vec<u32>],
+) -> Vec<Seam> {
+    let mut seams = Vec::new();
     for (i, p) in patches.iter().enumerate() {
         let mut opened = vec![false; p.mesh.positions.len()];
         for &(a, b) in &p.cut_pairs {
