@@ -87,7 +87,7 @@ pub fn skin(
 ) -> Vec<Vec3> {
     let dq: [DualQuat; JOINT_COUNT] = std::array::from_fn(|j| DualQuat::from_motion(&motions[j]));
     let rot: [Mat3; JOINT_COUNT] = std::array::from_fn(|j| Mat3::from_quat(motions[j].rotation));
-    pub(super) const ROOT: ([u8; 4], [f32; 4]) = ([0; 4], [1.0, 0.0, 0.0, 0.0]);
+    const ROOT: ([u8; 4], [f32; 4]) = ([0; 4], [1.0, 0.0, 0.0, 0.0]);
     positions
         .iter()
         .enumerate()

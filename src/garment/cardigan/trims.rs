@@ -70,7 +70,7 @@ pub(super) fn make_collar(shell: &Shell, cloth: &TriMesh, kind: Collar) -> TriMe
     if best.len() < 3 {
         return m;
     }
-    pub(super) const ROWS: usize = 3;
+    const ROWS: usize = 3;
     let n = best.len();
     let exact: Vec<Vec3> = best.iter().map(|&v| cloth.positions[v as usize]).collect();
     let smooth: Vec<Vec3> = (0..n)
