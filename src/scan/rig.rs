@@ -157,163 +157,157 @@ fn quiet(e: &std::io::Error) -> bool {
 }
 
 fn drive(
-    mut port: Box<dyn Port>,
+    port: Box<dyn Port>,
     commands: Receiver<RigCommand>,
     events: SyncSender<RigEvent>,
     timing: RigTiming,
 ) {
-    let mut reader = LineReader::default();
-    let mut sender = Sender::default();
-    // Lines to send and lines sent, each with the command it completes (on its last line).
-    let mut queue: std::collections::VecDeque<(String, Option<RigCommand>)> = Default::default();
-    let mut waiting: std::collections::VecDeque<Option<RigCommand>> = Default::default();
-    let mut last_angle = None;
-    let mut last_reply = Instant::now();
-    let mut last_poll = Instant::now() - timing.poll;
-    let mut buf = [0u8; 256];
-    let fault =
-        |port: &mut Box<dyn Port>, reader: &mut LineReader, f: RigFault, last: Option<f64>| {
-            // Hold the motor, then reset: the table must not keep turning unattended. A
-            // controller that still answers is let come to rest first (a reset while it moves
-            // loses its position); one that does not is reset at once.
-            let answering = matches!(f, RigFault::Refused { .. } | RigFault::Alarm { .. });
-            let last = halt(port, reader, answering).or(last);
-            let _ = events.send(RigEvent::Fault(f));
-            let _ = events.send(RigEvent::Stopped { last_angle: last });
-        };
+    let mut d = Driver {
+        port,
+        reader: LineReader::default(),
+        sender: Sender::default(),
+        queue: Default::default(),
+        waiting: Default::default(),
+        last_angle: None,
+        last_reply: Instant::now(),
+        last_poll: Instant::now() - timing.poll,
+        events,
+        timing,
+    };
     loop {
         match commands.try_recv() {
             Ok(RigCommand::Disconnect) | Err(TryRecvError::Disconnected) => {
-                let at = halt(&mut port, &mut reader, true).or(last_angle);
-                let _ = events.send(RigEvent::Stopped { last_angle: at });
+                let at = halt(&mut d.port, &mut d.reader, true).or(d.last_angle);
+                let _ = d.events.send(RigEvent::Stopped { last_angle: at });
                 return;
             }
             Ok(RigCommand::Stop) => {
-                // Held and reset: nothing queued or sent is carried out any more.
-                let at = halt(&mut port, &mut reader, true).or(last_angle);
-                queue.clear();
-                waiting.clear();
-                sender.reset();
-                last_angle = at;
-                last_reply = Instant::now();
-                let _ = events.send(RigEvent::Halted { last_angle: at });
+                d.hold();
                 continue;
             }
-            Ok(c) => {
-                let lines = gcode(&c);
-                let last = lines.len().saturating_sub(1);
-                for (i, line) in lines.into_iter().enumerate() {
-                    queue.push_back((line, (i == last).then(|| c.clone())));
-                }
-            }
+            Ok(c) => d.enqueue(c),
             Err(TryRecvError::Empty) => {}
         }
-        // Send what fits in grbl's buffer.
-        while let Some((line, _)) = queue.front() {
-            match sender.try_send(line) {
+        if let Err(f) = d.step() {
+            return d.fault(f);
+        }
+    }
+}
+
+/// The driving thread's state: the port, what is queued and sent, what was last heard.
+struct Driver {
+    port: Box<dyn Port>,
+    reader: LineReader,
+    sender: Sender,
+    /// Lines to send and lines sent, each with the command it completes (on its last line).
+    queue: std::collections::VecDeque<(String, Option<RigCommand>)>,
+    waiting: std::collections::VecDeque<Option<RigCommand>>,
+    last_angle: Option<f64>,
+    last_reply: Instant,
+    last_poll: Instant,
+    events: SyncSender<RigEvent>,
+    timing: RigTiming,
+}
+
+impl Driver {
+    /// Held and reset: nothing queued or sent is carried out any more.
+    fn hold(&mut self) {
+        let at = halt(&mut self.port, &mut self.reader, true).or(self.last_angle);
+        self.queue.clear();
+        self.waiting.clear();
+        self.sender.reset();
+        self.last_angle = at;
+        self.last_reply = Instant::now();
+        let _ = self.events.send(RigEvent::Halted { last_angle: at });
+    }
+
+    fn enqueue(&mut self, c: RigCommand) {
+        let lines = gcode(&c);
+        let last = lines.len().saturating_sub(1);
+        for (i, line) in lines.into_iter().enumerate() {
+            self.queue.push_back((line, (i == last).then(|| c.clone())));
+        }
+    }
+
+    /// One round: what fits in grbl's buffer sent, the status asked for when it is time, the
+    /// replies read; a fault ends the drive.
+    fn step(&mut self) -> Result<(), RigFault> {
+        let lost = |e: std::io::Error| RigFault::Lost(e.to_string());
+        while let Some((line, _)) = self.queue.front() {
+            match self.sender.try_send(line) {
                 Ok(Some(bytes)) => {
-                    if let Err(e) = send(&mut port, &bytes) {
-                        return fault(
-                            &mut port,
-                            &mut reader,
-                            RigFault::Lost(e.to_string()),
-                            last_angle,
-                        );
-                    }
-                    waiting.push_back(queue.pop_front().expect("front").1);
+                    send(&mut self.port, &bytes).map_err(lost)?;
+                    let done = self.queue.pop_front().expect("front").1;
+                    self.waiting.push_back(done);
                 }
                 _ => break,
             }
         }
-        if last_poll.elapsed() >= timing.poll {
-            if let Err(e) = send(&mut port, &[STATUS_QUERY]) {
-                return fault(
-                    &mut port,
-                    &mut reader,
-                    RigFault::Lost(e.to_string()),
-                    last_angle,
-                );
-            }
-            last_poll = Instant::now();
+        if self.last_poll.elapsed() >= self.timing.poll {
+            send(&mut self.port, &[STATUS_QUERY]).map_err(lost)?;
+            self.last_poll = Instant::now();
         }
-        match port.read(&mut buf) {
-            Ok(0) => {
-                return fault(
-                    &mut port,
-                    &mut reader,
-                    RigFault::Lost("the port closed".into()),
-                    last_angle,
-                );
-            }
+        let mut buf = [0u8; 256];
+        match self.port.read(&mut buf) {
+            Ok(0) => return Err(RigFault::Lost("the port closed".into())),
             Ok(n) => {
-                last_reply = Instant::now();
-                for line in reader.push(&buf[..n]) {
-                    match grbl::parse_line(&line) {
-                        Response::Ok => {
-                            sender.answered();
-                            if let Some(Some(c)) = waiting.pop_front() {
-                                let _ = events.send(RigEvent::Done(c));
-                            }
-                        }
-                        Response::Error(code) => {
-                            sender.answered();
-                            return fault(
-                                &mut port,
-                                &mut reader,
-                                RigFault::Refused { code },
-                                last_angle,
-                            );
-                        }
-                        Response::Alarm(code) => {
-                            return fault(
-                                &mut port,
-                                &mut reader,
-                                RigFault::Alarm { code },
-                                last_angle,
-                            );
-                        }
-                        Response::Banner(version) => {
-                            sender.reset();
-                            let _ = events.send(RigEvent::Connected { version });
-                        }
-                        Response::Status(st) => {
-                            if let Some(p) = st.mpos.or(st.wpos) {
-                                last_angle = Some(p[0]);
-                                let _ = events.try_send(RigEvent::Angle(p[0]));
-                            }
-                            if st.state == MachineState::Alarm {
-                                return fault(
-                                    &mut port,
-                                    &mut reader,
-                                    RigFault::Alarm { code: 0 },
-                                    last_angle,
-                                );
-                            }
-                        }
-                        Response::Feedback(_) | Response::Other(_) => {}
-                    }
+                self.last_reply = Instant::now();
+                for line in self.reader.push(&buf[..n]) {
+                    self.reply(&line)?;
                 }
             }
             Err(e) if quiet(&e) => {}
-            Err(e) => {
-                return fault(
-                    &mut port,
-                    &mut reader,
-                    RigFault::Lost(e.to_string()),
-                    last_angle,
-                );
+            Err(e) => return Err(lost(e)),
+        }
+        if self.last_reply.elapsed() > self.timing.timeout {
+            return Err(RigFault::NoReply {
+                seconds: self.last_reply.elapsed().as_secs_f64(),
+            });
+        }
+        Ok(())
+    }
+
+    /// One line from the controller: a command done, refused, an alarm, its banner or its
+    /// status (the angle).
+    fn reply(&mut self, line: &str) -> Result<(), RigFault> {
+        match grbl::parse_line(line) {
+            Response::Ok => {
+                self.sender.answered();
+                if let Some(Some(c)) = self.waiting.pop_front() {
+                    let _ = self.events.send(RigEvent::Done(c));
+                }
             }
+            Response::Error(code) => {
+                self.sender.answered();
+                return Err(RigFault::Refused { code });
+            }
+            Response::Alarm(code) => return Err(RigFault::Alarm { code }),
+            Response::Banner(version) => {
+                self.sender.reset();
+                let _ = self.events.send(RigEvent::Connected { version });
+            }
+            Response::Status(st) => {
+                if let Some(p) = st.mpos.or(st.wpos) {
+                    self.last_angle = Some(p[0]);
+                    let _ = self.events.try_send(RigEvent::Angle(p[0]));
+                }
+                if st.state == MachineState::Alarm {
+                    return Err(RigFault::Alarm { code: 0 });
+                }
+            }
+            Response::Feedback(_) | Response::Other(_) => {}
         }
-        if last_reply.elapsed() > timing.timeout {
-            return fault(
-                &mut port,
-                &mut reader,
-                RigFault::NoReply {
-                    seconds: last_reply.elapsed().as_secs_f64(),
-                },
-                last_angle,
-            );
-        }
+        Ok(())
+    }
+
+    /// Hold the motor, then reset: the table must not keep turning unattended. A controller
+    /// that still answers is let come to rest first (a reset while it moves loses its
+    /// position); one that does not is reset at once.
+    fn fault(mut self, f: RigFault) {
+        let answering = matches!(f, RigFault::Refused { .. } | RigFault::Alarm { .. });
+        let last = halt(&mut self.port, &mut self.reader, answering).or(self.last_angle);
+        let _ = self.events.send(RigEvent::Fault(f));
+        let _ = self.events.send(RigEvent::Stopped { last_angle: last });
     }
 }
 

@@ -179,15 +179,11 @@ fn collar_seam(
             rim.nearest(p, COLLAR_REACH)
                 .is_some_and(|(_, d2)| d2 < COLLAR_REACH * COLLAR_REACH)
         };
-        let Some(neck) = loops[bi]
+        loops[bi]
             .iter()
             .flat_map(|l| runs(l, near_collar))
             .max_by_key(|r| r.len())
-            .filter(|r| r.len() >= 2)
-        else {
-            return None;
-        };
-        neck
+            .filter(|r| r.len() >= 2)?
     };
     // The collar's rim between the points nearest the neckline's ends, put into the
     // collar's rim as vertices so both lines span the same stretch.
@@ -200,12 +196,9 @@ fn collar_seam(
         loops[ci] = p.mesh.boundary_loops();
     }
     let (mc, mb) = (&patches[ci].mesh, &patches[bi].mesh);
-    let Some(rim) = loops[ci]
+    let rim = loops[ci]
         .iter()
-        .find(|l| l.contains(&end_vertex[0]) && l.contains(&end_vertex[1]))
-    else {
-        return None;
-    };
+        .find(|l| l.contains(&end_vertex[0]) && l.contains(&end_vertex[1]))?;
     let n = rim.len();
     let s = rim.iter().position(|&v| v == end_vertex[0]).expect("found");
     let e = rim.iter().position(|&v| v == end_vertex[1]).expect("found");
