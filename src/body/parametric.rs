@@ -210,6 +210,112 @@ fn half_width_for_girth(g: f32, r: f32) -> f32 {
     (g as f64 / superellipse_perimeter(1.0, r as f64, TORSO_EXPONENT as f64)) as f32
 }
 
+/// A hand: its centre, its axes (along the forearm, its thickness, its width) and its radii.
+type Hand = (Vec3, [Vec3; 3], Vec3);
+
+/// Each arm (left, right) as upper arm and forearm, hanging in the A-pose from a shoulder joint
+/// under the acromion, and each hand beyond its wrist.
+fn arms_and_hands(
+    arm_length: f32,
+    sw2: f32,
+    acromion_y: f32,
+    chest_k: f32,
+    stature_k: f32,
+) -> ([[RoundCone; 2]; 2], [Hand; 2]) {
+    let upper_len = 0.563 * arm_length;
+    let fore_len = 0.437 * arm_length;
+    let mut arms = [[RoundCone {
+        a: Vec3::ZERO,
+        b: Vec3::ZERO,
+        ra: 0.0,
+        rb: 0.0,
+    }; 2]; 2];
+    let mut hands = [(Vec3::ZERO, [Vec3::ZERO; 3], Vec3::ZERO); 2];
+    for (i, side) in [1.0f32, -1.0].into_iter().enumerate() {
+        let joint = Vec3::new(side * (sw2 - 0.035), acromion_y - 0.045, -0.005);
+        let d_upper = Vec3::new(side * 0.70, -0.70, 0.06).normalize();
+        let elbow = joint + d_upper * upper_len;
+        let d_fore = Vec3::new(side * 0.62, -0.78, 0.10).normalize();
+        let wrist = elbow + d_fore * fore_len;
+        arms[i] = [
+            RoundCone {
+                a: joint,
+                b: elbow,
+                ra: 0.050 * chest_k,
+                rb: 0.036 * chest_k,
+            },
+            RoundCone {
+                a: elbow,
+                b: wrist,
+                ra: 0.037 * chest_k,
+                rb: 0.0255 * chest_k,
+            },
+        ];
+        let thickness = (d_fore.cross(Vec3::Z)).normalize() * side;
+        let width = d_fore.cross(thickness).normalize();
+        hands[i] = (
+            wrist + d_fore * 0.085 * stature_k,
+            [d_fore, thickness, width],
+            Vec3::new(0.095 * stature_k, 0.024, 0.046 * stature_k),
+        );
+    }
+    (arms, hands)
+}
+
+/// Each leg (left, right) as thigh, knee to calf, calf to ankle, and foot.
+fn legs_of(
+    ha: f32,
+    crotch: f32,
+    knee_y: f32,
+    s: f32,
+    stature_k: f32,
+    hip_k: f32,
+) -> [[RoundCone; 4]; 2] {
+    let foot_len = 0.151 * s;
+    let mut legs = [[RoundCone {
+        a: Vec3::ZERO,
+        b: Vec3::ZERO,
+        ra: 0.0,
+        rb: 0.0,
+    }; 4]; 2];
+    for (i, side) in [1.0f32, -1.0].into_iter().enumerate() {
+        let hip_joint = Vec3::new(side * 0.42 * ha, crotch + 0.035, -0.012);
+        let knee = Vec3::new(side * 0.50 * ha, knee_y, 0.0);
+        let calf = Vec3::new(side * 0.48 * ha, knee_y - 0.06 * s, -0.012);
+        let ankle = Vec3::new(side * 0.44 * ha, 0.07 * stature_k, -0.01);
+        let heel = Vec3::new(ankle.x, 0.035, ankle.z - 0.03);
+        let toe_r = 0.024;
+        let toe = Vec3::new(ankle.x * 1.12, toe_r, heel.z - 0.035 + foot_len - toe_r);
+        legs[i] = [
+            RoundCone {
+                a: hip_joint,
+                b: knee,
+                ra: 0.085 * hip_k,
+                rb: 0.052 * hip_k,
+            },
+            RoundCone {
+                a: knee,
+                b: calf,
+                ra: 0.050 * hip_k,
+                rb: 0.057 * hip_k,
+            },
+            RoundCone {
+                a: calf,
+                b: ankle,
+                ra: 0.057 * hip_k,
+                rb: 0.033 * hip_k,
+            },
+            RoundCone {
+                a: heel,
+                b: toe,
+                ra: 0.035,
+                rb: toe_r,
+            },
+        ];
+    }
+    legs
+}
+
 impl BodyShape {
     pub fn new(p: BodyParams) -> Result<BodyShape, BodyError> {
         p.check()?;
@@ -270,86 +376,9 @@ impl BodyShape {
             centre: Vec3::new(0.0, s - head_h * 0.5, 0.012),
             radii: Vec3::new(0.075 * stature_k, head_h * 0.5, 0.097 * stature_k),
         };
-        let upper_len = 0.563 * p.arm_length;
-        let fore_len = 0.437 * p.arm_length;
-        let mut arms = [[RoundCone {
-            a: Vec3::ZERO,
-            b: Vec3::ZERO,
-            ra: 0.0,
-            rb: 0.0,
-        }; 2]; 2];
-        let mut hands = [(Vec3::ZERO, [Vec3::ZERO; 3], Vec3::ZERO); 2];
-        for (i, side) in [1.0f32, -1.0].into_iter().enumerate() {
-            let joint = Vec3::new(side * (sw2 - 0.035), acromion_y - 0.045, -0.005);
-            let d_upper = Vec3::new(side * 0.70, -0.70, 0.06).normalize();
-            let elbow = joint + d_upper * upper_len;
-            let d_fore = Vec3::new(side * 0.62, -0.78, 0.10).normalize();
-            let wrist = elbow + d_fore * fore_len;
-            arms[i] = [
-                RoundCone {
-                    a: joint,
-                    b: elbow,
-                    ra: 0.050 * chest_k,
-                    rb: 0.036 * chest_k,
-                },
-                RoundCone {
-                    a: elbow,
-                    b: wrist,
-                    ra: 0.037 * chest_k,
-                    rb: 0.0255 * chest_k,
-                },
-            ];
-            let thickness = (d_fore.cross(Vec3::Z)).normalize() * side;
-            let width = d_fore.cross(thickness).normalize();
-            hands[i] = (
-                wrist + d_fore * 0.085 * stature_k,
-                [d_fore, thickness, width],
-                Vec3::new(0.095 * stature_k, 0.024, 0.046 * stature_k),
-            );
-        }
+        let (arms, hands) = arms_and_hands(p.arm_length, sw2, acromion_y, chest_k, stature_k);
         let knee_y = pr.knee * s;
-        let foot_len = 0.151 * s;
-        let mut legs = [[RoundCone {
-            a: Vec3::ZERO,
-            b: Vec3::ZERO,
-            ra: 0.0,
-            rb: 0.0,
-        }; 4]; 2];
-        for (i, side) in [1.0f32, -1.0].into_iter().enumerate() {
-            let hip_joint = Vec3::new(side * 0.42 * ha, crotch + 0.035, -0.012);
-            let knee = Vec3::new(side * 0.50 * ha, knee_y, 0.0);
-            let calf = Vec3::new(side * 0.48 * ha, knee_y - 0.06 * s, -0.012);
-            let ankle = Vec3::new(side * 0.44 * ha, 0.07 * stature_k, -0.01);
-            let heel = Vec3::new(ankle.x, 0.035, ankle.z - 0.03);
-            let toe_r = 0.024;
-            let toe = Vec3::new(ankle.x * 1.12, toe_r, heel.z - 0.035 + foot_len - toe_r);
-            legs[i] = [
-                RoundCone {
-                    a: hip_joint,
-                    b: knee,
-                    ra: 0.085 * hip_k,
-                    rb: 0.052 * hip_k,
-                },
-                RoundCone {
-                    a: knee,
-                    b: calf,
-                    ra: 0.050 * hip_k,
-                    rb: 0.057 * hip_k,
-                },
-                RoundCone {
-                    a: calf,
-                    b: ankle,
-                    ra: 0.057 * hip_k,
-                    rb: 0.033 * hip_k,
-                },
-                RoundCone {
-                    a: heel,
-                    b: toe,
-                    ra: 0.035,
-                    rb: toe_r,
-                },
-            ];
-        }
+        let legs = legs_of(ha, crotch, knee_y, s, stature_k, hip_k);
         let levels = BodyLevels {
             neck: neck_y,
             shoulder: acromion_y,
