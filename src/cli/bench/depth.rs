@@ -94,67 +94,80 @@ pub(super) fn run(ctx: &Ctx) -> Result<(), CliError> {
             );
         }
         if wanted("tsdf_integrate") || wanted("tsdf_extract") || wanted("tsdf") {
-            use hakka_museum::scan::tsdf::{DepthMetres, Tsdf, TsdfParams};
-            let mut frames = Vec::new();
-            for f in cams["frames"].as_array().into_iter().flatten() {
-                let png = dir.join(f["file"].as_str().unwrap_or_default());
-                let bytes = std::fs::read(&png).map_err(|source| CliError::Io {
-                    path: png.clone(),
-                    source,
-                })?;
-                let frame = DepthFrame::from_png(&bytes, g("depth_scale"), k)
-                    .map_err(|e| CliError::Message(format!("{}: {e}", png.display())))?;
-                let pose = pose_of(&f["T_world_camera"]);
-                frames.push((frame, pose));
-            }
-            let params = TsdfParams {
-                voxel: 0.005,
-                trunc: 0.02,
-                depth_trunc: 3.0,
-                max_weight: f32::MAX,
-            };
-            let integrate = || {
-                let mut v = Tsdf::new(params);
-                let mut buf = Vec::new();
-                for (frame, pose) in &frames {
-                    v.integrate(&DepthMetres::of(frame, &mut buf), pose);
-                }
-                v
-            };
-            let summary = |m: &hakka_museum::geom::TriMesh| {
-                let b = m.bounding_box();
-                json!({"triangles": m.triangle_count(), "vertices": m.vertex_count(),
-                       "bbox_min": [round6(b.min.x as f64), round6(b.min.y as f64), round6(b.min.z as f64)],
-                       "bbox_max": [round6(b.max.x as f64), round6(b.max.y as f64), round6(b.max.z as f64)]})
-            };
-            let tparams = json!({"frames": frames.len(), "voxel_m": 0.005, "sdf_trunc_m": 0.02,
-                "depth_trunc_m": 3.0, "block_resolution": hakka_museum::scan::tsdf::BLOCK,
-                "extract": "marching cubes over voxels seen at least once",
-                "what": "scan::tsdf (blocks allocated around each frame's points, running average, weight 1 per frame)"});
-            let volume = integrate();
-            let mesh = volume.extract(0.5);
-            for (op, which) in [("tsdf_integrate", 0), ("tsdf_extract", 1), ("tsdf", 2)] {
-                if !wanted(op) {
-                    continue;
-                }
-                let times = match which {
-                    0 => time(integrate).0,
-                    1 => time(|| volume.extract(0.5)).0,
-                    _ => time(|| integrate().extract(0.5)).0,
-                };
-                println!(
-                    "{}",
-                    line(
-                        op,
-                        frames.len(),
-                        "frames",
-                        &times,
-                        summary(&mesh),
-                        tparams.clone()
-                    )
-                );
-            }
+            tsdf_ops(dir, *wanted, &cams, k)?;
         }
+    }
+    Ok(())
+}
+
+/// TSDF fusion of the harness's frames: integrating, extracting, and both.
+fn tsdf_ops(
+    dir: &std::path::Path,
+    wanted: &dyn Fn(&str) -> bool,
+    cams: &Value,
+    k: hakka_museum::scan::depth::Intrinsics,
+) -> Result<(), CliError> {
+    use hakka_museum::scan::depth::DepthFrame;
+    let g = |k: &str| cams[k].as_f64().unwrap_or(0.0);
+    use hakka_museum::scan::tsdf::{DepthMetres, Tsdf, TsdfParams};
+    let mut frames = Vec::new();
+    for f in cams["frames"].as_array().into_iter().flatten() {
+        let png = dir.join(f["file"].as_str().unwrap_or_default());
+        let bytes = std::fs::read(&png).map_err(|source| CliError::Io {
+            path: png.clone(),
+            source,
+        })?;
+        let frame = DepthFrame::from_png(&bytes, g("depth_scale"), k)
+            .map_err(|e| CliError::Message(format!("{}: {e}", png.display())))?;
+        let pose = pose_of(&f["T_world_camera"]);
+        frames.push((frame, pose));
+    }
+    let params = TsdfParams {
+        voxel: 0.005,
+        trunc: 0.02,
+        depth_trunc: 3.0,
+        max_weight: f32::MAX,
+    };
+    let integrate = || {
+        let mut v = Tsdf::new(params);
+        let mut buf = Vec::new();
+        for (frame, pose) in &frames {
+            v.integrate(&DepthMetres::of(frame, &mut buf), pose);
+        }
+        v
+    };
+    let summary = |m: &hakka_museum::geom::TriMesh| {
+        let b = m.bounding_box();
+        json!({"triangles": m.triangle_count(), "vertices": m.vertex_count(),
+               "bbox_min": [round6(b.min.x as f64), round6(b.min.y as f64), round6(b.min.z as f64)],
+               "bbox_max": [round6(b.max.x as f64), round6(b.max.y as f64), round6(b.max.z as f64)]})
+    };
+    let tparams = json!({"frames": frames.len(), "voxel_m": 0.005, "sdf_trunc_m": 0.02,
+        "depth_trunc_m": 3.0, "block_resolution": hakka_museum::scan::tsdf::BLOCK,
+        "extract": "marching cubes over voxels seen at least once",
+        "what": "scan::tsdf (blocks allocated around each frame's points, running average, weight 1 per frame)"});
+    let volume = integrate();
+    let mesh = volume.extract(0.5);
+    for (op, which) in [("tsdf_integrate", 0), ("tsdf_extract", 1), ("tsdf", 2)] {
+        if !wanted(op) {
+            continue;
+        }
+        let times = match which {
+            0 => time(integrate).0,
+            1 => time(|| volume.extract(0.5)).0,
+            _ => time(|| integrate().extract(0.5)).0,
+        };
+        println!(
+            "{}",
+            line(
+                op,
+                frames.len(),
+                "frames",
+                &times,
+                summary(&mesh),
+                tparams.clone()
+            )
+        );
     }
     Ok(())
 }
