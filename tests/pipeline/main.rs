@@ -11,6 +11,7 @@ mod drape;
 #[cfg(feature = "rig")]
 #[path = "../support/grbl.rs"]
 mod grbl_sim;
+mod house;
 mod io;
 mod measure;
 mod morph;
