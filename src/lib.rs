@@ -1,7 +1,12 @@
 //! hakka-museum: a navigable 3D virtual museum of Hakka cardigans (客家大襟衫).
 //!
-//! The core (`geom`, `body`, `garment`, `collection`) has no Bevy in it; the museum app is in
-//! `app`, behind the default feature `app`. See ARCHITECTURE.md.
+//! The core has no Bevy in it: `geom` (meshes, slicing, ICP, flattening, distances, file formats),
+//! `body` (parametric and MakeHuman bodies, measurement, segmentation, posing), `garment` (the
+//! cardigan generator, decomposition, patterns, photos, design), `fit` (sizing, placing, sewing,
+//! recovery, the drape, the try-on), `scan` (depth frames to a fused mesh, the turntable rig),
+//! `collection` (exhibits on disk), `hall` (the hall's plan), `web` (the static site), `job`
+//! (steppable work and work off the frame). The museum app is in `app`, behind the default
+//! feature `app`. ARCHITECTURE.md has the map ("where is X").
 
 #[cfg(feature = "app")]
 pub mod app;

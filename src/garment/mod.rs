@@ -1,5 +1,7 @@
-//! Garments: the procedural Hakka cardigan. Knows nothing of bodies beyond the shape it is
-//! given to dress.
+//! Garments: the procedural Hakka cardigan (`cardigan`), a garment cut into its patches with
+//! their seams and flattened pattern pieces (`decompose`, `neckline`, `pattern`), a garment made
+//! from two photos (`photo`) and one drawn on a body (`design`). Knows nothing of bodies beyond
+//! the parametric shape the cardigan is cut round.
 
 pub mod cardigan;
 

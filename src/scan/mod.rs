@@ -1,5 +1,8 @@
-//! The scanner's core (no Bevy): depth frames and their cameras, filtering, back-projection to
-//! point clouds, and the frame sources (TUM RGB-D and Redwood readers so far).
+//! The scanner's core (no Bevy): depth frames and their cameras (`depth`), the bilateral filter
+//! (`filter`), the frame sources (TUM RGB-D and Redwood recordings, the simulated turntable
+//! `sim`, the live rig), registration and TSDF fusion into a mesh (`pipeline`, `tsdf`), recording
+//! frames as they come (`recording`), and the turntable's grbl codec (`grbl`), serial transport
+//! (`rig`) and motor panel state (`turntable`).
 
 pub mod depth;
 pub mod filter;

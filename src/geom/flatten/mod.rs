@@ -10,6 +10,21 @@
 //! share one linear system, factored once (faer's minimum degree ordering, our own L D Lᵀ:
 //! `sparse::PairSolver`) and solved for every round's right-hand sides (conjugate gradients if
 //! the factorisation fails).
+//!
+//! The ARAP rounds keep the piece from folding (springs alone fold ten times the area). The system
+//! is factored once per patch by `sparse::PairSolver`: faer's minimum degree ordering, then our
+//! own up-looking L D Lᵀ straight into compact columns (u32 rows), solving both coordinates in one
+//! pass (conjugate gradients as a fallback); other systems use `sparse::Spd` (faer's Cholesky on
+//! our compressed rows as its columns). The ordering (faer's AMD) is the largest single cost of a
+//! decomposition, then the rounds. A supernodal factorisation was tried and is slower here: a
+//! patch's supernodes average 1.5 columns, so dense blocks do not pay for their bookkeeping. So
+//! was an envelope factorisation after a reverse Cuthill–McKee order (rows dense from their first
+//! entry, 2.6 times the entries): in the perf profile the six patches factor in 3.9–4.4 ms against
+//! 5.7, but a set of solves takes 0.28–0.30 ms against 0.17, so 13 solves a patch leave it even (a
+//! loss in the dev profile); AVX2 kernels did not speed the solves, whose rows (26–42 entries) are
+//! too short for the vector work to outweigh each row's fixed costs. A piece's half-edges are
+//! bucketed once for its neighbours and rims (`TriMesh::face_neighbours_and_rims`), and the rims
+//! go on to the seam search.
 
 use super::mesh::{Buckets, TriMesh};
 use super::sparse::{Csr, PairSolver, cg};
