@@ -4,6 +4,7 @@
 use super::MuseumSystems;
 use super::exhibits::{Exhibit, PLINTH_HEIGHT};
 use super::hall::{HALL_RADIUS, column_centres};
+pub use super::shared::{CameraMode, EYE_HEIGHT};
 use crate::hall::{PLINTH_CLEARANCE, WALL_CLEARANCE};
 use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
 use bevy::prelude::*;
@@ -20,39 +21,10 @@ pub(super) fn plugin(app: &mut App) {
         .add_systems(Update, (walk, orbit).in_set(MuseumSystems::Move));
 }
 
-/// Eye height of a walking visitor (m).
-const EYE_HEIGHT: f32 = 1.6;
 /// Walking speed (m/s); Shift doubles it.
 const WALK_SPEED: f32 = 2.2;
 /// Radians of turn per pixel of mouse motion.
 const LOOK_SENSITIVITY: f32 = 0.004;
-
-#[derive(Resource, Debug, Clone, PartialEq)]
-pub enum CameraMode {
-    Walk {
-        position: Vec3,
-        yaw: f32,
-        pitch: f32,
-    },
-    Orbit {
-        exhibit: Entity,
-        yaw: f32,
-        pitch: f32,
-        distance: f32,
-        back_to: Box<CameraMode>,
-    },
-}
-
-impl Default for CameraMode {
-    fn default() -> Self {
-        // In the courtyard, looking across at the exhibits that face it.
-        CameraMode::Walk {
-            position: Vec3::new(0.0, EYE_HEIGHT + 0.4, 5.0),
-            yaw: 0.0,
-            pitch: -0.13,
-        }
-    }
-}
 
 #[derive(Component)]
 pub struct VisitorCamera;

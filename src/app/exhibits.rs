@@ -3,6 +3,7 @@
 
 use super::MuseumOptions;
 use super::convert::to_bevy_mesh;
+pub use super::shared::CollectionChanged;
 use crate::collection::{Exhibit as Manifest, load_collection};
 use crate::geom::TriMesh;
 use crate::geom::io::{Format, ImportOptions, import};
@@ -14,11 +15,6 @@ pub(super) fn plugin(app: &mut App) {
         .add_systems(Startup, spawn_exhibits)
         .add_systems(Update, reload_exhibits.in_set(super::MuseumSystems::Input));
 }
-
-/// The collection on disk has changed (the curator's desk published, hid or removed an
-/// exhibit): the hall is filled again from it.
-#[derive(Message, Debug, Clone, Copy)]
-pub struct CollectionChanged;
 
 fn reload_exhibits(
     mut changed: MessageReader<CollectionChanged>,

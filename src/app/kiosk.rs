@@ -6,6 +6,7 @@
 use super::MuseumOptions;
 use super::camera::{CameraMode, orbit_exhibit};
 use super::exhibits::Exhibit;
+pub use super::shared::{CuratorLock, ResetVisitors};
 use bevy::input::mouse::AccumulatedMouseMotion;
 use bevy::prelude::*;
 
@@ -51,22 +52,6 @@ pub struct Tour {
     pub since: f64,
     /// Started by the kiosk's idle timer (it stops at the next touch and starts again later).
     pub attract: bool,
-}
-
-/// The visitors have gone: booths are cleared and the desk locked.
-#[derive(Message, Debug, Clone, Copy)]
-pub struct ResetVisitors;
-
-/// Whether the curator's desk may be shown (always, outside kiosk mode).
-#[derive(Resource, Debug, Default)]
-pub struct CuratorLock {
-    pub unlocked: bool,
-}
-
-impl CuratorLock {
-    pub fn open(&self, options: &MuseumOptions) -> bool {
-        options.kiosk.is_none() || self.unlocked
-    }
 }
 
 fn watch_visitors(

@@ -12,6 +12,7 @@ mod labels;
 mod measure_tools;
 mod pattern_view;
 pub mod scanner;
+pub mod shared;
 mod shot;
 pub mod try_on;
 

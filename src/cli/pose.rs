@@ -40,10 +40,13 @@ fn format_of(path: &Path) -> Result<Format, CliError> {
         .map_err(|e| CliError::Message(format!("{}: {e}", path.display())))
 }
 
-/// The share of `points` more than 2 mm under the skin of `body`.
+/// How deep (m) a garment vertex must be in the skin to count as pressed in by the skinning.
+const PRESSED_IN: f32 = 0.002;
+
+/// The share of `points` more than `PRESSED_IN` under the skin of `body` (`fit::recover`'s
+/// definition of under the skin).
 fn under_skin(body: &TriMesh, points: &[glam::Vec3]) -> f64 {
-    let d = SignedBvh::new(body).distances(points);
-    d.iter().filter(|&&x| x < -0.002).count() as f64 / d.len().max(1) as f64
+    hakka_museum::fit::recover::share_deeper_than(&SignedBvh::new(body), points, PRESSED_IN)
 }
 
 /// A body's skeleton and skin weights, and the weights of a garment dressed on it.

@@ -64,6 +64,17 @@ pub struct UnderSkin {
     pub within_offset: usize,
 }
 
+/// The share of `points` deeper than `depth` (m) inside the body `skin` is the skin of: how the
+/// command line's `pose` reports what skinning pressed in (a vertex a millimetre in is the
+/// skinning's rounding; one more than `depth` in is a sleeve pressed into the side).
+pub fn share_deeper_than(skin: &SignedBvh, points: &[Vec3], depth: f32) -> f64 {
+    let deep = probe(skin, points)
+        .iter()
+        .filter(|p| -p.clearance() > depth)
+        .count();
+    deep as f64 / points.len().max(1) as f64
+}
+
 impl UnderSkin {
     pub fn count(probe: &[SkinPoint], offset: f32) -> UnderSkin {
         UnderSkin {

@@ -9,10 +9,10 @@ mod panel;
 
 use super::MuseumOptions;
 use super::exhibits::CollectionChanged;
+pub use crate::app::shared::CuratorAction;
 use crate::collection::import::{Examined, examine, examine_photos, exhibit_from_mesh};
 use crate::collection::{Exhibit, load_collection, remove_exhibit, write_exhibit};
 use bevy::prelude::*;
-use std::path::PathBuf;
 
 pub(super) fn plugin(app: &mut App) {
     app.add_message::<CuratorAction>()
@@ -29,32 +29,6 @@ pub(super) fn plugin(app: &mut App) {
 /// The desk's panel (egui), for the windowed museum.
 pub(super) fn panel_plugin(app: &mut App) {
     panel::plugin(app);
-}
-
-/// What a curator asks of the desk.
-#[derive(Message, Debug, Clone)]
-pub enum CuratorAction {
-    /// Read a file and examine it (validation, decomposition, measurements).
-    Read(PathBuf),
-    /// Make a garment from two photos of it laid flat (`garment::photo`), the garment's length
-    /// given (m), and examine it as a file read.
-    FromPhotos {
-        front: PathBuf,
-        back: PathBuf,
-        length: f32,
-    },
-    /// Publish the file read last under this record.
-    Publish(Box<Exhibit>),
-    /// Hide an exhibit from the hall, or show it again.
-    SetHidden {
-        id: String,
-        hidden: bool,
-    },
-    Remove {
-        id: String,
-    },
-    /// Put back what the last remove or hide took away.
-    Undo,
 }
 
 /// What can be undone: an exhibit put back as it was (with its garment), or a new one taken

@@ -17,8 +17,6 @@ use crate::geom::io::Format;
 use crate::job::{Background, Notice, Progress};
 use crate::scan::pipeline::{DepthView, ScanError, ScanJob, ScanParams, ScanResult};
 use crate::scan::sim::{SimParams, SimRig, stand_on_table};
-use bevy::asset::RenderAssetUsages;
-use bevy::mesh::PrimitiveTopology;
 use bevy::prelude::*;
 use std::path::PathBuf;
 
@@ -436,11 +434,7 @@ fn show_cloud(
     meshes: &mut Assets<Mesh>,
     materials: &mut Assets<StandardMaterial>,
 ) {
-    let mut m = Mesh::new(PrimitiveTopology::PointList, RenderAssetUsages::default());
-    m.insert_attribute(
-        Mesh::ATTRIBUTE_POSITION,
-        cloud.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
-    );
+    let m = super::convert::point_cloud(cloud);
     match clouds.iter().next() {
         Some((_, h)) => {
             if let Some(mut old) = meshes.get_mut(&h.0) {

@@ -52,7 +52,7 @@ pub(super) fn start_dressing(
         // The cardigan appears where it was made, and is seen moving onto the avatar.
         let cloth = super::super::exhibits::cloth_rgba(&ex.manifest);
         let mut shown_mesh = to_bevy_mesh(&garment);
-        shown_mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, vec![cloth; garment.positions.len()]);
+        crate::app::convert::set_colours(&mut shown_mesh, vec![cloth; garment.positions.len()]);
         commands.entity(e).with_child((
             GarmentMesh {
                 triangles: garment.triangles.clone(),

@@ -371,14 +371,7 @@ fn show_garment(
 ) {
     let normals = crate::geom::mesh::vertex_normals(positions, &g.triangles);
     if let Some(mut mesh) = meshes.get_mut(&handle.0) {
-        mesh.insert_attribute(
-            Mesh::ATTRIBUTE_POSITION,
-            positions.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
-        );
-        mesh.insert_attribute(
-            Mesh::ATTRIBUTE_NORMAL,
-            normals.iter().map(|n| n.to_array()).collect::<Vec<_>>(),
-        );
+        super::convert::set_positions(&mut mesh, positions, &normals);
     }
     paint_garment(gap, gap_map, positions.len(), handle, g, meshes);
 }
@@ -397,7 +390,7 @@ fn paint_garment(
         _ => vec![g.cloth; vertices],
     };
     if let Some(mut mesh) = meshes.get_mut(&handle.0) {
-        mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, colours);
+        super::convert::set_colours(&mut mesh, colours);
     }
 }
 

@@ -209,14 +209,7 @@ impl Posing {
 fn show_posed_avatar(body: &[Vec3], triangles: &[[u32; 3]], h: &Mesh3d, meshes: &mut Assets<Mesh>) {
     let normals = crate::geom::mesh::vertex_normals(body, triangles);
     if let Some(mut mesh) = meshes.get_mut(&h.0) {
-        mesh.insert_attribute(
-            Mesh::ATTRIBUTE_POSITION,
-            body.iter().map(|p| p.to_array()).collect::<Vec<_>>(),
-        );
-        mesh.insert_attribute(
-            Mesh::ATTRIBUTE_NORMAL,
-            normals.iter().map(|n| n.to_array()).collect::<Vec<_>>(),
-        );
+        crate::app::convert::set_positions(&mut mesh, body, &normals);
     }
 }
 
