@@ -21,7 +21,9 @@ pub struct PinLock {
 pub enum PinError {
     #[error("a PIN is 4 to 12 digits")]
     Shape,
-    #[error("the kiosk settings are not readable ({0}); set the PIN again")]
+    #[error(
+        "the kiosk settings are not readable ({0}); set the PIN again with `hakka-museum kiosk-pin`"
+    )]
     Corrupt(String),
 }
 

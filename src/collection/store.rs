@@ -72,8 +72,12 @@ pub fn write_exhibit(
         std::io::Write::write_all(&mut f, data).map_err(wrap(&p))?;
         f.sync_all().map_err(wrap(&p))
     };
-    write(GARMENT, garment_glb)?;
-    write(MANIFEST, manifest.as_bytes())?;
+    // A write that fails part way (a full disk) takes its temporary folder away again.
+    if let Err(e) = write(GARMENT, garment_glb).and_then(|()| write(MANIFEST, manifest.as_bytes()))
+    {
+        let _ = fs::remove_dir_all(&tmp);
+        return Err(e);
+    }
     let target = dir.join(&exhibit.id);
     let swapped = if target.exists() {
         // Move the old version aside first: a rename onto a non-empty folder fails. If the new

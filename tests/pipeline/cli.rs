@@ -639,6 +639,37 @@ fn the_kiosk_pin_is_kept_only_as_a_hash() {
         msg.contains("kiosk-pin") || msg.contains("no museum app"),
         "{msg}"
     );
+
+    // A settings file tampered with (the hash edited by hand, the file cut short, another
+    // program's JSON): kiosk mode is refused in one line that says how to set the PIN again,
+    // and nothing opens the desk.
+    for (name, tampered) in [
+        ("edited", text.replace("\"hash\": \"", "\"hash\": \"zz")),
+        ("cut", text[..text.len() / 2].to_string()),
+        ("other", "{\"theme\": \"dark\"}".to_string()),
+    ] {
+        assert!(
+            hakka_museum::kiosk::PinLock::from_json(&tampered).is_err(),
+            "{name}"
+        );
+        let path = tmp(&format!("kiosk/{name}.json"));
+        std::fs::write(&path, &tampered).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_hakka-museum"))
+            .arg("--kiosk")
+            .env("HAKKA_KIOSK_CONFIG", &path)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "{name}");
+        let msg = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            (msg.contains("not readable") && msg.contains("kiosk-pin"))
+                || msg.contains("no museum app"),
+            "{name}: {msg}"
+        );
+        assert_eq!(msg.trim().lines().count(), 1, "{name}: {msg}");
+    }
 }
 
 /// `pose`: the MakeHuman body and its shirt lowered into `arms-down`, the report's joints and

@@ -243,3 +243,87 @@ fn a_version_left_aside_by_a_dead_writer_is_put_back() {
     assert!(!dir.join(format!(".old-{}-{dead}", ex.id)).exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A disk that fills during a save, as the file-size limit makes it (writes past 32 KiB fail,
+/// the limit's signal ignored): `collection import` says in words that the exhibit could not be
+/// written and the collection is unchanged, and it is: the exhibit it was replacing stays whole
+/// and nothing half-written is left in the folder. `convert` over an existing file leaves it as
+/// it was. Killed by the limit's signal instead (a crash during the save), the same holds.
+#[test]
+fn a_full_disk_or_a_crash_during_a_save_loses_nothing() {
+    use std::process::Command;
+    let dir = temp_dir("full");
+    let bin = env!("CARGO_BIN_EXE_hakka-museum");
+    let garment = dir.with_extension("full-cardigan.glb");
+    let made = Command::new(bin)
+        .args(["generate", "cardigan", "--out", garment.to_str().unwrap()])
+        .status()
+        .unwrap();
+    assert!(made.success());
+    assert!(std::fs::metadata(&garment).unwrap().len() > 64 * 1024);
+    let import = |limited: Option<&str>, title: &str| {
+        let mut c = Command::new("sh");
+        let script = match limited {
+            // 64 blocks of 512 bytes; with the signal ignored a write past it fails as a full
+            // disk does, without it the process is killed mid-write.
+            Some(trap) => format!("{trap} ulimit -f 64; exec \"$0\" \"$@\""),
+            None => "exec \"$0\" \"$@\"".into(),
+        };
+        c.args(["-c", &script, bin])
+            .args(["collection", "import", garment.to_str().unwrap(), "--dir"])
+            .arg(&dir)
+            .args(["--id", "kept", "--title-en", title, "--title-zh", "衫"]);
+        c.output().unwrap()
+    };
+    assert!(import(None, "first").status.success());
+    let before = load_collection(&dir).unwrap();
+    let glb_before = before.exhibits[0].garment_glb.clone();
+    let whole = |why: &str| {
+        let c = load_collection(&dir).unwrap();
+        assert!(c.skipped.is_empty(), "{why}: {:?}", c.skipped);
+        assert_eq!(c.exhibits.len(), 1, "{why}");
+        assert_eq!(c.exhibits[0].exhibit.title.en, "first", "{why}");
+        assert_eq!(c.exhibits[0].garment_glb, glb_before, "{why}");
+    };
+    let full = import(Some("trap '' XFSZ;"), "replacement");
+    assert!(!full.status.success());
+    let said = String::from_utf8_lossy(&full.stderr);
+    assert!(
+        said.contains("could not write the exhibit")
+            && said.contains("the collection is unchanged"),
+        "{said}"
+    );
+    whole("disk full");
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        names,
+        vec!["kept".to_string()],
+        "nothing half-written is left"
+    );
+
+    let crashed = import(Some(""), "replacement");
+    assert!(!crashed.status.success(), "killed by the file-size signal");
+    whole("crash mid-write");
+
+    // A converted file over an existing one: the old file stays, no temporary beside it.
+    let out = dir.with_extension("full-out.obj");
+    std::fs::write(&out, b"v 0 0 0\n").unwrap();
+    let conv = Command::new("sh")
+        .args(["-c", "trap '' XFSZ; ulimit -f 64; exec \"$0\" \"$@\"", bin])
+        .args(["convert", garment.to_str().unwrap(), out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!conv.status.success());
+    assert!(String::from_utf8_lossy(&conv.stderr).contains(out.to_str().unwrap()));
+    assert_eq!(std::fs::read(&out).unwrap(), b"v 0 0 0\n");
+    let beside: Vec<String> = std::fs::read_dir(out.parent().unwrap())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(&format!("hm-full-{}.full-out", std::process::id())))
+        .collect();
+    assert_eq!(beside.len(), 1, "{beside:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
