@@ -8,6 +8,7 @@ mod data;
 mod decompose;
 mod design;
 mod drape;
+mod fuzz;
 #[cfg(feature = "rig")]
 #[path = "../support/grbl.rs"]
 mod grbl_sim;
