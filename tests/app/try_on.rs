@@ -270,29 +270,54 @@ fn two_booths_dress_their_visitors_while_the_hall_runs() {
 
 /// Four booths dressing at once: what the frame pays for them on the main thread (the systems'
 /// own measure, `PipelineFrameTime`) stays a few milliseconds; the p99 and worst are printed.
+/// Load: eight booths dressing at once in a hall of sixty exhibits (the built-in six, ten times
+/// over). The main thread's time a frame (the whole update: the hall, the labels' data, the
+/// booths' systems) and the booths' own share are reported as p99 and worst; what is asserted
+/// is the work: all sixty exhibits stand, all eight visitors are dressed with nothing inside,
+/// and the dressing ran beside the frames, not on them.
 #[test]
-fn four_try_ons_at_once_keep_the_frame_light() {
+fn eight_try_ons_in_a_hall_of_sixty_keep_the_frame_light() {
+    use hakka_museum::app::exhibits::Exhibit;
     use hakka_museum::app::try_on::PipelineFrameTime;
-    let mut app = crate::common::headless_with_booths(&crate::common::builtin(), None, 4);
-    app.update();
+    let hall = std::env::temp_dir().join(format!("hm-sixty-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&hall);
     let ids = crate::common::builtin_ids();
+    for k in 0..10 {
+        for id in &ids {
+            let to = hall.join(format!("{id}-{k}"));
+            crate::common::copy_dir(&crate::common::builtin().join(id), &to);
+            let ron = std::fs::read_to_string(to.join("exhibit.ron")).unwrap();
+            let ron = ron.replacen(&format!("id: \"{id}\""), &format!("id: \"{id}-{k}\""), 1);
+            std::fs::write(to.join("exhibit.ron"), ron).unwrap();
+        }
+    }
+    let mut app = crate::common::headless_with_booths(&hall, None, 8);
+    app.update();
+    let standing = app
+        .world_mut()
+        .query::<&Exhibit>()
+        .iter(app.world())
+        .count();
+    assert_eq!(standing, 10 * ids.len());
     let people = [
         AvatarSpec::of_size(Sex::Female, Size::S),
         AvatarSpec::of_size(Sex::Female, Size::XL),
         AvatarSpec::of_size(Sex::Male, Size::M),
         AvatarSpec::of_size(Sex::Male, Size::L),
     ];
-    for (i, avatar) in people.into_iter().enumerate() {
+    for i in 0..8 {
         app.world_mut().write_message(TryOnRequest {
             booth: i,
-            avatar,
-            garment: ids[i % ids.len()].clone(),
+            avatar: people[i % people.len()],
+            garment: format!("{}-{}", ids[i % ids.len()], i),
         });
     }
     let start = Instant::now();
-    let mut spent = Vec::new();
+    let (mut spent, mut frames) = (Vec::new(), Vec::new());
     loop {
+        let t = Instant::now();
         app.update();
+        frames.push(t.elapsed());
         spent.push(app.world().resource::<PipelineFrameTime>().0);
         let world = app.world_mut();
         let mut q = world.query::<(&Booth, &BoothState)>();
@@ -307,37 +332,34 @@ fn four_try_ons_at_once_keep_the_frame_light() {
                 None => {}
             }
         }
-        if done == 4 {
+        if done == 8 {
             break;
         }
         assert!(
-            start.elapsed() < Duration::from_secs(180),
+            start.elapsed() < Duration::from_secs(400),
             "the booths did not finish"
         );
         std::thread::sleep(Duration::from_millis(2));
     }
-    spent.sort();
-    let p99 = spent[spent.len() * 99 / 100];
-    let worst = *spent.last().unwrap();
-    println!(
-        "four booths dressed in {:?} over {} frames: pipeline systems p99 {p99:?}, worst {worst:?}",
-        start.elapsed(),
-        spent.len()
-    );
-    // The time is the measure, printed above (speed belongs in the benchmark); what is
-    // asserted is that the dressing ran beside the frames: the main thread's share of the
-    // try-on work over all frames is a small part of the time the four dressings took (run
-    // on the main thread, it would be nearly all of it, however busy the machine).
+    let p99 = |v: &mut Vec<Duration>| {
+        v.sort();
+        (v[v.len() * 99 / 100], *v.last().unwrap())
+    };
     let on_main: Duration = spent.iter().sum();
+    let ((fp99, fworst), (bp99, bworst)) = (p99(&mut frames), p99(&mut spent));
     println!(
-        "main-thread try-on work {on_main:?} of {:?}",
-        start.elapsed()
+        "eight booths in a hall of {standing} dressed in {:?} over {} frames: main thread a frame p99 {fp99:?} (worst {fworst:?}); the booths' systems p99 {bp99:?} (worst {bworst:?}), {on_main:?} in all",
+        start.elapsed(),
+        frames.len()
     );
+    // Run on the main thread, the dressing would be nearly all of the time, however busy the
+    // machine; beside the frames it is a small part.
     assert!(
         on_main < start.elapsed() / 4,
         "the booths' work took {on_main:?} of the frames' {:?}: it held the frame up",
         start.elapsed()
     );
+    let _ = std::fs::remove_dir_all(&hall);
 }
 
 /// Labels behind a booth's avatar are hidden: a sight line through a booth is blocked, one over
