@@ -36,13 +36,7 @@ pub fn load_mesh(path: &Path, opts: &ImportOptions) -> Result<(TriMesh, ImportRe
         });
     }
     let bytes = std::fs::read(path).map_err(io_err)?;
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let resolve = move |uri: &str| -> Option<Vec<u8>> {
-        if uri.contains("..") || uri.starts_with('/') {
-            return None;
-        }
-        std::fs::read(dir.join(uri)).ok()
-    };
+    let resolve = hakka_museum::collection::import::beside(path);
     io::import(&bytes, fmt, opts, &resolve).map_err(|source| CliError::Import {
         path: path.to_path_buf(),
         source,

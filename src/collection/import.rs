@@ -78,18 +78,24 @@ pub struct Examined {
     pub colour: Option<[f32; 4]>,
 }
 
+/// What a glTF file at `path` names by a relative URI (its external buffers), read from the
+/// file's own folder; nothing above it (`..`) or elsewhere (an absolute path) is read.
+pub fn beside(path: &std::path::Path) -> impl Fn(&str) -> Option<Vec<u8>> + use<> {
+    let dir = path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+    move |uri: &str| -> Option<Vec<u8>> {
+        if uri.contains("..") || uri.starts_with('/') {
+            return None;
+        }
+        std::fs::read(dir.join(uri)).ok()
+    }
+}
+
 /// Reads and examines a garment file (the curator desk's reading thread runs it).
 pub fn examine(path: &std::path::Path) -> Result<Examined, String> {
     let shown = path.display().to_string();
     let fmt = Format::from_path(&shown).map_err(|e| format!("{shown}: {e}"))?;
     let bytes = std::fs::read(path).map_err(|e| format!("{shown} could not be read: {e}"))?;
-    let dir = path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
-    let resolve = move |uri: &str| -> Option<Vec<u8>> {
-        if uri.contains("..") || uri.starts_with('/') {
-            return None;
-        }
-        std::fs::read(dir.join(uri)).ok()
-    };
+    let resolve = beside(path);
     let (mesh, imported) = import(&bytes, fmt, &ImportOptions::default(), &resolve)
         .map_err(|e| format!("{shown}: {e}"))?;
     let units = match imported.units_detected {
