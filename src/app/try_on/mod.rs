@@ -347,18 +347,6 @@ fn empty_booth(
     *state = BoothState::default();
 }
 
-/// The triangles of booth `e`'s garment mesh.
-fn garment_triangles(
-    garments: &Query<(&ChildOf, &Mesh3d, &GarmentMesh)>,
-    e: Entity,
-) -> Vec<[u32; 3]> {
-    garments
-        .iter()
-        .find(|g| g.0.parent() == e)
-        .map(|g| g.2.triangles.clone())
-        .unwrap_or_default()
-}
-
 /// Puts the garment's positions into its mesh, coloured by the gap map when the dressing is
 /// done and the visitor asked for it, else in the cloth's colour.
 fn show_garment(

@@ -131,7 +131,10 @@ pub(super) fn pose_avatars(
             show_garment(&cloth, gap, gap_map, h, g, &mut meshes);
         }
         if posing.t >= 1.0 {
-            posing.arrive(body, cloth, garment_triangles(&garments, e));
+            let triangles = garment
+                .map(|(_, g)| g.triangles.clone())
+                .unwrap_or_default();
+            posing.arrive(body, cloth, triangles);
         }
     }
 }
