@@ -212,9 +212,9 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
         top,
         x0,
         mut collar_faces,
-        mut trim_faces,
+        trim_faces,
         cloth,
-        mut other_faces,
+        other_faces,
     } = sort_pieces(garment)?;
     // Landmarks on a copy with its small holes closed.
     let work = close_small_holes(top, 0.12);
@@ -272,16 +272,37 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
         ));
     }
     let cut_ms = ms(t1);
+    let timed = (landmarks_ms, cut_ms);
+    let pieces = (trim_faces, other_faces);
+    Ok(assemble(
+        garment, patches, flatten, true, pieces, landmarks, timed,
+    ))
+}
+
+/// The patches unrolled (when `flatten`), their seams found (with the seams where a patch was
+/// cut open to lie flat, for a top: `cut_open`), and the decomposition with its trims, other
+/// garments, landmarks and timings (`timed`: landmarks and cut, ms).
+fn assemble(
+    garment: &TriMesh,
+    patches: Vec<(PatchName, Vec<TriMesh>)>,
+    flatten: bool,
+    cut_open: bool,
+    (mut trim_faces, mut other_faces): (Vec<u32>, Vec<u32>),
+    landmarks: BTreeMap<&'static str, Vec3>,
+    (landmarks_ms, cut_ms): (f64, f64),
+) -> Decomposition {
     let t3 = std::time::Instant::now();
     let (mut patches, rims) = unroll(patches, flatten);
     let flatten_ms = ms(t3);
     let t2 = std::time::Instant::now();
     let mut seams = find_seams(&mut patches, rims);
-    seams.extend(cut_open_seams(&patches));
+    if cut_open {
+        seams.extend(cut_open_seams(&patches));
+    }
     let seams_ms = ms(t2);
     trim_faces.sort_unstable();
     other_faces.sort_unstable();
-    Ok(Decomposition {
+    Decomposition {
         patches,
         seams,
         trims: keep_faces(garment, &trim_faces),
@@ -293,7 +314,7 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
             seams: seams_ms,
             flatten: flatten_ms,
         },
-    })
+    }
 }
 
 /// The file's pieces told apart: the top (the largest piece reaching highest), a separate

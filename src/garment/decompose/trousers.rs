@@ -71,8 +71,8 @@ pub(super) fn decompose_trousers(
     cloth: &TriMesh,
     levels: &[Level],
     x0: f64,
-    mut trim_faces: Vec<u32>,
-    mut other_faces: Vec<u32>,
+    trim_faces: Vec<u32>,
+    other_faces: Vec<u32>,
     t0: std::time::Instant,
     flatten: bool,
 ) -> Result<Decomposition, DecomposeError> {
@@ -115,25 +115,9 @@ pub(super) fn decompose_trousers(
     let comps = place_scraps(&mut cut, &mut part);
     let patches = cut_patches(&cut, &part, comps, &TROUSER_PATCHES, flatten);
     let cut_ms = ms(t1);
-    let t3 = std::time::Instant::now();
-    let (mut patches, rims) = unroll(patches, flatten);
-    let flatten_ms = ms(t3);
-    let t2 = std::time::Instant::now();
-    let seams = find_seams(&mut patches, rims);
-    let seams_ms = ms(t2);
-    trim_faces.sort_unstable();
-    other_faces.sort_unstable();
-    Ok(Decomposition {
-        patches,
-        seams,
-        trims: keep_faces(garment, &trim_faces),
-        others: keep_faces(garment, &other_faces),
-        landmarks,
-        timings_ms: Timings {
-            landmarks: landmarks_ms,
-            cut: cut_ms,
-            seams: seams_ms,
-            flatten: flatten_ms,
-        },
-    })
+    let timed = (landmarks_ms, cut_ms);
+    let pieces = (trim_faces, other_faces);
+    Ok(assemble(
+        garment, patches, flatten, false, pieces, landmarks, timed,
+    ))
 }
