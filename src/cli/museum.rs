@@ -101,10 +101,7 @@ pub fn run_shot(collection: PathBuf, a: ShotArgs) -> Result<(), CliError> {
         "hall" => None,
         v if v == "try-on" || v.starts_with("try-on:") => {
             if let Some(name) = v.strip_prefix("try-on:") {
-                let Some(p) = hakka_museum::body::pose::POSES
-                    .iter()
-                    .find(|p| p.0.name() == name)
-                else {
+                let Ok(pose) = name.parse::<hakka_museum::body::pose::PoseName>() else {
                     let names: Vec<&str> = hakka_museum::body::pose::POSES
                         .iter()
                         .map(|p| p.0.name())
@@ -114,7 +111,7 @@ pub fn run_shot(collection: PathBuf, a: ShotArgs) -> Result<(), CliError> {
                         names.join(", ")
                     )));
                 };
-                start_pose = Some(p.0);
+                start_pose = Some(pose);
             }
             let listing = hakka_museum::collection::load_collection(&collection)?;
             start_try_on = listing
