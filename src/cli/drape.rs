@@ -39,6 +39,10 @@ pub struct Args {
     /// Substeps a frame (60 frames a second): more is stiffer cloth and slower.
     #[arg(long, default_value_t = 32)]
     pub substeps: usize,
+    /// Let the layers of cloth pass through each other (no cloth-against-cloth contact):
+    /// faster, for comparison.
+    #[arg(long)]
+    pub no_self_contact: bool,
     /// Where the posed body goes, with --pose.
     #[arg(long)]
     pub body_out: Option<PathBuf>,
@@ -93,7 +97,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let params = DrapeParams::default()
         .with_fabric(fabric)
         .with_rest(rest)
-        .with_substeps(a.substeps);
+        .with_substeps(a.substeps)
+        .with_self_contact(!a.no_self_contact);
     let said = |e: DrapeError| CliError::Message(format!("{}: {e}", a.garment.display()));
     let mut job = DrapeJob::new(garment, Some(&body), params, a.seconds).map_err(said)?;
     if let Some(start) = &start {

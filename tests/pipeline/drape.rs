@@ -251,6 +251,61 @@ fn sheet_over_ball(height: f32) -> (TriMesh, TriMesh) {
     (ball, cloth)
 }
 
+/// Two squares of cotton, one 2 cm over the other (turned 10° against it, so no vertex lies
+/// over another), dropped on a sphere: the lower comes to rest on the sphere and the upper on
+/// it, a layer's gap apart; without cloth against cloth the upper falls through the lower onto
+/// the sphere, crossing it everywhere. (Where the two hang in folds round the sphere, a few of
+/// one's edges still cut the other's between its vertices: edge against edge is not handled.)
+#[test]
+fn a_sheet_dropped_on_another_lies_on_it() {
+    let (ball, lower) = sheet_over_ball(1.27);
+    let turn = glam::Quat::from_rotation_y(10f32.to_radians());
+    let centre = Vec3::new(0.0, 1.29, 0.0);
+    let upper: Vec<Vec3> = lower
+        .positions
+        .iter()
+        .map(|&p| centre + turn * (p - Vec3::new(0.0, 1.27, 0.0)))
+        .collect();
+    let n = lower.positions.len() as u32;
+    let mut positions = lower.positions.clone();
+    positions.extend(upper);
+    let mut triangles = lower.triangles.clone();
+    triangles.extend(lower.triangles.iter().map(|t| t.map(|v| v + n)));
+    let both = TriMesh::new(positions, triangles);
+    let drop = |self_contact: bool| {
+        let params = DrapeParams::default().with_self_contact(self_contact);
+        run(&mut DrapeJob::new(both.clone(), Some(&ball), params, 1.5).unwrap())
+    };
+    let layered = drop(true);
+    let r = &layered.report;
+    println!("two sheets: {}", serde_json::to_string(r).unwrap());
+    assert_eq!(r.self_intersections_before, 0);
+    assert!(r.layer_contacts > 500, "{} contacts", r.layer_contacts);
+    assert_eq!(r.vertices_inside_after, 0);
+    // The middles: the upper rests on the lower, about a layer's gap above it.
+    let middle = 12 * 25 + 12;
+    let x = &layered.mesh.positions;
+    let gap = DrapeParams::default().layer_gap() as f32;
+    let (low, high) = (x[middle], x[middle + n as usize]);
+    let apart = high.distance(Vec3::new(0.0, 1.0, 0.0)) - low.distance(Vec3::new(0.0, 1.0, 0.0));
+    assert!(
+        apart > 0.5 * gap && apart < 3.0 * gap,
+        "the upper middle {high} is {:.2} mm over the lower {low}",
+        apart * 1e3
+    );
+    let through = drop(false);
+    println!(
+        "two sheets, no cloth contact: {}",
+        serde_json::to_string(&through.report).unwrap()
+    );
+    assert!(
+        r.self_intersections_after * 5 < through.report.self_intersections_after,
+        "crossings: {} with cloth against cloth, {} without",
+        r.self_intersections_after,
+        through.report.self_intersections_after
+    );
+}
+
 /// The rest shape does not depend on the step size: the sphere's drape at 32 substeps a frame
 /// and at 64, vertex by vertex, within 1 cm on average (a cloth folds where small differences
 /// send it, so single vertices may differ more).

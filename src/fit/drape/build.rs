@@ -15,6 +15,34 @@ fn area(x: &[Vec3], t: &[u32; 3]) -> f32 {
     0.5 * (b - a).cross(c - a).length()
 }
 
+/// How many times one layer's bending rigidity a stand collar has: it is cut double and
+/// stitched through (often over an interlining), and two layers that bend as one of twice the
+/// thickness are 2³ = 8 times as rigid (a plate's rigidity grows as the cube of its
+/// thickness), so a collar stands round the neck instead of folding over like the cloth below.
+pub const COLLAR_STIFFENING: f64 = 8.0;
+
+/// The vertices of the garment's collar (its face group named "collar", as the generated
+/// cardigans and the decomposition's patches name it), and the vertices they are simulated
+/// as: the collar's seam on the neckline is its too.
+fn collar_vertices(garment: &TriMesh, followers: &[(u32, u32, DVec3)]) -> Vec<bool> {
+    let mut collar = vec![false; garment.positions.len()];
+    for g in garment.groups.iter().filter(|g| g.name == "collar") {
+        for &f in &g.faces {
+            if let Some(t) = garment.triangles.get(f as usize) {
+                for &v in t {
+                    collar[v as usize] = true;
+                }
+            }
+        }
+    }
+    for &(v, r, _) in followers {
+        if collar[v as usize] {
+            collar[r as usize] = true;
+        }
+    }
+    collar
+}
+
 /// The distance and bending constraints of the cloth, in the solver's order.
 struct Constraints {
     edges: Vec<[u32; 2]>,
@@ -53,7 +81,8 @@ impl Cloth {
         let inv_mass = inverse_masses(&mass);
         let trims = carried(&x, trims, &mass);
         let ties = tied(&x, &triangles, &trims, &mut repairs);
-        let c = constraints(&x, &triangles, params);
+        let stiffened = collar_vertices(garment, &followers);
+        let c = constraints(&x, &triangles, params, &stiffened);
         if c.fins > 0 {
             repairs.push(format!(
                 "{} edge{} shared by more than two triangles (fins): no bending across them",
@@ -94,6 +123,9 @@ impl Cloth {
             followers,
             trims,
             ties,
+            layers: params
+                .self_contact
+                .then(|| layers::SelfContact::new(n, &triangles, params.layer_gap())),
             triangles,
             repairs,
         })
@@ -299,7 +331,12 @@ fn sides(x: &[Vec3], triangles: &[[u32; 3]]) -> Vec<([u32; 2], u32, u32)> {
 
 /// An edge constraint per edge (E·A_e over L², A_e a third of the faces' area round it) and a
 /// hinge per edge between two faces, with its weights, rest curvature and compliance.
-fn constraints(x: &[Vec3], triangles: &[[u32; 3]], params: &DrapeParams) -> Constraints {
+fn constraints(
+    x: &[Vec3],
+    triangles: &[[u32; 3]],
+    params: &DrapeParams,
+    collar: &[bool],
+) -> Constraints {
     let sides = sides(x, triangles);
     let stretch = params.fabric.stretch_n_m as f64;
     let bending = params.fabric.bending_n_m() as f64;
@@ -341,7 +378,11 @@ fn constraints(x: &[Vec3], triangles: &[[u32; 3]], params: &DrapeParams) -> Cons
         };
         // A sliver pair (area far below |e|²) would make its hinge rigid; its area is taken as
         // at least a quarter of |e|², as a fair pair of triangles has.
-        let stiff = 3.0 * bending / faces_area.max(0.25 * len * len).max(1e-12);
+        let mut stiff = 3.0 * bending / faces_area.max(0.25 * len * len).max(1e-12);
+        // A hinge in the collar or on its seam (three of its four corners the collar's).
+        if h.iter().filter(|&&v| collar[v as usize]).count() >= 3 {
+            stiff *= COLLAR_STIFFENING;
+        }
         c.hinges.push(h);
         c.hinge_k.push(k);
         c.hinge_rest.push(match params.rest {

@@ -33,6 +33,8 @@ pub struct DrapeReport {
     pub deepest_inside_mm: f64,
     pub self_intersections_before: usize,
     pub self_intersections_after: usize,
+    /// Vertices held off another layer of the cloth at the end (cloth against cloth).
+    pub layer_contacts: usize,
     /// |length / rest length − 1| over the edges, in per cent.
     pub stretch_pct: Spread,
     /// Simulated seconds until no vertex moved faster than 1 cm/s on average over a tenth of a
@@ -245,6 +247,7 @@ impl DrapeJob {
                     INTERSECTION_LIMIT,
                 )
                 .len(),
+                layer_contacts: self.cloth.layer_contacts(),
                 stretch_pct: Spread {
                     mean: strain.iter().sum::<f64>() / strain.len().max(1) as f64,
                     p95: q(&strain, 0.95),

@@ -47,10 +47,15 @@
 //!   substep's whole tangential motion bounded by μ times the substep's normal push (Macklin
 //!   et al. 2014, "Unified particle physics", §6), so cloth rests on the shoulders instead of
 //!   sliding. (Friction on the predicted motion alone, before the constraints, let a sheet on a
-//!   sphere creep at 2 mm/s and never settle.)
-//!
-//! Not simulated yet: self-contact (cloth against cloth). The report counts the garment's
-//! self-intersecting triangle pairs before and after, so a drape that makes new ones is seen.
+//!   sphere creep at 2 mm/s and never settle.);
+//! - **cloth against cloth** (`layers`): each vertex kept [`DrapeParams::layer_gap`] on its
+//!   side of the triangles it lies over or under (the 大襟's fronts, a sleeve on the trunk, a
+//!   collar on its neckline), a vertex–triangle inequality per pair found in a spatial hash
+//!   that is searched again only round the vertices that moved. Edge-against-edge crossings
+//!   are not caught; the report counts the garment's self-intersecting triangle pairs before
+//!   and after, so a drape that makes new ones is seen;
+//! - **a stand collar** is stiffer than the cloth below it: [`COLLAR_STIFFENING`] times the
+//!   bending rigidity in the face group named "collar" and on its seam.
 //!
 //! **Rest state.** [`RestShape::AsGiven`]: rest lengths and rest angles from the garment as it
 //! comes (a scanned piece keeps its own folds). [`RestShape::Flat`]: rest lengths as given (the
@@ -70,8 +75,10 @@ use serde::Serialize;
 
 mod build;
 mod job;
+mod layers;
 mod solve;
 mod ties;
+pub use build::COLLAR_STIFFENING;
 pub use job::{
     BeforeAfter, DrapeJob, DrapeReport, Draped, FrameTimes, SETTLE_WINDOW, SETTLED_SPEED, Spread,
 };
@@ -121,6 +128,8 @@ pub struct DrapeParams {
     pub max_speed: f32,
     /// Larger garments are refused before anything is allocated for them.
     pub max_triangles: usize,
+    /// Cloth against cloth: layers kept [`DrapeParams::layer_gap`] apart.
+    pub self_contact: bool,
 }
 
 impl Default for DrapeParams {
@@ -135,6 +144,7 @@ impl Default for DrapeParams {
             rest: RestShape::AsGiven,
             max_speed: 5.0,
             max_triangles: 400_000,
+            self_contact: true,
         }
     }
 }
@@ -155,6 +165,17 @@ impl DrapeParams {
     pub fn with_fps(mut self, fps: f32) -> Self {
         self.fps = fps;
         self
+    }
+    pub fn with_self_contact(mut self, on: bool) -> Self {
+        self.self_contact = on;
+        self
+    }
+    /// The distance two layers of cloth keep (m): twice the fabric's thickness (each layer's
+    /// middle surface is half a thickness inside it), and at least 2 mm: with the cloth's
+    /// edges a few millimetres long, a thinner gap lets one layer's edge slip between the
+    /// other's vertices.
+    pub fn layer_gap(&self) -> f64 {
+        (2.0 * self.fabric.thickness_mm as f64 * 1e-3).max(0.002)
     }
 }
 
@@ -215,6 +236,8 @@ pub struct Cloth {
     /// Buttons fastened across an opening: two cloth vertices held at their dressed distance.
     ties: Vec<([u32; 2], f64)>,
     triangles: Vec<[u32; 3]>,
+    /// Cloth against cloth (none when the drape is asked without it).
+    layers: Option<layers::SelfContact>,
     /// What was left out or mended to make the mesh simulable, in words.
     pub repairs: Vec<String>,
 }
@@ -276,6 +299,11 @@ impl Cloth {
             .filter(|(_, r)| **r > 1e-9)
             .map(|(e, &r)| (self.x[e[0] as usize].distance(self.x[e[1] as usize]) / r - 1.0) as f32)
             .collect()
+    }
+
+    /// Vertices held off another layer of the cloth this frame.
+    pub fn layer_contacts(&self) -> usize {
+        self.layers.as_ref().map_or(0, |l| l.held_count())
     }
 
     /// The largest speed of any vertex (m/s).

@@ -22,6 +22,9 @@ impl Cloth {
         if let Some(b) = body.as_deref_mut() {
             b.refresh(&self.x, &self.v, dt, params.skin_offset as f64);
         }
+        if let Some(l) = &mut self.layers {
+            l.refresh(&self.x, &self.v, &self.inv_mass, dt);
+        }
         let inv_h2 = 1.0 / (h * h);
         self.prepare(inv_h2);
         // No vertex moves more than half an edge in a substep: a step far too large for the
@@ -46,6 +49,9 @@ impl Cloth {
             self.solve_edges();
             self.solve_ties();
             self.solve_hinges();
+            if let Some(l) = &self.layers {
+                l.solve(&mut self.x);
+            }
             if let Some(b) = body.as_deref_mut() {
                 let mu = params.fabric.friction as f64;
                 b.project(&mut self.x, &self.prev, &self.inv_mass, offset, mu);

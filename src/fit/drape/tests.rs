@@ -126,3 +126,27 @@ fn a_placket_slit_is_held_as_it_lies() {
     }
     assert!(placket_closed(&x, &triangles).is_empty());
 }
+
+/// A point's foot on a triangle: its barycentric weights (the corners' own are the unit
+/// weights), the unit normal and the signed height; beside the triangle, no foot.
+#[test]
+fn a_point_over_a_triangle_has_its_foot_and_height() {
+    let t = [
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(2.0, 0.0, 0.0),
+        DVec3::new(0.0, 1.0, 0.0),
+    ];
+    for (i, c) in t.iter().enumerate() {
+        let (w, _, d) = layers::over(*c + DVec3::Z * 0.5, t).unwrap();
+        assert!((w[i] - 1.0).abs() < 1e-12 && d == 0.5, "{w:?} {d}");
+    }
+    let (w, n, d) = layers::over(DVec3::new(0.5, 0.25, -0.003), t).unwrap();
+    assert!(
+        (w[0] - 0.5).abs() < 1e-12 && (w[1] - 0.25).abs() < 1e-12 && (w[2] - 0.25).abs() < 1e-12
+    );
+    assert!((n - DVec3::Z).length() < 1e-12 && (d + 0.003).abs() < 1e-12);
+    // Beside the triangle in its own plane, or past an edge by more than a twentieth.
+    assert!(layers::over(DVec3::new(1.5, 1.0, 0.0), t).is_none());
+    assert!(layers::over(DVec3::new(-0.2, 0.5, 0.001), t).is_none());
+    assert!(layers::over(DVec3::new(-0.01, 0.5, 0.001), t).is_some());
+}
