@@ -235,7 +235,7 @@ impl SelfContact {
                 )
             })
             .collect();
-        let grid = Grid::of_boxes(&boxes, 2.0 * look);
+        let grid = Grid::of_boxes(&boxes, 3.0 * look);
         let old = std::mem::take(&mut self.candidates);
         let mut found = Vec::new();
         for &v in &self.simulated {
@@ -282,9 +282,9 @@ impl SelfContact {
             .retain(|p| !is_moved[p.v as usize] && !tri_moved(&triangles[p.t as usize]));
         let mut found = Vec::new();
         // The moved vertices against every triangle: the triangles by their centres, in
-        // cells of the look, the frame's motion and the reach of 95 in 100 triangles' corners
-        // from their centres, so those within the look of a point are in the 27 cells round
-        // it; the farther-reaching few are each looked at.
+        // cells of the look, the frame's motion and the reach of their corners from their
+        // centres, so those within the look of a point are in the 27 cells round it; the 95
+        // in 100 of shortest reach in one hash, the rest in a hash of cells of theirs.
         let centres: Vec<(DVec3, f64)> = self
             .triangles
             .iter()
@@ -295,11 +295,12 @@ impl SelfContact {
             })
             .collect();
         let mut reach: Vec<f64> = centres.iter().map(|c| c.1).collect();
-        let r95 = if reach.is_empty() {
-            0.0
+        let (r95, rmax) = if reach.is_empty() {
+            (0.0, 0.0)
         } else {
+            let rmax = reach.iter().copied().fold(0.0, f64::max);
             let k = (reach.len() * 95 / 100).min(reach.len() - 1);
-            *reach.select_nth_unstable_by(k, f64::total_cmp).1
+            (*reach.select_nth_unstable_by(k, f64::total_cmp).1, rmax)
         };
         let (mut short, mut long) = (Vec::new(), Vec::new());
         for (t, c) in centres.iter().enumerate() {
@@ -310,7 +311,10 @@ impl SelfContact {
             }
         }
         let at: Vec<DVec3> = centres.iter().map(|c| c.0).collect();
-        let tris = Grid::of_points(&short, &at, look + r95 + 2.0 * fastest);
+        let tiers = [
+            Grid::of_points(&short, &at, look + r95 + 2.0 * fastest),
+            Grid::of_points(&long, &at, look + rmax + 2.0 * fastest),
+        ];
         for &v in moved {
             let p = x[v as usize];
             let mut check = |t: u32| {
@@ -323,8 +327,9 @@ impl SelfContact {
                     found.extend(self.pair(x, v, t, &old));
                 }
             };
-            tris.around(p, &mut check);
-            long.iter().for_each(|&t| check(t));
+            for tier in &tiers {
+                tier.around(p, &mut check);
+            }
         }
         // The triangles with a moved corner against every vertex.
         let vertices = Grid::of_points(&self.simulated, x, 2.0 * look);
