@@ -1081,8 +1081,9 @@ fn dress_reports_what_it_did_before_the_redress_was_split_by_stage() {
     assert_eq!(now, before);
 }
 
-/// `--help` of every command and subcommand is the one the command line printed before it was
-/// split into a file a command (`tests/data/golden/help.txt`, written by the earlier build).
+/// `--help` of every command and subcommand is the one recorded in `tests/data/golden/help.txt`
+/// (written by the build before the command line was split into a file a command; an option
+/// added since on purpose, such as `drape --no-self-contact`, is added there with it).
 #[test]
 fn every_commands_help_reads_as_before_the_split() {
     let golden =
