@@ -176,7 +176,19 @@ fn merged(
     triangles: &[[u32; 3]],
     repairs: &mut Vec<String>,
 ) -> Result<(Vec<(u32, u32, DVec3)>, Vec<[u32; 3]>), DrapeError> {
-    let rep = merged_vertices(x, triangles);
+    // A separate piece lying along another's edge (a collar on its neckline) is joined to it
+    // there, so the seam bends as cloth (tied only point to point, the collar folds over at
+    // its seam as on a hinge).
+    let (sewn, pieces) = sewn_on(x, triangles);
+    if pieces > 0 {
+        repairs.push(format!(
+            "{pieces} piece{} lying along another's edge (a collar on its neckline) sewn on at {} points",
+            plural(pieces),
+            sewn.len()
+        ));
+    }
+    let joined: Vec<[u32; 2]> = sewn.iter().map(|t| t.0).collect();
+    let rep = merged_vertices(x, triangles, &joined);
     let followers: Vec<(u32, u32, DVec3)> = (0..x.len() as u32)
         .filter(|&v| rep[v as usize] != v)
         .map(|v| {

@@ -19,6 +19,10 @@
 //! - **gravity** and **air damping** (velocity decays as e^(−c t));
 //! - **stretch and shear per edge**: a distance constraint per mesh edge with compliance
 //!   L² / (E·A_e) (E the fabric's tensile stiffness, N/m; A_e a third of the two faces' area),
+//!   swept top down and the upper half of the edges swept again each substep (the solver's
+//!   lag piles up as stretch where the cloth bears the most, near what holds it: the second
+//!   sweep took the loose M cardigan's stretch p95 from 3.2 % to 1.9 % for a sixth more of a
+//!   frame),
 //!   the energy of a membrane of that stiffness. A triangle's three edges hold its shape, so
 //!   the mesh's diagonal edges carry shear at the tensile stiffness: cloth here is stiffer in
 //!   shear than the fabric's own shear figure says (see `Fabric::shear_n_m`, kept for the day

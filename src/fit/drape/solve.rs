@@ -47,6 +47,10 @@ impl Cloth {
                 b.project(&mut self.x, &self.prev, &self.inv_mass, offset, 0.0);
             }
             self.solve_edges();
+            // The upper half again: a pass carries the support down one edge at a time, so
+            // the solver's lag piles up as stretch where the cloth bears the most, near what
+            // holds it (a garment's neck and shoulders; the edges are in order top down).
+            self.solve_edge_range(self.edge_steps.len() / 2);
             self.solve_ties();
             self.solve_hinges();
             if let Some(l) = &self.layers {
@@ -89,7 +93,12 @@ impl Cloth {
 
     /// Stretch: each edge back towards its rest length, one XPBD step.
     pub(super) fn solve_edges(&mut self) {
-        for e in &self.edge_steps {
+        self.solve_edge_range(self.edge_steps.len());
+    }
+
+    /// The first `count` edges' steps (the edges are in order top down).
+    pub(super) fn solve_edge_range(&mut self, count: usize) {
+        for e in &self.edge_steps[..count] {
             let (a, b) = (e.a as usize, e.b as usize);
             let d = self.x[b] - self.x[a];
             let len = d.length();

@@ -252,10 +252,13 @@ pub(super) const MIN_MASS_SHARE: f64 = 0.2;
 pub(super) const MERGE_EDGE: f32 = 0.0025;
 
 /// For each vertex, the vertex it is simulated as: the lowest of those joined to it by edges
-/// shorter than [`MERGE_EDGE`] or lying at the same place (within 1 µm).
-pub(super) fn merged_vertices(x: &[Vec3], triangles: &[[u32; 3]]) -> Vec<u32> {
+/// shorter than [`MERGE_EDGE`], lying at the same place (within 1 µm) or paired in `joined`.
+pub(super) fn merged_vertices(x: &[Vec3], triangles: &[[u32; 3]], joined: &[[u32; 2]]) -> Vec<u32> {
     let n = x.len();
     let mut sets = crate::geom::mesh::UnionFind::new(n);
+    for &[a, b] in joined {
+        sets.union(a as usize, b as usize);
+    }
     for t in triangles {
         for k in 0..3 {
             let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
