@@ -519,8 +519,8 @@ fn the_makehuman_t_shirt_drapes_on_its_body() {
 /// loose fit, the bell the geometric dressing leaves), hangs after 1.5 s of cotton with its
 /// hem (the body pieces' lowest twentieth of vertices) and its sleeves' undersides (the
 /// sleeve vertices whose normal points down) each at least 1 cm lower on average than
-/// dressed; nothing inside the body by ray parity or signed distance, stretch mean < 1 %, and
-/// hardly a crossing of its layers more than it came with.
+/// dressed; nothing inside the body by ray parity or signed distance, stretch mean < 1 % and
+/// p95 < 3 %, and no crossing of its layers that it did not come with.
 #[test]
 fn a_loose_cardigan_hangs_lower_than_its_dressing() {
     use hakka_museum::body::{BodyParams, BodyShape, Sex, Size, generate_body};
@@ -594,11 +594,15 @@ fn a_loose_cardigan_hangs_lower_than_its_dressing() {
         "vertices inside by ray parity"
     );
     assert_eq!(r.vertices_inside_after, 0);
-    assert!(r.stretch_pct.mean < 1.0, "{:?}", r.stretch_pct);
-    // Its layers keep to their sides: 1 crossing triangle pair before, 8 after when measured
-    // (edge against edge is not handled); without cloth against cloth, over 600.
     assert!(
-        r.self_intersections_after <= r.self_intersections_before + 20,
+        r.stretch_pct.mean < 1.0 && r.stretch_pct.p95 < 3.0,
+        "{:?}",
+        r.stretch_pct
+    );
+    // Its layers keep to their sides: no crossing triangle pair it did not come with (1
+    // before, 0 after when measured; over 600 without cloth against cloth).
+    assert!(
+        r.self_intersections_after <= r.self_intersections_before,
         "self-intersections {} -> {}",
         r.self_intersections_before,
         r.self_intersections_after

@@ -10,19 +10,22 @@
 //! on; every substep the vertex is kept `gap` on that side, the triangle's corners moved the
 //! other way by their share (their barycentric weights and masses), so momentum is kept.
 //!
-//! The candidates are searched for in a spatial hash of the vertices (Teschner, Heidelberger,
-//! Müller, Pomeranets & Gross 2003, "Optimized spatial hashing for collision detection of
-//! deformable objects"), out to [`REACH`] beyond the gap, and searched again only when the
-//! cloth has moved far enough that a pair farther than that could have come within the gap
-//! in the frame to come (each vertex moves at most its speed times the frame; two approach at
-//! most twice that), so cloth at rest costs almost nothing. A triangle is never in contact
-//! with its own corners or their neighbours (the cloth's own edges and hinges hold those), and
-//! a vertex only with a triangle it lies over or under (its foot inside the triangle, not
-//! beside it in the same sheet).
+//! The candidates are searched for in a spatial hash (Teschner, Heidelberger, Müller,
+//! Pomeranets & Gross 2003, "Optimized spatial hashing for collision detection of deformable
+//! objects") of the triangles' boxes swept through the frame's motion (each vertex moves its
+//! speed times the frame), out to [`REACH`] beyond the gap, so a pair closing fast is caught
+//! before it crosses. The search is made again only round the vertices that have moved a
+//! quarter of the reach since they were last searched round (all of them when a third have):
+//! any other pair was looked at with both its sides within half the reach of where they are,
+//! so cloth at rest costs almost nothing. A triangle is never in contact with a vertex within
+//! [`RINGS`] edges of its corners (the cloth's own edges and hinges hold those), and a vertex
+//! only with a triangle it lies over or under (its foot inside the triangle, not beside it in
+//! the same sheet).
 //!
 //! Not handled: edge against edge (two edges crossing with every vertex clear of the other's
 //! triangles); with the cloth's edges a few times the gap, this is rare, and the drape's
-//! report counts the crossing triangle pairs before and after.
+//! report counts the crossing triangle pairs before and after. The reach was measured: 6 mm
+//! was a sixth quicker than 9 mm and left 17 new crossings on a loose cardigan, 9 mm none.
 
 use glam::DVec3;
 
@@ -31,7 +34,7 @@ use glam::DVec3;
 /// otherwise count as two layers).
 const RINGS: usize = 2;
 /// How far beyond the gap the search looks (m).
-pub(super) const REACH: f64 = 0.006;
+pub(super) const REACH: f64 = 0.009;
 /// A foot this far outside a triangle (in barycentric weight) still counts as over it, so a
 /// vertex over the edge between two triangles is held by both.
 const OVER: f64 = 0.05;
