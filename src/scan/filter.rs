@@ -3,7 +3,7 @@
 //! in a disc of radius `radius`, weighted by exp(−r²/2σ_s²)·exp(−Δz²/2σ_d²). Pixels without a
 //! measurement (0) stay empty and lend no weight, so holes do not drag depth towards zero.
 //! The image's interior is filtered sixteen or eight pixels at a time where the processor has
-//! AVX-512 or AVX2 ([`vector`]), with the same bits as the pixel-by-pixel loop.
+//! AVX-512 or AVX2 (its private `vector` module), with the same bits as the pixel-by-pixel loop.
 
 use super::depth::DepthFrame;
 
