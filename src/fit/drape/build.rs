@@ -104,6 +104,9 @@ impl Cloth {
             permuted(&c.hinge_rest, &order),
             permuted(&c.hinge_compliance, &order),
         );
+        let layers = params
+            .self_contact
+            .then(|| layers::SelfContact::new(&x, &triangles, params.layer_gap()));
         let x: Vec<DVec3> = x.iter().map(|p| p.as_dvec3()).collect();
         Ok(Cloth {
             v: vec![DVec3::ZERO; n],
@@ -123,9 +126,7 @@ impl Cloth {
             followers,
             trims,
             ties,
-            layers: params
-                .self_contact
-                .then(|| layers::SelfContact::new(n, &triangles, params.layer_gap())),
+            layers,
             triangles,
             repairs,
         })
@@ -187,8 +188,7 @@ fn merged(
             sewn.len()
         ));
     }
-    let joined: Vec<[u32; 2]> = sewn.iter().map(|t| t.0).collect();
-    let rep = merged_vertices(x, triangles, &joined);
+    let rep = merged_vertices(x, triangles, &sewn);
     let followers: Vec<(u32, u32, DVec3)> = (0..x.len() as u32)
         .filter(|&v| rep[v as usize] != v)
         .map(|v| {
@@ -277,7 +277,8 @@ fn carried(x: &[Vec3], trims: Vec<Vec<u32>>, mass: &[f32]) -> Vec<Trim> {
 }
 
 /// The ties, each pair of cloth vertices held at its dressed distance: buttons fastened across
-/// an opening, a placket's slit held as it lies, pieces sewn on along another's edge.
+/// an opening, a placket's slit held as it lies. (Pieces sewn on along another's edge are
+/// joined to it before: see `merged`.)
 fn tied(
     x: &[Vec3],
     triangles: &[[u32; 3]],
@@ -292,15 +293,7 @@ fn tied(
             plural(ties.len())
         ));
     }
-    let (mut sewn, pieces) = sewn_on(x, triangles);
-    for t in &mut sewn {
-        t.0 = [t.0[0].min(t.0[1]), t.0[0].max(t.0[1])];
-    }
-    // A collar's rim within the placket's reach of its neckline is found by both: one tie a
-    // pair, the sewing's.
-    let sewn_pairs: std::collections::HashSet<[u32; 2]> = sewn.iter().map(|t| t.0).collect();
-    let mut closed = placket_closed(x, triangles);
-    closed.retain(|t| !sewn_pairs.contains(&t.0));
+    let closed = placket_closed(x, triangles);
     if !closed.is_empty() {
         repairs.push(format!(
             "an opening's two edges lying within {} mm of each other (a placket's slit) held as they lie, at {} points",
@@ -309,14 +302,6 @@ fn tied(
         ));
     }
     ties.extend(closed);
-    if !sewn.is_empty() {
-        repairs.push(format!(
-            "{pieces} piece{} lying along another's edge (a collar on its neckline) sewn on at {} points",
-            plural(pieces),
-            sewn.len()
-        ));
-    }
-    ties.extend(sewn);
     ties
 }
 

@@ -69,10 +69,9 @@ struct Held {
 
 pub(super) struct SelfContact {
     gap: f64,
-    triangles: Vec<[u32; 3]>,
-    /// Each vertex's neighbours (compressed rows).
-    ring_start: Vec<u32>,
-    ring: Vec<u32>,
+    /// For each vertex, the sorted vertices within [`RINGS`] edges of it (compressed rows).
+    near_start: Vec<u32>,
+    near: Vec<u32>,
     /// The vertices on cloth triangles.
     simulated: Vec<u32>,
     /// Pairs (vertex, triangle) within the reach at the last search, and where the vertices
@@ -82,32 +81,15 @@ pub(super) struct SelfContact {
     held: Vec<Held>,
     /// How far each vertex moves this frame at its speed (m).
     motion: Vec<f64>,
-    /// Searches made (one a frame at most).
-    pub(super) searches: usize,
 }
 
 impl SelfContact {
-    pub(super) fn new(vertices: usize, triangles: &[[u32; 3]], gap: f64) -> SelfContact {
-        let mut pairs: Vec<(u32, u32)> = triangles
-            .iter()
-            .flat_map(|t| {
-                (0..3).flat_map(move |k| [(t[k], t[(k + 1) % 3]), (t[(k + 1) % 3], t[k])])
-            })
-            .collect();
-        pairs.sort_unstable();
-        pairs.dedup();
-        let mut ring_start = vec![0u32; vertices + 1];
-        for &(a, _) in &pairs {
-            ring_start[a as usize + 1] += 1;
-        }
-        for i in 0..vertices {
-            ring_start[i + 1] += ring_start[i];
-        }
-        let ring: Vec<u32> = pairs.iter().map(|&(_, b)| b).collect();
-        // Widened to the vertices within RINGS edges of each.
+    /// For the cloth's `triangles` over vertices `x`.
+    pub(super) fn new(x: &[glam::Vec3], triangles: &[[u32; 3]], gap: f64) -> SelfContact {
+        let next = super::ties::edge_graph(x, triangles);
         let (mut near_start, mut near) = (vec![0u32], Vec::new());
         let mut these = Vec::new();
-        for v in 0..vertices {
+        for v in 0..x.len() {
             these.clear();
             these.push(v as u32);
             let mut from = 0;
@@ -115,9 +97,7 @@ impl SelfContact {
                 let to = these.len();
                 for k in from..to {
                     let u = these[k] as usize;
-                    these.extend_from_slice(
-                        &ring[ring_start[u] as usize..ring_start[u + 1] as usize],
-                    );
+                    these.extend(next[u].iter().map(|&(w, _)| w));
                 }
                 from = to;
             }
@@ -126,7 +106,7 @@ impl SelfContact {
             near.extend_from_slice(&these);
             near_start.push(near.len() as u32);
         }
-        let mut on = vec![false; vertices];
+        let mut on = vec![false; x.len()];
         for t in triangles {
             for &v in t {
                 on[v as usize] = true;
@@ -134,36 +114,38 @@ impl SelfContact {
         }
         SelfContact {
             gap,
-            triangles: triangles.to_vec(),
-            ring_start: near_start,
-            ring: near,
-            simulated: (0..vertices as u32).filter(|&v| on[v as usize]).collect(),
+            near_start,
+            near,
+            simulated: (0..x.len() as u32).filter(|&v| on[v as usize]).collect(),
             candidates: Vec::new(),
             searched_at: Vec::new(),
             held: Vec::new(),
             motion: Vec::new(),
-            searches: 0,
         }
-    }
-
-    fn neighbours(&self, v: u32) -> &[u32] {
-        &self.ring[self.ring_start[v as usize] as usize..self.ring_start[v as usize + 1] as usize]
     }
 
     /// A corner of `t` is `v` or within [`RINGS`] edges of it.
     fn near_in_cloth(&self, v: u32, t: &[u32; 3]) -> bool {
-        let near = self.neighbours(v);
+        let near = &self.near
+            [self.near_start[v as usize] as usize..self.near_start[v as usize + 1] as usize];
         t.iter().any(|c| near.binary_search(c).is_ok())
     }
 
     /// The frame's contacts: the candidates searched for again round every vertex that may
     /// have moved past them by the end of this frame of `dt` s (velocities `vel`), then each
     /// one's plane and side.
-    pub(super) fn refresh(&mut self, x: &[DVec3], vel: &[DVec3], inv_mass: &[f64], dt: f64) {
+    pub(super) fn refresh(
+        &mut self,
+        x: &[DVec3],
+        tris: &[[u32; 3]],
+        vel: &[DVec3],
+        inv_mass: &[f64],
+        dt: f64,
+    ) {
         self.motion.clear();
         self.motion.extend(vel.iter().map(|v| v.length() * dt));
         if self.searched_at.is_empty() {
-            self.search(x, vel, dt);
+            self.search(x, tris, vel, dt);
         } else {
             // A vertex farther than a quarter of the reach from where it was last searched
             // round by the frame's end: the pairs it is in are searched for again. Any other
@@ -179,15 +161,15 @@ impl SelfContact {
                 })
                 .collect();
             if moved.len() * 3 > self.simulated.len() {
-                self.search(x, vel, dt);
+                self.search(x, tris, vel, dt);
             } else if !moved.is_empty() {
-                self.search_round(x, &moved);
+                self.search_round(x, tris, &moved);
             }
         }
         self.held.clear();
         let look = self.gap + REACH;
         for p in &self.candidates {
-            let tri = self.triangles[p.t as usize];
+            let tri = tris[p.t as usize];
             if let Some(h) = held(x, inv_mass, p, tri, look) {
                 self.held.push(h);
             }
@@ -204,8 +186,8 @@ impl SelfContact {
     /// Vertex `v` and triangle `t` are a pair: not neighbours in the cloth, and `v` over or
     /// under `t` within the look and the frame's motion of the two. The pair keeps the side
     /// `old` remembers for it, else the side `v` is on now.
-    fn pair(&self, x: &[DVec3], v: u32, t: u32, old: &[Pair]) -> Option<Pair> {
-        let tri = self.triangles[t as usize];
+    fn pair(&self, x: &[DVec3], tris: &[[u32; 3]], v: u32, t: u32, old: &[Pair]) -> Option<Pair> {
+        let tri = tris[t as usize];
         if self.near_in_cloth(v, &tri) {
             return None;
         }
@@ -221,13 +203,11 @@ impl SelfContact {
     /// Every pair: the triangles entered in a spatial hash in every cell their box (swept
     /// through the frame's motion and grown by the look) meets, then each vertex looks in the
     /// cells of its place now and at the frame's end.
-    fn search(&mut self, x: &[DVec3], vel: &[DVec3], dt: f64) {
-        self.searches += 1;
+    fn search(&mut self, x: &[DVec3], tris: &[[u32; 3]], vel: &[DVec3], dt: f64) {
         self.searched_at = x.to_vec();
         let look = self.gap + REACH;
         let end = |v: u32| x[v as usize] + vel[v as usize] * dt;
-        let boxes: Vec<(DVec3, DVec3)> = self
-            .triangles
+        let boxes: Vec<(DVec3, DVec3)> = tris
             .iter()
             .map(|t| {
                 let (lo, hi) = grown(x, t, look);
@@ -249,7 +229,7 @@ impl SelfContact {
                 for &t in grid.in_slot(s) {
                     let (lo, hi) = boxes[t as usize];
                     if phi.cmpge(lo).all() && plo.cmple(hi).all() {
-                        found.extend(self.pair(x, v, t, &old));
+                        found.extend(self.pair(x, tris, v, t, &old));
                     }
                 }
                 if sq == sp {
@@ -265,8 +245,7 @@ impl SelfContact {
 
     /// The pairs of the vertices in `moved` and of the triangles they are corners of, searched
     /// for again; the others kept.
-    fn search_round(&mut self, x: &[DVec3], moved: &[u32]) {
-        self.searches += 1;
+    fn search_round(&mut self, x: &[DVec3], tris: &[[u32; 3]], moved: &[u32]) {
         let look = self.gap + REACH;
         let fastest = self
             .simulated
@@ -279,17 +258,18 @@ impl SelfContact {
             self.searched_at[v as usize] = x[v as usize];
         }
         let tri_moved = |t: &[u32; 3]| t.iter().any(|&c| is_moved[c as usize]);
-        let triangles = &self.triangles;
-        let old = self.candidates.clone();
-        self.candidates
-            .retain(|p| !is_moved[p.v as usize] && !tri_moved(&triangles[p.t as usize]));
+        // The pairs searched for again are those with a moved side: their sides are
+        // remembered from them (in order, as the candidates are).
+        let (old, kept): (Vec<Pair>, Vec<Pair>) = std::mem::take(&mut self.candidates)
+            .into_iter()
+            .partition(|p| is_moved[p.v as usize] || tri_moved(&tris[p.t as usize]));
+        self.candidates = kept;
         let mut found = Vec::new();
         // The moved vertices against every triangle: the triangles by their centres, in
         // cells of the look, the frame's motion and the reach of their corners from their
         // centres, so those within the look of a point are in the 27 cells round it; the 95
         // in 100 of shortest reach in one hash, the rest in a hash of cells of theirs.
-        let centres: Vec<(DVec3, f64)> = self
-            .triangles
+        let centres: Vec<(DVec3, f64)> = tris
             .iter()
             .map(|t| {
                 let c = t.map(|v| x[v as usize]);
@@ -321,13 +301,13 @@ impl SelfContact {
         for &v in moved {
             let p = x[v as usize];
             let mut check = |t: u32| {
-                let tri = &self.triangles[t as usize];
+                let tri = &tris[t as usize];
                 let reach = look
                     + centres[t as usize].1
                     + self.motion[v as usize]
                     + self.triangle_motion(tri);
                 if at[t as usize].distance(p) <= reach {
-                    found.extend(self.pair(x, v, t, &old));
+                    found.extend(self.pair(x, tris, v, t, &old));
                 }
             };
             for tier in &tiers {
@@ -336,7 +316,7 @@ impl SelfContact {
         }
         // The triangles with a moved corner against every vertex.
         let vertices = Grid::of_points(&self.simulated, x, 2.0 * look);
-        for (t, tri) in self.triangles.iter().enumerate() {
+        for (t, tri) in tris.iter().enumerate() {
             if !tri_moved(tri) {
                 continue;
             }
@@ -347,7 +327,7 @@ impl SelfContact {
                 |v| {
                     let m = DVec3::splat(self.motion[v as usize]);
                     if inside(x[v as usize], lo - m, hi + m) {
-                        found.extend(self.pair(x, v, t as u32, &old));
+                        found.extend(self.pair(x, tris, v, t as u32, &old));
                     }
                 },
             );

@@ -39,7 +39,8 @@
 //!   dihedral constraint on a generated cardigan's needle triangles trembled at 3.7 m/s;
 //! - **seams**: vertices that coincide in the dressed garment (the two sides of a sewn seam
 //!   between separate pieces) are simulated as one, so they stay closed; a separate piece whose
-//!   rim runs within 3 mm of another's (a collar on its neckline) is sewn on there;
+//!   rim runs within 3 mm of another's (a collar on its neckline) is joined to it there the
+//!   same way, so the seam bends as cloth;
 //! - **buttons**: a small closed piece is carried by the cloth vertex under it; a button and its
 //!   loop on the two sides of an opening (the 大襟's placket) fasten it, their anchors held at
 //!   their dressed distance, so the front flap does not fall open;

@@ -23,7 +23,7 @@ impl Cloth {
             b.refresh(&self.x, &self.v, dt, params.skin_offset as f64);
         }
         if let Some(l) = &mut self.layers {
-            l.refresh(&self.x, &self.v, &self.inv_mass, dt);
+            l.refresh(&self.x, &self.triangles, &self.v, &self.inv_mass, dt);
         }
         let inv_h2 = 1.0 / (h * h);
         self.prepare(inv_h2);

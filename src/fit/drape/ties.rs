@@ -57,10 +57,10 @@ pub(super) fn fastenings(
 
 /// Separate pieces of cloth whose rims run alongside each other within [`SEW_REACH`] (a collar
 /// grown 1 mm above its neckline, a sleeve set against its armhole) are sewn together there:
-/// each rim vertex of the smaller piece held at its dressed distance from the nearest rim
-/// vertex of the larger. Without it a collar slides off the neck on its own. Returns the ties
-/// and how many pieces were sewn on.
-pub(super) fn sewn_on(x: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<([u32; 2], f64)>, usize) {
+/// each rim vertex of the smaller piece paired with the nearest rim vertex of the larger (the
+/// cloth simulates each pair as one vertex, so the seam bends as cloth). Without it a collar
+/// slides off the neck on its own. Returns the pairs and how many pieces were sewn on.
+pub(super) fn sewn_on(x: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<[u32; 2]>, usize) {
     let mesh = TriMesh::new(x.to_vec(), triangles.to_vec());
     let mut parts = mesh.connected_components();
     if parts.len() < 2 {
@@ -94,8 +94,8 @@ pub(super) fn sewn_on(x: &[Vec3], triangles: &[[u32; 3]]) -> (Vec<([u32; 2], f64
                     .collect::<Vec<_>>(),
             );
             for &v in &rims[small] {
-                if let Some((i, d)) = tree.nearest(x[v as usize], SEW_REACH) {
-                    ties.push(([v, rims[large][i as usize]], d as f64));
+                if let Some((i, _)) = tree.nearest(x[v as usize], SEW_REACH) {
+                    ties.push([v, rims[large][i as usize]]);
                 }
             }
         }
