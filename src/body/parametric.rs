@@ -224,12 +224,7 @@ fn arms_and_hands(
 ) -> ([[RoundCone; 2]; 2], [Hand; 2]) {
     let upper_len = 0.563 * arm_length;
     let fore_len = 0.437 * arm_length;
-    let mut arms = [[RoundCone {
-        a: Vec3::ZERO,
-        b: Vec3::ZERO,
-        ra: 0.0,
-        rb: 0.0,
-    }; 2]; 2];
+    let mut arms = [[RoundCone::NONE; 2]; 2];
     let mut hands = [(Vec3::ZERO, [Vec3::ZERO; 3], Vec3::ZERO); 2];
     for (i, side) in [1.0f32, -1.0].into_iter().enumerate() {
         let joint = Vec3::new(side * (sw2 - 0.035), acromion_y - 0.045, -0.005);
@@ -272,12 +267,7 @@ fn legs_of(
     hip_k: f32,
 ) -> [[RoundCone; 4]; 2] {
     let foot_len = 0.151 * s;
-    let mut legs = [[RoundCone {
-        a: Vec3::ZERO,
-        b: Vec3::ZERO,
-        ra: 0.0,
-        rb: 0.0,
-    }; 4]; 2];
+    let mut legs = [[RoundCone::NONE; 4]; 2];
     for (i, side) in [1.0f32, -1.0].into_iter().enumerate() {
         let hip_joint = Vec3::new(side * 0.42 * ha, crotch + 0.035, -0.012);
         let knee = Vec3::new(side * 0.50 * ha, knee_y, 0.0);

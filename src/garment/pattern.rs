@@ -184,6 +184,19 @@ fn grid(s: &mut String, page: Vec2) {
     s.push_str("</g>\n");
 }
 
+/// An SVG path's move to the first point and lines on through the rest (0.1 unit precision).
+fn polyline(path: &mut String, points: impl Iterator<Item = Vec2>) {
+    for (k, q) in points.enumerate() {
+        let _ = write!(
+            path,
+            "{}{:.1},{:.1} ",
+            if k == 0 { "M" } else { "L" },
+            q.x,
+            q.y
+        );
+    }
+}
+
 /// A pattern piece: its outline (the rims of its drawn pieces) and its name, area and
 /// flattening at its middle.
 fn piece(
@@ -197,16 +210,7 @@ fn piece(
         if !shown[lp[0] as usize] {
             continue;
         }
-        for (k, &v) in lp.iter().enumerate() {
-            let q = to_page(p.flat[v as usize]);
-            let _ = write!(
-                path,
-                "{}{:.1},{:.1} ",
-                if k == 0 { "M" } else { "L" },
-                q.x,
-                q.y
-            );
-        }
+        polyline(&mut path, lp.iter().map(|&v| to_page(p.flat[v as usize])));
         path.push('Z');
     }
     let _ = writeln!(
@@ -253,15 +257,7 @@ fn seam_side(s: &mut String, k: usize, colour: &str, all: &[Vec2]) {
         return;
     }
     let mut path = String::new();
-    for (j, q) in pts.iter().enumerate() {
-        let _ = write!(
-            path,
-            "{}{:.1},{:.1} ",
-            if j == 0 { "M" } else { "L" },
-            q.x,
-            q.y
-        );
-    }
+    polyline(&mut path, pts.iter().copied());
     let _ = writeln!(
         s,
         r#"<path d="{path}" fill="none" stroke="{colour}" stroke-width="2"/>"#

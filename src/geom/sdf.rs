@@ -25,6 +25,14 @@ pub struct RoundCone {
 }
 
 impl RoundCone {
+    /// A cone of no length or radius at the origin (a placeholder to fill in).
+    pub const NONE: RoundCone = RoundCone {
+        a: Vec3::ZERO,
+        b: Vec3::ZERO,
+        ra: 0.0,
+        rb: 0.0,
+    };
+
     pub fn distance(&self, p: Vec3) -> f32 {
         let ba = self.b - self.a;
         let l2 = ba.length_squared();
