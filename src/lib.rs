@@ -11,6 +11,7 @@
 #[cfg(feature = "app")]
 pub mod app;
 pub mod body;
+pub mod clock;
 pub mod collection;
 pub mod fit;
 pub mod garment;

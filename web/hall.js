@@ -3,9 +3,11 @@
 // `hakka-museum web`, drawn with three.js. A visitor drags to look round, walks with the arrow
 // keys or WASD (inside the wall, round the columns and plinths) and clicks an exhibit, or steps
 // from one to the next, to walk up to it and read its card in Chinese and English.
-// A click on the floor walks there. `window.hall` tells what the page is doing (for the tests and for anyone curious).
+// A click on the floor walks there. The try-on panel (tryon.js) dresses a cardigan on an avatar
+// of the visitor's size. `window.hall` tells what the page is doing (for the tests and for anyone curious).
 
 import * as THREE from 'three';
+import { setupTryOn } from './tryon.js';
 
 const EYE = 1.6;
 const WALK = 1.6; // m/s, twice that with Shift
@@ -83,6 +85,7 @@ async function loadGlb(url) {
 }
 
 const canvas = $('view');
+let booth = null; // the try-on, once the renderer is made
 let renderer;
 try {
   renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
@@ -169,6 +172,7 @@ function showCard(e) {
   $('card-size').textContent = m.chest_girth_m > 0
     ? `胸围 chest ${cm(m.chest_girth_m)} cm · 衣长 length ${cm(m.length_m)} cm · 袖口 cuff ${cm(m.cuff_girth_m)} cm`
     : '';
+  $('card-try').hidden = !e.garment;
   $('card-credits').textContent = [e.provenance, e.credits].filter((s) => s && s.trim()).join(' · ');
   $('card').hidden = false;
 }
@@ -182,11 +186,12 @@ function closeCard() {
 const ray = new THREE.Raycaster();
 let drag = null;
 canvas.addEventListener('pointerdown', (ev) => {
+  if (booth && booth.active()) return;
   drag = { x: ev.clientX, y: ev.clientY, moved: 0 };
   canvas.setPointerCapture(ev.pointerId);
 });
 canvas.addEventListener('pointermove', (ev) => {
-  if (!drag) return;
+  if (!drag || (booth && booth.active())) return;
   const dx = ev.clientX - drag.x;
   const dy = ev.clientY - drag.y;
   drag.moved += Math.abs(dx) + Math.abs(dy);
@@ -223,6 +228,7 @@ canvas.addEventListener('pointerup', (ev) => {
 
 const keys = new Set();
 window.addEventListener('keydown', (ev) => {
+  if (booth && booth.active()) return;
   if (ev.key === 'Escape') closeCard();
   if (ev.key === 'Tab') {
     // As in the app: Tab steps to the next exhibit (Shift-Tab the one before).
@@ -241,6 +247,8 @@ $('next').addEventListener('click', () => focus(hall.focused + 1));
 const focusPrevious = () => focus(hall.focused < 0 ? -1 : hall.focused - 1);
 $('prev').addEventListener('click', focusPrevious);
 $('close').addEventListener('click', closeCard);
+$('card-try').addEventListener('click', () => booth && booth.open(hall.focused));
+$('open-tryon').addEventListener('click', () => booth && booth.open(hall.focused));
 
 function step(dt) {
   const fwd = (keys.has('KeyW') || keys.has('ArrowUp') ? 1 : 0) - (keys.has('KeyS') || keys.has('ArrowDown') ? 1 : 0);
@@ -295,9 +303,15 @@ let last = performance.now();
 function frame(now) {
   const dt = Math.min(0.1, (now - last) / 1000);
   last = now;
-  step(dt);
-  placeTags();
-  renderer.render(scene, camera);
+  if (booth.active()) {
+    $('tags').hidden = true;
+    booth.render(dt * 1000);
+  } else {
+    $('tags').hidden = false;
+    step(dt);
+    placeTags();
+    renderer.render(scene, camera);
+  }
   hall.frames += 1;
   requestAnimationFrame(frame);
 }
@@ -326,6 +340,7 @@ hall.sample = () => {
 };
 hall.focus = focus;
 hall.closeCard = closeCard;
+hall.openTryOn = (slot) => booth.open(slot);
 hall.where = () => ({ x: visitor.x, z: visitor.z, yaw: visitor.yaw });
 // Whether the visitor is still walking up to an exhibit.
 hall.walking = () => walkTo !== null;
@@ -344,6 +359,7 @@ async function open() {
   }
   resize();
   window.addEventListener('resize', resize);
+  booth = setupTryOn({ renderer, canvas, hall });
   try {
     const res = await fetch('hall.json');
     if (!res.ok) throw new Error(`hall.json: the server answered ${res.status}`);
@@ -397,6 +413,8 @@ async function open() {
     tags.push(t);
   }
   hall.exhibits = plan.exhibits.map((e) => ({ id: e.id, title: e.title }));
+  booth.setExhibits(plan.exhibits);
+  $('open-tryon').hidden = !plan.exhibits.some((e) => e.garment);
   hall.skipped = skipped;
   if (skipped.length) {
     const box = $('skipped');

@@ -18,6 +18,7 @@ mod photo;
 mod pose;
 mod scan;
 mod slice;
+mod try_on;
 mod web;
 
 use clap::{Parser, Subcommand};
@@ -68,6 +69,9 @@ pub enum Command {
     Slice(slice::Args),
     /// Time our side of the peer benchmark (bench/peers) on its input folder.
     Bench(bench::Args),
+    /// Try a cardigan on an avatar of a size or of your own measurements, as the booths and the
+    /// web page do: the avatar made, the cardigan dressed on it, the cloth let settle.
+    TryOn(try_on::Args),
     /// Pose an A-pose body, and a garment dressed on it: a skeleton placed from its landmarks, skin
     /// weights from its segments, the bones blended by dual quaternions (or linear, or QLERP).
     Pose(pose::Args),
@@ -130,11 +134,14 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Convert(args)) => convert::run(args),
         Some(Command::Measure(args)) => measure::run(args),
         Some(Command::Dress(args)) => dress::run(args),
+        Some(Command::TryOn(args)) => try_on::run(args),
         Some(Command::Scan(args)) => scan::run(args),
         Some(Command::Decompose(args)) => decompose::run(args),
         Some(Command::Slice(args)) => slice::run(args),
         Some(Command::Bench(args)) => bench::run(&args.input_dir, args.only.as_deref()),
-        Some(Command::Web(args)) => web::run(&collection, &args.out, args.serve),
+        Some(Command::Web(args)) => {
+            web::run(&collection, &args.out, args.serve, args.wasm.as_deref())
+        }
         Some(Command::Design(args)) => design::run(args),
         Some(Command::FromPhotos(args)) => photo::run(args),
         Some(Command::Pose(args)) => pose::run(args),

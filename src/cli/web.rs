@@ -1,6 +1,6 @@
-//! `web --out DIR [--serve PORT]`: the web build of the hall written as a static site (the
-//! whole folder replaced at once: a reader never sees half of it), and served on localhost
-//! when asked.
+//! `web --out DIR [--serve PORT] [--wasm FILE]`: the web build of the hall written as a static
+//! site (the whole folder replaced at once: a reader never sees half of it), with the try-on
+//! when the browser's module is built, and served on localhost when asked.
 
 use super::CliError;
 use hakka_museum::web::{THREE_FILES, site};
@@ -14,6 +14,40 @@ pub struct Args {
     /// Serve the site at http://localhost:PORT/ until stopped.
     #[arg(long)]
     pub serve: Option<u16>,
+    /// The try-on's module (hakka_web.wasm); by default the one scripts/build-wasm.sh built
+    /// beside this program. Without one the site is the hall alone.
+    #[arg(long)]
+    pub wasm: Option<PathBuf>,
+}
+
+/// The module's path inside a target folder, as scripts/build-wasm.sh leaves it.
+const WASM_IN_TARGET: &str = "wasm/wasm32-unknown-unknown/web/hakka_web.wasm";
+
+/// The try-on's module: `--wasm`, else `$HAKKA_WASM`, else the one built in this program's
+/// target folder (or `$CARGO_TARGET_DIR`'s); `None` when there is none (the site is the hall).
+fn wasm_file(given: Option<&Path>) -> Result<Option<PathBuf>, CliError> {
+    if let Some(p) = given {
+        return if p.is_file() {
+            Ok(Some(p.to_path_buf()))
+        } else {
+            Err(CliError::Message(format!(
+                "--wasm {}: no such file (scripts/build-wasm.sh builds it)",
+                p.display()
+            )))
+        };
+    }
+    let beside_me = std::env::current_exe()
+        .ok()
+        .and_then(|exe| Some(exe.parent()?.parent()?.join(WASM_IN_TARGET)));
+    let candidates = std::env::var_os("HAKKA_WASM")
+        .map(PathBuf::from)
+        .into_iter()
+        .chain(beside_me)
+        .chain(std::env::var_os("CARGO_TARGET_DIR").map(|d| PathBuf::from(d).join(WASM_IN_TARGET)))
+        .chain([Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("target")
+            .join(WASM_IN_TARGET)]);
+    Ok(candidates.into_iter().find(|p| p.is_file()))
 }
 
 /// Where three.js is: `$HAKKA_THREE_DIR`, else `web/node_modules/three/build` of the working
@@ -39,10 +73,18 @@ fn three_dir() -> Result<PathBuf, CliError> {
     ))
 }
 
-pub fn run(collection: &Path, out: &Path, serve: Option<u16>) -> Result<(), CliError> {
+pub fn run(
+    collection: &Path,
+    out: &Path,
+    serve: Option<u16>,
+    wasm: Option<&Path>,
+) -> Result<(), CliError> {
     let three = three_dir()?;
     let loaded = hakka_museum::collection::load_collection(collection)?;
-    let mut s = site(&loaded);
+    let module = wasm_file(wasm)?
+        .map(|path| std::fs::read(&path).map_err(|source| CliError::Io { path, source }))
+        .transpose()?;
+    let mut s = site(&loaded, module.as_deref());
     for f in THREE_FILES {
         let path = three.join(f);
         let bytes = std::fs::read(&path).map_err(|source| CliError::Io { path, source })?;
@@ -50,12 +92,27 @@ pub fn run(collection: &Path, out: &Path, serve: Option<u16>) -> Result<(), CliE
     }
     write_site(out, &s.files)?;
     let bytes: usize = s.files.iter().map(|f| f.1.len()).sum();
+    let sizes = transfer_sizes(&s.files);
     eprintln!(
-        "wrote {}: the hall with {} exhibits ({} files, {:.1} MB){}",
+        "wrote {}: the hall with {} exhibits ({} files, {:.1} MB){}{}",
         out.display(),
         s.exhibits,
         s.files.len(),
         bytes as f64 / 1e6,
+        match &module {
+            Some(_) => format!(
+                "; a visitor walking the hall downloads {:.1} MB, gzipped; the try-on adds its \
+                 module, {:.1} MB gzipped, and {:.1} MB a cardigan",
+                sizes.hall as f64 / 1e6,
+                sizes.wasm as f64 / 1e6,
+                sizes.per_garment as f64 / 1e6
+            ),
+            None => format!(
+                "; a visitor walking the hall downloads {:.1} MB, gzipped; no try-on: its module \
+                 is not built (scripts/build-wasm.sh, or give --wasm)",
+                sizes.hall as f64 / 1e6
+            ),
+        },
         if s.skipped.is_empty() {
             String::new()
         } else {
@@ -79,6 +136,40 @@ pub fn run(collection: &Path, out: &Path, serve: Option<u16>) -> Result<(), CliE
             Ok(())
         }
     }
+}
+
+/// What a visitor's browser downloads, gzipped as the server sends it: for the hall alone (the
+/// page, three.js, the plan, the building, every exhibit), the try-on's module, and a cardigan
+/// tried on (the largest).
+struct Transfer {
+    hall: usize,
+    wasm: usize,
+    per_garment: usize,
+}
+
+fn transfer_sizes(files: &[(String, Vec<u8>)]) -> Transfer {
+    let mut t = Transfer {
+        hall: 0,
+        wasm: 0,
+        per_garment: 0,
+    };
+    for (name, bytes) in files {
+        let n = gzipped_len(bytes);
+        if name.ends_with(".wasm") {
+            t.wasm += n;
+        } else if name.starts_with("garments/") {
+            t.per_garment = t.per_garment.max(n);
+        } else if !name.starts_with("tryon") {
+            t.hall += n;
+        }
+    }
+    t
+}
+
+fn gzipped_len(bytes: &[u8]) -> usize {
+    let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+    e.write_all(bytes).expect("writing to memory");
+    e.finish().map_or(bytes.len(), |v| v.len())
 }
 
 /// Writes `files` as the folder `out`: into a fresh folder beside it, which then takes its place.
@@ -165,9 +256,14 @@ fn answer(dir: &Path, mut stream: std::net::TcpStream) -> std::io::Result<()> {
     let mut reader = BufReader::new(stream.try_clone()?);
     let mut line = String::new();
     reader.read_line(&mut line)?;
-    // The headers, read to their end and not needed.
+    // The headers, read to their end; only whether gzip is accepted matters.
     let mut header = String::new();
+    let mut gzip = false;
     while reader.read_line(&mut header)? > 2 {
+        let h = header.to_ascii_lowercase();
+        if let Some(v) = h.strip_prefix("accept-encoding:") {
+            gzip |= v.split(',').any(|e| e.trim().starts_with("gzip"));
+        }
         header.clear();
     }
     let mut parts = line.split_whitespace();
@@ -188,9 +284,21 @@ fn answer(dir: &Path, mut stream: std::net::TcpStream) -> std::io::Result<()> {
         ("GET" | "HEAD", false) => ("403 Forbidden", b"forbidden".to_vec(), "text/plain"),
         _ => ("405 Method Not Allowed", Vec::new(), "text/plain"),
     };
+    // Text, meshes and the module shrink to a fraction gzipped; pictures are compressed already.
+    let squeeze = gzip && status == "200 OK" && kind != "image/png";
+    let (body, encoding) = if squeeze {
+        let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        e.write_all(&body)?;
+        (
+            e.finish()?,
+            "Content-Encoding: gzip\r\nVary: Accept-Encoding\r\n",
+        )
+    } else {
+        (body, "")
+    };
     write!(
         stream,
-        "HTTP/1.1 {status}\r\nContent-Type: {kind}\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+        "HTTP/1.1 {status}\r\nContent-Type: {kind}\r\n{encoding}Content-Length: {}\r\nConnection: close\r\n\r\n",
         body.len()
     )?;
     if method != "HEAD" {
@@ -232,6 +340,7 @@ fn content_type(path: &Path) -> &'static str {
         Some("json") => "application/json",
         Some("glb") => "model/gltf-binary",
         Some("png") => "image/png",
+        Some("wasm") => "application/wasm",
         _ => "application/octet-stream",
     }
 }

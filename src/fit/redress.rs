@@ -194,7 +194,7 @@ impl RedressJob {
 
     /// One unit of work; `Err` ends the job.
     fn advance(&mut self) -> Result<(), RedressError> {
-        let t = std::time::Instant::now();
+        let t = crate::clock::Stopwatch::start();
         let p = self.params;
         self.stage = match std::mem::replace(&mut self.stage, Stage::Done) {
             Stage::Analyse => {
@@ -203,11 +203,11 @@ impl RedressJob {
                 }
                 let measurement = measure_body(&self.body)?;
                 let skin = SignedBvh::new(&self.body);
-                self.times.human += ms(t);
+                self.times.human += t.ms();
                 let d = crate::garment::decompose::decompose_with(&self.garment, false)?;
                 let seam_pairs = sew::sewing_pairs(&self.garment, &d);
                 self.times.seams += d.timings_ms.seams;
-                self.times.decomposition += ms(t) - self.times.human - d.timings_ms.seams;
+                self.times.decomposition += t.ms() - self.times.human - d.timings_ms.seams;
                 Stage::Size(Analysed {
                     measurement,
                     skin,
@@ -218,7 +218,7 @@ impl RedressJob {
             Stage::Size(analysed) => {
                 let sizing =
                     super::size::size(&analysed.measurement, &self.garment, &analysed.marks);
-                self.times.sizing += ms(t);
+                self.times.sizing += t.ms();
                 Stage::Position {
                     sized: Sized { analysed, sizing },
                     icp: None,
@@ -228,7 +228,7 @@ impl RedressJob {
             Stage::Position { sized, .. } if p.keep_placement => {
                 let pr = probe(&sized.analysed.skin, &self.garment.positions);
                 let before = UnderSkin::count(&pr, p.skin_offset);
-                self.times.position += ms(t);
+                self.times.position += t.ms();
                 Stage::Sew(Placed { sized, before })
             }
             Stage::Position {
@@ -250,14 +250,14 @@ impl RedressJob {
                     _ => false,
                 };
                 if stepped {
-                    self.times.position += ms(t);
+                    self.times.position += t.ms();
                     Stage::Position { sized, icp, done }
                 } else {
                     if let Some(icp) = &icp {
                         place::accept_icp(icp, &mut self.garment, &p);
                     }
                     let before = place::settle(&a.skin, &mut self.garment, &p);
-                    self.times.position += ms(t);
+                    self.times.position += t.ms();
                     Stage::Sew(Placed { sized, before })
                 }
             }
@@ -267,7 +267,7 @@ impl RedressJob {
                     &placed.sized.analysed.seam_pairs,
                     p.rings,
                 );
-                self.times.sewing += ms(t);
+                self.times.sewing += t.ms();
                 Stage::Recover { placed, round: 0 }
             }
             Stage::Recover { placed, round } => {
@@ -275,7 +275,7 @@ impl RedressJob {
                 let pr = probe(&a.skin, &self.garment.positions);
                 let moved = push_out(&self.body, &mut self.garment, &pr, &a.seam_pairs, &p);
                 let round = round + 1;
-                self.times.recover += ms(t);
+                self.times.recover += t.ms();
                 if moved == 0 || round >= p.recovery_rounds {
                     // Nothing moved: this probe is the finished garment's.
                     let last = (moved == 0).then_some(pr);
@@ -342,10 +342,6 @@ impl RedressJob {
             stage: self.stage_name(),
         }
     }
-}
-
-fn ms(t: std::time::Instant) -> f64 {
-    t.elapsed().as_secs_f64() * 1e3
 }
 
 impl Job for RedressJob {

@@ -24,6 +24,26 @@ pub enum Verdict {
     TooLarge,
 }
 
+impl Verdict {
+    /// The verdict as a visitor reads it, in Chinese and in English.
+    pub fn words(self) -> [&'static str; 2] {
+        match self {
+            Verdict::Fits => ["合身", "it fits"],
+            Verdict::TooSmall => ["偏小", "too small for this body"],
+            Verdict::TooLarge => ["偏大", "loose on this body"],
+        }
+    }
+
+    /// Its name in reports, as it is serialised (`too_small`).
+    pub fn key(self) -> &'static str {
+        match self {
+            Verdict::Fits => "fits",
+            Verdict::TooSmall => "too_small",
+            Verdict::TooLarge => "too_large",
+        }
+    }
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct Sizing {
     pub verdict: Verdict,

@@ -253,3 +253,90 @@ impl Job for TryOn {
         }))
     }
 }
+
+/// Simulated seconds the cloth hangs on a posed avatar once it is there.
+pub const POSE_DRAPE_SECONDS: f32 = 1.0;
+
+/// The stage of a posed hang's units.
+pub const HANGING: &str = "hanging in the pose";
+
+/// A dressed garment skinned into a pose, brought clear of the posed body and let hang on it,
+/// its rest shape the dressed one: skinning can press cloth into the skin (a lowered arm's
+/// sleeve into the side) or stretch it (a raised arm's), and the dressing's recovery then the
+/// drape make it cloth again. The first unit clears it, each after is a frame of the drape; a
+/// cloth the drape cannot take stays as cleared. It ends cleared again, so nothing ends under the
+/// skin, with each vertex's signed distance to the posed skin.
+pub struct PosedHang {
+    body: TriMesh,
+    garment: TriMesh,
+    rest: Option<TriMesh>,
+    drape: Option<DrapeJob>,
+}
+
+/// What a posed hang ends with: the cloth's positions and their gaps to the posed skin.
+pub type Hung = (Vec<Vec3>, Vec<f32>);
+
+impl PosedHang {
+    /// `body` and `garment` in the pose; `rest` the garment as dressed (same triangles).
+    pub fn new(body: TriMesh, garment: TriMesh, rest: TriMesh) -> PosedHang {
+        PosedHang {
+            body,
+            garment,
+            rest: Some(rest),
+            drape: None,
+        }
+    }
+
+    /// The cloth's positions now.
+    pub fn positions(&self) -> Vec<Vec3> {
+        match &self.drape {
+            Some(d) => d.positions(),
+            None => self.garment.positions.clone(),
+        }
+    }
+}
+
+impl Job for PosedHang {
+    type Output = Hung;
+    fn step(&mut self, budget: &mut Budget) -> Step<Hung> {
+        let params = RedressParams::default();
+        if let Some(rest) = self.rest.take() {
+            if !budget.take() {
+                self.rest = Some(rest);
+                return Step::Working(Progress {
+                    done: 0,
+                    total: 1,
+                    stage: HANGING,
+                });
+            }
+            crate::fit::recover::clear_of_skin(&self.body, &mut self.garment, &params);
+            self.drape = DrapeJob::new(
+                rest,
+                Some(&self.body),
+                DrapeParams::default(),
+                POSE_DRAPE_SECONDS,
+            )
+            .and_then(|j| j.starting_at(&self.garment.positions))
+            .ok();
+        }
+        if let Some(job) = self.drape.as_mut() {
+            match job.step(budget) {
+                Step::Working(p) => {
+                    return Step::Working(Progress {
+                        stage: HANGING,
+                        ..p
+                    });
+                }
+                Step::Done(r) => {
+                    if let Ok(draped) = r {
+                        self.garment.positions = draped.mesh.positions;
+                    }
+                    self.drape = None;
+                    crate::fit::recover::clear_of_skin(&self.body, &mut self.garment, &params);
+                }
+            }
+        }
+        let gaps = crate::geom::bvh::SignedBvh::new(&self.body).distances(&self.garment.positions);
+        Step::Done((std::mem::take(&mut self.garment.positions), gaps))
+    }
+}

@@ -374,9 +374,9 @@ impl ScanJob {
     }
 
     fn frame(&mut self, c: Captured) -> Result<(), ScanError> {
-        let start = std::time::Instant::now();
+        let start = crate::clock::Stopwatch::start();
         let r = self.frame_inner(c);
-        self.frame_ms.push(ms(start));
+        self.frame_ms.push(start.ms());
         r
     }
 
@@ -389,7 +389,7 @@ impl ScanJob {
             None if self.reports.is_empty() => DMat4::IDENTITY,
             None => return Err(ScanError::NoPose(c.name.clone())),
         };
-        let t = std::time::Instant::now();
+        let t = crate::clock::Stopwatch::start();
         let mut metres: Vec<f32> = match &self.params.filter {
             Some(b) => {
                 let s = 1.0 / f.scale as f32;
@@ -404,8 +404,8 @@ impl ScanJob {
                 f.depth.iter().map(|&d| d as f32 * s).collect()
             }
         };
-        self.timings.filter += ms(t);
-        let t = std::time::Instant::now();
+        self.timings.filter += t.ms();
+        let t = crate::clock::Stopwatch::start();
         let valid = metres.iter().filter(|&&d| d > 0.0).count();
         let mut object = valid;
         if let Some(s) = &self.params.segment {
@@ -431,8 +431,8 @@ impl ScanJob {
                 }
             }
         }
-        self.timings.segment += ms(t);
-        let t = std::time::Instant::now();
+        self.timings.segment += t.ms();
+        let t = crate::clock::Stopwatch::start();
         let mut pose = pose;
         if self.show_depth {
             self.view = Some(depth_view(f, &metres, 4, &c.name));
@@ -483,8 +483,8 @@ impl ScanJob {
         }
         self.model.0.extend(pts);
         self.model.1.extend(nrm);
-        self.timings.register += ms(t);
-        let t = std::time::Instant::now();
+        self.timings.register += t.ms();
+        let t = crate::clock::Stopwatch::start();
         self.volume.integrate(
             &DepthMetres {
                 intrinsics: k,
@@ -492,16 +492,16 @@ impl ScanJob {
             },
             &pose,
         );
-        self.timings.fusion += ms(t);
+        self.timings.fusion += t.ms();
         self.reports.push(report);
         Ok(())
     }
 
     fn finish(&mut self) -> Result<ScanResult, ScanError> {
-        let t = std::time::Instant::now();
+        let t = crate::clock::Stopwatch::start();
         let raw = self.volume.extract(0.5);
         let mesh = clean(&raw, self.params.max_hole_edges);
-        self.timings.mesh += ms(t);
+        self.timings.mesh += t.ms();
         if mesh.triangles.is_empty() {
             return Err(ScanError::Empty(self.params.tsdf.depth_trunc));
         }
@@ -530,10 +530,6 @@ impl ScanJob {
             },
         })
     }
-}
-
-fn ms(t: std::time::Instant) -> f64 {
-    t.elapsed().as_secs_f64() * 1e3
 }
 
 fn rigid_to_mat(r: &Rigid) -> DMat4 {

@@ -1,11 +1,20 @@
-//! The web build's site: what `web::site` makes of the collection, and `hakka-museum web` writing
-//! it (the browser's side is `web/test/hall.test.mjs`).
+//! The web build's site: what `web::site` makes of the collection, `hakka-museum web` writing
+//! it, and the try-on the browser's module runs (`web::tryon`), natively (the browser's side is
+//! `web/test/hall.test.mjs`).
 
-use hakka_museum::collection::display::cloth_rgba;
+use hakka_museum::body::pose::POSES;
+use hakka_museum::body::{BodyParams, Sex, Size, generate_body};
+use hakka_museum::collection::display::{cloth_rgba, without_mannequin};
 use hakka_museum::collection::load_collection;
+use hakka_museum::fit::redress::{RedressJob, RedressParams};
+use hakka_museum::geom::TriMesh;
+use hakka_museum::geom::bvh::SignedBvh;
 use hakka_museum::geom::io::{Format, ImportOptions, import};
+use hakka_museum::glam::Vec3;
 use hakka_museum::hall;
+use hakka_museum::job::{Budget, Job, Step};
 use hakka_museum::web::site;
+use hakka_museum::web::tryon::{State, WebTryOn, choices, mesh_words};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -22,7 +31,7 @@ fn the_site_holds_the_hall_and_every_shown_exhibit_in_its_place() {
     // A hidden exhibit stays out, as in the hall.
     collection.exhibits[1].exhibit.hidden = true;
     let hidden = collection.exhibits[1].exhibit.id.clone();
-    let s = site(&collection);
+    let s = site(&collection, None);
     assert_eq!(s.exhibits, all - 1);
     assert!(s.skipped.is_empty(), "{:?}", s.skipped);
     let file = |name: &str| -> &[u8] {
@@ -124,7 +133,7 @@ fn an_unreadable_exhibit_is_left_out_with_the_reason() {
     let all = collection.exhibits.len();
     let id = collection.exhibits[0].exhibit.id.clone();
     collection.exhibits[0].garment_glb.truncate(100);
-    let s = site(&collection);
+    let s = site(&collection, None);
     assert_eq!(s.exhibits, all - 1);
     assert_eq!(s.skipped.len(), 1);
     assert_eq!(s.skipped[0].0, id);
@@ -275,4 +284,181 @@ fn the_server_hands_out_the_site_and_nothing_outside_it() {
     if let Err(e) = result {
         std::panic::resume_unwind(e);
     }
+}
+
+/// Steps a web try-on to its end (or its failure), a unit at a time as the page's worker does.
+fn run_to_end(t: &mut WebTryOn) -> State {
+    for _ in 0..100_000 {
+        match t.step(1) {
+            State::Working(_) => {}
+            other => return other,
+        }
+    }
+    panic!("the try-on did not end");
+}
+
+/// The site's copy of a collection cardigan for the try-on, and the collection's own mesh of it.
+fn site_garment(slot: usize) -> (Vec<u8>, TriMesh, String) {
+    let collection = load_collection(&builtin()).unwrap();
+    let s = site(&collection, Some(b"\0asm module bytes"));
+    let plan: Value =
+        serde_json::from_slice(&s.files.iter().find(|f| f.0 == "hall.json").unwrap().1).unwrap();
+    let e = &plan["exhibits"][slot];
+    let name = e["garment"]
+        .as_str()
+        .expect("the try-on's garment is named");
+    let glb = s.files.iter().find(|f| f.0 == name).unwrap().1.clone();
+    let ex = &collection.exhibits[slot];
+    let (mesh, _) = import(
+        &ex.garment_glb,
+        Format::Glb,
+        &ImportOptions::default(),
+        &|_| None,
+    )
+    .unwrap();
+    (glb, without_mannequin(&mesh), ex.exhibit.id.clone())
+}
+
+#[test]
+fn the_web_try_on_dresses_a_cardigan_as_the_booth_does_and_poses_it() {
+    let (glb, cloth, id) = site_garment(1);
+    // The site's copy is the cardigan without its mannequin, as the booths take it.
+    let (copy, _) = import(&glb, Format::Glb, &ImportOptions::default(), &|_| None).unwrap();
+    assert_eq!(copy.triangles, cloth.triangles, "{id}");
+    assert_eq!(copy.positions, cloth.positions, "{id}");
+    let mut t =
+        WebTryOn::start(r#"{"sex": "female", "size": "M", "drape_s": 0.25}"#, &glb).unwrap();
+    assert_eq!(run_to_end(&mut t), State::Done);
+    let r = t.report().unwrap();
+    // No cardigan vertex inside the avatar, by the avatar's own signed distance.
+    let avatar = t.avatar().unwrap().clone();
+    let garment = t.garment().unwrap();
+    let inside = SignedBvh::new(&avatar)
+        .distances(&garment.positions)
+        .iter()
+        .filter(|d| **d < 0.0)
+        .count();
+    assert_eq!(inside, 0);
+    assert_eq!(r["vertices_inside"], 0);
+    // The verdict the dressing alone gives on the same mannequin (no drape, no try-on job).
+    let body = generate_body(BodyParams::size(Sex::Female, Size::M))
+        .unwrap()
+        .mesh;
+    let mut job = RedressJob::new(body.clone(), cloth, RedressParams::default());
+    let alone = match job.step(&mut Budget::unlimited()) {
+        Step::Done(d) => d.unwrap(),
+        Step::Working(_) => unreachable!("an unlimited budget finishes"),
+    };
+    assert_eq!(r["verdict"], alone.report.fit.verdict.key());
+    assert_eq!(
+        avatar.positions, body.positions,
+        "the avatar is the M mannequin"
+    );
+    // Posed to wave: the right hand goes up past the head, and the cuff with it; the cloth
+    // then hangs on the posed avatar, none of it inside.
+    let top = |p: &[Vec3]| p.iter().map(|v| v.y).fold(f32::MIN, f32::max);
+    let (posed_avatar, posed_garment) = t.pose("a-pose", "wave", 1.0).unwrap();
+    assert!(top(&posed_avatar) > top(&avatar.positions) + 0.1);
+    assert!(top(&posed_garment) > top(&garment.positions) + 0.2);
+    t.hang("wave").unwrap();
+    assert_eq!(run_to_end(&mut t), State::Done);
+    let hung = t.hung().unwrap();
+    assert_eq!(hung["pose"], "wave");
+    assert_eq!(hung["vertices_inside"], 0);
+    let posed_body = TriMesh::new(posed_avatar, avatar.triangles.clone());
+    let hung_positions = t.garment().unwrap().positions;
+    // A wide sleeve slides some way down a raised arm as it hangs (measured: from 1.76 m to
+    // 1.46 m, the dressed cardigan's top at 1.38 m), but stays on it.
+    assert!(
+        top(&hung_positions) > top(&garment.positions) + 0.05,
+        "the sleeve stays up: dressed {} m, posed {} m, hung {} m",
+        top(&garment.positions),
+        top(&posed_garment),
+        top(&hung_positions)
+    );
+    let inside = SignedBvh::new(&posed_body)
+        .distances(&hung_positions)
+        .iter()
+        .filter(|d| **d < 0.0)
+        .count();
+    assert_eq!(inside, 0);
+    // The mesh words the page reads: counts, then positions, normals and corners in place.
+    let words = mesh_words(&garment.positions, &garment.triangles);
+    let n = u32::from_le_bytes(words[0..4].try_into().unwrap()) as usize;
+    let f = u32::from_le_bytes(words[4..8].try_into().unwrap()) as usize;
+    assert_eq!((n, f), (garment.positions.len(), garment.triangles.len()));
+    assert_eq!(words.len(), 8 + 24 * n + 12 * f);
+    let x0 = f32::from_le_bytes(words[8..12].try_into().unwrap());
+    assert_eq!(x0, garment.positions[0].x);
+}
+
+#[test]
+fn a_visitors_own_measurements_make_an_avatar_of_them() {
+    let (glb, _, _) = site_garment(0);
+    let own = [
+        ("stature_cm", 171.0),
+        ("chest_cm", 97.0),
+        ("waist_cm", 81.0),
+        ("hip_cm", 104.0),
+    ];
+    let req = format!(
+        r#"{{"sex": "female", "size": "M", "drape_s": 0, {}}}"#,
+        own.iter()
+            .map(|(k, v)| format!("\"{k}\": {v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let mut t = WebTryOn::start(&req, &glb).unwrap();
+    assert_eq!(run_to_end(&mut t), State::Done);
+    let r = t.report().unwrap();
+    for (k, v) in own {
+        let got = r["avatar_cm"][k].as_f64().unwrap();
+        assert!(
+            (got - v).abs() < 1.0,
+            "{k}: asked {v} cm, the avatar measures {got:.1} cm"
+        );
+    }
+    assert!(r["drape"].is_null(), "no drape asked");
+}
+
+#[test]
+fn a_bad_try_on_request_is_refused_in_words() {
+    let (glb, _, _) = site_garment(0);
+    let refused = |req: &str, glb: &[u8]| WebTryOn::start(req, glb).err().unwrap_or_default();
+    let said = refused(r#"{"sex": "female", "size": "XXS"}"#, &glb);
+    assert!(said.contains("is not a size"), "{said}");
+    let said = refused(r#"{"sex": "female", "size": "M", "stature_cm": 20}"#, &glb);
+    assert!(
+        said.contains("stature 20 cm: give one between 120 and 210 cm"),
+        "{said}"
+    );
+    let said = refused(r#"{"sex": "female", "size": "M", "chest_cm": NaN}"#, &glb);
+    assert!(said.contains("could not be read"), "{said}");
+    let said = refused(r#"{"sex": "female", "size": "M", "drape_s": 1e9}"#, &glb);
+    assert!(said.contains("0 to 10 s"), "{said}");
+    let said = refused(r#"{"sex": "female", "size": "M"}"#, &glb[..glb.len() / 3]);
+    assert!(
+        said.contains("the cardigan's file could not be read"),
+        "{said}"
+    );
+    let said = refused(r#"{"sex": "female", "size": "M"}"#, b"");
+    assert!(said.contains("could not be read"), "{said}");
+    // Nothing started: a pose before any dressing is refused too.
+    let mut t = WebTryOn::start(r#"{"sex": "male", "size": "L", "drape_s": 0}"#, &glb).unwrap();
+    assert!(
+        t.pose("a-pose", "wave", 1.0)
+            .unwrap_err()
+            .contains("not dressed yet")
+    );
+    assert!(t.pose("a-pose", "cartwheel", 1.0).is_err());
+}
+
+#[test]
+fn the_page_is_offered_every_size_and_pose() {
+    let c = choices();
+    assert_eq!(c["sizes"].as_array().unwrap().len(), Size::ALL.len());
+    assert_eq!(c["poses"].as_array().unwrap().len(), POSES.len());
+    let m = &c["sizes_cm"][0]["M"];
+    let p = BodyParams::size(Sex::Female, Size::M);
+    assert!((m["chest_cm"].as_f64().unwrap() - p.chest_girth as f64 * 100.0).abs() < 1e-3);
 }

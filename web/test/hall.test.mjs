@@ -2,12 +2,16 @@
 // Debian's Chromium (headless, WebGL 2 on SwiftShader) opens it. Checks that the hall draws
 // (not blank, the cloth's colour in view), that walking keeps inside the wall, that clicking an
 // exhibit and the Next button show the right card, that an unreadable exhibit is named and the
-// rest shown, and that a broken building file is said in words.
+// rest shown, and that a broken building file is said in words. Then the try-on: a blue
+// cardigan dressed on an M woman by the core in the page's worker (none of it inside the avatar,
+// the verdict `hakka-museum dress` gives, the picture changed, the page's own thread never held
+// up long), posed (the cuffs move, the cloth hangs clear), and an avatar of a visitor's own
+// measurements (within 1 cm of them).
 //
 //   node web/test/hall.test.mjs            (HAKKA_BIN: the binary; default: the debug build)
 
 import { chromium } from 'playwright-core';
-import { spawn } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -91,6 +95,105 @@ const afterFrames = (page, n) => page.evaluate((n) => new Promise((done) => {
   const wait = () => (window.hall.frames >= start + n ? done() : requestAnimationFrame(wait));
   wait();
 }), n);
+
+// The same avatar and cardigan dressed by the CLI (`dress`: its verdict) and tried on by it
+// (`try-on`: its report, with the time the work took).
+function dressNatively(garment) {
+  const body = path.join(work, 'm.obj');
+  const run = (args) => {
+    const r = spawnSync(bin, args, { encoding: 'utf8' });
+    if (r.status !== 0) throw new Error(`hakka-museum ${args.join(' ')}: ${r.stderr}`);
+  };
+  run(['generate', 'body', '--sex', 'female', '--size', 'M', '--out', body]);
+  const report = path.join(work, 'dress.json');
+  run(['dress', '--body', body, '--garment', garment, '--out', path.join(work, 'dressed.glb'), '--report', report]);
+  // The whole try-on as the page runs it (avatar, dressing, drape), natively.
+  const tried = path.join(work, 'try-on.json');
+  run(['try-on', '--garment', garment, '--sex', 'female', '--size', 'M', '--out', path.join(work, 'try-on.glb'), '--report', tried]);
+  return { verdict: JSON.parse(fs.readFileSync(report, 'utf8')).fit.verdict, tryOn: JSON.parse(fs.readFileSync(tried, 'utf8')) };
+}
+
+async function tryOnChecks(page, site, plan) {
+  const blue = plan.exhibits.findIndex((e) => e.id.startsWith('blue'));
+  const ex = plan.exhibits[blue];
+  let report = null;
+  await check('the try-on dresses a cardigan on an M avatar in the page, off its thread', async () => {
+    assert.ok(ex.garment, 'the site has the try-on (scripts/build-wasm.sh builds its module)');
+    // From the exhibit's card.
+    await walkUpTo(page, blue);
+    await page.click('#card-try');
+    await page.waitForFunction(() => !document.getElementById('tryon-go').disabled, null, { timeout: 60000 });
+    await afterFrames(page, 3);
+    const before = await sample(page);
+    await page.selectOption('#tryon-sex', 'female');
+    await page.selectOption('#tryon-size', 'M');
+    // The page's own thread: every task over 50 ms while the try-on runs, and the frames.
+    await page.evaluate(() => {
+      window.longTasks = [];
+      new PerformanceObserver((l) => { for (const e of l.getEntries()) window.longTasks.push(e.duration); })
+        .observe({ type: 'longtask' });
+    });
+    await page.click('#tryon-go');
+    await page.waitForFunction(() => window.hall.tryon.dressed || window.hall.tryon.error, null, { timeout: 300000 });
+    const t = await page.evaluate(() => ({ ...window.hall.tryon, longTasks: window.longTasks }));
+    assert.equal(t.error, null);
+    report = t.report;
+    const native = dressNatively(path.join(site.out, ex.garment));
+    const n = native.tryOn;
+    console.log(`  try-on in the page: ${(t.tookMs / 1000).toFixed(1)} s as the visitor waits; its work ${Math.round(report.total_ms)} ms `
+      + `(the dressing ${Math.round(report.dressing_ms)} ms, the drape ${report.drape.frames} frames of ${Math.round(report.drape.ms_per_frame)} ms); `
+      + `the CLI's try-on ${Math.round(n.total_ms)} ms (${Math.round(n.dressing_ms)} ms, ${Math.round(n.drape.ms_per_frame)} ms a frame); `
+      + `the page's longest task ${Math.round(Math.max(0, ...t.longTasks))} ms, its slowest frame ${Math.round(t.maxFrameMs)} ms; the longest on its thread ${JSON.stringify(t.longest)}; the worker ${JSON.stringify(report.worker)}; the stages began at ${JSON.stringify(t.timeline)} `
+      + '(software WebGL on the same cores as the worker)');
+    assert.equal(report.vertices_inside, 0, 'cardigan vertices inside the avatar');
+    assert.equal(report.verdict, native.verdict);
+    assert.equal(report.vertices, n.vertices);
+    assert.ok(report.total_ms <= 3 * n.total_ms, `the page's try-on took ${report.total_ms} ms, the CLI's ${n.total_ms} ms`);
+    assert.deepEqual(t.longTasks.filter((d) => d > 50), [], 'the page was held up');
+    for (const s of ['making the avatar', 'sizing', 'sewing', 'draping']) assert.ok(t.stages.includes(s), `${s}: ${t.stages}`);
+    await afterFrames(page, 3);
+    const after = await sample(page);
+    assert.ok(after.blue_share > before.blue_share + 0.01, `no blue cardigan in the booth: ${JSON.stringify({ before, after })}`);
+    await page.screenshot({ path: path.join(shots, 'web-try-on.png') });
+    const fit = await page.evaluate(() => document.getElementById('tryon-fit').textContent);
+    assert.ok(fit.includes(report.verdict_words[1]), fit);
+  });
+
+  await check('the dressed avatar waves, its cuff moves with it and the cloth hangs clear', async () => {
+    assert.ok(report, 'dressed above');
+    await page.click('#tryon-poses button[data-pose="wave"]');
+    await page.waitForFunction(() => window.hall.tryon.pose === 'wave' || window.hall.tryon.error, null, { timeout: 120000 });
+    const t = await page.evaluate(() => window.hall.tryon);
+    assert.equal(t.error, null);
+    assert.ok(t.cuffMovedMm > 300, `the cuff moved ${t.cuffMovedMm} mm`);
+    assert.equal(t.posedInside, 0);
+    await page.screenshot({ path: path.join(shots, 'web-try-on-wave.png') });
+  });
+
+  await check("an avatar of a visitor's own measurements is within 1 cm of them", async () => {
+    const own = { stature_cm: 171, chest_cm: 97, waist_cm: 81, hip_cm: 104 };
+    await page.check('#tryon-own');
+    for (const [k, v] of Object.entries(own)) await page.fill(`#tryon-${k}`, String(v));
+    // By the keyboard: the button focused, Enter presses it.
+    await page.focus('#tryon-go');
+    await page.keyboard.press('Enter');
+    await page.waitForFunction(() => window.hall.tryon.busy, null, { timeout: 10000 });
+    await page.waitForFunction(() => window.hall.tryon.dressed || window.hall.tryon.error, null, { timeout: 300000 });
+    const t = await page.evaluate(() => window.hall.tryon);
+    assert.equal(t.error, null);
+    for (const [k, v] of Object.entries(own)) {
+      const got = t.report.avatar_cm[k];
+      assert.ok(Math.abs(got - v) < 1, `${k}: asked ${v} cm, the avatar measures ${got} cm`);
+    }
+    // A measurement out of range is refused in words, nothing started.
+    await page.fill('#tryon-stature_cm', '20');
+    await page.click('#tryon-go');
+    const said = await page.evaluate(() => ({ words: document.getElementById('tryon-stage').textContent, busy: window.hall.tryon.busy }));
+    assert.ok(said.words.includes('give 120 to 210 cm') && !said.busy, JSON.stringify(said));
+    await page.keyboard.press('Escape');
+    assert.equal(await page.evaluate(() => document.getElementById('tryon').hidden), true);
+  });
+}
 
 try {
   const builtin = path.join(root, 'assets/collection');
@@ -190,6 +293,7 @@ try {
       assert.ok(Math.hypot(end.x - e.position[0], end.z - e.position[2]) >= plan.hall.plinth_radius, 'inside a plinth');
     }
   });
+  await tryOnChecks(page, site, plan);
   await page.close();
 
   // A collection with one exhibit whose garment file is broken: the others shown, it named.

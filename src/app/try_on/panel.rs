@@ -34,12 +34,9 @@ impl Default for PanelState {
     }
 }
 
-fn verdict_words(v: Verdict) -> &'static str {
-    match v {
-        Verdict::Fits => "合身 · it fits",
-        Verdict::TooSmall => "偏小 · too small for this body",
-        Verdict::TooLarge => "偏大 · loose on this body",
-    }
+fn verdict_words(v: Verdict) -> String {
+    let [zh, en] = v.words();
+    format!("{zh} · {en}")
 }
 
 fn draw_panel(

@@ -5,8 +5,7 @@ use super::*;
 /// How long the avatar takes to move from one pose to the next (s).
 pub const POSE_SECONDS: f32 = 0.9;
 
-/// Simulated seconds the cloth hangs on the posed avatar once it is there.
-pub const POSE_DRAPE_SECONDS: f32 = 1.0;
+pub use crate::fit::try_on::POSE_DRAPE_SECONDS;
 
 /// A dressed booth's avatar and garment, ready to pose: their rest shapes, the rig (or why there
 /// is none), and the move under way: from `from` to the pose named `to`, `t` of the way (0–1,
@@ -31,9 +30,8 @@ pub struct Posing {
     pub posed_gap: Option<Vec<f32>>,
 }
 
-/// What the posing thread ends with: the cloth's positions and their gaps to the posed skin (it
-/// sends the positions on the way).
-pub(super) type Hung = (Vec<Vec3>, Vec<f32>);
+/// What the posing thread ends with (it sends the positions on the way).
+pub(super) use crate::fit::try_on::Hung;
 
 impl Posing {
     /// Whether the cloth is being brought clear of the skin on its own thread right now.
@@ -201,9 +199,9 @@ impl Posing {
             return;
         }
         let body = TriMesh::new(body, self.avatar.triangles.clone());
-        let mut garment = TriMesh::new(cloth, triangles.clone());
+        let garment = TriMesh::new(cloth, triangles.clone());
         let rest = TriMesh::new(self.garment.clone(), triangles);
-        let hung = Background::spawn_or_stop(move |out| hang_posed(body, &mut garment, rest, out));
+        let hung = Background::spawn_or_stop(move |out| hang_posed(body, garment, rest, out));
         self.clearing = Some((self.to_name, hung));
     }
 }
@@ -216,53 +214,26 @@ fn show_posed_avatar(body: &[Vec3], triangles: &[[u32; 3]], h: &Mesh3d, meshes: 
     }
 }
 
-/// The cloth skinned into a pose, brought clear of the posed `body` and let hang on it, its
+/// The cloth skinned into a pose hung on the posed `body` (`fit::try_on::PosedHang`), its
 /// positions sent after the clearing and after each frame of the drape, until the booth stops
-/// listening (the visitor chose another pose) or the drape is over. A cloth the drape cannot
-/// take stays as cleared. The last positions are cleared again, so nothing ends under the skin;
-/// they come back with their gaps to the posed skin (nothing when nobody listens any more).
+/// listening (the visitor chose another pose) or the hang is over; the positions come back with
+/// their gaps to the posed skin (nothing when nobody listens any more).
 pub(super) fn hang_posed(
     body: TriMesh,
-    garment: &mut TriMesh,
+    garment: TriMesh,
     rest: TriMesh,
     out: &crate::job::Outbox<Hung, Vec<Vec3>>,
 ) -> Option<Hung> {
-    use crate::fit::drape::{DrapeJob, DrapeParams};
     use crate::job::{Budget, Job, Step};
-    let params = crate::fit::redress::RedressParams::default();
-    crate::fit::recover::clear_of_skin(&body, garment, &params);
-    let cleared = Progress {
-        done: 0,
-        total: 1,
-        stage: "clearing the cloth of the skin",
-    };
-    if !out.send(cleared, garment.positions.clone()) {
-        return None;
-    }
-    let job = DrapeJob::new(
-        rest,
-        Some(&body),
-        DrapeParams::default(),
-        POSE_DRAPE_SECONDS,
-    )
-    .and_then(|j| j.starting_at(&garment.positions));
-    if let Ok(mut job) = job {
-        loop {
-            match job.step(&mut Budget::units(1)) {
-                Step::Working(p) => {
-                    if !out.send(p, job.positions()) {
-                        return None;
-                    }
+    let mut job = crate::fit::try_on::PosedHang::new(body, garment, rest);
+    loop {
+        match job.step(&mut Budget::units(1)) {
+            Step::Working(p) => {
+                if !out.send(p, job.positions()) {
+                    return None;
                 }
-                Step::Done(Ok(draped)) => {
-                    garment.positions = draped.mesh.positions;
-                    crate::fit::recover::clear_of_skin(&body, garment, &params);
-                    break;
-                }
-                Step::Done(Err(_)) => break,
             }
+            Step::Done(hung) => return Some(hung),
         }
     }
-    let gaps = crate::geom::bvh::SignedBvh::new(&body).distances(&garment.positions);
-    Some((garment.positions.clone(), gaps))
 }

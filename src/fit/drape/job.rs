@@ -162,10 +162,10 @@ impl DrapeJob {
     }
 
     pub(super) fn advance(&mut self) -> Result<(), DrapeError> {
-        let t = std::time::Instant::now();
+        let t = crate::clock::Stopwatch::start();
         self.cloth
             .frame(self.body.as_mut(), &self.params, self.frame)?;
-        self.ms.push(t.elapsed().as_secs_f64() * 1e3);
+        self.ms.push(t.ms());
         if let Some(b) = &self.body {
             // The refresh saw the state the last frame left.
             if self.frame > 10 {

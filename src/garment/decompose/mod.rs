@@ -181,10 +181,6 @@ impl Decomposition {
     }
 }
 
-fn ms(t: std::time::Instant) -> f64 {
-    t.elapsed().as_secs_f64() * 1e3
-}
-
 /// Which piece each face of `mesh` is in, and the pieces' areas.
 fn components_of(mesh: &TriMesh) -> Vec<Vec<u32>> {
     mesh.connected_components()
@@ -207,7 +203,7 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
     if garment.triangles.is_empty() {
         return Err(DecomposeError::Empty);
     }
-    let t0 = std::time::Instant::now();
+    let t0 = crate::clock::Stopwatch::start();
     let Pieces {
         top,
         x0,
@@ -254,8 +250,8 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
     } else {
         None
     };
-    let landmarks_ms = ms(t0);
-    let t1 = std::time::Instant::now();
+    let landmarks_ms = t0.ms();
+    let t1 = crate::clock::Stopwatch::start();
     let (cut, part, comps) = cut_body(cloth, &sleeves, neckline.as_ref(), &mids, x0, flatten)?;
     // (A separate collar is not in the cut: its patch is added below.)
     let mut patches = cut_patches(&cut, &part, comps, &PATCH_NAMES, flatten);
@@ -271,7 +267,7 @@ pub fn decompose_with(garment: &TriMesh, flatten: bool) -> Result<Decomposition,
             },
         ));
     }
-    let cut_ms = ms(t1);
+    let cut_ms = t1.ms();
     let timed = (landmarks_ms, cut_ms);
     let pieces = (trim_faces, other_faces);
     Ok(assemble(
@@ -291,15 +287,15 @@ fn assemble(
     landmarks: BTreeMap<&'static str, Vec3>,
     (landmarks_ms, cut_ms): (f64, f64),
 ) -> Decomposition {
-    let t3 = std::time::Instant::now();
+    let t3 = crate::clock::Stopwatch::start();
     let (mut patches, rims) = unroll(patches, flatten);
-    let flatten_ms = ms(t3);
-    let t2 = std::time::Instant::now();
+    let flatten_ms = t3.ms();
+    let t2 = crate::clock::Stopwatch::start();
     let mut seams = find_seams(&mut patches, rims);
     if cut_open {
         seams.extend(cut_open_seams(&patches));
     }
-    let seams_ms = ms(t2);
+    let seams_ms = t2.ms();
     trim_faces.sort_unstable();
     other_faces.sort_unstable();
     Decomposition {

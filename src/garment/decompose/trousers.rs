@@ -73,7 +73,7 @@ pub(super) fn decompose_trousers(
     x0: f64,
     trim_faces: Vec<u32>,
     other_faces: Vec<u32>,
-    t0: std::time::Instant,
+    t0: crate::clock::Stopwatch,
     flatten: bool,
 ) -> Result<Decomposition, DecomposeError> {
     let n = levels.len();
@@ -94,8 +94,8 @@ pub(super) fn decompose_trousers(
     let z_mid = |y: f32| mids.at(y);
     let mut landmarks = BTreeMap::new();
     landmarks.insert("crotch", crotch);
-    let landmarks_ms = ms(t0);
-    let t1 = std::time::Instant::now();
+    let landmarks_ms = t0.ms();
+    let t1 = crate::clock::Stopwatch::start();
     let all = vec![true; cloth.positions.len()];
     let (cut, _, _) = split_along_masked(cloth, |p| p.z - z_mid(p.y), &all, 0.0);
     let all = vec![true; cut.positions.len()];
@@ -114,7 +114,7 @@ pub(super) fn decompose_trousers(
         .collect();
     let comps = place_scraps(&mut cut, &mut part);
     let patches = cut_patches(&cut, &part, comps, &TROUSER_PATCHES, flatten);
-    let cut_ms = ms(t1);
+    let cut_ms = t1.ms();
     let timed = (landmarks_ms, cut_ms);
     let pieces = (trim_faces, other_faces);
     Ok(assemble(

@@ -4,20 +4,31 @@
 //! beside what this module writes from the collection: `hall.json` (the plan and every
 //! exhibit's texts, place and file), `hall.glb` (floor, wall, gallery and plinths, from
 //! `crate::hall`) and one GLB per exhibit (mannequin, cloth and trim, each in its colour). The
-//! files come back in memory; writing them is the caller's.
+//! files come back in memory; writing them is the caller's. With the browser's module built
+//! (`wasm/`, `scripts/build-wasm.sh`) the site also holds the try-on: `hakka-web.wasm`, the
+//! worker that runs it (`tryon-worker.js`) and each cardigan without its mannequin
+//! (`garments/ID.glb`), fetched only when a visitor tries it on; [`tryon`] is what the module
+//! runs.
 
 use crate::collection::LoadedCollection;
-use crate::collection::display::{Part, exhibit_parts};
+use crate::collection::display::{Part, cloth_rgba, exhibit_parts, without_mannequin};
 use crate::geom::io::{Format, GlbPart, ImportOptions, import, write_glb};
 use crate::hall;
 use serde_json::{Value, json};
 
+pub mod tryon;
+
 /// The viewer's own files, as they are in `web/`.
-pub const VIEWER: [(&str, &str); 3] = [
-    ("index.html", include_str!("../web/index.html")),
-    ("hall.js", include_str!("../web/hall.js")),
-    ("hall.css", include_str!("../web/hall.css")),
+pub const VIEWER: [(&str, &str); 5] = [
+    ("index.html", include_str!("../../web/index.html")),
+    ("hall.js", include_str!("../../web/hall.js")),
+    ("hall.css", include_str!("../../web/hall.css")),
+    ("tryon.js", include_str!("../../web/tryon.js")),
+    ("tryon-worker.js", include_str!("../../web/tryon-worker.js")),
 ];
+
+/// The browser's module in the site.
+pub const WASM_FILE: &str = "hakka-web.wasm";
 
 /// The three.js files the viewer imports (from `web/node_modules/three/build`).
 pub const THREE_FILES: [&str; 2] = ["three.module.js", "three.core.js"];
@@ -33,8 +44,9 @@ pub struct Site {
 }
 
 /// The site of `collection` (hidden exhibits left out, unreadable ones listed with the reason,
-/// as the hall does), the viewer's files included but not three.js.
-pub fn site(collection: &LoadedCollection) -> Site {
+/// as the hall does), the viewer's files included but not three.js; with the try-on when its
+/// module (`hakka-web.wasm`'s bytes) is given.
+pub fn site(collection: &LoadedCollection, wasm: Option<&[u8]>) -> Site {
     let mut out = Site::default();
     for s in &collection.skipped {
         out.skipped
@@ -80,6 +92,22 @@ pub fn site(collection: &LoadedCollection) -> Site {
         );
         let file = format!("exhibits/{}.glb", m.id);
         out.files.push((file.clone(), glb));
+        // What the try-on dresses: the cardigan alone, its pieces' groups kept.
+        let garment = wasm.is_some().then(|| {
+            let cloth = without_mannequin(mesh);
+            let name = format!("garments/{}.glb", m.id);
+            out.files.push((
+                name.clone(),
+                write_glb(&[GlbPart {
+                    name: "garment",
+                    mesh: &cloth,
+                    base_colour: cloth_rgba(m),
+                    double_sided: true,
+                    group_colours: &[],
+                }]),
+            ));
+            name
+        });
         let (at, yaw) = hall::exhibit_place(slot, count);
         let height = mesh.bounding_box().max.y + hall::PLINTH_HEIGHT;
         exhibits.push(json!({
@@ -87,6 +115,7 @@ pub fn site(collection: &LoadedCollection) -> Site {
             "region": m.region, "accession": m.accession, "provenance": m.provenance,
             "credits": m.credits, "measurements": m.measurements, "file": file,
             "position": [at.x, hall::PLINTH_HEIGHT, at.z], "yaw": yaw, "height": height,
+            "garment": garment, "colour": &cloth_rgba(m)[..3],
         }));
     }
     let fabric = hall::hall_meshes(count);
@@ -123,6 +152,9 @@ pub fn site(collection: &LoadedCollection) -> Site {
     ));
     for (name, text) in VIEWER {
         out.files.push((name.into(), text.as_bytes().to_vec()));
+    }
+    if let Some(w) = wasm {
+        out.files.push((WASM_FILE.into(), w.to_vec()));
     }
     out.exhibits = count;
     out
