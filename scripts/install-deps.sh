@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
 # Installs the system packages the museum needs on Debian/Ubuntu (skips what is there):
 # build tools for Bevy's -sys crates, lld, Mesa's software Vulkan + Xvfb for rendering
-# without a GPU or display, and Chromium for the web build's browser test.
+# without a GPU or display, Chromium for the web build's browser test (and a font with Chinese in
+# it for its pictures), and Debian's Rust for the web (rustc-web, cargo-web, rust-web-src, with
+# lld-16's wasm-ld) that builds the browser's module (scripts/build-wasm.sh); the native build
+# keeps rustup's toolchain.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PACKAGES=(pkg-config libudev-dev libwayland-dev libxkbcommon-dev libx11-dev libxi-dev libxcursor-dev libxrandr-dev
-          mesa-vulkan-drivers libvulkan1 xvfb xauth lld chromium)
+          mesa-vulkan-drivers libvulkan1 xvfb xauth lld chromium fonts-wqy-microhei
+          rustc-web cargo-web rust-web-src lld-16)
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
