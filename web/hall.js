@@ -7,6 +7,7 @@
 // of the visitor's size. `window.hall` tells what the page is doing (for the tests and for anyone curious).
 
 import * as THREE from 'three';
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { setupTryOn } from './tryon.js';
 
 const EYE = 1.6;
@@ -31,57 +32,27 @@ function fail(words) {
   s.className = 'error';
 }
 
-// Our own GLB files: each primitive's positions, normals and indices, its material's base
-// colour (linear) and sidedness.
+// The site's GLB files (quantised: KHR_mesh_quantization), read by three.js's glTF loader; a
+// failure says which file and why, in words.
+const gltf = new GLTFLoader();
 async function loadGlb(url) {
-  const res = await fetch(url);
+  let res;
+  try {
+    res = await fetch(url);
+  } catch (e) {
+    throw new Error(`${url} could not be fetched: ${e.message}`);
+  }
   if (!res.ok) throw new Error(`${url}: the server answered ${res.status}`);
   const buf = await res.arrayBuffer();
-  const dv = new DataView(buf);
-  if (buf.byteLength < 20 || dv.getUint32(0, true) !== 0x46546c67) {
+  if (buf.byteLength < 20 || new DataView(buf).getUint32(0, true) !== 0x46546c67) {
     throw new Error(`${url} is not a GLB file`);
   }
-  const jsonLen = dv.getUint32(12, true);
-  const doc = JSON.parse(new TextDecoder().decode(new Uint8Array(buf, 20, jsonLen)));
-  const bin = 20 + jsonLen + 8;
-  const sizes = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4 };
-  const kinds = { 5126: Float32Array, 5125: Uint32Array, 5123: Uint16Array, 5121: Uint8Array };
-  const accessor = (i) => {
-    const a = doc.accessors[i];
-    const v = doc.bufferViews[a.bufferView];
-    const Kind = kinds[a.componentType];
-    const start = bin + (v.byteOffset || 0) + (a.byteOffset || 0);
-    const n = sizes[a.type] * a.count;
-    if (!Kind || start + n * Kind.BYTES_PER_ELEMENT > buf.byteLength) {
-      throw new Error(`${url} is truncated or of a kind this viewer does not read`);
-    }
-    return new Kind(buf.slice(start, start + n * Kind.BYTES_PER_ELEMENT));
-  };
-  const group = new THREE.Group();
-  for (const mesh of doc.meshes || []) {
-    for (const prim of mesh.primitives) {
-      const g = new THREE.BufferGeometry();
-      g.setAttribute('position', new THREE.BufferAttribute(accessor(prim.attributes.POSITION), 3));
-      if (prim.attributes.NORMAL !== undefined) {
-        g.setAttribute('normal', new THREE.BufferAttribute(accessor(prim.attributes.NORMAL), 3));
-      }
-      if (prim.indices !== undefined) g.setIndex(new THREE.BufferAttribute(accessor(prim.indices), 1));
-      if (prim.attributes.NORMAL === undefined) g.computeVertexNormals();
-      const m = (doc.materials || [])[prim.material] || {};
-      const pbr = m.pbrMetallicRoughness || {};
-      const c = pbr.baseColorFactor || [0.8, 0.8, 0.8, 1];
-      const material = new THREE.MeshStandardMaterial({
-        color: new THREE.Color().setRGB(c[0], c[1], c[2], THREE.LinearSRGBColorSpace),
-        roughness: pbr.roughnessFactor ?? 0.85,
-        metalness: pbr.metallicFactor ?? 0,
-        side: m.doubleSided ? THREE.DoubleSide : THREE.FrontSide,
-      });
-      const obj = new THREE.Mesh(g, material);
-      obj.name = mesh.name || '';
-      group.add(obj);
-    }
+  try {
+    const doc = await gltf.parseAsync(buf, '');
+    return doc.scene;
+  } catch (e) {
+    throw new Error(`${url} is truncated or of a kind this viewer does not read (${e.message})`);
   }
-  return group;
 }
 
 const canvas = $('view');
@@ -219,7 +190,7 @@ canvas.addEventListener('pointerup', (ev) => {
     return;
   }
   // A click on the floor walks there (how a visitor with no keyboard walks).
-  const ground = floor && ray.intersectObject(floor, false)[0];
+  const ground = floor && ray.intersectObject(floor, true)[0];
   if (ground) {
     const [x, z] = clamp(ground.point.x, ground.point.z);
     walkTo = { x, z, yaw: visitor.yaw, pitch: visitor.pitch, from: { ...visitor }, t: 0 };
@@ -370,7 +341,7 @@ async function open() {
   }
   try {
     const building = await loadGlb('hall.glb');
-    floor = building.children.find((o) => o.name === 'floor') || null;
+    floor = building.getObjectByName('floor') || null;
     scene.add(building);
   } catch (e) {
     fail(`展厅的建筑无法载入 · The hall's building could not be loaded: ${e.message}`);

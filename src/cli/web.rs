@@ -50,25 +50,25 @@ fn wasm_file(given: Option<&Path>) -> Result<Option<PathBuf>, CliError> {
     Ok(candidates.into_iter().find(|p| p.is_file()))
 }
 
-/// Where three.js is: `$HAKKA_THREE_DIR`, else `web/node_modules/three/build` of the working
+/// Where three.js's package is: `$HAKKA_THREE_DIR`, else `web/node_modules/three` of the working
 /// folder, else that of the sources this binary was built from.
 fn three_dir() -> Result<PathBuf, CliError> {
     let candidates = std::env::var_os("HAKKA_THREE_DIR")
         .map(PathBuf::from)
         .into_iter()
         .chain([
-            PathBuf::from("web/node_modules/three/build"),
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("web/node_modules/three/build"),
+            PathBuf::from("web/node_modules/three"),
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("web/node_modules/three"),
         ]);
     for dir in candidates {
-        if THREE_FILES.iter().all(|f| dir.join(f).is_file()) {
+        if THREE_FILES.iter().all(|(_, f)| dir.join(f).is_file()) {
             return Ok(dir);
         }
     }
     Err(CliError::Message(
         "the web viewer's one library, three.js, is not installed: run `npm ci --prefix web` in \
-         the project (scripts/install-deps.sh does it), or point HAKKA_THREE_DIR at a folder \
-         holding three.module.js and three.core.js"
+         the project (scripts/install-deps.sh does it), or point HAKKA_THREE_DIR at three.js's \
+         package (the folder holding build/three.module.js)"
             .into(),
     ))
 }
@@ -85,10 +85,10 @@ pub fn run(
         .map(|path| std::fs::read(&path).map_err(|source| CliError::Io { path, source }))
         .transpose()?;
     let mut s = site(&loaded, module.as_deref());
-    for f in THREE_FILES {
+    for (at, f) in THREE_FILES {
         let path = three.join(f);
         let bytes = std::fs::read(&path).map_err(|source| CliError::Io { path, source })?;
-        s.files.push((format!("three/{f}"), bytes));
+        s.files.push((at.to_string(), bytes));
     }
     write_site(out, &s.files)?;
     let bytes: usize = s.files.iter().map(|f| f.1.len()).sum();

@@ -12,7 +12,9 @@
 
 use crate::collection::LoadedCollection;
 use crate::collection::display::{Part, cloth_rgba, exhibit_parts, without_mannequin};
-use crate::geom::io::{Format, GlbPart, ImportOptions, import, write_glb};
+use crate::geom::io::{
+    Encoding, Format, GlbPart, ImportOptions, import, write_glb, write_glb_encoded,
+};
 use crate::hall;
 use serde_json::{Value, json};
 
@@ -30,8 +32,24 @@ pub const VIEWER: [(&str, &str); 5] = [
 /// The browser's module in the site.
 pub const WASM_FILE: &str = "hakka-web.wasm";
 
-/// The three.js files the viewer imports (from `web/node_modules/three/build`).
-pub const THREE_FILES: [&str; 2] = ["three.module.js", "three.core.js"];
+/// The three.js files the viewer imports: (where in the site, where in three.js's package,
+/// `web/node_modules/three`). The glTF loader reads the exhibits' quantised GLBs.
+pub const THREE_FILES: [(&str, &str); 5] = [
+    ("three/three.module.js", "build/three.module.js"),
+    ("three/three.core.js", "build/three.core.js"),
+    (
+        "three/addons/loaders/GLTFLoader.js",
+        "examples/jsm/loaders/GLTFLoader.js",
+    ),
+    (
+        "three/addons/utils/BufferGeometryUtils.js",
+        "examples/jsm/utils/BufferGeometryUtils.js",
+    ),
+    (
+        "three/addons/utils/SkeletonUtils.js",
+        "examples/jsm/utils/SkeletonUtils.js",
+    ),
+];
 
 /// A site ready to write: (path inside the site, bytes), and what went into it.
 #[derive(Debug, Default)]
@@ -77,7 +95,7 @@ pub fn site(collection: &LoadedCollection, wasm: Option<&[u8]>) -> Site {
     for (slot, (ex, mesh)) in shown.iter().enumerate() {
         let m = &ex.exhibit;
         let parts = exhibit_parts(mesh, m);
-        let glb = write_glb(
+        let glb = write_glb_encoded(
             &parts
                 .iter()
                 .map(|(part, mesh, colour)| GlbPart {
@@ -89,6 +107,7 @@ pub fn site(collection: &LoadedCollection, wasm: Option<&[u8]>) -> Site {
                     group_colours: &[],
                 })
                 .collect::<Vec<_>>(),
+            Encoding::Quantised,
         );
         let file = format!("exhibits/{}.glb", m.id);
         out.files.push((file.clone(), glb));
@@ -121,7 +140,7 @@ pub fn site(collection: &LoadedCollection, wasm: Option<&[u8]>) -> Site {
     let fabric = hall::hall_meshes(count);
     out.files.push((
         "hall.glb".into(),
-        write_glb(
+        write_glb_encoded(
             &fabric
                 .iter()
                 .map(|(name, mesh, colour)| GlbPart {
@@ -132,6 +151,7 @@ pub fn site(collection: &LoadedCollection, wasm: Option<&[u8]>) -> Site {
                     group_colours: &[],
                 })
                 .collect::<Vec<_>>(),
+            Encoding::Quantised,
         ),
     ));
     let plan = json!({
@@ -170,7 +190,10 @@ mod tests {
         let html = VIEWER[0].1;
         let js = VIEWER[1].1;
         assert!(html.contains("hall.css") && html.contains("hall.js"));
-        assert!(html.contains("three/three.module.js"));
+        assert!(html.contains("three/three.module.js") && html.contains("three/addons/"));
+        for (at, _) in THREE_FILES {
+            assert!(at.starts_with("three/"), "{at}");
+        }
         assert!(js.contains("hall.json") && js.contains("hall.glb"));
     }
 }

@@ -4,7 +4,8 @@ use crate::data::shared_data;
 use hakka_museum::body::{BodyParams, Sex, Size, generate_body};
 use hakka_museum::garment::{CardiganStyle, generate_cardigan};
 use hakka_museum::geom::io::{
-    Format, GlbPart, ImportOptions, IoError, Units, export, import, write_glb,
+    Encoding, Format, GlbPart, ImportOptions, IoError, Units, export, import, write_glb,
+    write_glb_encoded,
 };
 use hakka_museum::geom::{TriMesh, validate};
 use proptest::prelude::*;
@@ -114,41 +115,47 @@ fn exported_glb_passes_the_khronos_validator() {
     );
     let body = generate_body(BodyParams::size(Sex::Male, Size::L)).unwrap();
     let c = generate_cardigan(&body.shape, &CardiganStyle::default(), 0.0).unwrap();
-    let tmp = std::env::temp_dir().join(format!("hm-validate-{}.glb", std::process::id()));
-    std::fs::write(
-        &tmp,
-        write_glb(&[
-            GlbPart {
-                name: "mannequin",
-                mesh: &body.mesh,
-                base_colour: [0.7, 0.7, 0.6, 1.0],
-                double_sided: false,
-                group_colours: &[],
-            },
-            GlbPart {
-                name: "cardigan",
-                mesh: &c.mesh,
-                base_colour: [0.0, 0.1, 0.3, 1.0],
-                double_sided: true,
-                group_colours: &[("collar", [0.0, 0.0, 0.0, 1.0])],
-            },
-        ]),
-    )
-    .unwrap();
-    let out = std::process::Command::new("node")
-        .arg(dir.join("validate.mjs"))
-        .arg(&tmp)
-        .output()
-        .expect("node runs");
-    let _ = std::fs::remove_file(&tmp);
-    let text = String::from_utf8_lossy(&out.stdout);
-    println!("{text}");
-    assert!(
-        out.status.success(),
-        "validator: {text} {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(text.contains("\"errors\":0"), "{text}");
+    // Both encodings: the exact one and the web site's quantised one.
+    for encoding in [Encoding::Float, Encoding::Quantised] {
+        let tmp = std::env::temp_dir().join(format!("hm-validate-{}.glb", std::process::id()));
+        std::fs::write(
+            &tmp,
+            write_glb_encoded(
+                &[
+                    GlbPart {
+                        name: "mannequin",
+                        mesh: &body.mesh,
+                        base_colour: [0.7, 0.7, 0.6, 1.0],
+                        double_sided: false,
+                        group_colours: &[],
+                    },
+                    GlbPart {
+                        name: "cardigan",
+                        mesh: &c.mesh,
+                        base_colour: [0.0, 0.1, 0.3, 1.0],
+                        double_sided: true,
+                        group_colours: &[("collar", [0.0, 0.0, 0.0, 1.0])],
+                    },
+                ],
+                encoding,
+            ),
+        )
+        .unwrap();
+        let out = std::process::Command::new("node")
+            .arg(dir.join("validate.mjs"))
+            .arg(&tmp)
+            .output()
+            .expect("node runs");
+        let _ = std::fs::remove_file(&tmp);
+        let text = String::from_utf8_lossy(&out.stdout);
+        println!("{encoding:?}: {text}");
+        assert!(
+            out.status.success(),
+            "validator, {encoding:?}: {text} {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(text.contains("\"errors\":0"), "{encoding:?}: {text}");
+    }
 }
 
 #[test]

@@ -80,8 +80,22 @@ fn the_site_holds_the_hall_and_every_shown_exhibit_in_its_place() {
             &|_| None,
         )
         .unwrap();
-        let (written, _) = import(glb, Format::Glb, &ImportOptions::default(), &|_| None).unwrap();
-        assert_eq!(written.triangles.len(), source.triangles.len(), "{}", m.id);
+        // Quantised for the browser: every triangle there, every corner within 0.05 mm of the
+        // garment file's.
+        let (positions, triangles) = dequantised(glb);
+        assert_eq!(triangles, source.triangles.len(), "{}", m.id);
+        let far = source
+            .positions
+            .iter()
+            .map(|p| {
+                positions
+                    .iter()
+                    .map(|q| q.distance(*p))
+                    .fold(f32::MAX, f32::min)
+            })
+            .step_by(97)
+            .fold(0.0f32, f32::max);
+        assert!(far < 5e-5, "{}: a vertex {far} m from the file's", m.id);
         let doc = glb_json(glb);
         let cloth = cloth_rgba(m);
         let colours: Vec<Vec<f64>> = doc["materials"]
@@ -208,6 +222,49 @@ fn the_command_replaces_its_own_site_whole_and_overwrites_nothing_else() {
 }
 
 /// The JSON chunk of a GLB.
+/// Every vertex of a quantised GLB (KHR_mesh_quantization: normalised `i16` positions, undone by
+/// each node's translation and scale), and its triangle count, read here by hand: the crate's
+/// importer does not read the encoding.
+fn dequantised(glb: &[u8]) -> (Vec<Vec3>, usize) {
+    let doc = glb_json(glb);
+    assert_eq!(doc["extensionsRequired"][0], "KHR_mesh_quantization");
+    let json_len = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
+    let bin = &glb[20 + json_len + 8..];
+    let (mut out, mut triangles) = (Vec::new(), 0);
+    for node in doc["nodes"].as_array().unwrap() {
+        let t: Vec<f32> = (0..3)
+            .map(|i| node["translation"][i].as_f64().unwrap() as f32)
+            .collect();
+        let k = node["scale"][0].as_f64().unwrap() as f32;
+        let mesh = &doc["meshes"][node["mesh"].as_u64().unwrap() as usize];
+        let prim = &mesh["primitives"][0];
+        let acc = &doc["accessors"][prim["attributes"]["POSITION"].as_u64().unwrap() as usize];
+        assert_eq!(
+            (acc["componentType"].as_u64(), acc["normalized"].as_bool()),
+            (Some(5122), Some(true))
+        );
+        let view = &doc["bufferViews"][acc["bufferView"].as_u64().unwrap() as usize];
+        let (at, stride) = (
+            view["byteOffset"].as_u64().unwrap() as usize,
+            view["byteStride"].as_u64().unwrap() as usize,
+        );
+        for v in 0..acc["count"].as_u64().unwrap() as usize {
+            let c = |i: usize| {
+                let o = at + v * stride + 2 * i;
+                (i16::from_le_bytes([bin[o], bin[o + 1]]) as f32 / 32767.0).max(-1.0)
+            };
+            out.push(Vec3::new(t[0] + k * c(0), t[1] + k * c(1), t[2] + k * c(2)));
+        }
+        for p in mesh["primitives"].as_array().unwrap() {
+            triangles += doc["accessors"][p["indices"].as_u64().unwrap() as usize]["count"]
+                .as_u64()
+                .unwrap() as usize
+                / 3;
+        }
+    }
+    (out, triangles)
+}
+
 fn glb_json(glb: &[u8]) -> Value {
     assert_eq!(&glb[..4], b"glTF");
     let len = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;

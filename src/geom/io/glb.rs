@@ -448,6 +448,16 @@ fn decode_base64(s: &str) -> Option<Vec<u8>> {
     Some(out)
 }
 
+/// A value in [−1, 1] as a normalised `i16` (glTF: `round(c × 32767)`).
+fn snorm16(c: f32) -> i16 {
+    (c.clamp(-1.0, 1.0) * 32767.0).round() as i16
+}
+
+/// A value in [−1, 1] as a normalised `i8`.
+fn snorm8(c: f32) -> i8 {
+    (c.clamp(-1.0, 1.0) * 127.0).round() as i8
+}
+
 /// One mesh of a GLB file, with its material.
 pub struct GlbPart<'a> {
     pub name: &'a str,
@@ -462,21 +472,44 @@ pub struct GlbPart<'a> {
 
 /// A self-contained GLB (JSON + one binary chunk) of the parts.
 pub fn write_glb(parts: &[GlbPart]) -> Vec<u8> {
+    write_glb_encoded(parts, Encoding::Float)
+}
+
+/// How a GLB's vertices are stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Encoding {
+    /// Positions and normals as `f32`, corners as `u32`: exact, and what every reader reads.
+    Float,
+    /// For a browser to download (KHR_mesh_quantization, which three.js's GLTFLoader reads):
+    /// positions as normalised `i16` inside each part's bounding cube (its node's translation
+    /// and uniform scale undo it; 1.8 m in 65,534 steps is 0.03 mm), normals as normalised `i8`,
+    /// corners as `u16` where a part has fewer than 65,536 vertices. About half the bytes, and
+    /// they gzip better. This crate's own importer does not read it.
+    Quantised,
+}
+
+/// A GLB of the parts, its vertices stored as `encoding` says.
+pub fn write_glb_encoded(parts: &[GlbPart], encoding: Encoding) -> Vec<u8> {
+    let quantised = encoding == Encoding::Quantised;
     let mut bin: Vec<u8> = Vec::new();
     let mut views = Vec::new();
     let mut accessors = Vec::new();
     let mut meshes = Vec::new();
     let mut materials = Vec::new();
     let mut nodes = Vec::new();
-    let mut push_view = |bin: &mut Vec<u8>, data: &[u8], target: u32| -> usize {
+    // A buffer view of `data`; `stride` 0 for tightly packed elements.
+    let mut push_view = |bin: &mut Vec<u8>, data: &[u8], target: u32, stride: usize| -> usize {
         while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let offset = bin.len();
         bin.extend_from_slice(data);
-        views.push(
-            json!({"buffer": 0, "byteOffset": offset, "byteLength": data.len(), "target": target}),
-        );
+        let mut view =
+            json!({"buffer": 0, "byteOffset": offset, "byteLength": data.len(), "target": target});
+        if stride > 0 {
+            view["byteStride"] = json!(stride);
+        }
+        views.push(view);
         views.len() - 1
     };
     for part in parts {
@@ -492,24 +525,61 @@ pub fn write_glb(parts: &[GlbPart]) -> Vec<u8> {
             xs.iter()
                 .for_each(|x| v.extend_from_slice(&x.to_le_bytes()))
         };
+        let bb = m.bounding_box();
+        // Quantised: each position as (p − centre) / half, half the largest half-extent.
+        let centre = (bb.min + bb.max) * 0.5;
+        let half = ((bb.max - bb.min) * 0.5).max_element().max(1e-6);
         let mut pos_bytes = Vec::with_capacity(m.positions.len() * 12);
         let mut nrm_bytes = Vec::with_capacity(m.positions.len() * 12);
         for (p, n) in m.positions.iter().zip(&normals) {
-            f32s(&mut pos_bytes, &p.to_array());
-            f32s(&mut nrm_bytes, &n.normalize_or(Vec3::Y).to_array());
+            let n = n.normalize_or(Vec3::Y);
+            if quantised {
+                let q = ((*p - centre) / half).to_array();
+                for c in q {
+                    pos_bytes.extend_from_slice(&snorm16(c).to_le_bytes());
+                }
+                pos_bytes.extend_from_slice(&[0, 0]);
+                for c in n.to_array() {
+                    nrm_bytes.push(snorm8(c) as u8);
+                }
+                nrm_bytes.push(0);
+            } else {
+                f32s(&mut pos_bytes, &p.to_array());
+                f32s(&mut nrm_bytes, &n.to_array());
+            }
         }
-        let bb = m.bounding_box();
-        let pv = push_view(&mut bin, &pos_bytes, 34962);
-        accessors.push(json!({"bufferView": pv, "componentType": 5126, "count": m.positions.len(), "type": "VEC3",
-            "min": bb.min.to_array(), "max": bb.max.to_array()}));
-        let pos_acc = accessors.len() - 1;
-        let nv = push_view(&mut bin, &nrm_bytes, 34962);
-        accessors.push(json!({"bufferView": nv, "componentType": 5126, "count": m.positions.len(), "type": "VEC3"}));
-        let nrm_acc = accessors.len() - 1;
+        let count = m.positions.len();
+        let (pos_acc, nrm_acc) = if quantised {
+            let pv = push_view(&mut bin, &pos_bytes, 34962, 8);
+            let (lo, hi) = ((bb.min - centre) / half, (bb.max - centre) / half);
+            let (lo, hi) = (lo.to_array().map(snorm16), hi.to_array().map(snorm16));
+            accessors.push(
+                json!({"bufferView": pv, "componentType": 5122, "normalized": true,
+                "count": count, "type": "VEC3", "min": lo, "max": hi}),
+            );
+            let nv = push_view(&mut bin, &nrm_bytes, 34962, 4);
+            accessors.push(
+                json!({"bufferView": nv, "componentType": 5120, "normalized": true,
+                "count": count, "type": "VEC3"}),
+            );
+            (accessors.len() - 2, accessors.len() - 1)
+        } else {
+            let pv = push_view(&mut bin, &pos_bytes, 34962, 0);
+            accessors.push(
+                json!({"bufferView": pv, "componentType": 5126, "count": count, "type": "VEC3",
+                "min": bb.min.to_array(), "max": bb.max.to_array()}),
+            );
+            let nv = push_view(&mut bin, &nrm_bytes, 34962, 0);
+            accessors.push(
+                json!({"bufferView": nv, "componentType": 5126, "count": count, "type": "VEC3"}),
+            );
+            (accessors.len() - 2, accessors.len() - 1)
+        };
+        let short_corners = quantised && count <= u16::MAX as usize;
         let uv_acc = m.uvs.as_ref().filter(|u| u.len() == m.positions.len()).map(|uvs| {
             let mut b = Vec::with_capacity(uvs.len() * 8);
             uvs.iter().for_each(|t| f32s(&mut b, &t.to_array()));
-            let v = push_view(&mut bin, &b, 34962);
+            let v = push_view(&mut bin, &b, 34962, 0);
             accessors.push(json!({"bufferView": v, "componentType": 5126, "count": uvs.len(), "type": "VEC2"}));
             accessors.len() - 1
         });
@@ -537,11 +607,16 @@ pub fn write_glb(parts: &[GlbPart]) -> Vec<u8> {
             let mut ib = Vec::with_capacity(faces.len() * 12);
             for &f in &faces {
                 for v in m.triangles[f as usize] {
-                    ib.extend_from_slice(&v.to_le_bytes());
+                    if short_corners {
+                        ib.extend_from_slice(&(v as u16).to_le_bytes());
+                    } else {
+                        ib.extend_from_slice(&v.to_le_bytes());
+                    }
                 }
             }
-            let iv = push_view(&mut bin, &ib, 34963);
-            accessors.push(json!({"bufferView": iv, "componentType": 5125, "count": faces.len() * 3, "type": "SCALAR"}));
+            let iv = push_view(&mut bin, &ib, 34963, 0);
+            let kind = if short_corners { 5123 } else { 5125 };
+            accessors.push(json!({"bufferView": iv, "componentType": kind, "count": faces.len() * 3, "type": "SCALAR"}));
             let [r, g, b, a] = part
                 .group_colours
                 .iter()
@@ -556,7 +631,12 @@ pub fn write_glb(parts: &[GlbPart]) -> Vec<u8> {
             prims.push(json!({"attributes": attrs, "indices": accessors.len() - 1, "material": materials.len() - 1, "mode": 4}));
         }
         meshes.push(json!({"name": part.name, "primitives": prims}));
-        nodes.push(json!({"name": part.name, "mesh": meshes.len() - 1}));
+        let mut node = json!({"name": part.name, "mesh": meshes.len() - 1});
+        if quantised {
+            node["translation"] = json!(centre.to_array());
+            node["scale"] = json!([half, half, half]);
+        }
+        nodes.push(node);
     }
     while !bin.len().is_multiple_of(4) {
         bin.push(0);
@@ -573,6 +653,10 @@ pub fn write_glb(parts: &[GlbPart]) -> Vec<u8> {
     });
     if !bin.is_empty() {
         doc["buffers"] = json!([{"byteLength": bin.len()}]);
+    }
+    if quantised {
+        doc["extensionsUsed"] = json!(["KHR_mesh_quantization"]);
+        doc["extensionsRequired"] = json!(["KHR_mesh_quantization"]);
     }
     let mut text = serde_json::to_vec(&doc).expect("JSON of plain values");
     while !text.len().is_multiple_of(4) {

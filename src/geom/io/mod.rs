@@ -9,7 +9,7 @@ mod glb;
 mod obj;
 mod ply;
 
-pub use glb::{GlbPart, write_glb};
+pub use glb::{Encoding, GlbPart, write_glb, write_glb_encoded};
 pub use obj::write_obj;
 pub use ply::write_ply;
 
