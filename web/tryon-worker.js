@@ -6,7 +6,7 @@
 // Page → worker: {kind: 'start', request, garment} (the avatar asked for, the cardigan's URL),
 // {kind: 'pose', from, to, avatarVertices}. Worker → page: {kind: 'progress', stage, done, total, bytes?},
 // {kind: 'avatar', mesh}, {kind: 'garment', mesh | positions and normals}, {kind: 'done', report, mesh, gap},
-// {kind: 'posed', name, t, avatar, garment} (shapes: positions and normals), {kind: 'hung', hung}, {kind: 'choices', choices}, {kind: 'error', words}.
+// {kind: 'posed', name, t, avatar, garment} (shapes: positions and normals), {kind: 'hung', hung, gap}, {kind: 'choices', choices}, {kind: 'error', words}.
 
 let core = null;
 let loading = null;
@@ -191,7 +191,8 @@ async function pose(msg) {
         lastSent = now;
       }
       if (r === 2) {
-        postMessage({ kind: 'hung', hung: said });
+        call(core.tryon_gap);
+        postMessage({ kind: 'hung', hung: said, gap: new Float32Array(answer().buffer) });
         return;
       }
       postMessage({ kind: 'progress', stage: said.stage, done: said.done, total: said.total });

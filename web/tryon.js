@@ -98,6 +98,7 @@ export function setupTryOn({ renderer, canvas, hall }) {
   window.addEventListener('resize', changed);
   let avatarRest = null;
   let garmentRest = null;
+  let gap = null; // each garment vertex's gap to the skin (m), once dressed (or hung in a pose)
 
   function meshOf(m, material) {
     const g = new THREE.BufferGeometry();
@@ -224,6 +225,8 @@ export function setupTryOn({ renderer, canvas, hall }) {
     $('tryon-go').disabled = true;
     $('tryon-fit').hidden = true;
     $('tryon-poses').hidden = true;
+    gap = null;
+    showMap();
     $('tryon-progress').hidden = false;
     worker.postMessage({ kind: 'start', request: req, garment: ex.garment });
   }
@@ -261,10 +264,12 @@ export function setupTryOn({ renderer, canvas, hall }) {
       }
       garment = meshOf(m.mesh, clothMaterial);
       garmentRest = m.mesh.positions.slice();
+      gap = m.gap;
       Object.assign(state, { busy: false, dressed: true, stage: null, report: m.report, tookMs: performance.now() - state.startedAt });
       $('tryon-go').disabled = false;
       $('tryon-progress').hidden = true;
       showFit(m.report);
+      showMap();
     } else if (m.kind === 'posed') {
       setShape(avatar, m.avatar);
       setShape(garment, m.garment);
@@ -280,6 +285,10 @@ export function setupTryOn({ renderer, canvas, hall }) {
         state.shownPose = m.name;
       }
     } else if (m.kind === 'hung') {
+      if (m.gap) {
+        gap = m.gap;
+        showMap();
+      }
       state.pose = m.hung.pose;
       state.posedInside = m.hung.vertices_inside;
       state.busy = false;
@@ -292,6 +301,44 @@ export function setupTryOn({ renderer, canvas, hall }) {
       say(`试穿未能完成 · The try-on could not finish: ${m.words}`, true);
     }
   }
+
+  // The fit map: the cloth coloured by its gap to the skin, in the booths' bands, with the
+  // share of the cardigan in each.
+  const mapMaterial = new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.9, side: THREE.DoubleSide });
+  function showMap() {
+    const on = $('tryon-map').checked && gap && garment && gap.length * 3 === garment.geometry.attributes.position.array.length;
+    $('tryon-map-switch').hidden = !gap;
+    $('tryon-legend').hidden = !on;
+    if (!garment) return;
+    if (!on) {
+      garment.material = clothMaterial;
+      changed();
+      return;
+    }
+    // The last band has no upper limit (null in JSON): what no band below holds is in it.
+    const bands = choices.gap_bands;
+    const colours = new Float32Array(gap.length * 3);
+    const counts = bands.map(() => 0);
+    for (let i = 0; i < gap.length; i += 1) {
+      let b = bands.findIndex((x) => gap[i] < x.below_m);
+      if (b < 0) b = bands.length - 1;
+      counts[b] += 1;
+      colours.set(bands[b].colour.slice(0, 3), 3 * i);
+    }
+    garment.geometry.setAttribute('color', new THREE.BufferAttribute(colours, 3));
+    garment.material = mapMaterial;
+    state.mapShares = counts.map((c) => c / gap.length);
+    $('tryon-legend').replaceChildren(...bands.map((b, i) => {
+      const li = document.createElement('li');
+      const sw = document.createElement('span');
+      sw.className = 'swatch';
+      sw.style.background = `#${new THREE.Color().setRGB(b.colour[0], b.colour[1], b.colour[2], THREE.LinearSRGBColorSpace).getHexString()}`;
+      li.append(sw, `${b.label} · ${Math.round(100 * state.mapShares[i])} %`);
+      return li;
+    }));
+    changed();
+  }
+  $('tryon-map').addEventListener('change', showMap);
 
   const poseLabel = (name) => (choices.poses.find((p) => p.name === name) || { label: name }).label;
 

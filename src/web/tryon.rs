@@ -363,6 +363,9 @@ pub fn choices() -> Value {
         "sexes": [["female", "女", "female"], ["male", "男", "male"]],
         "poses": POSES.iter().map(|(p, label, what)| json!({"name": p.name(), "label": label, "what": what})).collect::<Vec<_>>(),
         "sizes_cm": sizes_cm,
+        "gap_bands": crate::fit::gap::GAP_BANDS.iter().map(|b| json!({
+            "below_m": b.below, "colour": b.colour, "label": b.label,
+        })).collect::<Vec<_>>(),
         "own_range_cm": OWN_RANGE_CM.iter().map(|(n, lo, hi)| json!({"name": n, "min": lo, "max": hi})).collect::<Vec<_>>(),
     })
 }

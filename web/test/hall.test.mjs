@@ -157,6 +157,15 @@ async function tryOnChecks(page, site, plan) {
     await page.screenshot({ path: path.join(shots, 'web-try-on.png') });
     const fit = await page.evaluate(() => document.getElementById('tryon-fit').textContent);
     assert.ok(fit.includes(report.verdict_words[1]), fit);
+    // The fit map: the cloth in the gap bands' colours, every vertex in one of them.
+    await page.check('#tryon-map');
+    await afterFrames(page, 3);
+    const shares = await page.evaluate(() => window.hall.tryon.mapShares);
+    assert.ok(Math.abs(shares.reduce((a, b) => a + b, 0) - 1) < 1e-9 && shares.length === 5, JSON.stringify(shares));
+    const mapped = await sample(page);
+    assert.ok(mapped.blue_share < after.blue_share, `the fit map did not colour the cloth: ${JSON.stringify({ after, mapped })}`);
+    await page.screenshot({ path: path.join(shots, 'web-try-on-map.png') });
+    await page.uncheck('#tryon-map');
   });
 
   await check('the dressed avatar waves, its cuff moves with it and the cloth hangs clear', async () => {
