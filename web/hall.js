@@ -384,7 +384,7 @@ async function open() {
     tags.push(t);
   }
   hall.exhibits = plan.exhibits.map((e) => ({ id: e.id, title: e.title }));
-  booth.setExhibits(plan.exhibits);
+  booth.setExhibits(plan.exhibits, plan.avatars);
   $('open-tryon').hidden = !plan.exhibits.some((e) => e.garment);
   hall.skipped = skipped;
   if (skipped.length) {

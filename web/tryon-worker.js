@@ -3,13 +3,15 @@
 // meshes sent to the page as they come, so the hall keeps its frame while a cardigan is dressed
 // and settles. The module's calls are in wasm/src/lib.rs.
 //
-// Page → worker: {kind: 'start', request, garment} (the avatar asked for, the cardigan's URL),
+// Page → worker: {kind: 'start', request, garment, avatars} (the avatar asked for, the
+// cardigan's URL, the avatar data's),
 // {kind: 'pose', from, to, avatarVertices}. Worker → page: {kind: 'progress', stage, done, total, bytes?},
 // {kind: 'avatar', mesh}, {kind: 'garment', mesh | positions and normals}, {kind: 'done', report, mesh, gap},
 // {kind: 'posed', name, t, avatar, garment} (shapes: positions and normals), {kind: 'hung', hung, gap}, {kind: 'choices', choices}, {kind: 'error', words}.
 
 let core = null;
 let loading = null;
+let avatarsLoaded = false;
 
 function load() {
   if (!loading) {
@@ -66,8 +68,8 @@ function call(f, ...args) {
   return r;
 }
 
-// The cardigan's file, with its progress sent as it comes.
-async function download(url, token) {
+// A file of the site, with its progress sent as it comes (as `stage`).
+async function download(url, token, stage = 'fetching the cardigan') {
   const res = await fetch(url);
   if (!res.ok) throw new Error(`${url}: the server answered ${res.status}`);
   const total = Number(res.headers.get('content-length')) || 0;
@@ -80,7 +82,7 @@ async function download(url, token) {
     if (token !== run) return null;
     parts.push(value);
     got += value.length;
-    postMessage({ kind: 'progress', stage: 'fetching the cardigan', done: got, total: Math.max(total, got) });
+    postMessage({ kind: 'progress', stage, done: got, total: Math.max(total, got) });
   }
   const out = new Uint8Array(got);
   let at = 0;
@@ -98,6 +100,18 @@ async function tryOn(msg) {
   const token = ++run;
   postMessage({ kind: 'progress', stage: 'loading the core', done: 0, total: 1 });
   await load();
+  // MakeHuman's avatar data, once, the first time a visitor asks for its body.
+  if (msg.request.body === 'makehuman' && !avatarsLoaded) {
+    const pack = await download(msg.avatars, token, 'fetching the avatar data');
+    if (!pack || token !== run) return;
+    const at = put(pack);
+    try {
+      call(core.tryon_load_avatars, at[0], at[1]);
+      avatarsLoaded = true;
+    } finally {
+      free(at);
+    }
+  }
   const glb = await download(msg.garment, token);
   if (!glb || token !== run) return;
   const req = put(new TextEncoder().encode(JSON.stringify(msg.request)));
@@ -221,6 +235,7 @@ onmessage = async (ev) => {
       // The core stopped (a fault in it): the next try starts a fresh one.
       core = null;
       loading = null;
+      avatarsLoaded = false;
       run += 1;
       postMessage({ kind: 'error', words: `试穿中断 · The try-on stopped with a fault in the core (${e.message}); try again.` });
       return;

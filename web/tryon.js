@@ -13,6 +13,7 @@ const $ = (id) => document.getElementById(id);
 const STAGES = {
   'loading the core': '载入试衣程序 · loading the try-on',
   'fetching the cardigan': '下载衣服 · fetching the cardigan',
+  'fetching the avatar data': '下载身体模型（仅第一次） · fetching the avatar data (the first time only)',
   'making the avatar': '制作身形 · making the avatar',
   analysing: '分析衣服 · analysing the cardigan',
   sizing: '比较尺寸 · checking the size',
@@ -59,6 +60,7 @@ export function setupTryOn({ renderer, canvas, hall }) {
   let worker = null;
   let choices = null;
   let exhibits = [];
+  let avatars = null; // the avatar data's URL, when the site has it
 
   // The booth: a platform, soft light, the avatar and the cardigan, a camera that orbits.
   const scene = new THREE.Scene();
@@ -188,7 +190,7 @@ export function setupTryOn({ renderer, canvas, hall }) {
   }
 
   function request() {
-    const r = { sex: $('tryon-sex').value, size: $('tryon-size').value };
+    const r = { sex: $('tryon-sex').value, size: $('tryon-size').value, body: $('tryon-body').value };
     if ($('tryon-own').checked) {
       for (const [name, label] of MEASURES) {
         const v = Number($(`tryon-${name}`).value);
@@ -228,7 +230,7 @@ export function setupTryOn({ renderer, canvas, hall }) {
     gap = null;
     showMap();
     $('tryon-progress').hidden = false;
-    worker.postMessage({ kind: 'start', request: req, garment: ex.garment });
+    worker.postMessage({ kind: 'start', request: req, garment: ex.garment, avatars });
   }
 
   function onMessage(m) {
@@ -244,7 +246,7 @@ export function setupTryOn({ renderer, canvas, hall }) {
       const bar = $('tryon-progress');
       bar.max = m.total || 1;
       bar.value = m.done;
-      const kb = m.stage === 'fetching the cardigan' ? ` ${Math.round(m.done / 1024)} / ${Math.round(m.total / 1024)} KB` : '';
+      const kb = m.stage.startsWith('fetching') ? ` ${Math.round(m.done / 1024)} / ${Math.round(m.total / 1024)} KB` : '';
       say(`${stageWords(m.stage)}…${kb}`);
     } else if (m.kind === 'avatar') {
       avatar = meshOf(m.mesh, avatarMaterial);
@@ -456,9 +458,16 @@ export function setupTryOn({ renderer, canvas, hall }) {
     render,
     open,
     close,
-    // The hall's exhibits, once its plan is read: the cardigans the panel offers.
-    setExhibits(list) {
+    // The hall's exhibits and the avatar data's URL, once its plan is read: the cardigans the
+    // panel offers, and whether MakeHuman's bodies are there.
+    setExhibits(list, avatarData) {
       exhibits = list;
+      avatars = avatarData || null;
+      const body = $('tryon-body');
+      body.replaceChildren(
+        ...(avatars ? [new Option('真人体型 MakeHuman body', 'makehuman')] : []),
+        new Option('人台 mannequin', 'mannequin'),
+      );
       const sel = $('tryon-garment');
       sel.replaceChildren(...list.map((e, i) => {
         const o = new Option(`${e.title.zh} ${e.title.en}`, String(i));

@@ -167,6 +167,8 @@ pub enum MorphError {
         line: usize,
         why: String,
     },
+    #[error("the avatar pack cannot be read: {0}")]
+    Pack(String),
     #[error("the body shape file {0} is missing from the avatar folder")]
     MissingTarget(String),
     #[error(transparent)]
@@ -180,6 +182,48 @@ struct Target {
     offsets: Vec<Vec3>,
 }
 
+/// An avatar file: its name (a target's key), its path (for messages), its bytes.
+type AvatarFile = (String, PathBuf, Vec<u8>);
+
+/// The first bytes of an avatar pack.
+const PACK_MAGIC: &[u8] = b"hakka-museum avatars 1\n";
+
+/// The avatar folder's base mesh and targets, keyed as the model keys them.
+fn files_of(dir: &Path) -> Result<(AvatarFile, Vec<AvatarFile>), MorphError> {
+    let obj = dir.join("hm08_base_body.obj");
+    let bytes = std::fs::read(&obj).map_err(|e| MorphError::Io(obj.clone(), e))?;
+    let base = ("hm08_base_body.obj".to_string(), obj, bytes);
+    let mut targets = Vec::new();
+    let root = dir.join("macrodetails");
+    for sub in ["", "height", "proportions", "../measure"] {
+        let folder = root.join(sub);
+        let entries = std::fs::read_dir(&folder).map_err(|e| MorphError::Io(folder.clone(), e))?;
+        let mut paths = Vec::new();
+        for entry in entries {
+            paths.push(entry.map_err(|e| MorphError::Io(folder.clone(), e))?.path());
+        }
+        // In name order, so a pack is the same bytes on every machine.
+        paths.sort();
+        for path in paths {
+            let Some(name) = path
+                .file_name()
+                .and_then(|n| n.to_str())
+                .and_then(|n| n.strip_suffix(".target.gz"))
+            else {
+                continue;
+            };
+            let key = match sub {
+                "" => name.to_string(),
+                "../measure" => format!("measure/{name}"),
+                _ => format!("{sub}/{name}"),
+            };
+            let bytes = std::fs::read(&path).map_err(|e| MorphError::Io(path.clone(), e))?;
+            targets.push((key, path, bytes));
+        }
+    }
+    Ok((base, targets))
+}
+
 /// The base body and its macro targets.
 pub struct MacroModel {
     base: Vec<Vec3>,
@@ -190,36 +234,70 @@ pub struct MacroModel {
 impl MacroModel {
     /// Reads `dir/hm08_base_body.obj` and every `dir/macrodetails/**.target.gz`.
     pub fn load(dir: &Path) -> Result<MacroModel, MorphError> {
-        let obj = dir.join("hm08_base_body.obj");
-        let text = std::fs::read_to_string(&obj).map_err(|e| MorphError::Io(obj.clone(), e))?;
-        let (base, triangles) = parse_obj(&text, &obj)?;
-        let mut targets = HashMap::new();
-        let root = dir.join("macrodetails");
-        for sub in ["", "height", "proportions", "../measure"] {
-            let folder = root.join(sub);
-            let entries =
-                std::fs::read_dir(&folder).map_err(|e| MorphError::Io(folder.clone(), e))?;
-            for entry in entries {
-                let path = entry.map_err(|e| MorphError::Io(folder.clone(), e))?.path();
-                let Some(name) = path
-                    .file_name()
-                    .and_then(|n| n.to_str())
-                    .and_then(|n| n.strip_suffix(".target.gz"))
-                else {
-                    continue;
-                };
-                let key = match sub {
-                    "" => name.to_string(),
-                    "../measure" => format!("measure/{name}"),
-                    _ => format!("{sub}/{name}"),
-                };
-                targets.insert(key, read_target(&path, base.len())?);
+        let (obj, targets) = files_of(dir)?;
+        MacroModel::from_files(&obj, &targets)
+    }
+
+    /// The avatar folder's files as one file for the web site (`avatars.pack`): a name and its
+    /// bytes, each length a little-endian `u32` before it, after a magic line; the base mesh
+    /// first, then every target as it is in the folder (still gzipped).
+    pub fn pack(dir: &Path) -> Result<Vec<u8>, MorphError> {
+        let (obj, targets) = files_of(dir)?;
+        let mut out = PACK_MAGIC.to_vec();
+        for (name, _, bytes) in std::iter::once(&obj).chain(&targets) {
+            for part in [name.as_bytes(), bytes] {
+                out.extend_from_slice(&(part.len() as u32).to_le_bytes());
+                out.extend_from_slice(part);
             }
+        }
+        Ok(out)
+    }
+
+    /// The model from [`MacroModel::pack`]'s bytes (the web try-on fetches them).
+    pub fn from_pack(bytes: &[u8]) -> Result<MacroModel, MorphError> {
+        let mut rest = bytes
+            .strip_prefix(PACK_MAGIC)
+            .ok_or_else(|| MorphError::Pack("it is not an avatar pack".into()))?;
+        // One length-prefixed part off the front of `rest`.
+        fn take<'a>(rest: &mut &'a [u8]) -> Result<&'a [u8], MorphError> {
+            let cut = || MorphError::Pack("it is cut short".into());
+            let len = u32::from_le_bytes(rest.get(..4).ok_or_else(cut)?.try_into().expect("4"));
+            let part = rest.get(4..4 + len as usize).ok_or_else(cut)?;
+            *rest = &rest[4 + len as usize..];
+            Ok(part)
+        }
+        let mut files = Vec::new();
+        while !rest.is_empty() {
+            let name = String::from_utf8(take(&mut rest)?.to_vec())
+                .map_err(|_| MorphError::Pack("a file name is not text".into()))?;
+            let data = take(&mut rest)?.to_vec();
+            let path = PathBuf::from(format!("avatars.pack/{name}"));
+            files.push((name, path, data));
+        }
+        if files.is_empty() {
+            return Err(MorphError::Pack("it holds no files".into()));
+        }
+        let obj = files.remove(0);
+        MacroModel::from_files(&obj, &files)
+    }
+
+    /// The model from its base mesh (name, path for messages, OBJ text) and its targets (each
+    /// keyed as `load` keys them, gzipped).
+    fn from_files(obj: &AvatarFile, targets: &[AvatarFile]) -> Result<MacroModel, MorphError> {
+        let text = std::str::from_utf8(&obj.2).map_err(|_| MorphError::Malformed {
+            path: obj.1.clone(),
+            line: 0,
+            why: "it is not text".into(),
+        })?;
+        let (base, triangles) = parse_obj(text, &obj.1)?;
+        let mut out = HashMap::new();
+        for (key, path, bytes) in targets {
+            out.insert(key.clone(), read_target(bytes, path, base.len())?);
         }
         Ok(MacroModel {
             base,
             triangles,
-            targets,
+            targets: out,
         })
     }
 
@@ -579,10 +657,9 @@ fn parse_obj(text: &str, path: &Path) -> Result<(Vec<Vec3>, Vec<[u32; 3]>), Morp
 }
 
 /// A gzipped `.target`; vertices beyond the body group (helper geometry) are dropped.
-fn read_target(path: &Path, body_vertices: usize) -> Result<Target, MorphError> {
-    let file = std::fs::File::open(path).map_err(|e| MorphError::Io(path.to_path_buf(), e))?;
+fn read_target(gz: &[u8], path: &Path, body_vertices: usize) -> Result<Target, MorphError> {
     let mut text = String::new();
-    flate2::read::GzDecoder::new(file)
+    flate2::read::GzDecoder::new(gz)
         .read_to_string(&mut text)
         .map_err(|e| MorphError::Io(path.to_path_buf(), e))?;
     let mut t = Target::default();

@@ -32,6 +32,10 @@ pub struct Args {
     /// Hip girth (cm), replacing the size's.
     #[arg(long)]
     pub hip_cm: Option<f32>,
+    /// makehuman (MakeHuman's body morphed to the measurements, as the booths have it) or
+    /// mannequin (the parametric one).
+    #[arg(long, default_value = "makehuman")]
+    pub body: String,
     /// Simulated seconds the cloth settles for (0: the geometric dressing alone).
     #[arg(long, default_value_t = hakka_museum::fit::try_on::DRAPE_SECONDS)]
     pub drape_s: f32,
@@ -54,8 +58,18 @@ pub fn run(a: Args) -> Result<(), CliError> {
         waist_cm: a.waist_cm,
         hip_cm: a.hip_cm,
         drape_s: Some(a.drape_s),
+        body: Some(a.body.clone()),
     };
-    let mut t = WebTryOn::of_mesh(&req, garment).map_err(CliError::Message)?;
+    let model = match a.body.as_str() {
+        "makehuman" => {
+            let dir = hakka_museum::body::morph::MacroModel::default_dir();
+            let m = hakka_museum::body::morph::MacroModel::load(&dir)
+                .map_err(|e| CliError::Message(format!("{e} (or give --body mannequin)")))?;
+            Some(std::sync::Arc::new(m))
+        }
+        _ => None,
+    };
+    let mut t = WebTryOn::of_mesh(&req, garment, model).map_err(CliError::Message)?;
     let bar = indicatif::ProgressBar::new(1);
     let end = loop {
         match t.step(1) {

@@ -3,7 +3,7 @@
 //! when the browser's module is built, and served on localhost when asked.
 
 use super::CliError;
-use hakka_museum::web::{THREE_FILES, site};
+use hakka_museum::web::{THREE_FILES, TryOnFiles, site};
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Component, Path, PathBuf};
 
@@ -84,7 +84,25 @@ pub fn run(
     let module = wasm_file(wasm)?
         .map(|path| std::fs::read(&path).map_err(|source| CliError::Io { path, source }))
         .transpose()?;
-    let mut s = site(&loaded, module.as_deref());
+    // MakeHuman's avatars, when their data is in the project (the app's booths use the same).
+    let avatars = match &module {
+        Some(_) => {
+            let dir = hakka_museum::body::morph::MacroModel::default_dir();
+            match hakka_museum::body::morph::MacroModel::pack(&dir) {
+                Ok(p) => Some(p),
+                Err(e) => {
+                    eprintln!("the try-on's avatars will be the parametric mannequin: {e}");
+                    None
+                }
+            }
+        }
+        None => None,
+    };
+    let files = module.as_deref().map(|wasm| TryOnFiles {
+        wasm,
+        avatars: avatars.as_deref(),
+    });
+    let mut s = site(&loaded, files.as_ref());
     for (at, f) in THREE_FILES {
         let path = three.join(f);
         let bytes = std::fs::read(&path).map_err(|source| CliError::Io { path, source })?;
@@ -102,10 +120,11 @@ pub fn run(
         match &module {
             Some(_) => format!(
                 "; a visitor walking the hall downloads {:.1} MB, gzipped; the try-on adds its \
-                 module, {:.1} MB gzipped, and {:.1} MB a cardigan",
+                 module, {:.1} MB gzipped, {:.1} MB a cardigan and, once, {:.1} MB of avatar data",
                 sizes.hall as f64 / 1e6,
                 sizes.wasm as f64 / 1e6,
-                sizes.per_garment as f64 / 1e6
+                sizes.per_garment as f64 / 1e6,
+                sizes.avatars as f64 / 1e6
             ),
             None => format!(
                 "; a visitor walking the hall downloads {:.1} MB, gzipped; no try-on: its module \
@@ -145,6 +164,7 @@ struct Transfer {
     hall: usize,
     wasm: usize,
     per_garment: usize,
+    avatars: usize,
 }
 
 fn transfer_sizes(files: &[(String, Vec<u8>)]) -> Transfer {
@@ -152,11 +172,14 @@ fn transfer_sizes(files: &[(String, Vec<u8>)]) -> Transfer {
         hall: 0,
         wasm: 0,
         per_garment: 0,
+        avatars: 0,
     };
     for (name, bytes) in files {
         let n = gzipped_len(bytes);
         if name.ends_with(".wasm") {
             t.wasm += n;
+        } else if name.ends_with(".pack") {
+            t.avatars += n;
         } else if name.starts_with("garments/") {
             t.per_garment = t.per_garment.max(n);
         } else if !name.starts_with("tryon") {

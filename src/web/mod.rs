@@ -61,10 +61,20 @@ pub struct Site {
     pub skipped: Vec<(String, String)>,
 }
 
+/// What the try-on adds to a site: the browser's module (`hakka-web.wasm`'s bytes) and, for
+/// MakeHuman's avatars, their data (`body::morph::MacroModel::pack`).
+pub struct TryOnFiles<'a> {
+    pub wasm: &'a [u8],
+    pub avatars: Option<&'a [u8]>,
+}
+
+/// The avatar data in the site, fetched on a visitor's first try-on.
+pub const AVATARS_FILE: &str = "avatars.pack";
+
 /// The site of `collection` (hidden exhibits left out, unreadable ones listed with the reason,
 /// as the hall does), the viewer's files included but not three.js; with the try-on when its
-/// module (`hakka-web.wasm`'s bytes) is given.
-pub fn site(collection: &LoadedCollection, wasm: Option<&[u8]>) -> Site {
+/// files are given.
+pub fn site(collection: &LoadedCollection, try_on: Option<&TryOnFiles>) -> Site {
     let mut out = Site::default();
     for s in &collection.skipped {
         out.skipped
@@ -112,7 +122,7 @@ pub fn site(collection: &LoadedCollection, wasm: Option<&[u8]>) -> Site {
         let file = format!("exhibits/{}.glb", m.id);
         out.files.push((file.clone(), glb));
         // What the try-on dresses: the cardigan alone, its pieces' groups kept.
-        let garment = wasm.is_some().then(|| {
+        let garment = try_on.is_some().then(|| {
             let cloth = without_mannequin(mesh);
             let name = format!("garments/{}.glb", m.id);
             out.files.push((
@@ -164,6 +174,7 @@ pub fn site(collection: &LoadedCollection, wasm: Option<&[u8]>) -> Site {
             "plinth_radius": hall::PLINTH_RADIUS, "plinth_height": hall::PLINTH_HEIGHT,
         },
         "exhibits": exhibits,
+        "avatars": try_on.and_then(|t| t.avatars).map(|_| AVATARS_FILE),
         "skipped": out.skipped.iter().map(|(what, why)| json!({"what": what, "why": why})).collect::<Vec<_>>(),
     });
     out.files.push((
@@ -173,8 +184,11 @@ pub fn site(collection: &LoadedCollection, wasm: Option<&[u8]>) -> Site {
     for (name, text) in VIEWER {
         out.files.push((name.into(), text.as_bytes().to_vec()));
     }
-    if let Some(w) = wasm {
-        out.files.push((WASM_FILE.into(), w.to_vec()));
+    if let Some(t) = try_on {
+        out.files.push((WASM_FILE.into(), t.wasm.to_vec()));
+        if let Some(a) = t.avatars {
+            out.files.push((AVATARS_FILE.into(), a.to_vec()));
+        }
     }
     out.exhibits = count;
     out

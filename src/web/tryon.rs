@@ -10,6 +10,7 @@
 //! geometry at all.
 
 use crate::body::measure::Measure;
+use crate::body::morph::MacroModel;
 use crate::body::pose::{Blend, POSES, Pose};
 use crate::body::{BodyParams, Sex, Size};
 use crate::fit::drape::DrapeParams;
@@ -21,10 +22,12 @@ use crate::job::{Budget, Job, Progress, Step};
 use glam::Vec3;
 use serde::Deserialize;
 use serde_json::{Value, json};
+use std::sync::Arc;
 
 /// What the page asks for, as JSON: `{"sex": "female", "size": "M"}`, with the visitor's own
-/// measurements in centimetres where given (`stature_cm`, `chest_cm`, `waist_cm`, `hip_cm`) and
-/// how long the cloth settles (`drape_s`, 0: not simulated; the booths' 1.5 s if left out).
+/// measurements in centimetres where given (`stature_cm`, `chest_cm`, `waist_cm`, `hip_cm`), the
+/// body (`body`) and how long the cloth settles (`drape_s`, 0: not simulated; the booths' 1.5 s
+/// if left out).
 #[derive(Deserialize, Debug, Default)]
 #[serde(deny_unknown_fields)]
 pub struct Request {
@@ -35,6 +38,9 @@ pub struct Request {
     pub waist_cm: Option<f32>,
     pub hip_cm: Option<f32>,
     pub drape_s: Option<f32>,
+    /// `makehuman` (MakeHuman's body morphed to the measurements: the booths' avatar, needs
+    /// the avatar data) or `mannequin` (the parametric one); MakeHuman's when its data is there.
+    pub body: Option<String>,
 }
 
 /// The visitor's own measurements the avatar can be made to (cm): below and above these the
@@ -90,6 +96,8 @@ pub enum State {
 
 /// One visitor's try-on in the page.
 pub struct WebTryOn {
+    /// Which body the avatar is: `makehuman` or `mannequin`.
+    body: &'static str,
     job: Option<TryOn>,
     garment_triangles: Vec<[u32; 3]>,
     done: Option<Result<TriedOn, String>>,
@@ -108,18 +116,45 @@ pub struct WebTryOn {
 impl WebTryOn {
     /// A try-on of the garment in `glb` (a GLB file, the cardigan without its mannequin) on the
     /// avatar `request` (JSON, see [`Request`]) asks for.
-    pub fn start(request: &str, glb: &[u8]) -> Result<WebTryOn, String> {
+    /// `model` is MakeHuman's, when its data has been loaded.
+    pub fn start(
+        request: &str,
+        glb: &[u8],
+        model: Option<Arc<MacroModel>>,
+    ) -> Result<WebTryOn, String> {
         let req: Request = serde_json::from_str(request)
             .map_err(|e| format!("the try-on request could not be read: {e}"))?;
         let (garment, _) = import(glb, Format::Glb, &ImportOptions::default(), &|_| None)
             .map_err(|e| format!("the cardigan's file could not be read: {e}"))?;
-        WebTryOn::of_mesh(&req, garment)
+        WebTryOn::of_mesh(&req, garment, model)
     }
 
     /// A try-on of `garment` on the avatar `req` asks for (the CLI's `try-on`, which reads any
     /// mesh file).
-    pub fn of_mesh(req: &Request, garment: TriMesh) -> Result<WebTryOn, String> {
+    pub fn of_mesh(
+        req: &Request,
+        garment: TriMesh,
+        model: Option<Arc<MacroModel>>,
+    ) -> Result<WebTryOn, String> {
         let spec = req.avatar()?;
+        let model = match req.body.as_deref() {
+            None => model,
+            Some("makehuman") => Some(
+                model
+                    .ok_or("the MakeHuman avatar's data is not loaded (the site's avatars.pack)")?,
+            ),
+            Some("mannequin") => None,
+            Some(other) => {
+                return Err(format!(
+                    "“{other}” is not a body the avatars have (makehuman, mannequin)"
+                ));
+            }
+        };
+        let body = if model.is_some() {
+            "makehuman"
+        } else {
+            "mannequin"
+        };
         if garment.triangles.is_empty() {
             return Err("the cardigan's file holds no triangles".into());
         }
@@ -130,9 +165,15 @@ impl WebTryOn {
             ));
         }
         let drape = (drape_s > 0.0).then(|| (DrapeParams::default(), drape_s));
+        let garment_triangles = garment.triangles.clone();
+        let mut job = TryOn::new(spec, garment, RedressParams::default()).with_drape(drape);
+        if let Some(m) = model {
+            job = job.with_model(m);
+        }
         Ok(WebTryOn {
-            garment_triangles: garment.triangles.clone(),
-            job: Some(TryOn::new(spec, garment, RedressParams::default()).with_drape(drape)),
+            body,
+            garment_triangles,
+            job: Some(job),
             done: None,
             dressed: false,
             dressing_ms: 0.0,
@@ -260,6 +301,7 @@ impl WebTryOn {
             })
         });
         Some(json!({
+            "avatar_body": self.body,
             "avatar_cm": measured,
             "verdict": r.fit.verdict.key(),
             "verdict_words": r.fit.verdict.words(),

@@ -2,6 +2,7 @@
 //! it, and the try-on the browser's module runs (`web::tryon`), natively (the browser's side is
 //! `web/test/hall.test.mjs`).
 
+use hakka_museum::body::morph::{MacroModel, Phenotype};
 use hakka_museum::body::pose::POSES;
 use hakka_museum::body::{BodyParams, Sex, Size, generate_body};
 use hakka_museum::collection::display::{cloth_rgba, without_mannequin};
@@ -13,8 +14,8 @@ use hakka_museum::geom::io::{Format, ImportOptions, import};
 use hakka_museum::glam::Vec3;
 use hakka_museum::hall;
 use hakka_museum::job::{Budget, Job, Step};
-use hakka_museum::web::site;
 use hakka_museum::web::tryon::{State, WebTryOn, choices, mesh_words};
+use hakka_museum::web::{TryOnFiles, site};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -357,7 +358,11 @@ fn run_to_end(t: &mut WebTryOn) -> State {
 /// The site's copy of a collection cardigan for the try-on, and the collection's own mesh of it.
 fn site_garment(slot: usize) -> (Vec<u8>, TriMesh, String) {
     let collection = load_collection(&builtin()).unwrap();
-    let s = site(&collection, Some(b"\0asm module bytes"));
+    let files = TryOnFiles {
+        wasm: b"\0asm module bytes",
+        avatars: None,
+    };
+    let s = site(&collection, Some(&files));
     let plan: Value =
         serde_json::from_slice(&s.files.iter().find(|f| f.0 == "hall.json").unwrap().1).unwrap();
     let e = &plan["exhibits"][slot];
@@ -383,8 +388,12 @@ fn the_web_try_on_dresses_a_cardigan_as_the_booth_does_and_poses_it() {
     let (copy, _) = import(&glb, Format::Glb, &ImportOptions::default(), &|_| None).unwrap();
     assert_eq!(copy.triangles, cloth.triangles, "{id}");
     assert_eq!(copy.positions, cloth.positions, "{id}");
-    let mut t =
-        WebTryOn::start(r#"{"sex": "female", "size": "M", "drape_s": 0.25}"#, &glb).unwrap();
+    let mut t = WebTryOn::start(
+        r#"{"sex": "female", "size": "M", "drape_s": 0.25}"#,
+        &glb,
+        None,
+    )
+    .unwrap();
     assert_eq!(run_to_end(&mut t), State::Done);
     let r = t.report().unwrap();
     // No cardigan vertex inside the avatar, by the avatar's own signed distance.
@@ -465,7 +474,7 @@ fn a_visitors_own_measurements_make_an_avatar_of_them() {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    let mut t = WebTryOn::start(&req, &glb).unwrap();
+    let mut t = WebTryOn::start(&req, &glb, None).unwrap();
     assert_eq!(run_to_end(&mut t), State::Done);
     let r = t.report().unwrap();
     for (k, v) in own {
@@ -481,7 +490,7 @@ fn a_visitors_own_measurements_make_an_avatar_of_them() {
 #[test]
 fn a_bad_try_on_request_is_refused_in_words() {
     let (glb, _, _) = site_garment(0);
-    let refused = |req: &str, glb: &[u8]| WebTryOn::start(req, glb).err().unwrap_or_default();
+    let refused = |req: &str, glb: &[u8]| WebTryOn::start(req, glb, None).err().unwrap_or_default();
     let said = refused(r#"{"sex": "female", "size": "XXS"}"#, &glb);
     assert!(said.contains("is not a size"), "{said}");
     let said = refused(r#"{"sex": "female", "size": "M", "stature_cm": 20}"#, &glb);
@@ -501,7 +510,8 @@ fn a_bad_try_on_request_is_refused_in_words() {
     let said = refused(r#"{"sex": "female", "size": "M"}"#, b"");
     assert!(said.contains("could not be read"), "{said}");
     // Nothing started: a pose before any dressing is refused too.
-    let mut t = WebTryOn::start(r#"{"sex": "male", "size": "L", "drape_s": 0}"#, &glb).unwrap();
+    let mut t =
+        WebTryOn::start(r#"{"sex": "male", "size": "L", "drape_s": 0}"#, &glb, None).unwrap();
     assert!(
         t.pose("a-pose", "wave", 1.0)
             .unwrap_err()
@@ -518,4 +528,61 @@ fn the_page_is_offered_every_size_and_pose() {
     let m = &c["sizes_cm"][0]["M"];
     let p = BodyParams::size(Sex::Female, Size::M);
     assert!((m["chest_cm"].as_f64().unwrap() - p.chest_girth as f64 * 100.0).abs() < 1e-3);
+}
+
+#[test]
+fn the_makehuman_avatar_comes_in_one_pack_and_is_made_to_a_visitors_measurements() {
+    let dir = MacroModel::default_dir();
+    let pack = MacroModel::pack(&dir).unwrap();
+    assert_eq!(
+        pack,
+        MacroModel::pack(&dir).unwrap(),
+        "the same bytes every time"
+    );
+    let model = MacroModel::from_pack(&pack).unwrap();
+    let p = Phenotype::of_sex(Sex::Female);
+    let loaded = MacroModel::load(&dir).unwrap();
+    assert_eq!(
+        model.shape(&p).unwrap().positions,
+        loaded.shape(&p).unwrap().positions
+    );
+    // A pack cut short, or not a pack, is refused in words.
+    let e = MacroModel::from_pack(&pack[..pack.len() / 2])
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("avatar pack") && e.contains("cut short"), "{e}");
+    let e = MacroModel::from_pack(b"GIF89a").err().unwrap().to_string();
+    assert!(e.contains("not an avatar pack"), "{e}");
+    // The web try-on with it: MakeHuman's body to a visitor's own measurements.
+    let (glb, _, _) = site_garment(0);
+    let own = [
+        ("stature_cm", 158.0),
+        ("chest_cm", 90.0),
+        ("waist_cm", 74.0),
+        ("hip_cm", 99.0),
+    ];
+    let req = format!(
+        r#"{{"sex": "female", "size": "S", "drape_s": 0, "body": "makehuman", {}}}"#,
+        own.iter()
+            .map(|(k, v)| format!("\"{k}\": {v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let mut t = WebTryOn::start(&req, &glb, Some(std::sync::Arc::new(model))).unwrap();
+    assert_eq!(run_to_end(&mut t), State::Done);
+    let r = t.report().unwrap();
+    assert_eq!(r["avatar_body"], "makehuman");
+    assert_eq!(t.avatar().unwrap().positions.len(), loaded.vertex_count());
+    for (k, v) in own {
+        let got = r["avatar_cm"][k].as_f64().unwrap();
+        assert!(
+            (got - v).abs() < 1.0,
+            "{k}: asked {v} cm, the avatar measures {got:.1} cm"
+        );
+    }
+    assert_eq!(r["vertices_inside"], 0);
+    // Asked for MakeHuman without its data: said so.
+    let said = WebTryOn::start(&req, &glb, None).err().unwrap();
+    assert!(said.contains("avatars.pack"), "{said}");
 }

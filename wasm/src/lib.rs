@@ -9,12 +9,15 @@
 //! [`tryon_step`], 2 when the work is done. One try-on at a time: a new start replaces the last.
 //! The module imports one function, `env.hakka_now_ms` (the page's `performance.now`).
 
+use hakka_museum::body::morph::MacroModel;
 use hakka_museum::web::tryon::{self, State, WebTryOn};
 use std::cell::RefCell;
+use std::sync::Arc;
 
 thread_local! {
     static OUT: RefCell<Vec<u8>> = const { RefCell::new(Vec::new()) };
     static TRY_ON: RefCell<Option<WebTryOn>> = const { RefCell::new(None) };
+    static MODEL: RefCell<Option<Arc<MacroModel>>> = const { RefCell::new(None) };
 }
 
 fn answer(bytes: Vec<u8>) -> i32 {
@@ -94,7 +97,8 @@ pub unsafe extern "C" fn tryon_start(
     let Ok(req) = std::str::from_utf8(req) else {
         return failed("the try-on request is not text");
     };
-    match WebTryOn::start(req, glb) {
+    let model = MODEL.with(|m| m.borrow().clone());
+    match WebTryOn::start(req, glb, model) {
         Ok(t) => {
             TRY_ON.with(|s| *s.borrow_mut() = Some(t));
             answer(Vec::new())
@@ -103,6 +107,22 @@ pub unsafe extern "C" fn tryon_start(
             TRY_ON.with(|s| *s.borrow_mut() = None);
             failed(why)
         }
+    }
+}
+
+/// Loads MakeHuman's avatar data (the site's `avatars.pack`), for the try-ons after.
+///
+/// # Safety
+/// The region is the caller's, from [`hakka_alloc`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn tryon_load_avatars(pack: *const u8, pack_len: usize) -> i32 {
+    // SAFETY: as the function's contract.
+    match MacroModel::from_pack(unsafe { bytes(pack, pack_len) }) {
+        Ok(m) => {
+            MODEL.with(|s| *s.borrow_mut() = Some(Arc::new(m)));
+            answer(Vec::new())
+        }
+        Err(e) => failed(e.to_string()),
     }
 }
 

@@ -109,7 +109,7 @@ function dressNatively(garment) {
   run(['dress', '--body', body, '--garment', garment, '--out', path.join(work, 'dressed.glb'), '--report', report]);
   // The whole try-on as the page runs it (avatar, dressing, drape), natively.
   const tried = path.join(work, 'try-on.json');
-  run(['try-on', '--garment', garment, '--sex', 'female', '--size', 'M', '--out', path.join(work, 'try-on.glb'), '--report', tried]);
+  run(['try-on', '--garment', garment, '--sex', 'female', '--size', 'M', '--body', 'mannequin', '--out', path.join(work, 'try-on.glb'), '--report', tried]);
   return { verdict: JSON.parse(fs.readFileSync(report, 'utf8')).fit.verdict, tryOn: JSON.parse(fs.readFileSync(tried, 'utf8')) };
 }
 
@@ -127,6 +127,8 @@ async function tryOnChecks(page, site, plan) {
     const before = await sample(page);
     await page.selectOption('#tryon-sex', 'female');
     await page.selectOption('#tryon-size', 'M');
+    // The parametric mannequin, which `generate body` makes for the CLI's `dress` too.
+    await page.selectOption('#tryon-body', 'mannequin');
     // The page's own thread: every task over 50 ms while the try-on runs, and the frames.
     await page.evaluate(() => {
       window.longTasks = [];
@@ -179,8 +181,10 @@ async function tryOnChecks(page, site, plan) {
     await page.screenshot({ path: path.join(shots, 'web-try-on-wave.png') });
   });
 
-  await check("an avatar of a visitor's own measurements is within 1 cm of them", async () => {
-    const own = { stature_cm: 171, chest_cm: 97, waist_cm: 81, hip_cm: 104 };
+  await check("a MakeHuman avatar of a visitor's own measurements is within 1 cm of them", async () => {
+    assert.ok(plan.avatars, 'the site has the avatar data');
+    const own = { stature_cm: 158, chest_cm: 90, waist_cm: 74, hip_cm: 99 };
+    await page.selectOption('#tryon-body', 'makehuman');
     await page.check('#tryon-own');
     for (const [k, v] of Object.entries(own)) await page.fill(`#tryon-${k}`, String(v));
     // By the keyboard: the button focused, Enter presses it.
@@ -190,6 +194,11 @@ async function tryOnChecks(page, site, plan) {
     await page.waitForFunction(() => window.hall.tryon.dressed || window.hall.tryon.error, null, { timeout: 300000 });
     const t = await page.evaluate(() => window.hall.tryon);
     assert.equal(t.error, null);
+    assert.equal(t.report.avatar_body, 'makehuman');
+    assert.ok(t.stages.includes('fetching the avatar data'), t.stages);
+    assert.equal(t.report.vertices_inside, 0);
+    console.log(`  the MakeHuman try-on: ${(t.tookMs / 1000).toFixed(1)} s, the avatar data fetched once`);
+    await page.screenshot({ path: path.join(shots, 'web-try-on-makehuman.png') });
     for (const [k, v] of Object.entries(own)) {
       const got = t.report.avatar_cm[k];
       assert.ok(Math.abs(got - v) < 1, `${k}: asked ${v} cm, the avatar measures ${got} cm`);

@@ -488,100 +488,125 @@ pub enum Encoding {
     Quantised,
 }
 
-/// A GLB of the parts, its vertices stored as `encoding` says.
-pub fn write_glb_encoded(parts: &[GlbPart], encoding: Encoding) -> Vec<u8> {
-    let quantised = encoding == Encoding::Quantised;
-    let mut bin: Vec<u8> = Vec::new();
-    let mut views = Vec::new();
-    let mut accessors = Vec::new();
-    let mut meshes = Vec::new();
-    let mut materials = Vec::new();
-    let mut nodes = Vec::new();
-    // A buffer view of `data`; `stride` 0 for tightly packed elements.
-    let mut push_view = |bin: &mut Vec<u8>, data: &[u8], target: u32, stride: usize| -> usize {
-        while !bin.len().is_multiple_of(4) {
-            bin.push(0);
+/// A GLB's binary chunk as it is filled, with its buffer views and accessors.
+#[derive(Default)]
+struct Chunks {
+    bin: Vec<u8>,
+    views: Vec<serde_json::Value>,
+    accessors: Vec<serde_json::Value>,
+}
+
+impl Chunks {
+    /// A buffer view of `data`, 4-byte aligned; `stride` 0 for tightly packed elements.
+    fn view(&mut self, data: &[u8], target: u32, stride: usize) -> usize {
+        while !self.bin.len().is_multiple_of(4) {
+            self.bin.push(0);
         }
-        let offset = bin.len();
-        bin.extend_from_slice(data);
+        let offset = self.bin.len();
+        self.bin.extend_from_slice(data);
         let mut view =
             json!({"buffer": 0, "byteOffset": offset, "byteLength": data.len(), "target": target});
         if stride > 0 {
             view["byteStride"] = json!(stride);
         }
-        views.push(view);
-        views.len() - 1
-    };
+        self.views.push(view);
+        self.views.len() - 1
+    }
+
+    fn accessor(&mut self, a: serde_json::Value) -> usize {
+        self.accessors.push(a);
+        self.accessors.len() - 1
+    }
+}
+
+/// A part's positions and normals as accessors (position's, normal's), and where a quantised
+/// part's node puts it (centre, uniform scale).
+fn vertex_attributes(
+    c: &mut Chunks,
+    m: &TriMesh,
+    quantised: bool,
+) -> (usize, usize, Option<(Vec3, f32)>) {
+    let normals = m
+        .normals
+        .clone()
+        .unwrap_or_else(|| m.compute_vertex_normals());
+    let bb = m.bounding_box();
+    // Quantised: each position as (p − centre) / half, half the largest half-extent.
+    let centre = (bb.min + bb.max) * 0.5;
+    let half = ((bb.max - bb.min) * 0.5).max_element().max(1e-6);
+    let mut pos_bytes = Vec::with_capacity(m.positions.len() * 12);
+    let mut nrm_bytes = Vec::with_capacity(m.positions.len() * 12);
+    for (p, n) in m.positions.iter().zip(&normals) {
+        let n = n.normalize_or(Vec3::Y);
+        if quantised {
+            for x in ((*p - centre) / half).to_array() {
+                pos_bytes.extend_from_slice(&snorm16(x).to_le_bytes());
+            }
+            pos_bytes.extend_from_slice(&[0, 0]);
+            nrm_bytes.extend(n.to_array().map(|x| snorm8(x) as u8));
+            nrm_bytes.push(0);
+        } else {
+            p.to_array()
+                .iter()
+                .for_each(|x| pos_bytes.extend_from_slice(&x.to_le_bytes()));
+            n.to_array()
+                .iter()
+                .for_each(|x| nrm_bytes.extend_from_slice(&x.to_le_bytes()));
+        }
+    }
+    let count = m.positions.len();
+    if quantised {
+        let pv = c.view(&pos_bytes, 34962, 8);
+        let (lo, hi) = ((bb.min - centre) / half, (bb.max - centre) / half);
+        let (lo, hi) = (lo.to_array().map(snorm16), hi.to_array().map(snorm16));
+        let pos = c.accessor(
+            json!({"bufferView": pv, "componentType": 5122, "normalized": true,
+            "count": count, "type": "VEC3", "min": lo, "max": hi}),
+        );
+        let nv = c.view(&nrm_bytes, 34962, 4);
+        let nrm = c.accessor(
+            json!({"bufferView": nv, "componentType": 5120, "normalized": true,
+            "count": count, "type": "VEC3"}),
+        );
+        (pos, nrm, Some((centre, half)))
+    } else {
+        let pv = c.view(&pos_bytes, 34962, 0);
+        let pos = c.accessor(
+            json!({"bufferView": pv, "componentType": 5126, "count": count, "type": "VEC3",
+            "min": bb.min.to_array(), "max": bb.max.to_array()}),
+        );
+        let nv = c.view(&nrm_bytes, 34962, 0);
+        let nrm = c.accessor(
+            json!({"bufferView": nv, "componentType": 5126, "count": count, "type": "VEC3"}),
+        );
+        (pos, nrm, None)
+    }
+}
+
+/// A GLB of the parts, its vertices stored as `encoding` says.
+pub fn write_glb_encoded(parts: &[GlbPart], encoding: Encoding) -> Vec<u8> {
+    let quantised = encoding == Encoding::Quantised;
+    let mut c = Chunks::default();
+    let mut meshes = Vec::new();
+    let mut materials = Vec::new();
+    let mut nodes = Vec::new();
     for part in parts {
         let m = part.mesh;
         if m.positions.is_empty() || m.triangles.is_empty() {
             continue;
         }
-        let normals = m
-            .normals
-            .clone()
-            .unwrap_or_else(|| m.compute_vertex_normals());
+        let (pos_acc, nrm_acc, placed) = vertex_attributes(&mut c, m, quantised);
+        let count = m.positions.len();
         let f32s = |v: &mut Vec<u8>, xs: &[f32]| {
             xs.iter()
                 .for_each(|x| v.extend_from_slice(&x.to_le_bytes()))
-        };
-        let bb = m.bounding_box();
-        // Quantised: each position as (p − centre) / half, half the largest half-extent.
-        let centre = (bb.min + bb.max) * 0.5;
-        let half = ((bb.max - bb.min) * 0.5).max_element().max(1e-6);
-        let mut pos_bytes = Vec::with_capacity(m.positions.len() * 12);
-        let mut nrm_bytes = Vec::with_capacity(m.positions.len() * 12);
-        for (p, n) in m.positions.iter().zip(&normals) {
-            let n = n.normalize_or(Vec3::Y);
-            if quantised {
-                let q = ((*p - centre) / half).to_array();
-                for c in q {
-                    pos_bytes.extend_from_slice(&snorm16(c).to_le_bytes());
-                }
-                pos_bytes.extend_from_slice(&[0, 0]);
-                for c in n.to_array() {
-                    nrm_bytes.push(snorm8(c) as u8);
-                }
-                nrm_bytes.push(0);
-            } else {
-                f32s(&mut pos_bytes, &p.to_array());
-                f32s(&mut nrm_bytes, &n.to_array());
-            }
-        }
-        let count = m.positions.len();
-        let (pos_acc, nrm_acc) = if quantised {
-            let pv = push_view(&mut bin, &pos_bytes, 34962, 8);
-            let (lo, hi) = ((bb.min - centre) / half, (bb.max - centre) / half);
-            let (lo, hi) = (lo.to_array().map(snorm16), hi.to_array().map(snorm16));
-            accessors.push(
-                json!({"bufferView": pv, "componentType": 5122, "normalized": true,
-                "count": count, "type": "VEC3", "min": lo, "max": hi}),
-            );
-            let nv = push_view(&mut bin, &nrm_bytes, 34962, 4);
-            accessors.push(
-                json!({"bufferView": nv, "componentType": 5120, "normalized": true,
-                "count": count, "type": "VEC3"}),
-            );
-            (accessors.len() - 2, accessors.len() - 1)
-        } else {
-            let pv = push_view(&mut bin, &pos_bytes, 34962, 0);
-            accessors.push(
-                json!({"bufferView": pv, "componentType": 5126, "count": count, "type": "VEC3",
-                "min": bb.min.to_array(), "max": bb.max.to_array()}),
-            );
-            let nv = push_view(&mut bin, &nrm_bytes, 34962, 0);
-            accessors.push(
-                json!({"bufferView": nv, "componentType": 5126, "count": count, "type": "VEC3"}),
-            );
-            (accessors.len() - 2, accessors.len() - 1)
         };
         let short_corners = quantised && count <= u16::MAX as usize;
         let uv_acc = m.uvs.as_ref().filter(|u| u.len() == m.positions.len()).map(|uvs| {
             let mut b = Vec::with_capacity(uvs.len() * 8);
             uvs.iter().for_each(|t| f32s(&mut b, &t.to_array()));
-            let v = push_view(&mut bin, &b, 34962, 0);
-            accessors.push(json!({"bufferView": v, "componentType": 5126, "count": uvs.len(), "type": "VEC2"}));
-            accessors.len() - 1
+            let v = c.view(&b, 34962, 0);
+            c.accessor(json!({"bufferView": v, "componentType": 5126, "count": uvs.len(), "type": "VEC2"}))
         });
         let group_of = m.face_group_index();
         let mut runs: Vec<(String, Vec<u32>)> = Vec::new();
@@ -614,9 +639,9 @@ pub fn write_glb_encoded(parts: &[GlbPart], encoding: Encoding) -> Vec<u8> {
                     }
                 }
             }
-            let iv = push_view(&mut bin, &ib, 34963, 0);
+            let iv = c.view(&ib, 34963, 0);
             let kind = if short_corners { 5123 } else { 5125 };
-            accessors.push(json!({"bufferView": iv, "componentType": kind, "count": faces.len() * 3, "type": "SCALAR"}));
+            let indices = c.accessor(json!({"bufferView": iv, "componentType": kind, "count": faces.len() * 3, "type": "SCALAR"}));
             let [r, g, b, a] = part
                 .group_colours
                 .iter()
@@ -628,16 +653,21 @@ pub fn write_glb_encoded(parts: &[GlbPart], encoding: Encoding) -> Vec<u8> {
             if let Some(u) = uv_acc {
                 attrs["TEXCOORD_0"] = json!(u);
             }
-            prims.push(json!({"attributes": attrs, "indices": accessors.len() - 1, "material": materials.len() - 1, "mode": 4}));
+            prims.push(json!({"attributes": attrs, "indices": indices, "material": materials.len() - 1, "mode": 4}));
         }
         meshes.push(json!({"name": part.name, "primitives": prims}));
         let mut node = json!({"name": part.name, "mesh": meshes.len() - 1});
-        if quantised {
+        if let Some((centre, half)) = placed {
             node["translation"] = json!(centre.to_array());
             node["scale"] = json!([half, half, half]);
         }
         nodes.push(node);
     }
+    let Chunks {
+        mut bin,
+        views,
+        accessors,
+    } = c;
     while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
@@ -658,7 +688,12 @@ pub fn write_glb_encoded(parts: &[GlbPart], encoding: Encoding) -> Vec<u8> {
         doc["extensionsUsed"] = json!(["KHR_mesh_quantization"]);
         doc["extensionsRequired"] = json!(["KHR_mesh_quantization"]);
     }
-    let mut text = serde_json::to_vec(&doc).expect("JSON of plain values");
+    container(&doc, &bin)
+}
+
+/// The GLB container: header, the JSON chunk (space-padded), the binary chunk when there is one.
+fn container(doc: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
+    let mut text = serde_json::to_vec(doc).expect("JSON of plain values");
     while !text.len().is_multiple_of(4) {
         text.push(b' ');
     }
@@ -673,7 +708,7 @@ pub fn write_glb_encoded(parts: &[GlbPart], encoding: Encoding) -> Vec<u8> {
     if !bin.is_empty() {
         out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
         out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&bin);
+        out.extend_from_slice(bin);
     }
     out
 }
