@@ -5,8 +5,8 @@
 // rest shown, and that a broken building file is said in words. Then the try-on: a blue
 // cardigan dressed on an M woman by the core in the page's worker (none of it inside the avatar,
 // the verdict `hakka-museum dress` gives, the picture changed, the page's own thread never held
-// up long), posed (the cuffs move, the cloth hangs clear), and an avatar of a visitor's own
-// measurements (within 1 cm of them).
+// up long), posed (the cuffs move, the cloth hangs clear), a MakeHuman avatar of a visitor's
+// own measurements (within 1 cm of them), and the panel on a phone.
 //
 //   node web/test/hall.test.mjs            (HAKKA_BIN: the binary; default: the debug build)
 
@@ -313,6 +313,28 @@ try {
   });
   await tryOnChecks(page, site, plan);
   await page.close();
+
+  await check('on a phone the try-on panel sits below the booth and answers taps', async () => {
+    const ctx = await browser.newContext({ viewport: { width: 390, height: 844 }, isMobile: true, hasTouch: true });
+    const phone = await ctx.newPage();
+    const errors = [];
+    phone.on('pageerror', (e) => errors.push(String(e)));
+    await phone.goto(site.url);
+    await phone.waitForFunction(() => window.hall && (window.hall.ready || window.hall.error), null, { timeout: 90000 });
+    await phone.tap('#open-tryon');
+    await phone.waitForFunction(() => !document.getElementById('tryon-go').disabled, null, { timeout: 60000 });
+    const box = await phone.evaluate(() => {
+      const r = document.getElementById('tryon').getBoundingClientRect();
+      return { top: r.top, bottom: r.bottom, width: r.width };
+    });
+    assert.ok(box.top >= 844 * 0.5 && box.bottom <= 844 + 1 && box.width >= 380, JSON.stringify(box));
+    await phone.tap('#tryon-own');
+    assert.equal(await phone.evaluate(() => document.getElementById('tryon-measures').hidden), false);
+    await phone.tap('#tryon-close');
+    assert.equal(await phone.evaluate(() => document.getElementById('tryon').hidden), true);
+    assert.deepEqual(errors, []);
+    await ctx.close();
+  });
 
   // A collection with one exhibit whose garment file is broken: the others shown, it named.
   const broken = path.join(work, 'broken');
