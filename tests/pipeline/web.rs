@@ -458,6 +458,12 @@ fn the_web_try_on_dresses_a_cardigan_as_the_booth_does_and_poses_it() {
     assert_eq!(x0, garment.positions[0].x);
 }
 
+/// A try-on request of `fields` (JSON members) and a visitor's own measurements.
+fn own_request(fields: &str, own: &[(&str, f64)]) -> String {
+    let own: Vec<String> = own.iter().map(|(k, v)| format!("\"{k}\": {v}")).collect();
+    format!("{{{fields}, {}}}", own.join(", "))
+}
+
 #[test]
 fn a_visitors_own_measurements_make_an_avatar_of_them() {
     let (glb, _, _) = site_garment(0);
@@ -467,13 +473,7 @@ fn a_visitors_own_measurements_make_an_avatar_of_them() {
         ("waist_cm", 81.0),
         ("hip_cm", 104.0),
     ];
-    let req = format!(
-        r#"{{"sex": "female", "size": "M", "drape_s": 0, {}}}"#,
-        own.iter()
-            .map(|(k, v)| format!("\"{k}\": {v}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
+    let req = own_request(r#""sex": "female", "size": "M", "drape_s": 0"#, &own);
     let mut t = WebTryOn::start(&req, &glb, None).unwrap();
     assert_eq!(run_to_end(&mut t), State::Done);
     let r = t.report().unwrap();
@@ -562,12 +562,9 @@ fn the_makehuman_avatar_comes_in_one_pack_and_is_made_to_a_visitors_measurements
         ("waist_cm", 74.0),
         ("hip_cm", 99.0),
     ];
-    let req = format!(
-        r#"{{"sex": "female", "size": "S", "drape_s": 0, "body": "makehuman", {}}}"#,
-        own.iter()
-            .map(|(k, v)| format!("\"{k}\": {v}"))
-            .collect::<Vec<_>>()
-            .join(", ")
+    let req = own_request(
+        r#""sex": "female", "size": "S", "drape_s": 0, "body": "makehuman""#,
+        &own,
     );
     let mut t = WebTryOn::start(&req, &glb, Some(std::sync::Arc::new(model))).unwrap();
     assert_eq!(run_to_end(&mut t), State::Done);
