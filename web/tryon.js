@@ -453,6 +453,9 @@ export function setupTryOn({ renderer, canvas, hall }) {
     note('drawing the booth', performance.now() - t0);
   }
 
+  // For the tests: the booth drawn again at the next frame.
+  hall.redrawBooth = changed;
+
   return {
     active: () => state.open,
     render,

@@ -147,6 +147,19 @@ async function tryOnChecks(page, site, plan) {
       + `the CLI's try-on ${Math.round(n.total_ms)} ms (${Math.round(n.dressing_ms)} ms, ${Math.round(n.drape.ms_per_frame)} ms a frame); `
       + `the page's longest task ${Math.round(Math.max(0, ...t.longTasks))} ms, its slowest frame ${Math.round(t.maxFrameMs)} ms; the longest on its thread ${JSON.stringify(t.longest)}; the worker ${JSON.stringify(report.worker)}; the stages began at ${JSON.stringify(t.timeline)} `
       + '(software WebGL on the same cores as the worker)');
+    // What one frame of the booth costs to draw with nothing else running (the dressed avatar
+    // turned a little every frame): software WebGL's own pace, which bounds the frames above.
+    const drawing = await page.evaluate(() => new Promise((done) => {
+      const t = [];
+      const f = (now) => {
+        t.push(now);
+        window.hall.redrawBooth();
+        if (t.length < 20) requestAnimationFrame(f);
+        else done((t[t.length - 1] - t[1]) / (t.length - 2));
+      };
+      requestAnimationFrame(f);
+    }));
+    console.log(`  the booth drawn every frame with the worker idle: ${Math.round(drawing)} ms a frame`);
     assert.equal(report.vertices_inside, 0, 'cardigan vertices inside the avatar');
     assert.equal(report.verdict, native.verdict);
     assert.equal(report.vertices, n.vertices);
