@@ -370,6 +370,28 @@ try {
     await page.close();
   });
 
+  await check("a cardigan's broken file is said in words in the try-on, and the next try works", async () => {
+    const bplan = JSON.parse(fs.readFileSync(path.join(bad.out, 'hall.json'), 'utf8'));
+    const file = path.join(bad.out, bplan.exhibits[0].garment);
+    const good = fs.readFileSync(file);
+    fs.writeFileSync(file, good.subarray(0, 300));
+    const { page } = await openHall(bad.url);
+    await page.evaluate(() => window.hall.openTryOn(0));
+    await page.waitForFunction(() => !document.getElementById('tryon-go').disabled, null, { timeout: 60000 });
+    await page.selectOption('#tryon-body', 'mannequin');
+    await page.click('#tryon-go');
+    await page.waitForFunction(() => window.hall.tryon.error || window.hall.tryon.dressed, null, { timeout: 60000 });
+    const t = await page.evaluate(() => ({ error: window.hall.tryon.error, words: document.getElementById('tryon-stage').textContent, busy: window.hall.tryon.busy }));
+    assert.ok(t.error && t.error.includes("the cardigan's file could not be read"), JSON.stringify(t));
+    assert.ok(t.words.includes('could not finish') && !t.busy, JSON.stringify(t));
+    // Mended, the same page tries it on.
+    fs.writeFileSync(file, good);
+    await page.click('#tryon-go');
+    await page.waitForFunction(() => window.hall.tryon.error || window.hall.tryon.dressed, null, { timeout: 300000 });
+    assert.equal(await page.evaluate(() => window.hall.tryon.error), null);
+    await page.close();
+  });
+
   await check('a broken building file is said in words', async () => {
     fs.writeFileSync(path.join(bad.out, 'hall.glb'), 'not a glb');
     const { page } = await openHall(bad.url);
