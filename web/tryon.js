@@ -230,6 +230,7 @@ export function setupTryOn({ renderer, canvas, hall }) {
     gap = null;
     showMap();
     $('tryon-progress').hidden = false;
+    if (ex.fabric) req.fabric = ex.fabric;
     worker.postMessage({ kind: 'start', request: req, garment: ex.garment, avatars });
   }
 

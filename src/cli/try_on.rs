@@ -36,6 +36,9 @@ pub struct Args {
     /// mannequin (the parametric one).
     #[arg(long, default_value = "makehuman")]
     pub body: String,
+    /// The cloth: cotton, ramie, silk or wool.
+    #[arg(long, default_value = "cotton")]
+    pub fabric: String,
     /// Simulated seconds the cloth settles for (0: the geometric dressing alone).
     #[arg(long, default_value_t = hakka_museum::fit::try_on::DRAPE_SECONDS)]
     pub drape_s: f32,
@@ -59,6 +62,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         hip_cm: a.hip_cm,
         drape_s: Some(a.drape_s),
         body: Some(a.body.clone()),
+        fabric: Some(a.fabric.clone()),
     };
     let model = match a.body.as_str() {
         "makehuman" => {

@@ -267,6 +267,7 @@ pub const HANGING: &str = "hanging in the pose";
 /// cloth the drape cannot take stays as cleared. It ends cleared again, so nothing ends under the
 /// skin, with each vertex's signed distance to the posed skin.
 pub struct PosedHang {
+    params: DrapeParams,
     body: TriMesh,
     garment: TriMesh,
     rest: Option<TriMesh>,
@@ -277,9 +278,11 @@ pub struct PosedHang {
 pub type Hung = (Vec<Vec3>, Vec<f32>);
 
 impl PosedHang {
-    /// `body` and `garment` in the pose; `rest` the garment as dressed (same triangles).
-    pub fn new(body: TriMesh, garment: TriMesh, rest: TriMesh) -> PosedHang {
+    /// `body` and `garment` in the pose; `rest` the garment as dressed (same triangles); the
+    /// cloth as `params` has it (its fabric).
+    pub fn new(body: TriMesh, garment: TriMesh, rest: TriMesh, params: DrapeParams) -> PosedHang {
         PosedHang {
+            params,
             body,
             garment,
             rest: Some(rest),
@@ -313,7 +316,7 @@ impl Job for PosedHang {
             self.drape = DrapeJob::new(
                 rest,
                 Some(&self.body),
-                DrapeParams::default(),
+                self.params.clone(),
                 POSE_DRAPE_SECONDS,
             )
             .and_then(|j| j.starting_at(&self.garment.positions))

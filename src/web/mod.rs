@@ -144,7 +144,7 @@ pub fn site(collection: &LoadedCollection, try_on: Option<&TryOnFiles>) -> Site 
             "region": m.region, "accession": m.accession, "provenance": m.provenance,
             "credits": m.credits, "measurements": m.measurements, "file": file,
             "position": [at.x, hall::PLINTH_HEIGHT, at.z], "yaw": yaw, "height": height,
-            "garment": garment, "colour": &cloth_rgba(m)[..3],
+            "garment": garment, "colour": &cloth_rgba(m)[..3], "fabric": m.fabric,
         }));
     }
     let fabric = hall::hall_meshes(count);

@@ -26,7 +26,7 @@ use std::sync::Arc;
 
 /// What the page asks for, as JSON: `{"sex": "female", "size": "M"}`, with the visitor's own
 /// measurements in centimetres where given (`stature_cm`, `chest_cm`, `waist_cm`, `hip_cm`), the
-/// body (`body`) and how long the cloth settles (`drape_s`, 0: not simulated; the booths' 1.5 s
+/// body (`body`), the exhibit's fabric (`fabric`) and how long the cloth settles (`drape_s`, 0: not simulated; the booths' 1.5 s
 /// if left out).
 #[derive(Deserialize, Debug, Default)]
 #[serde(deny_unknown_fields)]
@@ -38,6 +38,8 @@ pub struct Request {
     pub waist_cm: Option<f32>,
     pub hip_cm: Option<f32>,
     pub drape_s: Option<f32>,
+    /// The cloth, by name (`fit::fabric::FABRICS`); cotton if left out.
+    pub fabric: Option<String>,
     /// `makehuman` (MakeHuman's body morphed to the measurements: the booths' avatar, needs
     /// the avatar data) or `mannequin` (the parametric one); MakeHuman's when its data is there.
     pub body: Option<String>,
@@ -98,6 +100,8 @@ pub enum State {
 pub struct WebTryOn {
     /// Which body the avatar is: `makehuman` or `mannequin`.
     body: &'static str,
+    /// How the cloth moves (its fabric), in the drape and when it hangs in a pose.
+    cloth: DrapeParams,
     job: Option<TryOn>,
     garment_triangles: Vec<[u32; 3]>,
     done: Option<Result<TriedOn, String>>,
@@ -164,7 +168,15 @@ impl WebTryOn {
                 "drape_s {drape_s}: give the cloth 0 to 10 s to settle"
             ));
         }
-        let drape = (drape_s > 0.0).then(|| (DrapeParams::default(), drape_s));
+        let fabric = match req.fabric.as_deref() {
+            Some(name) => crate::fit::fabric::Fabric::named(name).map_err(|e| e.to_string())?,
+            None => crate::fit::fabric::Fabric::cotton(),
+        };
+        let cloth = DrapeParams {
+            fabric,
+            ..DrapeParams::default()
+        };
+        let drape = (drape_s > 0.0).then(|| (cloth.clone(), drape_s));
         let garment_triangles = garment.triangles.clone();
         let mut job = TryOn::new(spec, garment, RedressParams::default()).with_drape(drape);
         if let Some(m) = model {
@@ -172,6 +184,7 @@ impl WebTryOn {
         }
         Ok(WebTryOn {
             body,
+            cloth,
             garment_triangles,
             job: Some(job),
             done: None,
@@ -286,7 +299,7 @@ impl WebTryOn {
         let inside = t.dressed.gap.iter().filter(|g| **g < 0.0).count();
         let drape = match &t.draped {
             Some(Ok(d)) => json!({
-                "frames": d.frames, "settled_after_s": d.settled_after_s,
+                "frames": d.frames, "settled_after_s": d.settled_after_s, "fabric": d.fabric,
                 "stretch_p95_pct": d.stretch_pct.p95, "ms_per_frame": d.ms_per_frame.median,
             }),
             Some(Err(why)) => json!({ "error": why }),
@@ -332,6 +345,7 @@ impl WebTryOn {
                 TriMesh::new(avatar, done.avatar.triangles.clone()),
                 TriMesh::new(garment, self.garment_triangles.clone()),
                 done.dressed.mesh.clone(),
+                self.cloth.clone(),
             ),
         ));
         Ok(())

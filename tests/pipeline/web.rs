@@ -389,13 +389,21 @@ fn the_web_try_on_dresses_a_cardigan_as_the_booth_does_and_poses_it() {
     assert_eq!(copy.triangles, cloth.triangles, "{id}");
     assert_eq!(copy.positions, cloth.positions, "{id}");
     let mut t = WebTryOn::start(
-        r#"{"sex": "female", "size": "M", "drape_s": 0.25}"#,
+        r#"{"sex": "female", "size": "M", "drape_s": 0.25, "fabric": "ramie"}"#,
         &glb,
         None,
     )
     .unwrap();
     assert_eq!(run_to_end(&mut t), State::Done);
     let r = t.report().unwrap();
+    let fabric = r["drape"]["fabric"]
+        .as_str()
+        .unwrap_or_default()
+        .to_lowercase();
+    assert!(
+        fabric.contains("ramie"),
+        "the exhibit's cloth drapes: {fabric}"
+    );
     // No cardigan vertex inside the avatar, by the avatar's own signed distance.
     let avatar = t.avatar().unwrap().clone();
     let garment = t.garment().unwrap();
@@ -500,6 +508,11 @@ fn a_bad_try_on_request_is_refused_in_words() {
     );
     let said = refused(r#"{"sex": "female", "size": "M", "chest_cm": NaN}"#, &glb);
     assert!(said.contains("could not be read"), "{said}");
+    let said = refused(
+        r#"{"sex": "female", "size": "M", "fabric": "velvet"}"#,
+        &glb,
+    );
+    assert!(said.contains("velvet"), "{said}");
     let said = refused(r#"{"sex": "female", "size": "M", "drape_s": 1e9}"#, &glb);
     assert!(said.contains("0 to 10 s"), "{said}");
     let said = refused(r#"{"sex": "female", "size": "M"}"#, &glb[..glb.len() / 3]);

@@ -69,6 +69,15 @@ pub(super) fn start_dressing(
             Transform::from_xyz(0.0, PLATFORM, 0.0),
         ));
         let mut job = TryOn::new(req.avatar, garment, RedressParams::default());
+        // The piece's own cloth, where its curator named one (cotton otherwise).
+        let fabric = ex.manifest.fabric.as_deref();
+        if let Some(fabric) = fabric.and_then(|n| crate::fit::fabric::Fabric::named(n).ok()) {
+            let params = crate::fit::drape::DrapeParams {
+                fabric,
+                ..Default::default()
+            };
+            job = job.with_drape(Some((params, crate::fit::try_on::DRAPE_SECONDS)));
+        }
         if let Some(m) = model.as_ref().and_then(|m| m.0.clone()) {
             job = job.with_model(m);
         }

@@ -225,7 +225,8 @@ pub(super) fn hang_posed(
     out: &crate::job::Outbox<Hung, Vec<Vec3>>,
 ) -> Option<Hung> {
     use crate::job::{Budget, Job, Step};
-    let mut job = crate::fit::try_on::PosedHang::new(body, garment, rest);
+    let params = crate::fit::drape::DrapeParams::default();
+    let mut job = crate::fit::try_on::PosedHang::new(body, garment, rest, params);
     loop {
         match job.step(&mut Budget::units(1)) {
             Step::Working(p) => {
