@@ -68,19 +68,8 @@ pub(super) fn start_dressing(
             })),
             Transform::from_xyz(0.0, PLATFORM, 0.0),
         ));
-        let mut job = TryOn::new(req.avatar, garment, RedressParams::default());
-        // The piece's own cloth, where its curator named one (cotton otherwise).
-        let fabric = ex.manifest.fabric.as_deref();
-        if let Some(fabric) = fabric.and_then(|n| crate::fit::fabric::Fabric::named(n).ok()) {
-            let params = crate::fit::drape::DrapeParams {
-                fabric,
-                ..Default::default()
-            };
-            job = job.with_drape(Some((params, crate::fit::try_on::DRAPE_SECONDS)));
-        }
-        if let Some(m) = model.as_ref().and_then(|m| m.0.clone()) {
-            job = job.with_model(m);
-        }
+        let model = model.as_ref().and_then(|m| m.0.clone());
+        let job = booth_job(req.avatar, garment, ex.manifest.fabric.as_deref(), model);
         let mut sent_avatar = false;
         let bg = Background::start(job, move |j: &TryOn| {
             let avatar = match (sent_avatar, j.avatar()) {
@@ -100,6 +89,28 @@ pub(super) fn start_dressing(
             avatar_shown: false,
         });
     }
+}
+
+/// A booth's try-on: the visitor's avatar (MakeHuman's when its model is loaded), the cardigan
+/// draped in its own cloth where its curator named one (cotton otherwise).
+fn booth_job(
+    avatar: crate::fit::try_on::AvatarSpec,
+    garment: TriMesh,
+    fabric: Option<&str>,
+    model: Option<std::sync::Arc<crate::body::morph::MacroModel>>,
+) -> TryOn {
+    let mut job = TryOn::new(avatar, garment, RedressParams::default());
+    if let Some(fabric) = fabric.and_then(|n| crate::fit::fabric::Fabric::named(n).ok()) {
+        let params = crate::fit::drape::DrapeParams {
+            fabric,
+            ..Default::default()
+        };
+        job = job.with_drape(Some((params, crate::fit::try_on::DRAPE_SECONDS)));
+    }
+    if let Some(m) = model {
+        job = job.with_model(m);
+    }
+    job
 }
 
 pub(super) fn mark_stage(commands: &mut Commands, e: Entity, stage: &'static str) {
