@@ -258,20 +258,26 @@ impl WebTryOn {
     /// The garment as it is now: as given, moving onto the avatar, settling, dressed (or hanging
     /// in a pose, or hung there).
     pub fn garment(&self) -> Option<TriMesh> {
+        if let (None, None, None, Some(Ok(t))) = (&self.job, &self.hang, &self.hung, &self.done) {
+            return Some(t.dressed.mesh.clone());
+        }
+        let positions = self.garment_positions()?;
+        Some(TriMesh::new(positions, self.garment_triangles.clone()))
+    }
+
+    /// The garment's positions as they are now (its triangles stay those of
+    /// [`WebTryOn::garment_triangles`]): what each frame sent to the page needs, without a copy
+    /// of the triangles.
+    pub fn garment_positions(&self) -> Option<Vec<Vec3>> {
         if let Some((_, h)) = &self.hang {
-            return Some(TriMesh::new(h.positions(), self.garment_triangles.clone()));
+            return Some(h.positions());
         }
         if let Some((_, (positions, _))) = &self.hung {
-            return Some(TriMesh::new(
-                positions.clone(),
-                self.garment_triangles.clone(),
-            ));
+            return Some(positions.clone());
         }
         match (&self.job, &self.done) {
-            (Some(j), _) => j
-                .garment_positions()
-                .map(|p| TriMesh::new(p, self.garment_triangles.clone())),
-            (None, Some(Ok(t))) => Some(t.dressed.mesh.clone()),
+            (Some(j), _) => j.garment_positions(),
+            (None, Some(Ok(t))) => Some(t.dressed.mesh.positions.clone()),
             _ => None,
         }
     }

@@ -174,8 +174,8 @@ pub extern "C" fn tryon_garment() -> i32 {
 /// The garment's shape as it is now (positions, normals).
 #[unsafe(no_mangle)]
 pub extern "C" fn tryon_garment_shape() -> i32 {
-    with_try_on(|t| match t.garment() {
-        Some(g) => answer(tryon::shape_words(&g.positions, &g.triangles)),
+    with_try_on(|t| match t.garment_positions() {
+        Some(p) => answer(tryon::shape_words(&p, t.garment_triangles())),
         None => failed("the try-on has no garment"),
     })
 }
