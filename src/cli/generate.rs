@@ -4,7 +4,7 @@ use super::{CliError, files};
 use clap::{Args, Subcommand, ValueEnum};
 use hakka_museum::body::{BodyParams, Sex, Size, generate_body};
 use hakka_museum::collection::builtin::{
-    MANNEQUIN, MANNEQUIN_RGBA, build_exhibit, builtin_exhibits,
+    EXHIBIT_DRAPE_S, MANNEQUIN, MANNEQUIN_RGBA, build_exhibit, builtin_exhibits,
 };
 use hakka_museum::collection::write_exhibit;
 use hakka_museum::garment::{CardiganStyle, Collar, Colour, Length, generate_cardigan};
@@ -50,6 +50,10 @@ pub enum GenerateCommand {
     Collection {
         #[arg(long)]
         out: PathBuf,
+        /// Simulated seconds each cardigan hangs on its mannequin before it is stored (0: store
+        /// them as cut, unhung)
+        #[arg(long, default_value_t = EXHIBIT_DRAPE_S)]
+        drape_s: f32,
     },
 }
 
@@ -258,21 +262,46 @@ pub fn run(cmd: GenerateCommand) -> Result<(), CliError> {
             );
             Ok(())
         }
-        GenerateCommand::Collection { out } => {
-            let defs = builtin_exhibits();
-            let pb = ProgressBar::new(defs.len() as u64);
-            pb.set_style(
-                ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("template"),
-            );
-            for def in &defs {
-                pb.set_message(def.id);
-                let (exhibit, glb) = build_exhibit(def)?;
-                write_exhibit(&out, &exhibit, &glb)?;
-                pb.inc(1);
-            }
-            pb.finish_and_clear();
-            eprintln!("wrote {} exhibits to {}", defs.len(), out.display());
-            Ok(())
-        }
+        GenerateCommand::Collection { out, drape_s } => write_collection(&out, drape_s),
     }
+}
+
+/// Writes the built-in collection to `out`, each cardigan hung `drape_s` seconds on its mannequin.
+fn write_collection(out: &std::path::Path, drape_s: f32) -> Result<(), CliError> {
+    let defs = builtin_exhibits();
+    let pb = ProgressBar::new(defs.len() as u64);
+    pb.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}").expect("template"));
+    if !(0.0..=600.0).contains(&drape_s) {
+        return Err(CliError::Message(format!(
+            "--drape-s {drape_s}: give the seconds to hang each cardigan, 0–600 (0: not hung)"
+        )));
+    }
+    let drape = (drape_s > 0.0).then_some(drape_s);
+    for def in &defs {
+        pb.set_message(if drape.is_some() {
+            format!("{}: cutting it and hanging it on its mannequin", def.id)
+        } else {
+            def.id.to_string()
+        });
+        let built = build_exhibit(def, drape)?;
+        write_exhibit(out, &built.exhibit, &built.glb)?;
+        if let Some(r) = &built.drape {
+            let line = format!(
+                "{}: hung {:.1} s, came down {:.0} mm, {} vertices inside the mannequin, {}",
+                def.id,
+                drape_s,
+                r.centroid_drop_mm,
+                r.vertices_inside_after,
+                match r.settled_after_s {
+                    Some(s) => format!("still after {s:.1} s"),
+                    None => "still moving a little at the end".into(),
+                }
+            );
+            pb.suspend(|| eprintln!("{line}"));
+        }
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    eprintln!("wrote {} exhibits to {}", defs.len(), out.display());
+    Ok(())
 }

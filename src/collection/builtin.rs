@@ -1,11 +1,14 @@
 //! The built-in collection: six procedural reconstructions covering the variations of seed 000
 //! §3.1 (short and mid length; stand, flat and no collar; blue, black and grey; plain and with the
-//! younger style's contrast edging), each dressed on a mannequin of an ANSUR II size.
+//! younger style's contrast edging), each dressed on a mannequin of an ANSUR II size and hung
+//! there by the cloth simulation (`fit::drape`) before it is stored, so the hall shows cloth.
 
 use super::manifest::{Exhibit, Measurements, Text};
 use crate::body::{BodyParams, Sex, Size, generate_body};
+use crate::fit::drape::{DrapeJob, DrapeParams, DrapeReport};
 use crate::garment::{CardiganStyle, Collar, Colour, Length, generate_cardigan};
 use crate::geom::io::{GlbPart, write_glb};
+use crate::job::Job;
 
 /// Linear RGBA of the mannequins: a warm off-white.
 pub const MANNEQUIN_RGBA: [f32; 4] = [0.72, 0.66, 0.58, 1.0];
@@ -127,13 +130,45 @@ pub enum BuildError {
     Body(#[from] crate::body::parametric::BodyError),
     #[error(transparent)]
     Cardigan(#[from] crate::garment::cardigan::CardiganError),
+    #[error("the cardigan could not be hung on its mannequin: {0}")]
+    Drape(#[from] crate::fit::drape::DrapeError),
 }
 
-/// Generates the mannequin and cardigan of one built-in exhibit: its manifest and GLB bytes.
-pub fn build_exhibit(def: &BuiltinExhibit) -> Result<(Exhibit, Vec<u8>), BuildError> {
+/// Simulated seconds a built-in cardigan hangs on its mannequin before it is stored: long
+/// enough for the hem's swing to die down in cotton.
+pub const EXHIBIT_DRAPE_S: f32 = 2.5;
+
+/// One built-in exhibit as made: its manifest, its GLB and, when it was hung, the drape's report.
+pub struct BuiltExhibit {
+    pub exhibit: Exhibit,
+    pub glb: Vec<u8>,
+    pub drape: Option<DrapeReport>,
+}
+
+/// Generates the mannequin and cardigan of one built-in exhibit and hangs the cardigan on the
+/// mannequin for `drape_s` simulated seconds (in the exhibit's cloth, cotton when it names
+/// none); `None` stores the cardigan as cut.
+pub fn build_exhibit(
+    def: &BuiltinExhibit,
+    drape_s: Option<f32>,
+) -> Result<BuiltExhibit, BuildError> {
     let params = BodyParams::size(Sex::Female, def.size);
     let body = generate_body(params)?;
-    let cardigan = generate_cardigan(&body.shape, &def.style, 0.0)?;
+    let mut cardigan = generate_cardigan(&body.shape, &def.style, 0.0)?;
+    let drape = match drape_s {
+        Some(seconds) => {
+            let job = DrapeJob::new(
+                cardigan.mesh.clone(),
+                Some(&body.mesh),
+                DrapeParams::default(),
+                seconds,
+            );
+            let draped = job?.run()?;
+            cardigan.mesh = draped.mesh;
+            Some(draped.report)
+        }
+        None => None,
+    };
     let edging = def.style.colour.edging_rgba();
     let overrides: Vec<(&str, [f32; 4])> = if def.style.edging {
         vec![("collar", edging), ("buttons", edging)]
@@ -177,5 +212,9 @@ pub fn build_exhibit(def: &BuiltinExhibit) -> Result<(Exhibit, Vec<u8>), BuildEr
         colour: None,
         fabric: None,
     };
-    Ok((exhibit, glb))
+    Ok(BuiltExhibit {
+        exhibit,
+        glb,
+        drape,
+    })
 }

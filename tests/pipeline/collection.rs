@@ -17,7 +17,8 @@ fn temp_dir(name: &str) -> PathBuf {
 fn written_exhibits_load_and_broken_ones_are_skipped() {
     let dir = temp_dir("store");
     let defs = builtin_exhibits();
-    let (ex, glb) = build_exhibit(&defs[0]).unwrap();
+    let built = build_exhibit(&defs[0], None).unwrap();
+    let (ex, glb) = (built.exhibit, built.glb);
     write_exhibit(&dir, &ex, &glb).unwrap();
     // Rewriting replaces the exhibit whole.
     let mut ex2 = ex.clone();
@@ -230,7 +231,8 @@ fn a_kill_at_any_moment_of_an_import_leaves_only_whole_exhibits() {
 fn a_version_left_aside_by_a_dead_writer_is_put_back() {
     let dir = temp_dir("aside");
     let defs = builtin_exhibits();
-    let (ex, glb) = build_exhibit(&defs[0]).unwrap();
+    let built = build_exhibit(&defs[0], None).unwrap();
+    let (ex, glb) = (built.exhibit, built.glb);
     write_exhibit(&dir, &ex, &glb).unwrap();
     // No process has this id (above Linux's pid_max).
     let dead = 999_999_999u32;

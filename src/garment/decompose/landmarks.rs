@@ -125,21 +125,47 @@ pub(super) struct Sleeve {
 }
 
 /// Finds the armpit, the shoulder point above it and the armhole plane of one side.
+///
+/// The armpit is first looked for at the highest level where the sleeve hangs free for five
+/// levels running; where no plane through it rings the sleeve alone (a draped sleeve that has
+/// only just come away from the body there, so the gap is a slit and every plane through it
+/// also clips the body's cloth in front or behind), one level lower, down the five.
 pub(super) fn find_sleeve(
     work: &TriMesh,
     levels: &[Level],
     x0: f64,
     side: usize,
 ) -> Result<Sleeve, DecomposeError> {
-    let sign = if side == 0 { 1.0 } else { -1.0 };
     let name = if side == 0 { "left" } else { "right" };
     let n = levels.len();
-    // From the top down: the first level where the sleeve hangs free for five levels running.
     let free = |k: usize| levels[k].torso.is_some() && levels[k].sleeves[side].is_some();
     let k_a = (n / 4..(n * 19 / 20))
         .rev()
         .find(|&k| k >= 4 && (k - 4..=k).all(free))
         .ok_or(DecomposeError::NoArmpit(name))?;
+    let mut first_error = None;
+    for k in (k_a - 4..=k_a).rev() {
+        match sleeve_at(work, levels, x0, side, k) {
+            Ok(sleeve) => return Ok(sleeve),
+            Err(e) => {
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    Err(first_error.expect("five levels were tried"))
+}
+
+/// The armpit on level `k_a` (where the sleeve hangs free of the body), the shoulder point
+/// above it and the armhole through it.
+fn sleeve_at(
+    work: &TriMesh,
+    levels: &[Level],
+    x0: f64,
+    side: usize,
+    k_a: usize,
+) -> Result<Sleeve, DecomposeError> {
+    let sign = if side == 0 { 1.0 } else { -1.0 };
+    let name = if side == 0 { "left" } else { "right" };
     let lv = &levels[k_a];
     let sl = &lv.chains[lv.sleeves[side].expect("free")];
     let to = &lv.chains[lv.torso.expect("free")];
