@@ -272,13 +272,18 @@ function placeTags() {
 
 let last = performance.now();
 function frame(now) {
-  const dt = Math.min(0.1, (now - last) / 1000);
+  const elapsed = now - last;
+  const dt = Math.min(0.1, elapsed / 1000);
   last = now;
   if (booth.active()) {
     $('tags').hidden = true;
-    booth.render(dt * 1000);
+    // The time since the last frame as it was (the booth reports its slowest frame).
+    booth.render(elapsed);
   } else {
     $('tags').hidden = false;
+    // Sharp again if the booth was left while it drew at its working resolution.
+    const ratio = Math.min(window.devicePixelRatio || 1, 2);
+    if (renderer.getPixelRatio() !== ratio) renderer.setPixelRatio(ratio);
     step(dt);
     placeTags();
     renderer.render(scene, camera);

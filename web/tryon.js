@@ -48,6 +48,7 @@ export function setupTryOn({ renderer, canvas, hall }) {
     posedInside: null,
     cuffMovedMm: 0,
     maxFrameMs: 0,
+    frameMs: [],
     longest: { what: null, ms: 0 },
     // When each stage began (ms from the press).
     timeline: [],
@@ -221,7 +222,7 @@ export function setupTryOn({ renderer, canvas, hall }) {
     clear();
     Object.assign(state, {
       busy: true, stage: null, stages: [], dressed: false, error: null, report: null, pose: null,
-      posedT: 0, shownPose: 'a-pose', posedInside: null, cuffMovedMm: 0, maxFrameMs: 0, longest: { what: null, ms: 0 }, timeline: [], startedAt: performance.now(), tookMs: 0,
+      posedT: 0, shownPose: 'a-pose', posedInside: null, cuffMovedMm: 0, maxFrameMs: 0, frameMs: [], longest: { what: null, ms: 0 }, timeline: [], startedAt: performance.now(), tookMs: 0,
     });
     clothMaterial.color.setRGB(...(ex.colour || [0.12, 0.23, 0.42]), THREE.LinearSRGBColorSpace);
     $('tryon-go').disabled = true;
@@ -431,8 +432,25 @@ export function setupTryOn({ renderer, canvas, hall }) {
     if (state.busy && ms > state.longest.ms) state.longest = { what, ms };
   }
 
+  // While the worker works, the booth is drawn at half the resolution (a quarter of the
+  // pixels): on a machine without a graphics card the raster, not the try-on, sets the page's
+  // pace. Measured in headless Chromium's software WebGL on two cores, the worker on one: the
+  // drape's drawn frames came every 183–333 ms at full size, 150–217 ms at half (the idle booth
+  // 136 and 103 ms: the triangles, not the pixels, cost the most there). Once the cloth is
+  // still it is drawn sharp again.
+  const WORKING_SCALE = 0.5;
+  const fullRatio = () => Math.min(window.devicePixelRatio || 1, 2);
+
   function render(dtMs) {
-    if (state.busy) state.maxFrameMs = Math.max(state.maxFrameMs, dtMs);
+    if (state.busy) {
+      state.maxFrameMs = Math.max(state.maxFrameMs, dtMs);
+      state.frameMs.push(Math.round(dtMs));
+    }
+    const ratio = state.busy ? fullRatio() * WORKING_SCALE : fullRatio();
+    if (renderer.getPixelRatio() !== ratio) {
+      renderer.setPixelRatio(ratio);
+      dirty = true;
+    }
     if (!dirty) return;
     dirty = false;
     state.frames += 1;

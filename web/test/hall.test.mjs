@@ -113,6 +113,13 @@ function dressNatively(garment) {
   return { verdict: JSON.parse(fs.readFileSync(report, 'utf8')).fit.verdict, tryOn: JSON.parse(fs.readFileSync(tried, 'utf8')) };
 }
 
+// The page's frame intervals (ms) as median, 95th percentile and slowest.
+function frameSpread(ms) {
+  const v = [...ms].sort((a, b) => a - b);
+  const q = (f) => v[Math.min(v.length - 1, Math.round((v.length - 1) * f))];
+  return v.length ? `median ${q(0.5)} ms, p95 ${q(0.95)} ms, slowest ${v[v.length - 1]} ms (${v.length} frames)` : 'none drawn';
+}
+
 async function tryOnChecks(page, site, plan) {
   const blue = plan.exhibits.findIndex((e) => e.id.startsWith('blue'));
   const ex = plan.exhibits[blue];
@@ -145,7 +152,7 @@ async function tryOnChecks(page, site, plan) {
     console.log(`  try-on in the page: ${(t.tookMs / 1000).toFixed(1)} s as the visitor waits; its work ${Math.round(report.total_ms)} ms `
       + `(the dressing ${Math.round(report.dressing_ms)} ms, the drape ${report.drape.frames} frames of ${Math.round(report.drape.ms_per_frame)} ms); `
       + `the CLI's try-on ${Math.round(n.total_ms)} ms (${Math.round(n.dressing_ms)} ms, ${Math.round(n.drape.ms_per_frame)} ms a frame); `
-      + `the page's longest task ${Math.round(Math.max(0, ...t.longTasks))} ms, its slowest frame ${Math.round(t.maxFrameMs)} ms; the longest on its thread ${JSON.stringify(t.longest)}; the worker ${JSON.stringify(report.worker)}; the stages began at ${JSON.stringify(t.timeline)} `
+      + `the page's longest task ${Math.round(Math.max(0, ...t.longTasks))} ms, its frames ${frameSpread(t.frameMs)}; the longest on its thread ${JSON.stringify(t.longest)}; the worker ${JSON.stringify(report.worker)}; the stages began at ${JSON.stringify(t.timeline)} `
       + '(software WebGL on the same cores as the worker)');
     // What one frame of the booth costs to draw with nothing else running (the dressed avatar
     // turned a little every frame): software WebGL's own pace, which bounds the frames above.
