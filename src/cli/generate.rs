@@ -50,8 +50,8 @@ pub enum GenerateCommand {
     Collection {
         #[arg(long)]
         out: PathBuf,
-        /// Simulated seconds each cardigan hangs on its mannequin before it is stored (0: store
-        /// them as cut, unhung)
+        /// The most simulated seconds each cardigan hangs on its mannequin before it is stored
+        /// (it is stored once still; 0: store them as cut, unhung)
         #[arg(long, default_value_t = EXHIBIT_DRAPE_S)]
         drape_s: f32,
     },
@@ -289,7 +289,7 @@ fn write_collection(out: &std::path::Path, drape_s: f32) -> Result<(), CliError>
             let line = format!(
                 "{}: hung {:.1} s, came down {:.0} mm, {} vertices inside the mannequin, {}",
                 def.id,
-                drape_s,
+                r.frames as f32 / hakka_museum::fit::drape::DrapeParams::default().fps,
                 r.centroid_drop_mm,
                 r.vertices_inside_after,
                 match r.settled_after_s {

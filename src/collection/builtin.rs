@@ -134,9 +134,10 @@ pub enum BuildError {
     Drape(#[from] crate::fit::drape::DrapeError),
 }
 
-/// Simulated seconds a built-in cardigan hangs on its mannequin before it is stored: long
-/// enough for the hem's swing to die down in cotton.
-pub const EXHIBIT_DRAPE_S: f32 = 2.5;
+/// The most simulated seconds a built-in cardigan hangs on its mannequin before it is stored;
+/// it is stored as soon as it is still (measured: 2.8–3.7 s in cotton, the hem's swing the last
+/// to die down).
+pub const EXHIBIT_DRAPE_S: f32 = 5.0;
 
 /// One built-in exhibit as made: its manifest, its GLB and, when it was hung, the drape's report.
 pub struct BuiltExhibit {
@@ -146,8 +147,8 @@ pub struct BuiltExhibit {
 }
 
 /// Generates the mannequin and cardigan of one built-in exhibit and hangs the cardigan on the
-/// mannequin for `drape_s` simulated seconds (in the exhibit's cloth, cotton when it names
-/// none); `None` stores the cardigan as cut.
+/// mannequin until it is still, for `drape_s` simulated seconds at most (in cotton: the
+/// built-ins name no fabric); `None` stores the cardigan as cut.
 pub fn build_exhibit(
     def: &BuiltinExhibit,
     drape_s: Option<f32>,
@@ -163,7 +164,7 @@ pub fn build_exhibit(
                 DrapeParams::default(),
                 seconds,
             );
-            let draped = job?.run()?;
+            let draped = job?.until_still().run()?;
             cardigan.mesh = draped.mesh;
             Some(draped.report)
         }

@@ -608,3 +608,58 @@ fn a_loose_cardigan_hangs_lower_than_its_dressing() {
         r.self_intersections_after
     );
 }
+
+/// A drape asked to end once still (`until_still`, as the built-in exhibits are hung before
+/// they are stored) ends well before its limit, settled, and where the whole drape ends up
+/// (the sheet on the sphere no further than 2 mm on average from a drape run twice as long);
+/// a drape that cannot come to rest in its time runs it all.
+#[test]
+fn a_drape_until_still_ends_when_the_cloth_rests() {
+    let (ball, cloth) = sheet_over_ball(1.27);
+    let limit = 8.0;
+    let early = run(
+        &mut DrapeJob::new(cloth.clone(), Some(&ball), DrapeParams::default(), limit)
+            .unwrap()
+            .until_still(),
+    );
+    let r = &early.report;
+    let settled = r.settled_after_s.expect("settled");
+    println!(
+        "until still: {} frames, settled after {settled:.2} s",
+        r.frames
+    );
+    assert!(
+        (r.frames as f32) < 0.5 * limit * 60.0,
+        "{} frames",
+        r.frames
+    );
+    assert!(r.frames as f64 > settled * 60.0, "ended before it settled");
+    let full = run(&mut DrapeJob::new(
+        cloth.clone(),
+        Some(&ball),
+        DrapeParams::default(),
+        2.0 * r.frames as f32 / 60.0,
+    )
+    .unwrap());
+    let mean = early
+        .mesh
+        .positions
+        .iter()
+        .zip(&full.mesh.positions)
+        .map(|(p, q)| p.distance(*q))
+        .sum::<f32>()
+        / cloth.positions.len() as f32;
+    println!(
+        "until still against twice as long: mean difference {:.2} mm",
+        mean * 1e3
+    );
+    assert!(mean < 0.002, "{mean} m");
+    // Half a second is not enough for the sheet to come to rest: all of it is run.
+    let short = run(
+        &mut DrapeJob::new(cloth, Some(&ball), DrapeParams::default(), 0.5)
+            .unwrap()
+            .until_still(),
+    );
+    assert_eq!(short.report.frames, 30);
+    assert!(short.report.settled_after_s.is_none());
+}

@@ -85,6 +85,8 @@ pub struct DrapeJob {
     pub(super) gap_before: f64,
     pub(super) centroid_before: Vec3,
     pub(super) intersections_before: usize,
+    /// End as soon as the cloth is still ([`DrapeJob::until_still`]).
+    pub(super) stop_when_still: bool,
 }
 
 /// Self-intersecting pairs are counted up to this many.
@@ -128,7 +130,24 @@ impl DrapeJob {
             window_start: Vec::new(),
             last_check: 0,
             gap_before,
+            stop_when_still: false,
         })
+    }
+
+    /// The same drape, ended as soon as the cloth is still (two settling windows running with
+    /// no vertex faster than [`SETTLED_SPEED`]), its seconds then the most it may take: a
+    /// garment hung to be stored need not be simulated past its rest.
+    pub fn until_still(mut self) -> DrapeJob {
+        self.stop_when_still = true;
+        self
+    }
+
+    /// Whether the last two settling windows were still.
+    fn still(&self) -> bool {
+        self.last_check >= 2 * SETTLE_WINDOW
+            && self
+                .last_moving
+                .is_none_or(|m| m + 2 * SETTLE_WINDOW <= self.last_check)
     }
 
     /// The same drape started from `positions` instead of the garment's own (which stay its
@@ -323,6 +342,9 @@ impl Job for DrapeJob {
             if let Err(e) = self.advance() {
                 self.frame = self.frames;
                 return Step::Done(Err(e));
+            }
+            if self.stop_when_still && self.still() {
+                self.frames = self.frame;
             }
         }
         Step::Done(Ok(self.finish()))
