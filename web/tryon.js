@@ -295,6 +295,8 @@ export function setupTryOn({ renderer, canvas, hall }) {
       }
       state.pose = m.hung.pose;
       state.posedInside = m.hung.vertices_inside;
+      // Back in the A-pose the cloth is the dressing again, and so is its count.
+      showInside(m.hung.pose === 'a-pose' ? state.report.vertices_inside : m.hung.vertices_inside, m.hung.pose);
       state.busy = false;
       $('tryon-progress').hidden = true;
       say(`${poseLabel(m.hung.pose)} ✓`);
@@ -352,10 +354,12 @@ export function setupTryOn({ renderer, canvas, hall }) {
     const lines = [
       `<strong>${zh} · ${en}</strong>`,
       `肩宽余量 shoulder ease ${r.shoulder_ease_cm.toFixed(1)} cm · 围度余量 girth ease ${r.girth_ease_cm.toFixed(1)} cm`,
-      r.vertices_inside === 0 ? '衣服无处穿入身体 · no part of it is inside the avatar'
-        : `${r.vertices_inside} 个点在身体里 · ${r.vertices_inside} points inside the avatar`,
     ];
     fit.innerHTML = lines.map((l) => `<p>${l}</p>`).join('');
+    const inside = document.createElement('p');
+    inside.id = 'tryon-inside';
+    fit.appendChild(inside);
+    showInside(r.vertices_inside, null);
     fit.hidden = false;
     say(`试穿完成 · Dressed, in ${(state.tookMs / 1000).toFixed(1)} s`);
     const poses = $('tryon-poses');
@@ -370,10 +374,26 @@ export function setupTryOn({ renderer, canvas, hall }) {
     poses.hidden = !!r.posable;
   }
 
+  // Whether the cloth lies clear of the avatar: as dressed (`pose` null or the A-pose), or as
+  // it hung in a pose; `count` null while it is still moving there.
+  function showInside(count, pose) {
+    const line = $('tryon-inside');
+    if (!line) return;
+    const inPose = pose && pose !== 'a-pose' ? `${poseLabel(pose)}：` : '';
+    if (count === null) {
+      line.textContent = `${inPose}衣服还在垂落… · the cloth is still settling…`;
+    } else if (count === 0) {
+      line.textContent = `${inPose}衣服无处穿入身体 · no part of it is inside the avatar`;
+    } else {
+      line.textContent = `${inPose}${count} 个点在身体里 · ${count} points inside the avatar`;
+    }
+  }
+
   function poseTo(name) {
     if (!state.dressed || !avatar) return;
     state.pose = null;
     say(`${poseLabel(name)}…`);
+    showInside(null, name);
     $('tryon-progress').hidden = false;
     worker.postMessage({ kind: 'pose', from: state.shownPose, to: name, avatarVertices: avatarRest.length / 3 });
   }

@@ -198,6 +198,9 @@ async function tryOnChecks(page, site, plan) {
     assert.equal(t.error, null);
     assert.ok(t.cuffMovedMm > 300, `the cuff moved ${t.cuffMovedMm} mm`);
     assert.equal(t.posedInside, 0);
+    // The panel says so of the pose, not of the A-pose's dressing.
+    const line = await page.textContent('#tryon-inside');
+    assert.ok(line.includes('wave') && line.includes('no part of it is inside'), line);
     await page.screenshot({ path: path.join(shots, 'web-try-on-wave.png') });
   });
 
