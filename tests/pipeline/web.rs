@@ -553,18 +553,42 @@ fn the_makehuman_avatar_comes_in_one_pack_and_is_made_to_a_visitors_measurements
         "the same bytes every time"
     );
     let model = MacroModel::from_pack(&pack).unwrap();
-    let p = Phenotype::of_sex(Sex::Female);
     let loaded = MacroModel::load(&dir).unwrap();
-    assert_eq!(
-        model.shape(&p).unwrap().positions,
-        loaded.shape(&p).unwrap().positions
+    // The same bodies, to the bit, as the folder gives (the app's), for both sexes.
+    for sex in [Sex::Female, Sex::Male] {
+        let p = Phenotype::of_sex(sex);
+        assert_eq!(
+            model.shape(&p).unwrap().positions,
+            loaded.shape(&p).unwrap().positions
+        );
+    }
+    // Smaller than the folder's files (themselves gzipped) by more than half.
+    let folder: u64 = walk(&dir)
+        .iter()
+        .map(|f| std::fs::metadata(f).unwrap().len())
+        .sum();
+    println!("avatar pack {} bytes, the folder {folder}", pack.len());
+    assert!(
+        (pack.len() as u64) * 2 < folder,
+        "{} against {folder}",
+        pack.len()
     );
+    // A pack with a byte changed in its compressed body is refused, not misread.
+    let mut bent = pack.clone();
+    let at = bent.len() / 2;
+    bent[at] ^= 0x55;
+    assert!(MacroModel::from_pack(&bent).is_err());
     // A pack cut short, or not a pack, is refused in words.
     let e = MacroModel::from_pack(&pack[..pack.len() / 2])
         .err()
         .unwrap()
         .to_string();
     assert!(e.contains("avatar pack") && e.contains("cut short"), "{e}");
+    let e = MacroModel::from_pack(b"hakka-museum avatars 1\n\0\0\0\0")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("older layout"), "{e}");
     let e = MacroModel::from_pack(b"GIF89a").err().unwrap().to_string();
     assert!(e.contains("not an avatar pack"), "{e}");
     // The web try-on with it: MakeHuman's body to a visitor's own measurements.
@@ -595,4 +619,18 @@ fn the_makehuman_avatar_comes_in_one_pack_and_is_made_to_a_visitors_measurements
     // Asked for MakeHuman without its data: said so.
     let said = WebTryOn::start(&req, &glb, None).err().unwrap();
     assert!(said.contains("avatars.pack"), "{said}");
+}
+
+/// Every file under `dir`.
+fn walk(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
 }

@@ -25,6 +25,8 @@ use super::measure::{MeasureError, measure_body};
 use super::resize::{Targets, resize_body};
 use crate::geom::mesh::TriMesh;
 
+mod pack;
+
 /// Vertices of the hm08 body group (the rest of `base.obj` is helper geometry).
 pub const BODY_VERTICES: usize = 13_380;
 const DM: f32 = 0.1;
@@ -185,9 +187,6 @@ struct Target {
 /// An avatar file: its name (a target's key), its path (for messages), its bytes.
 type AvatarFile = (String, PathBuf, Vec<u8>);
 
-/// The first bytes of an avatar pack.
-const PACK_MAGIC: &[u8] = b"hakka-museum avatars 1\n";
-
 /// The avatar folder's base mesh and targets, keyed as the model keys them.
 fn files_of(dir: &Path) -> Result<(AvatarFile, Vec<AvatarFile>), MorphError> {
     let obj = dir.join("hm08_base_body.obj");
@@ -236,49 +235,6 @@ impl MacroModel {
     pub fn load(dir: &Path) -> Result<MacroModel, MorphError> {
         let (obj, targets) = files_of(dir)?;
         MacroModel::from_files(&obj, &targets)
-    }
-
-    /// The avatar folder's files as one file for the web site (`avatars.pack`): a name and its
-    /// bytes, each length a little-endian `u32` before it, after a magic line; the base mesh
-    /// first, then every target as it is in the folder (still gzipped).
-    pub fn pack(dir: &Path) -> Result<Vec<u8>, MorphError> {
-        let (obj, targets) = files_of(dir)?;
-        let mut out = PACK_MAGIC.to_vec();
-        for (name, _, bytes) in std::iter::once(&obj).chain(&targets) {
-            for part in [name.as_bytes(), bytes] {
-                out.extend_from_slice(&(part.len() as u32).to_le_bytes());
-                out.extend_from_slice(part);
-            }
-        }
-        Ok(out)
-    }
-
-    /// The model from [`MacroModel::pack`]'s bytes (the web try-on fetches them).
-    pub fn from_pack(bytes: &[u8]) -> Result<MacroModel, MorphError> {
-        let mut rest = bytes
-            .strip_prefix(PACK_MAGIC)
-            .ok_or_else(|| MorphError::Pack("it is not an avatar pack".into()))?;
-        // One length-prefixed part off the front of `rest`.
-        fn take<'a>(rest: &mut &'a [u8]) -> Result<&'a [u8], MorphError> {
-            let cut = || MorphError::Pack("it is cut short".into());
-            let len = u32::from_le_bytes(rest.get(..4).ok_or_else(cut)?.try_into().expect("4"));
-            let part = rest.get(4..4 + len as usize).ok_or_else(cut)?;
-            *rest = &rest[4 + len as usize..];
-            Ok(part)
-        }
-        let mut files = Vec::new();
-        while !rest.is_empty() {
-            let name = String::from_utf8(take(&mut rest)?.to_vec())
-                .map_err(|_| MorphError::Pack("a file name is not text".into()))?;
-            let data = take(&mut rest)?.to_vec();
-            let path = PathBuf::from(format!("avatars.pack/{name}"));
-            files.push((name, path, data));
-        }
-        if files.is_empty() {
-            return Err(MorphError::Pack("it holds no files".into()));
-        }
-        let obj = files.remove(0);
-        MacroModel::from_files(&obj, &files)
     }
 
     /// The model from its base mesh (name, path for messages, OBJ text) and its targets (each
