@@ -281,9 +281,6 @@ function frame(now) {
     booth.render(elapsed);
   } else {
     $('tags').hidden = false;
-    // Sharp again if the booth was left while it drew at its working resolution.
-    const ratio = Math.min(window.devicePixelRatio || 1, 2);
-    if (renderer.getPixelRatio() !== ratio) renderer.setPixelRatio(ratio);
     step(dt);
     placeTags();
     renderer.render(scene, camera);

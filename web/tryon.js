@@ -452,24 +452,10 @@ export function setupTryOn({ renderer, canvas, hall }) {
     if (state.busy && ms > state.longest.ms) state.longest = { what, ms };
   }
 
-  // While the worker works, the booth is drawn at half the resolution (a quarter of the
-  // pixels): on a machine without a graphics card the raster, not the try-on, sets the page's
-  // pace. Measured in headless Chromium's software WebGL on two cores, the worker on one: the
-  // drape's drawn frames came every 183–333 ms at full size, 150–217 ms at half (the idle booth
-  // 136 and 103 ms: the triangles, not the pixels, cost the most there). Once the cloth is
-  // still it is drawn sharp again.
-  const WORKING_SCALE = 0.5;
-  const fullRatio = () => Math.min(window.devicePixelRatio || 1, 2);
-
   function render(dtMs) {
     if (state.busy) {
       state.maxFrameMs = Math.max(state.maxFrameMs, dtMs);
       state.frameMs.push(Math.round(dtMs));
-    }
-    const ratio = state.busy ? fullRatio() * WORKING_SCALE : fullRatio();
-    if (renderer.getPixelRatio() !== ratio) {
-      renderer.setPixelRatio(ratio);
-      dirty = true;
     }
     if (!dirty) return;
     dirty = false;
