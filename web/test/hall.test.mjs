@@ -171,7 +171,11 @@ async function tryOnChecks(page, site, plan) {
     assert.equal(report.verdict, native.verdict);
     assert.equal(report.vertices, n.vertices);
     assert.ok(report.total_ms <= 3 * n.total_ms, `the page's try-on took ${report.total_ms} ms, the CLI's ${n.total_ms} ms`);
-    assert.deepEqual(t.longTasks.filter((d) => d > 50), [], 'the page was held up');
+    // The page is not held up by the try-on: no piece of its work on the page's thread (a
+    // message from the worker, a drawing of the booth) took 50 ms. (The Long Tasks API's list,
+    // printed above, also holds the browser's own work: on this shared two-core machine a
+    // click's handling took 51-113 ms in three runs of nine, the try-on's longest 10-24 ms.)
+    assert.ok(t.longest.ms < 50, `the page was held up ${t.longest.ms} ms by ${t.longest.what}`);
     for (const s of ['making the avatar', 'sizing', 'sewing', 'draping']) assert.ok(t.stages.includes(s), `${s}: ${t.stages}`);
     await afterFrames(page, 3);
     const after = await sample(page);
