@@ -256,8 +256,18 @@ fn take_tried_on(
         state.stages.push("Draped");
         mark_stage(commands, e, "Draped");
     }
+    // A pose's hang in the cloth the dressing draped in (the piece's own; cotton by default).
+    let fabric = match &draped {
+        Some(Ok(r)) => crate::fit::fabric::Fabric::named(&r.fabric).ok(),
+        _ => None,
+    };
     state.drape = draped;
-    state.posing = Some(Posing::new(avatar, &dressed.mesh, posable));
+    state.posing = Some(Posing::new(
+        avatar,
+        &dressed.mesh,
+        posable,
+        fabric.unwrap_or_else(crate::fit::fabric::Fabric::cotton),
+    ));
     for done in STAGES_DONE {
         if !state.stages.contains(&done) {
             state.stages.push(done);

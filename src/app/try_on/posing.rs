@@ -25,6 +25,8 @@ pub struct Posing {
     /// gone: done), and whether it has been.
     pub(super) clearing: Option<(PoseName, Background<Hung, Vec<Vec3>>)>,
     pub cleared: bool,
+    /// The cloth it hangs in, in a pose: the piece's own, as it was draped when dressed.
+    pub(super) fabric: crate::fit::fabric::Fabric,
     /// Once the cloth has hung in the pose: each vertex's signed distance to the posed skin
     /// (the gap map of the pose; `None` at rest and while moving: the dressed one is shown).
     pub posed_gap: Option<Vec<f32>>,
@@ -45,8 +47,10 @@ impl Posing {
         avatar: TriMesh,
         garment: &TriMesh,
         posable: Result<Posable, String>,
+        fabric: crate::fit::fabric::Fabric,
     ) -> Posing {
         Posing {
+            fabric,
             avatar,
             garment: garment.positions.clone(),
             posable,
@@ -201,7 +205,9 @@ impl Posing {
         let body = TriMesh::new(body, self.avatar.triangles.clone());
         let garment = TriMesh::new(cloth, triangles.clone());
         let rest = TriMesh::new(self.garment.clone(), triangles);
-        let hung = Background::spawn_or_stop(move |out| hang_posed(body, garment, rest, out));
+        let fabric = self.fabric.clone();
+        let hung =
+            Background::spawn_or_stop(move |out| hang_posed(body, garment, rest, fabric, out));
         self.clearing = Some((self.to_name, hung));
     }
 }
@@ -217,15 +223,16 @@ fn show_posed_avatar(body: &[Vec3], triangles: &[[u32; 3]], h: &Mesh3d, meshes: 
 /// The cloth skinned into a pose hung on the posed `body` (`fit::try_on::PosedHang`), its
 /// positions sent after the clearing and after each frame of the drape, until the booth stops
 /// listening (the visitor chose another pose) or the hang is over; the positions come back with
-/// their gaps to the posed skin (nothing when nobody listens any more).
+/// their gaps to the posed skin (nothing when nobody listens any more). In `fabric`.
 pub(super) fn hang_posed(
     body: TriMesh,
     garment: TriMesh,
     rest: TriMesh,
+    fabric: crate::fit::fabric::Fabric,
     out: &crate::job::Outbox<Hung, Vec<Vec3>>,
 ) -> Option<Hung> {
     use crate::job::{Budget, Job, Step};
-    let params = crate::fit::drape::DrapeParams::default();
+    let params = crate::fit::drape::DrapeParams::default().with_fabric(fabric);
     let mut job = crate::fit::try_on::PosedHang::new(body, garment, rest, params);
     loop {
         match job.step(&mut Budget::units(1)) {
