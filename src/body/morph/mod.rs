@@ -612,13 +612,18 @@ fn parse_obj(text: &str, path: &Path) -> Result<(Vec<Vec3>, Vec<[u32; 3]>), Morp
     Ok((pos, tris))
 }
 
-/// A gzipped `.target`; vertices beyond the body group (helper geometry) are dropped.
-fn read_target(gz: &[u8], path: &Path, body_vertices: usize) -> Result<Target, MorphError> {
+/// A gzipped `.target` file's entries in file order: the vertex and its three offsets as
+/// written (each line checked to be `vertex dx dy dz`, `dx dy dz` read by `offset`).
+pub(super) fn target_entries<T>(
+    gz: &[u8],
+    path: &Path,
+    offset: impl Fn(&str) -> Option<T>,
+) -> Result<Vec<(u32, [T; 3])>, MorphError> {
     let mut text = String::new();
     flate2::read::GzDecoder::new(gz)
         .read_to_string(&mut text)
         .map_err(|e| MorphError::Io(path.to_path_buf(), e))?;
-    let mut t = Target::default();
+    let mut out = Vec::new();
     for (n, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
@@ -627,22 +632,43 @@ fn read_target(gz: &[u8], path: &Path, body_vertices: usize) -> Result<Target, M
         let f: Vec<&str> = line.split_whitespace().collect();
         let parsed = (f.len() == 4)
             .then(|| {
-                let v = f[0].parse::<usize>().ok()?;
-                let o: Vec<f32> = f[1..].iter().filter_map(|s| s.parse().ok()).collect();
-                (o.len() == 3 && o.iter().all(|c| c.is_finite())).then_some((v, o))
+                Some((
+                    f[0].parse::<u32>().ok()?,
+                    [offset(f[1])?, offset(f[2])?, offset(f[3])?],
+                ))
             })
             .flatten();
-        let Some((v, o)) = parsed else {
+        let Some(entry) = parsed else {
             return Err(MorphError::Malformed {
                 path: path.to_path_buf(),
                 line: n + 1,
                 why: format!("expected `vertex dx dy dz`, found {line:?}"),
             });
         };
-        if v < body_vertices {
-            t.vertices.push(v as u32);
-            t.offsets.push(Vec3::new(o[0], o[1], o[2]) * DM);
+        out.push(entry);
+    }
+    Ok(out)
+}
+
+impl Target {
+    /// Adds vertex `v` moved by `o` (the file's decimetres); a vertex beyond the body group
+    /// (helper geometry) is dropped.
+    pub(super) fn add(&mut self, v: u32, o: Vec3, body_vertices: usize) {
+        if (v as usize) < body_vertices {
+            self.vertices.push(v);
+            self.offsets.push(o * DM);
         }
+    }
+}
+
+/// A gzipped `.target`, its offsets read as written.
+fn read_target(gz: &[u8], path: &Path, body_vertices: usize) -> Result<Target, MorphError> {
+    let entries = target_entries(gz, path, |s| {
+        s.parse::<f32>().ok().filter(|c| c.is_finite())
+    })?;
+    let mut t = Target::default();
+    for (v, [x, y, z]) in entries {
+        t.add(v, Vec3::new(x, y, z), body_vertices);
     }
     Ok(t)
 }

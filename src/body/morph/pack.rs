@@ -106,11 +106,8 @@ impl MacroModel {
             }
             let mut t = Target::default();
             for (v, o) in vertices.into_iter().zip(offsets) {
-                if (v as usize) < base.len() {
-                    t.vertices.push(v);
-                    let [x, y, z] = o.map(|k| k as f32 / 1000.0);
-                    t.offsets.push(Vec3::new(x, y, z) * DM);
-                }
+                let [x, y, z] = o.map(|k| k as f32 / 1000.0);
+                t.add(v, Vec3::new(x, y, z), base.len());
             }
             targets.insert(key, t);
         }
@@ -157,41 +154,12 @@ fn text(bytes: &[u8]) -> Result<String, MorphError> {
         .map_err(|_| MorphError::Pack("a name in it is not text".into()))
 }
 
-/// A gzipped target file's entries, each offset in whole thousandths (read as `read_target`
-/// reads the file; a value it could not hold exactly is refused).
+/// A gzipped target file's entries, each offset in whole thousandths (a value it could not
+/// hold exactly is refused as a malformed line).
 fn thousandths(gz: &[u8], path: &Path) -> Result<Entries, MorphError> {
-    let mut s = String::new();
-    flate2::read::GzDecoder::new(gz)
-        .read_to_string(&mut s)
-        .map_err(|e| MorphError::Io(path.to_path_buf(), e))?;
-    let mut out = Vec::new();
-    for (n, line) in s.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let f: Vec<&str> = line.split_whitespace().collect();
-        let exact = |t: &str| {
-            let v: f64 = t.parse().ok()?;
-            let k = (v * 1000.0).round();
-            ((k / 1000.0 - v).abs() < 1e-9 && k.abs() <= i16::MAX as f64).then_some(k as i16)
-        };
-        let parsed = (f.len() == 4)
-            .then(|| {
-                let v = f[0].parse::<u32>().ok()?;
-                Some((v, [exact(f[1])?, exact(f[2])?, exact(f[3])?]))
-            })
-            .flatten();
-        let Some(entry) = parsed else {
-            return Err(MorphError::Malformed {
-                path: path.to_path_buf(),
-                line: n + 1,
-                why: format!(
-                    "expected `vertex dx dy dz` with at most three decimals, found {line:?}"
-                ),
-            });
-        };
-        out.push(entry);
-    }
-    Ok(out)
+    target_entries(gz, path, |t| {
+        let v: f64 = t.parse().ok()?;
+        let k = (v * 1000.0).round();
+        ((k / 1000.0 - v).abs() < 1e-9 && k.abs() <= i16::MAX as f64).then_some(k as i16)
+    })
 }
