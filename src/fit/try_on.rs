@@ -73,8 +73,10 @@ pub struct TryOn {
     redress: Option<RedressJob>,
     /// The dressed garment, while the cloth settles and the rig is made.
     dressed: Option<Dressed>,
-    /// How the cloth settles after the dressing (`None`: it is not simulated), for how long.
-    drape_params: Option<(DrapeParams, f32)>,
+    /// How the cloth moves (its fabric), in the drape and in a pose's hang.
+    cloth: DrapeParams,
+    /// How long the cloth settles after the dressing (`None`: it is not simulated).
+    drape_s: Option<f32>,
     drape: Option<DrapeJob>,
     draped: Option<Result<DrapeReport, String>>,
 }
@@ -97,6 +99,8 @@ pub struct TriedOn {
     /// What the drape did (`dressed` is then the cloth as it came to rest), or why the cloth
     /// could not be simulated (`dressed` is the geometric dressing); `None` with no drape asked.
     pub draped: Option<Result<DrapeReport, String>>,
+    /// The cloth it was draped in (its fabric), which a hang in a pose takes too.
+    pub cloth: DrapeParams,
 }
 
 /// The stage of a try-on's units while the cloth settles.
@@ -119,15 +123,23 @@ impl TryOn {
             avatar: None,
             redress: None,
             dressed: None,
-            drape_params: Some((DrapeParams::default(), DRAPE_SECONDS)),
+            cloth: DrapeParams::default(),
+            drape_s: Some(DRAPE_SECONDS),
             drape: None,
             draped: None,
         }
     }
 
-    /// How the cloth settles after the dressing: `None` leaves the geometric dressing as it is.
-    pub fn with_drape(mut self, drape: Option<(DrapeParams, f32)>) -> TryOn {
-        self.drape_params = drape;
+    /// How long the cloth settles after the dressing: `None` leaves the geometric dressing as
+    /// it is.
+    pub fn with_drape(mut self, seconds: Option<f32>) -> TryOn {
+        self.drape_s = seconds;
+        self
+    }
+
+    /// The cloth (its fabric) the garment drapes in, and hangs in when posed; cotton unless given.
+    pub fn with_cloth(mut self, cloth: DrapeParams) -> TryOn {
+        self.cloth = cloth;
         self
     }
 
@@ -196,9 +208,10 @@ impl Job for TryOn {
                 Step::Working(p) => return Step::Working(p),
                 Step::Done(Err(e)) => return Step::Done(Err(TryOnError::from(e))),
                 Step::Done(Ok(d)) => {
-                    if let Some((params, seconds)) = self.drape_params.take() {
+                    if let Some(seconds) = self.drape_s.take() {
                         let body = self.avatar.as_ref().expect("made first");
-                        match DrapeJob::new(d.mesh.clone(), Some(body), params, seconds) {
+                        let cloth = self.cloth.clone();
+                        match DrapeJob::new(d.mesh.clone(), Some(body), cloth, seconds) {
                             Ok(job) => self.drape = Some(job),
                             Err(e) => self.draped = Some(Err(e.to_string())),
                         }
@@ -250,6 +263,7 @@ impl Job for TryOn {
             dressed,
             posable,
             draped: self.draped.take(),
+            cloth: self.cloth.clone(),
         }))
     }
 }

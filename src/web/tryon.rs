@@ -100,8 +100,6 @@ pub enum State {
 pub struct WebTryOn {
     /// Which body the avatar is: `makehuman` or `mannequin`.
     body: &'static str,
-    /// How the cloth moves (its fabric), in the drape and when it hangs in a pose.
-    cloth: DrapeParams,
     job: Option<TryOn>,
     garment_triangles: Vec<[u32; 3]>,
     done: Option<Result<TriedOn, String>>,
@@ -172,19 +170,15 @@ impl WebTryOn {
             Some(name) => crate::fit::fabric::Fabric::named(name).map_err(|e| e.to_string())?,
             None => crate::fit::fabric::Fabric::cotton(),
         };
-        let cloth = DrapeParams {
-            fabric,
-            ..DrapeParams::default()
-        };
-        let drape = (drape_s > 0.0).then(|| (cloth.clone(), drape_s));
         let garment_triangles = garment.triangles.clone();
-        let mut job = TryOn::new(spec, garment, RedressParams::default()).with_drape(drape);
+        let mut job = TryOn::new(spec, garment, RedressParams::default())
+            .with_cloth(DrapeParams::default().with_fabric(fabric))
+            .with_drape((drape_s > 0.0).then_some(drape_s));
         if let Some(m) = model {
             job = job.with_model(m);
         }
         Ok(WebTryOn {
             body,
-            cloth,
             garment_triangles,
             job: Some(job),
             done: None,
@@ -351,7 +345,7 @@ impl WebTryOn {
                 TriMesh::new(avatar, done.avatar.triangles.clone()),
                 TriMesh::new(garment, self.garment_triangles.clone()),
                 done.dressed.mesh.clone(),
-                self.cloth.clone(),
+                done.cloth.clone(),
             ),
         ));
         Ok(())

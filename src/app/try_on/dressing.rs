@@ -101,11 +101,7 @@ fn booth_job(
 ) -> TryOn {
     let mut job = TryOn::new(avatar, garment, RedressParams::default());
     if let Some(fabric) = fabric.and_then(|n| crate::fit::fabric::Fabric::named(n).ok()) {
-        let params = crate::fit::drape::DrapeParams {
-            fabric,
-            ..Default::default()
-        };
-        job = job.with_drape(Some((params, crate::fit::try_on::DRAPE_SECONDS)));
+        job = job.with_cloth(crate::fit::drape::DrapeParams::default().with_fabric(fabric));
     }
     if let Some(m) = model {
         job = job.with_model(m);
@@ -251,23 +247,14 @@ fn take_tried_on(
         dressed,
         posable,
         draped,
+        cloth,
     } = tried;
     if matches!(draped, Some(Ok(_))) {
         state.stages.push("Draped");
         mark_stage(commands, e, "Draped");
     }
-    // A pose's hang in the cloth the dressing draped in (the piece's own; cotton by default).
-    let fabric = match &draped {
-        Some(Ok(r)) => crate::fit::fabric::Fabric::named(&r.fabric).ok(),
-        _ => None,
-    };
     state.drape = draped;
-    state.posing = Some(Posing::new(
-        avatar,
-        &dressed.mesh,
-        posable,
-        fabric.unwrap_or_else(crate::fit::fabric::Fabric::cotton),
-    ));
+    state.posing = Some(Posing::new(avatar, &dressed.mesh, posable, cloth));
     for done in STAGES_DONE {
         if !state.stages.contains(&done) {
             state.stages.push(done);

@@ -26,7 +26,7 @@ pub struct Posing {
     pub(super) clearing: Option<(PoseName, Background<Hung, Vec<Vec3>>)>,
     pub cleared: bool,
     /// The cloth it hangs in, in a pose: the piece's own, as it was draped when dressed.
-    pub(super) fabric: crate::fit::fabric::Fabric,
+    pub(super) cloth: crate::fit::drape::DrapeParams,
     /// Once the cloth has hung in the pose: each vertex's signed distance to the posed skin
     /// (the gap map of the pose; `None` at rest and while moving: the dressed one is shown).
     pub posed_gap: Option<Vec<f32>>,
@@ -47,10 +47,10 @@ impl Posing {
         avatar: TriMesh,
         garment: &TriMesh,
         posable: Result<Posable, String>,
-        fabric: crate::fit::fabric::Fabric,
+        cloth: crate::fit::drape::DrapeParams,
     ) -> Posing {
         Posing {
-            fabric,
+            cloth,
             avatar,
             garment: garment.positions.clone(),
             posable,
@@ -205,9 +205,9 @@ impl Posing {
         let body = TriMesh::new(body, self.avatar.triangles.clone());
         let garment = TriMesh::new(cloth, triangles.clone());
         let rest = TriMesh::new(self.garment.clone(), triangles);
-        let fabric = self.fabric.clone();
+        let cloth = self.cloth.clone();
         let hung =
-            Background::spawn_or_stop(move |out| hang_posed(body, garment, rest, fabric, out));
+            Background::spawn_or_stop(move |out| hang_posed(body, garment, rest, cloth, out));
         self.clearing = Some((self.to_name, hung));
     }
 }
@@ -223,17 +223,16 @@ fn show_posed_avatar(body: &[Vec3], triangles: &[[u32; 3]], h: &Mesh3d, meshes: 
 /// The cloth skinned into a pose hung on the posed `body` (`fit::try_on::PosedHang`), its
 /// positions sent after the clearing and after each frame of the drape, until the booth stops
 /// listening (the visitor chose another pose) or the hang is over; the positions come back with
-/// their gaps to the posed skin (nothing when nobody listens any more). In `fabric`.
+/// their gaps to the posed skin (nothing when nobody listens any more). In `cloth`.
 pub(super) fn hang_posed(
     body: TriMesh,
     garment: TriMesh,
     rest: TriMesh,
-    fabric: crate::fit::fabric::Fabric,
+    cloth: crate::fit::drape::DrapeParams,
     out: &crate::job::Outbox<Hung, Vec<Vec3>>,
 ) -> Option<Hung> {
     use crate::job::{Budget, Job, Step};
-    let params = crate::fit::drape::DrapeParams::default().with_fabric(fabric);
-    let mut job = crate::fit::try_on::PosedHang::new(body, garment, rest, params);
+    let mut job = crate::fit::try_on::PosedHang::new(body, garment, rest, cloth);
     loop {
         match job.step(&mut Budget::units(1)) {
             Step::Working(p) => {
