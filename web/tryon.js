@@ -47,7 +47,6 @@ export function setupTryOn({ renderer, canvas, hall }) {
     shownPose: 'a-pose',
     posedInside: null,
     cuffMovedMm: 0,
-    maxFrameMs: 0,
     frameMs: [],
     longest: { what: null, ms: 0 },
     // When each stage began (ms from the press).
@@ -222,7 +221,7 @@ export function setupTryOn({ renderer, canvas, hall }) {
     clear();
     Object.assign(state, {
       busy: true, stage: null, stages: [], dressed: false, error: null, report: null, pose: null,
-      posedT: 0, shownPose: 'a-pose', posedInside: null, cuffMovedMm: 0, maxFrameMs: 0, frameMs: [], longest: { what: null, ms: 0 }, timeline: [], startedAt: performance.now(), tookMs: 0,
+      posedT: 0, shownPose: 'a-pose', posedInside: null, cuffMovedMm: 0, frameMs: [], longest: { what: null, ms: 0 }, timeline: [], startedAt: performance.now(), tookMs: 0,
     });
     clothMaterial.color.setRGB(...(ex.colour || [0.12, 0.23, 0.42]), THREE.LinearSRGBColorSpace);
     $('tryon-go').disabled = true;
@@ -453,10 +452,7 @@ export function setupTryOn({ renderer, canvas, hall }) {
   }
 
   function render(dtMs) {
-    if (state.busy) {
-      state.maxFrameMs = Math.max(state.maxFrameMs, dtMs);
-      state.frameMs.push(Math.round(dtMs));
-    }
+    if (state.busy) state.frameMs.push(Math.round(dtMs));
     if (!dirty) return;
     dirty = false;
     state.frames += 1;
