@@ -13,18 +13,26 @@ use glam::{DVec3, Vec3};
 /// (closest skin point and outward normal) for the frame, refreshed once a frame.
 pub struct BodyContact {
     skin: SignedBvh,
-    /// Per vertex: the contact plane for this frame, if the skin is near.
-    planes: Vec<Option<(DVec3, DVec3)>>,
-    /// Per vertex: how far it was pushed out this substep (m; its outward velocity from the
-    /// push is taken away: contact is inelastic, so a vertex caught a little inside never
-    /// leaves at speed), which bounds the friction on it.
-    pushed: Vec<f64>,
+    /// The vertices with a contact plane this frame (the skin is near), in order, each with its
+    /// plane: a substep's passes read only these, not every vertex.
+    touching: Vec<Touch>,
     /// Per vertex: a lower bound of its distance to the skin, and where it was measured.
     known: Vec<(f32, Vec3)>,
     /// The deepest vertex inside the body at the last refresh (m, positive inside), and how
     /// many were inside.
     pub deepest_inside: f32,
     pub inside: usize,
+}
+
+/// A vertex near the skin for a frame: its closest skin point `c` and the outward normal `n`
+/// there, and how far it was pushed out this substep (m; its outward velocity from the push is
+/// taken away: contact is inelastic, so a vertex caught a little inside never leaves at
+/// speed), which bounds the friction on it.
+struct Touch {
+    v: u32,
+    c: DVec3,
+    n: DVec3,
+    pushed: f64,
 }
 
 /// How far the distance query looks (m): beyond it a vertex is only known to be farther.
@@ -34,8 +42,7 @@ impl BodyContact {
     pub fn new(body: &TriMesh, vertices: usize) -> BodyContact {
         BodyContact {
             skin: SignedBvh::new(body),
-            planes: vec![None; vertices],
-            pushed: vec![0.0; vertices],
+            touching: Vec::new(),
             known: vec![(0.0, Vec3::splat(f32::INFINITY)); vertices],
             deepest_inside: 0.0,
             inside: 0,
@@ -53,12 +60,12 @@ impl BodyContact {
     pub(super) fn refresh(&mut self, x: &[DVec3], v: &[DVec3], dt: f64, offset: f64) {
         self.deepest_inside = 0.0;
         self.inside = 0;
+        self.touching.clear();
         for i in 0..x.len() {
             let reach = (offset + 0.005 + 2.0 * v[i].length() * dt) as f32;
             let xi = x[i].as_vec3();
             let (bound, at) = self.known[i];
             if bound - at.distance(xi) > reach {
-                self.planes[i] = None;
                 continue;
             }
             let look = reach.max(CONTACT_LOOK);
@@ -69,27 +76,55 @@ impl BodyContact {
                         self.inside += 1;
                         self.deepest_inside = self.deepest_inside.max(-d);
                     }
-                    self.planes[i] = (d < reach).then_some((c.as_dvec3(), n.as_dvec3()));
+                    if d < reach {
+                        self.touching.push(Touch {
+                            v: i as u32,
+                            c: c.as_dvec3(),
+                            n: n.as_dvec3(),
+                            pushed: 0.0,
+                        });
+                    }
                 }
-                None => {
-                    self.known[i] = (look, xi);
-                    self.planes[i] = None;
-                }
+                None => self.known[i] = (look, xi),
             }
         }
     }
 
     /// Takes away the outward velocity of every vertex pushed out since the last call.
+    #[inline(always)]
     pub(super) fn inelastic(&mut self, v: &mut [DVec3]) {
-        for i in 0..v.len() {
-            if std::mem::take(&mut self.pushed[i]) == 0.0 {
+        for t in &mut self.touching {
+            if std::mem::take(&mut t.pushed) == 0.0 {
                 continue;
             }
-            if let Some((_, n)) = self.planes[i] {
-                let out = v[i].dot(n);
-                if out > 0.0 {
-                    v[i] -= n * out;
-                }
+            let vi = &mut v[t.v as usize];
+            let out = vi.dot(t.n);
+            if out > 0.0 {
+                *vi -= t.n * out;
+            }
+        }
+    }
+
+    /// As [`BodyContact::inelastic`], after the next substep's prediction has already moved
+    /// each vertex on at its velocity plus `gravity` (gravity's velocity over the substep `h`):
+    /// the outward velocity it had before gravity is taken away, and the motion it made with it.
+    #[inline(always)]
+    pub(super) fn inelastic_predicted(
+        &mut self,
+        x: &mut [DVec3],
+        v: &mut [DVec3],
+        gravity: DVec3,
+        h: f64,
+    ) {
+        for t in &mut self.touching {
+            if std::mem::take(&mut t.pushed) == 0.0 {
+                continue;
+            }
+            let i = t.v as usize;
+            let out = (v[i] - gravity).dot(t.n);
+            if out > 0.0 {
+                v[i] -= t.n * out;
+                x[i] -= t.n * (out * h);
             }
         }
     }
@@ -99,6 +134,7 @@ impl BodyContact {
     /// cloth's own constraints alike), bounded by `mu` times how far the vertex was pushed out
     /// in this substep's passes: static friction holds what the normal push can hold, so cloth
     /// resting on a sphere or a shoulder does not creep.
+    #[inline(always)]
     pub(super) fn project(
         &mut self,
         x: &mut [DVec3],
@@ -107,29 +143,29 @@ impl BodyContact {
         offset: f64,
         mu: f64,
     ) {
-        for i in 0..x.len() {
-            let Some((c, n)) = self.planes[i] else {
-                continue;
-            };
+        for t in &mut self.touching {
+            let i = t.v as usize;
             if inv_mass[i] == 0.0 {
                 continue;
             }
+            let (c, n) = (t.c, t.n);
             let s = (x[i] - c).dot(n) - offset;
             if s < 0.0 {
                 x[i] -= n * s;
-                self.pushed[i] -= s;
+                t.pushed -= s;
             }
-            let depth = self.pushed[i];
+            let depth = t.pushed;
             if mu == 0.0 || depth == 0.0 {
                 continue;
             }
             let dx = x[i] - prev[i];
             let tangential = dx - n * dx.dot(n);
-            let t = tangential.length();
-            if t < mu * depth {
+            let t2 = tangential.length_squared();
+            let hold = mu * depth;
+            if t2 < hold * hold {
                 x[i] -= tangential;
-            } else if t > 0.0 {
-                x[i] -= tangential * (mu * depth / t);
+            } else if t2 > 0.0 {
+                x[i] -= tangential * (hold / t2.sqrt());
             }
         }
     }

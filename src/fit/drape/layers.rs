@@ -338,6 +338,7 @@ impl SelfContact {
     }
 
     /// One pass over the frame's contacts: each vertex back to `gap` on its side.
+    #[inline(always)]
     pub(super) fn solve(&self, x: &mut [DVec3]) {
         for h in &self.held {
             let [i, j, k] = h.t.map(|v| v as usize);

@@ -10,6 +10,31 @@ impl Cloth {
         params: &DrapeParams,
         frame: usize,
     ) -> Result<(), DrapeError> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            #[target_feature(enable = "avx2,fma")]
+            fn avx2(
+                cloth: &mut Cloth,
+                body: Option<&mut BodyContact>,
+                params: &DrapeParams,
+                frame: usize,
+            ) -> Result<(), DrapeError> {
+                cloth.frame_any(body, params, frame)
+            }
+            // SAFETY: the processor has the features the function is compiled for.
+            return unsafe { avx2(self, body, params, frame) };
+        }
+        self.frame_any(body, params, frame)
+    }
+
+    #[inline(always)]
+    fn frame_any(
+        &mut self,
+        body: Option<&mut BodyContact>,
+        params: &DrapeParams,
+        frame: usize,
+    ) -> Result<(), DrapeError> {
         let dt = 1.0 / params.fps as f64;
         let h = dt / params.substeps as f64;
         let air = params
@@ -30,14 +55,19 @@ impl Cloth {
         // No vertex moves more than half an edge in a substep: a step far too large for the
         // cloth slows its settling instead of tearing it apart.
         let max = (params.max_speed as f64).min(0.5 * self.mean_edge / h);
-        for _ in 0..params.substeps {
-            for i in 0..self.x.len() {
-                if self.inv_mass[i] == 0.0 {
-                    continue;
-                }
-                self.v[i] += gravity * h;
-                self.prev[i] = self.x[i];
-                self.x[i] += self.v[i] * h;
+        let step = Integrate {
+            gravity: gravity * h,
+            h,
+            keep: damping / h,
+            max2: max * max,
+        };
+        for substep in 0..params.substeps {
+            // The last substep's velocities from its motion, then this one's prediction, in
+            // one pass.
+            if substep == 0 {
+                self.predict(&step);
+            } else {
+                self.velocities_predict(&step, body.as_deref_mut());
             }
             // Contact on the motion the substep predicts, then the cloth's constraints, then
             // contact again so the constraints leave nothing inside, with friction on the
@@ -60,21 +90,8 @@ impl Cloth {
                 let mu = params.fabric.friction as f64;
                 b.project(&mut self.x, &self.prev, &self.inv_mass, offset, mu);
             }
-            for i in 0..self.x.len() {
-                if self.inv_mass[i] == 0.0 {
-                    continue;
-                }
-                let mut v = (self.x[i] - self.prev[i]) / h * damping;
-                let s = v.length();
-                if s > max {
-                    v *= max / s;
-                }
-                self.v[i] = v;
-            }
-            if let Some(b) = body.as_deref_mut() {
-                b.inelastic(&mut self.v);
-            }
         }
+        self.step_velocities(&step, body.as_deref_mut());
         for &(v, r, offset) in &self.followers {
             self.x[v as usize] = self.x[r as usize] + offset;
             self.v[v as usize] = self.v[r as usize];
@@ -91,12 +108,60 @@ impl Cloth {
         Ok(())
     }
 
+    /// A substep's prediction: gravity, then every free vertex moved on at its velocity.
+    #[inline(always)]
+    fn predict(&mut self, step: &Integrate) {
+        for i in 0..self.x.len() {
+            if self.inv_mass[i] == 0.0 {
+                continue;
+            }
+            self.v[i] += step.gravity;
+            self.prev[i] = self.x[i];
+            self.x[i] += self.v[i] * step.h;
+        }
+    }
+
+    /// The velocities from the substep's motion: damped, bounded, with the outward velocity of
+    /// every vertex the body pushed out taken away (contact is inelastic).
+    #[inline(always)]
+    fn step_velocities(&mut self, step: &Integrate, body: Option<&mut BodyContact>) {
+        for i in 0..self.x.len() {
+            if self.inv_mass[i] == 0.0 {
+                continue;
+            }
+            self.v[i] = step.velocity(self.x[i] - self.prev[i]);
+        }
+        if let Some(b) = body {
+            b.inelastic(&mut self.v);
+        }
+    }
+
+    /// [`Cloth::step_velocities`] of the substep before and [`Cloth::predict`] of this one, in one
+    /// pass over the vertices; the few the body pushed out are put right after it.
+    #[inline(always)]
+    fn velocities_predict(&mut self, step: &Integrate, body: Option<&mut BodyContact>) {
+        for i in 0..self.x.len() {
+            if self.inv_mass[i] == 0.0 {
+                continue;
+            }
+            let v = step.velocity(self.x[i] - self.prev[i]) + step.gravity;
+            self.v[i] = v;
+            self.prev[i] = self.x[i];
+            self.x[i] += v * step.h;
+        }
+        if let Some(b) = body {
+            b.inelastic_predicted(&mut self.x, &mut self.v, step.gravity, step.h);
+        }
+    }
+
     /// Stretch: each edge back towards its rest length, one XPBD step.
+    #[inline(always)]
     pub(super) fn solve_edges(&mut self) {
         self.solve_edge_range(self.edge_steps.len());
     }
 
     /// The first `count` edges' steps (the edges are in order top down).
+    #[inline(always)]
     pub(super) fn solve_edge_range(&mut self, count: usize) {
         for e in &self.edge_steps[..count] {
             let (a, b) = (e.a as usize, e.b as usize);
@@ -112,6 +177,7 @@ impl Cloth {
     }
 
     /// Fastened buttons hold their two sides at the dressed distance, with no give.
+    #[inline(always)]
     pub(super) fn solve_ties(&mut self) {
         for &([a, b], rest) in &self.ties {
             let (a, b) = (a as usize, b as usize);
@@ -174,6 +240,7 @@ impl Cloth {
 
     /// Bending: each hinge's curvature vector Σ Kᵢ xᵢ held to its rest curvature along the
     /// hinge's normal, one XPBD step of a linear constraint (its gradient is Kᵢ, constant).
+    #[inline(always)]
     pub(super) fn solve_hinges(&mut self) {
         for h in &self.hinge_steps {
             let [a, b, c, d] = h.v.map(|v| v as usize);
@@ -280,4 +347,27 @@ pub(super) fn hinge_normal(p: [DVec3; 4]) -> DVec3 {
     let n0 = (e - s).cross(w0 - s).normalize_or_zero();
     let n1 = (s - e).cross(w1 - e).normalize_or_zero();
     (n0 + n1).normalize_or_zero()
+}
+
+/// A substep's integration: gravity's velocity over the substep, its length, the factor from
+/// a motion to a damped velocity, and the square of the bound on speed.
+pub(super) struct Integrate {
+    gravity: DVec3,
+    h: f64,
+    keep: f64,
+    max2: f64,
+}
+
+impl Integrate {
+    /// The damped, bounded velocity of a substep's motion `d`.
+    #[inline(always)]
+    fn velocity(&self, d: DVec3) -> DVec3 {
+        let v = d * self.keep;
+        let s2 = v.length_squared();
+        if s2 > self.max2 {
+            v * (self.max2 / s2).sqrt()
+        } else {
+            v
+        }
+    }
 }
