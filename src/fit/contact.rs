@@ -18,6 +18,9 @@ pub struct BodyContact {
     touching: Vec<Touch>,
     /// Per vertex: a lower bound of its distance to the skin, and where it was measured.
     known: Vec<(f32, Vec3)>,
+    /// Per vertex: its last contact plane (closest skin point, normal) and where it was asked
+    /// from, kept for the frames it moves less than [`PLANE_KEPT`] from there.
+    last: Vec<Option<(DVec3, DVec3, Vec3)>>,
     /// The deepest vertex inside the body at the last refresh (m, positive inside), and how
     /// many were inside.
     pub deepest_inside: f32,
@@ -37,6 +40,11 @@ struct Touch {
 
 /// How far the distance query looks (m): beyond it a vertex is only known to be farther.
 const CONTACT_LOOK: f32 = 0.03;
+/// A vertex that has moved less than this (m) since its contact plane was found keeps it: the
+/// tangent plane of a point δ away on skin of radius R lies δ²/2R from it (under 5 µm on a
+/// forearm of 2.5 cm radius), where a frame's queries are most of the solver's time outside
+/// its substeps.
+const PLANE_KEPT: f32 = 0.0005;
 
 impl BodyContact {
     pub fn new(body: &TriMesh, vertices: usize) -> BodyContact {
@@ -44,6 +52,7 @@ impl BodyContact {
             skin: SignedBvh::new(body),
             touching: Vec::new(),
             known: vec![(0.0, Vec3::splat(f32::INFINITY)); vertices],
+            last: vec![None; vertices],
             deepest_inside: 0.0,
             inside: 0,
         }
@@ -68,24 +77,33 @@ impl BodyContact {
             if bound - at.distance(xi) > reach {
                 continue;
             }
-            let look = reach.max(CONTACT_LOOK);
-            match self.skin.contact_within(xi, look) {
-                Some((c, _, d, n)) => {
-                    self.known[i] = (d.max(0.0), xi);
-                    if d < 0.0 {
-                        self.inside += 1;
-                        self.deepest_inside = self.deepest_inside.max(-d);
-                    }
-                    if d < reach {
-                        self.touching.push(Touch {
-                            v: i as u32,
-                            c: c.as_dvec3(),
-                            n: n.as_dvec3(),
-                            pushed: 0.0,
-                        });
-                    }
+            let plane = match self.last[i] {
+                Some((c, n, from)) if from.distance(xi) < PLANE_KEPT => {
+                    Some((c, n, (x[i] - c).dot(n) as f32))
                 }
-                None => self.known[i] = (look, xi),
+                _ => {
+                    let look = reach.max(CONTACT_LOOK);
+                    let found = self.skin.contact_within(xi, look);
+                    self.known[i] = (found.map_or(look, |f| f.2.max(0.0)), xi);
+                    let plane = found.map(|(c, _, d, n)| (c.as_dvec3(), n.as_dvec3(), d));
+                    self.last[i] = plane.map(|(c, n, _)| (c, n, xi));
+                    plane
+                }
+            };
+            let Some((c, n, d)) = plane else {
+                continue;
+            };
+            if d < 0.0 {
+                self.inside += 1;
+                self.deepest_inside = self.deepest_inside.max(-d);
+            }
+            if d < reach {
+                self.touching.push(Touch {
+                    v: i as u32,
+                    c,
+                    n,
+                    pushed: 0.0,
+                });
             }
         }
     }

@@ -52,6 +52,9 @@ struct Constraints {
     hinge_k: Vec<[f64; 4]>,
     hinge_rest: Vec<f64>,
     hinge_compliance: Vec<f64>,
+    /// Each hinge's two faces, and whether the second's own winding runs along the edge as
+    /// the first's does (its normal then points the other way from the hinge's).
+    hinge_faces: Vec<([u32; 2], bool)>,
     /// Edges shared by more than two triangles: no bending across them.
     fins: usize,
 }
@@ -104,6 +107,7 @@ impl Cloth {
             permuted(&c.hinge_rest, &order),
             permuted(&c.hinge_compliance, &order),
         );
+        let hinge_faces = permuted(&c.hinge_faces, &order);
         let layers = params
             .self_contact
             .then(|| layers::SelfContact::new(&x, &triangles, params.layer_gap()));
@@ -123,11 +127,16 @@ impl Cloth {
             hinge_k,
             hinge_rest,
             hinge_compliance,
+            hinge_faces,
+            hinge_of_step: Vec::new(),
+            face_normals: Vec::new(),
+            prepared_for: None,
             followers,
             trims,
             ties,
             layers,
             triangles,
+            simd: super::simd::available(),
             repairs,
         })
     }
@@ -345,6 +354,7 @@ fn constraints(
         hinge_k: Vec::new(),
         hinge_rest: Vec::new(),
         hinge_compliance: Vec::new(),
+        hinge_faces: Vec::new(),
         fins: 0,
     };
     for run in sides.chunk_by(|a, b| a.0 == b.0) {
@@ -369,6 +379,11 @@ fn constraints(
         // every hinge.
         let (s, e) = oriented(&triangles[run[0].1 as usize], a, b);
         let h = [run[0].2, run[1].2, s, e];
+        // A face given twice (both wings one vertex) has no bend; a hinge's four vertices are
+        // distinct (its step moves each once).
+        if (0..4).any(|i| (i + 1..4).any(|j| h[i] == h[j])) {
+            continue;
+        }
         let p = h.map(|v| x[v as usize].as_dvec3());
         let Some(k) = bending_weights(p) else {
             continue;
@@ -387,6 +402,8 @@ fn constraints(
             RestShape::Flat => 0.0,
         });
         c.hinge_compliance.push(1.0 / stiff.max(1e-15));
+        let flip = oriented(&triangles[run[1].1 as usize], a, b) == (s, e);
+        c.hinge_faces.push(([run[0].1, run[1].1], flip));
     }
     c
 }

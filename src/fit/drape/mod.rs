@@ -23,7 +23,9 @@
 //!   lag piles up as stretch where the cloth bears the most, near what holds it: the second
 //!   sweep took the loose M cardigan's stretch p95 from 3.2 % to 1.9 % for a sixth more of a
 //!   frame),
-//!   the energy of a membrane of that stiffness. A triangle's three edges hold its shape, so
+//!   the energy of a membrane of that stiffness. (Each step's strain factor is taken as
+//!   (|d|² − r²) / (|d|² + r²), first-order exact and zero at rest, for a division where the
+//!   exact (|d| − r) / |d| needs a square root as well: see `simd::edge_pass`.) A triangle's three edges hold its shape, so
 //!   the mesh's diagonal edges carry shear at the tensile stiffness: cloth here is stiffer in
 //!   shear than the fabric's own shear figure says (see `Fabric::shear_n_m`, kept for the day
 //!   shear gets a constraint of its own);
@@ -67,6 +69,15 @@
 //! pattern's flattening changes them by about 1 %) and every rest angle flat, as a garment sewn
 //! from flat pattern pieces, which falls into folds of its own.
 //!
+//! **Speed.** The edges' and hinges' passes take a whole position into one 256-bit register
+//! where the processor has AVX2 and FMA (`simd`; scalar elsewhere, as in the browser); the
+//! steps' factors are made again only when the masses or the step size change, the hinges'
+//! rest curvatures each frame from the faces' normals; a substep's velocities and the next
+//! one's prediction are one pass; the body's contact planes are kept for the frames a vertex
+//! moves less than half a millimetre. On this project's 2-core build machine, one core, the
+//! loose M cardigan (13,297 vertices) on the S mannequin without cloth against cloth went from
+//! 38.5 to 19–22 ms a frame with these (`hakka-museum drape … --no-self-contact --json`).
+//!
 //! A frame is one unit of the [`DrapeJob`]; the museum steps it beside its frame, the CLI runs
 //! it to the end.
 
@@ -81,6 +92,7 @@ use serde::Serialize;
 mod build;
 mod job;
 mod layers;
+mod simd;
 mod solve;
 mod ties;
 pub use build::COLLAR_STIFFENING;
@@ -231,6 +243,15 @@ pub struct Cloth {
     /// The rest curvature along the hinge's normal (0 for a flat rest).
     hinge_rest: Vec<f64>,
     hinge_compliance: Vec<f64>,
+    /// Each hinge's two faces (the second's normal turned when its winding is not the
+    /// hinge's), for the hinge's normal from theirs.
+    hinge_faces: Vec<([u32; 2], bool)>,
+    /// The hinge each of `hinge_steps` is the step of, and the faces' unit normals this frame.
+    hinge_of_step: Vec<u32>,
+    face_normals: Vec<DVec3>,
+    /// The 1 / h² the steps were made for with the masses as they are (none once a pin has
+    /// changed them): only the hinges' rest curvatures are made again each frame.
+    prepared_for: Option<f64>,
     /// Per frame: each constraint's step with this frame's masses and step size folded in
     /// (one stream of memory per pass, no division by a denominator in the substeps).
     edge_steps: Vec<EdgeStep>,
@@ -245,6 +266,9 @@ pub struct Cloth {
     layers: Option<layers::SelfContact>,
     /// What was left out or mended to make the mesh simulable, in words.
     pub repairs: Vec<String>,
+    /// The edges' and hinges' passes run on whole positions (`simd::avx2`): the processor
+    /// has AVX2 and FMA.
+    simd: bool,
 }
 
 impl Cloth {
@@ -252,6 +276,7 @@ impl Cloth {
     pub fn pin(&mut self, v: usize) {
         self.inv_mass[v] = 0.0;
         self.v[v] = DVec3::ZERO;
+        self.prepared_for = None;
     }
 
     /// The vertices as they are now.

@@ -91,7 +91,7 @@ impl Cloth {
                 b.project(&mut self.x, &self.prev, &self.inv_mass, offset, mu);
             }
         }
-        self.step_velocities(&step, body.as_deref_mut());
+        self.step_velocities(&step, body);
         for &(v, r, offset) in &self.followers {
             self.x[v as usize] = self.x[r as usize] + offset;
             self.v[v as usize] = self.v[r as usize];
@@ -163,17 +163,15 @@ impl Cloth {
     /// The first `count` edges' steps (the edges are in order top down).
     #[inline(always)]
     pub(super) fn solve_edge_range(&mut self, count: usize) {
-        for e in &self.edge_steps[..count] {
-            let (a, b) = (e.a as usize, e.b as usize);
-            let d = self.x[b] - self.x[a];
-            let len = d.length();
-            if len < 1e-9 {
-                continue;
-            }
-            let corr = d * ((len - e.rest) / len);
-            self.x[a] += corr * e.ca;
-            self.x[b] -= corr * e.cb;
+        let steps = &self.edge_steps[..count];
+        #[cfg(target_arch = "x86_64")]
+        if self.simd {
+            // SAFETY: `simd` is set only where the processor has AVX2 and FMA, and `prepare`
+            // made the steps from the edges with their vertices' masses, looked up in
+            // `inv_mass`, as long as `x`.
+            return unsafe { simd::avx2::edge_pass(&mut self.x, steps) };
         }
+        simd::edge_pass(&mut self.x, steps);
     }
 
     /// Fastened buttons hold their two sides at the dressed distance, with no give.
@@ -196,8 +194,39 @@ impl Cloth {
     }
 
     /// The frame's constraint steps: each edge's and hinge's XPBD step with the masses (a pin
-    /// can change them between frames), the compliance over h² and each hinge's normal now.
+    /// can change them between frames) and the compliance over h², made again only when those
+    /// change; each hinge's rest curvature along its normal now, every frame.
     pub(super) fn prepare(&mut self, inv_h2: f64) {
+        // Every step's vertices index `inv_mass` below, so they index `x` too: the passes
+        // rely on it.
+        assert_eq!(self.inv_mass.len(), self.x.len());
+        if self.prepared_for != Some(inv_h2) {
+            self.make_steps(inv_h2);
+            self.prepared_for = Some(inv_h2);
+        }
+        if self.hinge_rest.iter().all(|&r| r == 0.0) {
+            return;
+        }
+        // The hinge's normal: the unit sum of its two faces' unit normals.
+        self.face_normals.clear();
+        self.face_normals.extend(self.triangles.iter().map(|t| {
+            let [a, b, c] = t.map(|v| self.x[v as usize]);
+            (b - a).cross(c - a).normalize_or_zero()
+        }));
+        for (step, &k) in self.hinge_steps.iter_mut().zip(&self.hinge_of_step) {
+            let rest = self.hinge_rest[k as usize];
+            if rest == 0.0 {
+                continue;
+            }
+            let ([f0, f1], flip) = self.hinge_faces[k as usize];
+            let n1 = self.face_normals[f1 as usize];
+            let n1 = if flip { -n1 } else { n1 };
+            step.rest = (self.face_normals[f0 as usize] + n1).normalize_or_zero() * rest;
+        }
+    }
+
+    /// The steps with the masses as they are and 1 / h² (their rest curvatures zero).
+    fn make_steps(&mut self, inv_h2: f64) {
         let w = &self.inv_mass;
         self.edge_steps.clear();
         for (e, &[a, b]) in self.edges.iter().enumerate() {
@@ -215,6 +244,7 @@ impl Cloth {
             });
         }
         self.hinge_steps.clear();
+        self.hinge_of_step.clear();
         for (k, h) in self.hinges.iter().enumerate() {
             let kw = self.hinge_k[k];
             let wi = h.map(|v| w[v as usize]);
@@ -223,18 +253,13 @@ impl Cloth {
             if denom < 1e-20 || wi.iter().all(|&m| m == 0.0) {
                 continue;
             }
-            // A flat rest needs no normal.
-            let normal = if self.hinge_rest[k] == 0.0 {
-                DVec3::ZERO
-            } else {
-                hinge_normal(h.map(|v| self.x[v as usize]))
-            };
             self.hinge_steps.push(HingeStep {
                 v: *h,
                 k: kw,
                 c: std::array::from_fn(|i| wi[i] * kw[i] / denom),
-                rest: normal * self.hinge_rest[k],
+                rest: DVec3::ZERO,
             });
+            self.hinge_of_step.push(k as u32);
         }
     }
 
@@ -242,16 +267,12 @@ impl Cloth {
     /// hinge's normal, one XPBD step of a linear constraint (its gradient is Kᵢ, constant).
     #[inline(always)]
     pub(super) fn solve_hinges(&mut self) {
-        for h in &self.hinge_steps {
-            let [a, b, c, d] = h.v.map(|v| v as usize);
-            let curv =
-                self.x[a] * h.k[0] + self.x[b] * h.k[1] + self.x[c] * h.k[2] + self.x[d] * h.k[3]
-                    - h.rest;
-            self.x[a] -= curv * h.c[0];
-            self.x[b] -= curv * h.c[1];
-            self.x[c] -= curv * h.c[2];
-            self.x[d] -= curv * h.c[3];
+        #[cfg(target_arch = "x86_64")]
+        if self.simd {
+            // SAFETY: as for the edges; a hinge's four vertices are distinct (`constraints`).
+            return unsafe { simd::avx2::hinge_pass(&mut self.x, &self.hinge_steps) };
         }
+        simd::hinge_pass(&mut self.x, &self.hinge_steps);
     }
 }
 

@@ -150,3 +150,64 @@ fn a_point_over_a_triangle_has_its_foot_and_height() {
     assert!(layers::over(DVec3::new(-0.2, 0.5, 0.001), t).is_none());
     assert!(layers::over(DVec3::new(-0.01, 0.5, 0.001), t).is_some());
 }
+
+/// The edges' and hinges' passes on whole positions (where this processor has them) move a
+/// crumpled sheet's vertices as the scalar passes do, to the rounding of fused multiply-adds.
+#[test]
+fn the_passes_on_whole_positions_are_the_scalar_passes() {
+    let (n, h) = (30usize, 0.01f32);
+    let mut positions = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let (u, v) = (i as f32 * h, j as f32 * h);
+            positions.push(Vec3::new(u, v, 0.02 * (37.0 * u).sin() * (23.0 * v).cos()));
+        }
+    }
+    let mut triangles = Vec::new();
+    for j in 0..n as u32 - 1 {
+        for i in 0..n as u32 - 1 {
+            let a = j * n as u32 + i;
+            triangles.push([a, a + 1, a + n as u32 + 1]);
+            triangles.push([a, a + n as u32 + 1, a + n as u32]);
+        }
+    }
+    let sheet = TriMesh::new(positions, triangles);
+    let mut cloth = Cloth::new(&sheet, &DrapeParams::default()).unwrap();
+    // Stretched and bent away from its rest: every step corrects something.
+    for (i, p) in cloth.x.iter_mut().enumerate() {
+        *p = DVec3::new(
+            p.x * 1.05,
+            p.y * 0.97,
+            p.z + 0.003 * ((i * 7919) % 13) as f64,
+        );
+    }
+    cloth.prepare(1e6);
+    assert!(cloth.edge_steps.len() > 2000 && cloth.hinge_steps.len() > 2000);
+    let mut scalar = cloth.x.clone();
+    super::simd::edge_pass(&mut scalar, &cloth.edge_steps);
+    super::simd::hinge_pass(&mut scalar, &cloth.hinge_steps);
+    let moved = scalar
+        .iter()
+        .zip(&cloth.x)
+        .map(|(a, b)| a.distance(*b))
+        .fold(0.0, f64::max);
+    assert!(
+        moved > 1e-4,
+        "the passes moved the sheet by {moved} m at most"
+    );
+    if !super::simd::available() {
+        eprintln!("this processor has no AVX2 and FMA: the scalar passes are the only ones");
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        cloth.solve_edges();
+        cloth.solve_hinges();
+        let apart = scalar
+            .iter()
+            .zip(&cloth.x)
+            .map(|(a, b)| a.distance(*b))
+            .fold(0.0, f64::max);
+        assert!(apart < 1e-12, "the two passes differ by {apart} m");
+    }
+}
