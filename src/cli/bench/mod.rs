@@ -137,7 +137,7 @@ const FAMILIES: &[Family] = &[
         run: redress::run,
     },
     Family {
-        ops: &["drape"],
+        ops: &["drape", "drape_10k", "drape_10k_no_self"],
         run: drape::run,
     },
 ];
