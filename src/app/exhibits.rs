@@ -96,6 +96,9 @@ fn spawn_exhibits(
             return;
         }
     };
+    for note in &collection.notes {
+        warn!("{note}");
+    }
     for s in &collection.skipped {
         warn!("skipped exhibit {}: {}", s.path.display(), s.reason);
         skipped

@@ -87,6 +87,9 @@ pub fn run(cmd: CollectionCommand, global: Option<&Path>) -> Result<(), CliError
             for s in &c.skipped {
                 eprintln!("skipped {}: {}", s.path.display(), s.reason);
             }
+            for note in &c.notes {
+                eprintln!("note: {note}");
+            }
             Ok(())
         }
         CollectionCommand::Import {

@@ -81,6 +81,9 @@ pub fn run(
 ) -> Result<(), CliError> {
     let three = three_dir()?;
     let loaded = hakka_museum::collection::load_collection(collection)?;
+    for note in &loaded.notes {
+        eprintln!("note: {note}");
+    }
     let module = wasm_file(wasm)?
         .map(|path| std::fs::read(&path).map_err(|source| CliError::Io { path, source }))
         .transpose()?;

@@ -16,6 +16,8 @@ pub enum StoreError {
         path: PathBuf,
         source: std::io::Error,
     },
+    #[error("exhibit '{id}': {reason}; the collection is unchanged")]
+    BadFabric { id: String, reason: String },
     #[error("could not read the collection folder {path}: {source}")]
     ReadDir {
         path: PathBuf,
@@ -42,6 +44,9 @@ pub struct SkippedExhibit {
 pub struct LoadedCollection {
     pub exhibits: Vec<LoadedExhibit>,
     pub skipped: Vec<SkippedExhibit>,
+    /// What was wrong with exhibits that are shown all the same, in words (a fabric the
+    /// museum does not know: the piece drapes as cotton).
+    pub notes: Vec<String>,
 }
 
 /// Writes `exhibit` with its garment into `dir/<id>/`, replacing any earlier version whole.
@@ -52,6 +57,12 @@ pub fn write_exhibit(
 ) -> Result<PathBuf, StoreError> {
     if !valid_id(&exhibit.id) {
         return Err(StoreError::BadId(exhibit.id.clone()));
+    }
+    if let Err(reason) = known_fabric(exhibit) {
+        return Err(StoreError::BadFabric {
+            id: exhibit.id.clone(),
+            reason,
+        });
     }
     let wrap = |path: &Path| {
         let path = path.to_path_buf();
@@ -153,12 +164,34 @@ pub fn load_collection(dir: &Path) -> Result<LoadedCollection, StoreError> {
             Ok(mut ex) => {
                 // The folder name is the id that counts.
                 ex.exhibit.id = name;
+                if let Err(reason) = known_fabric(&ex.exhibit) {
+                    out.notes.push(format!(
+                        "exhibit '{}': {reason}; it is shown, and tried on in cotton",
+                        ex.exhibit.id
+                    ));
+                    ex.exhibit.fabric = None;
+                }
                 out.exhibits.push(ex);
             }
             Err(reason) => out.skipped.push(SkippedExhibit { path, reason }),
         }
     }
     Ok(out)
+}
+
+/// Whether the fabric `exhibit` names (if any) is one the museum has, in words if not.
+fn known_fabric(exhibit: &Exhibit) -> Result<(), String> {
+    match exhibit.fabric.as_deref() {
+        None => Ok(()),
+        Some(name) => match crate::fit::fabric::Fabric::named(name) {
+            Ok(_) => Ok(()),
+            Err(crate::fit::fabric::FabricError::Unknown(_)) => Err(format!(
+                "it names the fabric '{name}', which the museum does not have (it has {})",
+                crate::fit::fabric::FABRICS.join(", ")
+            )),
+            Err(e) => Err(e.to_string()),
+        },
+    }
 }
 
 fn read_one(path: &Path) -> Result<LoadedExhibit, String> {

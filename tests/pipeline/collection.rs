@@ -65,11 +65,51 @@ fn written_exhibits_load_and_broken_ones_are_skipped() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A fabric the museum does not have: refused when the exhibit is written, with the collection
+/// unchanged; in a manifest edited by hand, the piece is shown and tried on in cotton and the
+/// load says so.
+#[test]
+fn an_exhibit_of_an_unknown_fabric_is_refused_or_shown_in_cotton() {
+    let dir = temp_dir("fabric");
+    let built = build_exhibit(&builtin_exhibits()[0], None).unwrap();
+    let (mut ex, glb) = (built.exhibit, built.glb);
+    ex.fabric = Some("silk".into());
+    write_exhibit(&dir, &ex, &glb).unwrap();
+    let mut denim = ex.clone();
+    denim.fabric = Some("denim".into());
+    let err = write_exhibit(&dir, &denim, &glb).unwrap_err().to_string();
+    assert!(
+        err.contains("'denim'")
+            && err.contains("cotton, ramie, silk, wool")
+            && err.contains("unchanged"),
+        "{err}"
+    );
+    let c = load_collection(&dir).unwrap();
+    assert_eq!(c.exhibits[0].exhibit.fabric.as_deref(), Some("silk"));
+    assert!(c.notes.is_empty(), "{:?}", c.notes);
+    // Edited by hand on disk.
+    let manifest = dir.join(&ex.id).join("exhibit.ron");
+    std::fs::write(&manifest, ron::to_string(&denim).unwrap()).unwrap();
+    let c = load_collection(&dir).unwrap();
+    assert_eq!(c.exhibits.len(), 1, "{:?}", c.skipped);
+    assert_eq!(c.exhibits[0].exhibit.fabric, None);
+    assert_eq!(c.notes.len(), 1);
+    assert!(
+        c.notes[0].contains(&ex.id)
+            && c.notes[0].contains("'denim'")
+            && c.notes[0].contains("in cotton"),
+        "{}",
+        c.notes[0]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn the_built_in_collection_is_committed_and_whole() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/collection");
     let c = load_collection(&dir).unwrap();
     assert!(c.skipped.is_empty(), "{:?}", c.skipped);
+    assert!(c.notes.is_empty(), "{:?}", c.notes);
     assert!(c.exhibits.len() >= 6);
     for e in &c.exhibits {
         assert!(!e.exhibit.title.zh.is_empty() && !e.exhibit.title.en.is_empty());
