@@ -267,7 +267,8 @@ pub struct Cloth {
     /// What was left out or mended to make the mesh simulable, in words.
     pub repairs: Vec<String>,
     /// The edges' and hinges' passes run on whole positions (`simd::avx2`): the processor
-    /// has AVX2 and FMA.
+    /// has AVX2 and FMA (never elsewhere).
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     simd: bool,
 }
 
