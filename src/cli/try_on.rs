@@ -39,7 +39,8 @@ pub struct Args {
     /// The cloth: cotton, ramie, silk or wool.
     #[arg(long, default_value = "cotton")]
     pub fabric: String,
-    /// Simulated seconds the cloth settles for (0: the geometric dressing alone).
+    /// The most simulated seconds the cloth settles for: it stops once still (0: the
+    /// geometric dressing alone).
     #[arg(long, default_value_t = hakka_museum::fit::try_on::DRAPE_SECONDS)]
     pub drape_s: f32,
     /// The avatar and the dressed cardigan (GLB, metres).

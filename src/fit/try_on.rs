@@ -106,9 +106,11 @@ pub struct TriedOn {
 /// The stage of a try-on's units while the cloth settles.
 pub const DRAPING: &str = "draping";
 
-/// Simulated seconds a booth's cloth settles for (the solver's tests settle MakeHuman's
-/// T-shirt within 1.2 s).
-pub const DRAPE_SECONDS: f32 = 1.5;
+/// The most simulated seconds a booth's cloth settles for: the drape ends once the cloth is
+/// still (`DrapeJob::until_still`). The solver's tests settle MakeHuman's T-shirt within 1.2 s;
+/// a loose cardigan on a smaller avatar swings at its hem for 2.5–3.5 s, and stopped at 1.5 s
+/// it stood frozen in mid-swing.
+pub const DRAPE_SECONDS: f32 = 3.5;
 
 /// The stage the last unit of a try-on reports: after the dressing, the avatar rigged for posing.
 pub const RIGGING: &str = "readying the poses";
@@ -212,7 +214,7 @@ impl Job for TryOn {
                         let body = self.avatar.as_ref().expect("made first");
                         let cloth = self.cloth.clone();
                         match DrapeJob::new(d.mesh.clone(), Some(body), cloth, seconds) {
-                            Ok(job) => self.drape = Some(job),
+                            Ok(job) => self.drape = Some(job.until_still()),
                             Err(e) => self.draped = Some(Err(e.to_string())),
                         }
                     }

@@ -15,7 +15,13 @@ use crate::body::pose::{Blend, POSES, Pose};
 use crate::body::{BodyParams, Sex, Size};
 use crate::fit::drape::DrapeParams;
 use crate::fit::redress::RedressParams;
-use crate::fit::try_on::{AvatarSpec, DRAPE_SECONDS, Hung, PosedHang, TriedOn, TryOn, TryOnError};
+use crate::fit::try_on::{AvatarSpec, Hung, PosedHang, TriedOn, TryOn, TryOnError};
+
+/// The most simulated seconds the browser's try-on lets the cloth settle (it ends sooner once
+/// the cloth is still): half the booth's `fit::try_on::DRAPE_SECONDS`, as the browser's frames
+/// are slower (the solver's scalar passes, about 63 ms a frame for a cardigan where the museum
+/// takes 37), so a visitor waits about as long as at the museum's booth.
+pub const WEB_DRAPE_SECONDS: f32 = 1.75;
 use crate::geom::io::{Format, ImportOptions, import};
 use crate::geom::mesh::TriMesh;
 use crate::job::{Budget, Job, Progress, Step};
@@ -160,7 +166,7 @@ impl WebTryOn {
         if garment.triangles.is_empty() {
             return Err("the cardigan's file holds no triangles".into());
         }
-        let drape_s = req.drape_s.unwrap_or(DRAPE_SECONDS);
+        let drape_s = req.drape_s.unwrap_or(WEB_DRAPE_SECONDS);
         if !(drape_s.is_finite() && (0.0..=10.0).contains(&drape_s)) {
             return Err(format!(
                 "drape_s {drape_s}: give the cloth 0 to 10 s to settle"
