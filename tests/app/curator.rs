@@ -266,3 +266,32 @@ fn a_garment_made_from_two_photos_is_published() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// An exhibit whose record names a fabric the museum does not have (edited by hand on disk): the
+/// hall shows it all the same, and the desk says what is wrong with it in words.
+#[test]
+fn the_desk_names_an_exhibit_of_an_unknown_fabric() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("hm-desk-fabric-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    crate::common::copy_dir(&root.join("assets/collection"), &dir);
+    let id = "blue-mid-collarless";
+    let manifest = dir.join(id).join("exhibit.ron");
+    let mut record: Record = ron::from_str(&std::fs::read_to_string(&manifest).unwrap()).unwrap();
+    record.fabric = Some("denim".into());
+    std::fs::write(&manifest, ron::to_string(&record).unwrap()).unwrap();
+    let mut app = crate::common::headless(&dir, None);
+    app.update();
+    app.update();
+    let shown_now = shown(&mut app);
+    let desk = app.world().resource::<Desk>();
+    assert_eq!(shown_now, desk.listing.iter().filter(|l| !l.2).count());
+    assert!(desk.listing.iter().any(|l| l.0 == id), "{:?}", desk.listing);
+    assert_eq!(desk.notes.len(), 1, "{:?}", desk.notes);
+    assert!(
+        desk.notes[0].contains(id) && desk.notes[0].contains("'denim'"),
+        "{}",
+        desk.notes[0]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -49,12 +49,16 @@ pub struct Desk {
     pub notice: Option<String>,
     /// Every exhibit on disk, hidden ones too: (id, title, hidden).
     pub listing: Vec<(String, String, bool)>,
+    /// What is wrong with exhibits shown all the same (a fabric the museum lacks), in words.
+    pub notes: Vec<String>,
 }
 
-fn listing(dir: &std::path::Path) -> Vec<(String, String, bool)> {
+/// Every exhibit on disk, and the collection's notes.
+fn listing(dir: &std::path::Path) -> (Vec<(String, String, bool)>, Vec<String>) {
     load_collection(dir)
         .map(|c| {
-            c.exhibits
+            let list = c
+                .exhibits
                 .iter()
                 .map(|e| {
                     let x = &e.exhibit;
@@ -64,13 +68,14 @@ fn listing(dir: &std::path::Path) -> Vec<(String, String, bool)> {
                         x.hidden,
                     )
                 })
-                .collect()
+                .collect();
+            (list, c.notes)
         })
         .unwrap_or_default()
 }
 
 fn refresh_listing(mut desk: ResMut<Desk>, options: Res<MuseumOptions>) {
-    desk.listing = listing(&options.collection);
+    (desk.listing, desk.notes) = listing(&options.collection);
 }
 
 impl Desk {
@@ -190,7 +195,7 @@ fn apply_actions(
             Ok(done) => {
                 info!("curator: {done}");
                 desk.notice = Some(done);
-                desk.listing = listing(dir);
+                (desk.listing, desk.notes) = listing(dir);
                 changed.write(CollectionChanged);
             }
             Err(why) => {

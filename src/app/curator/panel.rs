@@ -314,4 +314,7 @@ fn collection_list(ui: &mut egui::Ui, desk: &Desk, actions: &mut MessageWriter<C
                 });
             }
         });
+    for note in &desk.notes {
+        ui.label(egui::RichText::new(note).color(egui::Color32::from_rgb(160, 60, 20)));
+    }
 }
