@@ -183,14 +183,11 @@ pub fn load_collection(dir: &Path) -> Result<LoadedCollection, StoreError> {
 fn known_fabric(exhibit: &Exhibit) -> Result<(), String> {
     match exhibit.fabric.as_deref() {
         None => Ok(()),
-        Some(name) => match crate::fit::fabric::Fabric::named(name) {
-            Ok(_) => Ok(()),
-            Err(crate::fit::fabric::FabricError::Unknown(_)) => Err(format!(
-                "it names the fabric '{name}', which the museum does not have (it has {})",
-                crate::fit::fabric::FABRICS.join(", ")
-            )),
-            Err(e) => Err(e.to_string()),
-        },
+        Some(name) if crate::fit::fabric::FABRICS.contains(&name) => Ok(()),
+        Some(name) => Err(format!(
+            "it names the fabric '{name}', which the museum does not have (it has {})",
+            crate::fit::fabric::FABRICS.join(", ")
+        )),
     }
 }
 

@@ -108,32 +108,13 @@ impl BodyContact {
         }
     }
 
-    /// Takes away the outward velocity of every vertex pushed out since the last call.
+    /// Takes away the outward velocity of every vertex pushed out since the last call. Where the
+    /// next substep's prediction has already moved the vertices on at their velocities plus
+    /// `gravity` (gravity's velocity over that substep of `h` s), the outward velocity they had
+    /// before gravity is taken, and the motion they made with it; with no prediction made,
+    /// `gravity` is zero and `h` 0.
     #[inline(always)]
-    pub(super) fn inelastic(&mut self, v: &mut [DVec3]) {
-        for t in &mut self.touching {
-            if std::mem::take(&mut t.pushed) == 0.0 {
-                continue;
-            }
-            let vi = &mut v[t.v as usize];
-            let out = vi.dot(t.n);
-            if out > 0.0 {
-                *vi -= t.n * out;
-            }
-        }
-    }
-
-    /// As [`BodyContact::inelastic`], after the next substep's prediction has already moved
-    /// each vertex on at its velocity plus `gravity` (gravity's velocity over the substep `h`):
-    /// the outward velocity it had before gravity is taken away, and the motion it made with it.
-    #[inline(always)]
-    pub(super) fn inelastic_predicted(
-        &mut self,
-        x: &mut [DVec3],
-        v: &mut [DVec3],
-        gravity: DVec3,
-        h: f64,
-    ) {
+    pub(super) fn inelastic(&mut self, x: &mut [DVec3], v: &mut [DVec3], gravity: DVec3, h: f64) {
         for t in &mut self.touching {
             if std::mem::take(&mut t.pushed) == 0.0 {
                 continue;

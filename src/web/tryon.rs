@@ -16,12 +16,6 @@ use crate::body::{BodyParams, Sex, Size};
 use crate::fit::drape::DrapeParams;
 use crate::fit::redress::RedressParams;
 use crate::fit::try_on::{AvatarSpec, Hung, PosedHang, TriedOn, TryOn, TryOnError};
-
-/// The most simulated seconds the browser's try-on lets the cloth settle (it ends sooner once
-/// the cloth is still): half the booth's `fit::try_on::DRAPE_SECONDS`, as the browser's frames
-/// are slower (the solver's scalar passes, about 63 ms a frame for a cardigan where the museum
-/// takes 37), so a visitor waits about as long as at the museum's booth.
-pub const WEB_DRAPE_SECONDS: f32 = 1.75;
 use crate::geom::io::{Format, ImportOptions, import};
 use crate::geom::mesh::TriMesh;
 use crate::job::{Budget, Job, Progress, Step};
@@ -30,10 +24,16 @@ use serde::Deserialize;
 use serde_json::{Value, json};
 use std::sync::Arc;
 
+/// The most simulated seconds the browser's try-on lets the cloth settle (it ends sooner once
+/// the cloth is still): half the booth's `fit::try_on::DRAPE_SECONDS`, as the browser's frames
+/// are slower (the solver's scalar passes, about 63 ms a frame for a cardigan where the museum
+/// takes 37), so a visitor waits about as long as at the museum's booth.
+pub const WEB_DRAPE_SECONDS: f32 = 1.75;
+
 /// What the page asks for, as JSON: `{"sex": "female", "size": "M"}`, with the visitor's own
 /// measurements in centimetres where given (`stature_cm`, `chest_cm`, `waist_cm`, `hip_cm`), the
-/// body (`body`), the exhibit's fabric (`fabric`) and how long the cloth settles (`drape_s`, 0: not simulated; the booths' 1.5 s
-/// if left out).
+/// body (`body`), the exhibit's fabric (`fabric`) and the most the cloth settles for (`drape_s`, 0: not simulated;
+/// [`WEB_DRAPE_SECONDS`] if left out).
 #[derive(Deserialize, Debug, Default)]
 #[serde(deny_unknown_fields)]
 pub struct Request {

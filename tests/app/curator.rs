@@ -27,6 +27,15 @@ fn until_examined(app: &mut App, limit: Duration) {
     }
 }
 
+/// A copy of the built-in collection in a fresh temporary folder named for the test.
+fn collection_copy(name: &str) -> PathBuf {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("hm-desk{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    crate::common::copy_dir(&root.join("assets/collection"), &dir);
+    dir
+}
+
 fn act(app: &mut App, a: CuratorAction) {
     app.world_mut().write_message(a);
     app.update();
@@ -36,9 +45,7 @@ fn act(app: &mut App, a: CuratorAction) {
 #[test]
 fn a_file_read_published_removed_undone_and_hidden() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let dir = std::env::temp_dir().join(format!("hm-desk-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    crate::common::copy_dir(&root.join("assets/collection"), &dir);
+    let dir = collection_copy("");
     let mut app = crate::common::headless(&dir, None);
     app.update();
     let before = shown(&mut app);
@@ -173,10 +180,7 @@ fn a_file_read_published_removed_undone_and_hidden() {
 /// the photos' colour, and shown in the hall.
 #[test]
 fn a_garment_made_from_two_photos_is_published() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let dir = std::env::temp_dir().join(format!("hm-desk-photos-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    crate::common::copy_dir(&root.join("assets/collection"), &dir);
+    let dir = collection_copy("-photos");
     let (front, back) = (dir.join("front.png"), dir.join("back.png"));
     use crate::photos::drawn_top;
     std::fs::write(&front, drawn_top(7.0, false, [150, 30, 40])).unwrap();
@@ -271,10 +275,7 @@ fn a_garment_made_from_two_photos_is_published() {
 /// hall shows it all the same, and the desk says what is wrong with it in words.
 #[test]
 fn the_desk_names_an_exhibit_of_an_unknown_fabric() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let dir = std::env::temp_dir().join(format!("hm-desk-fabric-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    crate::common::copy_dir(&root.join("assets/collection"), &dir);
+    let dir = collection_copy("-fabric");
     let id = "blue-mid-collarless";
     let manifest = dir.join(id).join("exhibit.ron");
     let mut record: Record = ron::from_str(&std::fs::read_to_string(&manifest).unwrap()).unwrap();

@@ -11,8 +11,7 @@ impl Cloth {
         frame: usize,
     ) -> Result<(), DrapeError> {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
+        if self.simd {
             #[target_feature(enable = "avx2,fma")]
             fn avx2(
                 cloth: &mut Cloth,
@@ -22,7 +21,8 @@ impl Cloth {
             ) -> Result<(), DrapeError> {
                 cloth.frame_any(body, params, frame)
             }
-            // SAFETY: the processor has the features the function is compiled for.
+            // SAFETY: `simd` is set only where the processor has the features the function is
+            // compiled for.
             return unsafe { avx2(self, body, params, frame) };
         }
         self.frame_any(body, params, frame)
@@ -132,7 +132,7 @@ impl Cloth {
             self.v[i] = step.velocity(self.x[i] - self.prev[i]);
         }
         if let Some(b) = body {
-            b.inelastic(&mut self.v);
+            b.inelastic(&mut self.x, &mut self.v, DVec3::ZERO, 0.0);
         }
     }
 
@@ -150,7 +150,7 @@ impl Cloth {
             self.x[i] += v * step.h;
         }
         if let Some(b) = body {
-            b.inelastic_predicted(&mut self.x, &mut self.v, step.gravity, step.h);
+            b.inelastic(&mut self.x, &mut self.v, step.gravity, step.h);
         }
     }
 
