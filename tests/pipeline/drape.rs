@@ -520,7 +520,7 @@ fn the_makehuman_t_shirt_drapes_on_its_body() {
 /// hem (the body pieces' lowest twentieth of vertices) and its sleeves' undersides (the
 /// sleeve vertices whose normal points down) each at least 1 cm lower on average than
 /// dressed; nothing inside the body by ray parity or signed distance, stretch mean < 1 % and
-/// p95 < 3 %, and no crossing of its layers that it did not come with.
+/// p95 < 3 %, max < 40 %, and no crossing of its layers that it did not come with.
 #[test]
 fn a_loose_cardigan_hangs_lower_than_its_dressing() {
     use hakka_museum::body::{BodyParams, BodyShape, Sex, Size, generate_body};
@@ -599,6 +599,9 @@ fn a_loose_cardigan_hangs_lower_than_its_dressing() {
         "{:?}",
         r.stretch_pct
     );
+    // The longest stretch: 30 % measured (the back neckline caught on the neck), 62 % before
+    // the placket's ties were iterated with the edges round them (the target is under 10 %).
+    assert!(r.stretch_pct.max < 40.0, "{:?}", r.stretch_pct);
     // Its layers keep to their sides: no crossing triangle pair it did not come with (1
     // before, 0 after when measured; over 600 without cloth against cloth).
     assert!(

@@ -122,6 +122,7 @@ impl Cloth {
             edge_compliance,
             mean_edge,
             edge_steps: Vec::new(),
+            tie_edge_steps: Vec::new(),
             hinge_steps: Vec::new(),
             hinges,
             hinge_k,

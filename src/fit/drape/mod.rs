@@ -45,7 +45,11 @@
 //!   same way, so the seam bends as cloth;
 //! - **buttons**: a small closed piece is carried by the cloth vertex under it; a button and its
 //!   loop on the two sides of an opening (the 大襟's placket) fasten it, their anchors held at
-//!   their dressed distance, so the front flap does not fall open;
+//!   their dressed distance, so the front flap does not fall open. The ties (and a placket's
+//!   slit held as it lies) are hard and solved after the edges' sweeps, so the edges round
+//!   them take up what the ties undo: the two are iterated together once more each substep
+//!   (`TIE_ROUNDS`; the loose M cardigan's longest stretch, at the top of its slit, went from
+//!   62 % to 30 %, now at the back of the neck, for a few per cent more a frame);
 //! - **contact with the body**: the body's signed distance (`geom::bvh::SignedBvh`), queried
 //!   once a frame per vertex near the body (the distance is 1-Lipschitz, so a vertex far from
 //!   the skin is not asked again until it has moved that far), and each substep every such
@@ -255,6 +259,8 @@ pub struct Cloth {
     /// Per frame: each constraint's step with this frame's masses and step size folded in
     /// (one stream of memory per pass, no division by a denominator in the substeps).
     edge_steps: Vec<EdgeStep>,
+    /// The steps of the edges with an end on a tie (iterated with the ties).
+    tie_edge_steps: Vec<EdgeStep>,
     hinge_steps: Vec<HingeStep>,
     /// Vertices simulated as another (merged): (vertex, the one it follows, its offset).
     followers: Vec<(u32, u32, DVec3)>,

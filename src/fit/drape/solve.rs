@@ -82,6 +82,13 @@ impl Cloth {
             // holds it (a garment's neck and shoulders; the edges are in order top down).
             self.solve_edge_range(self.edge_steps.len() / 2);
             self.solve_ties();
+            // The ties are hard and come last, so the edges round them take up what the ties
+            // undo: the two iterated together once more (the top of the placket's slit
+            // stretched 62 % with one pass, 27 % with the round).
+            for _ in 0..TIE_ROUNDS {
+                self.solve_edge_steps(Steps::RoundTies);
+                self.solve_ties();
+            }
             self.solve_hinges();
             if let Some(l) = &self.layers {
                 l.solve(&mut self.x);
@@ -163,7 +170,16 @@ impl Cloth {
     /// The first `count` edges' steps (the edges are in order top down).
     #[inline(always)]
     pub(super) fn solve_edge_range(&mut self, count: usize) {
-        let steps = &self.edge_steps[..count];
+        self.solve_edge_steps(Steps::First(count));
+    }
+
+    /// One pass over the edges' steps `which` names.
+    #[inline(always)]
+    fn solve_edge_steps(&mut self, which: Steps) {
+        let steps = match which {
+            Steps::First(count) => &self.edge_steps[..count],
+            Steps::RoundTies => &self.tie_edge_steps[..],
+        };
         #[cfg(target_arch = "x86_64")]
         if self.simd {
             // SAFETY: `simd` is set only where the processor has AVX2 and FMA, and `prepare`
@@ -243,6 +259,19 @@ impl Cloth {
                 cb: wb / denom,
             });
         }
+        // The edges with an end on a tie, in the same order.
+        let mut tied = vec![false; self.x.len()];
+        for &([a, b], _) in &self.ties {
+            tied[a as usize] = true;
+            tied[b as usize] = true;
+        }
+        self.tie_edge_steps.clear();
+        self.tie_edge_steps.extend(
+            self.edge_steps
+                .iter()
+                .filter(|e| tied[e.a as usize] || tied[e.b as usize])
+                .copied(),
+        );
         self.hinge_steps.clear();
         self.hinge_of_step.clear();
         for (k, h) in self.hinges.iter().enumerate() {
@@ -309,8 +338,22 @@ pub(super) fn permuted<T: Copy>(items: &[T], order: &[usize]) -> Vec<T> {
     order.iter().map(|&i| items[i]).collect()
 }
 
+/// Rounds a substep iterates the ties with the edges round them, after the edges' sweeps. (Two
+/// took the slit's stretch under 20 %, but made 11 new crossings of the 10k cardigan's layers.)
+pub(super) const TIE_ROUNDS: usize = 1;
+
+/// Which of the frame's edge steps a pass takes.
+#[derive(Clone, Copy)]
+enum Steps {
+    /// The first so many (the edges are in order top down).
+    First(usize),
+    /// Those of the edges with an end on a tie.
+    RoundTies,
+}
+
 /// An edge's XPBD step for a frame: `x[a] += Δ ca`, `x[b] −= Δ cb` with Δ the edge vector
 /// times its strain.
+#[derive(Clone, Copy)]
 pub(super) struct EdgeStep {
     pub(super) a: u32,
     pub(super) b: u32,
