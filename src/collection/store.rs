@@ -11,7 +11,10 @@ pub const GARMENT: &str = "garment.glb";
 pub enum StoreError {
     #[error("'{0}' is not a valid exhibit id; use lowercase letters, digits and '-' (at most 64)")]
     BadId(String),
-    #[error("could not write the exhibit to {path}: {source}; the collection is unchanged")]
+    #[error(
+        "could not write the exhibit to {path}: {}; the collection is unchanged",
+        in_words(.source)
+    )]
     Write {
         path: PathBuf,
         source: std::io::Error,
@@ -23,6 +26,23 @@ pub enum StoreError {
         path: PathBuf,
         source: std::io::Error,
     },
+}
+
+/// Why a write failed, in a curator's words where the system's are cryptic (a read-only disk,
+/// a folder this account may not write, a full disk), with what to do about it.
+pub fn in_words(e: &std::io::Error) -> String {
+    use std::io::ErrorKind::*;
+    let what = match e.kind() {
+        ReadOnlyFilesystem => {
+            "the folder is on a read-only disk; copy the collection to a folder that can be written and open that one"
+        }
+        PermissionDenied => {
+            "this account may not write in the collection folder; ask for write permission, or copy the collection to a folder of your own and open that one"
+        }
+        StorageFull | QuotaExceeded | FileTooLarge => "the disk is full; make room and try again",
+        _ => return e.to_string(),
+    };
+    format!("{what} ({e})")
 }
 
 /// One exhibit read from disk.

@@ -369,3 +369,110 @@ fn a_full_disk_or_a_crash_during_a_save_loses_nothing() {
     assert_eq!(beside.len(), 1, "{beside:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A collection folder that cannot be written (a read-only disk for root, who may write any
+/// folder; a folder without write permission for anyone else): the museum's `collection list`
+/// still reads it; `import` and `remove` each say in words that it cannot be written and that
+/// the collection is unchanged, and it is, byte for byte.
+#[test]
+fn a_read_only_collection_is_read_and_left_unchanged() {
+    use std::process::Command;
+    let dir = temp_dir("read-only");
+    let bin = env!("CARGO_BIN_EXE_hakka-museum");
+    let garment = dir.with_extension("ro-cardigan.glb");
+    let made = Command::new(bin)
+        .args(["generate", "cardigan", "--out", garment.to_str().unwrap()])
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let g = garment.to_str().unwrap();
+    let import = [
+        "collection",
+        "import",
+        g,
+        "--id",
+        "kept",
+        "--title-en",
+        "K",
+        "--title-zh",
+        "衫",
+    ];
+    let first = Command::new(bin)
+        .args(import)
+        .arg("--dir")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let snapshot = || {
+        let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let e = e.unwrap();
+            for f in std::fs::read_dir(e.path()).unwrap() {
+                let f = f.unwrap().path();
+                files.push((f.display().to_string(), std::fs::read(&f).unwrap()));
+            }
+        }
+        files.sort();
+        files
+    };
+    let before = snapshot();
+    // The folder made unwritable for the command only; the script says so and stops if it is
+    // still writable, so the test cannot pass on a folder that was never read-only.
+    let script = r#"
+probe() { if touch "$D/.probe" 2>/dev/null; then rm -f "$D/.probe"; echo "still writable" >&2; exit 99; fi; }
+if [ "$(id -u)" = 0 ]; then
+  exec unshare -m sh -c 'mount --bind "$D" "$D" && mount -o remount,bind,ro "$D" && if touch "$D/.probe" 2>/dev/null; then exit 99; fi && exec "$@"' sh "$@"
+fi
+chmod a-w "$D"/* "$D"; probe; "$@"; rc=$?; chmod u+w "$D" "$D"/*; exit $rc"#;
+    let read_only = |args: &[&str]| {
+        Command::new("sh")
+            .args(["-c", script, "sh", bin])
+            .args(args)
+            .env("D", &dir)
+            .output()
+            .unwrap()
+    };
+    let d = dir.to_str().unwrap();
+    let list = read_only(&["collection", "list", "--collection", d]);
+    assert!(
+        list.status.success(),
+        "{}",
+        String::from_utf8_lossy(&list.stderr)
+    );
+    assert!(String::from_utf8_lossy(&list.stdout).contains("kept"));
+    let mut second = import.to_vec();
+    second[4] = "another";
+    for (what, args) in [
+        ("import", [&second[..], &["--collection", d]].concat()),
+        (
+            "remove",
+            vec!["collection", "remove", "--collection", d, "kept"],
+        ),
+    ] {
+        let out = read_only(&args);
+        assert_ne!(
+            out.status.code(),
+            Some(99),
+            "the folder could not be made read-only"
+        );
+        assert!(
+            !out.status.success(),
+            "{what} succeeded in a read-only folder"
+        );
+        let said = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            (said.contains("read-only disk") || said.contains("may not write"))
+                && said.contains("the collection is unchanged")
+                && !said.contains("panicked"),
+            "{what}: {said}"
+        );
+        assert_eq!(snapshot(), before, "{what} changed the collection");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_file(&garment);
+}
