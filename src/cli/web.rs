@@ -162,7 +162,8 @@ pub fn run(
 
 /// What a visitor's browser downloads, gzipped as the server sends it: for the hall alone (the
 /// page, three.js, the plan, the building, every exhibit), the try-on's module, and a cardigan
-/// tried on (the largest).
+/// tried on (the largest). The Chinese font is left out: only a machine without a Chinese
+/// font of its own downloads it.
 struct Transfer {
     hall: usize,
     wasm: usize,
@@ -185,7 +186,7 @@ fn transfer_sizes(files: &[(String, Vec<u8>)]) -> Transfer {
             t.avatars += n;
         } else if name.starts_with("garments/") {
             t.per_garment = t.per_garment.max(n);
-        } else if !name.starts_with("tryon") {
+        } else if !name.starts_with("tryon") && !name.starts_with("fonts/") {
             t.hall += n;
         }
     }
@@ -367,6 +368,8 @@ fn content_type(path: &Path) -> &'static str {
         Some("glb") => "model/gltf-binary",
         Some("png") => "image/png",
         Some("wasm") => "application/wasm",
+        Some("otf") => "font/otf",
+        Some("txt") => "text/plain; charset=utf-8",
         _ => "application/octet-stream",
     }
 }

@@ -29,6 +29,15 @@ pub const VIEWER: [(&str, &str); 5] = [
     ("tryon-worker.js", include_str!("../../web/tryon-worker.js")),
 ];
 
+/// The museum's Chinese font in the site (the app's labels' own, Noto Sans SC subset to GB2312,
+/// OFL): the page asks for it only for Chinese characters the visitor's own fonts lack, so a
+/// machine with no Chinese font shows the labels instead of empty boxes.
+pub const FONT_FILE: &str = "fonts/NotoSansSC-Subset.otf";
+const FONT_LICENCE: (&str, &str) = (
+    "fonts/LICENSE-OFL.txt",
+    include_str!("../../assets/fonts/LICENSE-OFL.txt"),
+);
+
 /// The browser's module in the site.
 pub const WASM_FILE: &str = "hakka-web.wasm";
 
@@ -181,9 +190,11 @@ pub fn site(collection: &LoadedCollection, try_on: Option<&TryOnFiles>) -> Site 
         "hall.json".into(),
         serde_json::to_vec_pretty(&plan).expect("plain JSON"),
     ));
-    for (name, text) in VIEWER {
+    for (name, text) in VIEWER.into_iter().chain([FONT_LICENCE]) {
         out.files.push((name.into(), text.as_bytes().to_vec()));
     }
+    out.files
+        .push((FONT_FILE.into(), crate::picture::CJK_FONT.to_vec()));
     if let Some(t) = try_on {
         out.files.push((WASM_FILE.into(), t.wasm.to_vec()));
         if let Some(a) = t.avatars {
@@ -209,5 +220,6 @@ mod tests {
             assert!(at.starts_with("three/"), "{at}");
         }
         assert!(js.contains("hall.json") && js.contains("hall.glb"));
+        assert!(VIEWER[2].1.contains(&format!("url(\"{FONT_FILE}\")")));
     }
 }

@@ -273,6 +273,19 @@ try {
     assert.equal(card.en, plan.exhibits[blue].title.en);
   });
 
+  // Debian's Chromium here has none of the Chinese fonts the page names first, so the card's
+  // Chinese title (shown above) must have fetched the site's own font.
+  await check("the Chinese labels are drawn in the site's own font where the machine has none", async () => {
+    const f = await page.evaluate(async () => {
+      await document.fonts.ready;
+      const faces = [...document.fonts].filter((x) => x.family.replace(/"/g, '') === 'Hakka Museum Sans');
+      const r = await fetch('fonts/NotoSansSC-Subset.otf', { method: 'HEAD' });
+      return { status: faces.map((x) => x.status), type: r.headers.get('content-type') };
+    });
+    assert.deepEqual(f.status, ['loaded'], JSON.stringify(f));
+    assert.equal(f.type, 'font/otf');
+  });
+
   await check('clicking an exhibit walks up to it and shows its card; Next shows the next', async () => {
     await page.evaluate(() => window.hall.closeCard());
     // From the courtyard's middle, the exhibit straight ahead (the first), clicked on screen.
