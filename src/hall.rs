@@ -230,9 +230,114 @@ fn annulus(inner: f32, outer: f32, sides: usize, y: f32) -> TriMesh {
     TriMesh::new(p, t)
 }
 
+/// A rectangle on the screen (pixels): its top-left corner and its size.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScreenRect {
+    pub min: Vec2,
+    pub size: Vec2,
+}
+
+impl ScreenRect {
+    pub fn new(min: Vec2, size: Vec2) -> ScreenRect {
+        ScreenRect { min, size }
+    }
+
+    /// Whether the two share any area, with `gap` pixels kept between them.
+    pub fn overlaps(&self, o: &ScreenRect, gap: f32) -> bool {
+        let (a1, b1) = (self.min, o.min);
+        let (a2, b2) = (a1 + self.size, b1 + o.size);
+        a1.x < b2.x + gap && b1.x < a2.x + gap && a1.y < b2.y + gap && b1.y < a2.y + gap
+    }
+
+    fn inside(&self, screen: Vec2) -> bool {
+        self.min.x >= 0.0
+            && self.min.y >= 0.0
+            && self.min.x + self.size.x <= screen.x
+            && self.min.y + self.size.y <= screen.y
+    }
+}
+
+/// Pixels kept between two labels, and between a label and a panel.
+pub const LABEL_GAP: f32 = 4.0;
+
+/// Where the exhibits' cards go on a `screen` of that size, none over another or over a panel
+/// (`blocked`): each wanted card (the point it labels and its size) in the order given (the
+/// nearest exhibit first), at its place centred above the point, else moved up or down by
+/// whole cards, or left or right by half a card, whichever is nearest free; a card with no free
+/// place nearby is left out (its exhibit is far, or behind others, and gets its card as the
+/// visitor comes closer). Returns each card's top-left corner, or `None`.
+pub fn place_labels(
+    wanted: &[(Vec2, Vec2)],
+    blocked: &[ScreenRect],
+    screen: Vec2,
+) -> Vec<Option<Vec2>> {
+    let mut placed: Vec<ScreenRect> = Vec::new();
+    let mut out = Vec::with_capacity(wanted.len());
+    for &(point, size) in wanted {
+        let home = point - Vec2::new(size.x / 2.0, size.y + 8.0);
+        let step = size + Vec2::splat(LABEL_GAP);
+        let mut moves: Vec<Vec2> = Vec::new();
+        for dy in -3i32..=2 {
+            for dx in -2i32..=2 {
+                moves.push(Vec2::new(dx as f32 * step.x / 2.0, dy as f32 * step.y));
+            }
+        }
+        moves.sort_by(|a, b| a.length_squared().total_cmp(&b.length_squared()));
+        let free = moves
+            .into_iter()
+            .map(|m| ScreenRect::new(home + m, size))
+            .find(|r| {
+                r.inside(screen)
+                    && !placed
+                        .iter()
+                        .chain(blocked)
+                        .any(|o| r.overlaps(o, LABEL_GAP))
+            });
+        out.push(free.map(|r| r.min));
+        placed.extend(free);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Cards crowded on one spot end up apart and off the panels, each as near its own exhibit
+    /// as a free place allows; a card alone stays centred above its point; one with nowhere
+    /// free is left out.
+    #[test]
+    fn labels_are_placed_apart_and_off_the_panels() {
+        let screen = Vec2::new(1280.0, 720.0);
+        let size = Vec2::new(180.0, 52.0);
+        let alone = place_labels(&[(Vec2::new(640.0, 400.0), size)], &[], screen);
+        assert_eq!(alone, vec![Some(Vec2::new(550.0, 340.0))]);
+        // Five exhibits seen almost behind one another, and a panel top left.
+        let panel = ScreenRect::new(Vec2::new(0.0, 0.0), Vec2::new(400.0, 300.0));
+        let wanted: Vec<(Vec2, Vec2)> = (0..5)
+            .map(|i| (Vec2::new(380.0 + 10.0 * i as f32, 320.0), size))
+            .collect();
+        let at = place_labels(&wanted, &[panel], screen);
+        let rects: Vec<ScreenRect> = at
+            .iter()
+            .flatten()
+            .map(|&m| ScreenRect::new(m, size))
+            .collect();
+        assert!(rects.len() >= 4, "{at:?}");
+        for (i, a) in rects.iter().enumerate() {
+            assert!(!a.overlaps(&panel, 0.0), "card {i} on the panel: {a:?}");
+            assert!(a.inside(screen));
+            for b in &rects[i + 1..] {
+                assert!(!a.overlaps(b, 0.0), "{a:?} over {b:?}");
+            }
+        }
+        // The first (nearest) would lie on the panel's corner: it moves down one card, the
+        // nearest free place (half a card sideways still touches the panel).
+        assert_eq!(at[0], Some(Vec2::new(290.0, 316.0)));
+        // A screen full of panel: nothing is placed.
+        let all = ScreenRect::new(Vec2::ZERO, screen);
+        assert_eq!(place_labels(&wanted, &[all], screen), vec![None; 5]);
+    }
 
     #[test]
     fn the_hall_is_closed_where_it_is_solid_and_faces_up_where_it_is_floor() {

@@ -4,6 +4,7 @@
 
 use super::camera::{CameraMode, VisitorCamera};
 use super::exhibits::{Exhibit, SkippedExhibits};
+use crate::hall::{ScreenRect, place_labels};
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPrimaryContextPass, egui};
 
@@ -49,6 +50,7 @@ fn draw_labels(
         CameraMode::Orbit { exhibit, .. } => Some(*exhibit),
         _ => None,
     };
+    let mut cards = Vec::new();
     for (e, t, ex) in &exhibits {
         if focused.is_some() {
             break;
@@ -68,8 +70,9 @@ fn draw_labels(
         let Ok(screen) = cam.world_to_viewport(cam_t, anchor) else {
             continue;
         };
-        label_card(ctx, e, screen, ex);
+        cards.push((dist, e, screen, ex));
     }
+    place_cards(ctx, cards);
     if let Some((_, _, ex)) = focused.and_then(|f| exhibits.get(f).ok()) {
         exhibit_record(ctx, ex);
     }
@@ -94,10 +97,58 @@ fn draw_labels(
     Ok(())
 }
 
-/// An exhibit's card over its plinth: its title in Chinese and English.
-fn label_card(ctx: &egui::Context, e: Entity, screen: Vec2, ex: &Exhibit) {
-    egui::Area::new(egui::Id::new(("label", e)))
-        .fixed_pos(egui::pos2(screen.x - 90.0, screen.y - 50.0))
+/// A card's size before it has been drawn once (points).
+const CARD_SIZE: Vec2 = Vec2::new(180.0, 52.0);
+
+/// The cards of the exhibits in view, nearest first, placed apart from each other and off the
+/// panels (their places last frame) by `hall::place_labels`; a card with no free place near
+/// its exhibit waits until the visitor comes closer.
+fn place_cards(ctx: &egui::Context, mut cards: Vec<(f32, Entity, Vec2, &Exhibit)>) {
+    cards.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let ids: Vec<egui::Id> = cards.iter().map(|c| card_id(c.1)).collect();
+    let (wanted, blocked) = ctx.memory(|m| {
+        let size = |id: egui::Id| {
+            m.area_rect(id)
+                .map_or(CARD_SIZE, |r| Vec2::new(r.width(), r.height()))
+        };
+        let wanted: Vec<(Vec2, Vec2)> = cards
+            .iter()
+            .zip(&ids)
+            .map(|(c, &id)| (c.2, size(id)))
+            .collect();
+        let blocked: Vec<ScreenRect> = m
+            .areas()
+            .visible_layer_ids()
+            .into_iter()
+            .filter(|l| l.order == egui::Order::Middle && !ids.contains(&l.id))
+            .filter_map(|l| m.area_rect(l.id))
+            .map(|r| {
+                ScreenRect::new(
+                    Vec2::new(r.min.x, r.min.y),
+                    Vec2::new(r.width(), r.height()),
+                )
+            })
+            .collect();
+        (wanted, blocked)
+    });
+    let screen = ctx.content_rect().size();
+    let places = place_labels(&wanted, &blocked, Vec2::new(screen.x, screen.y));
+    for (c, at) in cards.iter().zip(places) {
+        if let Some(at) = at {
+            label_card(ctx, c.1, at, c.3);
+        }
+    }
+}
+
+fn card_id(e: Entity) -> egui::Id {
+    egui::Id::new(("label", e))
+}
+
+/// An exhibit's card over its plinth: its title in Chinese and English, under every panel.
+fn label_card(ctx: &egui::Context, e: Entity, at: Vec2, ex: &Exhibit) {
+    egui::Area::new(card_id(e))
+        .fixed_pos(egui::pos2(at.x, at.y))
+        .order(egui::Order::Background)
         .interactable(false)
         .show(ctx, |ui| {
             egui::Frame::popup(ui.style())
