@@ -71,3 +71,155 @@ fn outside_kiosk_mode_nothing_starts_by_itself() {
             .open(app.world().resource::<MuseumOptions>())
     );
 }
+
+/// The kiosk left to run (its soak): cycle after cycle two visitors try cardigans on in the
+/// booths (dressed and draped), leave, and the attract loop plays and empties the booths. Run in
+/// a process of its own (its memory is then its own): no booth's work fails and the resident
+/// memory after the warm-up (the first cycle) grows by under 5 % to the end. 6 cycles here;
+/// `scripts/soak.sh` runs it for an hour (`HAKKA_SOAK_MINUTES`) and prints the curve.
+#[test]
+fn the_kiosk_soaks_with_its_memory_flat() {
+    use hakka_museum::app::try_on::TryOnRequest;
+    use hakka_museum::body::{Sex, Size};
+    use hakka_museum::fit::try_on::AvatarSpec;
+    const NAME: &str = "kiosk::the_kiosk_soaks_with_its_memory_flat";
+    let minutes: Option<f64> = std::env::var("HAKKA_SOAK_MINUTES")
+        .ok()
+        .map(|m| m.parse().expect("HAKKA_SOAK_MINUTES: minutes"));
+    if std::env::var_os("HAKKA_SOAK_CHILD").is_none() {
+        let mut child = std::process::Command::new(std::env::current_exe().unwrap());
+        child
+            .args([NAME, "--exact", "--nocapture", "--test-threads=1"])
+            .env("HAKKA_SOAK_CHILD", "1");
+        // A long soak shows its curve as it goes; the short one's is printed at the end.
+        if minutes.is_some() {
+            assert!(child.status().unwrap().success());
+        } else {
+            let out = child.output().unwrap();
+            print!("{}", String::from_utf8_lossy(&out.stdout));
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+        return;
+    }
+    let ids = crate::common::builtin_ids();
+    let people = [
+        AvatarSpec::of_size(Sex::Female, Size::S),
+        AvatarSpec::of_size(Sex::Male, Size::L),
+        AvatarSpec::of_size(Sex::Female, Size::XL),
+        AvatarSpec::of_size(Sex::Male, Size::M),
+    ];
+    let mut app = app(true);
+    let start = Instant::now();
+    let mut curve: Vec<f64> = Vec::new();
+    for cycle in 0.. {
+        let done = match minutes {
+            Some(m) => start.elapsed().as_secs_f64() > m * 60.0 && cycle >= 3,
+            None => cycle == 6,
+        };
+        if done {
+            break;
+        }
+        // Two visitors: the tour gives way and each booth dresses a cardigan.
+        let arrive = |app: &mut App| {
+            let now = app.world().resource::<Time<Real>>().elapsed_secs_f64();
+            let mut a = app.world_mut().resource_mut::<Attendance>();
+            a.tour = None;
+            a.last_input = now;
+        };
+        arrive(&mut app);
+        for booth in 0..2 {
+            let k = 2 * cycle + booth;
+            app.world_mut().write_message(TryOnRequest {
+                booth,
+                avatar: people[k % people.len()],
+                garment: ids[k % ids.len()].clone(),
+            });
+        }
+        let began = Instant::now();
+        loop {
+            arrive(&mut app);
+            app.update();
+            let world = app.world_mut();
+            let mut q = world.query::<&BoothState>();
+            let states: Vec<_> = q.iter(world).collect();
+            for s in &states {
+                if let Some(Err(e)) = &s.result {
+                    panic!("cycle {cycle}: {e}");
+                }
+                if let Some(Err(e)) = &s.drape {
+                    panic!("cycle {cycle}: the drape: {e}");
+                }
+            }
+            if states.iter().all(|s| s.drape.is_some()) {
+                break;
+            }
+            assert!(
+                began.elapsed() < Duration::from_secs(300),
+                "cycle {cycle}: the booths did not finish"
+            );
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        // They leave: after the idle time the attract loop plays and empties the booths.
+        let left = Instant::now();
+        loop {
+            app.update();
+            let world = app.world_mut();
+            let mut q = world.query::<&BoothState>();
+            let empty = q
+                .iter(world)
+                .all(|s| s.stages.is_empty() && s.result.is_none());
+            if empty
+                && app
+                    .world()
+                    .resource::<Attendance>()
+                    .tour
+                    .is_some_and(|t| t.attract)
+            {
+                break;
+            }
+            assert!(
+                left.elapsed() < Duration::from_secs(10),
+                "cycle {cycle}: no attract loop"
+            );
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        for _ in 0..30 {
+            app.update();
+        }
+        let rss = resident_mb();
+        println!(
+            "soak: cycle {cycle} at {:.0} s: {rss:.1} MB resident",
+            start.elapsed().as_secs_f64()
+        );
+        curve.push(rss);
+    }
+    // The allocator's own swing from cycle to cycle is several per cent; what a leak raises is
+    // the floor: the lowest of cycles 1–2 against the lowest of the last three.
+    let floor = |c: &[f64]| c.iter().copied().fold(f64::INFINITY, f64::min);
+    let (warm, end) = (floor(&curve[1..3]), floor(&curve[curve.len() - 3..]));
+    println!(
+        "soak: {} cycles in {:.0} s; the floor after the warm-up {warm:.1} MB, at the end {end:.1} MB ({:+.1} %)",
+        curve.len(),
+        start.elapsed().as_secs_f64(),
+        (end / warm - 1.0) * 100.0
+    );
+    assert!(
+        end < warm * 1.05,
+        "memory grew from {warm:.1} to {end:.1} MB: {curve:?}"
+    );
+}
+
+/// This process's resident memory (MB), from `/proc/self/status`.
+fn resident_mb() -> f64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap();
+    let kb: f64 = status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .expect("VmRSS in /proc/self/status");
+    kb / 1024.0
+}
