@@ -197,10 +197,12 @@ fn the_kiosk_soaks_with_its_memory_flat() {
         );
         curve.push(rss);
     }
-    // The allocator's own swing from cycle to cycle is several per cent; what a leak raises is
-    // the floor: the lowest of cycles 1–2 against the lowest of the last three.
+    // What is left after the allocator's own swing is what a leak raises: the floor, the
+    // lowest of the first cycles after the warm-up against the lowest of as many at the end
+    // (two each in 6 cycles, a quarter of a long soak's).
     let floor = |c: &[f64]| c.iter().copied().fold(f64::INFINITY, f64::min);
-    let (warm, end) = (floor(&curve[1..3]), floor(&curve[curve.len() - 3..]));
+    let k = (curve.len() / 4).max(2);
+    let (warm, end) = (floor(&curve[1..1 + k]), floor(&curve[curve.len() - k..]));
     println!(
         "soak: {} cycles in {:.0} s; the floor after the warm-up {warm:.1} MB, at the end {end:.1} MB ({:+.1} %)",
         curve.len(),
@@ -213,8 +215,15 @@ fn the_kiosk_soaks_with_its_memory_flat() {
     );
 }
 
-/// This process's resident memory (MB), from `/proc/self/status`.
+/// This process's resident memory (MB), from `/proc/self/status`, after the allocator has
+/// given its free pages back (glibc keeps freed memory in each thread's arena otherwise, and
+/// the figure swings by a fifth from cycle to cycle with the threads' timing).
 fn resident_mb() -> f64 {
+    unsafe extern "C" {
+        fn malloc_trim(pad: usize) -> i32;
+    }
+    // SAFETY: glibc's malloc_trim only releases free memory; any thread may call it.
+    unsafe { malloc_trim(0) };
     let status = std::fs::read_to_string("/proc/self/status").unwrap();
     let kb: f64 = status
         .lines()
