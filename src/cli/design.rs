@@ -3,7 +3,7 @@
 //! `[{"view": "front", "points": [[u, v], …]}, …]` (metres in the view's plane).
 
 use super::{CliError, files};
-use hakka_museum::garment::design::{DesignParams, Stroke, View, design};
+use hakka_museum::garment::design::{DesignParams, design, strokes_from_json};
 use hakka_museum::geom::io::{Format, ImportOptions, export};
 use std::path::PathBuf;
 
@@ -24,35 +24,6 @@ pub struct Args {
     pub out: PathBuf,
     #[arg(long)]
     pub json: bool,
-}
-
-fn strokes_of(text: &str, path: &std::path::Path) -> Result<Vec<Stroke>, CliError> {
-    let bad = |why: String| CliError::Message(format!("{}: {why}", path.display()));
-    let v: serde_json::Value =
-        serde_json::from_str(text).map_err(|e| bad(format!("not JSON: {e}")))?;
-    let list = v
-        .as_array()
-        .ok_or_else(|| bad("expected a list of strokes".into()))?;
-    list.iter()
-        .enumerate()
-        .map(|(i, s)| {
-            let view = s["view"].as_str().and_then(View::parse).ok_or_else(|| {
-                bad(format!(
-                    "stroke {i}: \"view\" must be front, back, left or right"
-                ))
-            })?;
-            let points = s["points"]
-                .as_array()
-                .ok_or_else(|| bad(format!("stroke {i}: \"points\" must be a list of [u, v]")))?
-                .iter()
-                .map(|p| match (p[0].as_f64(), p[1].as_f64()) {
-                    (Some(u), Some(v)) => Ok(glam::Vec2::new(u as f32, v as f32)),
-                    _ => Err(bad(format!("stroke {i}: every point is [u, v] in metres"))),
-                })
-                .collect::<Result<Vec<_>, _>>()?;
-            Ok(Stroke { view, points })
-        })
-        .collect()
 }
 
 pub fn run(a: Args) -> Result<(), CliError> {
@@ -79,7 +50,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
         path: a.strokes.clone(),
         source,
     })?;
-    let strokes = strokes_of(&text, &a.strokes)?;
+    let strokes = strokes_from_json(&text)
+        .map_err(|why| CliError::Message(format!("{}: {why}", a.strokes.display())))?;
     let (body, _) = files::load_mesh(&a.body, &ImportOptions::default())?;
     let params = DesignParams {
         ease: a.ease_cm / 100.0,

@@ -88,6 +88,10 @@ pub enum DesignError {
     #[error("stroke {0}'s point {1} is not a number")]
     NotFinite(usize, usize),
     #[error(
+        "stroke {0} is {1:.0} m long; style lines are drawn on a body, in metres (at most {MAX_STROKE_M} m)"
+    )]
+    TooLong(usize, f32),
+    #[error(
         "the style lines do not close: an end of stroke {0} is {1:.0} mm from any other; draw each loop round the body until it meets itself"
     )]
     Open(usize, f32),
@@ -99,6 +103,37 @@ pub enum DesignError {
     Region(f32),
     #[error("the body has no faces")]
     Empty,
+}
+
+/// The longest style line (m): a line round a body several times over, where a longer one is
+/// a file's mistake (a line of kilometres would be sampled every centimetre).
+pub const MAX_STROKE_M: f32 = 50.0;
+
+/// Strokes from JSON: `[{"view": "front", "points": [[u, v], …]}, …]` (metres; the view's
+/// axes as [`View`] says). What is wrong is said in words, naming the stroke.
+pub fn strokes_from_json(text: &str) -> Result<Vec<Stroke>, String> {
+    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
+    let list = v.as_array().ok_or("expected a list of strokes")?;
+    list.iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let view = s["view"].as_str().and_then(View::parse).ok_or_else(|| {
+                format!("stroke {i}: \"view\" must be front, back, left or right")
+            })?;
+            let points = s["points"]
+                .as_array()
+                .ok_or_else(|| format!("stroke {i}: \"points\" must be a list of [u, v]"))?
+                .iter()
+                .map(|p| match (p[0].as_f64(), p[1].as_f64()) {
+                    (Some(u), Some(v)) if (u as f32).is_finite() && (v as f32).is_finite() => {
+                        Ok(Vec2::new(u as f32, v as f32))
+                    }
+                    _ => Err(format!("stroke {i}: every point is [u, v] in metres")),
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok(Stroke { view, points })
+        })
+        .collect()
 }
 
 /// A designed piece: the loops it was cut along and the piece itself (eased off the skin).
@@ -226,6 +261,10 @@ pub fn design(
         }
         if let Some(k) = s.points.iter().position(|q| !q.is_finite()) {
             return Err(DesignError::NotFinite(i, k));
+        }
+        let length: f32 = s.points.windows(2).map(|w| w[0].distance(w[1])).sum();
+        if !length.is_finite() || length > MAX_STROKE_M {
+            return Err(DesignError::TooLong(i, length));
         }
     }
     let bvh = Bvh::new(body);

@@ -369,4 +369,11 @@ fn bad_photos_are_refused_in_words() {
     assert!(e.to_string().contains("corners"));
     let e = garment_from_photos(&good, &good, &PhotoParams { length: 5.0, ..p }).unwrap_err();
     assert!(e.to_string().contains("length"), "{e}");
+    // Photos the fuzzer made (front and back the same) whose panel outline crosses itself:
+    // refused in words (the triangulator panicked on them).
+    let tangled =
+        std::fs::read(crate::data::shared_data().join("fuzz/photo_png/tangled-outline.png"))
+            .unwrap();
+    let e = garment_from_photos(&tangled, &tangled, &p).err();
+    assert!(matches!(e, Some(PhotoError::Tangled(_))), "{e:?}");
 }

@@ -73,6 +73,68 @@ pub const READERS: &[Reader] = &[
         },
     },
     Reader {
+        name: "photo_png",
+        // The same bytes as both photos, its panels coarsely spaced: the decoder, the
+        // outlines, the corners' pairing and the sewing, a few milliseconds an input.
+        read: |b| {
+            let p = hakka_museum::garment::photo::PhotoParams {
+                spacing: 0.05,
+                ..Default::default()
+            };
+            let _ = hakka_museum::garment::photo::garment_from_photos(b, b, &p);
+        },
+    },
+    Reader {
+        name: "photo_pixels",
+        // The bytes as the pixels of a photo 144 wide (RGB rows), so a mutation changes what
+        // the photo shows (its outline, its colours) rather than breaking its file.
+        read: |b| {
+            let (w, row) = (PIXELS_WIDTH, 3 * PIXELS_WIDTH as usize);
+            if b.len() < 16 * row {
+                return;
+            }
+            let h = (b.len() / row) as u32;
+            let mut png = Vec::new();
+            {
+                let mut e = png::Encoder::new(&mut png, w, h);
+                e.set_color(png::ColorType::Rgb);
+                e.set_depth(png::BitDepth::Eight);
+                let mut wr = e.write_header().unwrap();
+                wr.write_image_data(&b[..h as usize * row]).unwrap();
+            }
+            let p = hakka_museum::garment::photo::PhotoParams {
+                spacing: 0.05,
+                ..Default::default()
+            };
+            let _ = hakka_museum::garment::photo::garment_from_photos(&png, &png, &p);
+        },
+    },
+    Reader {
+        name: "strokes_json",
+        // Parsed, and (at most 8 strokes of 400 points) cast on a cylinder for a body.
+        read: |b| {
+            use hakka_museum::garment::design::{DesignParams, design, strokes_from_json};
+            static BODY: std::sync::OnceLock<hakka_museum::geom::TriMesh> =
+                std::sync::OnceLock::new();
+            let Ok(text) = std::str::from_utf8(b) else {
+                return;
+            };
+            let Ok(strokes) = strokes_from_json(text) else {
+                return;
+            };
+            if strokes.len() <= 8 && strokes.iter().all(|s| s.points.len() <= 400) {
+                let body = BODY
+                    .get_or_init(|| hakka_museum::geom::primitives::cylinder(0.25, 1.0, 32, 12));
+                let _ = design(
+                    body,
+                    &strokes,
+                    glam::Vec3::new(0.0, 0.45, 0.25),
+                    &DesignParams::default(),
+                );
+            }
+        },
+    },
+    Reader {
         name: "grbl",
         read: |b| {
             let mut r = hakka_museum::scan::grbl::LineReader::default();
@@ -82,6 +144,23 @@ pub const READERS: &[Reader] = &[
         },
     },
 ];
+
+/// The width of `photo_pixels`'s photos (its seed's).
+const PIXELS_WIDTH: u32 = 144;
+
+/// The seed photo's pixels (RGB rows), for `photo_pixels`.
+fn seed_pixels(path: &Path) -> Option<Vec<u8>> {
+    let d = png::Decoder::new(std::io::Cursor::new(std::fs::read(path).ok()?));
+    let mut r = d.read_info().ok()?;
+    let mut buf = vec![0; r.output_buffer_size()?];
+    let info = r.next_frame(&mut buf).ok()?;
+    assert_eq!(
+        (info.width, info.color_type),
+        (PIXELS_WIDTH, png::ColorType::Rgb)
+    );
+    buf.truncate(info.buffer_size());
+    Some(buf)
+}
 
 /// The project's root.
 pub fn root() -> PathBuf {
@@ -103,9 +182,16 @@ pub fn seeds(reader: &str) -> Vec<Vec<u8>> {
         "fabric_ron" => vec![r.join("assets/fabrics/cotton.ron")],
         "depth_png" => vec![r.join("tests/data/fuzz/seeds/depth_small.png")],
         "grbl" => vec![r.join("tests/data/fuzz/seeds/grbl.txt")],
+        "photo_png" => vec![r.join("tests/data/fuzz/seeds/top_small.png")],
+        "strokes_json" => vec![r.join("tests/data/fuzz/seeds/strokes.json")],
         _ => vec![],
     };
-    let mut out: Vec<Vec<u8>> = files.iter().filter_map(|p| std::fs::read(p).ok()).collect();
+    let mut out: Vec<Vec<u8>> = match reader {
+        "photo_pixels" => seed_pixels(&r.join("tests/data/fuzz/seeds/top_small.png"))
+            .into_iter()
+            .collect(),
+        _ => files.iter().filter_map(|p| std::fs::read(p).ok()).collect(),
+    };
     out.extend(corpus(reader).into_iter().map(|(_, b)| b));
     out
 }
@@ -205,7 +291,13 @@ pub fn campaign(reader: &Reader, runs: usize, seed: u64, keep: Option<&Path>) ->
     for _ in 0..runs {
         let a = &seeds[rng.below(seeds.len())];
         let b = &seeds[rng.below(seeds.len())];
-        let input = mutate(&mut rng, a, b);
+        let mut input = mutate(&mut rng, a, b);
+        // A PNG's chunks carry checksums, which the decoder checks first: half the mutated
+        // PNGs have theirs made right again, so they reach the decoder's and the reader's
+        // own work instead of all being refused at the first chunk.
+        if reader.name.ends_with("_png") && rng.below(2) == 0 {
+            fix_png_checksums(&mut input);
+        }
         if panics(reader, &input) {
             if let Some(dir) = keep {
                 let _ = std::fs::create_dir_all(dir);
@@ -216,6 +308,22 @@ pub fn campaign(reader: &Reader, runs: usize, seed: u64, keep: Option<&Path>) ->
         }
     }
     found
+}
+
+/// Every whole chunk's CRC-32 (over its type and data) written again, as far as the chunks
+/// can be followed.
+pub fn fix_png_checksums(b: &mut [u8]) {
+    let mut at = 8;
+    while at + 12 <= b.len() {
+        let len = u32::from_be_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]]) as usize;
+        let Some(end) = (at + 8).checked_add(len).filter(|&e| e + 4 <= b.len()) else {
+            return;
+        };
+        let mut crc = flate2::Crc::new();
+        crc.update(&b[at + 4..end]);
+        b[end..end + 4].copy_from_slice(&crc.sum().to_be_bytes());
+        at = end + 4;
+    }
 }
 
 /// A name for an input from its bytes (FNV-1a).

@@ -51,6 +51,10 @@ pub enum PhotoError {
     Unmatched(usize),
     #[error("{0} must be between {1} and {2}")]
     Param(&'static str, f32, f32),
+    #[error(
+        "the {0} photo's garment outline crosses itself, so it cannot be cut as one panel: photograph the garment laid flat with nothing folded over its edge"
+    )]
+    Tangled(&'static str),
 }
 
 /// What to make of the photos.
@@ -224,7 +228,8 @@ pub fn garment_from_photos(
     let mut mesh = TriMesh::default();
     let mut flat_area = 0.0;
     for (rim, side) in [(&front_rim, 1.0f64), (&back_rim, -1.0)] {
-        let (pts, mut tris) = mesh_panel(rim, step);
+        let which = if side > 0.0 { "front" } else { "back" };
+        let (pts, mut tris) = mesh_panel(rim, step).ok_or(PhotoError::Tangled(which))?;
         if side < 0.0 {
             // The back faces −Z: its triangles turned over.
             for t in tris.iter_mut() {
@@ -252,7 +257,7 @@ pub fn garment_from_photos(
         let count = panel.triangles.len() as u32;
         mesh.append(&panel);
         mesh.groups.push(FaceGroup {
-            name: if side > 0.0 { "front" } else { "back" }.to_string(),
+            name: which.to_string(),
             faces: (first..first + count).collect(),
         });
     }

@@ -3,8 +3,9 @@
 use super::*;
 
 /// A closed polygon's points `boundary` (in order) and points inside on a grid of `spacing`,
-/// triangulated with the outline kept (constrained Delaunay), faces outside dropped.
-pub(super) fn mesh_panel(boundary: &[DVec2], spacing: f64) -> (Vec<DVec2>, Vec<[u32; 3]>) {
+/// triangulated with the outline kept (constrained Delaunay), faces outside dropped. `None`
+/// when the outline crosses itself (its edges cannot all be kept).
+pub(super) fn mesh_panel(boundary: &[DVec2], spacing: f64) -> Option<(Vec<DVec2>, Vec<[u32; 3]>)> {
     use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
     let mut pts: Vec<DVec2> = boundary.to_vec();
     let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
@@ -44,10 +45,18 @@ pub(super) fn mesh_panel(boundary: &[DVec2], spacing: f64) -> (Vec<DVec2>, Vec<[
     let n = boundary.len();
     let edges: Vec<[usize; 2]> = (0..n).map(|i| [i, (i + 1) % n]).collect();
     let vertices: Vec<Point2<f64>> = pts.iter().map(|p| Point2::new(p.x, p.y)).collect();
-    let Ok(cdt) = ConstrainedDelaunayTriangulation::<Point2<f64>>::bulk_load_cdt(vertices, edges)
-    else {
-        return (pts, Vec::new());
+    // Crossing outline edges are reported, not panicked on (`bulk_load_cdt` panics).
+    let mut crossed = 0;
+    let cdt =
+        ConstrainedDelaunayTriangulation::<Point2<f64>>::try_bulk_load_cdt(vertices, edges, |_| {
+            crossed += 1
+        });
+    let Ok(cdt) = cdt else {
+        return Some((pts, Vec::new()));
     };
+    if crossed > 0 {
+        return None;
+    }
     let mut tris = Vec::new();
     for f in cdt.inner_faces() {
         let v = f.vertices().map(|v| v.fix().index() as u32);
@@ -56,7 +65,7 @@ pub(super) fn mesh_panel(boundary: &[DVec2], spacing: f64) -> (Vec<DVec2>, Vec<[
             tris.push(v);
         }
     }
-    (pts, tris)
+    Some((pts, tris))
 }
 
 /// The distance from `q` to the nearest of the segments `lines`.
