@@ -74,9 +74,10 @@ fn outside_kiosk_mode_nothing_starts_by_itself() {
 
 /// The kiosk left to run (its soak): cycle after cycle two visitors try cardigans on in the
 /// booths (dressed and draped), leave, and the attract loop plays and empties the booths. Run in
-/// a process of its own (its memory is then its own): no booth's work fails and the resident
-/// memory after the warm-up (the first cycle) grows by under 5 % to the end. 6 cycles here;
-/// `scripts/soak.sh` runs it for an hour (`HAKKA_SOAK_MINUTES`) and prints the curve.
+/// a process of its own (its memory is then its own): no booth's work fails and the floor of
+/// the resident memory after the warm-up (the first cycle) grows by under 5 % to the end in a
+/// long soak (`scripts/soak.sh` runs it for an hour, `HAKKA_SOAK_MINUTES`, and prints the
+/// curve), under 15 % in the 6 cycles of the app tests.
 #[test]
 fn the_kiosk_soaks_with_its_memory_flat() {
     use hakka_museum::app::try_on::TryOnRequest;
@@ -209,8 +210,12 @@ fn the_kiosk_soaks_with_its_memory_flat() {
         start.elapsed().as_secs_f64(),
         (end / warm - 1.0) * 100.0
     );
+    // An hour's soak holds it to 5 %; six cycles are too few to read the floor that finely
+    // (their samples swing by a tenth), but a booth that kept its meshes and its drape (some
+    // megabytes a cycle) would grow it by a quarter or more.
+    let bound = if minutes.is_some() { 1.05 } else { 1.15 };
     assert!(
-        end < warm * 1.05,
+        end < warm * bound,
         "memory grew from {warm:.1} to {end:.1} MB: {curve:?}"
     );
 }
