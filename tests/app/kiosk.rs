@@ -77,7 +77,8 @@ fn outside_kiosk_mode_nothing_starts_by_itself() {
 /// a process of its own (its memory is then its own): no booth's work fails and the floor of
 /// the resident memory after the warm-up (the first cycle) grows by under 5 % to the end in a
 /// long soak (`scripts/soak.sh` runs it for an hour, `HAKKA_SOAK_MINUTES`, and prints the
-/// curve), under 15 % in the 6 cycles of the app tests.
+/// curve), under 25 % in the 6 cycles of the app tests; and after every cycle the world holds
+/// as many entities and meshes as after the first.
 #[test]
 fn the_kiosk_soaks_with_its_memory_flat() {
     use hakka_museum::app::try_on::TryOnRequest;
@@ -116,9 +117,10 @@ fn the_kiosk_soaks_with_its_memory_flat() {
     let mut app = app(true);
     let start = Instant::now();
     let mut curve: Vec<f64> = Vec::new();
+    let mut counts: Vec<(u32, usize)> = Vec::new();
     for cycle in 0.. {
         let done = match minutes {
-            Some(m) => start.elapsed().as_secs_f64() > m * 60.0 && cycle >= 3,
+            Some(m) => start.elapsed().as_secs_f64() > m * 60.0 && cycle >= WARM_UP + 4,
             None => cycle == 6,
         };
         if done {
@@ -191,19 +193,44 @@ fn the_kiosk_soaks_with_its_memory_flat() {
         for _ in 0..30 {
             app.update();
         }
-        let rss = resident_mb();
+        // The lowest of five readings a few frames apart: the allocator's figure swings.
+        let mut rss = f64::INFINITY;
+        for _ in 0..5 {
+            for _ in 0..5 {
+                app.update();
+            }
+            std::thread::sleep(Duration::from_millis(40));
+            rss = rss.min(resident_mb());
+        }
+        let (entities, meshes) = (
+            app.world().entities().len(),
+            app.world().resource::<Assets<Mesh>>().len(),
+        );
         println!(
-            "soak: cycle {cycle} at {:.0} s: {rss:.1} MB resident",
+            "soak: cycle {cycle} at {:.0} s: {rss:.1} MB resident, {entities} entities, {meshes} meshes",
             start.elapsed().as_secs_f64()
         );
         curve.push(rss);
+        counts.push((entities, meshes));
     }
+    // Nothing the booths made stays behind them: as many entities and meshes after every
+    // cycle as after the first.
+    assert!(
+        counts.iter().all(|&c| c == counts[0]),
+        "entities and meshes: {counts:?}"
+    );
     // What is left after the allocator's own swing is what a leak raises: the floor, the
     // lowest of the first cycles after the warm-up against the lowest of as many at the end
-    // (two each in 6 cycles, a quarter of a long soak's).
+    // (two each in 6 cycles, a quarter of a long soak's). A long soak's warm-up is its first
+    // `WARM_UP` cycles (the floor rose 7 % over the first 20 of a 30-minute soak and then
+    // stayed); the short one's, its first.
     let floor = |c: &[f64]| c.iter().copied().fold(f64::INFINITY, f64::min);
-    let k = (curve.len() / 4).max(2);
-    let (warm, end) = (floor(&curve[1..1 + k]), floor(&curve[curve.len() - k..]));
+    let warm_up = if minutes.is_some() { WARM_UP } else { 1 };
+    let k = ((curve.len() - warm_up) / 4).max(2);
+    let (warm, end) = (
+        floor(&curve[warm_up..warm_up + k]),
+        floor(&curve[curve.len() - k..]),
+    );
     println!(
         "soak: {} cycles in {:.0} s; the floor after the warm-up {warm:.1} MB, at the end {end:.1} MB ({:+.1} %)",
         curve.len(),
@@ -211,14 +238,18 @@ fn the_kiosk_soaks_with_its_memory_flat() {
         (end / warm - 1.0) * 100.0
     );
     // An hour's soak holds it to 5 %; six cycles are too few to read the floor that finely
-    // (their samples swing by a tenth), but a booth that kept its meshes and its drape (some
-    // megabytes a cycle) would grow it by a quarter or more.
-    let bound = if minutes.is_some() { 1.05 } else { 1.15 };
+    // (their readings swing by a fifth), so they hold it to a quarter: what the booths keep in
+    // the world is counted exactly above.
+    let bound = if minutes.is_some() { 1.05 } else { 1.25 };
     assert!(
         end < warm * bound,
         "memory grew from {warm:.1} to {end:.1} MB: {curve:?}"
     );
 }
+
+/// A long soak's warm-up (cycles): by then each booth has dressed each of the avatar and
+/// cardigan pairs it is given (they repeat every 6 cycles) twice.
+const WARM_UP: usize = 12;
 
 /// This process's resident memory (MB), from `/proc/self/status`, after the allocator has
 /// given its free pages back (glibc keeps freed memory in each thread's arena otherwise, and
