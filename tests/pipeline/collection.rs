@@ -7,6 +7,17 @@ use hakka_museum::collection::store::remove_exhibit;
 use hakka_museum::collection::{load_collection, write_exhibit};
 use std::path::PathBuf;
 
+/// A cardigan made by the CLI's `generate cardigan`, beside `dir` (its extension `name`).
+fn generated_cardigan(dir: &std::path::Path, name: &str) -> PathBuf {
+    let garment = dir.with_extension(name);
+    let made = std::process::Command::new(env!("CARGO_BIN_EXE_hakka-museum"))
+        .args(["generate", "cardigan", "--out", garment.to_str().unwrap()])
+        .status()
+        .unwrap();
+    assert!(made.success());
+    garment
+}
+
 fn temp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("hm-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -185,14 +196,7 @@ fn a_kill_at_any_moment_of_an_import_leaves_only_whole_exhibits() {
     use std::process::{Command, Stdio};
     let dir = temp_dir("kill");
     let bin = env!("CARGO_BIN_EXE_hakka-museum");
-    let garment = dir.with_extension("cardigan.glb");
-    assert!(
-        Command::new(bin)
-            .args(["generate", "cardigan", "--out", garment.to_str().unwrap()])
-            .status()
-            .unwrap()
-            .success()
-    );
+    let garment = generated_cardigan(&dir, "cardigan.glb");
     let import = |id: &str, title: &str| {
         Command::new(bin)
             .args(["collection", "import", garment.to_str().unwrap(), "--dir"])
@@ -296,12 +300,7 @@ fn a_full_disk_or_a_crash_during_a_save_loses_nothing() {
     use std::process::Command;
     let dir = temp_dir("full");
     let bin = env!("CARGO_BIN_EXE_hakka-museum");
-    let garment = dir.with_extension("full-cardigan.glb");
-    let made = Command::new(bin)
-        .args(["generate", "cardigan", "--out", garment.to_str().unwrap()])
-        .status()
-        .unwrap();
-    assert!(made.success());
+    let garment = generated_cardigan(&dir, "full-cardigan.glb");
     assert!(std::fs::metadata(&garment).unwrap().len() > 64 * 1024);
     let import = |limited: Option<&str>, title: &str| {
         let mut c = Command::new("sh");
@@ -379,12 +378,7 @@ fn a_read_only_collection_is_read_and_left_unchanged() {
     use std::process::Command;
     let dir = temp_dir("read-only");
     let bin = env!("CARGO_BIN_EXE_hakka-museum");
-    let garment = dir.with_extension("ro-cardigan.glb");
-    let made = Command::new(bin)
-        .args(["generate", "cardigan", "--out", garment.to_str().unwrap()])
-        .status()
-        .unwrap();
-    assert!(made.success());
+    let garment = generated_cardigan(&dir, "ro-cardigan.glb");
     let g = garment.to_str().unwrap();
     let import = [
         "collection",
